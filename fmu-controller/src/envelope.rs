@@ -1,0 +1,230 @@
+//! y_max(t): the worst-case fault-free closed-loop output over the plant set, for a
+//! unit output-disturbance step at time 0.
+//!
+//! Each plant's loop with the nominal controller is discretized exactly (matrix
+//! exponential, the step input is constant after it occurs, so the hold is exact)
+//! and stepped on a uniform grid of step `h`. Between grid points the output is
+//! bounded by the larger end value plus the linear-interpolation error
+//! `h²/8 · max|y''|`, with `y'' = C A² x + C A B` evaluated at both ends. The bound
+//! of each interval is then widened to its two neighbours, so a disturbance that
+//! arrives up to one grid step earlier or later than expected stays covered.
+
+use lti::{StateSpace, MAX_ORDER};
+use nalgebra::DMatrix;
+use qft::beam::BeamParams;
+
+/// The computed envelope for a unit disturbance step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Envelope {
+    step: f64,
+    /// `max_p |y_p(k h)|`, k = 0..=m (right limits at k = 0).
+    samples: Vec<f64>,
+    /// `max_p |y_p''(k h)|`, k = 0..=m.
+    curvature: Vec<f64>,
+    /// Upper bound for tau in `[k h, (k + 1) h)`, stored at index k + 1 for
+    /// k = -1..=m (neighbour-widened).
+    bound: Vec<f64>,
+    plants: usize,
+}
+
+/// Largest number of grid points accepted.
+pub const MAX_POINTS: usize = 10_000_000;
+/// Largest plants × grid points accepted (a few seconds of computation).
+pub const MAX_WORK: u64 = 2_000_000_000;
+
+fn describe(p: &BeamParams) -> String {
+    format!(
+        "k = {}, w1 = {}, w2 = {}, w3 = {}, zeta1 = {}, zeta2 = {}, zeta3 = {}",
+        p.k, p.w1, p.w2, p.w3, p.z1, p.z2, p.z3
+    )
+}
+
+/// One plant's disturbance-to-output loop, flattened for stepping.
+struct Loop {
+    n: usize,
+    ad: Vec<f64>,
+    bd: Vec<f64>,
+    c: Vec<f64>,
+    d: f64,
+    c2: Vec<f64>,
+    off2: f64,
+}
+
+impl Loop {
+    fn new(plant: &BeamParams, controller: &StateSpace, h: f64) -> Result<Self, String> {
+        let tf = plant.transfer_function();
+        let ss = tf
+            .realize()
+            .map_err(|e| format!("plant ({}): {e}", describe(plant)))?;
+        let cl = StateSpace::closed_loop(&ss, controller)
+            .map_err(|e| format!("closed loop with plant ({}): {e}", describe(plant)))?;
+        if !cl.is_stable() {
+            return Err(format!(
+                "the fault-free closed loop with plant ({}) is unstable, so y_max does not \
+                 exist: check gain_nominal, the controller parameters and the plant set",
+                describe(plant)
+            ));
+        }
+        let n = cl.order();
+        if n > MAX_ORDER {
+            return Err(format!("closed-loop order {n} exceeds {MAX_ORDER}"));
+        }
+        // Input 1 is the output disturbance d, output 0 is y.
+        let b = cl.b.columns(1, 1).into_owned();
+        let c = cl.c.rows(0, 1).into_owned();
+        let d = cl.d[(0, 1)];
+        let c2 = &c * &cl.a * &cl.a;
+        let off2 = (&c * &cl.a * &b)[(0, 0)];
+        let dy = StateSpace::new(
+            cl.a.clone(),
+            b,
+            c.clone(),
+            DMatrix::from_element(1, 1, d),
+        )
+        .map_err(|e| format!("closed loop with plant ({}): {e}", describe(plant)))?;
+        let disc = dy
+            .discretize(h)
+            .map_err(|e| format!("envelope_step = {h}: {e}"))?;
+        let mut ad = Vec::with_capacity(n * n);
+        for i in 0..n {
+            for j in 0..n {
+                ad.push(disc.ad[(i, j)]);
+            }
+        }
+        Ok(Loop {
+            n,
+            ad,
+            bd: disc.bd.iter().copied().collect(),
+            c: c.iter().copied().collect(),
+            d,
+            c2: c2.iter().copied().collect(),
+            off2,
+        })
+    }
+
+    /// Steps the unit step response over `samples.len()` grid points, folding
+    /// `|y|` and `|y''|` into the running maxima.
+    fn fold_into(&self, samples: &mut [f64], curvature: &mut [f64]) {
+        let n = self.n;
+        let mut x = [0.0f64; MAX_ORDER];
+        let mut next = [0.0f64; MAX_ORDER];
+        let last = samples.len().saturating_sub(1);
+        for (k, (e, pp)) in samples.iter_mut().zip(curvature.iter_mut()).enumerate() {
+            let xs = &x[..n];
+            let y = self.c.iter().zip(xs).fold(self.d, |acc, (c, x)| acc + c * x);
+            let ypp = self
+                .c2
+                .iter()
+                .zip(xs)
+                .fold(self.off2, |acc, (c, x)| acc + c * x);
+            *e = e.max(y.abs());
+            *pp = pp.max(ypp.abs());
+            if k == last {
+                break;
+            }
+            for ((nx, row), b) in next[..n]
+                .iter_mut()
+                .zip(self.ad.chunks_exact(n))
+                .zip(&self.bd)
+            {
+                *nx = row.iter().zip(xs).fold(*b, |acc, (a, x)| acc + a * x);
+            }
+            x[..n].copy_from_slice(&next[..n]);
+        }
+    }
+}
+
+impl Envelope {
+    /// Computes the envelope over `plants` with `controller` (nominal gain
+    /// included) on `m` grid intervals of `step`.
+    pub fn compute(
+        plants: &[BeamParams],
+        controller: &StateSpace,
+        step: f64,
+        m: usize,
+    ) -> Result<Self, String> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(format!(
+                "parameter envelope_step = {step}: must be positive"
+            ));
+        }
+        let m = m.max(1);
+        if m + 1 > MAX_POINTS || (m as u64 + 1) * (plants.len() as u64) > MAX_WORK {
+            return Err(format!(
+                "parameter envelope_step = {step}: {} grid points for {} plants is more than \
+                 the initialization budget ({MAX_POINTS} points, {MAX_WORK} plant-points); \
+                 use a larger envelope_step, a shorter horizon or fewer random plants",
+                m + 1,
+                plants.len()
+            ));
+        }
+        let mut samples = vec![0.0; m + 1];
+        let mut curvature = vec![0.0; m + 1];
+        for p in plants {
+            Loop::new(p, controller, step)?.fold_into(&mut samples, &mut curvature);
+        }
+        let h2_8 = step * step / 8.0;
+        // Interval k = 0..m-1.
+        let intervals: Vec<f64> = (0..m)
+            .map(|k| samples[k].max(samples[k + 1]) + h2_8 * curvature[k].max(curvature[k + 1]))
+            .collect();
+        // Widened: index j = k + 1 for k = -1..=m covers intervals k-1, k, k+1.
+        let bound = (0..m + 2)
+            .map(|j| {
+                let lo = j.saturating_sub(2);
+                let hi = j.min(m - 1);
+                if lo > hi {
+                    0.0
+                } else {
+                    intervals[lo..=hi].iter().fold(0.0f64, |a, &b| a.max(b))
+                }
+            })
+            .collect();
+        Ok(Envelope {
+            step,
+            samples,
+            curvature,
+            bound,
+            plants: plants.len(),
+        })
+    }
+
+    /// The grid step.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+
+    /// `max_p |y_p(k h)|` for the unit step, k = 0..=m.
+    pub fn samples(&self) -> &[f64] {
+        &self.samples
+    }
+
+    /// `max_p |y_p''(k h)|` for the unit step, k = 0..=m.
+    pub fn curvature(&self) -> &[f64] {
+        &self.curvature
+    }
+
+    /// Number of plants the envelope covers.
+    pub fn plants(&self) -> usize {
+        self.plants
+    }
+
+    /// Time covered after the disturbance (beyond it the bound is 0).
+    pub fn horizon(&self) -> f64 {
+        (self.samples.len() - 1) as f64 * self.step
+    }
+
+    /// Upper bound of `max_p |y_p(tau)|` for the unit step at `tau = 0`, robust to a
+    /// timing mismatch of one grid step; 0 more than one step before the step or
+    /// after the horizon.
+    pub fn bound_at(&self, tau: f64) -> f64 {
+        if tau.is_nan() {
+            return 0.0;
+        }
+        let k = (tau / self.step).floor();
+        if k < -1.0 || k >= (self.bound.len() - 1) as f64 {
+            return 0.0;
+        }
+        self.bound.get((k + 1.0) as usize).copied().unwrap_or(0.0)
+    }
+}

@@ -1,0 +1,350 @@
+//! The SchedulingQFT model: G and Gf sharing one realization with the scheduled
+//! gain on its input, the detector of Eq. (3), and the FMU hooks.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use fmu_export::{Context, LogCategory, Model, ModelInfo, Values};
+use lti::{Complex64, Factored, StateSpace, ZohCache};
+
+use crate::detector::Detector;
+use crate::envelope::Envelope;
+use crate::params::{Mode, Params, ThresholdSource};
+use crate::threshold::{Table, Threshold, YMax, TABLE_FILE};
+use crate::vars::{Vr, INFO};
+
+/// The controller dynamics with unit gain: `x' = A x + B w`, `u = C x + D w`, where
+/// `w = g e` carries the scheduled gain `g`. A switch changes only `g`; with the
+/// integrator `D = 0`, so `u` stays continuous (bumpless).
+#[derive(Clone, Debug)]
+struct Dynamics {
+    cache: ZohCache,
+    c: Vec<f64>,
+    d: f64,
+    x: Vec<f64>,
+}
+
+impl Dynamics {
+    fn new(unit: &Factored) -> Result<Self, String> {
+        let ss = unit
+            .realize()
+            .map_err(|e| format!("controller parameters: {e}"))?;
+        let c = ss.c.iter().copied().collect();
+        let d = ss.d[(0, 0)];
+        let n = ss.order();
+        let cache = ZohCache::new(ss).map_err(|e| format!("controller realization: {e}"))?;
+        Ok(Dynamics {
+            cache,
+            c,
+            d,
+            x: vec![0.0; n],
+        })
+    }
+
+    fn output(&self, w: f64) -> f64 {
+        self.c
+            .iter()
+            .zip(&self.x)
+            .fold(self.d * w, |acc, (c, x)| acc + c * x)
+    }
+
+    fn step(&mut self, h: f64, w: f64) -> Result<(), String> {
+        let stepper = self
+            .cache
+            .stepper(h)
+            .map_err(|e| format!("communication step {h}: {e}"))?;
+        stepper.step(&mut self.x, w);
+        Ok(())
+    }
+}
+
+/// One evaluation of the detector and the scheduled gain at a communication point.
+#[derive(Clone, Copy, Debug)]
+struct Evaluation {
+    residual: f64,
+    threshold: f64,
+    detector: Detector,
+    faulty: bool,
+    /// Controller input `g e`.
+    w: f64,
+}
+
+#[derive(Clone, Debug)]
+struct Ready {
+    params: Params,
+    dynamics: Dynamics,
+    threshold: Threshold,
+    detector: Detector,
+}
+
+impl Ready {
+    fn evaluate(&self, values: &Values, t: f64) -> Result<Evaluation, String> {
+        let ym = values.real(Vr::Ym as u32);
+        let r = values.real(Vr::R as u32);
+        if !ym.is_finite() {
+            return Err(format!("input ym = {ym} at t = {t}: must be finite"));
+        }
+        if !r.is_finite() {
+            return Err(format!("input r = {r} at t = {t}: must be finite"));
+        }
+        let residual = ym.abs();
+        let threshold = self.threshold.at(t);
+        let p = &self.params;
+        let detector = self
+            .detector
+            .next(p.latch_mode, p.dwell_time, t, residual > threshold);
+        let faulty = match p.mode {
+            Mode::FaultFree => false,
+            Mode::Passive => true,
+            Mode::Scheduling => detector.detected,
+        };
+        let g = if faulty { p.gain_faulty } else { p.gain_nominal };
+        Ok(Evaluation {
+            residual,
+            threshold,
+            detector,
+            faulty,
+            w: g * (r - ym),
+        })
+    }
+
+    fn limit(&self, u: f64) -> f64 {
+        match self.params.u_max {
+            Some(m) => u.clamp(-m, m),
+            None => u,
+        }
+    }
+
+    fn write(&self, values: &mut Values, ev: &Evaluation) {
+        values.set(Vr::U as u32, self.limit(self.dynamics.output(ev.w)));
+        values.set_boolean(Vr::FaultDetected as u32, ev.detector.detected);
+        values.set_integer(Vr::ActiveController as u32, i32::from(ev.faulty));
+        values.set(Vr::Threshold as u32, ev.threshold);
+        values.set(Vr::Residual as u32, ev.residual);
+        values.set(
+            Vr::DetectionTime as u32,
+            ev.detector.first_detection.unwrap_or(-1.0),
+        );
+    }
+}
+
+/// The SchedulingQFT FMU model.
+#[derive(Clone, Debug, Default)]
+pub struct SchedulingQft {
+    ready: Option<Ready>,
+}
+
+/// Number of grid intervals covering `horizon` after the disturbance.
+fn grid_intervals(horizon: f64, step: f64) -> Result<usize, String> {
+    let m = (horizon.max(0.0) / step).ceil() + 1.0;
+    if m.is_finite() && m < crate::envelope::MAX_POINTS as f64 {
+        Ok(m as usize)
+    } else {
+        Err(format!(
+            "parameter envelope_step = {step}: {m} grid points over {horizon} s exceed \
+             {} points",
+            crate::envelope::MAX_POINTS
+        ))
+    }
+}
+
+fn build_threshold(params: &Params, ctx: &Context) -> Result<Threshold, String> {
+    let y_max = match params.threshold_source {
+        ThresholdSource::Tabulated => {
+            let dir = ctx.resource_dir.as_ref().ok_or_else(|| {
+                format!(
+                    "parameter threshold_source = tabulated: the importer gave no resources \
+                     folder, so resources/{TABLE_FILE} cannot be read"
+                )
+            })?;
+            let table = Table::load(&dir.join(TABLE_FILE))
+                .map_err(|e| format!("parameter threshold_source = tabulated: {e}"))?;
+            YMax::Tabulated(Arc::new(table))
+        }
+        ThresholdSource::Computed if params.margin == 0.0 => YMax::None,
+        ThresholdSource::Computed => {
+            let started = Instant::now();
+            let horizon = match ctx.stop_time {
+                Some(stop) => stop - params.disturbance_time,
+                None => params.envelope_horizon,
+            };
+            let m = grid_intervals(horizon, params.envelope_step)?;
+            let mut plants = params.plant_set.vertices();
+            plants.extend(params.plant_set.sample(params.seed, params.n_random));
+            let controller = nominal_controller(params)?;
+            let env = Envelope::compute(&plants, &controller, params.envelope_step, m)?;
+            (ctx.log)(
+                LogCategory::Events,
+                &format!(
+                    "y_max envelope: {} plants ({} vertices + {} random, seed {}), {} points \
+                     of {} s covering {} s after the disturbance, computed in {:.1} ms",
+                    env.plants(),
+                    plants.len() - params.n_random,
+                    params.n_random,
+                    params.seed,
+                    env.samples().len(),
+                    env.step(),
+                    env.horizon(),
+                    started.elapsed().as_secs_f64() * 1e3
+                ),
+            );
+            YMax::Computed(Arc::new(env))
+        }
+    };
+    Ok(Threshold {
+        amplitude: params.disturbance_amplitude.abs(),
+        t_d: params.disturbance_time,
+        bd_pole: params.bd_pole,
+        margin: params.margin,
+        floor: params.floor,
+        y_max,
+    })
+}
+
+/// G as one system (gain included), realized the same way as the running controller.
+fn nominal_controller(params: &Params) -> Result<StateSpace, String> {
+    let ss = params
+        .unit_controller()
+        .realize()
+        .map_err(|e| format!("controller parameters: {e}"))?;
+    Ok(ss.scaled_input(params.gain_nominal))
+}
+
+const NOT_INITIALIZED: &str = "the model is not initialized (fmi2ExitInitializationMode failed \
+                               or was not called)";
+
+impl SchedulingQft {
+    /// The checked parameters, once initialized.
+    pub fn params(&self) -> Option<&Params> {
+        self.ready.as_ref().map(|r| &r.params)
+    }
+
+    /// The threshold of Eq. (3) at time `t`, once initialized.
+    pub fn threshold_at(&self, t: f64) -> Option<f64> {
+        self.ready.as_ref().map(|r| r.threshold.at(t))
+    }
+
+    /// The y_max term at time `t` (margin not applied), once initialized.
+    pub fn y_max_at(&self, t: f64) -> Option<f64> {
+        self.ready.as_ref().map(|r| r.threshold.y_max(t))
+    }
+
+    /// The computed envelope, when `threshold_source = computed` and `margin > 0`.
+    pub fn envelope(&self) -> Option<&Envelope> {
+        match self.ready.as_ref().map(|r| &r.threshold.y_max) {
+            Some(YMax::Computed(env)) => Some(env),
+            _ => None,
+        }
+    }
+
+    /// Frequency response at `w` rad/s of the running realization with the gain of
+    /// G (`faulty = false`) or Gf (`faulty = true`), once initialized.
+    pub fn controller_response(&self, w: f64, faulty: bool) -> Option<Complex64> {
+        self.ready.as_ref().map(|r| {
+            let g = if faulty {
+                r.params.gain_faulty
+            } else {
+                r.params.gain_nominal
+            };
+            r.dynamics.cache.continuous().freq_response_siso(w) * g
+        })
+    }
+
+    /// The controller state, once initialized.
+    pub fn controller_state(&self) -> Option<&[f64]> {
+        self.ready.as_ref().map(|r| r.dynamics.x.as_slice())
+    }
+}
+
+impl Model for SchedulingQft {
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn new() -> Self {
+        SchedulingQft { ready: None }
+    }
+
+    fn initialize(&mut self, values: &mut Values, ctx: &Context) -> Result<(), String> {
+        let params = Params::read(values)?;
+        let dynamics = Dynamics::new(&params.unit_controller())?;
+        let threshold = build_threshold(&params, ctx)?;
+        let ready = Ready {
+            params,
+            dynamics,
+            threshold,
+            detector: Detector::new(),
+        };
+        let ev = ready.evaluate(values, ctx.start_time)?;
+        ready.write(values, &ev);
+        self.ready = Some(ready);
+        Ok(())
+    }
+
+    fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String> {
+        let ready = self.ready.as_mut().ok_or(NOT_INITIALIZED)?;
+        let ev = ready.evaluate(values, time)?;
+        ready.detector = ev.detector;
+        let mut w = ev.w;
+        if let Some(m) = ready.params.u_max {
+            // Conditional integration: while the demand is saturated, an error that
+            // would drive it further is not integrated.
+            let raw = ready.dynamics.output(w);
+            if raw.abs() >= m && w * raw > 0.0 {
+                w = 0.0;
+            }
+        }
+        ready.dynamics.step(step, w)?;
+        let next = ready.evaluate(values, time + step)?;
+        ready.write(values, &next);
+        Ok(())
+    }
+
+    fn update_outputs(&mut self, values: &mut Values, time: f64) {
+        if let Some(ready) = &self.ready {
+            if let Ok(ev) = ready.evaluate(values, time) {
+                ready.write(values, &ev);
+            }
+        }
+    }
+
+    fn save_state(&self) -> Vec<f64> {
+        match &self.ready {
+            Some(r) => {
+                let mut s = r.dynamics.x.clone();
+                s.push(f64::from(u8::from(r.detector.detected)));
+                s.push(r.detector.first_detection.unwrap_or(f64::NAN));
+                s.push(r.detector.below_since.unwrap_or(f64::NAN));
+                s
+            }
+            None => Vec::new(),
+        }
+    }
+
+    fn restore_state(&mut self, state: &[f64]) -> Result<(), String> {
+        let ready = match self.ready.as_mut() {
+            Some(r) => r,
+            None if state.is_empty() => return Ok(()),
+            None => return Err(NOT_INITIALIZED.to_owned()),
+        };
+        let n = ready.dynamics.x.len();
+        if state.len() != n + 3 {
+            return Err(format!(
+                "FMU state has {} values, expected {} ({n} controller states + 3 detector values)",
+                state.len(),
+                n + 3
+            ));
+        }
+        if state[..n].iter().any(|x| !x.is_finite()) {
+            return Err("FMU state: a controller state is not finite".to_owned());
+        }
+        let opt = |v: f64| (!v.is_nan()).then_some(v);
+        ready.dynamics.x.copy_from_slice(&state[..n]);
+        ready.detector = Detector {
+            detected: state[n] != 0.0,
+            first_detection: opt(state[n + 1]),
+            below_since: opt(state[n + 2]),
+        };
+        Ok(())
+    }
+}

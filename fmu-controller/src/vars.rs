@@ -1,0 +1,195 @@
+//! The variable table: the one place where the FMU's variables are declared.
+//!
+//! Each entry's value reference is its position, taken from the discriminant of
+//! [`Vr`], so the table and the names used in the code cannot drift apart.
+
+use fmu_export::{Causality, DefaultExperiment, Kind, ModelInfo, Var, Variability};
+
+const fn real(start: f64, unit: Option<&'static str>, min: Option<f64>) -> Kind {
+    Kind::Real {
+        start,
+        unit,
+        min,
+        max: None,
+        nominal: None,
+    }
+}
+
+const V: Option<&str> = Some("V");
+const M: Option<&str> = Some("m");
+const S: Option<&str> = Some("s");
+const RAD_S: Option<&str> = Some("rad/s");
+const ZERO: Option<f64> = Some(0.0);
+
+/// Items of the `mode` enumeration (value = position + 1).
+pub const MODE_ITEMS: &[(&str, &str)] = &[
+    ("fault_free", "G always: the fault-free QFT design"),
+    ("passive", "Gf always: passive fault-tolerant control"),
+    (
+        "scheduling",
+        "G until a fault is detected, then Gf: integrated fault detection and control",
+    ),
+];
+
+/// Items of the `latch_mode` enumeration.
+pub const LATCH_ITEMS: &[(&str, &str)] = &[
+    ("latch", "stay on Gf after the first detection"),
+    (
+        "memoryless",
+        "Eq. (3) as written: Gf exactly while the residual exceeds the threshold",
+    ),
+    (
+        "hysteresis",
+        "back to G after the residual stayed at or below the threshold for dwell_time",
+    ),
+];
+
+/// Items of the `threshold_source` enumeration.
+pub const SOURCE_ITEMS: &[(&str, &str)] = &[
+    (
+        "computed",
+        "worst-case fault-free output over the plant set, computed at initialization",
+    ),
+    (
+        "tabulated",
+        "time,threshold pairs from resources/threshold.csv in place of the computed envelope",
+    ),
+];
+
+macro_rules! variables {
+    ($( $id:ident => $name:literal, $caus:ident, $var:ident, $kind:expr, $desc:literal; )*) => {
+        /// Value references, in table order.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        #[repr(u32)]
+        pub enum Vr { $($id),* }
+
+        /// The variable table; `VARIABLES[i].vr == i`.
+        pub static VARIABLES: &[Var] = &[ $( Var {
+            name: $name,
+            vr: Vr::$id as u32,
+            causality: Causality::$caus,
+            variability: Variability::$var,
+            kind: $kind,
+            description: $desc,
+        } ),* ];
+    };
+}
+
+variables! {
+    U => "u", Output, Continuous, real(0.0, V, None),
+        "Control voltage to the piezo actuator (limited to u_max when u_max > 0)";
+    FaultDetected => "fault_detected", Output, Discrete, Kind::Boolean { start: false },
+        "Detector state at the current communication point";
+    ActiveController => "active_controller", Output, Discrete,
+        Kind::Integer { start: 0, min: Some(0), max: Some(1) },
+        "Controller in use: 0 = G (fault-free design), 1 = Gf (fault-tolerant design)";
+    Threshold => "threshold", Output, Continuous, real(0.0, M, None),
+        "Detection threshold max(tolerance, margin * y_max, floor) at the current time";
+    Residual => "residual", Output, Continuous, real(0.0, M, None),
+        "|ym|, compared with the threshold";
+    DetectionTime => "detection_time", Output, Discrete, real(-1.0, S, None),
+        "Communication point of the first detection; -1 until then";
+    Ym => "ym", Input, Continuous, real(0.0, M, None),
+        "Measured tip displacement (connect to the plant's ym)";
+    R => "r", Input, Continuous, real(0.0, M, None),
+        "Reference tip displacement; the error is e = r - ym";
+    Mode => "mode", Parameter, Fixed,
+        Kind::Enumeration { type_name: "Mode", items: MODE_ITEMS, start: 3 },
+        "Which controller runs: fault_free (G), passive (Gf) or scheduling (G, then Gf on detection)";
+    GainNominal => "gain_nominal", Parameter, Fixed, real(13.5, None, ZERO),
+        "Gain of G, Eq. (8)";
+    GainFaulty => "gain_faulty", Parameter, Fixed, real(83.0, None, ZERO),
+        "Gain of Gf, Eq. (9)";
+    Zero1W => "zero1_w", Parameter, Fixed, real(27.89, RAD_S, ZERO),
+        "Natural frequency of the first complex zero pair";
+    Zero1Zeta => "zero1_zeta", Parameter, Fixed, real(0.1992, None, ZERO),
+        "Damping of the first complex zero pair";
+    Zero2W => "zero2_w", Parameter, Fixed, real(233.5, RAD_S, ZERO),
+        "Natural frequency of the second complex zero pair";
+    Zero2Zeta => "zero2_zeta", Parameter, Fixed, real(0.189, None, ZERO),
+        "Damping of the second complex zero pair";
+    Pole1W => "pole1_w", Parameter, Fixed, real(188.0, RAD_S, ZERO),
+        "Natural frequency of the first complex pole pair";
+    Pole1Zeta => "pole1_zeta", Parameter, Fixed, real(0.3126, None, ZERO),
+        "Damping of the first complex pole pair";
+    Pole2W => "pole2_w", Parameter, Fixed, real(3490.0, RAD_S, ZERO),
+        "Natural frequency of the second complex pole pair";
+    Pole2Zeta => "pole2_zeta", Parameter, Fixed, real(0.6715, None, ZERO),
+        "Damping of the second complex pole pair";
+    Integrator => "integrator", Parameter, Fixed, Kind::Boolean { start: true },
+        "Include the factor 1/s in G and Gf (the reading of Eq. (8)/(9) that meets spec (7))";
+    UMax => "u_max", Parameter, Fixed, real(0.0, V, ZERO),
+        "Actuator voltage limit with anti-windup; 0 = no limit (the paper)";
+    LatchMode => "latch_mode", Parameter, Fixed,
+        Kind::Enumeration { type_name: "LatchMode", items: LATCH_ITEMS, start: 1 },
+        "What the detector does after a detection";
+    DwellTime => "dwell_time", Parameter, Fixed, real(0.5, S, ZERO),
+        "Hysteresis: time the residual must stay at or below the threshold before release";
+    ThresholdSource => "threshold_source", Parameter, Fixed,
+        Kind::Enumeration { type_name: "ThresholdSource", items: SOURCE_ITEMS, start: 1 },
+        "Where y_max(t) comes from";
+    BdPole => "bd_pole", Parameter, Fixed, real(2.5, RAD_S, ZERO),
+        "Pole a of the disturbance tolerance Bd(s) = s/(s + a), Eq. (7)";
+    DisturbanceAmplitude => "disturbance_amplitude", Parameter, Fixed, real(0.1, M, None),
+        "Expected output-disturbance step amplitude";
+    DisturbanceTime => "disturbance_time", Parameter, Fixed, real(0.5, S, None),
+        "Expected output-disturbance step time";
+    Margin => "margin", Parameter, Fixed, real(1.0, None, ZERO),
+        "Safety factor on the worst-case fault-free output y_max";
+    ThresholdFloor => "threshold_floor", Parameter, Fixed, real(2e-4, M, ZERO),
+        "Lowest threshold: guards against noise, round-off and plants between the samples";
+    EnvelopeStep => "envelope_step", Parameter, Fixed, real(1e-3, S, ZERO),
+        "Time grid of the computed y_max envelope";
+    EnvelopeHorizon => "envelope_horizon", Parameter, Fixed, real(10.0, S, ZERO),
+        "Envelope length after the disturbance when the experiment has no stop time";
+    NRandom => "n_random", Parameter, Fixed, Kind::Integer { start: 128, min: Some(0), max: None },
+        "Seeded random plants added to the 128 vertex plants of the envelope";
+    Seed => "seed", Parameter, Fixed, Kind::Integer { start: 1, min: Some(0), max: None },
+        "Seed of the random plants";
+    PlantKMin => "plant_k_min", Parameter, Fixed, real(0.2, None, ZERO),
+        "Plant set, Eq. (5): lower bound of the gain k";
+    PlantKMax => "plant_k_max", Parameter, Fixed, real(0.8, None, ZERO),
+        "Plant set: upper bound of k";
+    PlantW1Min => "plant_w1_min", Parameter, Fixed, real(30.0, RAD_S, ZERO),
+        "Plant set: lower bound of the first mode's frequency w1";
+    PlantW1Max => "plant_w1_max", Parameter, Fixed, real(36.0, RAD_S, ZERO),
+        "Plant set: upper bound of w1";
+    PlantW2Min => "plant_w2_min", Parameter, Fixed, real(121.6, RAD_S, ZERO),
+        "Plant set: lower bound of the second mode's frequency w2";
+    PlantW2Max => "plant_w2_max", Parameter, Fixed, real(122.7, RAD_S, ZERO),
+        "Plant set: upper bound of w2";
+    PlantW3Min => "plant_w3_min", Parameter, Fixed, real(71.5, RAD_S, ZERO),
+        "Plant set: lower bound of the zero frequency w3";
+    PlantW3Max => "plant_w3_max", Parameter, Fixed, real(80.0, RAD_S, ZERO),
+        "Plant set: upper bound of w3";
+    PlantZeta1Min => "plant_zeta1_min", Parameter, Fixed, real(0.03, None, ZERO),
+        "Plant set: lower bound of the first mode's damping";
+    PlantZeta1Max => "plant_zeta1_max", Parameter, Fixed, real(0.044, None, ZERO),
+        "Plant set: upper bound of the first mode's damping";
+    PlantZeta2Min => "plant_zeta2_min", Parameter, Fixed, real(0.09, None, ZERO),
+        "Plant set: lower bound of the second mode's damping";
+    PlantZeta2Max => "plant_zeta2_max", Parameter, Fixed, real(0.11, None, ZERO),
+        "Plant set: upper bound of the second mode's damping";
+    PlantZeta3Min => "plant_zeta3_min", Parameter, Fixed, real(0.05, None, ZERO),
+        "Plant set: lower bound of the zero damping";
+    PlantZeta3Max => "plant_zeta3_max", Parameter, Fixed, real(0.059, None, ZERO),
+        "Plant set: upper bound of the zero damping";
+}
+
+/// Identity and variables of the SchedulingQFT FMU.
+pub static INFO: ModelInfo = ModelInfo {
+    model_name: "SchedulingQFT",
+    model_identifier: "SchedulingQFT",
+    description: "Scheduling QFT controller with integrated fault detection \
+                  (Jeyasenthil, Lee, Choi 2019): G, Gf and bumpless switching on Eq. (3)",
+    author: "fmu-controller",
+    version: env!("CARGO_PKG_VERSION"),
+    variables: VARIABLES,
+    default_experiment: DefaultExperiment {
+        start_time: 0.0,
+        stop_time: 10.0,
+        tolerance: 1e-6,
+        step_size: 1e-4,
+    },
+    can_handle_variable_communication_step_size: true,
+};

@@ -1,0 +1,718 @@
+//! The C side: every FMI 2.0 Co-Simulation function, generic over the model.
+//!
+//! Each entry converts its C arguments, rejects null and inconsistent ones, runs
+//! the instance method inside `catch_unwind` (a panic must never cross into the
+//! host simulator) and returns an `fmi2Status`. [`export_fmu!`](crate::export_fmu)
+//! instantiates these for one model under the standard's symbol names.
+
+// Raw dereferences inside the closures passed to `with` keep their own
+// `unsafe` blocks and SAFETY notes, though the enclosing call is unsafe too.
+#![allow(unused_unsafe)]
+
+use std::ffi::{c_char, c_void};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use fmi_sys::fmi2 as sys;
+
+use crate::instance::{allowed, c_message, c_str, FsmState, Instance, LogSink, Status, TypeClass};
+use crate::model::Model;
+
+pub use sys::{
+    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Integer,
+    fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
+};
+
+/// Marks a live instance; cleared on free so a stale pointer is refused.
+const MAGIC: u64 = 0x464d_4932_4353_2131;
+
+struct Handle<M: Model> {
+    magic: u64,
+    inner: Instance<M>,
+}
+
+const OK: fmi2Status = sys::fmi2Status_fmi2OK;
+const ERROR: fmi2Status = sys::fmi2Status_fmi2Error;
+const FATAL: fmi2Status = sys::fmi2Status_fmi2Fatal;
+
+fn status(s: Status) -> fmi2Status {
+    s as fmi2Status
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_owned()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "panic".to_owned()
+    }
+}
+
+/// Runs `f` on the instance behind `c`, or refuses: null or stale pointer, or an
+/// instance already in the fatal state. A panic in `f` is caught, logged, and
+/// leaves the instance fatal.
+///
+/// # Safety
+/// `c` must be null or a component returned by [`instantiate`] for the same `M`.
+#[inline]
+unsafe fn with<M: Model>(
+    c: fmi2Component,
+    function: &str,
+    f: impl FnOnce(&mut Instance<M>) -> Status,
+) -> fmi2Status {
+    if c.is_null() {
+        return ERROR;
+    }
+    // SAFETY: the caller passes a pointer from `instantiate`; the magic check
+    // refuses one that was freed through `free_instance`.
+    let handle = unsafe { &mut *(c as *mut Handle<M>) };
+    if handle.magic != MAGIC {
+        return ERROR;
+    }
+    if handle.inner.state() == FsmState::Fatal {
+        return handle.inner.error(function, "the instance is in the fatal state") as fmi2Status;
+    }
+    match catch_unwind(AssertUnwindSafe(|| f(&mut handle.inner))) {
+        Ok(s) => status(s),
+        Err(payload) => {
+            let message = panic_message(payload.as_ref());
+            // Logging itself must not unwind into C either.
+            let _ = catch_unwind(AssertUnwindSafe(|| handle.inner.mark_fatal(function, &message)));
+            FATAL
+        }
+    }
+}
+
+/// Slices from C array arguments; `None` when a pointer is null but `n > 0`.
+///
+/// # Safety
+/// Non-null pointers must point to `n` valid elements.
+unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if ptr.is_null() {
+        None
+    } else {
+        // SAFETY: the caller guarantees `n` valid elements.
+        Some(unsafe { std::slice::from_raw_parts(ptr, n) })
+    }
+}
+
+/// # Safety
+/// Non-null pointers must point to `n` valid, writable elements.
+unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if ptr.is_null() {
+        None
+    } else {
+        // SAFETY: the caller guarantees `n` valid elements.
+        Some(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+    }
+}
+
+pub fn get_types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+pub fn get_version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// Builds the log sink that forwards messages to the importer's variadic logger
+/// through a `"%s"` format, so a message is never read as a format string.
+fn log_sink(functions: &fmi2CallbackFunctions, name: &str) -> Option<LogSink> {
+    let logger = functions.logger?;
+    let env = functions.componentEnvironment as usize;
+    let name = c_message(name);
+    Some(Box::new(move |status: Status, category: &str, message: &str| {
+        let category = c_message(category);
+        let message = c_message(message);
+        // SAFETY: the importer gave this logger and environment for the
+        // instance's lifetime; all strings are NUL-terminated.
+        unsafe {
+            logger(
+                env as *mut c_void,
+                name.as_ptr(),
+                status as fmi2Status,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            )
+        }
+    }))
+}
+
+/// # Safety
+/// Arguments as for `fmi2Instantiate`.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate<M: Model>(
+    guid: &'static str,
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: the importer passes null or a valid callback struct.
+        let functions = unsafe { functions.as_ref() }?;
+        // SAFETY: null or NUL-terminated strings, per the standard.
+        let name = unsafe { c_str(instance_name) }.unwrap_or("");
+        let sink = log_sink(functions, name);
+        let refuse = |message: String| {
+            if let Some(sink) = &sink {
+                sink(Status::Error, "logStatusError", &format!("fmi2Instantiate: {message}"));
+            }
+        };
+        if instance_name.is_null() || name.is_empty() {
+            refuse("instanceName is null or empty".into());
+            return None;
+        }
+        if fmu_type != sys::fmi2Type_fmi2CoSimulation {
+            refuse(format!(
+                "fmuType {fmu_type}: {} supports Co-Simulation only",
+                M::info().model_identifier
+            ));
+            return None;
+        }
+        // SAFETY: as above.
+        match unsafe { c_str(fmu_guid) } {
+            Some(g) if g == guid => {}
+            other => {
+                refuse(format!(
+                    "GUID {} does not match this binary's {guid}",
+                    other.unwrap_or("(null)")
+                ));
+                return None;
+            }
+        }
+        // SAFETY: as above.
+        let resources = unsafe { c_str(resource_location) };
+        let instance = Instance::<M>::new(name, guid, resources, sink, logging_on != 0);
+        let handle = Box::new(Handle {
+            magic: MAGIC,
+            inner: instance,
+        });
+        Some(Box::into_raw(handle) as fmi2Component)
+    }));
+    match result {
+        Ok(Some(c)) => c,
+        _ => std::ptr::null_mut(),
+    }
+}
+
+/// # Safety
+/// `c` must be null or a live component of model `M`.
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: see `with`.
+        let handle = unsafe { &mut *(c as *mut Handle<M>) };
+        if handle.magic != MAGIC {
+            return;
+        }
+        handle.magic = 0;
+        // SAFETY: the pointer came from `Box::into_raw` in `instantiate`.
+        drop(unsafe { Box::from_raw(c as *mut Handle<M>) });
+    }));
+}
+
+/// # Safety
+/// Arguments as for `fmi2SetDebugLogging`.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    const F: &str = "fmi2SetDebugLogging";
+    // SAFETY: `n` category pointers per the standard.
+    let cats = unsafe { slice(categories, n) };
+    unsafe {
+        with::<M>(c, F, |inst| {
+            let Some(cats) = cats else {
+                return inst.error(F, "categories is null but nCategories > 0");
+            };
+            let mut names = Vec::with_capacity(cats.len());
+            for &p in cats {
+                // SAFETY: each category is null or NUL-terminated.
+                match unsafe { c_str(p) } {
+                    Some(s) => names.push(s),
+                    None => return inst.error(F, "a category is null or not UTF-8"),
+                }
+            }
+            inst.set_debug_logging(logging_on != 0, &names)
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    _tolerance_defined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    let stop = (stop_time_defined != 0).then_some(stop_time);
+    unsafe {
+        with::<M>(c, "fmi2SetupExperiment", |i| {
+            i.setup_experiment(start_time, stop)
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        with::<M>(c, "fmi2EnterInitializationMode", |i| {
+            i.enter_initialization_mode()
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        with::<M>(c, "fmi2ExitInitializationMode", |i| {
+            i.exit_initialization_mode()
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { with::<M>(c, "fmi2Terminate", |i| i.terminate()) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { with::<M>(c, "fmi2Reset", |i| i.reset()) }
+}
+
+/// Shared body of the typed getters.
+///
+/// # Safety
+/// `vr` and `value` must point to `n` elements (or be null with `n == 0`).
+#[inline]
+unsafe fn get_values<M: Model, T>(
+    c: fmi2Component,
+    function: &'static str,
+    class: TypeClass,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut T,
+    convert: impl Fn(f64) -> T,
+) -> fmi2Status {
+    // SAFETY: per the function's contract.
+    let (vrs, out) = unsafe { (slice(vr, n), slice_mut(value, n)) };
+    unsafe {
+        with::<M>(c, function, |inst| match (vrs, out) {
+            (Some(vrs), Some(out)) => inst.get(function, class, vrs, |i, v| out[i] = convert(v)),
+            _ => inst.error(function, "vr or value is null but nvr > 0"),
+        })
+    }
+}
+
+/// Shared body of the typed setters.
+///
+/// # Safety
+/// As for [`get_values`].
+#[inline]
+unsafe fn set_values<M: Model, T: Copy>(
+    c: fmi2Component,
+    function: &'static str,
+    class: TypeClass,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const T,
+    convert: impl Fn(T) -> f64,
+) -> fmi2Status {
+    // SAFETY: per the function's contract.
+    let (vrs, vals) = unsafe { (slice(vr, n), slice(value, n)) };
+    unsafe {
+        with::<M>(c, function, |inst| match (vrs, vals) {
+            (Some(vrs), Some(vals)) => inst.set(function, class, vrs, |i| convert(vals[i])),
+            _ => inst.error(function, "vr or value is null but nvr > 0"),
+        })
+    }
+}
+
+/// # Safety
+/// As for [`get_values`].
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    unsafe { get_values::<M, _>(c, "fmi2GetReal", TypeClass::Real, vr, n, value, |v| v) }
+}
+
+/// # Safety
+/// As for [`get_values`].
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    unsafe {
+        get_values::<M, _>(c, "fmi2GetInteger", TypeClass::Integer, vr, n, value, |v| {
+            v as fmi2Integer
+        })
+    }
+}
+
+/// # Safety
+/// As for [`get_values`].
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    unsafe {
+        get_values::<M, _>(c, "fmi2GetBoolean", TypeClass::Boolean, vr, n, value, |v| {
+            fmi2Boolean::from(v != 0.0)
+        })
+    }
+}
+
+/// # Safety
+/// As for [`get_values`].
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    unsafe { set_values::<M, _>(c, "fmi2SetReal", TypeClass::Real, vr, n, value, |v| v) }
+}
+
+/// # Safety
+/// As for [`get_values`].
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    unsafe {
+        set_values::<M, _>(c, "fmi2SetInteger", TypeClass::Integer, vr, n, value, f64::from)
+    }
+}
+
+/// # Safety
+/// As for [`get_values`].
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    unsafe {
+        set_values::<M, _>(c, "fmi2SetBoolean", TypeClass::Boolean, vr, n, value, |v| {
+            f64::from(u8::from(v != 0))
+        })
+    }
+}
+
+/// These models have no String variables: any value reference is unknown.
+///
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn no_strings<M: Model>(c: fmi2Component, function: &'static str, n: usize) -> fmi2Status {
+    unsafe {
+        with::<M>(c, function, |inst| {
+            if let Err(s) = inst.check_state(function, allowed::GET) {
+                if function == "fmi2GetString" {
+                    return s;
+                }
+            }
+            if n == 0 {
+                Status::Ok
+            } else {
+                inst.error(function, "unknown value reference: the model has no String variables")
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `state` must be null or writable.
+pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2GetFMUstate";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if state.is_null() {
+                return inst.error(F, "FMUstate is null");
+            }
+            // SAFETY: checked non-null; the importer owns the slot.
+            let slot = unsafe { &mut *state };
+            match inst.get_fmu_state(*slot as usize) {
+                Ok(p) => {
+                    *slot = p as fmi2FMUstate;
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`]; the state is checked against the instance's own.
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    unsafe { with::<M>(c, "fmi2SetFMUstate", |i| i.set_fmu_state(state as usize)) }
+}
+
+/// # Safety
+/// `state` must be null or readable and writable.
+pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2FreeFMUstate";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if state.is_null() {
+                return Status::Ok;
+            }
+            // SAFETY: checked non-null.
+            let slot = unsafe { &mut *state };
+            let s = inst.free_fmu_state(*slot as usize);
+            if s == Status::Ok {
+                *slot = std::ptr::null_mut();
+            }
+            s
+        })
+    }
+}
+
+/// # Safety
+/// `size` must be null or writable.
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    const F: &str = "fmi2SerializedFMUstateSize";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if size.is_null() {
+                return inst.error(F, "size is null");
+            }
+            match inst.serialize_fmu_state(F, state as usize) {
+                Ok(bytes) => {
+                    // SAFETY: checked non-null.
+                    unsafe { *size = bytes.len() };
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `bytes` must be null or point to `size` writable bytes.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    const F: &str = "fmi2SerializeFMUstate";
+    // SAFETY: per the contract.
+    let out = unsafe { slice_mut(bytes as *mut u8, size) };
+    unsafe {
+        with::<M>(c, F, |inst| {
+            let Some(out) = out else {
+                return inst.error(F, "serializedState is null");
+            };
+            match inst.serialize_fmu_state(F, state as usize) {
+                Ok(data) if data.len() == out.len() => {
+                    out.copy_from_slice(&data);
+                    Status::Ok
+                }
+                Ok(data) => inst.error(
+                    F,
+                    &format!(
+                        "size {} differs from fmi2SerializedFMUstateSize's {}",
+                        out.len(),
+                        data.len()
+                    ),
+                ),
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `bytes` must be null or point to `size` bytes; `state` null or writable.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    // SAFETY: per the contract.
+    let data = unsafe { slice(bytes as *const u8, size) };
+    unsafe {
+        with::<M>(c, F, |inst| {
+            let Some(data) = data else {
+                return inst.error(F, "serializedState is null");
+            };
+            if state.is_null() {
+                return inst.error(F, "FMUstate is null");
+            }
+            // SAFETY: checked non-null.
+            let slot = unsafe { &mut *state };
+            match inst.deserialize_fmu_state(data, *slot as usize) {
+                Ok(p) => {
+                    *slot = p as fmi2FMUstate;
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// A function this FMU does not support (its capability flag is false): it
+/// returns `fmi2Error` with a log message, in every state it could be called in.
+///
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &'static str) -> fmi2Status {
+    unsafe {
+        with::<M>(c, function, |inst| {
+            inst.error(function, "not supported by this FMU (see its capability flags)")
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    current: fmi2Real,
+    step: fmi2Real,
+    _no_set_prior: fmi2Boolean,
+) -> fmi2Status {
+    unsafe { with::<M>(c, "fmi2DoStep", |i| i.do_step(current, step)) }
+}
+
+/// # Safety
+/// `value` must be null or writable.
+pub unsafe fn get_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    const F: &str = "fmi2GetStatus";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if value.is_null() {
+                return inst.error(F, "value is null");
+            }
+            if kind != sys::fmi2StatusKind_fmi2DoStepStatus {
+                return inst.error(F, &format!("status kind {kind} is not provided (only fmi2DoStepStatus)"));
+            }
+            match inst.do_step_status() {
+                Ok(s) => {
+                    // SAFETY: checked non-null.
+                    unsafe { *value = status(s) };
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `value` must be null or writable.
+pub unsafe fn get_real_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2GetRealStatus";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if value.is_null() {
+                return inst.error(F, "value is null");
+            }
+            if kind != sys::fmi2StatusKind_fmi2LastSuccessfulTime {
+                return inst.error(F, &format!("status kind {kind} is not provided (only fmi2LastSuccessfulTime)"));
+            }
+            match inst.last_successful_time() {
+                Ok(t) => {
+                    // SAFETY: checked non-null.
+                    unsafe { *value = t };
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `value` must be null or writable.
+pub unsafe fn get_boolean_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    const F: &str = "fmi2GetBooleanStatus";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if value.is_null() {
+                return inst.error(F, "value is null");
+            }
+            if kind != sys::fmi2StatusKind_fmi2Terminated {
+                return inst.error(F, &format!("status kind {kind} is not provided (only fmi2Terminated)"));
+            }
+            match inst.terminated_status() {
+                Ok(t) => {
+                    // SAFETY: checked non-null.
+                    unsafe { *value = fmi2Boolean::from(t) };
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// Status kinds this FMU does not report through a typed getter.
+///
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn status_not_provided<M: Model>(c: fmi2Component, function: &'static str) -> fmi2Status {
+    unsafe {
+        with::<M>(c, function, |inst| {
+            inst.error(function, "no status of this type is provided (synchronous FMU)")
+        })
+    }
+}
+
+/// `fmi2OK` for the tests that drive the ABI from Rust.
+pub const STATUS_OK: fmi2Status = OK;
+/// `fmi2Error`.
+pub const STATUS_ERROR: fmi2Status = ERROR;
+/// `fmi2Fatal`.
+pub const STATUS_FATAL: fmi2Status = FATAL;

@@ -1,0 +1,847 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine around a [`Model`].
+//!
+//! Everything here is safe Rust; `abi.rs` turns C arguments into calls on
+//! [`Instance`] and statuses back into C.
+
+use std::collections::HashSet;
+use std::ffi::{CStr, CString};
+use std::path::PathBuf;
+
+use crate::model::{Causality, Context, Kind, LogCategory, Model, Values, Var, Variability};
+
+/// FMI 2.0 status codes, in the order of `fmi2Status`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+/// The states of the FMI 2.0 Co-Simulation state machine that a synchronous FMU
+/// can be in (`stepInProgress`/`stepCanceled` never arise: `fmi2DoStep` returns
+/// only once the step is done).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FsmState {
+    Instantiated = 1,
+    InitializationMode = 2,
+    StepComplete = 4,
+    StepFailed = 8,
+    Terminated = 16,
+    Error = 32,
+    Fatal = 64,
+}
+
+/// A set of [`FsmState`]s, as a bit mask.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct States(u8);
+
+impl States {
+    pub const fn of(states: &[FsmState]) -> Self {
+        let mut bits = 0u8;
+        let mut i = 0;
+        while i < states.len() {
+            bits |= states[i] as u8;
+            i += 1;
+        }
+        States(bits)
+    }
+    pub const fn contains(self, s: FsmState) -> bool {
+        self.0 & (s as u8) != 0
+    }
+}
+
+use FsmState as S;
+
+/// Where each FMI 2.0 CS function may be called (FMI 2.0 standard, section 4.2.4,
+/// state machine of a Co-Simulation slave). One table, checked on every call.
+pub mod allowed {
+    use super::{States, S};
+    const AFTER_INIT_START: States = States::of(&[
+        S::InitializationMode,
+        S::StepComplete,
+        S::StepFailed,
+        S::Terminated,
+        S::Error,
+    ]);
+    const ALL_BUT_FATAL: States = States::of(&[
+        S::Instantiated,
+        S::InitializationMode,
+        S::StepComplete,
+        S::StepFailed,
+        S::Terminated,
+        S::Error,
+    ]);
+    pub const SET_DEBUG_LOGGING: States = ALL_BUT_FATAL;
+    pub const SETUP_EXPERIMENT: States = States::of(&[S::Instantiated]);
+    pub const ENTER_INITIALIZATION_MODE: States = States::of(&[S::Instantiated]);
+    pub const EXIT_INITIALIZATION_MODE: States = States::of(&[S::InitializationMode]);
+    pub const TERMINATE: States = States::of(&[S::StepComplete, S::StepFailed]);
+    pub const RESET: States = ALL_BUT_FATAL;
+    pub const GET: States = AFTER_INIT_START;
+    pub const SET: States = States::of(&[S::Instantiated, S::InitializationMode, S::StepComplete]);
+    pub const FMU_STATE: States = ALL_BUT_FATAL;
+    pub const DIRECTIONAL_DERIVATIVE: States = AFTER_INIT_START;
+    pub const SET_INPUT_DERIVATIVES: States =
+        States::of(&[S::Instantiated, S::InitializationMode, S::StepComplete]);
+    pub const GET_OUTPUT_DERIVATIVES: States =
+        States::of(&[S::StepComplete, S::StepFailed, S::Terminated, S::Error]);
+    pub const DO_STEP: States = States::of(&[S::StepComplete]);
+    pub const CANCEL_STEP: States = States::of(&[]);
+    pub const GET_STATUS: States = States::of(&[S::StepComplete, S::StepFailed, S::Terminated]);
+}
+
+/// The importer's logger and environment pointer, opaque to the model.
+pub type LogSink = Box<dyn Fn(Status, &str, &str) + Send>;
+
+/// A snapshot of an instance for `fmi2GetFMUstate`/`fmi2SetFMUstate`.
+#[derive(Clone)]
+pub struct Snapshot<M: Model> {
+    model: M,
+    values: Values,
+    time: f64,
+    state: FsmState,
+    initialized: bool,
+    outputs_stale: bool,
+}
+
+/// Serialized form of a [`Snapshot`] (postcard), tagged with the GUID so that a
+/// state from another model is refused.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SerializedSnapshot {
+    guid: String,
+    values: Vec<f64>,
+    time: f64,
+    state: u8,
+    initialized: bool,
+    model_state: Vec<f64>,
+}
+
+/// Whether a log category is enabled, per FMI log category name.
+#[derive(Clone, Copy, Debug)]
+struct Categories {
+    events: bool,
+    warning: bool,
+    error: bool,
+    all: bool,
+}
+
+/// The log categories this crate declares in every modelDescription.
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+    ("logEvents", "Events: initialization, detections, state changes"),
+    ("logStatusWarning", "Messages of calls returning fmi2Warning"),
+    ("logStatusError", "Messages of calls returning fmi2Error or fmi2Fatal"),
+    ("logAll", "Every call"),
+];
+
+/// An instance of model `M` behind the C ABI.
+pub struct Instance<M: Model> {
+    name: String,
+    guid: &'static str,
+    log_sink: Option<LogSink>,
+    categories: Categories,
+    state: FsmState,
+    model: M,
+    values: Values,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    resource_dir: Option<PathBuf>,
+    last_successful_time: f64,
+    initialized: bool,
+    outputs_stale: bool,
+    /// Addresses of the FMU states this instance handed out and not yet freed.
+    live_states: HashSet<usize>,
+}
+
+/// Relative tolerance on `currentCommunicationPoint` against the instance's time.
+const TIME_TOLERANCE: f64 = 1e-9;
+
+impl<M: Model> Instance<M> {
+    pub fn new(
+        name: &str,
+        guid: &'static str,
+        resource_location: Option<&str>,
+        log_sink: Option<LogSink>,
+        logging_on: bool,
+    ) -> Self {
+        let info = M::info();
+        Instance {
+            name: name.to_owned(),
+            guid,
+            log_sink,
+            categories: Categories {
+                events: logging_on,
+                warning: true,
+                error: true,
+                all: logging_on,
+            },
+            state: S::Instantiated,
+            model: M::new(),
+            values: Values::start(info.variables),
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            resource_dir: resource_location.and_then(resource_dir_from_uri),
+            last_successful_time: 0.0,
+            initialized: false,
+            outputs_stale: false,
+            live_states: HashSet::new(),
+        }
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn state(&self) -> FsmState {
+        self.state
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn values(&self) -> &Values {
+        &self.values
+    }
+
+    /// Sends a message to the importer if its category is enabled.
+    pub fn log(&self, status: Status, category: LogCategory, message: &str) {
+        let enabled = match category {
+            LogCategory::Events => self.categories.events,
+            LogCategory::StatusWarning => self.categories.warning,
+            LogCategory::StatusError => self.categories.error,
+            LogCategory::All => self.categories.all,
+        };
+        if enabled {
+            if let Some(sink) = &self.log_sink {
+                sink(status, category_name(category), message);
+            }
+        }
+    }
+
+    /// Logs an error under `logStatusError` and returns `Status::Error`.
+    pub fn error(&self, function: &str, message: &str) -> Status {
+        self.log(
+            Status::Error,
+            LogCategory::StatusError,
+            &format!("{function}: {message}"),
+        );
+        Status::Error
+    }
+
+    /// Checks that `function` may be called in the current state.
+    #[inline]
+    pub fn check_state(&self, function: &str, allowed: States) -> Result<(), Status> {
+        if allowed.contains(self.state) {
+            Ok(())
+        } else {
+            Err(self.error(
+                function,
+                &format!("not allowed in state {:?}", self.state),
+            ))
+        }
+    }
+
+    /// Puts the instance in the fatal state after a panic; it refuses all calls
+    /// but `fmi2FreeInstance` from then on.
+    pub fn mark_fatal(&mut self, function: &str, message: &str) {
+        self.state = S::Fatal;
+        self.log(
+            Status::Fatal,
+            LogCategory::StatusError,
+            &format!("{function}: internal error: {message}; the instance can only be freed"),
+        );
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        if let Err(s) = self.check_state("fmi2SetDebugLogging", allowed::SET_DEBUG_LOGGING) {
+            return s;
+        }
+        if categories.is_empty() {
+            self.categories = Categories {
+                events: on,
+                warning: on,
+                error: on,
+                all: on,
+            };
+            return Status::Ok;
+        }
+        for c in categories {
+            match *c {
+                "logEvents" => self.categories.events = on,
+                "logStatusWarning" => self.categories.warning = on,
+                "logStatusError" => self.categories.error = on,
+                "logAll" => self.categories.all = on,
+                other => {
+                    return self.error(
+                        "fmi2SetDebugLogging",
+                        &format!("unknown log category \"{other}\""),
+                    )
+                }
+            }
+        }
+        Status::Ok
+    }
+
+    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Status {
+        const F: &str = "fmi2SetupExperiment";
+        if let Err(s) = self.check_state(F, allowed::SETUP_EXPERIMENT) {
+            return s;
+        }
+        if !start_time.is_finite() {
+            return self.error(F, &format!("startTime {start_time} is not finite"));
+        }
+        if let Some(stop) = stop_time {
+            if !stop.is_finite() || stop < start_time {
+                return self.error(
+                    F,
+                    &format!("stopTime {stop} is not a finite time after startTime {start_time}"),
+                );
+            }
+        }
+        self.start_time = start_time;
+        self.stop_time = stop_time;
+        self.time = start_time;
+        self.last_successful_time = start_time;
+        Status::Ok
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.check_state(
+            "fmi2EnterInitializationMode",
+            allowed::ENTER_INITIALIZATION_MODE,
+        ) {
+            return s;
+        }
+        self.state = S::InitializationMode;
+        Status::Ok
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        const F: &str = "fmi2ExitInitializationMode";
+        if let Err(s) = self.check_state(F, allowed::EXIT_INITIALIZATION_MODE) {
+            return s;
+        }
+        match self.run_initialize() {
+            Ok(()) => {
+                self.state = S::StepComplete;
+                self.initialized = true;
+                self.outputs_stale = false;
+                self.log(
+                    Status::Ok,
+                    LogCategory::Events,
+                    &format!("initialized at t = {}", self.time),
+                );
+                Status::Ok
+            }
+            Err(message) => self.error(F, &message),
+        }
+    }
+
+    fn run_initialize(&mut self) -> Result<(), String> {
+        let log = |category: LogCategory, message: &str| {
+            self.log(Status::Ok, category, message);
+        };
+        let ctx = Context {
+            resource_dir: self.resource_dir.clone(),
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            log: &log,
+        };
+        let mut model = M::new();
+        let mut values = self.values.clone();
+        model.initialize(&mut values, &ctx)?;
+        self.model = model;
+        self.values = values;
+        Ok(())
+    }
+
+    pub fn terminate(&mut self) -> Status {
+        if let Err(s) = self.check_state("fmi2Terminate", allowed::TERMINATE) {
+            return s;
+        }
+        self.state = S::Terminated;
+        Status::Ok
+    }
+
+    pub fn reset(&mut self) -> Status {
+        if let Err(s) = self.check_state("fmi2Reset", allowed::RESET) {
+            return s;
+        }
+        let info = M::info();
+        self.model = M::new();
+        self.values = Values::start(info.variables);
+        self.state = S::Instantiated;
+        self.time = 0.0;
+        self.start_time = 0.0;
+        self.stop_time = None;
+        self.last_successful_time = 0.0;
+        self.initialized = false;
+        self.outputs_stale = false;
+        Status::Ok
+    }
+
+    /// Looks up a variable by value reference and checks its type.
+    #[inline]
+    fn var(&self, function: &str, vr: u32, expected: TypeClass) -> Result<&'static Var, Status> {
+        let vars = M::info().variables;
+        match vars.get(vr as usize) {
+            Some(var) if TypeClass::of(&var.kind) == expected => Ok(var),
+            Some(var) => Err(self.error(
+                function,
+                &format!(
+                    "value reference {vr} is \"{}\", a {} variable, not {}",
+                    var.name,
+                    TypeClass::of(&var.kind).name(),
+                    expected.name()
+                ),
+            )),
+            None => Err(self.error(
+                function,
+                &format!("unknown value reference {vr} for a {} variable", expected.name()),
+            )),
+        }
+    }
+
+    #[inline]
+    fn refresh_outputs(&mut self) {
+        if self.outputs_stale {
+            self.model.update_outputs(&mut self.values, self.time);
+            self.outputs_stale = false;
+        }
+    }
+
+    /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: reads the slots of `vrs`.
+    #[inline]
+    pub fn get(
+        &mut self,
+        function: &str,
+        class: TypeClass,
+        vrs: &[u32],
+        mut write: impl FnMut(usize, f64),
+    ) -> Status {
+        if let Err(s) = self.check_state(function, allowed::GET) {
+            return s;
+        }
+        if self.initialized {
+            self.refresh_outputs();
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            if let Err(s) = self.var(function, vr, class) {
+                return s;
+            }
+            write(i, self.values.real(vr));
+        }
+        Status::Ok
+    }
+
+    /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean`: writes the slots of `vrs`
+    /// after checking that each may be set now and that its value is valid.
+    #[inline]
+    pub fn set(
+        &mut self,
+        function: &str,
+        class: TypeClass,
+        vrs: &[u32],
+        value: impl Fn(usize) -> f64,
+    ) -> Status {
+        if let Err(s) = self.check_state(function, allowed::SET) {
+            return s;
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            let var = match self.var(function, vr, class) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if let Err(why) = settable(var, self.state) {
+                return self.error(function, &format!("cannot set \"{}\": {why}", var.name));
+            }
+            let v = value(i);
+            if let Err(why) = check_value(var, v) {
+                return self.error(function, &format!("\"{}\" = {v}: {why}", var.name));
+            }
+            self.values.set(vr, v);
+        }
+        self.outputs_stale = true;
+        Status::Ok
+    }
+
+    pub fn do_step(&mut self, current: f64, step: f64) -> Status {
+        const F: &str = "fmi2DoStep";
+        if let Err(s) = self.check_state(F, allowed::DO_STEP) {
+            return s;
+        }
+        if !(step > 0.0 && step.is_finite()) {
+            return self.error(
+                F,
+                &format!("communicationStepSize {step} is not a positive finite number"),
+            );
+        }
+        let scale = self.time.abs().max(step).max(1.0);
+        if !current.is_finite() || (current - self.time).abs() > TIME_TOLERANCE * scale {
+            return self.error(
+                F,
+                &format!(
+                    "currentCommunicationPoint {current} does not match the FMU's time {}",
+                    self.time
+                ),
+            );
+        }
+        if let Some(stop) = self.stop_time {
+            if current + step > stop + TIME_TOLERANCE * scale {
+                return self.error(
+                    F,
+                    &format!("step to {} goes beyond stopTime {stop}", current + step),
+                );
+            }
+        }
+        self.refresh_outputs();
+        match self.model.do_step(&mut self.values, current, step) {
+            Ok(()) => {
+                self.time = current + step;
+                self.last_successful_time = self.time;
+                Status::Ok
+            }
+            Err(message) => {
+                self.state = S::Error;
+                self.error(F, &message)
+            }
+        }
+    }
+
+    pub fn last_successful_time(&self) -> Result<f64, Status> {
+        self.check_state("fmi2GetRealStatus", allowed::GET_STATUS)?;
+        Ok(self.last_successful_time)
+    }
+
+    pub fn do_step_status(&self) -> Result<Status, Status> {
+        self.check_state("fmi2GetStatus", allowed::GET_STATUS)?;
+        Ok(match self.state {
+            S::StepComplete | S::Terminated => Status::Ok,
+            _ => Status::Error,
+        })
+    }
+
+    pub fn terminated_status(&self) -> Result<bool, Status> {
+        self.check_state("fmi2GetBooleanStatus", allowed::GET_STATUS)?;
+        Ok(self.state == S::Terminated)
+    }
+
+    fn snapshot(&self) -> Snapshot<M> {
+        Snapshot {
+            model: self.model.clone(),
+            values: self.values.clone(),
+            time: self.time,
+            state: self.state,
+            initialized: self.initialized,
+            outputs_stale: self.outputs_stale,
+        }
+    }
+
+    /// `fmi2GetFMUstate`: a new state, or `existing` overwritten.
+    pub fn get_fmu_state(&mut self, existing: usize) -> Result<usize, Status> {
+        const F: &str = "fmi2GetFMUstate";
+        self.check_state(F, allowed::FMU_STATE)?;
+        let snap = self.snapshot();
+        if existing == 0 {
+            Ok(self.register(snap))
+        } else if self.live_states.contains(&existing) {
+            // SAFETY: `existing` is a live state this instance allocated with
+            // `register` and has not freed.
+            unsafe { *(existing as *mut Snapshot<M>) = snap };
+            Ok(existing)
+        } else {
+            Err(self.error(F, "the FMUstate passed in was not created by this instance"))
+        }
+    }
+
+    fn register(&mut self, snap: Snapshot<M>) -> usize {
+        let ptr = Box::into_raw(Box::new(snap)) as usize;
+        self.live_states.insert(ptr);
+        ptr
+    }
+
+    fn live_state(&self, function: &str, ptr: usize) -> Result<&Snapshot<M>, Status> {
+        if ptr != 0 && self.live_states.contains(&ptr) {
+            // SAFETY: as in `get_fmu_state`.
+            Ok(unsafe { &*(ptr as *const Snapshot<M>) })
+        } else {
+            Err(self.error(
+                function,
+                "the FMUstate is null, freed, or was not created by this instance",
+            ))
+        }
+    }
+
+    pub fn set_fmu_state(&mut self, ptr: usize) -> Status {
+        const F: &str = "fmi2SetFMUstate";
+        if let Err(s) = self.check_state(F, allowed::FMU_STATE) {
+            return s;
+        }
+        let snap = match self.live_state(F, ptr) {
+            Ok(s) => s.clone(),
+            Err(s) => return s,
+        };
+        self.model = snap.model;
+        self.values = snap.values;
+        self.time = snap.time;
+        self.state = snap.state;
+        self.initialized = snap.initialized;
+        self.outputs_stale = snap.outputs_stale;
+        Status::Ok
+    }
+
+    pub fn free_fmu_state(&mut self, ptr: usize) -> Status {
+        const F: &str = "fmi2FreeFMUstate";
+        if let Err(s) = self.check_state(F, allowed::FMU_STATE) {
+            return s;
+        }
+        if ptr == 0 {
+            return Status::Ok;
+        }
+        if !self.live_states.remove(&ptr) {
+            return self.error(F, "the FMUstate was freed already or not created by this instance");
+        }
+        // SAFETY: `ptr` came from `Box::into_raw` in `register` and was live.
+        drop(unsafe { Box::from_raw(ptr as *mut Snapshot<M>) });
+        Status::Ok
+    }
+
+    pub fn serialize_fmu_state(&self, function: &str, ptr: usize) -> Result<Vec<u8>, Status> {
+        self.check_state(function, allowed::FMU_STATE)?;
+        let snap = self.live_state(function, ptr)?;
+        let ser = SerializedSnapshot {
+            guid: self.guid.to_owned(),
+            values: snap.values.0.clone(),
+            time: snap.time,
+            state: snap.state as u8,
+            initialized: snap.initialized,
+            model_state: snap.model.save_state(),
+        };
+        postcard::to_stdvec(&ser).map_err(|e| self.error(function, &format!("{e}")))
+    }
+
+    pub fn deserialize_fmu_state(&mut self, bytes: &[u8], existing: usize) -> Result<usize, Status> {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        self.check_state(F, allowed::FMU_STATE)?;
+        if existing != 0 && !self.live_states.contains(&existing) {
+            return Err(self.error(F, "the FMUstate passed in was not created by this instance"));
+        }
+        let ser: SerializedSnapshot = postcard::from_bytes(bytes)
+            .map_err(|e| self.error(F, &format!("not a serialized FMU state: {e}")))?;
+        if ser.guid != self.guid {
+            return Err(self.error(
+                F,
+                &format!("the state belongs to GUID {}, not {}", ser.guid, self.guid),
+            ));
+        }
+        let n = M::info().variables.len();
+        if ser.values.len() != n {
+            return Err(self.error(
+                F,
+                &format!("the state has {} values, the model {n}", ser.values.len()),
+            ));
+        }
+        let state = [
+            S::Instantiated,
+            S::InitializationMode,
+            S::StepComplete,
+            S::StepFailed,
+            S::Terminated,
+            S::Error,
+        ]
+        .into_iter()
+        .find(|s| *s as u8 == ser.state)
+        .ok_or_else(|| self.error(F, &format!("invalid machine state {}", ser.state)))?;
+        if !ser.time.is_finite() {
+            return Err(self.error(F, "the state's time is not finite"));
+        }
+        let values = Values(ser.values);
+        let mut model = M::new();
+        if ser.initialized {
+            let log = |category: LogCategory, message: &str| {
+                self.log(Status::Ok, category, message);
+            };
+            let ctx = Context {
+                resource_dir: self.resource_dir.clone(),
+                start_time: self.start_time,
+                stop_time: self.stop_time,
+                log: &log,
+            };
+            let mut scratch = values.clone();
+            model
+                .initialize(&mut scratch, &ctx)
+                .map_err(|e| self.error(F, &e))?;
+            model
+                .restore_state(&ser.model_state)
+                .map_err(|e| self.error(F, &e))?;
+        }
+        let snap = Snapshot {
+            model,
+            values,
+            time: ser.time,
+            state,
+            initialized: ser.initialized,
+            outputs_stale: false,
+        };
+        if existing != 0 {
+            // SAFETY: checked live above.
+            unsafe { *(existing as *mut Snapshot<M>) = snap };
+            Ok(existing)
+        } else {
+            Ok(self.register(snap))
+        }
+    }
+}
+
+impl<M: Model> Drop for Instance<M> {
+    fn drop(&mut self) {
+        for ptr in self.live_states.drain() {
+            // SAFETY: every address in `live_states` is a live `Box<Snapshot<M>>`.
+            drop(unsafe { Box::from_raw(ptr as *mut Snapshot<M>) });
+        }
+    }
+}
+
+/// The FMI types a value reference can be read or written as.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TypeClass {
+    Real,
+    /// Integer and Enumeration variables (both use `fmi2GetInteger`).
+    Integer,
+    Boolean,
+}
+
+impl TypeClass {
+    fn of(kind: &Kind) -> Self {
+        match kind {
+            Kind::Real { .. } => TypeClass::Real,
+            Kind::Integer { .. } | Kind::Enumeration { .. } => TypeClass::Integer,
+            Kind::Boolean { .. } => TypeClass::Boolean,
+        }
+    }
+    fn name(self) -> &'static str {
+        match self {
+            TypeClass::Real => "Real",
+            TypeClass::Integer => "Integer",
+            TypeClass::Boolean => "Boolean",
+        }
+    }
+}
+
+/// Whether a variable may be set in a machine state (FMI 2.0 CS, 4.2.4).
+fn settable(var: &Var, state: FsmState) -> Result<(), &'static str> {
+    match (var.causality, var.variability) {
+        (Causality::Input, _) => Ok(()),
+        (Causality::Parameter, Variability::Tunable) => Ok(()),
+        (Causality::Parameter, _) if state != S::StepComplete => Ok(()),
+        (Causality::Parameter, _) => Err("a fixed parameter cannot change after initialization"),
+        (Causality::Output, _) => Err("it is an output"),
+        (Causality::Local, _) => Err("it is a local variable"),
+        (Causality::CalculatedParameter, _) => Err("it is a calculated parameter"),
+    }
+}
+
+/// Range and finiteness checks a value must pass to be stored. Parameters are
+/// checked in full by the model at initialization; inputs must be finite here
+/// because they enter the next step directly.
+fn check_value(var: &Var, v: f64) -> Result<(), String> {
+    match var.kind {
+        Kind::Real { .. } if var.causality == Causality::Input && !v.is_finite() => {
+            Err("an input must be finite".to_owned())
+        }
+        Kind::Enumeration { items, .. } if v < 1.0 || v > items.len() as f64 => {
+            let names: Vec<String> = items
+                .iter()
+                .enumerate()
+                .map(|(i, (n, _))| format!("{} = {n}", i + 1))
+                .collect();
+            Err(format!("not an item of the enumeration ({})", names.join(", ")))
+        }
+        _ => Ok(()),
+    }
+}
+
+fn category_name(c: LogCategory) -> &'static str {
+    match c {
+        LogCategory::Events => LOG_CATEGORIES[0].0,
+        LogCategory::StatusWarning => LOG_CATEGORIES[1].0,
+        LogCategory::StatusError => LOG_CATEGORIES[2].0,
+        LogCategory::All => LOG_CATEGORIES[3].0,
+    }
+}
+
+/// The local folder of a `file:` resource URI (`file:///a/b`, `file:/a/b`), with
+/// percent-escapes decoded.
+pub fn resource_dir_from_uri(uri: &str) -> Option<PathBuf> {
+    let rest = uri
+        .strip_prefix("file://localhost")
+        .or_else(|| uri.strip_prefix("file://"))
+        .or_else(|| uri.strip_prefix("file:"))?;
+    let mut bytes = Vec::with_capacity(rest.len());
+    let raw = rest.as_bytes();
+    let mut i = 0;
+    while i < raw.len() {
+        if raw[i] == b'%' && i + 2 < raw.len() {
+            let hex = std::str::from_utf8(&raw[i + 1..i + 3]).ok()?;
+            bytes.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            bytes.push(raw[i]);
+            i += 1;
+        }
+    }
+    let path = String::from_utf8(bytes).ok()?;
+    if path.is_empty() {
+        None
+    } else {
+        Some(PathBuf::from(path))
+    }
+}
+
+/// A C string from an optional pointer, or `None` for null / invalid UTF-8.
+///
+/// # Safety
+/// `ptr` must be null or point to a NUL-terminated string.
+pub unsafe fn c_str<'a>(ptr: *const std::os::raw::c_char) -> Option<&'a str> {
+    if ptr.is_null() {
+        None
+    } else {
+        // SAFETY: the caller guarantees a NUL-terminated string.
+        unsafe { CStr::from_ptr(ptr) }.to_str().ok()
+    }
+}
+
+/// A message as a C string, with interior NULs replaced.
+pub fn c_message(message: &str) -> CString {
+    CString::new(message.replace('\0', " ")).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resource_uris() {
+        assert_eq!(
+            resource_dir_from_uri("file:///tmp/a%20b/resources"),
+            Some(PathBuf::from("/tmp/a b/resources"))
+        );
+        assert_eq!(
+            resource_dir_from_uri("file:/tmp/x"),
+            Some(PathBuf::from("/tmp/x"))
+        );
+        assert_eq!(resource_dir_from_uri("http://x"), None);
+    }
+
+    #[test]
+    fn state_table() {
+        assert!(allowed::DO_STEP.contains(S::StepComplete));
+        assert!(!allowed::DO_STEP.contains(S::InitializationMode));
+        assert!(!allowed::GET.contains(S::Instantiated));
+        assert!(!allowed::RESET.contains(S::Fatal));
+    }
+}

@@ -1,0 +1,20 @@
+//! FMI 2.0 Co-Simulation C ABI over a model trait.
+//!
+//! A model crate implements [`Model`] and invokes [`export_fmu!`] once; this crate
+//! is the only place with `extern "C"`. The instance state machine, argument
+//! checks, logging and FMU-state handling live here once for every model.
+
+pub mod abi;
+pub mod description;
+mod export;
+pub mod instance;
+pub mod model;
+pub mod testing;
+
+pub use description::{guid, model_description};
+pub use fmi_sys::fmi2 as sys;
+pub use instance::{FsmState, Instance, Status};
+pub use model::{
+    Causality, Context, DefaultExperiment, Kind, LogCategory, Model, ModelInfo, Values, Var,
+    Variability,
+};

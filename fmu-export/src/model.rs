@@ -1,0 +1,188 @@
+//! What a model provides: its identity, its variable table and its physics hooks.
+//!
+//! A model never sees the C ABI. Every variable lives in one `f64` slot of
+//! [`Values`], indexed by its value reference, so the table in [`ModelInfo`] is the
+//! only place a variable is declared: get/set dispatch, the modelDescription.xml
+//! and the GUID all derive from it.
+
+use std::path::PathBuf;
+
+/// FMI 2.0 causality of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+}
+
+/// FMI 2.0 variability of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// Type and type-specific attributes of a variable.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kind {
+    Real {
+        start: f64,
+        unit: Option<&'static str>,
+        min: Option<f64>,
+        max: Option<f64>,
+        nominal: Option<f64>,
+    },
+    Integer {
+        start: i32,
+        min: Option<i32>,
+        max: Option<i32>,
+    },
+    Boolean {
+        start: bool,
+    },
+    /// Items are `(name, description)`; item `i` of the slice has value `i + 1`.
+    Enumeration {
+        type_name: &'static str,
+        items: &'static [(&'static str, &'static str)],
+        start: i32,
+    },
+}
+
+/// One variable of a model. `vr` must equal the variable's position in the table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Var {
+    pub name: &'static str,
+    pub vr: u32,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub kind: Kind,
+    pub description: &'static str,
+}
+
+impl Var {
+    /// The start value as stored in [`Values`].
+    pub fn start_slot(&self) -> f64 {
+        match self.kind {
+            Kind::Real { start, .. } => start,
+            Kind::Integer { start, .. } | Kind::Enumeration { start, .. } => f64::from(start),
+            Kind::Boolean { start } => f64::from(u8::from(start)),
+        }
+    }
+}
+
+/// The default experiment written to the modelDescription.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub tolerance: f64,
+    pub step_size: f64,
+}
+
+/// Identity and variable table of a model.
+#[derive(Debug)]
+pub struct ModelInfo {
+    pub model_name: &'static str,
+    pub model_identifier: &'static str,
+    pub description: &'static str,
+    pub author: &'static str,
+    pub version: &'static str,
+    pub variables: &'static [Var],
+    pub default_experiment: DefaultExperiment,
+    pub can_handle_variable_communication_step_size: bool,
+}
+
+/// All variable values of an instance, one `f64` slot per value reference.
+/// Integers and enumerations are stored exactly, Booleans as 0 or 1.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Values(pub Vec<f64>);
+
+impl Values {
+    /// The start values of a table.
+    pub fn start(vars: &[Var]) -> Self {
+        Values(vars.iter().map(Var::start_slot).collect())
+    }
+    #[inline]
+    pub fn real(&self, vr: u32) -> f64 {
+        self.0.get(vr as usize).copied().unwrap_or(f64::NAN)
+    }
+    #[inline]
+    pub fn integer(&self, vr: u32) -> i32 {
+        self.real(vr) as i32
+    }
+    #[inline]
+    pub fn boolean(&self, vr: u32) -> bool {
+        self.real(vr) != 0.0
+    }
+    #[inline]
+    pub fn set(&mut self, vr: u32, value: f64) {
+        if let Some(slot) = self.0.get_mut(vr as usize) {
+            *slot = value;
+        }
+    }
+    #[inline]
+    pub fn set_integer(&mut self, vr: u32, value: i32) {
+        self.set(vr, f64::from(value));
+    }
+    #[inline]
+    pub fn set_boolean(&mut self, vr: u32, value: bool) {
+        self.set(vr, f64::from(u8::from(value)));
+    }
+}
+
+/// Log categories an FMU can report under (FMI 2.0 `LogCategories`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LogCategory {
+    Events,
+    StatusWarning,
+    StatusError,
+    All,
+}
+
+/// What the environment tells a model at initialization.
+pub struct Context<'a> {
+    /// The unpacked FMU's `resources/` folder, if the importer gave one.
+    pub resource_dir: Option<PathBuf>,
+    pub start_time: f64,
+    /// `fmi2SetupExperiment`'s stop time, if defined.
+    pub stop_time: Option<f64>,
+    /// Sends a message to the importer's logger (honours `fmi2SetDebugLogging`).
+    pub log: &'a dyn Fn(LogCategory, &str),
+}
+
+/// The physics of an FMU. Errors are messages for the importer's log; they must
+/// name the variable and the value at fault.
+pub trait Model: Clone + Send + 'static {
+    /// Identity and variable table (a `static`).
+    fn info() -> &'static ModelInfo;
+
+    /// A model before initialization.
+    fn new() -> Self;
+
+    /// Called at `fmi2ExitInitializationMode`: check every parameter, precompute
+    /// what stepping needs, set the dynamic state to its initial value and write
+    /// the outputs at the start time into `values`.
+    fn initialize(&mut self, values: &mut Values, ctx: &Context) -> Result<(), String>;
+
+    /// Advance from `time` to `time + step` with the inputs in `values` held, then
+    /// write the outputs at `time + step` into `values`.
+    fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String>;
+
+    /// Recompute the outputs at `time` after inputs changed between steps (direct
+    /// feedthrough). Called lazily before outputs are read. The default does nothing.
+    fn update_outputs(&mut self, values: &mut Values, time: f64) {
+        let _ = (values, time);
+    }
+
+    /// The dynamic state (beyond `values` and time) for FMU-state serialization.
+    fn save_state(&self) -> Vec<f64>;
+
+    /// Restore what [`Model::save_state`] produced. Called after `initialize` has
+    /// run with the same `values`, so caches are valid.
+    fn restore_state(&mut self, state: &[f64]) -> Result<(), String>;
+}

@@ -1,0 +1,283 @@
+//! PiezoBeam through its C ABI: exactness against an independent modal solution
+//! of Eq. (5), call-order and argument checks, FMU state.
+
+use fmu_export::abi::{STATUS_ERROR, STATUS_OK};
+use fmu_export::testing::Driver;
+use fmu_plant::{fault_mode, vr, PiezoBeam};
+use num_complex::Complex64;
+use qft::beam::BeamParams;
+
+type Plant = Driver<PiezoBeam>;
+
+/// Step response of Eq. (5) from its poles and residues (partial fractions),
+/// independent of the state-space realization and matrix exponential:
+/// y(t) = P(0) + sum_i r_i exp(p_i t) / p_i, r_i = k N(p_i) / D'(p_i).
+struct ModalStep {
+    dc: f64,
+    terms: Vec<(Complex64, Complex64)>,
+}
+
+impl ModalStep {
+    fn new(p: &BeamParams) -> Self {
+        let quad = |s: Complex64, w: f64, z: f64| s * s / (w * w) + s * (2.0 * z / w) + 1.0;
+        let dquad = |s: Complex64, w: f64, z: f64| s * (2.0 / (w * w)) + 2.0 * z / w;
+        let roots = |w: f64, z: f64| {
+            let wd = w * (1.0 - z * z).sqrt();
+            [Complex64::new(-z * w, wd), Complex64::new(-z * w, -wd)]
+        };
+        let mut terms = Vec::new();
+        for pole in roots(p.w1, p.z1) {
+            let r = p.k * quad(pole, p.w3, p.z3) / (dquad(pole, p.w1, p.z1) * quad(pole, p.w2, p.z2));
+            terms.push((pole, r / pole));
+        }
+        for pole in roots(p.w2, p.z2) {
+            let r = p.k * quad(pole, p.w3, p.z3) / (dquad(pole, p.w2, p.z2) * quad(pole, p.w1, p.z1));
+            terms.push((pole, r / pole));
+        }
+        ModalStep { dc: p.k, terms }
+    }
+
+    fn at(&self, t: f64) -> f64 {
+        if t < 0.0 {
+            return 0.0;
+        }
+        self.dc
+            + self
+                .terms
+                .iter()
+                .map(|(p, c)| (c * (p * t).exp()).re)
+                .sum::<f64>()
+    }
+}
+
+fn set_params(plant: &mut Plant, p: &BeamParams) {
+    for (vr, v) in [
+        (vr::K, p.k),
+        (vr::W1, p.w1),
+        (vr::W2, p.w2),
+        (vr::W3, p.w3),
+        (vr::Z1, p.z1),
+        (vr::Z2, p.z2),
+        (vr::Z3, p.z3),
+    ] {
+        assert_eq!(plant.set_real(vr, v), STATUS_OK);
+    }
+}
+
+fn parameter_points() -> Vec<BeamParams> {
+    let set = qft::beam::BeamSet::paper();
+    let mut points = vec![set.nominal()];
+    points.push(set.vertices()[0]);
+    points.push(set.vertices()[127]);
+    points.extend(set.sample(11, 2));
+    points
+}
+
+/// Input steps applied at communication points: (time, new value).
+const U_STEPS: [(f64, f64); 3] = [(0.0, 1.0), (0.3, -0.5), (0.7, 2.0)];
+
+#[test]
+fn open_loop_matches_modal_solution_at_every_step_size() {
+    for p in parameter_points() {
+        let modal = ModalStep::new(&p);
+        for h in [1e-4f64, 1e-3, 1e-2] {
+            let mut plant = Plant::instantiate("beam", false).unwrap();
+            assert_eq!(plant.initialize_with(|d| set_params(d, &p)), STATUS_OK);
+            let n = (6.0 / h).round() as usize;
+            let change: Vec<(usize, f64)> = U_STEPS
+                .iter()
+                .map(|&(t, v)| ((t / h).round() as usize, v))
+                .collect();
+            let mut u = 0.0;
+            let (mut worst, mut scale) = (0.0f64, 0.0f64);
+            for k in 0..n {
+                if let Some(&(_, v)) = change.iter().find(|(kc, _)| *kc == k) {
+                    u = v;
+                    assert_eq!(plant.set_real(vr::U, u), STATUS_OK);
+                }
+                assert_eq!(plant.do_step(k as f64 * h, h), STATUS_OK);
+                let t = (k + 1) as f64 * h;
+                // Reference: superposed input steps, the applied input halved
+                // from the fixed fault at 5 s, the 0.1 disturbance from 0.5 s.
+                let mut y = 0.0;
+                let mut previous = 0.0;
+                for &(tc, v) in &U_STEPS {
+                    y += (v - previous) * modal.at(t - tc);
+                    previous = v;
+                }
+                y += (0.5 - 1.0) * 2.0 * modal.at(t - 5.0);
+                y += if t >= 0.5 - 1e-12 { 0.1 } else { 0.0 };
+                let ks = if t >= 5.0 - 1e-12 { 0.5 } else { 1.0 };
+                let got_y = plant.get_real(vr::Y).unwrap();
+                let got_ym = plant.get_real(vr::YM).unwrap();
+                worst = worst.max((got_y - y).abs()).max((got_ym - ks * y).abs());
+                scale = scale.max(y.abs());
+            }
+            assert!(u == 2.0);
+            assert!(
+                worst <= 1e-9 * scale,
+                "h = {h}, {p:?}: max error {worst:e} against max |y| {scale}"
+            );
+        }
+    }
+}
+
+#[test]
+fn fault_outputs_follow_the_ramp() {
+    let mut plant = Plant::instantiate("beam", false).unwrap();
+    let status = plant.initialize_with(|d| {
+        d.set_integer(vr::FAULT_MODE, fault_mode::RAMP);
+        d.set_real(vr::KA_START, 0.6);
+        d.set_real(vr::KS_START, 0.6);
+    });
+    assert_eq!(status, STATUS_OK);
+    assert_eq!(plant.set_real(vr::U, 3.0), STATUS_OK);
+    let h = 1e-3;
+    for k in 0..7000 {
+        plant.do_step(k as f64 * h, h);
+        let t = (k + 1) as f64 * h;
+        let expected = if t < 5.0 - 1e-9 {
+            1.0
+        } else if t < 6.0 {
+            0.6 - 0.1 * (t - 5.0)
+        } else {
+            0.5
+        };
+        let ka = plant.get_real(vr::KA).unwrap();
+        assert!((ka - expected).abs() < 1e-12, "t = {t}: ka = {ka}, expected {expected}");
+        assert_eq!(plant.get_real(vr::KS).unwrap(), ka);
+        assert!((plant.get_real(vr::U_APPLIED).unwrap() - 3.0 * ka).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn external_inputs_feed_through_before_the_next_step() {
+    let mut plant = Plant::instantiate("beam", false).unwrap();
+    assert_eq!(plant.initialize(), STATUS_OK);
+    assert_eq!(plant.get_real(vr::Y).unwrap(), 0.0);
+    assert_eq!(plant.set_real(vr::D, 0.25), STATUS_OK);
+    assert_eq!(plant.set_real(vr::KS_EXT, 0.5), STATUS_OK);
+    assert_eq!(plant.get_real(vr::Y).unwrap(), 0.25);
+    assert_eq!(plant.get_real(vr::YM).unwrap(), 0.125);
+}
+
+#[test]
+fn call_order_and_argument_errors_are_reported_and_survivable() {
+    let mut plant = Plant::instantiate("beam", true).unwrap();
+    // doStep before initialization.
+    assert_eq!(plant.do_step(0.0, 1e-4), STATUS_ERROR);
+    assert!(plant.logged("fmi2DoStep: not allowed in state Instantiated"));
+    assert_eq!(plant.initialize(), STATUS_OK);
+    // Unknown value reference, wrong type.
+    assert_eq!(plant.set_real(999, 1.0), STATUS_ERROR);
+    assert!(plant.logged("unknown value reference 999"));
+    assert_eq!(plant.set_integer(vr::U, 1), STATUS_ERROR);
+    assert!(plant.logged("\"u\", a Real variable, not Integer"));
+    // NaN and infinite inputs.
+    assert_eq!(plant.set_real(vr::U, f64::NAN), STATUS_ERROR);
+    assert!(plant.logged("\"u\" = NaN: an input must be finite"));
+    assert_eq!(plant.set_real(vr::D, f64::INFINITY), STATUS_ERROR);
+    // A fixed parameter after initialization.
+    assert_eq!(plant.set_real(vr::K, 0.3), STATUS_ERROR);
+    assert!(plant.logged("cannot set \"k\""));
+    // Null pointers.
+    let status = unsafe {
+        fmu_export::abi::get_real::<PiezoBeam>(plant.c, std::ptr::null(), 1, std::ptr::null_mut())
+    };
+    assert_eq!(status, STATUS_ERROR);
+    assert!(plant.logged("null"));
+    // Wrong communication point, non-positive step.
+    assert_eq!(plant.do_step(0.5, 1e-4), STATUS_ERROR);
+    assert!(plant.logged("does not match"));
+    assert_eq!(plant.do_step(0.0, 0.0), STATUS_ERROR);
+    assert_eq!(plant.do_step(0.0, -1e-3), STATUS_ERROR);
+    // Still usable.
+    assert_eq!(plant.set_real(vr::U, 1.0), STATUS_OK);
+    assert_eq!(plant.do_step(0.0, 1e-3), STATUS_OK);
+    assert!(plant.get_real(vr::Y).unwrap() > 0.0);
+    // Null instance.
+    let status = unsafe { fmu_export::abi::do_step::<PiezoBeam>(std::ptr::null_mut(), 0.0, 1.0, 0) };
+    assert_eq!(status, STATUS_ERROR);
+}
+
+#[test]
+fn wrong_guid_is_refused() {
+    let guid: &'static str = Box::leak(fmu_export::guid::<PiezoBeam>().into_boxed_str());
+    assert!(Driver::<PiezoBeam>::instantiate_with("beam", guid, "{not-the-guid}", false).is_none());
+}
+
+#[test]
+fn bad_parameters_fail_initialization_with_their_name() {
+    let cases: [(u32, f64, &str); 4] = [
+        (vr::K, 0.0, "k = 0"),
+        (vr::W2, -3.0, "w2 = -3"),
+        (vr::Z1, f64::NAN, "z1 = NaN"),
+        (vr::NOISE_SIGMA, -1.0, "noise_sigma = -1"),
+    ];
+    for (vr, value, needle) in cases {
+        let mut plant = Plant::instantiate("beam", false).unwrap();
+        let status = plant.initialize_with(|d| {
+            d.set_real(vr, value);
+        });
+        assert_eq!(status, STATUS_ERROR, "{needle}");
+        assert!(plant.logged(needle), "{needle}: {:?}", plant.messages());
+    }
+    let mut plant = Plant::instantiate("beam", false).unwrap();
+    let status = plant.initialize_with(|d| {
+        d.set_integer(vr::FAULT_MODE, fault_mode::RAMP);
+        d.set_real(vr::FAULT_END, 4.0);
+    });
+    assert_eq!(status, STATUS_ERROR);
+    assert!(plant.logged("fault_end = 4"));
+}
+
+fn run(plant: &mut Plant, from: usize, steps: usize, h: f64) -> Vec<f64> {
+    (from..from + steps)
+        .map(|k| {
+            plant.set_real(vr::U, (k as f64 * 0.37).sin());
+            assert_eq!(plant.do_step(k as f64 * h, h), STATUS_OK);
+            plant.get_real(vr::YM).unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn fmu_state_restores_bitwise_and_serializes() {
+    let h = 1e-3;
+    let mut plant = Plant::instantiate("beam", false).unwrap();
+    let status = plant.initialize_with(|d| {
+        d.set_real(vr::NOISE_SIGMA, 1e-3);
+    });
+    assert_eq!(status, STATUS_OK);
+    run(&mut plant, 0, 4000, h);
+    let state = plant.get_state().unwrap();
+    let first = run(&mut plant, 4000, 2000, h);
+    assert_eq!(plant.set_state(state), STATUS_OK);
+    let again = run(&mut plant, 4000, 2000, h);
+    assert_eq!(first, again);
+
+    let bytes = plant.serialize(state).unwrap();
+    let mut other = Plant::instantiate("other", false).unwrap();
+    let restored = other.deserialize(&bytes).unwrap();
+    assert_eq!(other.set_state(restored), STATUS_OK);
+    assert_eq!(run(&mut other, 4000, 2000, h), first);
+
+    // Truncated or foreign bytes and freed states are refused.
+    assert!(other.deserialize(&bytes[..bytes.len() / 2]).is_err());
+    assert!(other.deserialize(&[7u8; 64]).is_err());
+    assert_eq!(plant.free_state(state), STATUS_OK);
+    assert_eq!(plant.set_state(state), STATUS_ERROR);
+    assert_eq!(other.set_state(state), STATUS_ERROR);
+}
+
+#[test]
+fn reset_returns_to_instantiated() {
+    let mut plant = Plant::instantiate("beam", false).unwrap();
+    assert_eq!(plant.initialize(), STATUS_OK);
+    run(&mut plant, 0, 100, 1e-3);
+    assert_eq!(plant.reset(), STATUS_OK);
+    assert_eq!(plant.initialize(), STATUS_OK);
+    assert_eq!(plant.get_real(vr::Y).unwrap(), 0.0);
+    assert_eq!(plant.terminate(), STATUS_OK);
+    assert_eq!(plant.do_step(0.0, 1e-3), STATUS_ERROR);
+}

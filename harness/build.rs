@@ -1,0 +1,9 @@
+//! Compiles the variadic FMI 2.0 logger shim (stable Rust cannot define a C-variadic function).
+
+fn main() {
+    println!("cargo:rerun-if-changed=csrc/logger.c");
+    cc::Build::new()
+        .file("csrc/logger.c")
+        .warnings(true)
+        .compile("harness_fmi2_logger");
+}

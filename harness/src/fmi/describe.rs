@@ -1,0 +1,292 @@
+//! What the importer needs from modelDescription.xml, in a form the master can
+//! index directly. All use of the `model-description` types is in this file.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use model_description as md;
+
+use crate::error::{Error, Result};
+
+/// FMI 2.0 base type of a variable; enumerations are integers on the C ABI.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+    Enumeration,
+}
+
+impl BaseType {
+    /// The C type the value travels as (`fmi2Real`, `fmi2Integer`, ...).
+    pub fn wire(self) -> WireType {
+        match self {
+            BaseType::Real => WireType::Real,
+            BaseType::Integer | BaseType::Enumeration => WireType::Integer,
+            BaseType::Boolean => WireType::Boolean,
+            BaseType::String => WireType::String,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+            BaseType::Enumeration => "Enumeration",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WireType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// One scalar variable.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct VarInfo {
+    pub name: String,
+    pub vr: u32,
+    pub base: BaseType,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// The start value's text as the XML gives it, if any.
+    pub start: Option<String>,
+    pub unit: Option<String>,
+    /// Enumeration items `(name, value)`; empty for other types.
+    pub items: Vec<(String, i32)>,
+}
+
+/// What the importer keeps from a parsed modelDescription.xml.
+pub struct Description {
+    pub fmi_version: String,
+    pub model_name: String,
+    pub guid: String,
+    pub model_identifier: String,
+    pub can_handle_variable_step: bool,
+    pub can_get_and_set_state: bool,
+    pub default_start: Option<f64>,
+    pub default_stop: Option<f64>,
+    pub default_tolerance: Option<f64>,
+    pub default_step: Option<f64>,
+    pub variables: Vec<VarInfo>,
+    pub by_name: HashMap<String, usize>,
+    pub raw: md::ModelDescription,
+}
+
+/// Reads `fmiVersion` from the root element without a full parse, so an FMI 1.0
+/// or 3.0 file gets a version error rather than a list of missing attributes.
+pub(crate) fn sniff_fmi_version(xml: &str) -> Option<String> {
+    let start = xml.find("<fmiModelDescription")?;
+    let rest = &xml[start..];
+    let end = rest.find('>')?;
+    let tag = &rest[..end];
+    let at = tag.find("fmiVersion")?;
+    let after = tag[at + "fmiVersion".len()..].trim_start().strip_prefix('=')?.trim_start();
+    let quote = after.chars().next()?;
+    if quote != '"' && quote != '\'' {
+        return None;
+    }
+    let value = &after[1..];
+    let close = value.find(quote)?;
+    Some(value[..close].to_owned())
+}
+
+pub(crate) fn parse(path: &Path, xml: &str) -> Result<Description> {
+    if let Some(found) = sniff_fmi_version(xml) {
+        if found != "2.0" {
+            return Err(Error::FmiVersion {
+                path: path.to_path_buf(),
+                found,
+            });
+        }
+    }
+    let raw = md::ModelDescription::from_xml(xml).map_err(|e| match e {
+        md::Error::Xml {
+            line,
+            column,
+            message,
+        } => Error::Xml {
+            path: path.to_path_buf(),
+            line,
+            column,
+            message,
+        },
+        md::Error::Invalid { element, message } => Error::InvalidDescription {
+            path: path.to_path_buf(),
+            element,
+            message,
+        },
+    })?;
+    if raw.fmi_version != "2.0" {
+        return Err(Error::FmiVersion {
+            path: path.to_path_buf(),
+            found: raw.fmi_version.clone(),
+        });
+    }
+    let Some(cs) = raw.co_simulation.as_ref() else {
+        return Err(Error::NotCoSimulation {
+            path: path.to_path_buf(),
+        });
+    };
+    let mut variables = Vec::with_capacity(raw.model_variables.len());
+    let mut by_name = HashMap::with_capacity(raw.model_variables.len());
+    for v in &raw.model_variables {
+        let info = convert(&raw, v);
+        if by_name.insert(info.name.clone(), variables.len()).is_some() {
+            return Err(Error::InvalidDescription {
+                path: path.to_path_buf(),
+                element: "ScalarVariable".to_owned(),
+                message: format!("variable name '{}' is used twice", info.name),
+            });
+        }
+        variables.push(info);
+    }
+    check_value_references(path, &variables)?;
+    let de = raw.default_experiment.as_ref();
+    Ok(Description {
+        fmi_version: raw.fmi_version.clone(),
+        model_name: raw.model_name.clone(),
+        guid: raw.guid.clone(),
+        model_identifier: cs.model_identifier.clone(),
+        can_handle_variable_step: cs.can_handle_variable_communication_step_size,
+        can_get_and_set_state: cs.can_get_and_set_fmu_state,
+        default_start: de.and_then(|d| d.start_time),
+        default_stop: de.and_then(|d| d.stop_time),
+        default_tolerance: de.and_then(|d| d.tolerance),
+        default_step: de.and_then(|d| d.step_size),
+        variables,
+        by_name,
+        raw,
+    })
+}
+
+/// Two variables of the same C type may share a value reference only as aliases;
+/// an input alias, or two aliases that both carry a start value, make the value
+/// ambiguous (FMI 2.0, section 2.2.7).
+fn check_value_references(path: &Path, variables: &[VarInfo]) -> Result<()> {
+    let mut seen: HashMap<(u32, WireType), usize> = HashMap::new();
+    for (i, v) in variables.iter().enumerate() {
+        if let Some(&first) = seen.get(&(v.vr, v.base.wire())) {
+            let a = &variables[first];
+            let input = |x: &VarInfo| x.causality == Causality::Input;
+            if input(a) || input(v) || (a.start.is_some() && v.start.is_some()) {
+                return Err(Error::InvalidDescription {
+                    path: path.to_path_buf(),
+                    element: "ScalarVariable".to_owned(),
+                    message: format!(
+                        "'{}' and '{}' have the same {} value reference {}",
+                        a.name,
+                        v.name,
+                        v.base.name(),
+                        v.vr
+                    ),
+                });
+            }
+        } else {
+            seen.insert((v.vr, v.base.wire()), i);
+        }
+    }
+    Ok(())
+}
+
+fn convert(raw: &md::ModelDescription, v: &md::ScalarVariable) -> VarInfo {
+    let causality = match v.causality {
+        md::Causality::Parameter => Causality::Parameter,
+        md::Causality::CalculatedParameter => Causality::CalculatedParameter,
+        md::Causality::Input => Causality::Input,
+        md::Causality::Output => Causality::Output,
+        md::Causality::Local => Causality::Local,
+        md::Causality::Independent => Causality::Independent,
+    };
+    let variability = match v.variability {
+        md::Variability::Constant => Variability::Constant,
+        md::Variability::Fixed => Variability::Fixed,
+        md::Variability::Tunable => Variability::Tunable,
+        md::Variability::Discrete => Variability::Discrete,
+        md::Variability::Continuous => Variability::Continuous,
+    };
+    let (base, start, unit, items) = match &v.kind {
+        md::VariableKind::Real(r) => (
+            BaseType::Real,
+            r.start.map(|s| format!("{s:?}")),
+            r.unit.clone(),
+            Vec::new(),
+        ),
+        md::VariableKind::Integer(i) => (
+            BaseType::Integer,
+            i.start.map(|s| s.to_string()),
+            None,
+            Vec::new(),
+        ),
+        md::VariableKind::Boolean(b) => (
+            BaseType::Boolean,
+            b.start.map(|s| s.to_string()),
+            None,
+            Vec::new(),
+        ),
+        md::VariableKind::String(s) => (BaseType::String, s.start.clone(), None, Vec::new()),
+        md::VariableKind::Enumeration(e) => (
+            BaseType::Enumeration,
+            e.start.map(|s| s.to_string()),
+            None,
+            match raw.simple_type(&e.declared_type).map(|t| &t.kind) {
+                Some(md::SimpleTypeKind::Enumeration { items, .. }) => items
+                    .iter()
+                    .map(|item| (item.name.clone(), item.value))
+                    .collect(),
+                _ => Vec::new(),
+            },
+        ),
+    };
+    VarInfo {
+        name: v.name.clone(),
+        vr: v.value_reference,
+        base,
+        causality,
+        variability,
+        start,
+        unit,
+        items,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sniff_reads_the_root_attribute_only() {
+        let xml = r#"<?xml version="1.0"?>
+<fmiModelDescription
+  modelName="x" fmiVersion = '1.0' guid="g">
+<ModelVariables/></fmiModelDescription>"#;
+        assert_eq!(sniff_fmi_version(xml).as_deref(), Some("1.0"));
+        assert_eq!(sniff_fmi_version("<a/>"), None);
+    }
+}

@@ -1,0 +1,617 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation calls with status checking.
+//!
+//! The data calls (`set_real`, `do_step`, `get_real`, ...) are thin: one function
+//! pointer call and one comparison on the status; everything else happens on the
+//! cold error path, which gathers the FMU's own log messages into the error.
+
+use std::collections::VecDeque;
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::sync::Mutex;
+use std::time::Duration;
+
+use fmi_sys::fmi2 as sys;
+
+use super::api::{c_text, FnType};
+use super::Fmu;
+use crate::error::{Error, FmuLog, LogRecord, Result};
+
+type F<T> = <T as FnType>::Inner;
+
+/// How many log records an instance keeps (the newest); bounds memory when an
+/// FMU logs on every step.
+const MAX_RECORDS: usize = 256;
+
+/// Where the logger callback puts an instance's messages; its address is the
+/// instance's `componentEnvironment`.
+pub(crate) struct LogSink {
+    records: Mutex<VecDeque<LogRecord>>,
+    echo: bool,
+}
+
+impl LogSink {
+    fn push(&self, record: LogRecord) {
+        if self.echo {
+            eprintln!("{record}");
+        }
+        if let Ok(mut records) = self.records.lock() {
+            if records.len() == MAX_RECORDS {
+                records.pop_front();
+            }
+            records.push_back(record);
+        }
+    }
+
+    fn take(&self) -> FmuLog {
+        match self.records.lock() {
+            Ok(mut records) => FmuLog(records.drain(..).collect()),
+            Err(_) => FmuLog::default(),
+        }
+    }
+}
+
+pub(crate) fn status_name(status: sys::fmi2Status) -> &'static str {
+    match status {
+        sys::fmi2Status_fmi2OK => "fmi2OK",
+        sys::fmi2Status_fmi2Warning => "fmi2Warning",
+        sys::fmi2Status_fmi2Discard => "fmi2Discard",
+        sys::fmi2Status_fmi2Error => "fmi2Error",
+        sys::fmi2Status_fmi2Fatal => "fmi2Fatal",
+        sys::fmi2Status_fmi2Pending => "fmi2Pending",
+        _ => "an invalid status",
+    }
+}
+
+fn lossy(ptr: *const c_char) -> String {
+    c_text(ptr).unwrap_or_default()
+}
+
+/// Called by the C shim with the formatted message.
+///
+/// # Safety
+/// `environment` is NULL or the `LogSink` of a live instance; the strings are
+/// NULL or NUL-terminated.
+#[no_mangle]
+pub unsafe extern "C" fn harness_fmi2_log_message(
+    environment: *mut c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let record = LogRecord {
+        instance: lossy(instance_name),
+        status: status_name(status as sys::fmi2Status).to_owned(),
+        category: lossy(category),
+        message: lossy(message),
+    };
+    if environment.is_null() {
+        eprintln!("{record}");
+        return;
+    }
+    // SAFETY: the environment is the sink the instance was created with; the sink
+    // lives in a Box owned by the instance and outlives every call into the FMU.
+    let sink = unsafe { &*(environment as *const LogSink) };
+    sink.push(record);
+}
+
+extern "C" {
+    fn harness_fmi2_logger(
+        environment: *mut c_void,
+        instance_name: *const c_char,
+        status: c_int,
+        category: *const c_char,
+        message: *const c_char,
+        ...
+    );
+}
+
+unsafe extern "C" fn allocate(count: usize, size: usize) -> *mut c_void {
+    // SAFETY: plain C allocation, as the standard's examples do.
+    unsafe { libc::calloc(count, size) }
+}
+
+unsafe extern "C" fn release(object: *mut c_void) {
+    // SAFETY: `object` came from `allocate` (or is NULL).
+    unsafe { libc::free(object) }
+}
+
+/// Where the instance is in the FMI 2.0 Co-Simulation state machine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum State {
+    Instantiated,
+    Initialization,
+    Stepping,
+    Terminated,
+    /// After `fmi2Error`: only freeing is allowed.
+    Error,
+    /// After `fmi2Fatal`: nothing may be called, not even `fmi2FreeInstance`.
+    Fatal,
+}
+
+/// What a completed `fmi2DoStep` means for the master.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepOutcome {
+    Completed,
+    /// `fmi2Discard` with `fmi2Terminated` true: the FMU ended the simulation at
+    /// the given time.
+    Terminated { at: f64 },
+}
+
+/// Options for creating an instance.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct InstanceOptions {
+    /// `loggingOn` of `fmi2Instantiate` (all log categories).
+    pub debug_logging: bool,
+    /// Print each log message on stderr as it arrives.
+    pub echo_log: bool,
+}
+
+pub struct Instance {
+    component: sys::fmi2Component,
+    set_real_fn: F<sys::fmi2SetRealTYPE>,
+    get_real_fn: F<sys::fmi2GetRealTYPE>,
+    set_integer_fn: F<sys::fmi2SetIntegerTYPE>,
+    get_integer_fn: F<sys::fmi2GetIntegerTYPE>,
+    set_boolean_fn: F<sys::fmi2SetBooleanTYPE>,
+    get_boolean_fn: F<sys::fmi2GetBooleanTYPE>,
+    do_step_fn: F<sys::fmi2DoStepTYPE>,
+    state: State,
+    time: f64,
+    name: String,
+    sink: Box<LogSink>,
+    _callbacks: Box<sys::fmi2CallbackFunctions>,
+    /// Last: keeps the binary loaded and the unpacked folder in place.
+    fmu: Fmu,
+}
+
+// SAFETY: an FMI 2.0 component may be used from any thread as long as calls on it
+// are not concurrent; `Instance` is not `Sync` and all calls take `&mut self`.
+unsafe impl Send for Instance {}
+
+impl Instance {
+    pub(crate) fn new(fmu: &Fmu, name: &str, options: InstanceOptions) -> Result<Instance> {
+        let api = fmu.api();
+        let c_name = CString::new(name).map_err(|_| {
+            Error::config(
+                format!("instance name {name:?}"),
+                "contains a NUL character",
+            )
+        })?;
+        let sink = Box::new(LogSink {
+            records: Mutex::new(VecDeque::new()),
+            echo: options.echo_log,
+        });
+        let environment = (&*sink as *const LogSink).cast_mut().cast::<c_void>();
+        // SAFETY: the shim has the logger's C signature; fmi-sys declares the
+        // parameter as `unsigned int` status, the shim as `int`: same size and
+        // calling convention, and every status value fits both.
+        let logger: sys::fmi2CallbackLogger = Some(unsafe {
+            std::mem::transmute::<
+                unsafe extern "C" fn(
+                    *mut c_void,
+                    *const c_char,
+                    c_int,
+                    *const c_char,
+                    *const c_char,
+                    ...
+                ),
+                unsafe extern "C" fn(
+                    sys::fmi2ComponentEnvironment,
+                    sys::fmi2String,
+                    sys::fmi2Status,
+                    sys::fmi2String,
+                    sys::fmi2String,
+                    ...
+                ),
+            >(harness_fmi2_logger)
+        });
+        let callbacks = Box::new(sys::fmi2CallbackFunctions {
+            logger,
+            allocateMemory: Some(allocate),
+            freeMemory: Some(release),
+            stepFinished: None,
+            componentEnvironment: environment,
+        });
+        let guid = fmu.guid_c();
+        let resources = fmu.resources_uri_c();
+        // SAFETY: all strings are NUL-terminated and outlive the call; the
+        // callbacks struct lives as long as the instance (the FMU may keep the
+        // pointer).
+        let component = unsafe {
+            (api.instantiate)(
+                c_name.as_ptr(),
+                sys::fmi2Type_fmi2CoSimulation,
+                guid.as_ptr(),
+                resources.as_ptr(),
+                &*callbacks,
+                0,
+                c_int::from(options.debug_logging),
+            )
+        };
+        if component.is_null() {
+            return Err(Error::Instantiate {
+                fmu: fmu.label(),
+                instance: name.to_owned(),
+                log: sink.take(),
+            });
+        }
+        Ok(Instance {
+            component,
+            set_real_fn: api.set_real,
+            get_real_fn: api.get_real,
+            set_integer_fn: api.set_integer,
+            get_integer_fn: api.get_integer,
+            set_boolean_fn: api.set_boolean,
+            get_boolean_fn: api.get_boolean,
+            do_step_fn: api.do_step,
+            state: State::Instantiated,
+            time: 0.0,
+            name: name.to_owned(),
+            sink,
+            _callbacks: callbacks,
+            fmu: fmu.clone(),
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn fmu(&self) -> &Fmu {
+        &self.fmu
+    }
+
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// The current communication point.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Takes the log messages collected so far.
+    pub fn take_log(&self) -> FmuLog {
+        self.sink.take()
+    }
+
+    #[inline(always)]
+    fn check(&mut self, status: sys::fmi2Status, function: &'static str) -> Result<()> {
+        if status == sys::fmi2Status_fmi2OK {
+            Ok(())
+        } else {
+            self.status_error(status, function)
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn status_error(&mut self, status: sys::fmi2Status, function: &'static str) -> Result<()> {
+        match status {
+            sys::fmi2Status_fmi2Warning => return Ok(()),
+            sys::fmi2Status_fmi2Error => self.state = State::Error,
+            sys::fmi2Status_fmi2Fatal => self.state = State::Fatal,
+            _ => {}
+        }
+        let time = matches!(self.state, State::Stepping | State::Error | State::Fatal)
+            .then_some(self.time);
+        Err(Error::Status {
+            fmu: self.fmu.label(),
+            instance: self.name.clone(),
+            function,
+            status: status_name(status),
+            time,
+            log: self.sink.take(),
+        })
+    }
+
+    #[cold]
+    fn length_mismatch(&self, function: &'static str, vrs: usize, values: usize) -> Error {
+        Error::config(
+            format!("instance '{}': {function}", self.name),
+            format!("{vrs} value references but {values} values"),
+        )
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
+        let owned: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).unwrap_or_default())
+            .collect();
+        let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        let f = self.fmu.api().set_debug_logging;
+        // SAFETY: the pointer array and strings outlive the call.
+        let status =
+            unsafe { f(self.component, c_int::from(on), pointers.len(), pointers.as_ptr()) };
+        self.check(status, "fmi2SetDebugLogging")
+    }
+
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<()> {
+        let f = self.fmu.api().setup_experiment;
+        // SAFETY: plain values.
+        let status = unsafe {
+            f(
+                self.component,
+                c_int::from(tolerance.is_some()),
+                tolerance.unwrap_or(0.0),
+                start_time,
+                c_int::from(stop_time.is_some()),
+                stop_time.unwrap_or(0.0),
+            )
+        };
+        self.time = start_time;
+        self.check(status, "fmi2SetupExperiment")
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Result<()> {
+        let f = self.fmu.api().enter_initialization_mode;
+        // SAFETY: valid component.
+        let status = unsafe { f(self.component) };
+        self.check(status, "fmi2EnterInitializationMode")?;
+        self.state = State::Initialization;
+        Ok(())
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Result<()> {
+        let f = self.fmu.api().exit_initialization_mode;
+        // SAFETY: valid component.
+        let status = unsafe { f(self.component) };
+        self.check(status, "fmi2ExitInitializationMode")?;
+        self.state = State::Stepping;
+        Ok(())
+    }
+
+    pub fn terminate(&mut self) -> Result<()> {
+        let f = self.fmu.api().terminate;
+        // SAFETY: valid component.
+        let status = unsafe { f(self.component) };
+        self.check(status, "fmi2Terminate")?;
+        self.state = State::Terminated;
+        Ok(())
+    }
+
+    pub fn reset(&mut self) -> Result<()> {
+        let f = self.fmu.api().reset;
+        // SAFETY: valid component.
+        let status = unsafe { f(self.component) };
+        self.check(status, "fmi2Reset")?;
+        self.state = State::Instantiated;
+        Ok(())
+    }
+
+    #[inline]
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi2SetReal", vrs.len(), values.len()));
+        }
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status =
+            unsafe { (self.set_real_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        self.check(status, "fmi2SetReal")
+    }
+
+    #[inline]
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi2GetReal", vrs.len(), values.len()));
+        }
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.get_real_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
+        self.check(status, "fmi2GetReal")
+    }
+
+    #[inline]
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi2SetInteger", vrs.len(), values.len()));
+        }
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.set_integer_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.check(status, "fmi2SetInteger")
+    }
+
+    #[inline]
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi2GetInteger", vrs.len(), values.len()));
+        }
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.get_integer_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
+        self.check(status, "fmi2GetInteger")
+    }
+
+    /// Booleans travel as `fmi2Boolean` (C int, 0 or 1).
+    #[inline]
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi2SetBoolean", vrs.len(), values.len()));
+        }
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.set_boolean_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.check(status, "fmi2SetBoolean")
+    }
+
+    #[inline]
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi2GetBoolean", vrs.len(), values.len()));
+        }
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.get_boolean_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
+        self.check(status, "fmi2GetBoolean")
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi2SetString", vrs.len(), values.len()));
+        }
+        let mut owned = Vec::with_capacity(values.len());
+        for v in values {
+            owned.push(CString::new(*v).map_err(|_| {
+                Error::config(
+                    format!("instance '{}': fmi2SetString", self.name),
+                    format!("string {v:?} contains a NUL character"),
+                )
+            })?);
+        }
+        let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        let f = self.fmu.api().set_string;
+        // SAFETY: both arrays hold `vrs.len()` elements; the strings outlive the call.
+        let status = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), pointers.as_ptr()) };
+        self.check(status, "fmi2SetString")
+    }
+
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>> {
+        let mut pointers: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
+        let f = self.fmu.api().get_string;
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), pointers.as_mut_ptr()) };
+        self.check(status, "fmi2GetString")?;
+        Ok(pointers
+            .iter()
+            .map(|&p| {
+                if p.is_null() {
+                    String::new()
+                } else {
+                    // SAFETY: the FMU returns NUL-terminated strings valid until its next call.
+                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+                }
+            })
+            .collect())
+    }
+
+    /// Advances from the current communication point by `step`.
+    ///
+    /// `fmi2Pending` (asynchronous FMUs) is waited for by polling
+    /// `fmi2GetStatus(fmi2DoStepStatus)`; `fmi2Discard` is reported with
+    /// `fmi2LastSuccessfulTime`, or as [`StepOutcome::Terminated`] when the FMU
+    /// says through `fmi2Terminated` that it wants the simulation to end.
+    #[inline]
+    pub fn do_step(&mut self, step: f64) -> Result<StepOutcome> {
+        // SAFETY: valid component; plain values.
+        let status = unsafe { (self.do_step_fn)(self.component, self.time, step, 1) };
+        if status == sys::fmi2Status_fmi2OK {
+            self.time += step;
+            return Ok(StepOutcome::Completed);
+        }
+        self.do_step_slow(status, step)
+    }
+
+    /// Like [`Instance::do_step`] but with the communication point given, so a
+    /// master can keep time as `start + k * step` without accumulating rounding.
+    #[inline]
+    pub fn do_step_at(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
+        self.time = time;
+        self.do_step(step)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn do_step_slow(&mut self, mut status: sys::fmi2Status, step: f64) -> Result<StepOutcome> {
+        if status == sys::fmi2Status_fmi2Pending {
+            let get_status = self.fmu.api().get_status;
+            loop {
+                std::thread::sleep(Duration::from_micros(100));
+                let mut step_status: sys::fmi2Status = sys::fmi2Status_fmi2Pending;
+                // SAFETY: valid component and out-pointer.
+                let s = unsafe {
+                    get_status(
+                        self.component,
+                        sys::fmi2StatusKind_fmi2DoStepStatus,
+                        &mut step_status,
+                    )
+                };
+                if s != sys::fmi2Status_fmi2OK {
+                    self.check(s, "fmi2GetStatus(fmi2DoStepStatus)")?;
+                }
+                if step_status != sys::fmi2Status_fmi2Pending {
+                    status = step_status;
+                    break;
+                }
+            }
+            if status == sys::fmi2Status_fmi2OK {
+                self.time += step;
+                return Ok(StepOutcome::Completed);
+            }
+        }
+        if status == sys::fmi2Status_fmi2Discard {
+            let api = self.fmu.api();
+            let mut terminated: sys::fmi2Boolean = 0;
+            let mut last = f64::NAN;
+            // SAFETY: valid component and out-pointers.
+            let s1 = unsafe {
+                (api.get_boolean_status)(
+                    self.component,
+                    sys::fmi2StatusKind_fmi2Terminated,
+                    &mut terminated,
+                )
+            };
+            // SAFETY: as above.
+            let s2 = unsafe {
+                (api.get_real_status)(
+                    self.component,
+                    sys::fmi2StatusKind_fmi2LastSuccessfulTime,
+                    &mut last,
+                )
+            };
+            if s2 != sys::fmi2Status_fmi2OK {
+                last = self.time;
+            }
+            if s1 == sys::fmi2Status_fmi2OK && terminated != 0 {
+                self.time = last;
+                return Ok(StepOutcome::Terminated { at: last });
+            }
+            return Err(Error::Discard {
+                fmu: self.fmu.label(),
+                instance: self.name.clone(),
+                function: "fmi2DoStep",
+                time: self.time,
+                last_successful_time: last,
+                terminated: false,
+                log: self.sink.take(),
+            });
+        }
+        if status == sys::fmi2Status_fmi2Warning {
+            self.time += step;
+            return Ok(StepOutcome::Completed);
+        }
+        self.check(status, "fmi2DoStep")?;
+        self.time += step;
+        Ok(StepOutcome::Completed)
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        let api = self.fmu.api();
+        match self.state {
+            State::Fatal => {}
+            State::Initialization | State::Stepping => {
+                // SAFETY: valid component; terminate before free as the state machine asks.
+                unsafe {
+                    (api.terminate)(self.component);
+                    (api.free_instance)(self.component);
+                }
+            }
+            State::Instantiated | State::Terminated | State::Error => {
+                // SAFETY: valid component, freed once.
+                unsafe { (api.free_instance)(self.component) }
+            }
+        }
+    }
+}

@@ -1,0 +1,650 @@
+//! Co-simulation master: instances of FMUs coupled output -> input, stepped with a
+//! fixed (or scheduled) communication step in Gauss-Seidel or Jacobi order.
+//!
+//! # The loop, exactly
+//!
+//! Initialization: every instance is instantiated, `fmi2SetupExperiment(start,
+//! stop)` is called, start values are set, then `fmi2EnterInitializationMode` and
+//! `fmi2ExitInitializationMode` are called on each in declaration order (inputs
+//! keep their start values during initialization). Then the outputs at `start` of
+//! all instances are read (one `fmi2GetReal`/`GetInteger`/`GetBoolean` call per
+//! instance and type).
+//!
+//! One macro step from `t` to `t + h`:
+//! - **Gauss-Seidel** (default): for each instance in declaration order: set its
+//!   connected inputs from the latest values read, `fmi2DoStep(t, h)`, read its
+//!   outputs. So an instance declared after another sees that one's outputs at
+//!   `t + h`; one declared before sees outputs at `t`. With the plant declared
+//!   first: the plant steps with `u(t)`, the controller then steps with `ym(t+h)`.
+//! - **Jacobi**: every instance gets its inputs from the outputs at `t`, all step,
+//!   then all outputs are read. Each coupling carries one step of delay.
+//!
+//! The loop resolves every name to value references and buffer slots up front; a
+//! step makes no allocation and no name lookup.
+
+use std::ops::Range;
+
+use crate::error::{Error, Result};
+use crate::fmi::{
+    suggestions, BaseType, Causality, Fmu, Instance, InstanceOptions, StepOutcome, VarInfo,
+    WireType,
+};
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Ordering {
+    #[default]
+    GaussSeidel,
+    Jacobi,
+}
+
+impl std::str::FromStr for Ordering {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "gauss-seidel" => Ok(Ordering::GaussSeidel),
+            "jacobi" => Ok(Ordering::Jacobi),
+            other => Err(format!(
+                "unknown ordering '{other}' (expected \"gauss-seidel\" or \"jacobi\")"
+            )),
+        }
+    }
+}
+
+/// A value to set on a variable.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+impl Value {
+    /// Parses `text` for `var`: a number for Real, an integer for Integer, an
+    /// integer or item name for Enumeration, true/false/1/0 for Boolean.
+    pub fn parse(var: &VarInfo, text: &str) -> std::result::Result<Value, String> {
+        let text = text.trim();
+        match var.base {
+            BaseType::Real => text
+                .parse::<f64>()
+                .map(Value::Real)
+                .map_err(|_| format!("'{text}' is not a number (variable '{}' is Real)", var.name)),
+            BaseType::Integer => text.parse::<i32>().map(Value::Integer).map_err(|_| {
+                format!("'{text}' is not an integer (variable '{}' is Integer)", var.name)
+            }),
+            BaseType::Enumeration => {
+                if let Ok(i) = text.parse::<i32>() {
+                    return Ok(Value::Integer(i));
+                }
+                var.items
+                    .iter()
+                    .find(|(name, _)| name == text)
+                    .map(|(_, v)| Value::Integer(*v))
+                    .ok_or_else(|| {
+                        let names: Vec<&str> = var.items.iter().map(|(n, _)| n.as_str()).collect();
+                        format!(
+                            "'{text}' is not a value of enumeration '{}' (expected an integer{}{})",
+                            var.name,
+                            if names.is_empty() { "" } else { " or one of " },
+                            names.join(", ")
+                        )
+                    })
+            }
+            BaseType::Boolean => match text {
+                "true" | "1" => Ok(Value::Boolean(true)),
+                "false" | "0" => Ok(Value::Boolean(false)),
+                _ => Err(format!(
+                    "'{text}' is not a Boolean (variable '{}'; expected true, false, 1 or 0)",
+                    var.name
+                )),
+            },
+            BaseType::String => Ok(Value::String(text.to_owned())),
+        }
+    }
+
+    /// Checks that this value fits `var`'s type, converting integers to reals.
+    pub fn coerce(self, var: &VarInfo) -> std::result::Result<Value, String> {
+        match (var.base, self) {
+            (BaseType::Real, Value::Real(x)) => Ok(Value::Real(x)),
+            (BaseType::Real, Value::Integer(i)) => Ok(Value::Real(f64::from(i))),
+            (BaseType::Integer | BaseType::Enumeration, Value::Integer(i)) => Ok(Value::Integer(i)),
+            (BaseType::Enumeration, Value::String(s)) => Value::parse(var, &s),
+            (BaseType::Boolean, Value::Boolean(b)) => Ok(Value::Boolean(b)),
+            (BaseType::String, Value::String(s)) => Ok(Value::String(s)),
+            (base, v) => Err(format!(
+                "variable '{}' is {} but the value {} is {}",
+                var.name,
+                base.name(),
+                v.display(),
+                v.kind()
+            )),
+        }
+    }
+
+    fn kind(&self) -> &'static str {
+        match self {
+            Value::Real(_) => "a real number",
+            Value::Integer(_) => "an integer",
+            Value::Boolean(_) => "a Boolean",
+            Value::String(_) => "a string",
+        }
+    }
+
+    fn display(&self) -> String {
+        match self {
+            Value::Real(x) => format!("{x}"),
+            Value::Integer(i) => format!("{i}"),
+            Value::Boolean(b) => format!("{b}"),
+            Value::String(s) => format!("{s:?}"),
+        }
+    }
+}
+
+/// Sets `values` (already coerced) on an instance, one FMI call per value.
+pub fn apply_values(instance: &mut Instance, values: &[(&VarInfo, Value)]) -> Result<()> {
+    for (var, value) in values {
+        match value {
+            Value::Real(x) => instance.set_real(&[var.vr], &[*x])?,
+            Value::Integer(i) => instance.set_integer(&[var.vr], &[*i])?,
+            Value::Boolean(b) => instance.set_boolean(&[var.vr], &[i32::from(*b)])?,
+            Value::String(s) => instance.set_string(&[var.vr], &[s.as_str()])?,
+        }
+    }
+    Ok(())
+}
+
+/// One instance of a system.
+#[derive(Clone, Debug)]
+pub struct InstanceSpec {
+    pub name: String,
+    pub fmu: Fmu,
+    /// `(variable name, value)`, set after `fmi2SetupExperiment`.
+    pub start_values: Vec<(String, Value)>,
+}
+
+/// A whole system, before it is instantiated.
+#[derive(Clone, Debug)]
+pub struct SystemSpec {
+    /// Where the spec came from, for messages (a scenario path, "simulate", ...).
+    pub context: String,
+    pub instances: Vec<InstanceSpec>,
+    /// `("plant.ym", "controller.ym")`: output -> input.
+    pub connections: Vec<(String, String)>,
+    /// Variables read after every step (besides connected outputs), e.g. `plant.y`.
+    pub probes: Vec<String>,
+    pub ordering: Ordering,
+    pub options: InstanceOptions,
+}
+
+/// A variable read every step: its type and slot in the value buffers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Probe {
+    pub wire: WireType,
+    slot: usize,
+}
+
+#[derive(Default)]
+struct Plan {
+    in_real_vrs: Vec<u32>,
+    in_real_src: Vec<usize>,
+    in_real_vals: Vec<f64>,
+    in_int_vrs: Vec<u32>,
+    in_int_src: Vec<usize>,
+    in_int_vals: Vec<i32>,
+    in_bool_vrs: Vec<u32>,
+    in_bool_src: Vec<usize>,
+    in_bool_vals: Vec<i32>,
+    out_real_vrs: Vec<u32>,
+    out_real: Range<usize>,
+    out_int_vrs: Vec<u32>,
+    out_int: Range<usize>,
+    out_bool_vrs: Vec<u32>,
+    out_bool: Range<usize>,
+}
+
+/// An instantiated, connected system.
+pub struct System {
+    context: String,
+    instances: Vec<Instance>,
+    names: Vec<String>,
+    plans: Vec<Plan>,
+    reals: Vec<f64>,
+    ints: Vec<i32>,
+    bools: Vec<i32>,
+    /// `(qualified name, probe)` for every variable read each step.
+    probes: Vec<(String, Probe)>,
+    ordering: Ordering,
+}
+
+/// Splits `plant.ym` into instance and variable (the variable may contain dots).
+pub fn split_name(name: &str) -> Option<(&str, &str)> {
+    let (instance, variable) = name.split_once('.')?;
+    if instance.is_empty() || variable.is_empty() {
+        None
+    } else {
+        Some((instance, variable))
+    }
+}
+
+impl SystemSpec {
+    fn instance_index(&self, name: &str, what: &str) -> Result<usize> {
+        self.instances
+            .iter()
+            .position(|i| i.name == name)
+            .ok_or_else(|| {
+                Error::config(
+                    &self.context,
+                    format!(
+                        "{what}: no instance named '{name}' (instances: {}){}",
+                        self.instances
+                            .iter()
+                            .map(|i| format!("'{}'", i.name))
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                        {
+                            let s = suggestions(name, self.instances.iter().map(|i| i.name.as_str()));
+                            if s.is_empty() {
+                                String::new()
+                            } else {
+                                format!("; did you mean {}?", s.join(", "))
+                            }
+                        }
+                    ),
+                )
+            })
+    }
+
+    /// Resolves `instance.variable`.
+    pub fn resolve(&self, qualified: &str, what: &str) -> Result<(usize, VarInfo)> {
+        let (inst, var) = split_name(qualified).ok_or_else(|| {
+            Error::config(
+                &self.context,
+                format!("{what}: '{qualified}' is not of the form instance.variable"),
+            )
+        })?;
+        let index = self.instance_index(inst, what)?;
+        let info = self.instances[index]
+            .fmu
+            .lookup(var, &format!("{}: {what}", self.context))?
+            .clone();
+        Ok((index, info))
+    }
+
+    /// Checks names, types and causalities without instantiating anything.
+    pub fn validate(&self) -> Result<()> {
+        let mut seen = std::collections::HashSet::new();
+        for inst in &self.instances {
+            if !seen.insert(inst.name.as_str()) {
+                return Err(Error::config(
+                    &self.context,
+                    format!("instance name '{}' is used twice", inst.name),
+                ));
+            }
+            if inst.name.is_empty() || inst.name.contains('.') {
+                return Err(Error::config(
+                    &self.context,
+                    format!("instance name '{}' must be non-empty and contain no '.'", inst.name),
+                ));
+            }
+            for (name, value) in &inst.start_values {
+                let var = inst
+                    .fmu
+                    .lookup(name, &format!("{}: start value of instance '{}'", self.context, inst.name))?;
+                if var.variability == crate::fmi::Variability::Constant {
+                    return Err(Error::Variable {
+                        context: format!("{}: start value {}.{name}", self.context, inst.name),
+                        message: "the variable is a constant and cannot be set".to_owned(),
+                    });
+                }
+                value.clone().coerce(var).map_err(|message| Error::Variable {
+                    context: format!("{}: start value {}.{name}", self.context, inst.name),
+                    message,
+                })?;
+            }
+        }
+        let mut connected_inputs = std::collections::HashSet::new();
+        for (from, to) in &self.connections {
+            let what = format!("connection {from} -> {to}");
+            let (fi, fv) = self.resolve(from, &what)?;
+            let (ti, tv) = self.resolve(to, &what)?;
+            if fv.causality != Causality::Output {
+                return Err(Error::config(
+                    &self.context,
+                    format!("{what}: '{from}' is not an output (its causality is {:?})", fv.causality),
+                ));
+            }
+            if tv.causality != Causality::Input {
+                return Err(Error::config(
+                    &self.context,
+                    format!("{what}: '{to}' is not an input (its causality is {:?})", tv.causality),
+                ));
+            }
+            if fv.base.wire() == WireType::String || tv.base.wire() == WireType::String {
+                return Err(Error::config(
+                    &self.context,
+                    format!("{what}: String variables cannot be connected"),
+                ));
+            }
+            if fv.base.wire() != tv.base.wire() {
+                return Err(Error::config(
+                    &self.context,
+                    format!(
+                        "{what}: incompatible types: '{from}' is {} but '{to}' is {}",
+                        fv.base.name(),
+                        tv.base.name()
+                    ),
+                ));
+            }
+            if fi == ti {
+                return Err(Error::config(
+                    &self.context,
+                    format!("{what}: connects an instance to itself"),
+                ));
+            }
+            if !connected_inputs.insert((ti, tv.vr, tv.base.wire() as u8)) {
+                return Err(Error::config(
+                    &self.context,
+                    format!("{what}: input '{to}' is already connected"),
+                ));
+            }
+        }
+        for probe in &self.probes {
+            let (_, var) = self.resolve(probe, "recorded variable")?;
+            if var.base.wire() == WireType::String {
+                return Err(Error::config(
+                    &self.context,
+                    format!("recorded variable '{probe}': String variables cannot be recorded"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl System {
+    /// Validates the spec, instantiates every instance, calls
+    /// `fmi2SetupExperiment` and sets the start values. Call
+    /// [`System::initialize`] next.
+    pub fn instantiate(spec: &SystemSpec, start: f64, stop: Option<f64>, tolerance: Option<f64>) -> Result<System> {
+        spec.validate()?;
+        let n = spec.instances.len();
+        let mut plans: Vec<Plan> = (0..n).map(|_| Plan::default()).collect();
+
+        // Outputs read each step: connected outputs and probes, de-duplicated.
+        let mut outs: Vec<Vec<(WireType, u32, String)>> = vec![Vec::new(); n];
+        let mut add_out = |index: usize, var: &VarInfo, qualified: &str| {
+            let key = (var.base.wire(), var.vr);
+            if !outs[index].iter().any(|(w, vr, _)| (*w, *vr) == key) {
+                outs[index].push((key.0, key.1, qualified.to_owned()));
+            }
+        };
+        let mut resolved_connections = Vec::with_capacity(spec.connections.len());
+        for (from, to) in &spec.connections {
+            let what = format!("connection {from} -> {to}");
+            let (fi, fv) = spec.resolve(from, &what)?;
+            let (ti, tv) = spec.resolve(to, &what)?;
+            add_out(fi, &fv, from);
+            resolved_connections.push((fi, fv, ti, tv));
+        }
+        for probe in &spec.probes {
+            let (i, v) = spec.resolve(probe, "recorded variable")?;
+            add_out(i, &v, probe);
+        }
+
+        let (mut nr, mut ni, mut nb) = (0usize, 0usize, 0usize);
+        let mut slot_of: Vec<(usize, WireType, u32, usize)> = Vec::new();
+        let mut probes = Vec::new();
+        for (index, list) in outs.iter().enumerate() {
+            let plan = &mut plans[index];
+            let (r0, i0, b0) = (nr, ni, nb);
+            for (wire, vr, qualified) in list {
+                let slot = match wire {
+                    WireType::Real => {
+                        plan.out_real_vrs.push(*vr);
+                        nr += 1;
+                        nr - 1
+                    }
+                    WireType::Integer => {
+                        plan.out_int_vrs.push(*vr);
+                        ni += 1;
+                        ni - 1
+                    }
+                    WireType::Boolean | WireType::String => {
+                        plan.out_bool_vrs.push(*vr);
+                        nb += 1;
+                        nb - 1
+                    }
+                };
+                slot_of.push((index, *wire, *vr, slot));
+                probes.push((qualified.clone(), Probe { wire: *wire, slot }));
+            }
+            plan.out_real = r0..nr;
+            plan.out_int = i0..ni;
+            plan.out_bool = b0..nb;
+        }
+        let find_slot = |index: usize, wire: WireType, vr: u32| {
+            slot_of
+                .iter()
+                .find(|(i, w, v, _)| *i == index && *w == wire && *v == vr)
+                .map(|s| s.3)
+                .unwrap_or(0)
+        };
+        for (fi, fv, ti, tv) in &resolved_connections {
+            let src = find_slot(*fi, fv.base.wire(), fv.vr);
+            let plan = &mut plans[*ti];
+            match fv.base.wire() {
+                WireType::Real => {
+                    plan.in_real_vrs.push(tv.vr);
+                    plan.in_real_src.push(src);
+                    plan.in_real_vals.push(0.0);
+                }
+                WireType::Integer => {
+                    plan.in_int_vrs.push(tv.vr);
+                    plan.in_int_src.push(src);
+                    plan.in_int_vals.push(0);
+                }
+                WireType::Boolean | WireType::String => {
+                    plan.in_bool_vrs.push(tv.vr);
+                    plan.in_bool_src.push(src);
+                    plan.in_bool_vals.push(0);
+                }
+            }
+        }
+
+        let mut instances = Vec::with_capacity(n);
+        for inst in &spec.instances {
+            let mut instance = inst.fmu.instantiate(&inst.name, spec.options)?;
+            instance.setup_experiment(tolerance, start, stop)?;
+            let mut values = Vec::with_capacity(inst.start_values.len());
+            for (name, value) in &inst.start_values {
+                let var = inst.fmu.lookup(name, &spec.context)?;
+                let value = value.clone().coerce(var).map_err(|message| Error::Variable {
+                    context: format!("{}: start value {}.{name}", spec.context, inst.name),
+                    message,
+                })?;
+                values.push((var, value));
+            }
+            apply_values(&mut instance, &values)?;
+            instances.push(instance);
+        }
+        Ok(System {
+            context: spec.context.clone(),
+            instances,
+            names: spec.instances.iter().map(|i| i.name.clone()).collect(),
+            plans,
+            reals: vec![0.0; nr],
+            ints: vec![0; ni],
+            bools: vec![0; nb],
+            probes,
+            ordering: spec.ordering,
+        })
+    }
+
+    /// Enters and exits initialization mode on every instance, then reads the
+    /// outputs at the start time.
+    pub fn initialize(&mut self) -> Result<()> {
+        for instance in &mut self.instances {
+            instance.enter_initialization_mode()?;
+        }
+        for instance in &mut self.instances {
+            instance.exit_initialization_mode()?;
+        }
+        for i in 0..self.instances.len() {
+            self.get_outputs(i)?;
+        }
+        Ok(())
+    }
+
+    /// Instantiates and initializes in one call.
+    pub fn new(spec: &SystemSpec, start: f64, stop: Option<f64>) -> Result<System> {
+        let mut system = System::instantiate(spec, start, stop, None)?;
+        system.initialize()?;
+        Ok(system)
+    }
+
+    pub fn context(&self) -> &str {
+        &self.context
+    }
+
+    pub fn instances(&self) -> &[Instance] {
+        &self.instances
+    }
+
+    pub fn instances_mut(&mut self) -> &mut [Instance] {
+        &mut self.instances
+    }
+
+    pub fn instance_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The probe of a variable read every step (`plant.y`), if it is one.
+    pub fn probe(&self, qualified: &str) -> Result<Probe> {
+        self.probes
+            .iter()
+            .find(|(n, _)| n == qualified)
+            .map(|(_, p)| *p)
+            .ok_or_else(|| {
+                Error::config(
+                    &self.context,
+                    format!(
+                        "'{qualified}' is not read every step (declare it as recorded or probed){}",
+                        {
+                            let s = suggestions(qualified, self.probes.iter().map(|(n, _)| n.as_str()));
+                            if s.is_empty() {
+                                String::new()
+                            } else {
+                                format!("; did you mean {}?", s.join(", "))
+                            }
+                        }
+                    ),
+                )
+            })
+    }
+
+    #[inline]
+    pub fn real(&self, probe: Probe) -> f64 {
+        match probe.wire {
+            WireType::Real => self.reals.get(probe.slot).copied().unwrap_or(f64::NAN),
+            WireType::Integer => self.ints.get(probe.slot).map_or(f64::NAN, |&i| f64::from(i)),
+            WireType::Boolean | WireType::String => {
+                self.bools.get(probe.slot).map_or(f64::NAN, |&b| f64::from(u8::from(b != 0)))
+            }
+        }
+    }
+
+    #[inline]
+    pub fn boolean(&self, probe: Probe) -> bool {
+        self.real(probe) != 0.0
+    }
+
+    #[inline]
+    fn set_inputs(&mut self, i: usize) -> Result<()> {
+        let plan = &mut self.plans[i];
+        let instance = &mut self.instances[i];
+        if !plan.in_real_vrs.is_empty() {
+            for (dst, &src) in plan.in_real_vals.iter_mut().zip(&plan.in_real_src) {
+                *dst = self.reals[src];
+            }
+            instance.set_real(&plan.in_real_vrs, &plan.in_real_vals)?;
+        }
+        if !plan.in_int_vrs.is_empty() {
+            for (dst, &src) in plan.in_int_vals.iter_mut().zip(&plan.in_int_src) {
+                *dst = self.ints[src];
+            }
+            instance.set_integer(&plan.in_int_vrs, &plan.in_int_vals)?;
+        }
+        if !plan.in_bool_vrs.is_empty() {
+            for (dst, &src) in plan.in_bool_vals.iter_mut().zip(&plan.in_bool_src) {
+                *dst = self.bools[src];
+            }
+            instance.set_boolean(&plan.in_bool_vrs, &plan.in_bool_vals)?;
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn get_outputs(&mut self, i: usize) -> Result<()> {
+        let plan = &self.plans[i];
+        let instance = &mut self.instances[i];
+        if !plan.out_real_vrs.is_empty() {
+            instance.get_real(&plan.out_real_vrs, &mut self.reals[plan.out_real.clone()])?;
+        }
+        if !plan.out_int_vrs.is_empty() {
+            instance.get_integer(&plan.out_int_vrs, &mut self.ints[plan.out_int.clone()])?;
+        }
+        if !plan.out_bool_vrs.is_empty() {
+            instance.get_boolean(&plan.out_bool_vrs, &mut self.bools[plan.out_bool.clone()])?;
+        }
+        Ok(())
+    }
+
+    /// One macro step from `t` to `t + h` (see the module documentation for the
+    /// exact order). Returns [`StepOutcome::Terminated`] if an FMU ended the
+    /// simulation.
+    #[inline]
+    pub fn step(&mut self, t: f64, h: f64) -> Result<StepOutcome> {
+        let n = self.instances.len();
+        match self.ordering {
+            Ordering::GaussSeidel => {
+                for i in 0..n {
+                    self.set_inputs(i)?;
+                    let outcome = self.instances[i].do_step_at(t, h)?;
+                    if outcome != StepOutcome::Completed {
+                        return Ok(outcome);
+                    }
+                    self.get_outputs(i)?;
+                }
+            }
+            Ordering::Jacobi => {
+                for i in 0..n {
+                    self.set_inputs(i)?;
+                    let outcome = self.instances[i].do_step_at(t, h)?;
+                    if outcome != StepOutcome::Completed {
+                        return Ok(outcome);
+                    }
+                }
+                for i in 0..n {
+                    self.get_outputs(i)?;
+                }
+            }
+        }
+        Ok(StepOutcome::Completed)
+    }
+
+    /// Terminates every instance (they are freed on drop).
+    pub fn terminate(&mut self) -> Result<()> {
+        for instance in &mut self.instances {
+            instance.terminate()?;
+        }
+        Ok(())
+    }
+
+    /// Do all instances accept a communication step that changes between steps?
+    pub fn can_vary_step(&self) -> bool {
+        self.instances
+            .iter()
+            .all(|i| i.fmu().description().can_handle_variable_step)
+    }
+}

@@ -1,0 +1,483 @@
+//! The paper's Monte Carlo study (section 5.3) through the real FMU binaries:
+//! N plants drawn from the plant set of Eq. (5), times the fault cases (fixed,
+//! varying), times the designs (fault-free G, passive Gf, scheduling).
+//!
+//! Each job builds its own plant and controller instances from the two binaries,
+//! which are loaded once. Jobs run in parallel and are collected in job order, and
+//! a job's result depends only on its inputs, so the outputs are bitwise the same
+//! whatever the number of threads. A job keeps no full-rate trace: its metrics are
+//! accumulated while stepping (see [`crate::study::RunAccumulator`]).
+//!
+//! The co-simulation of one job, exactly (the cross-checks replicate it):
+//! - instances `plant` (PiezoBeam) then `controller` (SchedulingQFT), connections
+//!   `plant.ym -> controller.ym` and `controller.u -> plant.u`;
+//! - `fmi2SetupExperiment(start 0, stop = stop_time)`, parameters set, then
+//!   initialization; the accumulator sees t = 0 with the initial outputs;
+//! - fixed step h (1e-4 s), `t_k = k h`, Gauss-Seidel with the plant first: the
+//!   plant gets `u(t_k)` and steps, its `ym(t_k+1)` and `y(t_k+1)` are read, the
+//!   controller gets `ym(t_k+1)` and steps, its `u(t_k+1)` and `fault_detected`
+//!   are read; then the accumulator sees `(t_k+1, y, u, fault_detected)`.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering as AtomicOrdering};
+use std::sync::{mpsc, Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use qft::beam::{BeamParams, BeamSet};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::fmi::{Fmu, InstanceOptions, StepOutcome};
+use crate::master::{InstanceSpec, Ordering, Probe, System, SystemSpec, Value};
+use crate::study::{self, FaultCase, JobKey, Mode, RunAccumulator, RunResult, StudyConfig};
+
+/// Seed of the default plant draw. Any seed gives a valid study; this one is
+/// fixed so that the default report is reproducible (it is the paper's year).
+pub const DEFAULT_SEED: u64 = 2019;
+/// The paper draws 128 plants.
+pub const DEFAULT_PLANTS: usize = 128;
+/// The communication step READING.md section 4 settles on.
+pub const DEFAULT_STEP: f64 = 1e-4;
+/// File names the xtask writes into `target/fmu`.
+pub const PLANT_FMU: &str = "PiezoBeam.fmu";
+pub const CONTROLLER_FMU: &str = "SchedulingQFT.fmu";
+
+/// Set by a Ctrl-C handler; running jobs stop at their next check and are
+/// reported as interrupted.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// How often (in steps) a job looks at the interruption flag.
+const CHECK_EVERY: u64 = 4096;
+
+/// The plant and controller FMUs of the paper.
+#[derive(Clone, Debug)]
+pub struct PaperFmus {
+    pub plant: Fmu,
+    pub controller: Fmu,
+}
+
+impl PaperFmus {
+    /// Opens `PiezoBeam.fmu` and `SchedulingQFT.fmu` from `dir`.
+    pub fn open(dir: &Path) -> Result<PaperFmus> {
+        let open = |name: &str| {
+            let path = dir.join(name);
+            if !path.exists() {
+                return Err(Error::config(
+                    path.display().to_string(),
+                    "FMU not found; run `cargo xtask fmu` first (or pass --fmus DIR)",
+                ));
+            }
+            Fmu::open(&path)
+        };
+        Ok(PaperFmus {
+            plant: open(PLANT_FMU)?,
+            controller: open(CONTROLLER_FMU)?,
+        })
+    }
+}
+
+/// Everything a study run needs.
+#[derive(Clone, Debug)]
+pub struct StudyOptions {
+    pub config: StudyConfig,
+    pub plants: usize,
+    pub seed: u64,
+    pub step: f64,
+    pub ordering: Ordering,
+    /// Worker threads; `None`: all cores.
+    pub threads: Option<usize>,
+    /// Per-job wall-clock limit; a job past it is reported as failed and the
+    /// study goes on without waiting for it.
+    pub job_timeout: Option<Duration>,
+    /// Show a progress bar (only drawn when stderr is a terminal).
+    pub progress: bool,
+}
+
+impl Default for StudyOptions {
+    fn default() -> Self {
+        StudyOptions {
+            config: StudyConfig {
+                seed: Some(DEFAULT_SEED),
+                ..StudyConfig::default()
+            },
+            plants: DEFAULT_PLANTS,
+            seed: DEFAULT_SEED,
+            step: DEFAULT_STEP,
+            ordering: Ordering::GaussSeidel,
+            threads: None,
+            job_timeout: None,
+            progress: true,
+        }
+    }
+}
+
+/// The plant's parameters for one job.
+pub fn plant_values(params: &BeamParams, case: FaultCase, cfg: &StudyConfig) -> Vec<(String, Value)> {
+    let (mode, ka0, ka1) = match case {
+        FaultCase::Fixed => (2, 0.5, 0.5),
+        FaultCase::Varying => (3, 0.6, 0.5),
+    };
+    let real = |name: &str, x: f64| (name.to_owned(), Value::Real(x));
+    vec![
+        real("k", params.k),
+        real("w1", params.w1),
+        real("w2", params.w2),
+        real("w3", params.w3),
+        real("z1", params.z1),
+        real("z2", params.z2),
+        real("z3", params.z3),
+        real("disturbance_amplitude", cfg.disturbance_amplitude),
+        real("disturbance_time", cfg.disturbance_time),
+        ("fault_mode".to_owned(), Value::Integer(mode)),
+        real("fault_start", cfg.fault_time),
+        // Case (ii): the ramp lasts 1 s (READING.md section 6).
+        real("fault_end", cfg.fault_time + 1.0),
+        real("ka_start", ka0),
+        real("ka_end", ka1),
+        real("ks_start", ka0),
+        real("ks_end", ka1),
+    ]
+}
+
+/// The two-instance system of one job.
+pub fn job_spec(
+    fmus: &PaperFmus,
+    params: &BeamParams,
+    mode: Mode,
+    case: FaultCase,
+    cfg: &StudyConfig,
+    ordering: Ordering,
+) -> SystemSpec {
+    SystemSpec {
+        context: format!("study job ({}, {})", mode.name(), case.name()),
+        instances: vec![
+            InstanceSpec {
+                name: "plant".to_owned(),
+                fmu: fmus.plant.clone(),
+                start_values: plant_values(params, case, cfg),
+            },
+            InstanceSpec {
+                name: "controller".to_owned(),
+                fmu: fmus.controller.clone(),
+                start_values: vec![("mode".to_owned(), Value::Integer(mode.parameter_value()))],
+            },
+        ],
+        connections: vec![
+            ("plant.ym".to_owned(), "controller.ym".to_owned()),
+            ("controller.u".to_owned(), "plant.u".to_owned()),
+        ],
+        probes: vec!["plant.y".to_owned(), "controller.fault_detected".to_owned()],
+        ordering,
+        options: InstanceOptions::default(),
+    }
+}
+
+/// Probes of the three signals the accumulator needs.
+#[derive(Clone, Copy, Debug)]
+pub struct JobProbes {
+    pub y: Probe,
+    pub u: Probe,
+    pub fault_detected: Probe,
+}
+
+impl JobProbes {
+    pub fn of(system: &System) -> Result<JobProbes> {
+        Ok(JobProbes {
+            y: system.probe("plant.y")?,
+            u: system.probe("controller.u")?,
+            fault_detected: system.probe("controller.fault_detected")?,
+        })
+    }
+}
+
+/// Number of steps of `h` in `[0, stop]`, which must be a whole number.
+pub fn step_count(stop: f64, h: f64) -> Result<u64> {
+    if !(h.is_finite() && h > 0.0 && stop.is_finite() && stop > 0.0) {
+        return Err(Error::config(
+            "study",
+            format!("step {h} and stop time {stop} must be positive"),
+        ));
+    }
+    let n = (stop / h).round();
+    if (n * h - stop).abs() > 1e-9 * stop {
+        return Err(Error::config(
+            "study",
+            format!("stop time {stop} is not a whole number of steps of {h}"),
+        ));
+    }
+    Ok(n as u64)
+}
+
+/// Runs one job to the end and returns its accumulated metrics.
+pub fn run_job(
+    fmus: &PaperFmus,
+    key: JobKey,
+    params: &BeamParams,
+    options: &StudyOptions,
+) -> Result<RunResult> {
+    let cfg = &options.config;
+    let h = options.step;
+    let n = step_count(cfg.stop_time, h)?;
+    let spec = job_spec(fmus, params, key.mode, key.case, cfg, options.ordering);
+    let mut system = System::instantiate(&spec, 0.0, Some(cfg.stop_time), None)?;
+    system.initialize()?;
+    let p = JobProbes::of(&system)?;
+    let mut acc = RunAccumulator::new(cfg);
+    acc.on_step(0.0, system.real(p.y), system.real(p.u), system.boolean(p.fault_detected));
+    for k in 0..n {
+        if k % CHECK_EVERY == 0 && INTERRUPTED.load(AtomicOrdering::Relaxed) {
+            return Err(Error::Interrupted);
+        }
+        let t = k as f64 * h;
+        if let StepOutcome::Terminated { at } = system.step(t, h)? {
+            return Err(Error::config(
+                spec.context.clone(),
+                format!("an FMU ended the simulation early, at t = {at}"),
+            ));
+        }
+        let t1 = (k + 1) as f64 * h;
+        acc.on_step(t1, system.real(p.y), system.real(p.u), system.boolean(p.fault_detected));
+    }
+    system.terminate()?;
+    Ok(acc.finish())
+}
+
+/// All jobs in their fixed order: case, then design, then plant.
+pub fn jobs(plants: usize) -> Vec<JobKey> {
+    let mut keys = Vec::with_capacity(plants * 6);
+    for case in FaultCase::ALL {
+        for mode in Mode::ALL {
+            for plant in 0..plants {
+                keys.push(JobKey { mode, case, plant });
+            }
+        }
+    }
+    keys
+}
+
+/// Results of all jobs, in job order.
+pub type JobResults = Vec<(JobKey, std::result::Result<RunResult, String>)>;
+
+/// What [`run_study`] did.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct StudyRun {
+    pub plants: Vec<BeamParams>,
+    #[serde(skip)]
+    pub results: JobResults,
+    pub jobs: usize,
+    pub failed: usize,
+    pub interrupted: bool,
+    pub wall_seconds: f64,
+    pub threads: usize,
+}
+
+fn progress_bar(total: usize, show: bool) -> indicatif::ProgressBar {
+    if show && std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new(total as u64);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} jobs ({eta} left)",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar
+    } else {
+        indicatif::ProgressBar::hidden()
+    }
+}
+
+/// Draws the plants and runs every job.
+pub fn run_study(fmus: &PaperFmus, options: &StudyOptions) -> Result<StudyRun> {
+    options
+        .config
+        .validate()
+        .map_err(|m| Error::config("study configuration", m))?;
+    step_count(options.config.stop_time, options.step)?;
+    if options.plants == 0 {
+        return Err(Error::config("--plants", "the study needs at least one plant"));
+    }
+    let plants = BeamSet::paper().sample(options.seed, options.plants);
+    let keys = jobs(plants.len());
+    let threads = options
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
+        .max(1);
+    let clock = Instant::now();
+    let bar = progress_bar(keys.len(), options.progress);
+    let results = match options.job_timeout {
+        None => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| Error::config("--threads", format!("cannot start the worker threads: {e}")))?;
+            pool.install(|| {
+                keys.par_iter()
+                    .map(|&key| {
+                        let r = run_job(fmus, key, &plants[key.plant], options)
+                            .map_err(|e| e.to_string());
+                        bar.inc(1);
+                        (key, r)
+                    })
+                    .collect::<JobResults>()
+            })
+        }
+        Some(limit) => run_with_watchdog(fmus, &keys, &plants, options, threads, limit, &bar),
+    };
+    bar.finish_and_clear();
+    let failed = results.iter().filter(|(_, r)| r.is_err()).count();
+    Ok(StudyRun {
+        jobs: results.len(),
+        failed,
+        interrupted: INTERRUPTED.load(AtomicOrdering::Relaxed),
+        wall_seconds: clock.elapsed().as_secs_f64(),
+        threads,
+        plants,
+        results,
+    })
+}
+
+/// Worker threads take jobs in order; the caller's thread watches how long each
+/// job has been running. A job past `limit` is recorded as timed out, its thread
+/// is abandoned (an FMU stuck in `fmi2DoStep` cannot be stopped from outside) and
+/// a fresh worker takes its place.
+fn run_with_watchdog(
+    fmus: &PaperFmus,
+    keys: &[JobKey],
+    plants: &[BeamParams],
+    options: &StudyOptions,
+    threads: usize,
+    limit: Duration,
+    bar: &indicatif::ProgressBar,
+) -> JobResults {
+    type Slot = Mutex<Option<(usize, Instant)>>;
+    let next = Arc::new(AtomicUsize::new(0));
+    let keys_shared: Arc<Vec<JobKey>> = Arc::new(keys.to_vec());
+    let plants_shared: Arc<Vec<BeamParams>> = Arc::new(plants.to_vec());
+    let (tx, rx) = mpsc::channel::<(usize, std::result::Result<RunResult, String>)>();
+    let mut slots: Vec<Arc<Slot>> = Vec::new();
+
+    let spawn = |slots: &mut Vec<Arc<Slot>>| {
+        let slot: Arc<Slot> = Arc::new(Mutex::new(None));
+        slots.push(slot.clone());
+        let (next, keys, plants, tx) = (
+            next.clone(),
+            keys_shared.clone(),
+            plants_shared.clone(),
+            tx.clone(),
+        );
+        let (fmus, options) = (fmus.clone(), options.clone());
+        std::thread::spawn(move || loop {
+            let index = next.fetch_add(1, AtomicOrdering::SeqCst);
+            let Some(&key) = keys.get(index) else { break };
+            if let Ok(mut s) = slot.lock() {
+                *s = Some((index, Instant::now()));
+            }
+            let result = run_job(&fmus, key, &plants[key.plant], &options).map_err(|e| e.to_string());
+            if let Ok(mut s) = slot.lock() {
+                *s = None;
+            }
+            if tx.send((index, result)).is_err() {
+                break;
+            }
+        });
+    };
+    for _ in 0..threads {
+        spawn(&mut slots);
+    }
+    let mut results: Vec<Option<std::result::Result<RunResult, String>>> = vec![None; keys.len()];
+    let mut done = 0usize;
+    while done < keys.len() {
+        match rx.recv_timeout(Duration::from_millis(20)) {
+            Ok((index, result)) => {
+                if results[index].is_none() {
+                    results[index] = Some(result);
+                    done += 1;
+                    bar.inc(1);
+                }
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => break,
+        }
+        let mut abandoned = 0;
+        for slot in &slots {
+            let Ok(mut s) = slot.lock() else { continue };
+            if let Some((index, started)) = *s {
+                if index != usize::MAX && started.elapsed() > limit && results[index].is_none() {
+                    results[index] = Some(Err(format!(
+                        "{}; the job was abandoned (an FMU did not return from a call)",
+                        Error::Timeout {
+                            seconds: limit.as_secs_f64()
+                        }
+                    )));
+                    done += 1;
+                    bar.inc(1);
+                    // Mark the slot so the watchdog does not count it again.
+                    *s = Some((usize::MAX, started));
+                    abandoned += 1;
+                }
+            }
+        }
+        for _ in 0..abandoned {
+            spawn(&mut slots);
+        }
+    }
+    drop(tx);
+    keys.iter()
+        .zip(results)
+        .map(|(&key, r)| (key, r.unwrap_or_else(|| Err("the job never ran".to_owned()))))
+        .collect()
+}
+
+/// The report section on how the runs were co-simulated.
+pub fn method_section(fmus: &PaperFmus, options: &StudyOptions) -> String {
+    format!(
+        "## Co-simulation\n\n\
+         Every run couples two FMI 2.0 Co-Simulation FMUs through their binaries:\n\
+         `{plant}` (model `{pid}`, GUID `{pguid}`) and `{ctrl}` (model `{cid}`, GUID `{cguid}`),\n\
+         with `plant.ym -> controller.ym` and `controller.u -> plant.u`.\n\
+         Communication step {h} s over 0..{stop} s, {ordering} ordering with the plant stepped\n\
+         first (the controller sees the plant's output at the end of the step).\n\
+         Plants: {n} drawn uniformly from the set of Eq. (5) with seed {seed}.\n",
+        plant = PLANT_FMU,
+        pid = fmus.plant.model_identifier(),
+        pguid = fmus.plant.guid(),
+        ctrl = CONTROLLER_FMU,
+        cid = fmus.controller.model_identifier(),
+        cguid = fmus.controller.guid(),
+        h = options.step,
+        stop = options.config.stop_time,
+        ordering = match options.ordering {
+            Ordering::GaussSeidel => "Gauss-Seidel",
+            Ordering::Jacobi => "Jacobi",
+        },
+        n = options.plants,
+        seed = options.seed,
+    )
+}
+
+/// Runs the study and writes its outputs into `out_dir`.
+pub fn reproduce(
+    fmus_dir: &Path,
+    out_dir: &Path,
+    options: &StudyOptions,
+) -> Result<(StudyRun, study::Summary)> {
+    let fmus = PaperFmus::open(fmus_dir)?;
+    let run = run_study(&fmus, options)?;
+    let extra = vec![method_section(&fmus, options)];
+    let summary = study::write_outputs(out_dir, &options.config, &run.plants, &run.results, &extra)
+        .map_err(|m| Error::Output {
+            path: out_dir.to_path_buf(),
+            message: m,
+        })?;
+    Ok((run, summary))
+}
+
+/// Default folders, relative to the working folder (the workspace root when run
+/// through `cargo xtask reproduce`).
+pub fn default_fmus_dir() -> PathBuf {
+    PathBuf::from("target/fmu")
+}
+
+pub fn default_out_dir() -> PathBuf {
+    PathBuf::from("target/reproduce")
+}

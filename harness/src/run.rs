@@ -1,0 +1,386 @@
+//! Running a system over an experiment and recording chosen variables to CSV.
+
+use std::io::Write;
+use std::path::Path;
+use std::time::Instant;
+
+use crate::error::{Error, Result};
+use crate::fmi::{StepOutcome, WireType};
+use crate::master::{Probe, System, SystemSpec};
+
+/// Time grid of one run.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Experiment {
+    pub start: f64,
+    pub stop: f64,
+    /// Communication step.
+    pub step: f64,
+    /// `(from time, step)`: from that time on, use that step. Needs every FMU to
+    /// accept a changing step.
+    pub step_schedule: Vec<(f64, f64)>,
+    /// Allow a shorter last step so that `stop` is hit exactly.
+    pub variable_step: bool,
+    /// Recording interval; `None` records every step.
+    pub output_interval: Option<f64>,
+    pub tolerance: Option<f64>,
+}
+
+impl Default for Experiment {
+    fn default() -> Self {
+        Experiment {
+            start: 0.0,
+            stop: 1.0,
+            step: 1e-4,
+            step_schedule: Vec::new(),
+            variable_step: false,
+            output_interval: None,
+            tolerance: None,
+        }
+    }
+}
+
+/// A stretch of equal steps: `t_k = start + k * step` for `k < count`, the last
+/// one possibly shorter so that it ends at `end`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    pub start: f64,
+    pub end: f64,
+    pub step: f64,
+    pub count: u64,
+}
+
+impl Segment {
+    #[inline]
+    pub fn point(&self, k: u64) -> f64 {
+        if k >= self.count {
+            self.end
+        } else {
+            self.start + k as f64 * self.step
+        }
+    }
+}
+
+fn positive(x: f64, what: &str, context: &str) -> Result<()> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::config(context, format!("{what} must be a positive number, got {x}")))
+    }
+}
+
+impl Experiment {
+    /// Checks the numbers and splits the run into segments of equal steps.
+    /// `can_vary` tells whether all FMUs accept a changing step.
+    pub fn segments(&self, can_vary: bool, context: &str) -> Result<Vec<Segment>> {
+        if !(self.start.is_finite() && self.stop.is_finite()) || self.stop <= self.start {
+            return Err(Error::config(
+                context,
+                format!("stop time {} must be after start time {}", self.stop, self.start),
+            ));
+        }
+        positive(self.step, "the communication step", context)?;
+        if let Some(interval) = self.output_interval {
+            positive(interval, "the output interval", context)?;
+        }
+        let varying = !self.step_schedule.is_empty() || self.variable_step;
+        if varying && !can_vary {
+            return Err(Error::config(
+                context,
+                "a variable communication step was asked for, but an FMU does not set canHandleVariableCommunicationStepSize",
+            ));
+        }
+        let mut changes: Vec<(f64, f64)> = vec![(self.start, self.step)];
+        let mut last = self.start;
+        for &(from, step) in &self.step_schedule {
+            positive(step, "a step of the step schedule", context)?;
+            if !(from > last) || from >= self.stop {
+                return Err(Error::config(
+                    context,
+                    format!(
+                        "the step schedule's times must increase strictly and lie within ({}, {}); got {from}",
+                        self.start, self.stop
+                    ),
+                ));
+            }
+            last = from;
+            changes.push((from, step));
+        }
+        let mut segments = Vec::with_capacity(changes.len());
+        for (i, &(from, step)) in changes.iter().enumerate() {
+            let end = changes.get(i + 1).map_or(self.stop, |c| c.0);
+            let span = end - from;
+            let exact = (span / step).round();
+            let tolerance = 1e-9 * span.abs().max(step);
+            let count = if (exact * step - span).abs() <= tolerance && exact >= 1.0 {
+                exact as u64
+            } else if varying {
+                (span / step).ceil().max(1.0) as u64
+            } else {
+                return Err(Error::config(
+                    context,
+                    format!(
+                        "the interval [{from}, {end}] is not a whole number of steps of {step}; choose another step or allow a variable step"
+                    ),
+                ));
+            };
+            segments.push(Segment {
+                start: from,
+                end,
+                step,
+                count,
+            });
+        }
+        Ok(segments)
+    }
+}
+
+/// What a run did.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct RunSummary {
+    pub steps: u64,
+    pub end_time: f64,
+    /// Time at which an FMU asked to end the simulation, if it did.
+    pub terminated_by_fmu_at: Option<f64>,
+    pub rows_written: u64,
+    pub wall_seconds: f64,
+}
+
+/// Writes `time` and the chosen variables at the output points.
+pub struct CsvRecorder<W: Write> {
+    writer: csv::Writer<W>,
+    prefix: Vec<String>,
+    probes: Vec<Probe>,
+    row: Vec<String>,
+    rows: u64,
+}
+
+impl<W: Write> CsvRecorder<W> {
+    /// `prefix_columns` are fixed leading columns (e.g. a sweep's run number and
+    /// values), written with the values in `prefix` on every row.
+    pub fn new(
+        inner: W,
+        system: &System,
+        variables: &[String],
+        prefix_columns: &[String],
+        prefix: Vec<String>,
+        header: bool,
+    ) -> Result<Self> {
+        let probes = variables
+            .iter()
+            .map(|v| system.probe(v))
+            .collect::<Result<Vec<_>>>()?;
+        let mut writer = csv::WriterBuilder::new().from_writer(inner);
+        if header {
+            let mut columns: Vec<&str> = prefix_columns.iter().map(String::as_str).collect();
+            columns.push("time");
+            columns.extend(variables.iter().map(String::as_str));
+            writer
+                .write_record(&columns)
+                .map_err(|e| Error::config(system.context(), format!("writing CSV: {e}")))?;
+        }
+        Ok(CsvRecorder {
+            writer,
+            prefix,
+            probes,
+            row: Vec::new(),
+            rows: 0,
+        })
+    }
+
+    pub fn record(&mut self, t: f64, system: &System) -> Result<()> {
+        self.row.clear();
+        self.row.extend(self.prefix.iter().cloned());
+        self.row.push(format!("{t}"));
+        for probe in &self.probes {
+            let x = system.real(*probe);
+            self.row.push(match probe.wire {
+                WireType::Real => format!("{x}"),
+                _ => format!("{}", x as i64),
+            });
+        }
+        self.writer
+            .write_record(&self.row)
+            .map_err(|e| Error::config(system.context(), format!("writing CSV: {e}")))?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    pub fn flush(&mut self) -> Result<()> {
+        self.writer
+            .flush()
+            .map_err(|e| Error::config("CSV output", format!("flushing: {e}")))
+    }
+
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    pub fn into_inner(self) -> Result<W> {
+        self.writer
+            .into_inner()
+            .map_err(|e| Error::config("CSV output", format!("flushing: {e}")))
+    }
+}
+
+/// Steps `system` (already initialized) over `experiment`, recording at the
+/// output points (a communication point at or just past each multiple of the
+/// output interval). The recorder is flushed even when a step fails, so rows
+/// written before the failure stay readable.
+pub fn run_system<W: Write>(
+    system: &mut System,
+    experiment: &Experiment,
+    recorder: &mut Option<CsvRecorder<W>>,
+) -> Result<RunSummary> {
+    let clock = Instant::now();
+    let segments = experiment.segments(system.can_vary_step(), system.context())?;
+    let result = step_all(system, experiment, &segments, recorder);
+    if let Some(rec) = recorder.as_mut() {
+        rec.flush()?;
+    }
+    let (steps, end_time, terminated) = result?;
+    Ok(RunSummary {
+        steps,
+        end_time,
+        terminated_by_fmu_at: terminated,
+        rows_written: recorder.as_ref().map_or(0, CsvRecorder::rows),
+        wall_seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+fn step_all<W: Write>(
+    system: &mut System,
+    experiment: &Experiment,
+    segments: &[Segment],
+    recorder: &mut Option<CsvRecorder<W>>,
+) -> Result<(u64, f64, Option<f64>)> {
+    let start = experiment.start;
+    let interval = experiment.output_interval;
+    let mut next_output_index: u64 = 1;
+    let eps = 1e-9 * experiment.step;
+    if let Some(rec) = recorder.as_mut() {
+        rec.record(start, system)?;
+    }
+    let mut steps = 0u64;
+    let mut t_end = start;
+    for segment in segments {
+        for k in 0..segment.count {
+            let t = segment.point(k);
+            let t1 = segment.point(k + 1);
+            match system.step(t, t1 - t)? {
+                StepOutcome::Completed => {}
+                StepOutcome::Terminated { at } => {
+                    if let Some(rec) = recorder.as_mut() {
+                        rec.record(at, system)?;
+                    }
+                    return Ok((steps, at, Some(at)));
+                }
+            }
+            steps += 1;
+            t_end = t1;
+            if let Some(rec) = recorder.as_mut() {
+                match interval {
+                    None => rec.record(t1, system)?,
+                    Some(dt) => {
+                        let due = start + next_output_index as f64 * dt;
+                        if t1 + eps >= due {
+                            rec.record(t1, system)?;
+                            while start + next_output_index as f64 * dt <= t1 + eps {
+                                next_output_index += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok((steps, t_end, None))
+}
+
+/// Opens `path` for a CSV recorder, creating parent folders.
+pub fn create_output(path: &Path) -> Result<std::io::BufWriter<std::fs::File>> {
+    if let Some(parent) = path.parent() {
+        if !parent.as_os_str().is_empty() {
+            std::fs::create_dir_all(parent)
+                .map_err(|e| Error::io(parent, "cannot create the output folder", e))?;
+        }
+    }
+    let file = std::fs::File::create(path).map_err(|e| Error::io(path, "cannot create the output file", e))?;
+    Ok(std::io::BufWriter::new(file))
+}
+
+/// Instantiates, initializes and runs `spec`, recording `variables` to `out`.
+pub fn simulate_to<W: Write>(
+    spec: &SystemSpec,
+    experiment: &Experiment,
+    variables: &[String],
+    out: Option<W>,
+) -> Result<RunSummary> {
+    let mut system = System::instantiate(spec, experiment.start, Some(experiment.stop), experiment.tolerance)?;
+    system.initialize()?;
+    let mut recorder = match out {
+        Some(w) => Some(CsvRecorder::new(w, &system, variables, &[], Vec::new(), true)?),
+        None => None,
+    };
+    let summary = run_system(&mut system, experiment, &mut recorder)?;
+    system.terminate()?;
+    Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segments_cover_the_interval_exactly() {
+        let exp = Experiment {
+            start: 0.0,
+            stop: 10.0,
+            step: 1e-4,
+            ..Experiment::default()
+        };
+        let s = exp.segments(false, "t").unwrap();
+        assert_eq!(s.len(), 1);
+        assert_eq!(s[0].count, 100_000);
+        assert_eq!(s[0].point(100_000), 10.0);
+    }
+
+    #[test]
+    fn uneven_interval_needs_variable_step() {
+        let exp = Experiment {
+            start: 0.0,
+            stop: 1.0,
+            step: 0.3,
+            ..Experiment::default()
+        };
+        assert!(exp.segments(false, "t").is_err());
+        let exp = Experiment {
+            variable_step: true,
+            ..exp
+        };
+        let s = exp.segments(true, "t").unwrap();
+        assert_eq!(s[0].count, 4);
+        assert!((s[0].point(3) - 0.9).abs() < 1e-12);
+        assert_eq!(s[0].point(4), 1.0);
+        assert!(exp.segments(false, "t").is_err());
+    }
+
+    #[test]
+    fn schedule_splits_into_segments() {
+        let exp = Experiment {
+            start: 0.0,
+            stop: 2.0,
+            step: 0.1,
+            step_schedule: vec![(1.0, 0.01)],
+            ..Experiment::default()
+        };
+        let s = exp.segments(true, "t").unwrap();
+        assert_eq!(s.len(), 2);
+        assert_eq!((s[0].count, s[1].count), (10, 100));
+        assert_eq!(s[1].point(100), 2.0);
+        let bad = Experiment {
+            step_schedule: vec![(3.0, 0.01)],
+            ..exp
+        };
+        assert!(bad.segments(true, "t").is_err());
+    }
+}

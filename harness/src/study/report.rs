@@ -1,0 +1,349 @@
+//! report.md: what was run, Table 1 beside the paper's, settling and detection, the
+//! figures, failures, then the sections supplied by other parts of the study.
+
+use super::{paper_table1, FaultCase, Mode, Norms, StudyConfig, Summary};
+use qft::beam::BeamParams;
+use std::fmt::Write as _;
+
+/// A figure as listed in the report: its file stem, caption and any write errors.
+pub(crate) struct FigureEntry {
+    pub stem: String,
+    pub caption: String,
+    pub errors: Vec<String>,
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    match v {
+        Some(x) => format!("{x:.digits$}"),
+        None => "-".into(),
+    }
+}
+
+fn opt_ms(v: Option<f64>) -> String {
+    opt(v.map(|s| s * 1e3), 2)
+}
+
+pub(crate) fn render(
+    cfg: &StudyConfig,
+    s: &Summary,
+    figures: &[FigureEntry],
+    extra_sections: &[String],
+) -> String {
+    let mut md = String::new();
+    // Writing into a String cannot fail.
+    let _ = write_report(&mut md, cfg, s, figures, extra_sections);
+    md
+}
+
+fn write_report(
+    md: &mut String,
+    cfg: &StudyConfig,
+    s: &Summary,
+    figures: &[FigureEntry],
+    extra_sections: &[String],
+) -> std::fmt::Result {
+    writeln!(md, "# Time-domain study (section 5.3)\n")?;
+    write_run(md, cfg, s)?;
+    write_table1(md, s)?;
+    write_settling(md, cfg, s)?;
+    write_detection(md, cfg, s)?;
+    write_figures(md, figures)?;
+    write_problems(md, s)?;
+    for section in extra_sections {
+        writeln!(md, "\n{}", section.trim_end())?;
+    }
+    Ok(())
+}
+
+fn write_run(md: &mut String, cfg: &StudyConfig, s: &Summary) -> std::fmt::Result {
+    writeln!(md, "## What was run\n")?;
+    let seed = cfg
+        .seed
+        .map_or_else(|| "not given".to_string(), |v| v.to_string());
+    writeln!(
+        md,
+        "- Plants: {} drawn from the intervals of Eq. (5), seed {seed}.",
+        s.plants.len()
+    )?;
+    let step = match (s.step_min, s.step_max) {
+        (Some(a), Some(b)) if (a - b).abs() <= 1e-9 * b.abs() => format!("{a:e} s"),
+        (Some(a), Some(b)) => format!("from {a:e} s to {b:e} s"),
+        _ => "unknown (no completed run)".into(),
+    };
+    writeln!(md, "- Communication step: {step}; stop time {} s.", cfg.stop_time)?;
+    writeln!(
+        md,
+        "- Output disturbance: step of {} at {} s. Faults from {} s: case (i) ka = ks = 0.5; case (ii) ka = ks ramping 0.6 -> 0.5 over [5, 6] s.",
+        cfg.disturbance_amplitude, cfg.disturbance_time, cfg.fault_time
+    )?;
+    let groups: Vec<String> = s
+        .groups
+        .iter()
+        .map(|g| format!("{} / {} ({} ok, {} failed)", g.mode.name(), g.case.name(), g.runs, g.failed))
+        .collect();
+    writeln!(md, "- Designs and cases: {}.", groups.join(", "))?;
+    writeln!(
+        md,
+        "- Jobs: {} run, {} succeeded, {} failed.",
+        s.jobs,
+        s.succeeded,
+        s.failed_jobs.len()
+    )?;
+    writeln!(
+        md,
+        "- Settling: |y| within {} ({}% of the step) after each event, required within {} s.",
+        cfg.band(),
+        cfg.settle_band * 100.0,
+        cfg.settle_within
+    )?;
+    if !s.plants.is_empty() {
+        writeln!(md, "\nRange of the drawn plants:\n")?;
+        writeln!(md, "| parameter | min | max |\n|---|---|---|")?;
+        for (i, name) in BeamParams::NAMES.iter().enumerate() {
+            let vals = s.plants.iter().map(|p| p.to_array()[i]);
+            let lo = vals.clone().fold(f64::INFINITY, f64::min);
+            let hi = vals.fold(f64::NEG_INFINITY, f64::max);
+            writeln!(md, "| {name} | {lo:.5} | {hi:.5} |")?;
+        }
+    }
+    writeln!(md)
+}
+
+fn write_table1(md: &mut String, s: &Summary) -> std::fmt::Result {
+    writeln!(md, "## Table 1: norms of the control envelope\n")?;
+    writeln!(
+        md,
+        "Envelope: max over plants of |u(t)|, sampled at k * {} s, k = 0..={} (both ends; u = 0 before the disturbance, so this equals the 1000 samples 0.01..=10 s). 1-norm: sum of the samples; 2-norm: root of the sum of squares. `table1.json` holds these values, `envelopes.csv` the envelopes.\n",
+        s.config.envelope_interval,
+        s.config.envelope_len().saturating_sub(1)
+    )?;
+    writeln!(
+        md,
+        "| design | case | 1-norm | paper | difference | 2-norm | paper | difference |\n|---|---|---|---|---|---|---|---|"
+    )?;
+    for mode in [Mode::Passive, Mode::Scheduling, Mode::FaultFree] {
+        for case in FaultCase::ALL {
+            let here = s.table1.get(mode, case);
+            let paper = paper_table1(mode, case);
+            if here.is_none() && s.group(mode, case).is_none() {
+                continue;
+            }
+            let diff = |f: fn(Norms) -> f64| match (here, paper) {
+                (Some(h), Some(p)) => format!("{:+.2}", f(h) - f(p)),
+                _ => "-".into(),
+            };
+            writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {} | {} |",
+                mode.name(),
+                case.name(),
+                opt(here.map(|n| n.norm1), 2),
+                opt(paper.map(|n| n.norm1), 2),
+                diff(|n| n.norm1),
+                opt(here.map(|n| n.norm2), 3),
+                opt(paper.map(|n| n.norm2), 2),
+                diff(|n| n.norm2),
+            )?;
+        }
+    }
+    writeln!(
+        md,
+        "\nProposed minus passive (the draw-robust comparison; the absolute values depend mostly on the smallest k drawn):\n"
+    )?;
+    writeln!(
+        md,
+        "| case | 1-norm here | paper | 2-norm here | paper |\n|---|---|---|---|---|"
+    )?;
+    for case in FaultCase::ALL {
+        let d = |table: &dyn Fn(Mode) -> Option<Norms>, f: fn(Norms) -> f64| {
+            match (table(Mode::Scheduling), table(Mode::Passive)) {
+                (Some(a), Some(b)) => Some(f(a) - f(b)),
+                _ => None,
+            }
+        };
+        let here = |m: Mode| s.table1.get(m, case);
+        let paper = |m: Mode| paper_table1(m, case);
+        writeln!(
+            md,
+            "| {} | {} | {} | {} | {} |",
+            case.name(),
+            opt(d(&here, |n| n.norm1), 2),
+            opt(d(&paper, |n| n.norm1), 2),
+            opt(d(&here, |n| n.norm2), 3),
+            opt(d(&paper, |n| n.norm2), 2),
+        )?;
+    }
+    let without: Vec<String> = s
+        .groups
+        .iter()
+        .filter_map(|g| {
+            g.norms_without_last.map(|n| {
+                format!(
+                    "{} / {}: {:.2} / {:.3}",
+                    g.mode.name(),
+                    g.case.name(),
+                    n.norm1,
+                    n.norm2
+                )
+            })
+        })
+        .collect();
+    if !without.is_empty() {
+        writeln!(
+            md,
+            "\nWithout the sample at t = {} s (the reading 0..{} s exclusive): {}.",
+            s.config.stop_time,
+            s.config.stop_time,
+            without.join("; ")
+        )?;
+    }
+    writeln!(md)
+}
+
+fn write_settling(md: &mut String, cfg: &StudyConfig, s: &Summary) -> std::fmt::Result {
+    writeln!(md, "## Settling and peaks\n")?;
+    writeln!(
+        md,
+        "Settling time: from the event until |y| stays within {}; worst over plants (plant index), count meeting {} s, count never settling within the window. Peak: max |y| after the event.\n",
+        cfg.band(),
+        cfg.settle_within
+    )?;
+    writeln!(
+        md,
+        "| design | case | runs | after disturbance: worst settle (s) | met | not settled | peak | after fault: worst settle (s) | met | not settled | peak |\n|---|---|---|---|---|---|---|---|---|---|---|"
+    )?;
+    for g in &s.groups {
+        let ev = |e: &super::EventSummary| {
+            let worst = match (e.worst_settle, e.worst_settle_plant) {
+                (Some(w), Some(p)) => format!("{w:.3} (p{p})"),
+                _ => "-".into(),
+            };
+            format!(
+                "{worst} | {}/{} | {} | {:.4}",
+                e.met, g.runs, e.not_settled, e.worst_peak
+            )
+        };
+        writeln!(
+            md,
+            "| {} | {} | {} | {} | {} |",
+            g.mode.name(),
+            g.case.name(),
+            g.runs,
+            ev(&g.disturbance),
+            ev(&g.fault)
+        )?;
+    }
+    writeln!(
+        md,
+        "\nPointwise curve {} exp(-{} (t - {})) between the disturbance and the fault, checked at the trace samples (every {} s): the paper's figures draw it; settling is the criterion, as the tail of every design decays slower than the curve.\n",
+        cfg.disturbance_amplitude.abs(),
+        cfg.tolerance_pole,
+        cfg.disturbance_time,
+        cfg.trace_interval
+    )?;
+    writeln!(md, "| design | case | runs violating | earliest violation (s) | max \\|u\\| (V) |\n|---|---|---|---|---|")?;
+    for g in &s.groups {
+        writeln!(
+            md,
+            "| {} | {} | {}/{} | {} | {:.4} |",
+            g.mode.name(),
+            g.case.name(),
+            g.pointwise_violations,
+            g.runs,
+            opt(g.earliest_pointwise_violation, 3),
+            g.max_abs_u
+        )?;
+    }
+    writeln!(md)
+}
+
+fn write_detection(md: &mut String, cfg: &StudyConfig, s: &Summary) -> std::fmt::Result {
+    writeln!(md, "## Fault detection\n")?;
+    writeln!(
+        md,
+        "First time the controller's `fault_detected` was true; a detection before {} s is false. Delay counted from the fault onset. Chattering: the flag rose more than once.\n",
+        cfg.fault_time
+    )?;
+    writeln!(
+        md,
+        "| design | case | detected | false | missed | chattering | delay min (ms) | median (ms) | max (ms) |\n|---|---|---|---|---|---|---|---|---|"
+    )?;
+    for g in &s.groups {
+        let d = &g.detection;
+        writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            g.mode.name(),
+            g.case.name(),
+            d.detected,
+            d.false_detections,
+            d.missed,
+            d.chattering,
+            opt_ms(d.delay_min),
+            opt_ms(d.delay_median),
+            opt_ms(d.delay_max)
+        )?;
+    }
+    writeln!(md)
+}
+
+fn write_figures(md: &mut String, figures: &[FigureEntry]) -> std::fmt::Result {
+    writeln!(md, "## Figures\n")?;
+    if figures.is_empty() {
+        writeln!(md, "No figures (no traces recorded).\n")?;
+    }
+    for f in figures {
+        writeln!(md, "### {}\n", f.caption)?;
+        let png_failed = f.errors.iter().any(|e| e.starts_with(&format!("{}.png", f.stem)));
+        if !png_failed {
+            writeln!(md, "![{}]({}.png)\n", f.caption, f.stem)?;
+        }
+        if !f.errors.iter().any(|e| e.starts_with(&format!("{}.svg", f.stem))) {
+            writeln!(md, "[SVG]({}.svg)\n", f.stem)?;
+        }
+        for e in &f.errors {
+            writeln!(md, "- not written: {e}")?;
+        }
+        if !f.errors.is_empty() {
+            writeln!(md)?;
+        }
+    }
+    Ok(())
+}
+
+fn write_problems(md: &mut String, s: &Summary) -> std::fmt::Result {
+    let output_errors = s.output_errors();
+    if s.failed_jobs.is_empty() && s.warnings.is_empty() && output_errors.is_empty() {
+        return Ok(());
+    }
+    writeln!(md, "## Problems\n")?;
+    if !s.failed_jobs.is_empty() {
+        writeln!(md, "Failed jobs (left out of every aggregate):\n")?;
+        for f in &s.failed_jobs {
+            writeln!(
+                md,
+                "- {} / {} / plant {}: {}",
+                f.key.mode.name(),
+                f.key.case.name(),
+                f.key.plant,
+                f.error.replace('\n', " ")
+            )?;
+        }
+        writeln!(md)?;
+    }
+    if !output_errors.is_empty() {
+        writeln!(md, "Files not written:\n")?;
+        for e in output_errors {
+            writeln!(md, "- {e}")?;
+        }
+        writeln!(md)?;
+    }
+    if !s.warnings.is_empty() {
+        writeln!(md, "Warnings:\n")?;
+        for w in &s.warnings {
+            writeln!(md, "- {w}")?;
+        }
+        writeln!(md)?;
+    }
+    Ok(())
+}

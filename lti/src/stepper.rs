@@ -1,0 +1,199 @@
+//! Allocation-free SISO time stepping of zero-order-hold models.
+
+use crate::{Discrete, LtiError, StateSpace};
+
+/// Largest order the stepper handles; its update uses a stack buffer of this size.
+pub const MAX_ORDER: usize = 32;
+
+/// Hot-path SISO stepper: flat row-major arrays, no allocation per step.
+///
+/// The state slice passed to [`SisoStepper::step`] and [`SisoStepper::output`] must
+/// have exactly [`SisoStepper::order`] entries; extra entries are ignored and missing
+/// ones are treated as absent.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SisoStepper {
+    n: usize,
+    h: f64,
+    ad: Vec<f64>,
+    bd: Vec<f64>,
+    c: Vec<f64>,
+    d: f64,
+}
+
+impl SisoStepper {
+    /// Requires one input, one output and order at most [`MAX_ORDER`].
+    pub fn new(d: &Discrete) -> Result<Self, LtiError> {
+        let n = d.ad.nrows();
+        if d.bd.ncols() != 1 || d.c.nrows() != 1 {
+            return Err(LtiError::NotSiso {
+                what: "stepper system",
+                inputs: d.bd.ncols(),
+                outputs: d.c.nrows(),
+            });
+        }
+        if n > MAX_ORDER {
+            return Err(LtiError::OrderTooLarge {
+                order: n,
+                max: MAX_ORDER,
+            });
+        }
+        if d.ad.ncols() != n || d.bd.nrows() != n || d.c.ncols() != n || d.d.shape() != (1, 1) {
+            return Err(LtiError::Dimension {
+                what: "stepper system",
+                detail: format!(
+                    "Ad {:?}, Bd {:?}, C {:?}, D {:?}",
+                    d.ad.shape(),
+                    d.bd.shape(),
+                    d.c.shape(),
+                    d.d.shape()
+                ),
+            });
+        }
+        let mut ad = Vec::with_capacity(n * n);
+        for i in 0..n {
+            for j in 0..n {
+                ad.push(d.ad[(i, j)]);
+            }
+        }
+        Ok(SisoStepper {
+            n,
+            h: d.h,
+            ad,
+            bd: d.bd.iter().copied().collect(),
+            c: d.c.iter().copied().collect(),
+            d: d.d[(0, 0)],
+        })
+    }
+
+    /// Number of states.
+    pub fn order(&self) -> usize {
+        self.n
+    }
+
+    /// The step size the model was discretized with.
+    pub fn step_size(&self) -> f64 {
+        self.h
+    }
+
+    /// `C x + D u`.
+    #[inline]
+    pub fn output(&self, x: &[f64], u: f64) -> f64 {
+        self.c
+            .iter()
+            .zip(x)
+            .fold(self.d * u, |acc, (c, x)| acc + c * x)
+    }
+
+    /// `x <- Ad x + Bd u`, with `u` held over the step.
+    #[inline]
+    pub fn step(&self, x: &mut [f64], u: f64) {
+        // Fixed sizes unroll completely; the paper's plant is order 4, the controller 5.
+        match self.n {
+            0 => {}
+            1 => step_fixed::<1>(&self.ad, &self.bd, x, u),
+            2 => step_fixed::<2>(&self.ad, &self.bd, x, u),
+            3 => step_fixed::<3>(&self.ad, &self.bd, x, u),
+            4 => step_fixed::<4>(&self.ad, &self.bd, x, u),
+            5 => step_fixed::<5>(&self.ad, &self.bd, x, u),
+            6 => step_fixed::<6>(&self.ad, &self.bd, x, u),
+            7 => step_fixed::<7>(&self.ad, &self.bd, x, u),
+            8 => step_fixed::<8>(&self.ad, &self.bd, x, u),
+            n => step_dyn(n, &self.ad, &self.bd, x, u),
+        }
+    }
+
+    /// The output at the start of the step, then the state update: one call per
+    /// communication step for a system whose input is held over the step.
+    #[inline]
+    pub fn output_then_step(&self, x: &mut [f64], u: f64) -> f64 {
+        let y = self.output(x, u);
+        self.step(x, u);
+        y
+    }
+}
+
+#[inline]
+fn step_fixed<const N: usize>(ad: &[f64], bd: &[f64], x: &mut [f64], u: f64) {
+    let (Some(x), Some(bd)) = (x.first_chunk_mut::<N>(), bd.first_chunk::<N>()) else {
+        return step_dyn(N, ad, bd, x, u);
+    };
+    let mut next = [0.0f64; N];
+    for ((nx, row), b) in next.iter_mut().zip(ad.chunks_exact(N)).zip(bd) {
+        *nx = row
+            .iter()
+            .zip(x.iter())
+            .fold(b * u, |acc, (a, x)| acc + a * x);
+    }
+    *x = next;
+}
+
+#[inline]
+fn step_dyn(n: usize, ad: &[f64], bd: &[f64], x: &mut [f64], u: f64) {
+    let mut next = [0.0f64; MAX_ORDER];
+    for ((nx, row), b) in next.iter_mut().zip(ad.chunks_exact(n)).zip(bd) {
+        *nx = row
+            .iter()
+            .zip(x.iter())
+            .fold(b * u, |acc, (a, x)| acc + a * x);
+    }
+    for (xi, nx) in x.iter_mut().zip(&next[..n]) {
+        *xi = *nx;
+    }
+}
+
+/// A SISO system discretized lazily and cached per step size (recomputed only when h changes).
+#[derive(Clone, Debug)]
+pub struct ZohCache {
+    ss: StateSpace,
+    stepper: Option<SisoStepper>,
+    discretizations: usize,
+}
+
+impl ZohCache {
+    /// Requires a SISO system of order at most [`MAX_ORDER`].
+    pub fn new(ss: StateSpace) -> Result<Self, LtiError> {
+        ss.check_siso("cached system")?;
+        if ss.order() > MAX_ORDER {
+            return Err(LtiError::OrderTooLarge {
+                order: ss.order(),
+                max: MAX_ORDER,
+            });
+        }
+        Ok(ZohCache {
+            ss,
+            stepper: None,
+            discretizations: 0,
+        })
+    }
+
+    /// The stepper for step size `h`, discretizing only if `h` differs from the cached one.
+    pub fn stepper(&mut self, h: f64) -> Result<&SisoStepper, LtiError> {
+        let stale = match &self.stepper {
+            Some(s) => s.h != h,
+            None => true,
+        };
+        if stale {
+            let st = SisoStepper::new(&self.ss.discretize(h)?)?;
+            self.discretizations += 1;
+            self.stepper = Some(st);
+        }
+        self.stepper.as_ref().ok_or(LtiError::NonFinite {
+            what: "cached discretization",
+        })
+    }
+
+    /// Number of states.
+    pub fn order(&self) -> usize {
+        self.ss.order()
+    }
+
+    /// The continuous system.
+    pub fn continuous(&self) -> &StateSpace {
+        &self.ss
+    }
+
+    /// How many times a discretization has been computed (for diagnostics).
+    pub fn discretizations(&self) -> usize {
+        self.discretizations
+    }
+}

@@ -1,0 +1,681 @@
+//! Reading: quick-xml events into a small element tree (positions kept), then the tree
+//! into [`ModelDescription`].
+
+use std::str::FromStr;
+
+use quick_xml::events::{BytesStart, Event};
+use quick_xml::{Reader, XmlVersion};
+
+use crate::types::*;
+use crate::Error;
+
+/// One XML element with its attributes (unescaped) and its byte offset in the input.
+struct Node {
+    name: String,
+    attrs: Vec<(String, String)>,
+    children: Vec<Node>,
+    pos: usize,
+}
+
+/// Converts byte offsets to 1-based line and (character) column.
+struct Positions<'a> {
+    src: &'a str,
+}
+
+impl Positions<'_> {
+    fn line_col(&self, pos: usize) -> (usize, usize) {
+        let mut pos = pos.min(self.src.len());
+        while !self.src.is_char_boundary(pos) {
+            pos -= 1;
+        }
+        let before = &self.src[..pos];
+        let line = before.matches('\n').count() + 1;
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        let column = before[line_start..].chars().count() + 1;
+        (line, column)
+    }
+
+    fn xml_error(&self, pos: usize, message: impl Into<String>) -> Error {
+        let (line, column) = self.line_col(pos);
+        Error::Xml {
+            line,
+            column,
+            message: message.into(),
+        }
+    }
+
+    fn at(&self, pos: usize) -> String {
+        let (line, column) = self.line_col(pos);
+        format!("line {line}, column {column}")
+    }
+}
+
+fn to_usize(pos: u64) -> usize {
+    usize::try_from(pos).unwrap_or(usize::MAX)
+}
+
+fn node_from(start: &BytesStart<'_>, pos: usize, p: &Positions<'_>) -> Result<Node, Error> {
+    let name = start.name().as_ref().to_owned();
+    let mut attrs = Vec::new();
+    for attr in start.attributes() {
+        let attr = attr.map_err(|e| {
+            // Attribute error offsets are relative to the byte after '<'.
+            let rel = match &e {
+                quick_xml::events::attributes::AttrError::ExpectedEq(r)
+                | quick_xml::events::attributes::AttrError::ExpectedValue(r)
+                | quick_xml::events::attributes::AttrError::UnquotedValue(r)
+                | quick_xml::events::attributes::AttrError::ExpectedQuote(r, _)
+                | quick_xml::events::attributes::AttrError::Duplicated(r, _) => *r,
+            };
+            p.xml_error(pos + 1 + rel, format!("in element <{name}>: {e}"))
+        })?;
+        let key = attr.key.as_ref().to_owned();
+        let value = attr
+            .normalized_value(XmlVersion::Implicit1_0)
+            .map_err(|e| p.xml_error(pos, format!("attribute \"{key}\" of <{name}>: {e}")))?
+            .into_owned();
+        attrs.push((key, value));
+    }
+    Ok(Node {
+        name,
+        attrs,
+        children: Vec::new(),
+        pos,
+    })
+}
+
+/// Parses well-formed XML into the root element.
+fn parse_tree(src: &str, p: &Positions<'_>) -> Result<Node, Error> {
+    let mut reader = Reader::from_str(src);
+    let mut stack: Vec<Node> = Vec::new();
+    let mut root: Option<Node> = None;
+    loop {
+        let pos = to_usize(reader.buffer_position());
+        let event = reader
+            .read_event()
+            .map_err(|e| p.xml_error(to_usize(reader.error_position()), e.to_string()))?;
+        match event {
+            Event::Start(start) | Event::Empty(start) if root.is_some() && stack.is_empty() => {
+                return Err(p.xml_error(
+                    pos,
+                    format!(
+                        "element <{}> after the end of the root element",
+                        start.name().as_ref()
+                    ),
+                ));
+            }
+            Event::Start(start) => stack.push(node_from(&start, pos, p)?),
+            Event::Empty(start) => {
+                let node = node_from(&start, pos, p)?;
+                match stack.last_mut() {
+                    Some(parent) => parent.children.push(node),
+                    None => root = Some(node),
+                }
+            }
+            Event::End(_) => {
+                // quick-xml has already checked that the end tag matches.
+                if let Some(node) = stack.pop() {
+                    match stack.last_mut() {
+                        Some(parent) => parent.children.push(node),
+                        None => root = Some(node),
+                    }
+                }
+            }
+            Event::Text(text) if stack.is_empty() && !text.xml10_content().trim().is_empty() => {
+                return Err(p.xml_error(pos, "text outside the root element"));
+            }
+            Event::Eof => {
+                if let Some(open) = stack.last() {
+                    return Err(p.xml_error(
+                        src.len(),
+                        format!(
+                            "unexpected end of input: element <{}> opened at {} is not closed",
+                            open.name,
+                            p.at(open.pos)
+                        ),
+                    ));
+                }
+                return root.ok_or_else(|| p.xml_error(src.len(), "no root element"));
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Reads a whole description.
+pub(crate) fn read(xml: &str) -> Result<ModelDescription, Error> {
+    let src = xml.strip_prefix('\u{feff}').unwrap_or(xml);
+    let p = Positions { src };
+    let root = parse_tree(src, &p)?;
+    Mapper { p: &p }.model_description(&root)
+}
+
+/// Maps tree nodes to types, naming the element and position in every error.
+struct Mapper<'a> {
+    p: &'a Positions<'a>,
+}
+
+fn parse_bool(s: &str) -> Option<bool> {
+    match s.trim() {
+        "true" | "1" => Some(true),
+        "false" | "0" => Some(false),
+        _ => None,
+    }
+}
+
+fn parse_f64(s: &str) -> Option<f64> {
+    match s.trim() {
+        "INF" => Some(f64::INFINITY),
+        "-INF" => Some(f64::NEG_INFINITY),
+        "NaN" => Some(f64::NAN),
+        t => {
+            // xs:double has no "inf"/"infinity"/"nan" spellings.
+            let lower = t.to_ascii_lowercase();
+            if lower.contains("inf") || lower.contains("nan") {
+                None
+            } else {
+                t.parse().ok()
+            }
+        }
+    }
+}
+
+impl Mapper<'_> {
+    fn err(&self, element: &str, node: &Node, message: impl std::fmt::Display) -> Error {
+        Error::invalid(element, format!("{message} ({})", self.p.at(node.pos)))
+    }
+
+    fn attr<'n>(&self, node: &'n Node, key: &str) -> Option<&'n str> {
+        node.attrs
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn required<'n>(&self, element: &str, node: &'n Node, key: &str) -> Result<&'n str, Error> {
+        self.attr(node, key).ok_or_else(|| {
+            self.err(
+                element,
+                node,
+                format!("missing required attribute \"{key}\""),
+            )
+        })
+    }
+
+    fn string(&self, node: &Node, key: &str) -> Option<String> {
+        self.attr(node, key).map(str::to_owned)
+    }
+
+    fn parsed<T>(
+        &self,
+        element: &str,
+        node: &Node,
+        key: &str,
+        what: &str,
+        parse: impl Fn(&str) -> Option<T>,
+    ) -> Result<Option<T>, Error> {
+        match self.attr(node, key) {
+            None => Ok(None),
+            Some(text) => parse(text).map(Some).ok_or_else(|| {
+                self.err(
+                    element,
+                    node,
+                    format!("attribute \"{key}\" is \"{text}\", which is not {what}"),
+                )
+            }),
+        }
+    }
+
+    fn bool(&self, element: &str, node: &Node, key: &str) -> Result<Option<bool>, Error> {
+        self.parsed(element, node, key, "a boolean (true or false)", parse_bool)
+    }
+
+    fn flag(&self, element: &str, node: &Node, key: &str) -> Result<bool, Error> {
+        Ok(self.bool(element, node, key)?.unwrap_or(false))
+    }
+
+    fn f64(&self, element: &str, node: &Node, key: &str) -> Result<Option<f64>, Error> {
+        self.parsed(element, node, key, "a number", parse_f64)
+    }
+
+    fn i32(&self, element: &str, node: &Node, key: &str) -> Result<Option<i32>, Error> {
+        self.parsed(element, node, key, "a 32-bit integer", |s| s.trim().parse().ok())
+    }
+
+    fn u32(&self, element: &str, node: &Node, key: &str) -> Result<Option<u32>, Error> {
+        self.parsed(element, node, key, "an unsigned 32-bit integer", |s| {
+            s.trim().parse().ok()
+        })
+    }
+
+    fn list<T>(
+        &self,
+        element: &str,
+        node: &Node,
+        key: &str,
+        parse: impl Fn(&str) -> Result<T, String>,
+    ) -> Result<Option<Vec<T>>, Error> {
+        match self.attr(node, key) {
+            None => Ok(None),
+            Some(text) => text
+                .split_ascii_whitespace()
+                .map(|item| {
+                    parse(item).map_err(|m| {
+                        self.err(element, node, format!("attribute \"{key}\": {m}"))
+                    })
+                })
+                .collect::<Result<Vec<T>, Error>>()
+                .map(Some),
+        }
+    }
+
+    fn enumerated<T: FromStr<Err = String>>(
+        &self,
+        element: &str,
+        node: &Node,
+        key: &str,
+    ) -> Result<Option<T>, Error> {
+        match self.attr(node, key) {
+            None => Ok(None),
+            Some(text) => text.parse().map(Some).map_err(|m| self.err(element, node, m)),
+        }
+    }
+
+    /// The single child of each name that may occur once; a repeat is an error.
+    fn single<'n>(&self, parent: &'n Node, name: &str) -> Result<Option<&'n Node>, Error> {
+        let mut found = parent.children.iter().filter(|c| c.name == name);
+        let first = found.next();
+        match found.next() {
+            Some(second) => Err(self.err(name, second, format!("<{name}> appears more than once"))),
+            None => Ok(first),
+        }
+    }
+
+    fn children<'n>(&self, parent: &'n Node, name: &'n str) -> impl Iterator<Item = &'n Node> {
+        parent.children.iter().filter(move |c| c.name == name)
+    }
+
+    fn model_description(&self, root: &Node) -> Result<ModelDescription, Error> {
+        if root.name != "fmiModelDescription" {
+            return Err(self.err(
+                &root.name,
+                root,
+                format!(
+                    "the root element is <{}>, expected <fmiModelDescription>",
+                    root.name
+                ),
+            ));
+        }
+        let el = "fmiModelDescription";
+        let fmi_version = self.required(el, root, "fmiVersion")?.to_owned();
+        if fmi_version.trim() != "2.0" {
+            return Err(self.err(
+                el,
+                root,
+                format!("fmiVersion is \"{fmi_version}\"; only FMI 2.0 (fmiVersion=\"2.0\") is supported"),
+            ));
+        }
+        let model_name = self.required(el, root, "modelName")?.to_owned();
+        let guid = self.required(el, root, "guid")?.to_owned();
+
+        let model_exchange = match self.single(root, "ModelExchange")? {
+            Some(n) => Some(self.model_exchange(n)?),
+            None => None,
+        };
+        let co_simulation = match self.single(root, "CoSimulation")? {
+            Some(n) => Some(self.co_simulation(n)?),
+            None => None,
+        };
+
+        let mut unit_definitions = Vec::new();
+        if let Some(defs) = self.single(root, "UnitDefinitions")? {
+            for (i, n) in self.children(defs, "Unit").enumerate() {
+                unit_definitions.push(self.unit(n, i + 1)?);
+            }
+        }
+        let mut type_definitions = Vec::new();
+        if let Some(defs) = self.single(root, "TypeDefinitions")? {
+            for (i, n) in self.children(defs, "SimpleType").enumerate() {
+                type_definitions.push(self.simple_type(n, i + 1)?);
+            }
+        }
+        let mut log_categories = Vec::new();
+        if let Some(cats) = self.single(root, "LogCategories")? {
+            for (i, n) in self.children(cats, "Category").enumerate() {
+                let element = format!("LogCategories/Category[{}]", i + 1);
+                log_categories.push(Category {
+                    name: self.required(&element, n, "name")?.to_owned(),
+                    description: self.string(n, "description"),
+                });
+            }
+        }
+        let default_experiment = match self.single(root, "DefaultExperiment")? {
+            Some(n) => {
+                let e = "DefaultExperiment";
+                Some(DefaultExperiment {
+                    start_time: self.f64(e, n, "startTime")?,
+                    stop_time: self.f64(e, n, "stopTime")?,
+                    tolerance: self.f64(e, n, "tolerance")?,
+                    step_size: self.f64(e, n, "stepSize")?,
+                })
+            }
+            None => None,
+        };
+
+        let vars_node = self.single(root, "ModelVariables")?.ok_or_else(|| {
+            self.err(el, root, "missing required element <ModelVariables>")
+        })?;
+        let mut model_variables = Vec::new();
+        for (i, n) in self.children(vars_node, "ScalarVariable").enumerate() {
+            model_variables.push(self.scalar_variable(n, i + 1)?);
+        }
+
+        let structure_node = self.single(root, "ModelStructure")?.ok_or_else(|| {
+            self.err(el, root, "missing required element <ModelStructure>")
+        })?;
+        let model_structure = self.model_structure(structure_node)?;
+
+        Ok(ModelDescription {
+            fmi_version,
+            model_name,
+            guid,
+            description: self.string(root, "description"),
+            author: self.string(root, "author"),
+            version: self.string(root, "version"),
+            copyright: self.string(root, "copyright"),
+            license: self.string(root, "license"),
+            generation_tool: self.string(root, "generationTool"),
+            generation_date_and_time: self.string(root, "generationDateAndTime"),
+            variable_naming_convention: self.string(root, "variableNamingConvention"),
+            number_of_event_indicators: self.u32(el, root, "numberOfEventIndicators")?,
+            model_exchange,
+            co_simulation,
+            unit_definitions,
+            type_definitions,
+            log_categories,
+            default_experiment,
+            model_variables,
+            model_structure,
+        })
+    }
+
+    fn source_files(&self, element: &str, node: &Node) -> Result<Vec<String>, Error> {
+        let mut files = Vec::new();
+        if let Some(list) = self.single(node, "SourceFiles")? {
+            for (i, f) in self.children(list, "File").enumerate() {
+                let e = format!("{element}/SourceFiles/File[{}]", i + 1);
+                files.push(self.required(&e, f, "name")?.to_owned());
+            }
+        }
+        Ok(files)
+    }
+
+    fn model_exchange(&self, n: &Node) -> Result<ModelExchange, Error> {
+        let e = "ModelExchange";
+        Ok(ModelExchange {
+            model_identifier: self.required(e, n, "modelIdentifier")?.to_owned(),
+            needs_execution_tool: self.flag(e, n, "needsExecutionTool")?,
+            completed_integrator_step_not_needed: self.flag(
+                e,
+                n,
+                "completedIntegratorStepNotNeeded",
+            )?,
+            can_be_instantiated_only_once_per_process: self.flag(
+                e,
+                n,
+                "canBeInstantiatedOnlyOncePerProcess",
+            )?,
+            can_not_use_memory_management_functions: self.flag(
+                e,
+                n,
+                "canNotUseMemoryManagementFunctions",
+            )?,
+            can_get_and_set_fmu_state: self.flag(e, n, "canGetAndSetFMUstate")?,
+            can_serialize_fmu_state: self.flag(e, n, "canSerializeFMUstate")?,
+            provides_directional_derivative: self.flag(e, n, "providesDirectionalDerivative")?,
+            source_files: self.source_files(e, n)?,
+        })
+    }
+
+    fn co_simulation(&self, n: &Node) -> Result<CoSimulation, Error> {
+        let e = "CoSimulation";
+        Ok(CoSimulation {
+            model_identifier: self.required(e, n, "modelIdentifier")?.to_owned(),
+            needs_execution_tool: self.flag(e, n, "needsExecutionTool")?,
+            can_handle_variable_communication_step_size: self.flag(
+                e,
+                n,
+                "canHandleVariableCommunicationStepSize",
+            )?,
+            can_interpolate_inputs: self.flag(e, n, "canInterpolateInputs")?,
+            max_output_derivative_order: self
+                .u32(e, n, "maxOutputDerivativeOrder")?
+                .unwrap_or(0),
+            can_run_asynchronuously: self.flag(e, n, "canRunAsynchronuously")?,
+            can_be_instantiated_only_once_per_process: self.flag(
+                e,
+                n,
+                "canBeInstantiatedOnlyOncePerProcess",
+            )?,
+            can_not_use_memory_management_functions: self.flag(
+                e,
+                n,
+                "canNotUseMemoryManagementFunctions",
+            )?,
+            can_get_and_set_fmu_state: self.flag(e, n, "canGetAndSetFMUstate")?,
+            can_serialize_fmu_state: self.flag(e, n, "canSerializeFMUstate")?,
+            provides_directional_derivative: self.flag(e, n, "providesDirectionalDerivative")?,
+            source_files: self.source_files(e, n)?,
+        })
+    }
+
+    fn unit(&self, n: &Node, position: usize) -> Result<Unit, Error> {
+        let e = format!("UnitDefinitions/Unit[{position}]");
+        let name = self.required(&e, n, "name")?.to_owned();
+        let e = format!("Unit \"{name}\"");
+        let base_unit = match self.single(n, "BaseUnit")? {
+            Some(b) => {
+                let be = format!("{e}/BaseUnit");
+                let exp = |key: &str| -> Result<i32, Error> {
+                    Ok(self.i32(&be, b, key)?.unwrap_or(0))
+                };
+                Some(BaseUnit {
+                    kg: exp("kg")?,
+                    m: exp("m")?,
+                    s: exp("s")?,
+                    a: exp("A")?,
+                    k: exp("K")?,
+                    mol: exp("mol")?,
+                    cd: exp("cd")?,
+                    rad: exp("rad")?,
+                    factor: self.f64(&be, b, "factor")?.unwrap_or(1.0),
+                    offset: self.f64(&be, b, "offset")?.unwrap_or(0.0),
+                })
+            }
+            None => None,
+        };
+        let mut display_units = Vec::new();
+        for (i, d) in self.children(n, "DisplayUnit").enumerate() {
+            let de = format!("{e}/DisplayUnit[{}]", i + 1);
+            display_units.push(DisplayUnit {
+                name: self.required(&de, d, "name")?.to_owned(),
+                factor: self.f64(&de, d, "factor")?.unwrap_or(1.0),
+                offset: self.f64(&de, d, "offset")?.unwrap_or(0.0),
+            });
+        }
+        Ok(Unit {
+            name,
+            base_unit,
+            display_units,
+        })
+    }
+
+    /// The one type element (`Real`, `Integer`, ...) of a SimpleType or ScalarVariable.
+    fn type_element<'n>(&self, element: &str, n: &'n Node) -> Result<&'n Node, Error> {
+        const TYPES: [&str; 5] = ["Real", "Integer", "Boolean", "String", "Enumeration"];
+        let mut found = n.children.iter().filter(|c| TYPES.contains(&c.name.as_str()));
+        let first = found.next().ok_or_else(|| {
+            self.err(
+                element,
+                n,
+                "has no type element (one of <Real>, <Integer>, <Boolean>, <String>, <Enumeration>)",
+            )
+        })?;
+        if let Some(second) = found.next() {
+            return Err(self.err(
+                element,
+                second,
+                format!(
+                    "has more than one type element (<{}> and <{}>)",
+                    first.name, second.name
+                ),
+            ));
+        }
+        Ok(first)
+    }
+
+    fn simple_type(&self, n: &Node, position: usize) -> Result<SimpleType, Error> {
+        let e = format!("TypeDefinitions/SimpleType[{position}]");
+        let name = self.required(&e, n, "name")?.to_owned();
+        let e = format!("SimpleType \"{name}\"");
+        let t = self.type_element(&e, n)?;
+        let te = format!("{e}/{}", t.name);
+        let kind = match t.name.as_str() {
+            "Real" => SimpleTypeKind::Real {
+                quantity: self.string(t, "quantity"),
+                unit: self.string(t, "unit"),
+                display_unit: self.string(t, "displayUnit"),
+                relative_quantity: self.bool(&te, t, "relativeQuantity")?,
+                min: self.f64(&te, t, "min")?,
+                max: self.f64(&te, t, "max")?,
+                nominal: self.f64(&te, t, "nominal")?,
+                unbounded: self.bool(&te, t, "unbounded")?,
+            },
+            "Integer" => SimpleTypeKind::Integer {
+                quantity: self.string(t, "quantity"),
+                min: self.i32(&te, t, "min")?,
+                max: self.i32(&te, t, "max")?,
+            },
+            "Boolean" => SimpleTypeKind::Boolean,
+            "String" => SimpleTypeKind::String,
+            _ => {
+                let mut items = Vec::new();
+                for (i, item) in self.children(t, "Item").enumerate() {
+                    let ie = format!("{te}/Item[{}]", i + 1);
+                    items.push(EnumerationItem {
+                        name: self.required(&ie, item, "name")?.to_owned(),
+                        value: self
+                            .i32(&ie, item, "value")?
+                            .ok_or_else(|| {
+                                self.err(&ie, item, "missing required attribute \"value\"")
+                            })?,
+                        description: self.string(item, "description"),
+                    });
+                }
+                SimpleTypeKind::Enumeration {
+                    quantity: self.string(t, "quantity"),
+                    items,
+                }
+            }
+        };
+        Ok(SimpleType {
+            name,
+            description: self.string(n, "description"),
+            kind,
+        })
+    }
+
+    fn scalar_variable(&self, n: &Node, position: usize) -> Result<ScalarVariable, Error> {
+        let e = format!("ModelVariables/ScalarVariable[{position}]");
+        let name = self.required(&e, n, "name")?.to_owned();
+        let e = format!("ScalarVariable \"{name}\"");
+        let value_reference = self
+            .u32(&e, n, "valueReference")?
+            .ok_or_else(|| self.err(&e, n, "missing required attribute \"valueReference\""))?;
+        let t = self.type_element(&e, n)?;
+        let te = format!("{e}/{}", t.name);
+        let kind = match t.name.as_str() {
+            "Real" => VariableKind::Real(RealVar {
+                declared_type: self.string(t, "declaredType"),
+                quantity: self.string(t, "quantity"),
+                unit: self.string(t, "unit"),
+                display_unit: self.string(t, "displayUnit"),
+                relative_quantity: self.bool(&te, t, "relativeQuantity")?,
+                min: self.f64(&te, t, "min")?,
+                max: self.f64(&te, t, "max")?,
+                nominal: self.f64(&te, t, "nominal")?,
+                unbounded: self.bool(&te, t, "unbounded")?,
+                start: self.f64(&te, t, "start")?,
+                derivative: self.u32(&te, t, "derivative")?,
+                reinit: self.bool(&te, t, "reinit")?,
+            }),
+            "Integer" => VariableKind::Integer(IntegerVar {
+                declared_type: self.string(t, "declaredType"),
+                quantity: self.string(t, "quantity"),
+                min: self.i32(&te, t, "min")?,
+                max: self.i32(&te, t, "max")?,
+                start: self.i32(&te, t, "start")?,
+            }),
+            "Boolean" => VariableKind::Boolean(BooleanVar {
+                declared_type: self.string(t, "declaredType"),
+                start: self.bool(&te, t, "start")?,
+            }),
+            "String" => VariableKind::String(StringVar {
+                declared_type: self.string(t, "declaredType"),
+                start: self.string(t, "start"),
+            }),
+            _ => VariableKind::Enumeration(EnumerationVar {
+                declared_type: self.required(&te, t, "declaredType")?.to_owned(),
+                quantity: self.string(t, "quantity"),
+                min: self.i32(&te, t, "min")?,
+                max: self.i32(&te, t, "max")?,
+                start: self.i32(&te, t, "start")?,
+            }),
+        };
+        Ok(ScalarVariable {
+            value_reference,
+            description: self.string(n, "description"),
+            causality: self.enumerated(&e, n, "causality")?.unwrap_or_default(),
+            variability: self.enumerated(&e, n, "variability")?.unwrap_or_default(),
+            initial: self.enumerated(&e, n, "initial")?,
+            can_handle_multiple_set_per_time_instant: self.bool(
+                &e,
+                n,
+                "canHandleMultipleSetPerTimeInstant",
+            )?,
+            kind,
+            name,
+        })
+    }
+
+    fn model_structure(&self, n: &Node) -> Result<ModelStructure, Error> {
+        let list = |name: &str| -> Result<Vec<Unknown>, Error> {
+            let mut unknowns = Vec::new();
+            if let Some(l) = self.single(n, name)? {
+                for (i, u) in self.children(l, "Unknown").enumerate() {
+                    let e = format!("ModelStructure/{name}/Unknown[{}]", i + 1);
+                    unknowns.push(self.unknown(&e, u)?);
+                }
+            }
+            Ok(unknowns)
+        };
+        Ok(ModelStructure {
+            outputs: list("Outputs")?,
+            derivatives: list("Derivatives")?,
+            initial_unknowns: list("InitialUnknowns")?,
+        })
+    }
+
+    fn unknown(&self, e: &str, u: &Node) -> Result<Unknown, Error> {
+        Ok(Unknown {
+            index: self
+                .u32(e, u, "index")?
+                .ok_or_else(|| self.err(e, u, "missing required attribute \"index\""))?,
+            dependencies: self.list(e, u, "dependencies", |s| {
+                s.parse::<u32>()
+                    .map_err(|_| format!("\"{s}\" is not a variable index"))
+            })?,
+            dependencies_kind: self.list(e, u, "dependenciesKind", DependencyKind::from_str)?,
+        })
+    }
+}

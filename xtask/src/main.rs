@@ -1,0 +1,289 @@
+//! `cargo xtask ...`: the project's build, packaging and test entry points.
+//!
+//! - `fmu`: builds the release cdylibs and packs `target/fmu/<Model>.fmu`.
+//! - `test`: installs what the tests need, packs the FMUs, runs every Rust and
+//!   Python test.
+//! - `reproduce`: packs the FMUs and runs the paper's study (`harness reproduce`).
+//! - `bench`: packs the FMUs and prints the speed figures.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(about = "Build, package and test the project")]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Build the release cdylibs and write target/fmu/PiezoBeam.fmu and SchedulingQFT.fmu.
+    Fmu,
+    /// Run every test of the project, Rust and Python (installs what is missing).
+    Test,
+    /// Build the FMUs and run the paper's study; extra arguments go to `harness reproduce`.
+    Reproduce {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+    /// Build the FMUs and print the speed benchmarks.
+    Bench,
+}
+
+/// One FMU of the project: its crate, model identifier and description writer.
+struct FmuCrate {
+    package: &'static str,
+    lib: &'static str,
+    model_identifier: &'static str,
+    description_bin: &'static str,
+}
+
+const FMUS: [FmuCrate; 2] = [
+    FmuCrate {
+        package: "fmu-plant",
+        lib: "libfmu_plant.so",
+        model_identifier: "PiezoBeam",
+        description_bin: "piezo-beam-description",
+    },
+    FmuCrate {
+        package: "fmu-controller",
+        lib: "libfmu_controller.so",
+        model_identifier: "SchedulingQFT",
+        description_bin: "scheduling-qft-description",
+    },
+];
+
+type Result<T> = std::result::Result<T, String>;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+fn cargo() -> String {
+    std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned())
+}
+
+fn run(cmd: &mut Command) -> Result<()> {
+    let shown = format!("{cmd:?}");
+    eprintln!("+ {shown}");
+    let status = cmd
+        .current_dir(root())
+        .status()
+        .map_err(|e| format!("cannot start {shown}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{shown} failed with {status}"))
+    }
+}
+
+fn output(cmd: &mut Command) -> Result<Vec<u8>> {
+    let shown = format!("{cmd:?}");
+    let out = cmd
+        .current_dir(root())
+        .output()
+        .map_err(|e| format!("cannot start {shown}: {e}"))?;
+    if out.status.success() {
+        Ok(out.stdout)
+    } else {
+        Err(format!(
+            "{shown} failed with {}: {}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        ))
+    }
+}
+
+/// System packages the build and tests need, with a file that shows each is there.
+const SYSTEM_PACKAGES: [(&str, &str); 3] = [
+    ("libclang-dev", "libclang.so, for fmi-sys's bindgen"),
+    ("python3-venv", "the Python virtual environment of the fmpy tests"),
+    ("fonts-dejavu-core", "the font of the figures"),
+];
+
+fn package_installed(name: &str) -> bool {
+    Command::new("dpkg-query")
+        .args(["-W", "-f=${Status}", name])
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).contains("install ok installed"))
+        .unwrap_or(false)
+}
+
+/// Installs missing system packages when running as root, else names the command.
+fn ensure_system_packages() -> Result<()> {
+    if Command::new("dpkg-query").arg("--version").output().is_err() {
+        eprintln!("note: not a Debian system; make sure libclang, python3 venv and a TrueType font are installed");
+        return Ok(());
+    }
+    let missing: Vec<&str> = SYSTEM_PACKAGES
+        .iter()
+        .filter(|(p, _)| !package_installed(p))
+        .map(|(p, _)| *p)
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let is_root = output(Command::new("id").arg("-u"))
+        .map(|o| String::from_utf8_lossy(&o).trim() == "0")
+        .unwrap_or(false);
+    let install = format!("apt-get install -y {}", missing.join(" "));
+    if !is_root {
+        return Err(format!(
+            "missing system packages: {}; install them with: sudo apt-get update && sudo {install}",
+            missing.join(", ")
+        ));
+    }
+    run(Command::new("apt-get").args(["update", "-qq"]))?;
+    run(Command::new("apt-get")
+        .args(["install", "-y", "-qq"])
+        .args(&missing)
+        .env("DEBIAN_FRONTEND", "noninteractive"))
+}
+
+fn add_file(zip: &mut zip::ZipWriter<fs::File>, name: &str, data: &[u8]) -> Result<()> {
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    zip.start_file(name, options)
+        .map_err(|e| format!("zip {name}: {e}"))?;
+    zip.write_all(data).map_err(|e| format!("zip {name}: {e}"))
+}
+
+/// Adds every file under `dir` as `prefix/<relative path>`.
+fn add_tree(zip: &mut zip::ZipWriter<fs::File>, dir: &Path, prefix: &str) -> Result<()> {
+    if !dir.is_dir() {
+        return Ok(());
+    }
+    let mut entries: Vec<_> = fs::read_dir(dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|e| e.ok())
+        .collect();
+    entries.sort_by_key(|e| e.file_name());
+    for e in entries {
+        let path = e.path();
+        let name = format!("{prefix}/{}", e.file_name().to_string_lossy());
+        if path.is_dir() {
+            add_tree(zip, &path, &name)?;
+        } else {
+            let data = fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            add_file(zip, &name, &data)?;
+        }
+    }
+    Ok(())
+}
+
+/// Builds the cdylibs and writes each `.fmu`.
+fn build_fmus() -> Result<Vec<PathBuf>> {
+    let mut build = Command::new(cargo());
+    build.args(["build", "--release"]);
+    for f in &FMUS {
+        build.args(["-p", f.package]);
+    }
+    run(&mut build)?;
+    let release = root().join("target/release");
+    let out_dir = root().join("target/fmu");
+    fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    let mut written = Vec::new();
+    for f in &FMUS {
+        let xml = output(&mut Command::new(release.join(f.description_bin)))?;
+        let lib = release.join(f.lib);
+        let binary = fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
+        let path = out_dir.join(format!("{}.fmu", f.model_identifier));
+        let tmp = path.with_extension("fmu.partial");
+        let file = fs::File::create(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
+        let mut zip = zip::ZipWriter::new(file);
+        add_file(&mut zip, "modelDescription.xml", &xml)?;
+        let bin_name = format!("binaries/linux64/{}.so", f.model_identifier);
+        let options = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Deflated)
+            .unix_permissions(0o755);
+        zip.start_file(&bin_name, options)
+            .map_err(|e| format!("zip {bin_name}: {e}"))?;
+        zip.write_all(&binary)
+            .map_err(|e| format!("zip {bin_name}: {e}"))?;
+        let crate_dir = root().join(f.package);
+        add_tree(&mut zip, &crate_dir.join("documentation"), "documentation")?;
+        add_tree(&mut zip, &crate_dir.join("resources"), "resources")?;
+        zip.finish()
+            .map_err(|e| format!("{}: {e}", tmp.display()))?;
+        fs::rename(&tmp, &path).map_err(|e| format!("{}: {e}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// The Python virtual environment of the fmpy tests, created on first use from
+/// the pinned requirements.
+fn python_env() -> Result<PathBuf> {
+    let venv = root().join("target/venv");
+    let python = venv.join("bin/python");
+    let requirements = root().join("tests/python/requirements.txt");
+    let stamp = venv.join(".requirements");
+    let wanted = fs::read_to_string(&requirements)
+        .map_err(|e| format!("{}: {e}", requirements.display()))?;
+    if fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) && python.exists() {
+        return Ok(python);
+    }
+    run(Command::new("python3").args(["-m", "venv"]).arg(&venv))?;
+    run(Command::new(&python).args(["-m", "pip", "install", "-q", "--upgrade", "pip"]))?;
+    run(Command::new(&python)
+        .args(["-m", "pip", "install", "-q", "-r"])
+        .arg(&requirements))?;
+    fs::write(&stamp, wanted).map_err(|e| format!("{}: {e}", stamp.display()))?;
+    Ok(python)
+}
+
+fn test() -> Result<()> {
+    ensure_system_packages()?;
+    build_fmus()?;
+    run(Command::new(cargo()).args(["build", "--release", "-p", "harness"]))?;
+    run(Command::new(cargo()).args(["test", "--workspace", "--release"]))?;
+    let python = python_env()?;
+    if root().join("tests/python").is_dir() {
+        run(Command::new(python)
+            .args(["-m", "pytest", "-q", "tests/python"])
+            .env("HARNESS", root().join("target/release/harness")))?;
+    }
+    Ok(())
+}
+
+fn reproduce(args: &[String]) -> Result<()> {
+    ensure_system_packages()?;
+    build_fmus()?;
+    run(Command::new(cargo())
+        .args(["run", "--release", "-p", "harness", "--", "reproduce"])
+        .args(args))
+}
+
+fn bench() -> Result<()> {
+    ensure_system_packages()?;
+    build_fmus()?;
+    run(Command::new(cargo()).args(["bench", "--workspace"]))?;
+    run(Command::new(cargo()).args(["run", "--release", "-p", "harness", "--", "bench"]))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Cmd::Fmu => build_fmus().map(|_| ()),
+        Cmd::Test => test(),
+        Cmd::Reproduce { args } => reproduce(&args),
+        Cmd::Bench => bench(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
