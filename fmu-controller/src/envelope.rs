@@ -101,35 +101,77 @@ impl Loop {
             off2,
         })
     }
+}
 
-    /// Steps the unit step response over `samples.len()` grid points, folding
+/// Plants stepped together, one per lane, so the arithmetic vectorizes.
+const LANES: usize = 4;
+
+/// Up to [`LANES`] loops of the same order, interleaved lane by lane.
+struct Batch {
+    n: usize,
+    ad: Vec<[f64; LANES]>,
+    bd: Vec<[f64; LANES]>,
+    c: Vec<[f64; LANES]>,
+    c2: Vec<[f64; LANES]>,
+    d: [f64; LANES],
+    off2: [f64; LANES],
+}
+
+impl Batch {
+    /// Interleaves `loops` (1..=LANES of them, all of order `n`); empty lanes repeat
+    /// the last loop, which leaves the maxima unchanged.
+    fn new(loops: &[Loop]) -> Option<Self> {
+        let first = loops.first()?;
+        let n = first.n;
+        let lane = |l: usize| &loops[l.min(loops.len() - 1)];
+        let pack = |f: &dyn Fn(&Loop) -> &[f64], len: usize| -> Vec<[f64; LANES]> {
+            (0..len)
+                .map(|i| std::array::from_fn(|l| f(lane(l)).get(i).copied().unwrap_or(0.0)))
+                .collect()
+        };
+        Some(Batch {
+            n,
+            ad: pack(&|lp| &lp.ad, n * n),
+            bd: pack(&|lp| &lp.bd, n),
+            c: pack(&|lp| &lp.c, n),
+            c2: pack(&|lp| &lp.c2, n),
+            d: std::array::from_fn(|l| lane(l).d),
+            off2: std::array::from_fn(|l| lane(l).off2),
+        })
+    }
+
+    /// Steps the unit step responses over `samples.len()` grid points, folding
     /// `|y|` and `|y''|` into the running maxima.
     fn fold_into(&self, samples: &mut [f64], curvature: &mut [f64]) {
         let n = self.n;
-        let mut x = [0.0f64; MAX_ORDER];
-        let mut next = [0.0f64; MAX_ORDER];
+        let mut x = vec![[0.0f64; LANES]; n];
+        let mut next = vec![[0.0f64; LANES]; n];
         let last = samples.len().saturating_sub(1);
+        let max_abs = |v: &[f64; LANES]| v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         for (k, (e, pp)) in samples.iter_mut().zip(curvature.iter_mut()).enumerate() {
-            let xs = &x[..n];
-            let y = self.c.iter().zip(xs).fold(self.d, |acc, (c, x)| acc + c * x);
-            let ypp = self
-                .c2
-                .iter()
-                .zip(xs)
-                .fold(self.off2, |acc, (c, x)| acc + c * x);
-            *e = e.max(y.abs());
-            *pp = pp.max(ypp.abs());
+            let mut y = self.d;
+            let mut ypp = self.off2;
+            for ((c, c2), xi) in self.c.iter().zip(&self.c2).zip(&x) {
+                for l in 0..LANES {
+                    y[l] += c[l] * xi[l];
+                    ypp[l] += c2[l] * xi[l];
+                }
+            }
+            *e = e.max(max_abs(&y));
+            *pp = pp.max(max_abs(&ypp));
             if k == last {
                 break;
             }
-            for ((nx, row), b) in next[..n]
-                .iter_mut()
-                .zip(self.ad.chunks_exact(n))
-                .zip(&self.bd)
-            {
-                *nx = row.iter().zip(xs).fold(*b, |acc, (a, x)| acc + a * x);
+            for ((nx, row), b) in next.iter_mut().zip(self.ad.chunks_exact(n)).zip(&self.bd) {
+                let mut acc = *b;
+                for (a, xj) in row.iter().zip(&x) {
+                    for l in 0..LANES {
+                        acc[l] += a[l] * xj[l];
+                    }
+                }
+                *nx = acc;
             }
-            x[..n].copy_from_slice(&next[..n]);
+            std::mem::swap(&mut x, &mut next);
         }
     }
 }
@@ -160,8 +202,23 @@ impl Envelope {
         }
         let mut samples = vec![0.0; m + 1];
         let mut curvature = vec![0.0; m + 1];
-        for p in plants {
-            Loop::new(p, controller, step)?.fold_into(&mut samples, &mut curvature);
+        let loops = plants
+            .iter()
+            .map(|p| Loop::new(p, controller, step))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut rest = loops.as_slice();
+        while !rest.is_empty() {
+            let n = rest[0].n;
+            let take = rest
+                .iter()
+                .take(LANES)
+                .take_while(|lp| lp.n == n)
+                .count();
+            let (batch, tail) = rest.split_at(take);
+            if let Some(b) = Batch::new(batch) {
+                b.fold_into(&mut samples, &mut curvature);
+            }
+            rest = tail;
         }
         let h2_8 = step * step / 8.0;
         // Interval k = 0..m-1.

@@ -155,25 +155,22 @@ pub struct CsvRecorder<W: Write> {
 }
 
 impl<W: Write> CsvRecorder<W> {
-    /// `prefix_columns` are fixed leading columns (e.g. a sweep's run number and
-    /// values), written with the values in `prefix` on every row.
+    /// Records `variables` (qualified names of probes of `system`). `header`, if
+    /// given, is written first (see [`header`]); `prefix` are fixed leading values
+    /// written on every row (e.g. a sweep's run number and values).
     pub fn new(
         inner: W,
         system: &System,
         variables: &[String],
-        prefix_columns: &[String],
+        header: Option<Vec<String>>,
         prefix: Vec<String>,
-        header: bool,
     ) -> Result<Self> {
         let probes = variables
             .iter()
             .map(|v| system.probe(v))
             .collect::<Result<Vec<_>>>()?;
         let mut writer = csv::WriterBuilder::new().from_writer(inner);
-        if header {
-            let mut columns: Vec<&str> = prefix_columns.iter().map(String::as_str).collect();
-            columns.push("time");
-            columns.extend(variables.iter().map(String::as_str));
+        if let Some(columns) = header {
             writer
                 .write_record(&columns)
                 .map_err(|e| Error::config(system.context(), format!("writing CSV: {e}")))?;
@@ -220,6 +217,14 @@ impl<W: Write> CsvRecorder<W> {
             .into_inner()
             .map_err(|e| Error::config("CSV output", format!("flushing: {e}")))
     }
+}
+
+/// A CSV header: the prefix columns, `time`, then the column names.
+pub fn header(prefix_columns: &[String], names: &[String]) -> Vec<String> {
+    let mut columns: Vec<String> = prefix_columns.to_vec();
+    columns.push("time".to_owned());
+    columns.extend(names.iter().cloned());
+    columns
 }
 
 /// Steps `system` (already initialized) over `experiment`, recording at the
@@ -318,7 +323,7 @@ pub fn simulate_to<W: Write>(
     let mut system = System::instantiate(spec, experiment.start, Some(experiment.stop), experiment.tolerance)?;
     system.initialize()?;
     let mut recorder = match out {
-        Some(w) => Some(CsvRecorder::new(w, &system, variables, &[], Vec::new(), true)?),
+        Some(w) => Some(CsvRecorder::new(w, &system, variables, Some(header(&[], variables)), Vec::new())?),
         None => None,
     };
     let summary = run_system(&mut system, experiment, &mut recorder)?;

@@ -479,14 +479,8 @@ fn run_one(
     let mut system =
         crate::master::System::instantiate(&spec, exp.start, Some(exp.stop), exp.tolerance)?;
     system.initialize()?;
-    let mut recorder = Some(CsvRecorder::new(
-        &mut *buffer,
-        &system,
-        &scenario.record,
-        prefix_columns,
-        prefix,
-        header,
-    )?);
+    let header = header.then(|| crate::run::header(prefix_columns, &scenario.record));
+    let mut recorder = Some(CsvRecorder::new(&mut *buffer, &system, &scenario.record, header, prefix)?);
     let summary = run_system(&mut system, exp, &mut recorder);
     drop(recorder);
     let summary = summary?;

@@ -210,14 +210,12 @@ impl BeamSet {
     /// `lo + (hi - lo) * u` with `u` a standard uniform `f64` in [0, 1).
     /// This is the one plant draw used by the controller FMU and the Monte Carlo.
     pub fn sample(&self, seed: u64, n: usize) -> Vec<BeamParams> {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let iv = self.intervals();
-        (0..n)
-            .map(|_| {
+        sample_box(&self.intervals(), seed, n)
+            .into_iter()
+            .map(|v| {
                 let mut a = [0.0; 7];
-                for (slot, int) in a.iter_mut().zip(iv.iter()) {
-                    let u: f64 = rng.random();
-                    *slot = int.lerp(u);
+                for (slot, x) in a.iter_mut().zip(v) {
+                    *slot = x;
                 }
                 BeamParams::from_array(a)
             })
@@ -241,6 +239,24 @@ impl BeamSet {
         }
         Ok(())
     }
+}
+
+/// `n` points drawn uniformly from the box `intervals`, reproducibly:
+/// `ChaCha8Rng::seed_from_u64(seed)`, coordinates drawn in order per point, each as
+/// `lo + (hi - lo) * u` with `u` a standard uniform `f64` in [0, 1).
+pub fn sample_box(intervals: &[Interval], seed: u64, n: usize) -> Vec<Vec<f64>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            intervals
+                .iter()
+                .map(|int| {
+                    let u: f64 = rng.random();
+                    int.lerp(u)
+                })
+                .collect()
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -51,10 +51,6 @@ pub(crate) struct Api {
     pub get_status: F<sys::fmi2GetStatusTYPE>,
     pub get_real_status: F<sys::fmi2GetRealStatusTYPE>,
     pub get_boolean_status: F<sys::fmi2GetBooleanStatusTYPE>,
-    /// Optional: only FMUs with canGetAndSetFMUstate must provide them.
-    pub get_fmu_state: Option<F<sys::fmi2GetFMUstateTYPE>>,
-    pub set_fmu_state: Option<F<sys::fmi2SetFMUstateTYPE>>,
-    pub free_fmu_state: Option<F<sys::fmi2FreeFMUstateTYPE>>,
     _library: libloading::Library,
 }
 
@@ -84,13 +80,6 @@ impl Api {
             }
             found
         }
-        fn optional<T: FnType + Copy>(library: &libloading::Library, name: &str) -> Option<T::Inner> {
-            // SAFETY: as in `symbol`.
-            unsafe { library.get::<T>(name.as_bytes()) }
-                .ok()
-                .and_then(|s| (*s).get())
-        }
-
         macro_rules! required {
             ($ty:ident, $name:literal) => {
                 symbol::<sys::$ty>(&library, $name, &mut missing)
@@ -176,10 +165,6 @@ impl Api {
             });
         };
 
-        let get_fmu_state = optional::<sys::fmi2GetFMUstateTYPE>(&library, "fmi2GetFMUstate");
-        let set_fmu_state = optional::<sys::fmi2SetFMUstateTYPE>(&library, "fmi2SetFMUstate");
-        let free_fmu_state = optional::<sys::fmi2FreeFMUstateTYPE>(&library, "fmi2FreeFMUstate");
-
         let api = Api {
             get_types_platform,
             get_version,
@@ -204,9 +189,6 @@ impl Api {
             get_status,
             get_real_status,
             get_boolean_status,
-            get_fmu_state,
-            set_fmu_state,
-            free_fmu_state,
             _library: library,
         };
         api.check_platform(binary)?;

@@ -495,6 +495,14 @@ impl Instance {
             .collect())
     }
 
+    /// Asks an asynchronously stepping FMU to stop the current step.
+    pub fn cancel_step(&mut self) -> Result<()> {
+        let f = self.fmu.api().cancel_step;
+        // SAFETY: valid component.
+        let status = unsafe { f(self.component) };
+        self.check(status, "fmi2CancelStep")
+    }
+
     /// Advances from the current communication point by `step`.
     ///
     /// `fmi2Pending` (asynchronous FMUs) is waited for by polling

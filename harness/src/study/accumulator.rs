@@ -1,12 +1,13 @@
 //! Per-run metrics, accumulated while the co-simulation steps so that no full-rate
 //! trace is kept (1e5 steps per run).
 //!
-//! Sample times: a grid sample s_k = k * interval is taken at the first communication
-//! point t with t >= s_k - h/2, where h is the step just taken (t minus the previous t).
-//! That is the communication point nearest to s_k, it tolerates the drift of a time
-//! accumulated as t += h, and it needs no division and no step size up front. Event
-//! windows use the same half-step guard: a point belongs to [start, end) when
-//! start <= t + h/2 < end.
+//! Sample times: a grid sample s_k = k * interval is taken from the communication point
+//! nearest to it. When the step h from t_prev to t makes s_k due (s_k <= t + h/2), the
+//! value is the previous point's if s_k < t - h/2, else the current one's. This
+//! tolerates the drift of a time accumulated as t += h, needs no division and no step
+//! size up front, and still holds when a step spans several samples. (The last point
+//! serves samples up to half its own step beyond it.) Event windows use the same
+//! half-step guard: a point belongs to [start, end) when start <= t + h/2 < end.
 
 use super::StudyConfig;
 use serde::{Deserialize, Serialize};
@@ -183,6 +184,8 @@ impl Window {
 #[derive(Clone, Debug)]
 pub struct RunAccumulator {
     prev_t: f64,
+    prev_y: f64,
+    prev_u: f64,
     steps: u64,
     min_step: f64,
     max_step: f64,
@@ -220,6 +223,8 @@ impl RunAccumulator {
         let trace_len = cfg.trace_len();
         Self {
             prev_t: 0.0,
+            prev_y: 0.0,
+            prev_u: 0.0,
             steps: 0,
             min_step: f64::INFINITY,
             max_step: f64::NEG_INFINITY,
@@ -258,7 +263,9 @@ impl RunAccumulator {
     #[inline]
     pub fn on_step(&mut self, t: f64, y: f64, u: f64, fault_detected: bool) {
         let dt = t - self.prev_t;
-        let guarded_t = t + 0.5 * dt;
+        let half = 0.5 * dt;
+        let guarded_t = t + half;
+        let mid_t = t - half;
         self.prev_t = t;
         if self.steps > 0 {
             self.min_step = self.min_step.min(dt);
@@ -287,11 +294,23 @@ impl RunAccumulator {
         }
 
         while guarded_t >= self.env_next {
-            self.record_envelope(au);
+            let v = if self.env_next < mid_t {
+                self.prev_u.abs()
+            } else {
+                au
+            };
+            self.record_envelope(v);
         }
         while guarded_t >= self.trace_next {
-            self.record_trace(y, u);
+            let (ys, us) = if self.trace_next < mid_t {
+                (self.prev_y, self.prev_u)
+            } else {
+                (y, u)
+            };
+            self.record_trace(ys, us);
         }
+        self.prev_y = y;
+        self.prev_u = u;
     }
 
     #[inline(never)]

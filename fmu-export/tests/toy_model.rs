@@ -1,0 +1,195 @@
+//! The export layer on a toy model: state machine, logging categories, panics
+//! caught at the boundary, FMU state, the generated description.
+
+use fmu_export::abi::{self, STATUS_ERROR, STATUS_FATAL, STATUS_OK};
+use fmu_export::testing::Driver;
+use fmu_export::{
+    Causality, Context, DefaultExperiment, Kind, Model, ModelInfo, Values, Var, Variability,
+};
+
+/// x' = -x + u, y = x, integrated exactly; panics on demand.
+#[derive(Clone)]
+struct Lag {
+    x: f64,
+}
+
+static VARS: [Var; 4] = [
+    Var {
+        name: "tau",
+        vr: 0,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        kind: Kind::Real { start: 1.0, unit: Some("s"), min: Some(0.0), max: None, nominal: None },
+        description: "time constant",
+    },
+    Var {
+        name: "u",
+        vr: 1,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        kind: Kind::Real { start: 0.0, unit: None, min: None, max: None, nominal: None },
+        description: "",
+    },
+    Var {
+        name: "y",
+        vr: 2,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        kind: Kind::Real { start: 0.0, unit: None, min: None, max: None, nominal: None },
+        description: "",
+    },
+    Var {
+        name: "explode",
+        vr: 3,
+        causality: Causality::Input,
+        variability: Variability::Discrete,
+        kind: Kind::Boolean { start: false },
+        description: "panic in the next step",
+    },
+];
+
+static INFO: ModelInfo = ModelInfo {
+    model_name: "Lag",
+    model_identifier: "Lag",
+    description: "first-order lag",
+    author: "",
+    version: "1",
+    variables: &VARS,
+    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, tolerance: 1e-6, step_size: 0.01 },
+    can_handle_variable_communication_step_size: true,
+};
+
+impl Model for Lag {
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+    fn new() -> Self {
+        Lag { x: 0.0 }
+    }
+    fn initialize(&mut self, values: &mut Values, ctx: &Context) -> Result<(), String> {
+        let tau = values.real(0);
+        if !(tau > 0.0) {
+            return Err(format!("parameter tau = {tau} must be > 0"));
+        }
+        (ctx.log)(fmu_export::LogCategory::Events, "lag ready");
+        self.x = 0.0;
+        values.set(2, 0.0);
+        Ok(())
+    }
+    fn do_step(&mut self, values: &mut Values, _t: f64, h: f64) -> Result<(), String> {
+        if values.boolean(3) {
+            panic!("boom");
+        }
+        let a = (-h / values.real(0)).exp();
+        self.x = a * self.x + (1.0 - a) * values.real(1);
+        values.set(2, self.x);
+        Ok(())
+    }
+    fn save_state(&self) -> Vec<f64> {
+        vec![self.x]
+    }
+    fn restore_state(&mut self, state: &[f64]) -> Result<(), String> {
+        self.x = *state.first().ok_or("empty state")?;
+        Ok(())
+    }
+}
+
+#[test]
+fn exact_step_response() {
+    let mut d = Driver::<Lag>::instantiate("lag", false).unwrap();
+    assert_eq!(d.initialize(), STATUS_OK);
+    d.set_real(1, 2.0);
+    for k in 0..100 {
+        assert_eq!(d.do_step(k as f64 * 0.01, 0.01), STATUS_OK);
+    }
+    let y = d.get_real(2).unwrap();
+    assert!((y - 2.0 * (1.0 - (-1.0f64).exp())).abs() < 1e-12);
+}
+
+#[test]
+fn panic_is_caught_and_instance_becomes_fatal() {
+    let mut d = Driver::<Lag>::instantiate("lag", false).unwrap();
+    assert_eq!(d.initialize(), STATUS_OK);
+    assert_eq!(d.set_boolean(3, true), STATUS_OK);
+    assert_eq!(d.do_step(0.0, 0.01), STATUS_FATAL);
+    assert!(d.logged("internal error: boom"), "{:?}", d.messages());
+    // Every further call is refused cleanly.
+    assert_eq!(d.do_step(0.0, 0.01), STATUS_ERROR);
+    assert_eq!(d.get_real(2), Err(STATUS_ERROR));
+    assert_eq!(d.reset(), STATUS_ERROR);
+    assert!(d.logged("fatal state"));
+}
+
+#[test]
+fn debug_logging_categories() {
+    let mut d = Driver::<Lag>::instantiate("lag", false).unwrap();
+    assert_eq!(d.initialize(), STATUS_OK);
+    // logEvents is off when instantiated with loggingOn = false.
+    assert!(!d.logged("lag ready"));
+    let mut d = Driver::<Lag>::instantiate("lag", true).unwrap();
+    assert_eq!(d.initialize(), STATUS_OK);
+    assert!(d.logged("[logEvents] lag ready"));
+    // Errors can be switched off explicitly, and unknown categories are refused.
+    let cat = c"logStatusError";
+    let cats = [cat.as_ptr()];
+    assert_eq!(unsafe { abi::set_debug_logging::<Lag>(d.c, 0, 1, cats.as_ptr()) }, STATUS_OK);
+    let before = d.messages().len();
+    assert_eq!(d.set_real(99, 1.0), STATUS_ERROR);
+    assert_eq!(d.messages().len(), before);
+    let bad = [c"logNothing".as_ptr()];
+    assert_eq!(unsafe { abi::set_debug_logging::<Lag>(d.c, 1, 1, bad.as_ptr()) }, STATUS_ERROR);
+}
+
+#[test]
+fn parameter_error_names_parameter_and_instance_can_retry_after_reset() {
+    let mut d = Driver::<Lag>::instantiate("lag", false).unwrap();
+    assert_eq!(d.initialize_with(|d| { d.set_real(0, -2.0); }), STATUS_ERROR);
+    assert!(d.logged("tau = -2"));
+    assert_eq!(d.reset(), STATUS_OK);
+    assert_eq!(d.initialize(), STATUS_OK);
+}
+
+#[test]
+fn many_instances_are_independent() {
+    let mut all: Vec<_> = (0..50)
+        .map(|i| {
+            let mut d = Driver::<Lag>::instantiate(&format!("lag{i}"), false).unwrap();
+            assert_eq!(d.initialize(), STATUS_OK);
+            d.set_real(1, i as f64);
+            d
+        })
+        .collect();
+    for d in all.iter_mut() {
+        for k in 0..10 {
+            d.do_step(k as f64 * 0.1, 0.1);
+        }
+    }
+    for (i, d) in all.iter_mut().enumerate() {
+        let expected = i as f64 * (1.0 - (-1.0f64).exp());
+        assert!((d.get_real(2).unwrap() - expected).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn states_of_other_instances_are_refused() {
+    let mut a = Driver::<Lag>::instantiate("a", false).unwrap();
+    let mut b = Driver::<Lag>::instantiate("b", false).unwrap();
+    a.initialize();
+    b.initialize();
+    let s = a.get_state().unwrap();
+    assert_eq!(b.set_state(s), STATUS_ERROR);
+    assert_eq!(b.free_state(s), STATUS_ERROR);
+    assert_eq!(a.free_state(s), STATUS_OK);
+}
+
+#[test]
+fn description_round_trips_and_guid_is_stable() {
+    let d = fmu_export::model_description::<Lag>();
+    let xml = d.to_xml().unwrap();
+    let back = model_description::ModelDescription::from_xml(&xml).unwrap();
+    assert_eq!(back, d);
+    assert_eq!(fmu_export::guid::<Lag>(), fmu_export::guid::<Lag>());
+    assert_eq!(back.model_structure.outputs.len(), 1);
+    assert_eq!(back.model_structure.outputs[0].index, 3);
+    fmu_export::description::check_table(&VARS).unwrap();
+}
