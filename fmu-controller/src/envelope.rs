@@ -2,10 +2,14 @@
 //! unit output-disturbance step at time 0.
 //!
 //! Each plant's loop with the nominal controller is discretized exactly (matrix
-//! exponential, the step input is constant after it occurs, so the hold is exact)
-//! and stepped on a uniform grid of step `h`. Between grid points the output is
+//! exponentials; the disturbance is constant after it occurs) and stepped on a
+//! uniform grid of step `h`. The loop is either the continuous one or, by default,
+//! the sampled-data loop a co-simulation with communication step `T` runs (plant
+//! and controller each exact with their input held over `T`, `h` a multiple of
+//! `T`): the detector sees `ym` only at communication points, and at `T = 1e-4 s`
+//! that loop's response differs from the continuous one by up to 4% in the tail. Between grid points the output is
 //! bounded by the larger end value plus the linear-interpolation error
-//! `h²/8 · max|y''|`, with `y'' = C A² x + C A B` evaluated at both ends. The bound
+//! `h²/8 · max|y''|`, with `y''` evaluated at both ends. The bound
 //! of each interval is then widened to its two neighbours, so a disturbance that
 //! arrives up to one grid step earlier or later than expected stays covered.
 
@@ -39,7 +43,19 @@ fn describe(p: &BeamParams) -> String {
     )
 }
 
-/// One plant's disturbance-to-output loop, flattened for stepping.
+/// How the loop the envelope describes is closed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sampling {
+    /// The continuous-time loop of the paper.
+    Continuous,
+    /// The loop as a co-simulation runs it: plant output sampled every `period`,
+    /// controller discretized exactly with its input held, control held over the
+    /// period (both sides read their inputs at the start of each step).
+    Sampled { period: f64 },
+}
+
+/// One plant's disturbance-to-output loop on the grid, flattened for stepping:
+/// `x <- ad x + bd`, `y = c x + d`, `y'' = c2 x + off2`.
 struct Loop {
     n: usize,
     ad: Vec<f64>,
@@ -50,57 +66,148 @@ struct Loop {
     off2: f64,
 }
 
+fn flat(m: &DMatrix<f64>) -> Vec<f64> {
+    let mut out = Vec::with_capacity(m.len());
+    for i in 0..m.nrows() {
+        for j in 0..m.ncols() {
+            out.push(m[(i, j)]);
+        }
+    }
+    out
+}
+
+/// Spectral radius of a square matrix.
+fn spectral_radius(m: &DMatrix<f64>) -> f64 {
+    if m.is_empty() {
+        return 0.0;
+    }
+    m.complex_eigenvalues()
+        .iter()
+        .fold(0.0f64, |a, z| if z.norm().is_nan() { f64::NAN } else { a.max(z.norm()) })
+}
+
 impl Loop {
-    fn new(plant: &BeamParams, controller: &StateSpace, h: f64) -> Result<Self, String> {
-        let tf = plant.transfer_function();
-        let ss = tf
+    fn new(
+        plant: &BeamParams,
+        controller: &StateSpace,
+        sampling: Sampling,
+        grid: f64,
+    ) -> Result<Self, String> {
+        let who = || describe(plant);
+        let ps = plant
+            .transfer_function()
             .realize()
-            .map_err(|e| format!("plant ({}): {e}", describe(plant)))?;
-        let cl = StateSpace::closed_loop(&ss, controller)
-            .map_err(|e| format!("closed loop with plant ({}): {e}", describe(plant)))?;
+            .map_err(|e| format!("plant ({}): {e}", who()))?;
+        let cl = StateSpace::closed_loop(&ps, controller)
+            .map_err(|e| format!("closed loop with plant ({}): {e}", who()))?;
         if !cl.is_stable() {
             return Err(format!(
                 "the fault-free closed loop with plant ({}) is unstable, so y_max does not \
                  exist: check gain_nominal, the controller parameters and the plant set",
-                describe(plant)
+                who()
             ));
         }
         let n = cl.order();
         if n > MAX_ORDER {
             return Err(format!("closed-loop order {n} exceeds {MAX_ORDER}"));
         }
-        // Input 1 is the output disturbance d, output 0 is y.
-        let b = cl.b.columns(1, 1).into_owned();
-        let c = cl.c.rows(0, 1).into_owned();
-        let d = cl.d[(0, 1)];
-        let c2 = &c * &cl.a * &cl.a;
-        let off2 = (&c * &cl.a * &b)[(0, 0)];
-        let dy = StateSpace::new(
-            cl.a.clone(),
-            b,
-            c.clone(),
-            DMatrix::from_element(1, 1, d),
-        )
-        .map_err(|e| format!("closed loop with plant ({}): {e}", describe(plant)))?;
-        let disc = dy
-            .discretize(h)
-            .map_err(|e| format!("envelope_step = {h}: {e}"))?;
-        let mut ad = Vec::with_capacity(n * n);
-        for i in 0..n {
-            for j in 0..n {
-                ad.push(disc.ad[(i, j)]);
+        let (phi, gamma, c, d, c2, off2) = match sampling {
+            Sampling::Continuous => {
+                // Input 1 is the output disturbance d, output 0 is y.
+                let b = cl.b.columns(1, 1).into_owned();
+                let c = cl.c.rows(0, 1).into_owned();
+                let d = cl.d[(0, 1)];
+                let c2 = &c * &cl.a * &cl.a;
+                let off2 = (&c * &cl.a * &b)[(0, 0)];
+                let dy = StateSpace::new(cl.a.clone(), b, c.clone(), DMatrix::from_element(1, 1, d))
+                    .map_err(|e| format!("closed loop with plant ({}): {e}", who()))?;
+                let disc = dy
+                    .discretize(grid)
+                    .map_err(|e| format!("parameter envelope_step = {grid}: {e}"))?;
+                (disc.ad, disc.bd, c, d, c2, off2)
             }
+            Sampling::Sampled { period } => {
+                sampled_loop(&ps, controller, period, grid).map_err(|e| {
+                    format!("sampled loop with plant ({}): {e}", who())
+                })?
+            }
+        };
+        let rho = spectral_radius(&phi);
+        if !(rho < 1.0) {
+            return Err(format!(
+                "the fault-free loop with plant ({}) sampled every {} s is unstable (spectral \
+                 radius {rho}): choose a smaller envelope_sampling or check gain_nominal",
+                who(),
+                match sampling {
+                    Sampling::Sampled { period } => period,
+                    Sampling::Continuous => grid,
+                }
+            ));
         }
         Ok(Loop {
             n,
-            ad,
-            bd: disc.bd.iter().copied().collect(),
+            ad: flat(&phi),
+            bd: gamma.iter().copied().collect(),
             c: c.iter().copied().collect(),
             d,
             c2: c2.iter().copied().collect(),
             off2,
         })
     }
+}
+
+type LoopMatrices = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, f64, DMatrix<f64>, f64);
+
+/// The sampled-data loop over one grid step of `grid = q · period`. With the states
+/// `z = [xp; xc]` at a communication point and the disturbance on:
+/// `y = Cp xp + 1`, `e = -y`, `u = Cc xc + Dc e`, `xp <- Fp xp + Gp u`,
+/// `xc <- Fc xc + Gc e`. Between points the plant runs continuously with u held, so
+/// `y'' = Cp Ap (Ap xp + Bp u)`.
+fn sampled_loop(
+    ps: &StateSpace,
+    cs: &StateSpace,
+    period: f64,
+    grid: f64,
+) -> Result<LoopMatrices, String> {
+    if ps.d.iter().any(|&x| x != 0.0) {
+        return Err("the plant has direct feedthrough; a sampled loop needs none".into());
+    }
+    let q = (grid / period).round().max(1.0) as usize;
+    let pd = ps
+        .discretize(period)
+        .map_err(|e| format!("parameter envelope_sampling = {period}: {e}"))?;
+    let cd = cs
+        .discretize(period)
+        .map_err(|e| format!("parameter envelope_sampling = {period}: {e}"))?;
+    let (np, nc) = (ps.order(), cs.order());
+    let n = np + nc;
+    let dc = cs.d[(0, 0)];
+    let mut m = DMatrix::zeros(n, n);
+    m.view_mut((0, 0), (np, np))
+        .copy_from(&(&pd.ad - &pd.bd * dc * &ps.c));
+    m.view_mut((0, np), (np, nc)).copy_from(&(&pd.bd * &cs.c));
+    m.view_mut((np, 0), (nc, np)).copy_from(&(-(&cd.bd * &ps.c)));
+    m.view_mut((np, np), (nc, nc)).copy_from(&cd.ad);
+    let mut g = DMatrix::zeros(n, 1);
+    g.view_mut((0, 0), (np, 1)).copy_from(&(-(&pd.bd * dc)));
+    g.view_mut((np, 0), (nc, 1)).copy_from(&(-&cd.bd));
+    // q steps: phi = M^q, gamma = (I + M + ... + M^(q-1)) g.
+    let mut phi = DMatrix::identity(n, n);
+    let mut gamma = DMatrix::zeros(n, 1);
+    for _ in 0..q {
+        gamma = &m * &gamma + &g;
+        phi = &m * &phi;
+    }
+    let mut c = DMatrix::zeros(1, n);
+    c.view_mut((0, 0), (1, np)).copy_from(&ps.c);
+    // y'' = Cp Ap² xp + Cp Ap Bp u, u = Cc xc - Dc (Cp xp + 1).
+    let cab = (&ps.c * &ps.a * &ps.b)[(0, 0)];
+    let mut c2 = DMatrix::zeros(1, n);
+    c2.view_mut((0, 0), (1, np))
+        .copy_from(&(&ps.c * &ps.a * &ps.a - &ps.c * (cab * dc)));
+    c2.view_mut((0, np), (1, nc)).copy_from(&(&cs.c * cab));
+    let off2 = -cab * dc;
+    Ok((phi, gamma, c, 1.0, c2, off2))
 }
 
 /// Plants stepped together, one per lane, so the arithmetic vectorizes.
@@ -182,14 +289,24 @@ impl Envelope {
     pub fn compute(
         plants: &[BeamParams],
         controller: &StateSpace,
+        sampling: Sampling,
         step: f64,
         m: usize,
     ) -> Result<Self, String> {
         if !(step.is_finite() && step > 0.0) {
-            return Err(format!(
-                "parameter envelope_step = {step}: must be positive"
-            ));
+            return Err(format!("parameter envelope_step = {step}: must be positive"));
         }
+        let step = match sampling {
+            Sampling::Continuous => step,
+            Sampling::Sampled { period } => {
+                if !(period.is_finite() && period > 0.0) {
+                    return Err(format!(
+                        "parameter envelope_sampling = {period}: must be positive"
+                    ));
+                }
+                Self::grid_step(step, period)
+            }
+        };
         let m = m.max(1);
         if m + 1 > MAX_POINTS || (m as u64 + 1) * (plants.len() as u64) > MAX_WORK {
             return Err(format!(
@@ -204,7 +321,7 @@ impl Envelope {
         let mut curvature = vec![0.0; m + 1];
         let loops = plants
             .iter()
-            .map(|p| Loop::new(p, controller, step))
+            .map(|p| Loop::new(p, controller, sampling, step))
             .collect::<Result<Vec<_>, _>>()?;
         let mut rest = loops.as_slice();
         while !rest.is_empty() {
@@ -244,6 +361,12 @@ impl Envelope {
             bound,
             plants: plants.len(),
         })
+    }
+
+    /// The grid step used for a requested `step` and sampling `period`: the nearest
+    /// whole number (at least 1) of periods.
+    pub fn grid_step(step: f64, period: f64) -> f64 {
+        (step / period).round().max(1.0) * period
     }
 
     /// The grid step.

@@ -15,7 +15,7 @@ pub mod params;
 pub mod threshold;
 pub mod vars;
 
-pub use envelope::Envelope;
+pub use envelope::{Envelope, Sampling};
 pub use model::SchedulingQft;
 pub use params::{LatchMode, Mode, Params, ThresholdSource};
 pub use vars::{Vr, INFO, VARIABLES};

@@ -8,7 +8,7 @@ use fmu_export::{Context, LogCategory, Model, ModelInfo, Values};
 use lti::{Complex64, Factored, StateSpace, ZohCache};
 
 use crate::detector::Detector;
-use crate::envelope::Envelope;
+use crate::envelope::{Envelope, Sampling};
 use crate::params::{Mode, Params, ThresholdSource};
 use crate::threshold::{Table, Threshold, YMax, TABLE_FILE};
 use crate::vars::{Vr, INFO};
@@ -168,20 +168,35 @@ fn build_threshold(params: &Params, ctx: &Context) -> Result<Threshold, String> 
                 Some(stop) => stop - params.disturbance_time,
                 None => params.envelope_horizon,
             };
-            let m = grid_intervals(horizon, params.envelope_step)?;
+            let sampling = if params.envelope_sampling > 0.0 {
+                Sampling::Sampled {
+                    period: params.envelope_sampling,
+                }
+            } else {
+                Sampling::Continuous
+            };
+            let grid = match sampling {
+                Sampling::Sampled { period } => Envelope::grid_step(params.envelope_step, period),
+                Sampling::Continuous => params.envelope_step,
+            };
+            let m = grid_intervals(horizon, grid)?;
             let mut plants = params.plant_set.vertices();
             plants.extend(params.plant_set.sample(params.seed, params.n_random));
             let controller = nominal_controller(params)?;
-            let env = Envelope::compute(&plants, &controller, params.envelope_step, m)?;
+            let env = Envelope::compute(&plants, &controller, sampling, params.envelope_step, m)?;
             (ctx.log)(
                 LogCategory::Events,
                 &format!(
-                    "y_max envelope: {} plants ({} vertices + {} random, seed {}), {} points \
-                     of {} s covering {} s after the disturbance, computed in {:.1} ms",
+                    "y_max envelope: {} plants ({} vertices + {} random, seed {}), loop {}, {} \
+                     points of {} s covering {} s after the disturbance, computed in {:.1} ms",
                     env.plants(),
                     plants.len() - params.n_random,
                     params.n_random,
                     params.seed,
+                    match sampling {
+                        Sampling::Sampled { period } => format!("sampled every {period} s"),
+                        Sampling::Continuous => "continuous".to_owned(),
+                    },
                     env.samples().len(),
                     env.step(),
                     env.horizon(),

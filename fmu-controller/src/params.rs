@@ -61,6 +61,8 @@ pub struct Params {
     pub margin: f64,
     pub floor: f64,
     pub envelope_step: f64,
+    /// 0: the continuous loop.
+    pub envelope_sampling: f64,
     pub envelope_horizon: f64,
     pub n_random: usize,
     pub seed: u64,
@@ -217,6 +219,7 @@ impl Params {
             margin: non_negative(values, Vr::Margin)?,
             floor: non_negative(values, Vr::ThresholdFloor)?,
             envelope_step: positive(values, Vr::EnvelopeStep)?,
+            envelope_sampling: non_negative(values, Vr::EnvelopeSampling)?,
             envelope_horizon: non_negative(values, Vr::EnvelopeHorizon)?,
             n_random: n_random as usize,
             seed: seed as u64,

@@ -139,7 +139,9 @@ variables! {
     ThresholdFloor => "threshold_floor", Parameter, Fixed, real(2e-4, M, ZERO),
         "Lowest threshold: guards against noise, round-off and plants between the samples";
     EnvelopeStep => "envelope_step", Parameter, Fixed, real(1e-3, S, ZERO),
-        "Time grid of the computed y_max envelope";
+        "Time grid of the computed y_max envelope (rounded to a multiple of envelope_sampling)";
+    EnvelopeSampling => "envelope_sampling", Parameter, Fixed, real(1e-4, S, ZERO),
+        "Communication step the envelope's loop is sampled with (0 = continuous loop)";
     EnvelopeHorizon => "envelope_horizon", Parameter, Fixed, real(10.0, S, ZERO),
         "Envelope length after the disturbance when the experiment has no stop time";
     NRandom => "n_random", Parameter, Fixed, Kind::Integer { start: 128, min: Some(0), max: None },

@@ -498,11 +498,12 @@ impl<M: Model> Instance<M> {
                 );
             }
         }
-        self.refresh_outputs();
         match self.model.do_step(&mut self.values, current, step) {
             Ok(()) => {
                 self.time = current + step;
                 self.last_successful_time = self.time;
+                // `do_step` wrote the outputs at the new time from the held inputs.
+                self.outputs_stale = false;
                 Status::Ok
             }
             Err(message) => {

@@ -238,6 +238,8 @@ fn non_negative(values: &Values, vr: u32) -> Result<f64, String> {
 #[derive(Clone, Debug)]
 pub struct PiezoBeam {
     beam: Option<ZohCache>,
+    /// Output row of the realization (y = c x; Eq. 5 is strictly proper).
+    c: Vec<f64>,
     schedule: Option<Schedule>,
     x: Vec<f64>,
 }
@@ -292,11 +294,10 @@ impl PiezoBeam {
 
     /// y, ym, ka, ks and u_applied at `time` from the state and the inputs.
     fn write_outputs(&self, values: &mut Values, time: f64) {
-        let (Some(beam), Some(s)) = (self.beam.as_ref(), self.schedule) else {
+        let Some(s) = self.schedule else {
             return;
         };
-        let c = &beam.continuous().c;
-        let beam_y: f64 = self.x.iter().enumerate().map(|(j, x)| c[(0, j)] * x).sum();
+        let beam_y: f64 = self.c.iter().zip(&self.x).map(|(c, x)| c * x).sum();
         let y = beam_y + s.disturbance(time) + values.real(vr::D);
         let ka = s.fault(time, s.ka) * values.real(vr::KA_EXT);
         let ks = s.fault(time, s.ks) * values.real(vr::KS_EXT);
@@ -316,6 +317,7 @@ impl Model for PiezoBeam {
     fn new() -> Self {
         PiezoBeam {
             beam: None,
+            c: Vec::new(),
             schedule: None,
             x: Vec::new(),
         }
@@ -328,6 +330,10 @@ impl Model for PiezoBeam {
             .transfer_function()
             .realize()
             .map_err(|e| format!("beam realization: {e}"))?;
+        if ss.d.iter().any(|d| *d != 0.0) {
+            return Err("beam realization: Eq. (5) must be strictly proper".to_owned());
+        }
+        self.c = ss.c.iter().copied().collect();
         let beam = ZohCache::new(ss).map_err(|e| format!("beam realization: {e}"))?;
         self.x = vec![0.0; beam.order()];
         self.beam = Some(beam);

@@ -93,7 +93,7 @@ impl Experiment {
         let mut last = self.start;
         for &(from, step) in &self.step_schedule {
             positive(step, "a step of the step schedule", context)?;
-            if !(from > last) || from >= self.stop {
+            if from.is_nan() || from <= last || from >= self.stop {
                 return Err(Error::config(
                     context,
                     format!(

@@ -214,7 +214,7 @@ fn outputs_from_synthetic_results() {
     assert!(md.contains("![Fig. 7"));
     assert!(md.contains("(fig9_envelope_fixed.png)"));
     assert!(md.trim_end().ends_with("section from elsewhere"));
-    assert!(md.contains("1.000000e-3 s") || md.contains("1e-3 s"), "step in the report");
+    assert!(md.contains("Communication step: 0.001 s"), "step in the report");
 
     // Nothing temporary left behind.
     for entry in std::fs::read_dir(dir.path()).unwrap() {

@@ -9,12 +9,52 @@ use quick_xml::{Reader, XmlVersion};
 use crate::types::*;
 use crate::Error;
 
-/// One XML element with its attributes (unescaped) and its byte offset in the input.
+/// One XML element with its attributes (unescaped) and the byte offsets in the input of
+/// the element and of each attribute.
 struct Node {
     name: String,
-    attrs: Vec<(String, String)>,
+    attrs: Vec<Attr>,
     children: Vec<Node>,
     pos: usize,
+}
+
+struct Attr {
+    key: String,
+    value: String,
+    pos: usize,
+}
+
+/// Byte offsets of the attributes of the tag at `tag_pos`, in order. quick-xml has
+/// already checked the syntax, so each attribute is `ws* key ws* = ws* quote ... quote`.
+fn attr_positions(src: &str, tag_pos: usize, name: &str, count: usize) -> Vec<usize> {
+    let bytes = src.as_bytes();
+    let mut cursor = tag_pos + 1 + name.len();
+    let mut out = Vec::with_capacity(count);
+    let skip_ws = |mut i: usize| {
+        while bytes.get(i).is_some_and(u8::is_ascii_whitespace) {
+            i += 1;
+        }
+        i
+    };
+    for _ in 0..count {
+        cursor = skip_ws(cursor);
+        out.push(cursor);
+        while bytes
+            .get(cursor)
+            .is_some_and(|&b| b != b'=' && !b.is_ascii_whitespace())
+        {
+            cursor += 1;
+        }
+        cursor = skip_ws(cursor);
+        cursor = skip_ws(cursor + 1);
+        let quote = bytes.get(cursor).copied();
+        cursor += 1;
+        while bytes.get(cursor).is_some_and(|&b| Some(b) != quote) {
+            cursor += 1;
+        }
+        cursor += 1;
+    }
+    out
 }
 
 /// Converts byte offsets to 1-based line and (character) column.
@@ -56,7 +96,7 @@ fn to_usize(pos: u64) -> usize {
 
 fn node_from(start: &BytesStart<'_>, pos: usize, p: &Positions<'_>) -> Result<Node, Error> {
     let name = start.name().as_ref().to_owned();
-    let mut attrs = Vec::new();
+    let mut attrs: Vec<Attr> = Vec::new();
     for attr in start.attributes() {
         let attr = attr.map_err(|e| {
             // Attribute error offsets are relative to the byte after '<'.
@@ -70,11 +110,24 @@ fn node_from(start: &BytesStart<'_>, pos: usize, p: &Positions<'_>) -> Result<No
             p.xml_error(pos + 1 + rel, format!("in element <{name}>: {e}"))
         })?;
         let key = attr.key.as_ref().to_owned();
-        let value = attr
-            .normalized_value(XmlVersion::Implicit1_0)
-            .map_err(|e| p.xml_error(pos, format!("attribute \"{key}\" of <{name}>: {e}")))?
-            .into_owned();
-        attrs.push((key, value));
+        match attr.normalized_value(XmlVersion::Implicit1_0) {
+            Ok(value) => attrs.push(Attr {
+                key,
+                value: value.into_owned(),
+                pos,
+            }),
+            Err(e) => {
+                let at = attr_positions(p.src, pos, &name, attrs.len() + 1);
+                return Err(p.xml_error(
+                    at.last().copied().unwrap_or(pos),
+                    format!("attribute \"{key}\" of <{name}>: {e}"),
+                ));
+            }
+        }
+    }
+    let positions = attr_positions(p.src, pos, &name, attrs.len());
+    for (a, at) in attrs.iter_mut().zip(positions) {
+        a.pos = at;
     }
     Ok(Node {
         name,
@@ -122,7 +175,8 @@ fn parse_tree(src: &str, p: &Positions<'_>) -> Result<Node, Error> {
                 }
             }
             Event::Text(text) if stack.is_empty() && !text.xml10_content().trim().is_empty() => {
-                return Err(p.xml_error(pos, "text outside the root element"));
+                let lead = src[pos..].len() - src[pos..].trim_start().len();
+                return Err(p.xml_error(pos + lead, "text outside the root element"));
             }
             Event::Eof => {
                 if let Some(open) = stack.last() {
@@ -188,8 +242,18 @@ impl Mapper<'_> {
     fn attr<'n>(&self, node: &'n Node, key: &str) -> Option<&'n str> {
         node.attrs
             .iter()
-            .find(|(k, _)| k == key)
-            .map(|(_, v)| v.as_str())
+            .find(|a| a.key == key)
+            .map(|a| a.value.as_str())
+    }
+
+    /// An error about one attribute, located at the attribute.
+    fn attr_err(&self, element: &str, node: &Node, key: &str, message: impl std::fmt::Display) -> Error {
+        let pos = node
+            .attrs
+            .iter()
+            .find(|a| a.key == key)
+            .map_or(node.pos, |a| a.pos);
+        Error::invalid(element, format!("{message} ({})", self.p.at(pos)))
     }
 
     fn required<'n>(&self, element: &str, node: &'n Node, key: &str) -> Result<&'n str, Error> {
@@ -217,9 +281,10 @@ impl Mapper<'_> {
         match self.attr(node, key) {
             None => Ok(None),
             Some(text) => parse(text).map(Some).ok_or_else(|| {
-                self.err(
+                self.attr_err(
                     element,
                     node,
+                    key,
                     format!("attribute \"{key}\" is \"{text}\", which is not {what}"),
                 )
             }),
@@ -261,7 +326,7 @@ impl Mapper<'_> {
                 .split_ascii_whitespace()
                 .map(|item| {
                     parse(item).map_err(|m| {
-                        self.err(element, node, format!("attribute \"{key}\": {m}"))
+                        self.attr_err(element, node, key, format!("attribute \"{key}\": {m}"))
                     })
                 })
                 .collect::<Result<Vec<T>, Error>>()
@@ -277,7 +342,10 @@ impl Mapper<'_> {
     ) -> Result<Option<T>, Error> {
         match self.attr(node, key) {
             None => Ok(None),
-            Some(text) => text.parse().map(Some).map_err(|m| self.err(element, node, m)),
+            Some(text) => text
+                .parse()
+                .map(Some)
+                .map_err(|m| self.attr_err(element, node, key, m)),
         }
     }
 
@@ -309,9 +377,10 @@ impl Mapper<'_> {
         let el = "fmiModelDescription";
         let fmi_version = self.required(el, root, "fmiVersion")?.to_owned();
         if fmi_version.trim() != "2.0" {
-            return Err(self.err(
+            return Err(self.attr_err(
                 el,
                 root,
+                "fmiVersion",
                 format!("fmiVersion is \"{fmi_version}\"; only FMI 2.0 (fmiVersion=\"2.0\") is supported"),
             ));
         }

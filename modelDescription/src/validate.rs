@@ -540,7 +540,7 @@ impl Checker<'_> {
                     self.push(
                         &el,
                         format!(
-                            "declaredType \"{name}\" is a {} type, but the variable is {}",
+                            "declaredType \"{name}\" is of type {}, but the variable is {}",
                             t.kind.type_name(),
                             v.kind.type_name()
                         ),

@@ -464,14 +464,14 @@ mod tests {
 
     #[test]
     fn polynomial_roots_and_stability() {
-        // (s + 1)(s + 100)(s^2 + 0.2 s + 1e4) with spread-out magnitudes
+        // (s + 1)(s + 100)(s^2 + 0.2 s + 2500) with spread-out magnitudes
         let p = Poly(vec![1.0, 1.0])
             .mul(&Poly(vec![100.0, 1.0]))
-            .mul(&Poly(vec![1e4, 0.2, 1.0]));
+            .mul(&Poly(vec![2500.0, 0.2, 1.0]));
         let mut roots = poly_roots(&p);
         roots.sort_by(|a, b| a.norm().total_cmp(&b.norm()).then(a.im.total_cmp(&b.im)));
         assert!((roots[0] - Complex64::new(-1.0, 0.0)).norm() < 1e-9);
-        let wd = (1e4f64 - 0.01).sqrt();
+        let wd = (2500f64 - 0.01).sqrt();
         assert!((roots[1] - Complex64::new(-0.1, -wd)).norm() < 1e-8);
         assert!((roots[3] - Complex64::new(-100.0, 0.0)).norm() < 1e-8);
         // 1/(s-1) with gain 2 feedback: s - 1 + 2 = s + 1 stable; gain 0.5 unstable

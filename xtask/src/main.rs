@@ -22,6 +22,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
+    /// Install the system packages the build and tests need (as root), or name them.
+    Setup,
     /// Build the release cdylibs and write target/fmu/PiezoBeam.fmu and SchedulingQFT.fmu.
     Fmu,
     /// Run every test of the project, Rust and Python (installs what is missing).
@@ -274,6 +276,7 @@ fn bench() -> Result<()> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Cmd::Setup => ensure_system_packages(),
         Cmd::Fmu => build_fmus().map(|_| ()),
         Cmd::Test => test(),
         Cmd::Reproduce { args } => reproduce(&args),

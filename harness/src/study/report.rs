@@ -19,6 +19,13 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     }
 }
 
+/// Six significant digits, without the rounding noise of a time difference.
+fn sig(x: f64) -> String {
+    format!("{x:.5e}")
+        .parse::<f64>()
+        .map_or_else(|_| x.to_string(), |r| r.to_string())
+}
+
 fn opt_ms(v: Option<f64>) -> String {
     opt(v.map(|s| s * 1e3), 2)
 }
@@ -66,8 +73,8 @@ fn write_run(md: &mut String, cfg: &StudyConfig, s: &Summary) -> std::fmt::Resul
         s.plants.len()
     )?;
     let step = match (s.step_min, s.step_max) {
-        (Some(a), Some(b)) if (a - b).abs() <= 1e-9 * b.abs() => format!("{a:e} s"),
-        (Some(a), Some(b)) => format!("from {a:e} s to {b:e} s"),
+        (Some(a), Some(b)) if (a - b).abs() <= 1e-6 * b.abs() => format!("{} s", sig(a)),
+        (Some(a), Some(b)) => format!("from {} s to {} s", sig(a), sig(b)),
         _ => "unknown (no completed run)".into(),
     };
     writeln!(md, "- Communication step: {step}; stop time {} s.", cfg.stop_time)?;

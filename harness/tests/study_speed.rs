@@ -1,0 +1,63 @@
+//! Cost of RunAccumulator::on_step, which runs once per communication step of every
+//! run (1e5 steps x 768 runs in the default study).
+//!
+//! `cargo test --release -p harness --test study_speed -- --nocapture` prints the
+//! figure; the bound is checked in optimized builds only and is loose (the target is
+//! a few ns), so a busy shared machine does not fail it.
+
+use harness::study::{RunAccumulator, StudyConfig};
+use std::hint::black_box;
+use std::time::Instant;
+
+#[test]
+fn on_step_nanoseconds() {
+    let cfg = StudyConfig::default();
+    let h = 1e-4;
+    let steps = 100_000usize;
+    // Precomputed signals, so the loop times the accumulator alone.
+    let ys: Vec<f64> = (0..=steps)
+        .map(|i| {
+            let t = i as f64 * h;
+            if t >= 0.5 {
+                0.1 * (-2.5 * (t - 0.5)).exp() * (30.0 * t).cos()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let us: Vec<f64> = ys.iter().map(|y| -3.0 * y).collect();
+    let mut per_step = Vec::new();
+    let mut checksum = 0.0;
+    for _ in 0..7 {
+        let mut acc = RunAccumulator::new(&cfg);
+        let start = Instant::now();
+        for i in 0..=steps {
+            let t = i as f64 * h;
+            acc.on_step(
+                black_box(t),
+                black_box(ys[i]),
+                black_box(us[i]),
+                black_box(t >= 5.0012),
+            );
+        }
+        let elapsed = start.elapsed();
+        let r = black_box(acc.finish());
+        checksum += r.u_envelope_samples.iter().sum::<f64>();
+        assert!(r.complete);
+        per_step.push(elapsed.as_secs_f64() * 1e9 / (steps + 1) as f64);
+    }
+    per_step.sort_by(f64::total_cmp);
+    let median = per_step[per_step.len() / 2];
+    println!(
+        "RunAccumulator::on_step: median {median:.2} ns, min {:.2} ns per call over 7 runs of {} calls (checksum {checksum:.3})",
+        per_step[0],
+        steps + 1
+    );
+    if !cfg!(debug_assertions) {
+        assert!(
+            per_step[0] < 50.0,
+            "on_step takes {:.1} ns at best",
+            per_step[0]
+        );
+    }
+}

@@ -1,0 +1,192 @@
+//! Builds small FMUs from C with gcc for the importer's tests, and broken ones.
+#![allow(dead_code)]
+// Test scaffolding: a failed build step should stop the test with its message.
+#![allow(clippy::expect_used, clippy::unwrap_used, clippy::panic)]
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+pub const TOY_GUID: &str = "{toy-guid-0001}";
+const TOY_C: &str = include_str!("toy.c");
+
+/// The variables of the toy FMU (value references as in toy.c).
+pub fn toy_variables() -> String {
+    r#"  <ModelVariables>
+    <ScalarVariable name="T" valueReference="0" causality="parameter" variability="fixed">
+      <Real start="1" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="x0" valueReference="1" causality="parameter" variability="fixed">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="u" valueReference="2" causality="input">
+      <Real start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="y" valueReference="3" causality="output" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="kind" valueReference="4" causality="parameter" variability="fixed">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="fail_at_step" valueReference="5" causality="parameter" variability="fixed">
+      <Integer start="-1"/>
+    </ScalarVariable>
+    <ScalarVariable name="hang_at_step" valueReference="6" causality="parameter" variability="fixed">
+      <Integer start="-1"/>
+    </ScalarVariable>
+    <ScalarVariable name="fatal_at_step" valueReference="7" causality="parameter" variability="fixed">
+      <Integer start="-1"/>
+    </ScalarVariable>
+    <ScalarVariable name="discard_at_step" valueReference="8" causality="parameter" variability="fixed">
+      <Integer start="-1"/>
+    </ScalarVariable>
+    <ScalarVariable name="positive" valueReference="9" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="steps" valueReference="10" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="4"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="4"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+    </InitialUnknowns>
+  </ModelStructure>
+"#
+    .to_owned()
+}
+
+/// A complete modelDescription.xml for the toy FMU.
+pub fn toy_description(guid: &str) -> String {
+    description("2.0", guid, &cs_element("Toy"), &toy_variables())
+}
+
+pub fn cs_element(model_identifier: &str) -> String {
+    format!(
+        r#"  <CoSimulation modelIdentifier="{model_identifier}" canHandleVariableCommunicationStepSize="true"/>
+"#
+    )
+}
+
+pub fn description(version: &str, guid: &str, interface: &str, variables: &str) -> String {
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="{version}" modelName="Toy" guid="{guid}" generationTool="gcc by hand" variableNamingConvention="flat">
+{interface}  <UnitDefinitions>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+  </UnitDefinitions>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.01"/>
+{variables}</fmiModelDescription>
+"#
+    )
+}
+
+/// Compiles toy.c into `out` with extra gcc flags.
+pub fn compile_toy(out: &Path, flags: &[&str]) -> PathBuf {
+    let dir = out.parent().expect("output has a folder");
+    std::fs::create_dir_all(dir).expect("create binary folder");
+    let src = dir.join("toy.c");
+    std::fs::write(&src, TOY_C).expect("write toy.c");
+    let status = Command::new("gcc")
+        .args(["-shared", "-fPIC", "-O2", "-Wall", "-Werror", "-o"])
+        .arg(out)
+        .arg(&src)
+        .args(flags)
+        .arg("-lm")
+        .status()
+        .expect("gcc must be installed to build the test FMUs");
+    assert!(status.success(), "gcc failed on toy.c");
+    std::fs::remove_file(&src).ok();
+    out.to_path_buf()
+}
+
+/// An unpacked toy FMU in `dir` (created), with the given description and gcc flags.
+pub fn toy_folder(dir: &Path, xml: &str, flags: &[&str]) -> PathBuf {
+    std::fs::create_dir_all(dir.join("resources")).expect("create FMU folder");
+    std::fs::write(dir.join("modelDescription.xml"), xml).expect("write description");
+    compile_toy(&dir.join("binaries/linux64/Toy.so"), flags);
+    dir.to_path_buf()
+}
+
+/// Zips a folder into `fmu` (entries relative to the folder).
+pub fn zip_folder(folder: &Path, fmu: &Path) -> PathBuf {
+    let file = std::fs::File::create(fmu).expect("create .fmu");
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o755);
+    let mut stack = vec![folder.to_path_buf()];
+    let mut files = Vec::new();
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).expect("read folder") {
+            let path = entry.expect("entry").path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    for path in files {
+        let name = path
+            .strip_prefix(folder)
+            .expect("inside folder")
+            .to_string_lossy()
+            .replace('\\', "/");
+        zip.start_file(name, options).expect("start zip entry");
+        zip.write_all(&std::fs::read(&path).expect("read file"))
+            .expect("write zip entry");
+    }
+    zip.finish().expect("finish zip");
+    fmu.to_path_buf()
+}
+
+/// A packed, working toy FMU at `dir/Toy.fmu`.
+pub fn toy_fmu(dir: &Path) -> PathBuf {
+    let folder = toy_folder(&dir.join("toy_unpacked"), &toy_description(TOY_GUID), &[]);
+    zip_folder(&folder, &dir.join("Toy.fmu"))
+}
+
+/// The `harness` binary of this build.
+pub fn harness() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_harness"))
+}
+
+/// Runs the CLI; returns (exit code, stdout, stderr).
+pub fn run_cli(args: &[&str]) -> (i32, String, String) {
+    let out = harness().args(args).output().expect("run harness");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Reads a CSV into its header and rows of numbers.
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut reader = csv::Reader::from_path(path).expect("open CSV");
+    let header = reader
+        .headers()
+        .expect("CSV header")
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let rows = reader
+        .records()
+        .map(|r| {
+            r.expect("CSV row")
+                .iter()
+                .map(|f| f.parse::<f64>().expect("numeric CSV field"))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}

@@ -1,0 +1,312 @@
+//! Fixed-structure design: with the controller's poles and zeros given, the gains
+//! that put the nominal loop outside every bound.
+//!
+//! For `G = g C1` the phase of `L0 = g kappa0 P0 C1` does not depend on `g > 0`, so at
+//! each frequency the forbidden set of `|L0|` at that one phase, divided by
+//! `|kappa0 P0 C1|`, is exactly the set of forbidden gains.
+
+use crate::bounds::{specs_at, MagSet, Prepared};
+use crate::expr::Rational;
+use crate::family::{closed_loop_stable, PlantFamily, PlantSet};
+use crate::spec::{Spec, SpecKind};
+use crate::template::Template;
+use lti::Factored;
+use serde::ser::SerializeSeq;
+use serde::{Serialize, Serializer};
+
+/// A union of disjoint closed gain intervals, sorted; `hi` may be infinite.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct GainSet(pub Vec<(f64, f64)>);
+
+/// Serialized as `[[lo, hi], ...]`, `null` for an infinite end.
+impl Serialize for GainSet {
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        let mut seq = ser.serialize_seq(Some(self.0.len()))?;
+        for &(lo, hi) in &self.0 {
+            let h = hi.is_finite().then_some(hi);
+            seq.serialize_element(&(lo, h))?;
+        }
+        seq.end()
+    }
+}
+
+impl GainSet {
+    /// All gains `(0, inf)`.
+    pub fn all() -> Self {
+        GainSet(vec![(0.0, f64::INFINITY)])
+    }
+
+    /// The allowed gains when `forbidden` is the forbidden `|L0|` and `scale = |L0| / g`.
+    pub fn from_forbidden(forbidden: &MagSet, scale: f64) -> Self {
+        GainSet(
+            forbidden
+                .complement()
+                .into_iter()
+                .map(|(a, b)| (a / scale, b / scale))
+                .collect(),
+        )
+    }
+
+    /// Intersection of two sorted interval lists.
+    pub fn intersect(&self, other: &GainSet) -> GainSet {
+        let mut out = Vec::new();
+        let (mut i, mut j) = (0, 0);
+        while i < self.0.len() && j < other.0.len() {
+            let (a0, a1) = self.0[i];
+            let (b0, b1) = other.0[j];
+            let lo = a0.max(b0);
+            let hi = a1.min(b1);
+            if lo <= hi {
+                out.push((lo, hi));
+            }
+            if a1 < b1 {
+                i += 1;
+            } else {
+                j += 1;
+            }
+        }
+        GainSet(out)
+    }
+
+    /// Whether `g` is allowed.
+    pub fn contains(&self, g: f64) -> bool {
+        self.0.iter().any(|&(lo, hi)| lo <= g && g <= hi)
+    }
+
+    /// The interval containing `g`.
+    pub fn component(&self, g: f64) -> Option<(f64, f64)> {
+        self.0.iter().copied().find(|&(lo, hi)| lo <= g && g <= hi)
+    }
+
+    /// Whether nothing is allowed.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+/// Allowed gains at one frequency.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FrequencyGains {
+    /// Frequency (rad/s).
+    pub w: f64,
+    /// Gains meeting every applicable specification's bound.
+    pub allowed: GainSet,
+    /// The gain at which the bound is met with equality from below (the smallest
+    /// allowed gain above the lowest forbidden range), if any.
+    pub min_gain: Option<f64>,
+}
+
+/// Result of the fixed-structure gain design.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GainDesign {
+    /// The structure (gain 1).
+    pub structure: String,
+    /// Allowed gains per design frequency.
+    pub per_frequency: Vec<FrequencyGains>,
+    /// Gains allowed at every design frequency.
+    pub allowed: GainSet,
+    /// Smallest gain meeting all bounds with a nominally stable loop.
+    pub min_gain: Option<f64>,
+    /// Largest gain of the same allowed range for robust stability alone, at the design
+    /// frequencies.
+    pub max_gain_robust_stability: Option<f64>,
+    /// Gains meeting every specification on the dense grid too (not only at the design
+    /// frequencies).
+    pub dense_allowed: GainSet,
+    /// Top of the gain range in which robust stability holds on the whole dense grid:
+    /// the range containing `min_gain`, or when `min_gain` itself fails there, the
+    /// nearest range below it.
+    pub dense_max_gain_robust_stability: Option<f64>,
+    /// Whether the nominal loop is stable at `min_gain` (None when the plant is not rational).
+    pub nominally_stable: Option<bool>,
+    /// Number of frequencies of the dense grid.
+    pub dense_points: usize,
+}
+
+fn gains_at(
+    t: &Template,
+    specs: &[Spec],
+    structure: &Factored,
+    loop_gain_samples: &[f64],
+    only: Option<SpecKind>,
+    buf: &mut Vec<(f64, f64)>,
+) -> GainSet {
+    let prep = Prepared::new(t, loop_gain_samples);
+    let l1 = t.nominal * structure.freq_response(t.w);
+    let (scale, phi) = l1.to_polar();
+    let active: Vec<(SpecKind, f64)> = specs_at(specs, t.w)
+        .into_iter()
+        .filter(|(_, k, _)| only.is_none_or(|o| o == *k))
+        .map(|(_, k, wt)| (k, wt))
+        .collect();
+    if active.is_empty() || !scale.is_finite() || scale == 0.0 {
+        return GainSet::all();
+    }
+    GainSet::from_forbidden(&prep.forbidden_all(&active, phi, buf), scale)
+}
+
+/// Nominal closed-loop stability of `kappa0 P0 g C1`, when the plant is rational.
+pub fn nominal_stability(
+    family: &PlantFamily,
+    set: &PlantSet,
+    structure: &Factored,
+    g: f64,
+) -> Option<bool> {
+    let plant = family.rational(&set.nominal).ok()?;
+    let c = structure.scaled(g);
+    let ctrl = Rational {
+        num: c.numerator(),
+        den: c.denominator(),
+    };
+    Some(closed_loop_stable(&plant, &ctrl, set.nominal_loop_gain))
+}
+
+/// Smallest stable gain in `[lo, hi]`, scanning then bisecting the stability boundary.
+fn first_stable(stable: &dyn Fn(f64) -> Option<bool>, lo: f64, hi: f64) -> Option<f64> {
+    let start = if lo > 0.0 { lo } else { hi.min(1.0) * 1e-6 };
+    if stable(start) != Some(false) {
+        return Some(start);
+    }
+    let top = if hi.is_finite() { hi } else { start * 1e6 };
+    let n = 400;
+    let mut prev = start;
+    for i in 1..=n {
+        let g = start * (top / start).powf(i as f64 / n as f64);
+        if stable(g) == Some(true) {
+            let (mut a, mut b) = (prev, g);
+            for _ in 0..60 {
+                let m = (a * b).sqrt();
+                if stable(m) == Some(true) {
+                    b = m;
+                } else {
+                    a = m;
+                }
+            }
+            return Some(b);
+        }
+        prev = g;
+    }
+    None
+}
+
+/// Log-spaced frequencies.
+pub fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if n < 2 {
+        return vec![lo];
+    }
+    let (a, b) = (lo.log10(), hi.log10());
+    (0..n)
+        .map(|i| 10f64.powf(a + (b - a) * i as f64 / (n - 1) as f64))
+        .collect()
+}
+
+/// The gain design for `structure` (its own gain is ignored: the structure has gain 1).
+///
+/// `templates` are at the design frequencies; `dense` is the validation grid, on which
+/// the same computation shows whether the gain range survives between design frequencies.
+pub fn design_gain(
+    family: &PlantFamily,
+    set: &PlantSet,
+    templates: &[Template],
+    specs: &[Spec],
+    loop_gain_samples: &[f64],
+    structure: &Factored,
+    dense: &[f64],
+) -> GainDesign {
+    let unit = Factored {
+        gain: 1.0,
+        ..structure.clone()
+    };
+    let mut buf = Vec::new();
+    let per_frequency: Vec<FrequencyGains> = templates
+        .iter()
+        .map(|t| {
+            let allowed = gains_at(t, specs, &unit, loop_gain_samples, None, &mut buf);
+            let min_gain = allowed.0.first().map(|&(lo, _)| lo).filter(|&g| g > 0.0);
+            FrequencyGains {
+                w: t.w,
+                allowed,
+                min_gain,
+            }
+        })
+        .collect();
+    let allowed = per_frequency
+        .iter()
+        .fold(GainSet::all(), |acc, f| acc.intersect(&f.allowed));
+    let stable = |g: f64| nominal_stability(family, set, &unit, g);
+    let mut min_gain = None;
+    for &(lo, hi) in &allowed.0 {
+        if let Some(g) = first_stable(&stable, lo, hi) {
+            min_gain = Some(g);
+            break;
+        }
+    }
+    let rs: GainSet = templates
+        .iter()
+        .map(|t| {
+            gains_at(
+                t,
+                specs,
+                &unit,
+                loop_gain_samples,
+                Some(SpecKind::RobustStability),
+                &mut buf,
+            )
+        })
+        .fold(GainSet::all(), |acc, g| acc.intersect(&g));
+    let max_gain_robust_stability = min_gain
+        .and_then(|g| rs.component(g))
+        .map(|(_, hi)| hi);
+    let dense_templates = Template::all(family, set, dense);
+    let mut dense_allowed = allowed.clone();
+    let mut dense_rs = rs.clone();
+    for t in &dense_templates {
+        dense_allowed =
+            dense_allowed.intersect(&gains_at(t, specs, &unit, loop_gain_samples, None, &mut buf));
+        dense_rs = dense_rs.intersect(&gains_at(
+            t,
+            specs,
+            &unit,
+            loop_gain_samples,
+            Some(SpecKind::RobustStability),
+            &mut buf,
+        ));
+    }
+    // The robust-stability range on the dense grid nearest to the design's lower end.
+    let dense_max_gain_robust_stability = min_gain.and_then(|g| {
+        dense_rs
+            .component(g)
+            .or_else(|| dense_rs.0.iter().rev().find(|&&(_, hi)| hi < g).copied())
+            .map(|(_, hi)| hi)
+    });
+    GainDesign {
+        structure: unit.to_string(),
+        per_frequency,
+        nominally_stable: min_gain.and_then(stable),
+        allowed,
+        min_gain,
+        max_gain_robust_stability,
+        dense_allowed,
+        dense_max_gain_robust_stability,
+        dense_points: dense.len(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gain_sets_intersect() {
+        let a = GainSet(vec![(1.0, 3.0), (5.0, f64::INFINITY)]);
+        let b = GainSet(vec![(2.0, 6.0)]);
+        assert_eq!(a.intersect(&b).0, vec![(2.0, 3.0), (5.0, 6.0)]);
+        assert!(a.contains(1.0) && !a.contains(4.0));
+        assert_eq!(a.component(7.0), Some((5.0, f64::INFINITY)));
+        let f = MagSet(vec![(0.0, 2.0), (4.0, 8.0)]);
+        assert_eq!(
+            GainSet::from_forbidden(&f, 2.0).0,
+            vec![(1.0, 2.0), (4.0, f64::INFINITY)]
+        );
+    }
+}

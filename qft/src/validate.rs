@@ -1,0 +1,263 @@
+//! Frequency-domain validation of a designed loop (the QFT toolbox's `chksiso`):
+//! every specification evaluated for every plant on the design frequencies and on a
+//! dense grid, reporting the worst ratio to the specification, where, and for which plant.
+
+use crate::design::logspace;
+use crate::expr::Rational;
+use crate::family::{closed_loop_stable, PlantFamily, PlantSet};
+use crate::spec::Spec;
+use lti::{Complex64, Factored};
+use serde::{Deserialize, Serialize};
+
+/// How densely to validate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ValidationOptions {
+    /// Log-spaced frequencies of the dense grid (at least 2000 for the paper's check).
+    pub points: usize,
+    /// Lowest dense frequency (rad/s).
+    pub w_min: f64,
+    /// Highest dense frequency (rad/s).
+    pub w_max: f64,
+    /// Random plants in addition to vertices and edge points.
+    pub random_plants: usize,
+    /// Interior points per edge of the parameter box.
+    pub edge_points: usize,
+    /// Seed of the random plants.
+    pub seed: u64,
+    /// Samples of the fault loop gain, endpoints and vertex products included.
+    pub loop_gain_samples: usize,
+}
+
+impl Default for ValidationOptions {
+    fn default() -> Self {
+        ValidationOptions {
+            points: 2000,
+            w_min: 1e-2,
+            w_max: 1e4,
+            random_plants: 2000,
+            edge_points: 0,
+            seed: 2,
+            loop_gain_samples: 5,
+        }
+    }
+}
+
+impl ValidationOptions {
+    /// Positive, ordered range and at least two points.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.w_min > 0.0 && self.w_max > self.w_min && self.w_max.is_finite()) {
+            return Err(format!(
+                "validation range [{}, {}] must satisfy 0 < w_min < w_max < inf",
+                self.w_min, self.w_max
+            ));
+        }
+        if self.points < 2 {
+            return Err(format!("validation needs at least 2 points, got {}", self.points));
+        }
+        Ok(())
+    }
+
+    /// The dense grid.
+    pub fn grid(&self) -> Vec<f64> {
+        logspace(self.w_min, self.w_max, self.points)
+    }
+}
+
+/// The worst case of one specification over a set of frequencies and plants.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Worst {
+    /// Largest closed-loop magnitude divided by the weight.
+    pub ratio: f64,
+    /// The same in dB.
+    pub ratio_db: f64,
+    /// The closed-loop magnitude there.
+    pub value: f64,
+    /// The same in dB.
+    pub value_db: f64,
+    /// Frequency (rad/s).
+    pub w: f64,
+    /// Index of the plant in the validation set.
+    pub plant: usize,
+    /// Its parameters.
+    pub params: Vec<(String, f64)>,
+    /// The fault loop gain.
+    pub loop_gain: f64,
+}
+
+/// One specification checked on the design frequencies and on the dense grid.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SpecCheck {
+    /// Index of the specification.
+    pub spec: usize,
+    /// Its description.
+    pub label: String,
+    /// Worst case over the design frequencies in range.
+    pub design: Option<Worst>,
+    /// Worst case over the dense grid (and the range's finite ends).
+    pub dense: Option<Worst>,
+    /// Ratio at most 1 at the design frequencies.
+    pub passes_design: bool,
+    /// Ratio at most 1 on the dense grid.
+    pub passes_dense: bool,
+}
+
+/// The whole validation of one controller.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Validation {
+    /// The controller.
+    pub controller: String,
+    /// Number of plants checked.
+    pub plants: usize,
+    /// Loop gains checked.
+    pub loop_gains: Vec<f64>,
+    /// Per specification.
+    pub specs: Vec<SpecCheck>,
+    /// Plants (index, loop gain) whose closed loop is unstable.
+    pub unstable: Vec<(usize, f64)>,
+    /// Whether the closed loop is stable for every plant and loop gain (None if not rational).
+    pub all_stable: Option<bool>,
+    /// Number of dense-grid frequencies.
+    pub dense_points: usize,
+}
+
+struct Acc {
+    ratio: f64,
+    value: f64,
+    w: f64,
+    plant: usize,
+    kappa: f64,
+}
+
+fn worst_over(
+    family: &PlantFamily,
+    set: &PlantSet,
+    spec: &Spec,
+    controller: &Factored,
+    ws: &[f64],
+    kappas: &[f64],
+) -> Option<Worst> {
+    let mut acc: Option<Acc> = None;
+    for &w in ws.iter().filter(|&&w| spec.applies(w)) {
+        let g = controller.freq_response(w);
+        let wt = spec.weight.at(w);
+        for (i, p) in set.plants.iter().enumerate() {
+            let pv = family.freq_response(p, w);
+            for &k in kappas {
+                let pk = pv * k;
+                let v = spec.kind.value(pk * g, pk, g);
+                let r = v / wt;
+                if acc.as_ref().is_none_or(|a| r > a.ratio || r.is_nan()) {
+                    acc = Some(Acc {
+                        ratio: r,
+                        value: v,
+                        w,
+                        plant: i,
+                        kappa: k,
+                    });
+                }
+            }
+        }
+    }
+    acc.map(|a| Worst {
+        ratio: a.ratio,
+        ratio_db: 20.0 * a.ratio.log10(),
+        value: a.value,
+        value_db: 20.0 * a.value.log10(),
+        w: a.w,
+        plant: a.plant,
+        params: set.describe(a.plant),
+        loop_gain: a.kappa,
+    })
+}
+
+/// Validates `controller` on every plant of `set` (vertices, edges, random points) and
+/// every loop gain of `kappas`.
+pub fn validate(
+    family: &PlantFamily,
+    set: &PlantSet,
+    specs: &[Spec],
+    controller: &Factored,
+    design_frequencies: &[f64],
+    opts: &ValidationOptions,
+    kappas: &[f64],
+) -> Validation {
+    let dense = opts.grid();
+    let checks = specs
+        .iter()
+        .enumerate()
+        .map(|(i, spec)| {
+            let mut ws = dense.clone();
+            // the range's finite ends, where a weight often binds
+            for e in [Some(spec.w_min), spec.w_max].into_iter().flatten() {
+                if e > 0.0 && e >= opts.w_min && e <= opts.w_max {
+                    ws.push(e);
+                }
+            }
+            let design = worst_over(family, set, spec, controller, design_frequencies, kappas);
+            let dense = worst_over(family, set, spec, controller, &ws, kappas);
+            SpecCheck {
+                spec: i,
+                label: spec.label(),
+                passes_design: design.as_ref().is_none_or(|d| d.ratio <= 1.0),
+                passes_dense: dense.as_ref().is_none_or(|d| d.ratio <= 1.0),
+                design,
+                dense,
+            }
+        })
+        .collect();
+    let ctrl = Rational {
+        num: controller.numerator(),
+        den: controller.denominator(),
+    };
+    let mut unstable = Vec::new();
+    let mut rational = true;
+    for (i, p) in set.plants.iter().enumerate() {
+        match family.rational(p) {
+            Ok(r) => {
+                for &k in kappas {
+                    if !closed_loop_stable(&r, &ctrl, k) {
+                        unstable.push((i, k));
+                    }
+                }
+            }
+            Err(_) => {
+                rational = false;
+                break;
+            }
+        }
+    }
+    Validation {
+        controller: controller.to_string(),
+        plants: set.len(),
+        loop_gains: kappas.to_vec(),
+        specs: checks,
+        all_stable: rational.then_some(unstable.is_empty()),
+        unstable,
+        dense_points: dense.len(),
+    }
+}
+
+/// Closed-loop magnitude of `spec` for every plant (rows) at every frequency of `ws`
+/// (columns), at loop gain `kappa`: the curves of a validation figure.
+pub fn curves(
+    family: &PlantFamily,
+    set: &PlantSet,
+    spec: &Spec,
+    controller: &Factored,
+    ws: &[f64],
+    kappa: f64,
+) -> Vec<Vec<f64>> {
+    let gs: Vec<Complex64> = ws.iter().map(|&w| controller.freq_response(w)).collect();
+    set.plants
+        .iter()
+        .map(|p| {
+            ws.iter()
+                .zip(&gs)
+                .map(|(&w, &g)| {
+                    let pk = family.freq_response(p, w) * kappa;
+                    spec.kind.value(pk * g, pk, g)
+                })
+                .collect()
+        })
+        .collect()
+}
