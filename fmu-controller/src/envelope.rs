@@ -9,9 +9,14 @@
 //! `T`): the detector sees `ym` only at communication points, and at `T = 1e-4 s`
 //! that loop's response differs from the continuous one by up to 4% in the tail. Between grid points the output is
 //! bounded by the larger end value plus the linear-interpolation error
-//! `h²/8 · max|y''|`, with `y''` evaluated at both ends. The bound
-//! of each interval is then widened to its two neighbours, so a disturbance that
-//! arrives up to one grid step earlier or later than expected stays covered.
+//! `h²/8 · max|y''|`, with `y''` evaluated at both ends. The bound of each
+//! interval is then widened to the intervals within `window` (at least one) on
+//! both sides. The default window, 0.1 s, is about half a period of the beam's
+//! first mode: the oscillating tail of a plant between the sampled ones peaks up to
+//! half a period earlier or later than theirs, and over 300 plants drawn apart
+//! from the envelope's own it took a factor of up to 1.43 over the unwidened
+//! envelope but none above the widened one. It also keeps a disturbance that
+//! arrives a little early or late covered.
 
 use lti::{StateSpace, MAX_ORDER};
 use nalgebra::DMatrix;
@@ -25,9 +30,11 @@ pub struct Envelope {
     samples: Vec<f64>,
     /// `max_p |y_p''(k h)|`, k = 0..=m.
     curvature: Vec<f64>,
-    /// Upper bound for tau in `[k h, (k + 1) h)`, stored at index k + 1 for
-    /// k = -1..=m (neighbour-widened).
+    /// Upper bound for tau in `[k h, (k + 1) h)`, widened to the intervals
+    /// `k - reach ..= k + reach`, stored at index `k + reach` for
+    /// `k = -reach .. m + reach`.
     bound: Vec<f64>,
+    reach: usize,
     plants: usize,
 }
 
@@ -292,7 +299,11 @@ impl Envelope {
         sampling: Sampling,
         step: f64,
         m: usize,
+        window: f64,
     ) -> Result<Self, String> {
+        if !(window.is_finite() && window >= 0.0) {
+            return Err(format!("parameter envelope_window = {window}: must not be negative"));
+        }
         if !(step.is_finite() && step > 0.0) {
             return Err(format!("parameter envelope_step = {step}: must be positive"));
         }
@@ -342,23 +353,15 @@ impl Envelope {
         let intervals: Vec<f64> = (0..m)
             .map(|k| samples[k].max(samples[k + 1]) + h2_8 * curvature[k].max(curvature[k + 1]))
             .collect();
-        // Widened: index j = k + 1 for k = -1..=m covers intervals k-1, k, k+1.
-        let bound = (0..m + 2)
-            .map(|j| {
-                let lo = j.saturating_sub(2);
-                let hi = j.min(m - 1);
-                if lo > hi {
-                    0.0
-                } else {
-                    intervals[lo..=hi].iter().fold(0.0f64, |a, &b| a.max(b))
-                }
-            })
-            .collect();
+        // Widened by q intervals each side: index j = k + q for k = -q..m+q.
+        let q = ((window / step).ceil() as usize).max(1);
+        let bound = sliding_max(&intervals, q);
         Ok(Envelope {
             step,
             samples,
             curvature,
             bound,
+            reach: q,
             plants: plants.len(),
         })
     }
@@ -389,22 +392,71 @@ impl Envelope {
         self.plants
     }
 
+    /// How many grid intervals each side the bound is widened by.
+    pub fn reach(&self) -> usize {
+        self.reach
+    }
+
     /// Time covered after the disturbance (beyond it the bound is 0).
     pub fn horizon(&self) -> f64 {
         (self.samples.len() - 1) as f64 * self.step
     }
 
-    /// Upper bound of `max_p |y_p(tau)|` for the unit step at `tau = 0`, robust to a
-    /// timing mismatch of one grid step; 0 more than one step before the step or
-    /// after the horizon.
+    /// Upper bound of `max_p |y_p(tau')|` over `|tau' - tau| <= window` (at least one
+    /// grid step) for the unit step at `tau = 0`; 0 outside the widened horizon.
     pub fn bound_at(&self, tau: f64) -> f64 {
         if tau.is_nan() {
             return 0.0;
         }
-        let k = (tau / self.step).floor();
-        if k < -1.0 || k >= (self.bound.len() - 1) as f64 {
+        let j = (tau / self.step).floor() + self.reach as f64;
+        if j < 0.0 || j >= self.bound.len() as f64 {
             return 0.0;
         }
-        self.bound.get((k + 1.0) as usize).copied().unwrap_or(0.0)
+        self.bound.get(j as usize).copied().unwrap_or(0.0)
+    }
+}
+
+/// `out[k + q] = max(v[k - q ..= k + q])` (clipped to `v`) for `k = -q .. len + q`,
+/// in O(len) with a monotone queue.
+fn sliding_max(v: &[f64], q: usize) -> Vec<f64> {
+    let len = v.len();
+    let mut out = Vec::with_capacity(len + 2 * q);
+    let mut queue: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    let mut next = 0usize;
+    // Output index o covers v[o - 2q ..= o] (o = k + q).
+    for o in 0..len + 2 * q {
+        while next <= o && next < len {
+            while queue.back().is_some_and(|&b| v[b] <= v[next]) {
+                queue.pop_back();
+            }
+            queue.push_back(next);
+            next += 1;
+        }
+        while queue.front().is_some_and(|&f| f + 2 * q < o) {
+            queue.pop_front();
+        }
+        out.push(queue.front().map(|&f| v[f]).unwrap_or(0.0));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sliding_max;
+
+    #[test]
+    fn sliding_max_matches_brute_force() {
+        let v = [0.3, 1.0, 0.2, 0.0, 0.7, 0.1, 0.5, 0.4];
+        for q in 1..5 {
+            let fast = sliding_max(&v, q);
+            assert_eq!(fast.len(), v.len() + 2 * q);
+            for (o, &x) in fast.iter().enumerate() {
+                let k = o as i64 - q as i64;
+                let lo = (k - q as i64).max(0) as usize;
+                let hi = ((k + q as i64).min(v.len() as i64 - 1)) as usize;
+                let brute = v[lo..=hi].iter().fold(0.0f64, |a, &b| a.max(b));
+                assert_eq!(x, brute, "q = {q}, k = {k}");
+            }
+        }
     }
 }

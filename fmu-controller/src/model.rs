@@ -183,7 +183,14 @@ fn build_threshold(params: &Params, ctx: &Context) -> Result<Threshold, String> 
             let mut plants = params.plant_set.vertices();
             plants.extend(params.plant_set.sample(params.seed, params.n_random));
             let controller = nominal_controller(params)?;
-            let env = Envelope::compute(&plants, &controller, sampling, params.envelope_step, m)?;
+            let env = Envelope::compute(
+                &plants,
+                &controller,
+                sampling,
+                params.envelope_step,
+                m,
+                params.envelope_window,
+            )?;
             (ctx.log)(
                 LogCategory::Events,
                 &format!(

@@ -63,6 +63,7 @@ pub struct Params {
     pub envelope_step: f64,
     /// 0: the continuous loop.
     pub envelope_sampling: f64,
+    pub envelope_window: f64,
     pub envelope_horizon: f64,
     pub n_random: usize,
     pub seed: u64,
@@ -220,6 +221,7 @@ impl Params {
             floor: non_negative(values, Vr::ThresholdFloor)?,
             envelope_step: positive(values, Vr::EnvelopeStep)?,
             envelope_sampling: non_negative(values, Vr::EnvelopeSampling)?,
+            envelope_window: non_negative(values, Vr::EnvelopeWindow)?,
             envelope_horizon: non_negative(values, Vr::EnvelopeHorizon)?,
             n_random: n_random as usize,
             seed: seed as u64,

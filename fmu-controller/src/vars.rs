@@ -142,6 +142,8 @@ variables! {
         "Time grid of the computed y_max envelope (rounded to a multiple of envelope_sampling)";
     EnvelopeSampling => "envelope_sampling", Parameter, Fixed, real(1e-4, S, ZERO),
         "Communication step the envelope's loop is sampled with (0 = continuous loop)";
+    EnvelopeWindow => "envelope_window", Parameter, Fixed, real(0.1, S, ZERO),
+        "y_max(t) is the worst case over [t - window, t + window]: covers plants between the samples";
     EnvelopeHorizon => "envelope_horizon", Parameter, Fixed, real(10.0, S, ZERO),
         "Envelope length after the disturbance when the experiment has no stop time";
     NRandom => "n_random", Parameter, Fixed, Kind::Integer { start: 128, min: Some(0), max: None },

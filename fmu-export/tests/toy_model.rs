@@ -188,6 +188,7 @@ fn description_round_trips_and_guid_is_stable() {
     let xml = d.to_xml().unwrap();
     let back = model_description::ModelDescription::from_xml(&xml).unwrap();
     assert_eq!(back, d);
+    d.validate_strict().unwrap();
     assert_eq!(fmu_export::guid::<Lag>(), fmu_export::guid::<Lag>());
     assert_eq!(back.model_structure.outputs.len(), 1);
     assert_eq!(back.model_structure.outputs[0].index, 3);

@@ -386,6 +386,10 @@ mod tests {
     #[test]
     fn table_is_consistent() {
         fmu_export::description::check_table(&VARIABLES).unwrap();
+        let description = fmu_export::model_description::<PiezoBeam>();
+        description.validate_strict().unwrap();
+        let xml = description.to_xml().unwrap();
+        assert_eq!(model_description::ModelDescription::from_xml(&xml).unwrap(), description);
     }
 
     #[test]

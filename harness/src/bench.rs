@@ -29,6 +29,129 @@ pub struct BenchFigures {
     pub study_threads: Option<usize>,
     /// VmHWM of this process (MiB).
     pub peak_rss_mib: Option<f64>,
+    /// fmpy driving the same two FMUs with the same loop in Python, if asked for.
+    pub fmpy: Option<FmpyFigures>,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct FmpyFigures {
+    pub steps: u64,
+    pub ns_per_step: f64,
+    /// fmpy's time per step over the harness's median.
+    pub ratio: f64,
+    /// Largest |difference| of y and u between fmpy and the harness after `steps`.
+    pub max_abs_difference: f64,
+}
+
+/// The same system and call sequence as a study job, driven by fmpy's FMU2Slave.
+const FMPY_SCRIPT: &str = r#"
+import json, sys, time
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+spec = json.loads(sys.argv[1])
+inst = {}
+for name, path, values in spec["instances"]:
+    md = read_model_description(path)
+    vrs = {v.name: (v.valueReference, v.type) for v in md.modelVariables}
+    f = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    f.instantiate()
+    f.setupExperiment(startTime=0.0, stopTime=spec["stop"])
+    for var, value in values:
+        vr, ty = vrs[var]
+        if ty == "Real":
+            f.setReal([vr], [float(value)])
+        else:
+            f.setInteger([vr], [int(value)])
+    inst[name] = (f, vrs)
+for f, _ in inst.values():
+    f.enterInitializationMode()
+for f, _ in inst.values():
+    f.exitInitializationMode()
+plant, pv = inst["plant"]
+ctrl, cv = inst["controller"]
+P_U, P_OUT = [pv["u"][0]], [pv["ym"][0], pv["y"][0]]
+C_YM, C_U, C_FD = [cv["ym"][0]], [cv["u"][0]], [cv["fault_detected"][0]]
+ym, y = plant.getReal(P_OUT)
+u = ctrl.getReal(C_U)[0]
+fd = ctrl.getBoolean(C_FD)[0]
+n, h = spec["steps"], spec["step"]
+start = time.perf_counter()
+for k in range(n):
+    t = k * h
+    plant.setReal(P_U, [u])
+    plant.doStep(t, h)
+    ym, y = plant.getReal(P_OUT)
+    ctrl.setReal(C_YM, [ym])
+    ctrl.doStep(t, h)
+    u = ctrl.getReal(C_U)[0]
+    fd = ctrl.getBoolean(C_FD)[0]
+elapsed = time.perf_counter() - start
+print(json.dumps({"ns_per_step": elapsed * 1e9 / n, "y": y, "u": u}))
+"#;
+
+/// Runs [`FMPY_SCRIPT`] with `python` for `steps` steps and compares its final y
+/// and u with the harness's after the same steps.
+pub fn fmpy_figures(python: &Path, fmus_dir: &Path, fmus: &PaperFmus, steps: u64, harness_ns: f64) -> Result<FmpyFigures> {
+    let options = StudyOptions::default();
+    let cfg = &options.config;
+    let h = options.step;
+    let params = BeamSet::paper().nominal();
+    let spec = paper::job_spec(fmus, &params, Mode::Scheduling, FaultCase::Fixed, cfg, Ordering::GaussSeidel);
+    let json_value = |v: &crate::master::Value| match v {
+        crate::master::Value::Real(x) => serde_json::json!(x),
+        crate::master::Value::Integer(i) => serde_json::json!(i),
+        crate::master::Value::Boolean(b) => serde_json::json!(i32::from(*b)),
+        crate::master::Value::String(s) => serde_json::json!(s),
+    };
+    let instances: Vec<serde_json::Value> = spec
+        .instances
+        .iter()
+        .zip([paper::PLANT_FMU, paper::CONTROLLER_FMU])
+        .map(|(i, file)| {
+            let values: Vec<serde_json::Value> = i
+                .start_values
+                .iter()
+                .map(|(n, v)| serde_json::json!([n, json_value(v)]))
+                .collect();
+            serde_json::json!([i.name, fmus_dir.join(file).to_string_lossy(), values])
+        })
+        .collect();
+    let arg = serde_json::json!({"instances": instances, "stop": cfg.stop_time, "steps": steps, "step": h});
+    let output = std::process::Command::new(python)
+        .arg("-c")
+        .arg(FMPY_SCRIPT)
+        .arg(arg.to_string())
+        .output()
+        .map_err(|e| Error::io(python, "cannot run the Python interpreter", e))?;
+    if !output.status.success() {
+        return Err(Error::config(
+            format!("fmpy comparison ({})", python.display()),
+            String::from_utf8_lossy(&output.stderr).trim().to_owned(),
+        ));
+    }
+    let reply: serde_json::Value = serde_json::from_slice(&output.stdout)
+        .map_err(|e| Error::config("fmpy comparison", format!("unreadable reply: {e}")))?;
+    let field = |name: &str| {
+        reply[name]
+            .as_f64()
+            .ok_or_else(|| Error::config("fmpy comparison", format!("reply lacks '{name}'")))
+    };
+    let (ns, y_py, u_py) = (field("ns_per_step")?, field("y")?, field("u")?);
+
+    let mut system = System::instantiate(&spec, 0.0, Some(cfg.stop_time), None)?;
+    system.initialize()?;
+    let p = JobProbes::of(&system)?;
+    for k in 0..steps {
+        system.step(k as f64 * h, h)?;
+    }
+    let diff = (system.real(p.y) - y_py).abs().max((system.real(p.u) - u_py).abs());
+    Ok(FmpyFigures {
+        steps,
+        ns_per_step: ns,
+        ratio: ns / harness_ns,
+        max_abs_difference: diff,
+    })
 }
 
 /// Peak resident set size (VmHWM from /proc/self/status), in MiB.
@@ -45,6 +168,10 @@ pub fn peak_rss_mib() -> Option<f64> {
     Some(kib / 1024.0)
 }
 
+/// Steps of the fmpy comparison (2 s of simulated time: Python needs some
+/// microseconds per step).
+const FMPY_STEPS: u64 = 20_000;
+
 fn median(values: &mut [f64]) -> f64 {
     values.sort_by(f64::total_cmp);
     let n = values.len();
@@ -60,13 +187,24 @@ fn median(values: &mut [f64]) -> f64 {
 /// Times `repeats` full runs (0..stop at the study's step) of the nominal plant
 /// with the scheduling controller and the fixed fault; the instances are created
 /// and initialized outside the timed loop.
-pub fn time_macro_steps(fmus: &PaperFmus, repeats: usize, with_accumulator: bool) -> Result<(Vec<f64>, u64)> {
+pub fn time_macro_steps(
+    fmus: &PaperFmus,
+    repeats: usize,
+    with_accumulator: bool,
+) -> Result<(Vec<f64>, u64)> {
     let options = StudyOptions::default();
     let cfg = &options.config;
     let h = options.step;
     let n = paper::step_count(cfg.stop_time, h)?;
     let params = BeamSet::paper().nominal();
-    let spec = paper::job_spec(fmus, &params, Mode::Scheduling, FaultCase::Fixed, cfg, Ordering::GaussSeidel);
+    let spec = paper::job_spec(
+        fmus,
+        &params,
+        Mode::Scheduling,
+        FaultCase::Fixed,
+        cfg,
+        Ordering::GaussSeidel,
+    );
     let mut per_step = Vec::with_capacity(repeats);
     for _ in 0..repeats.max(1) {
         let mut system = System::instantiate(&spec, 0.0, Some(cfg.stop_time), None)?;
@@ -101,7 +239,12 @@ pub fn time_macro_steps(fmus: &PaperFmus, repeats: usize, with_accumulator: bool
 
 /// All bench figures; `study` runs the whole default study into a temporary
 /// folder.
-pub fn run_bench(fmus_dir: &Path, repeats: usize, study: bool, threads: Option<usize>) -> Result<BenchFigures> {
+pub fn run_bench(
+    fmus_dir: &Path,
+    repeats: usize,
+    study: bool,
+    threads: Option<usize>,
+) -> Result<BenchFigures> {
     let fmus = PaperFmus::open(fmus_dir)?;
     let (mut plain, n) = time_macro_steps(&fmus, repeats, false)?;
     let (mut with_acc, _) = time_macro_steps(&fmus, repeats, true)?;
@@ -117,7 +260,11 @@ pub fn run_bench(fmus_dir: &Path, repeats: usize, study: bool, threads: Option<u
         study_coupled_steps: None,
         study_threads: None,
         peak_rss_mib: None,
+        fmpy: None,
     };
+    if let Some(python) = fmpy_python {
+        figures.fmpy = Some(fmpy_figures(python, fmus_dir, &fmus, FMPY_STEPS, figures.macro_step_ns_median)?);
+    }
     if study {
         let out = tempfile::Builder::new()
             .prefix("harness-bench-")

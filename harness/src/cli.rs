@@ -138,6 +138,10 @@ pub struct BenchArgs {
     /// Worker threads for the study (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Also time fmpy driving the same FMUs with this Python (which must have
+    /// fmpy installed), and compare its results.
+    #[arg(long, value_name = "PYTHON")]
+    pub fmpy: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -154,7 +158,11 @@ struct Failure {
 
 impl From<Error> for Failure {
     fn from(e: Error) -> Self {
-        let code = if matches!(e, Error::Interrupted) { 130 } else { 1 };
+        let code = if matches!(e, Error::Interrupted) {
+            130
+        } else {
+            1
+        };
         Failure {
             message: e.to_string(),
             code,
@@ -279,7 +287,13 @@ fn simulate(a: &SimulateArgs, json: bool) -> std::result::Result<(), Failure> {
             let out = run::create_output(path)?;
             // The header names variables as the FMU does, without the instance prefix.
             let header = Some(run::header(&[], &record));
-            let mut rec = Some(CsvRecorder::new(out, &system, &qualified, header, Vec::new())?);
+            let mut rec = Some(CsvRecorder::new(
+                out,
+                &system,
+                &qualified,
+                header,
+                Vec::new(),
+            )?);
             run::run_system(&mut system, &experiment, &mut rec)?
         }
         None => run::run_system::<std::io::Sink>(&mut system, &experiment, &mut None)?,
@@ -318,7 +332,11 @@ fn simulate(a: &SimulateArgs, json: bool) -> std::result::Result<(), Failure> {
             .unwrap_or_default()
     );
     if let Some(path) = &report.output_file {
-        println!("wrote {} rows to {}", report.summary.rows_written, path.display());
+        println!(
+            "wrote {} rows to {}",
+            report.summary.rows_written,
+            path.display()
+        );
     }
     for (name, value) in &report.final_values {
         println!("  {name} = {value}");
@@ -362,7 +380,11 @@ fn run_cmd(a: &RunArgs, json: bool) -> std::result::Result<(), Failure> {
                 (Some(s), _) => println!(
                     "  run {}{}: {} steps to t = {}, {} rows",
                     r.index,
-                    if point.is_empty() { String::new() } else { format!(" ({})", point.join(", ")) },
+                    if point.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({})", point.join(", "))
+                    },
                     s.steps,
                     s.end_time,
                     s.rows_written
@@ -386,7 +408,8 @@ fn load_config(path: Option<&Path>) -> Result<StudyConfig> {
     let Some(path) = path else {
         return Ok(StudyConfig::default());
     };
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "cannot read the study configuration", e))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::io(path, "cannot read the study configuration", e))?;
     toml::from_str::<StudyConfig>(&text).map_err(|e| {
         let (line, column) = scenario::line_column(&text, e.span().map_or(0, |s| s.start));
         Error::Scenario {
@@ -428,7 +451,11 @@ fn reproduce(a: &ReproduceArgs, json: bool) -> std::result::Result<(), Failure> 
     config.seed = Some(a.seed);
     if let Some(t) = a.job_timeout {
         if !(t.is_finite() && t > 0.0) {
-            return Err(Error::config("--job-timeout", format!("must be a positive number of seconds, got {t}")).into());
+            return Err(Error::config(
+                "--job-timeout",
+                format!("must be a positive number of seconds, got {t}"),
+            )
+            .into());
         }
     }
     let options = StudyOptions {
@@ -445,8 +472,14 @@ fn reproduce(a: &ReproduceArgs, json: bool) -> std::result::Result<(), Failure> 
     let differences = FaultCase::ALL
         .iter()
         .filter_map(|&case| {
-            let (p, s) = (paper_table1(Mode::Passive, case)?, paper_table1(Mode::Scheduling, case)?);
-            let (mp, ms) = (summary.table1.get(Mode::Passive, case), summary.table1.get(Mode::Scheduling, case));
+            let (p, s) = (
+                paper_table1(Mode::Passive, case)?,
+                paper_table1(Mode::Scheduling, case)?,
+            );
+            let (mp, ms) = (
+                summary.table1.get(Mode::Passive, case),
+                summary.table1.get(Mode::Scheduling, case),
+            );
             Some(Difference {
                 case,
                 norm1: mp.zip(ms).map(|(p, s)| s.norm1 - p.norm1),
@@ -459,7 +492,15 @@ fn reproduce(a: &ReproduceArgs, json: bool) -> std::result::Result<(), Failure> 
     let failures: Vec<String> = summary
         .failed_jobs
         .iter()
-        .map(|f| format!("{} {} plant {}: {}", f.key.mode.name(), f.key.case.name(), f.key.plant, f.error))
+        .map(|f| {
+            format!(
+                "{} {} plant {}: {}",
+                f.key.mode.name(),
+                f.key.case.name(),
+                f.key.plant,
+                f.error
+            )
+        })
         .collect();
     let report = ReproduceReport {
         out_dir: a.out.clone(),
@@ -487,12 +528,17 @@ fn reproduce(a: &ReproduceArgs, json: bool) -> std::result::Result<(), Failure> 
             a.out.display()
         );
         println!("Table 1: norms of the control envelope (this run | paper)");
-        println!("  {:<12} {:<8} {:>10} {:>10} | {:>8} {:>8}", "design", "case", "1-norm", "2-norm", "1-norm", "2-norm");
+        println!(
+            "  {:<12} {:<8} {:>10} {:>10} | {:>8} {:>8}",
+            "design", "case", "1-norm", "2-norm", "1-norm", "2-norm"
+        );
         for mode in [Mode::Passive, Mode::Scheduling, Mode::FaultFree] {
             for case in FaultCase::ALL {
                 let ours = summary.table1.get(mode, case);
                 let paper = paper_table1(mode, case);
-                let f = |x: Option<f64>, w: usize, p: usize| x.map_or(format!("{:>w$}", "-"), |v| format!("{v:>w$.p$}"));
+                let f = |x: Option<f64>, w: usize, p: usize| {
+                    x.map_or(format!("{:>w$}", "-"), |v| format!("{v:>w$.p$}"))
+                };
                 println!(
                     "  {:<12} {:<8} {} {} | {} {}",
                     mode.name(),
@@ -520,13 +566,20 @@ fn reproduce(a: &ReproduceArgs, json: bool) -> std::result::Result<(), Failure> 
     }
     if run.interrupted {
         return Err(Failure {
-            message: format!("interrupted; the outputs in {} cover the jobs that finished", a.out.display()),
+            message: format!(
+                "interrupted; the outputs in {} cover the jobs that finished",
+                a.out.display()
+            ),
             code: 130,
         });
     }
     if !failures.is_empty() {
         return Err(Failure {
-            message: format!("{} job(s) failed:\n  {}", failures.len(), failures.join("\n  ")),
+            message: format!(
+                "{} job(s) failed:\n  {}",
+                failures.len(),
+                failures.join("\n  ")
+            ),
             code: 1,
         });
     }
@@ -544,7 +597,7 @@ fn install_interrupt_handler() {
 }
 
 fn bench_cmd(a: &BenchArgs, json: bool) -> std::result::Result<(), Failure> {
-    let figures = bench::run_bench(&a.fmus, a.repeats, !a.no_study, a.threads)?;
+    let figures = bench::run_bench(&a.fmus, a.repeats, !a.no_study, a.threads, a.fmpy.as_deref())?;
     if json {
         return print_json(&figures);
     }
@@ -552,7 +605,10 @@ fn bench_cmd(a: &BenchArgs, json: bool) -> std::result::Result<(), Failure> {
         "coupled macro step (plant + controller, set/doStep/get, Gauss-Seidel, one core): median {:.1} ns, min {:.1} ns over {} runs of {} steps",
         figures.macro_step_ns_median, figures.macro_step_ns_min, figures.repeats, figures.steps_per_repeat
     );
-    println!("  with the study's per-step accumulator: median {:.1} ns", figures.study_step_ns_median);
+    println!(
+        "  with the study's per-step accumulator: median {:.1} ns",
+        figures.study_step_ns_median
+    );
     if let (Some(w), Some(j), Some(s), Some(t)) = (
         figures.study_wall_seconds,
         figures.study_jobs,
@@ -563,6 +619,12 @@ fn bench_cmd(a: &BenchArgs, json: bool) -> std::result::Result<(), Failure> {
     }
     if let Some(m) = figures.peak_rss_mib {
         println!("peak resident memory: {m:.1} MiB");
+    }
+    if let Some(f) = &figures.fmpy {
+        println!(
+            "fmpy, same FMUs and loop in Python: {:.0} ns per step over {} steps, {:.0}x the harness; results differ by at most {:e}",
+            f.ns_per_step, f.steps, f.ratio, f.max_abs_difference
+        );
     }
     Ok(())
 }
@@ -590,12 +652,23 @@ fn info(a: &InfoArgs, json: bool) -> std::result::Result<(), Failure> {
             model_identifier: &d.model_identifier,
             guid: &d.guid,
             can_handle_variable_communication_step_size: d.can_handle_variable_step,
-            default_experiment: [d.default_start, d.default_stop, d.default_tolerance, d.default_step],
+            default_experiment: [
+                d.default_start,
+                d.default_stop,
+                d.default_tolerance,
+                d.default_step,
+            ],
             variables: fmu.variables(),
         });
     }
-    println!("{} (FMI {}, model {}, GUID {})", d.model_identifier, d.fmi_version, d.model_name, d.guid);
-    println!("variable communication step: {}", d.can_handle_variable_step);
+    println!(
+        "{} (FMI {}, model {}, GUID {})",
+        d.model_identifier, d.fmi_version, d.model_name, d.guid
+    );
+    println!(
+        "variable communication step: {}",
+        d.can_handle_variable_step
+    );
     for v in fmu.variables() {
         println!(
             "  {:>4} {:<24} {:<11} {:<19} {:<10} start {}{}",
@@ -605,7 +678,10 @@ fn info(a: &InfoArgs, json: bool) -> std::result::Result<(), Failure> {
             format!("{:?}", v.causality),
             format!("{:?}", v.variability),
             v.start.as_deref().unwrap_or("-"),
-            v.unit.as_deref().map(|u| format!(" [{u}]")).unwrap_or_default()
+            v.unit
+                .as_deref()
+                .map(|u| format!(" [{u}]"))
+                .unwrap_or_default()
         );
     }
     Ok(())

@@ -71,7 +71,10 @@ impl Value {
                 .map(Value::Real)
                 .map_err(|_| format!("'{text}' is not a number (variable '{}' is Real)", var.name)),
             BaseType::Integer => text.parse::<i32>().map(Value::Integer).map_err(|_| {
-                format!("'{text}' is not an integer (variable '{}' is Integer)", var.name)
+                format!(
+                    "'{text}' is not an integer (variable '{}' is Integer)",
+                    var.name
+                )
             }),
             BaseType::Enumeration => {
                 if let Ok(i) = text.parse::<i32>() {
@@ -243,7 +246,8 @@ impl SystemSpec {
                             .collect::<Vec<_>>()
                             .join(", "),
                         {
-                            let s = suggestions(name, self.instances.iter().map(|i| i.name.as_str()));
+                            let s =
+                                suggestions(name, self.instances.iter().map(|i| i.name.as_str()));
                             if s.is_empty() {
                                 String::new()
                             } else {
@@ -284,23 +288,30 @@ impl SystemSpec {
             if inst.name.is_empty() || inst.name.contains('.') {
                 return Err(Error::config(
                     &self.context,
-                    format!("instance name '{}' must be non-empty and contain no '.'", inst.name),
+                    format!(
+                        "instance name '{}' must be non-empty and contain no '.'",
+                        inst.name
+                    ),
                 ));
             }
             for (name, value) in &inst.start_values {
-                let var = inst
-                    .fmu
-                    .lookup(name, &format!("{}: start value of instance '{}'", self.context, inst.name))?;
+                let var = inst.fmu.lookup(
+                    name,
+                    &format!("{}: start value of instance '{}'", self.context, inst.name),
+                )?;
                 if var.variability == crate::fmi::Variability::Constant {
                     return Err(Error::Variable {
                         context: format!("{}: start value {}.{name}", self.context, inst.name),
                         message: "the variable is a constant and cannot be set".to_owned(),
                     });
                 }
-                value.clone().coerce(var).map_err(|message| Error::Variable {
-                    context: format!("{}: start value {}.{name}", self.context, inst.name),
-                    message,
-                })?;
+                value
+                    .clone()
+                    .coerce(var)
+                    .map_err(|message| Error::Variable {
+                        context: format!("{}: start value {}.{name}", self.context, inst.name),
+                        message,
+                    })?;
             }
         }
         let mut connected_inputs = std::collections::HashSet::new();
@@ -311,13 +322,19 @@ impl SystemSpec {
             if fv.causality != Causality::Output {
                 return Err(Error::config(
                     &self.context,
-                    format!("{what}: '{from}' is not an output (its causality is {:?})", fv.causality),
+                    format!(
+                        "{what}: '{from}' is not an output (its causality is {:?})",
+                        fv.causality
+                    ),
                 ));
             }
             if tv.causality != Causality::Input {
                 return Err(Error::config(
                     &self.context,
-                    format!("{what}: '{to}' is not an input (its causality is {:?})", tv.causality),
+                    format!(
+                        "{what}: '{to}' is not an input (its causality is {:?})",
+                        tv.causality
+                    ),
                 ));
             }
             if fv.base.wire() == WireType::String || tv.base.wire() == WireType::String {
@@ -366,7 +383,12 @@ impl System {
     /// Validates the spec, instantiates every instance, calls
     /// `fmi2SetupExperiment` and sets the start values. Call
     /// [`System::initialize`] next.
-    pub fn instantiate(spec: &SystemSpec, start: f64, stop: Option<f64>, tolerance: Option<f64>) -> Result<System> {
+    pub fn instantiate(
+        spec: &SystemSpec,
+        start: f64,
+        stop: Option<f64>,
+        tolerance: Option<f64>,
+    ) -> Result<System> {
         spec.validate()?;
         let n = spec.instances.len();
         let mut plans: Vec<Plan> = (0..n).map(|_| Plan::default()).collect();
@@ -459,10 +481,13 @@ impl System {
             let mut values = Vec::with_capacity(inst.start_values.len());
             for (name, value) in &inst.start_values {
                 let var = inst.fmu.lookup(name, &spec.context)?;
-                let value = value.clone().coerce(var).map_err(|message| Error::Variable {
-                    context: format!("{}: start value {}.{name}", spec.context, inst.name),
-                    message,
-                })?;
+                let value = value
+                    .clone()
+                    .coerce(var)
+                    .map_err(|message| Error::Variable {
+                        context: format!("{}: start value {}.{name}", spec.context, inst.name),
+                        message,
+                    })?;
                 values.push((var, value));
             }
             apply_values(&mut instance, &values)?;
@@ -531,7 +556,8 @@ impl System {
                     format!(
                         "'{qualified}' is not read every step (declare it as recorded or probed){}",
                         {
-                            let s = suggestions(qualified, self.probes.iter().map(|(n, _)| n.as_str()));
+                            let s =
+                                suggestions(qualified, self.probes.iter().map(|(n, _)| n.as_str()));
                             if s.is_empty() {
                                 String::new()
                             } else {
@@ -547,10 +573,14 @@ impl System {
     pub fn real(&self, probe: Probe) -> f64 {
         match probe.wire {
             WireType::Real => self.reals.get(probe.slot).copied().unwrap_or(f64::NAN),
-            WireType::Integer => self.ints.get(probe.slot).map_or(f64::NAN, |&i| f64::from(i)),
-            WireType::Boolean | WireType::String => {
-                self.bools.get(probe.slot).map_or(f64::NAN, |&b| f64::from(u8::from(b != 0)))
-            }
+            WireType::Integer => self
+                .ints
+                .get(probe.slot)
+                .map_or(f64::NAN, |&i| f64::from(i)),
+            WireType::Boolean | WireType::String => self
+                .bools
+                .get(probe.slot)
+                .map_or(f64::NAN, |&b| f64::from(u8::from(b != 0))),
         }
     }
 

@@ -113,7 +113,11 @@ impl Default for StudyOptions {
 }
 
 /// The plant's parameters for one job.
-pub fn plant_values(params: &BeamParams, case: FaultCase, cfg: &StudyConfig) -> Vec<(String, Value)> {
+pub fn plant_values(
+    params: &BeamParams,
+    case: FaultCase,
+    cfg: &StudyConfig,
+) -> Vec<(String, Value)> {
     let (mode, ka0, ka1) = match case {
         FaultCase::Fixed => (2, 0.5, 0.5),
         FaultCase::Varying => (3, 0.6, 0.5),
@@ -173,6 +177,25 @@ pub fn job_spec(
     }
 }
 
+/// Qualified names of the three signals the accumulator needs.
+#[derive(Clone, Debug)]
+pub struct ProbeNames {
+    pub y: String,
+    pub u: String,
+    pub fault_detected: String,
+}
+
+impl Default for ProbeNames {
+    /// The paper's system: `plant.y`, `controller.u`, `controller.fault_detected`.
+    fn default() -> Self {
+        ProbeNames {
+            y: "plant.y".to_owned(),
+            u: "controller.u".to_owned(),
+            fault_detected: "controller.fault_detected".to_owned(),
+        }
+    }
+}
+
 /// Probes of the three signals the accumulator needs.
 #[derive(Clone, Copy, Debug)]
 pub struct JobProbes {
@@ -183,10 +206,14 @@ pub struct JobProbes {
 
 impl JobProbes {
     pub fn of(system: &System) -> Result<JobProbes> {
+        JobProbes::named(system, &ProbeNames::default())
+    }
+
+    pub fn named(system: &System, names: &ProbeNames) -> Result<JobProbes> {
         Ok(JobProbes {
-            y: system.probe("plant.y")?,
-            u: system.probe("controller.u")?,
-            fault_detected: system.probe("controller.fault_detected")?,
+            y: system.probe(&names.y)?,
+            u: system.probe(&names.u)?,
+            fault_detected: system.probe(&names.fault_detected)?,
         })
     }
 }
@@ -209,22 +236,26 @@ pub fn step_count(stop: f64, h: f64) -> Result<u64> {
     Ok(n as u64)
 }
 
-/// Runs one job to the end and returns its accumulated metrics.
-pub fn run_job(
-    fmus: &PaperFmus,
-    key: JobKey,
-    params: &BeamParams,
-    options: &StudyOptions,
+/// Runs one system from 0 to the stop time with a fixed step, feeding the
+/// accumulator at t = 0 and after every step; the probes named in `names` must
+/// be among the spec's connected outputs or probes.
+pub fn run_spec(
+    spec: &SystemSpec,
+    names: &ProbeNames,
+    cfg: &StudyConfig,
+    h: f64,
 ) -> Result<RunResult> {
-    let cfg = &options.config;
-    let h = options.step;
     let n = step_count(cfg.stop_time, h)?;
-    let spec = job_spec(fmus, params, key.mode, key.case, cfg, options.ordering);
-    let mut system = System::instantiate(&spec, 0.0, Some(cfg.stop_time), None)?;
+    let mut system = System::instantiate(spec, 0.0, Some(cfg.stop_time), None)?;
     system.initialize()?;
-    let p = JobProbes::of(&system)?;
+    let p = JobProbes::named(&system, names)?;
     let mut acc = RunAccumulator::new(cfg);
-    acc.on_step(0.0, system.real(p.y), system.real(p.u), system.boolean(p.fault_detected));
+    acc.on_step(
+        0.0,
+        system.real(p.y),
+        system.real(p.u),
+        system.boolean(p.fault_detected),
+    );
     for k in 0..n {
         if k % CHECK_EVERY == 0 && INTERRUPTED.load(AtomicOrdering::Relaxed) {
             return Err(Error::Interrupted);
@@ -237,10 +268,33 @@ pub fn run_job(
             ));
         }
         let t1 = (k + 1) as f64 * h;
-        acc.on_step(t1, system.real(p.y), system.real(p.u), system.boolean(p.fault_detected));
+        acc.on_step(
+            t1,
+            system.real(p.y),
+            system.real(p.u),
+            system.boolean(p.fault_detected),
+        );
     }
     system.terminate()?;
     Ok(acc.finish())
+}
+
+/// Runs one job of the paper's study.
+pub fn run_job(
+    fmus: &PaperFmus,
+    key: JobKey,
+    params: &BeamParams,
+    options: &StudyOptions,
+) -> Result<RunResult> {
+    let spec = job_spec(
+        fmus,
+        params,
+        key.mode,
+        key.case,
+        &options.config,
+        options.ordering,
+    );
+    run_spec(&spec, &ProbeNames::default(), &options.config, options.step)
 }
 
 /// All jobs in their fixed order: case, then design, then plant.
@@ -258,6 +312,9 @@ pub fn jobs(plants: usize) -> Vec<JobKey> {
 
 /// Results of all jobs, in job order.
 pub type JobResults = Vec<(JobKey, std::result::Result<RunResult, String>)>;
+
+/// Builds the system of a job.
+pub type SpecOf = Arc<dyn Fn(&JobKey) -> SystemSpec + Send + Sync>;
 
 /// What [`run_study`] did.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -286,51 +343,91 @@ fn progress_bar(total: usize, show: bool) -> indicatif::ProgressBar {
     }
 }
 
-/// Draws the plants and runs every job.
-pub fn run_study(fmus: &PaperFmus, options: &StudyOptions) -> Result<StudyRun> {
+/// Runs `keys` in parallel (each job with its own instances) and returns the
+/// results in the order of `keys`. With `options.job_timeout`, a job past the
+/// limit is reported as failed and the others go on.
+pub fn run_jobs(
+    keys: &[JobKey],
+    options: &StudyOptions,
+    names: &ProbeNames,
+    spec_of: SpecOf,
+) -> Result<JobResults> {
     options
         .config
         .validate()
         .map_err(|m| Error::config("study configuration", m))?;
     step_count(options.config.stop_time, options.step)?;
-    if options.plants == 0 {
-        return Err(Error::config("--plants", "the study needs at least one plant"));
-    }
-    let plants = BeamSet::paper().sample(options.seed, options.plants);
-    let keys = jobs(plants.len());
-    let threads = options
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
-        .max(1);
-    let clock = Instant::now();
+    let threads = thread_count(options);
     let bar = progress_bar(keys.len(), options.progress);
     let results = match options.job_timeout {
         None => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
-                .map_err(|e| Error::config("--threads", format!("cannot start the worker threads: {e}")))?;
+                .map_err(|e| {
+                    Error::config("--threads", format!("cannot start the worker threads: {e}"))
+                })?;
             pool.install(|| {
                 keys.par_iter()
-                    .map(|&key| {
-                        let r = run_job(fmus, key, &plants[key.plant], options)
+                    .map(|key| {
+                        let r = run_spec(&spec_of(key), names, &options.config, options.step)
                             .map_err(|e| e.to_string());
                         bar.inc(1);
-                        (key, r)
+                        (*key, r)
                     })
                     .collect::<JobResults>()
             })
         }
-        Some(limit) => run_with_watchdog(fmus, &keys, &plants, options, threads, limit, &bar),
+        Some(limit) => run_with_watchdog(keys, options, names, spec_of, threads, limit, &bar),
     };
     bar.finish_and_clear();
+    Ok(results)
+}
+
+fn thread_count(options: &StudyOptions) -> usize {
+    options
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
+        .max(1)
+}
+
+/// Draws the plants and runs every job of the paper's study.
+pub fn run_study(fmus: &PaperFmus, options: &StudyOptions) -> Result<StudyRun> {
+    if options.plants == 0 {
+        return Err(Error::config(
+            "--plants",
+            "the study needs at least one plant",
+        ));
+    }
+    let plants = BeamSet::paper().sample(options.seed, options.plants);
+    let keys = jobs(plants.len());
+    let clock = Instant::now();
+    let spec_of: SpecOf = {
+        let (fmus, plants, cfg, ordering) = (
+            fmus.clone(),
+            plants.clone(),
+            options.config.clone(),
+            options.ordering,
+        );
+        Arc::new(move |key: &JobKey| {
+            job_spec(
+                &fmus,
+                &plants[key.plant],
+                key.mode,
+                key.case,
+                &cfg,
+                ordering,
+            )
+        })
+    };
+    let results = run_jobs(&keys, options, &ProbeNames::default(), spec_of)?;
     let failed = results.iter().filter(|(_, r)| r.is_err()).count();
     Ok(StudyRun {
         jobs: results.len(),
         failed,
         interrupted: INTERRUPTED.load(AtomicOrdering::Relaxed),
         wall_seconds: clock.elapsed().as_secs_f64(),
-        threads,
+        threads: thread_count(options),
         plants,
         results,
     })
@@ -341,38 +438,39 @@ pub fn run_study(fmus: &PaperFmus, options: &StudyOptions) -> Result<StudyRun> {
 /// is abandoned (an FMU stuck in `fmi2DoStep` cannot be stopped from outside) and
 /// a fresh worker takes its place.
 fn run_with_watchdog(
-    fmus: &PaperFmus,
     keys: &[JobKey],
-    plants: &[BeamParams],
     options: &StudyOptions,
+    names: &ProbeNames,
+    spec_of: SpecOf,
     threads: usize,
     limit: Duration,
     bar: &indicatif::ProgressBar,
 ) -> JobResults {
     type Slot = Mutex<Option<(usize, Instant)>>;
+    /// Marks a slot whose job was abandoned.
+    const ABANDONED: usize = usize::MAX;
     let next = Arc::new(AtomicUsize::new(0));
     let keys_shared: Arc<Vec<JobKey>> = Arc::new(keys.to_vec());
-    let plants_shared: Arc<Vec<BeamParams>> = Arc::new(plants.to_vec());
     let (tx, rx) = mpsc::channel::<(usize, std::result::Result<RunResult, String>)>();
     let mut slots: Vec<Arc<Slot>> = Vec::new();
 
     let spawn = |slots: &mut Vec<Arc<Slot>>| {
         let slot: Arc<Slot> = Arc::new(Mutex::new(None));
         slots.push(slot.clone());
-        let (next, keys, plants, tx) = (
+        let (next, keys, tx, spec_of) = (
             next.clone(),
             keys_shared.clone(),
-            plants_shared.clone(),
             tx.clone(),
+            spec_of.clone(),
         );
-        let (fmus, options) = (fmus.clone(), options.clone());
+        let (names, cfg, step) = (names.clone(), options.config.clone(), options.step);
         std::thread::spawn(move || loop {
             let index = next.fetch_add(1, AtomicOrdering::SeqCst);
-            let Some(&key) = keys.get(index) else { break };
+            let Some(key) = keys.get(index) else { break };
             if let Ok(mut s) = slot.lock() {
                 *s = Some((index, Instant::now()));
             }
-            let result = run_job(&fmus, key, &plants[key.plant], &options).map_err(|e| e.to_string());
+            let result = run_spec(&spec_of(key), &names, &cfg, step).map_err(|e| e.to_string());
             if let Ok(mut s) = slot.lock() {
                 *s = None;
             }
@@ -402,7 +500,7 @@ fn run_with_watchdog(
         for slot in &slots {
             let Ok(mut s) = slot.lock() else { continue };
             if let Some((index, started)) = *s {
-                if index != usize::MAX && started.elapsed() > limit && results[index].is_none() {
+                if index != ABANDONED && started.elapsed() > limit && results[index].is_none() {
                     results[index] = Some(Err(format!(
                         "{}; the job was abandoned (an FMU did not return from a call)",
                         Error::Timeout {
@@ -411,8 +509,7 @@ fn run_with_watchdog(
                     )));
                     done += 1;
                     bar.inc(1);
-                    // Mark the slot so the watchdog does not count it again.
-                    *s = Some((usize::MAX, started));
+                    *s = Some((ABANDONED, started));
                     abandoned += 1;
                 }
             }
@@ -424,7 +521,12 @@ fn run_with_watchdog(
     drop(tx);
     keys.iter()
         .zip(results)
-        .map(|(&key, r)| (key, r.unwrap_or_else(|| Err("the job never ran".to_owned()))))
+        .map(|(&key, r)| {
+            (
+                key,
+                r.unwrap_or_else(|| Err("the job never ran".to_owned())),
+            )
+        })
         .collect()
 }
 

@@ -64,7 +64,10 @@ fn positive(x: f64, what: &str, context: &str) -> Result<()> {
     if x.is_finite() && x > 0.0 {
         Ok(())
     } else {
-        Err(Error::config(context, format!("{what} must be a positive number, got {x}")))
+        Err(Error::config(
+            context,
+            format!("{what} must be a positive number, got {x}"),
+        ))
     }
 }
 
@@ -75,7 +78,10 @@ impl Experiment {
         if !(self.start.is_finite() && self.stop.is_finite()) || self.stop <= self.start {
             return Err(Error::config(
                 context,
-                format!("stop time {} must be after start time {}", self.stop, self.start),
+                format!(
+                    "stop time {} must be after start time {}",
+                    self.stop, self.start
+                ),
             ));
         }
         positive(self.step, "the communication step", context)?;
@@ -228,8 +234,8 @@ pub fn header(prefix_columns: &[String], names: &[String]) -> Vec<String> {
 }
 
 /// Steps `system` (already initialized) over `experiment`, recording at the
-/// output points (a communication point at or just past each multiple of the
-/// output interval). The recorder is flushed even when a step fails, so rows
+/// output points: the start, the communication point at or just past each
+/// multiple of the output interval, and the stop time. The recorder is flushed even when a step fails, so rows
 /// written before the failure stay readable.
 pub fn run_system<W: Write>(
     system: &mut System,
@@ -267,6 +273,7 @@ fn step_all<W: Write>(
     }
     let mut steps = 0u64;
     let mut t_end = start;
+    let mut recorded_at = start;
     for segment in segments {
         for k in 0..segment.count {
             let t = segment.point(k);
@@ -284,11 +291,15 @@ fn step_all<W: Write>(
             t_end = t1;
             if let Some(rec) = recorder.as_mut() {
                 match interval {
-                    None => rec.record(t1, system)?,
+                    None => {
+                        rec.record(t1, system)?;
+                        recorded_at = t1;
+                    }
                     Some(dt) => {
                         let due = start + next_output_index as f64 * dt;
                         if t1 + eps >= due {
                             rec.record(t1, system)?;
+                            recorded_at = t1;
                             while start + next_output_index as f64 * dt <= t1 + eps {
                                 next_output_index += 1;
                             }
@@ -296,6 +307,12 @@ fn step_all<W: Write>(
                     }
                 }
             }
+        }
+    }
+    // The stop time is always an output point.
+    if let Some(rec) = recorder.as_mut() {
+        if recorded_at != t_end {
+            rec.record(t_end, system)?;
         }
     }
     Ok((steps, t_end, None))
@@ -309,7 +326,8 @@ pub fn create_output(path: &Path) -> Result<std::io::BufWriter<std::fs::File>> {
                 .map_err(|e| Error::io(parent, "cannot create the output folder", e))?;
         }
     }
-    let file = std::fs::File::create(path).map_err(|e| Error::io(path, "cannot create the output file", e))?;
+    let file = std::fs::File::create(path)
+        .map_err(|e| Error::io(path, "cannot create the output file", e))?;
     Ok(std::io::BufWriter::new(file))
 }
 
@@ -320,10 +338,21 @@ pub fn simulate_to<W: Write>(
     variables: &[String],
     out: Option<W>,
 ) -> Result<RunSummary> {
-    let mut system = System::instantiate(spec, experiment.start, Some(experiment.stop), experiment.tolerance)?;
+    let mut system = System::instantiate(
+        spec,
+        experiment.start,
+        Some(experiment.stop),
+        experiment.tolerance,
+    )?;
     system.initialize()?;
     let mut recorder = match out {
-        Some(w) => Some(CsvRecorder::new(w, &system, variables, Some(header(&[], variables)), Vec::new())?),
+        Some(w) => Some(CsvRecorder::new(
+            w,
+            &system,
+            variables,
+            Some(header(&[], variables)),
+            Vec::new(),
+        )?),
         None => None,
     };
     let summary = run_system(&mut system, experiment, &mut recorder)?;

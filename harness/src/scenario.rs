@@ -189,7 +189,10 @@ impl Scenario {
                 ));
             }
             if instances.iter().any(|i: &InstanceSpec| i.name == name) {
-                return Err(ctx.err(inst.name.span(), format!("instance name '{name}' is used twice")));
+                return Err(ctx.err(
+                    inst.name.span(),
+                    format!("instance name '{name}' is used twice"),
+                ));
             }
             let given = PathBuf::from(inst.fmu.get_ref());
             let fmu_path = match fmus_dir {
@@ -200,9 +203,8 @@ impl Scenario {
             let fmu = match fmus.get(&fmu_path) {
                 Some(f) => f.clone(),
                 None => {
-                    let f = Fmu::open(&fmu_path).map_err(|e| {
-                        ctx.err(inst.fmu.span(), format!("instance '{name}': {e}"))
-                    })?;
+                    let f = Fmu::open(&fmu_path)
+                        .map_err(|e| ctx.err(inst.fmu.span(), format!("instance '{name}': {e}")))?;
                     fmus.insert(fmu_path.clone(), f.clone());
                     f
                 }
@@ -219,7 +221,12 @@ impl Scenario {
                 }
                 let v = toml_value(value.get_ref())
                     .and_then(|v| v.coerce(var))
-                    .map_err(|m| ctx.err(value.span(), format!("start value of '{name}.{}': {m}", var.name)))?;
+                    .map_err(|m| {
+                        ctx.err(
+                            value.span(),
+                            format!("start value of '{name}.{}': {m}", var.name),
+                        )
+                    })?;
                 start_values.push((key.get_ref().clone(), v));
             }
             let _ = inst_span;
@@ -245,7 +252,10 @@ impl Scenario {
             let Some((from, to)) = c.get_ref().split_once("->") else {
                 return Err(ctx.err(
                     c.span(),
-                    format!("connection '{}' is not of the form \"a.out -> b.in\"", c.get_ref()),
+                    format!(
+                        "connection '{}' is not of the form \"a.out -> b.in\"",
+                        c.get_ref()
+                    ),
                 ));
             };
             let (from, to) = (from.trim().to_owned(), to.trim().to_owned());
@@ -254,7 +264,9 @@ impl Scenario {
                 probes: Vec::new(),
                 ..spec.clone()
             };
-            check.validate().map_err(|e| ctx.err(c.span(), strip_context(&e, &context)))?;
+            check
+                .validate()
+                .map_err(|e| ctx.err(c.span(), strip_context(&e, &context)))?;
             if spec.connections.iter().any(|(_, t)| *t == to) {
                 return Err(ctx.err(c.span(), format!("input '{to}' is connected twice")));
             }
@@ -267,7 +279,9 @@ impl Scenario {
                 probes: vec![r.get_ref().clone()],
                 ..spec.clone()
             };
-            check.validate().map_err(|e| ctx.err(r.span(), strip_context(&e, &context)))?;
+            check
+                .validate()
+                .map_err(|e| ctx.err(r.span(), strip_context(&e, &context)))?;
             if record.contains(r.get_ref()) {
                 return Err(ctx.err(r.span(), format!("'{}' is recorded twice", r.get_ref())));
             }
@@ -295,18 +309,27 @@ impl Scenario {
             .instances
             .iter()
             .all(|i| i.fmu.description().can_handle_variable_step);
-        experiment
-            .segments(can_vary, &context)
-            .map_err(|e| ctx.err(exp_span.clone(), format!("[experiment]: {}", strip_context(&e, &context))))?;
+        experiment.segments(can_vary, &context).map_err(|e| {
+            ctx.err(
+                exp_span.clone(),
+                format!("[experiment]: {}", strip_context(&e, &context)),
+            )
+        })?;
 
         let mut sweep = Vec::new();
         for (key, values) in &file.sweep {
             let name = key.get_ref();
             let Some((inst, var)) = split_name(name) else {
-                return Err(ctx.err(key.span(), format!("sweep key '{name}' is not of the form instance.variable")));
+                return Err(ctx.err(
+                    key.span(),
+                    format!("sweep key '{name}' is not of the form instance.variable"),
+                ));
             };
             let Some(instance) = spec.instances.iter().find(|i| i.name == inst) else {
-                return Err(ctx.err(key.span(), format!("sweep '{name}': no instance named '{inst}'")));
+                return Err(ctx.err(
+                    key.span(),
+                    format!("sweep '{name}': no instance named '{inst}'"),
+                ));
             };
             let info = instance
                 .fmu
@@ -419,8 +442,10 @@ pub fn run_scenario(scenario: &Scenario, output: Option<&Path>) -> Result<Scenar
         .into_par_iter()
         .map(|index| {
             let point = scenario.sweep_point(index);
-            let sweep: Vec<(String, String)> =
-                point.iter().map(|(n, v)| (n.clone(), value_text(v))).collect();
+            let sweep: Vec<(String, String)> = point
+                .iter()
+                .map(|(n, v)| (n.clone(), value_text(v)))
+                .collect();
             let prefix: Vec<String> = if sweeping {
                 std::iter::once(index.to_string())
                     .chain(sweep.iter().map(|(_, v)| v.clone()))
@@ -429,7 +454,14 @@ pub fn run_scenario(scenario: &Scenario, output: Option<&Path>) -> Result<Scenar
                 Vec::new()
             };
             let mut buffer = Vec::new();
-            let outcome = run_one(scenario, index, &prefix_columns, prefix, index == 0, &mut buffer);
+            let outcome = run_one(
+                scenario,
+                index,
+                &prefix_columns,
+                prefix,
+                index == 0,
+                &mut buffer,
+            );
             let (summary, error) = match outcome {
                 Ok(s) => (Some(s), None),
                 Err(e) => (None, Some(e.to_string())),
@@ -480,7 +512,13 @@ fn run_one(
         crate::master::System::instantiate(&spec, exp.start, Some(exp.stop), exp.tolerance)?;
     system.initialize()?;
     let header = header.then(|| crate::run::header(prefix_columns, &scenario.record));
-    let mut recorder = Some(CsvRecorder::new(&mut *buffer, &system, &scenario.record, header, prefix)?);
+    let mut recorder = Some(CsvRecorder::new(
+        &mut *buffer,
+        &system,
+        &scenario.record,
+        header,
+        prefix,
+    )?);
     let summary = run_system(&mut system, exp, &mut recorder);
     drop(recorder);
     let summary = summary?;

@@ -1,5 +1,7 @@
 //! A corpus of broken FMUs, files and scenarios: each gives an error naming the
 //! file and the problem, the CLI exits non-zero, and nothing panics.
+// Helpers of these tests stop the test with a message on a failed step.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod support;
 
@@ -20,7 +22,10 @@ fn assert_open_fails(path: &Path, needles: &[&str]) {
     assert_ne!(code, 0, "CLI must fail; stdout: {stdout}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     for needle in needles {
-        assert!(stderr.contains(needle), "CLI: missing {needle:?} in: {stderr}");
+        assert!(
+            stderr.contains(needle),
+            "CLI: missing {needle:?} in: {stderr}"
+        );
     }
 }
 
@@ -49,7 +54,10 @@ fn truncated_zip() {
 #[test]
 fn missing_file() {
     let dir = tempfile::tempdir().unwrap();
-    assert_open_fails(&dir.path().join("nowhere.fmu"), &["nowhere.fmu", "cannot open"]);
+    assert_open_fails(
+        &dir.path().join("nowhere.fmu"),
+        &["nowhere.fmu", "cannot open"],
+    );
 }
 
 #[test]
@@ -76,7 +84,14 @@ fn xml_syntax_error_names_the_line() {
         + 1;
     let folder = toy_folder(&dir.path().join("badxml"), &xml, &[]);
     let fmu = zip_folder(&folder, &dir.path().join("badxml.fmu"));
-    assert_open_fails(&fmu, &["badxml.fmu", "modelDescription.xml", &format!("line {line}")]);
+    assert_open_fails(
+        &fmu,
+        &[
+            "badxml.fmu",
+            "modelDescription.xml",
+            &format!("line {line}"),
+        ],
+    );
 }
 
 #[test]
@@ -86,7 +101,10 @@ fn wrong_fmi_versions() {
         let xml = description(version, TOY_GUID, &cs_element("Toy"), &toy_variables());
         let folder = toy_folder(&dir.path().join(format!("v{version}")), &xml, &[]);
         let fmu = zip_folder(&folder, &dir.path().join(format!("v{version}.fmu")));
-        assert_open_fails(&fmu, &[&format!("fmiVersion is \"{version}\""), "only FMI 2.0"]);
+        assert_open_fails(
+            &fmu,
+            &[&format!("fmiVersion is \"{version}\""), "only FMI 2.0"],
+        );
     }
 }
 
@@ -107,9 +125,16 @@ fn no_linux64_binary() {
     let folder = dir.path().join("win");
     std::fs::create_dir_all(folder.join("binaries/win64")).unwrap();
     std::fs::write(folder.join("binaries/win64/Toy.dll"), b"MZ").unwrap();
-    std::fs::write(folder.join("modelDescription.xml"), toy_description(TOY_GUID)).unwrap();
+    std::fs::write(
+        folder.join("modelDescription.xml"),
+        toy_description(TOY_GUID),
+    )
+    .unwrap();
     let fmu = zip_folder(&folder, &dir.path().join("win.fmu"));
-    assert_open_fails(&fmu, &["win.fmu", "binaries/linux64/Toy.so", "win64/Toy.dll"]);
+    assert_open_fails(
+        &fmu,
+        &["win.fmu", "binaries/linux64/Toy.so", "win64/Toy.dll"],
+    );
 }
 
 #[test]
@@ -118,7 +143,11 @@ fn binary_that_is_not_a_shared_library() {
     let folder = dir.path().join("garbage");
     std::fs::create_dir_all(folder.join("binaries/linux64")).unwrap();
     std::fs::write(folder.join("binaries/linux64/Toy.so"), b"\x7fELF garbage").unwrap();
-    std::fs::write(folder.join("modelDescription.xml"), toy_description(TOY_GUID)).unwrap();
+    std::fs::write(
+        folder.join("modelDescription.xml"),
+        toy_description(TOY_GUID),
+    )
+    .unwrap();
     let fmu = zip_folder(&folder, &dir.path().join("garbage.fmu"));
     assert_open_fails(&fmu, &["garbage.fmu", "cannot load the binary"]);
 }
@@ -126,9 +155,20 @@ fn binary_that_is_not_a_shared_library() {
 #[test]
 fn binary_missing_do_step() {
     let dir = tempfile::tempdir().unwrap();
-    let folder = toy_folder(&dir.path().join("nostep"), &toy_description(TOY_GUID), &["-DOMIT_DOSTEP"]);
+    let folder = toy_folder(
+        &dir.path().join("nostep"),
+        &toy_description(TOY_GUID),
+        &["-DOMIT_DOSTEP"],
+    );
     let fmu = zip_folder(&folder, &dir.path().join("nostep.fmu"));
-    assert_open_fails(&fmu, &["nostep.fmu", "lacks required FMI 2.0 functions", "fmi2DoStep"]);
+    assert_open_fails(
+        &fmu,
+        &[
+            "nostep.fmu",
+            "lacks required FMI 2.0 functions",
+            "fmi2DoStep",
+        ],
+    );
 }
 
 #[test]
@@ -146,7 +186,13 @@ fn guid_mismatch_is_reported_with_the_fmu_message() {
         .err()
         .expect("instantiation must fail")
         .to_string();
-    for needle in ["guid.fmu", "fmi2Instantiate", "GUID mismatch", "{some-other-guid}", TOY_GUID] {
+    for needle in [
+        "guid.fmu",
+        "fmi2Instantiate",
+        "GUID mismatch",
+        "{some-other-guid}",
+        TOY_GUID,
+    ] {
         assert!(err.contains(needle), "missing {needle:?} in: {err}");
     }
     let (code, _, stderr) = run_cli(&["simulate", fmu_path.to_str().unwrap()]);
@@ -165,7 +211,10 @@ fn duplicate_value_references() {
     let fmu = zip_folder(&folder, &dir.path().join("dupvr.fmu"));
     let err = Fmu::open(&fmu).unwrap_err().to_string();
     assert!(err.contains("dupvr.fmu"), "{err}");
-    assert!(err.contains("value reference") || err.contains("valueReference"), "{err}");
+    assert!(
+        err.contains("value reference") || err.contains("valueReference"),
+        "{err}"
+    );
     let (code, _, stderr) = run_cli(&["info", fmu.to_str().unwrap()]);
     assert_ne!(code, 0);
     assert!(!stderr.contains("panicked"), "{stderr}");
@@ -204,7 +253,9 @@ fn assert_scenario_fails(text: &str, line: usize, column: Option<usize>, needles
     let (dir, _) = scenario_dir();
     let path = dir.path().join("bad.toml");
     std::fs::write(&path, text).unwrap();
-    let err = Scenario::load(&path, None).expect_err("loading must fail").to_string();
+    let err = Scenario::load(&path, None)
+        .expect_err("loading must fail")
+        .to_string();
     assert!(err.contains("bad.toml"), "{err}");
     let at = match column {
         Some(c) => format!("line {line}, column {c}"),
@@ -214,9 +265,17 @@ fn assert_scenario_fails(text: &str, line: usize, column: Option<usize>, needles
     for needle in needles {
         assert!(err.contains(needle), "missing {needle:?} in: {err}");
     }
-    let (code, _, stderr) = run_cli(&["run", path.to_str().unwrap(), "--output-file", dir.path().join("o.csv").to_str().unwrap()]);
+    let (code, _, stderr) = run_cli(&[
+        "run",
+        path.to_str().unwrap(),
+        "--output-file",
+        dir.path().join("o.csv").to_str().unwrap(),
+    ]);
     assert_eq!(code, 1, "{stderr}");
-    assert!(stderr.contains(&at) && !stderr.contains("panicked"), "{stderr}");
+    assert!(
+        stderr.contains(&at) && !stderr.contains("panicked"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -225,7 +284,12 @@ fn good_scenario_runs() {
     let path = dir.path().join("good.toml");
     std::fs::write(&path, GOOD).unwrap();
     let out = dir.path().join("good.csv");
-    let (code, stdout, stderr) = run_cli(&["run", path.to_str().unwrap(), "--output-file", out.to_str().unwrap()]);
+    let (code, stdout, stderr) = run_cli(&[
+        "run",
+        path.to_str().unwrap(),
+        "--output-file",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{stdout}{stderr}");
     let (header, rows) = read_csv(&out);
     assert_eq!(header, ["time", "integrator.y"]);
@@ -249,8 +313,16 @@ fn scenario_with_bad_value_type() {
 
 #[test]
 fn scenario_with_unknown_variable() {
-    let text = GOOD.replace("record = [\"integrator.y\"]", "record = [\"integrator.yy\"]");
-    assert_scenario_fails(&text, 3, Some(11), &["unknown variable 'yy'", "did you mean 'y'"]);
+    let text = GOOD.replace(
+        "record = [\"integrator.y\"]",
+        "record = [\"integrator.yy\"]",
+    );
+    assert_scenario_fails(
+        &text,
+        3,
+        Some(11),
+        &["unknown variable 'yy'", "did you mean 'y'"],
+    );
 }
 
 #[test]
@@ -274,13 +346,26 @@ fn connection_to_unknown_variable() {
 #[test]
 fn connection_to_unknown_instance() {
     let text = GOOD.replace("clock.y -> integrator.u", "clock.y -> integrater.u");
-    assert_scenario_fails(&text, 2, Some(16), &["no instance named 'integrater'", "did you mean 'integrator'"]);
+    assert_scenario_fails(
+        &text,
+        2,
+        Some(16),
+        &[
+            "no instance named 'integrater'",
+            "did you mean 'integrator'",
+        ],
+    );
 }
 
 #[test]
 fn connection_between_incompatible_types() {
     let text = GOOD.replace("clock.y -> integrator.u", "clock.positive -> integrator.u");
-    assert_scenario_fails(&text, 2, Some(16), &["incompatible types", "Boolean", "Real"]);
+    assert_scenario_fails(
+        &text,
+        2,
+        Some(16),
+        &["incompatible types", "Boolean", "Real"],
+    );
 }
 
 #[test]
@@ -297,7 +382,10 @@ fn scenario_syntax_error() {
 
 #[test]
 fn scenario_with_missing_fmu() {
-    let text = GOOD.replace("fmu = \"Toy.fmu\"\nstart = { kind = 3 }", "fmu = \"Missing.fmu\"\nstart = { kind = 3 }");
+    let text = GOOD.replace(
+        "fmu = \"Toy.fmu\"\nstart = { kind = 3 }",
+        "fmu = \"Missing.fmu\"\nstart = { kind = 3 }",
+    );
     assert_scenario_fails(&text, 16, Some(7), &["Missing.fmu", "cannot open the FMU"]);
 }
 
@@ -313,8 +401,12 @@ fn simulate_with_unknown_start_variable() {
     let (_dir, fmu) = scenario_dir();
     let (code, _, stderr) = run_cli(&["simulate", fmu.to_str().unwrap(), "--start-value", "Tau=1"]);
     assert_eq!(code, 1);
-    assert!(stderr.contains("unknown variable 'Tau'") && stderr.contains("'T'"), "{stderr}");
-    let (code, _, stderr) = run_cli(&["simulate", fmu.to_str().unwrap(), "--start-value", "T=fast"]);
+    assert!(
+        stderr.contains("unknown variable 'Tau'") && stderr.contains("'T'"),
+        "{stderr}"
+    );
+    let (code, _, stderr) =
+        run_cli(&["simulate", fmu.to_str().unwrap(), "--start-value", "T=fast"]);
     assert_eq!(code, 1);
     assert!(stderr.contains("'fast' is not a number"), "{stderr}");
 }
@@ -326,7 +418,12 @@ fn sweep_runs_every_point_in_order() {
     let path = dir.path().join("sweep.toml");
     std::fs::write(&path, text).unwrap();
     let out = dir.path().join("sweep.csv");
-    let (code, stdout, stderr) = run_cli(&["run", path.to_str().unwrap(), "--output-file", out.to_str().unwrap()]);
+    let (code, stdout, stderr) = run_cli(&[
+        "run",
+        path.to_str().unwrap(),
+        "--output-file",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{stdout}{stderr}");
     let (header, rows) = read_csv(&out);
     assert_eq!(header, ["run", "integrator.x0", "time", "integrator.y"]);

@@ -1,5 +1,7 @@
 //! The importer and master on FMUs built from C by gcc (a third-party toolchain),
 //! checked against closed-form solutions.
+// Helpers of these tests stop the test with a message on a failed step.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod support;
 
@@ -39,7 +41,11 @@ fn lag_fmu_matches_the_analytic_solution() {
     let (t_const, x0, u) = (0.5, 1.0, 2.0);
     let spec = single(
         &fmu,
-        &[("T", Value::Real(t_const)), ("x0", Value::Real(x0)), ("u", Value::Real(u))],
+        &[
+            ("T", Value::Real(t_const)),
+            ("x0", Value::Real(x0)),
+            ("u", Value::Real(u)),
+        ],
         &["toy.y"],
     );
     let exp = Experiment {
@@ -58,7 +64,12 @@ fn lag_fmu_matches_the_analytic_solution() {
     assert_eq!(rows.len(), 41, "t = 0, 0.05, ..., 2");
     for row in &rows {
         let exact = u + (x0 - u) * (-row[0] / t_const).exp();
-        assert!((row[1] - exact).abs() < 1e-12, "t = {}: {} vs {exact}", row[0], row[1]);
+        assert!(
+            (row[1] - exact).abs() < 1e-12,
+            "t = {}: {} vs {exact}",
+            row[0],
+            row[1]
+        );
     }
     assert!((rows[40][0] - 2.0).abs() < 1e-12);
 }
@@ -95,7 +106,10 @@ fn simulate_command_runs_a_third_party_fmu() {
         let exact = -1.0 + (0.0 + 1.0) * (-row[0] / 0.25).exp();
         assert!((row[1] - exact).abs() < 1e-12, "{row:?} vs {exact}");
         assert_eq!(row[2], 0.0, "y < 0 so positive is false");
-        assert!((row[3] - (row[0] / 0.001).round()).abs() < 0.5, "step counter");
+        assert!(
+            (row[3] - (row[0] / 0.001).round()).abs() < 0.5,
+            "step counter"
+        );
     }
     // --json gives the same final value, machine-readably.
     let (code, stdout, _) = run_cli(&[
@@ -114,7 +128,9 @@ fn simulate_command_runs_a_third_party_fmu() {
     assert_eq!(code, 0);
     let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let finals = report["final_values"].as_array().unwrap();
-    let y = finals.iter().find(|v| v[0] == "y").unwrap()[1].as_f64().unwrap();
+    let y = finals.iter().find(|v| v[0] == "y").unwrap()[1]
+        .as_f64()
+        .unwrap();
     assert!((y - (-1.0 + (-4.0f64).exp())).abs() < 1e-12, "{y}");
 }
 
@@ -144,7 +160,10 @@ fn gauss_seidel_and_jacobi_differ_by_one_step_of_delay() {
         let probe = system.probe("integrator.y").unwrap();
         let mut trace = vec![system.real(probe)];
         for k in 0..n {
-            assert_eq!(system.step(k as f64 * h, h).unwrap(), StepOutcome::Completed);
+            assert_eq!(
+                system.step(k as f64 * h, h).unwrap(),
+                StepOutcome::Completed
+            );
             trace.push(system.real(probe));
         }
         trace
@@ -155,8 +174,16 @@ fn gauss_seidel_and_jacobi_differ_by_one_step_of_delay() {
         let kf = k as f64;
         let expect_gs = h * h * kf * (kf + 1.0) / 2.0;
         let expect_j = h * h * kf * (kf - 1.0).max(0.0) / 2.0;
-        assert!((gs[k] - expect_gs).abs() < 1e-12, "GS k={k}: {} vs {expect_gs}", gs[k]);
-        assert!((jacobi[k] - expect_j).abs() < 1e-12, "Jacobi k={k}: {} vs {expect_j}", jacobi[k]);
+        assert!(
+            (gs[k] - expect_gs).abs() < 1e-12,
+            "GS k={k}: {} vs {expect_gs}",
+            gs[k]
+        );
+        assert!(
+            (jacobi[k] - expect_j).abs() < 1e-12,
+            "Jacobi k={k}: {} vs {expect_j}",
+            jacobi[k]
+        );
     }
     assert!((gs[100] - jacobi[100] - 1.0 * h).abs() < 1e-12);
 }
@@ -168,7 +195,14 @@ fn gauss_seidel_and_jacobi_differ_by_one_step_of_delay() {
 fn error_at_step_k_is_reported_with_the_fmu_log() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = Fmu::open(toy_fmu(dir.path())).unwrap();
-    let spec = single(&fmu, &[("fail_at_step", Value::Integer(37)), ("u", Value::Real(1.0))], &["toy.y"]);
+    let spec = single(
+        &fmu,
+        &[
+            ("fail_at_step", Value::Integer(37)),
+            ("u", Value::Real(1.0)),
+        ],
+        &["toy.y"],
+    );
     let exp = Experiment {
         start: 0.0,
         stop: 1.0,
@@ -179,11 +213,21 @@ fn error_at_step_k_is_reported_with_the_fmu_log() {
     let out = std::fs::File::create(&csv_path).unwrap();
     let err = simulate_to(&spec, &exp, &["toy.y".to_owned()], Some(out)).unwrap_err();
     let text = err.to_string();
-    for needle in ["fmi2DoStep", "fmi2Error", "injected failure at step 37 (t = 0.37)", "instance 'toy'", "t = 0.37"] {
+    for needle in [
+        "fmi2DoStep",
+        "fmi2Error",
+        "injected failure at step 37 (t = 0.37)",
+        "instance 'toy'",
+        "t = 0.37",
+    ] {
         assert!(text.contains(needle), "missing {needle:?} in: {text}");
     }
     let (_, rows) = read_csv(&csv_path);
-    assert_eq!(rows.len(), 38, "t = 0 .. 0.37 were written before the failure");
+    assert_eq!(
+        rows.len(),
+        38,
+        "t = 0 .. 0.37 were written before the failure"
+    );
     assert!((rows[37][0] - 0.37).abs() < 1e-12);
 
     // The CLI exits non-zero with the same message.
@@ -211,7 +255,10 @@ fn fatal_error_is_reported_and_the_instance_left_alone() {
         system.step(k as f64 * 0.1, 0.1).unwrap();
     }
     let err = system.step(0.3, 0.1).unwrap_err().to_string();
-    assert!(err.contains("fmi2Fatal") && err.contains("injected fatal error at step 3"), "{err}");
+    assert!(
+        err.contains("fmi2Fatal") && err.contains("injected fatal error at step 3"),
+        "{err}"
+    );
     assert_eq!(system.instances()[0].state(), harness::fmi::State::Fatal);
 }
 
@@ -268,9 +315,50 @@ fn many_instances_from_one_binary_are_independent() {
 #[test]
 fn unpacked_folder_opens_like_the_archive() {
     let dir = tempfile::tempdir().unwrap();
-    let folder = toy_folder(&dir.path().join("unpacked"), &toy_description(TOY_GUID), &[]);
+    let folder = toy_folder(
+        &dir.path().join("unpacked"),
+        &toy_description(TOY_GUID),
+        &[],
+    );
     let fmu = Fmu::open(&folder).unwrap();
     assert_eq!(fmu.model_identifier(), "Toy");
     assert_eq!(fmu.root(), folder.as_path());
     assert_eq!(fmu.variable("steps").unwrap().vr, 10);
+}
+
+/// A step schedule (0.02 s, then 0.005 s from t = 0.5) and a shortened last step:
+/// the exact zero-order hold is exact for any step, so every sample matches.
+#[test]
+fn variable_step_schedule_hits_the_output_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(toy_fmu(dir.path())).unwrap();
+    let spec = single(&fmu, &[("T", Value::Real(0.3)), ("u", Value::Real(1.0))], &["toy.y", "toy.steps"]);
+    let exp = Experiment {
+        start: 0.0,
+        stop: 1.013,
+        step: 0.02,
+        step_schedule: vec![(0.5, 0.005)],
+        variable_step: true,
+        output_interval: Some(0.1),
+        ..Experiment::default()
+    };
+    let csv_path = dir.path().join("var.csv");
+    let out = std::fs::File::create(&csv_path).unwrap();
+    let names = ["toy.y".to_owned(), "toy.steps".to_owned()];
+    let summary = simulate_to(&spec, &exp, &names, Some(out)).unwrap();
+    // 25 steps of 0.02 to 0.5, then 102 of 0.005 and a last one of 0.003 to 1.013.
+    assert_eq!(summary.steps, 25 + 103);
+    assert!((summary.end_time - 1.013).abs() < 1e-15);
+    let (_, rows) = read_csv(&csv_path);
+    assert_eq!(rows.len(), 12, "0, 0.1, ..., 1.0 and the stop time");
+    assert!((rows[11][0] - 1.013).abs() < 1e-15);
+    assert_eq!(rows[11][2], 128.0, "step counter");
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    for (i, t) in times.iter().take(11).enumerate() {
+        assert!((t - 0.1 * i as f64).abs() < 1e-9, "output point {i} at {t}");
+    }
+    for row in &rows {
+        let exact = 1.0 - (-row[0] / 0.3).exp();
+        assert!((row[1] - exact).abs() < 1e-12, "{row:?}");
+    }
 }

@@ -108,22 +108,36 @@ fn settle_time_of_a_damped_oscillation() {
     // The crossing is on a flank of the cosine, |y'| ~ 0.005 * w; curvature adds
     // h^2 / 8 * |y''| / |y'| ~ 1e-8 / 8 * w ~ 3e-8 s.
     assert!((got - exact).abs() < 2e-7, "{got} vs {exact}");
-    assert_eq!(r.settle_after_fault, Some(0.0), "never outside after the fault");
+    assert_eq!(
+        r.settle_after_fault,
+        Some(0.0),
+        "never outside after the fault"
+    );
 }
 
 #[test]
 fn not_settled_and_never_outside() {
     let cfg = StudyConfig::default();
     // Outside the band until the end after the fault; never outside after the disturbance.
-    let r = drive(&cfg, 1e-3, |t| (if t >= 5.0 { 0.02 } else { 0.001 }, 0.0, false));
+    let r = drive(&cfg, 1e-3, |t| {
+        (if t >= 5.0 { 0.02 } else { 0.001 }, 0.0, false)
+    });
     assert_eq!(r.settle_after_disturbance, Some(0.0));
     assert_eq!(r.settle_after_fault, None);
     assert!((r.peak_y_after_fault - 0.02).abs() < 1e-15);
     // Outside just before the fault: the disturbance window did not settle.
-    let r = drive(&cfg, 1e-3, |t| (if t > 4.99 { 0.01 } else { 0.0 }, 0.0, false));
+    let r = drive(&cfg, 1e-3, |t| {
+        (if t > 4.99 { 0.01 } else { 0.0 }, 0.0, false)
+    });
     assert_eq!(r.settle_after_disturbance, None);
     // Negative excursions count through |y|.
-    let r = drive(&cfg, 1e-3, |t| (if (6.0..6.5).contains(&t) { -0.05 } else { 0.0 }, 0.0, false));
+    let r = drive(&cfg, 1e-3, |t| {
+        (
+            if (6.0..6.5).contains(&t) { -0.05 } else { 0.0 },
+            0.0,
+            false,
+        )
+    });
     let s = r.settle_after_fault.unwrap();
     assert!(s > 1.499 && s < 1.5 + 1e-3, "{s}");
     assert!((r.peak_y_after_fault - 0.05).abs() < 1e-15);
@@ -150,7 +164,10 @@ fn envelope_samples_count_and_times() {
         assert_eq!(r.u_trace.len(), 5001);
         for (k, &u) in r.u_trace.iter().enumerate() {
             let s = k as f64 * 2e-3;
-            assert!((f64::from(u) - 1.0 - s).abs() <= 0.5 * h + 1e-5, "trace k = {k}");
+            assert!(
+                (f64::from(u) - 1.0 - s).abs() <= 0.5 * h + 1e-5,
+                "trace k = {k}"
+            );
         }
     }
     // With t = i * h and h dividing the interval, the samples are at the exact points.
@@ -185,7 +202,11 @@ fn incomplete_run_leaves_nan_and_says_so() {
     let r = acc.finish();
     assert!(!r.complete);
     assert_eq!(r.last_time, 5.0);
-    let filled = r.u_envelope_samples.iter().filter(|v| v.is_finite()).count();
+    let filled = r
+        .u_envelope_samples
+        .iter()
+        .filter(|v| v.is_finite())
+        .count();
     assert_eq!(filled, 501);
     assert!(r.u_envelope_samples[501..].iter().all(|v| v.is_nan()));
 }
@@ -277,14 +298,22 @@ fn pointwise_tolerance_curve() {
     let cfg = StudyConfig::default();
     // Decays faster than 0.1 e^{-2.5 (t - 0.5)}: no violation.
     let fast = drive(&cfg, 1e-4, |t| {
-        let y = if t >= 0.5 { 0.1 * (-3.0 * (t - 0.5)).exp() } else { 0.0 };
+        let y = if t >= 0.5 {
+            0.1 * (-3.0 * (t - 0.5)).exp()
+        } else {
+            0.0
+        };
         (y, 0.0, false)
     });
     assert_eq!(fast.pointwise_violation, None);
     // Decays slower: above the curve once 0.1 (e^{-2 s} - e^{-2.5 s}) exceeds the
     // allowance 1e-7, i.e. from the first trace sample after the step (s = 2 ms).
     let slow = drive(&cfg, 1e-4, |t| {
-        let y = if t >= 0.5 { 0.1 * (-2.0 * (t - 0.5)).exp() } else { 0.0 };
+        let y = if t >= 0.5 {
+            0.1 * (-2.0 * (t - 0.5)).exp()
+        } else {
+            0.0
+        };
         (y, 0.0, false)
     });
     let v = slow.pointwise_violation.unwrap();

@@ -62,8 +62,7 @@ fn synthetic(cfg: &StudyConfig) -> Vec<(JobKey, Result<RunResult, String>)> {
         for case in FaultCase::ALL {
             for plant in 0..PLANTS {
                 let key = JobKey { mode, case, plant };
-                let result = if mode == Mode::Passive && case == FaultCase::Varying && plant == 2
-                {
+                let result = if mode == Mode::Passive && case == FaultCase::Varying && plant == 2 {
                     Err(FAILED_MSG.to_string())
                 } else {
                     Ok(run(cfg, mode, case, plant))
@@ -107,7 +106,11 @@ fn outputs_from_synthetic_results() {
     let dir = tempfile::tempdir().unwrap();
     let extra = vec!["## QFT design\n\nsection from elsewhere\n".to_string()];
     let summary = write_outputs(dir.path(), &cfg, &plants, &results, &extra).unwrap();
-    assert!(summary.output_errors().is_empty(), "{:?}", summary.output_errors());
+    assert!(
+        summary.output_errors().is_empty(),
+        "{:?}",
+        summary.output_errors()
+    );
 
     // table1.json: exactly three designs, each exactly fixed/varying, each exactly norm1/norm2.
     let t1 = read_json(&dir.path().join("table1.json"));
@@ -133,8 +136,14 @@ fn outputs_from_synthetic_results() {
             let (b1, b2) = brute_norms(mode, case, &ok);
             let n1 = n["norm1"].as_f64().unwrap();
             let n2 = n["norm2"].as_f64().unwrap();
-            assert!((n1 - b1).abs() < 1e-9 * b1, "{mode_name}/{case_name}: {n1} vs {b1}");
-            assert!((n2 - b2).abs() < 1e-9 * b2, "{mode_name}/{case_name}: {n2} vs {b2}");
+            assert!(
+                (n1 - b1).abs() < 1e-9 * b1,
+                "{mode_name}/{case_name}: {n1} vs {b1}"
+            );
+            assert!(
+                (n2 - b2).abs() < 1e-9 * b2,
+                "{mode_name}/{case_name}: {n2} vs {b2}"
+            );
         }
     }
 
@@ -169,8 +178,7 @@ fn outputs_from_synthetic_results() {
     assert_eq!(rdr.records().count(), 1001);
 
     // runs CSV: t, y per plant, u per plant, at 2 ms.
-    let mut rdr =
-        csv::Reader::from_path(dir.path().join("runs_scheduling_fixed.csv")).unwrap();
+    let mut rdr = csv::Reader::from_path(dir.path().join("runs_scheduling_fixed.csv")).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
     assert_eq!(header[0], "t");
     assert_eq!(header[1], "y_p0");
@@ -183,10 +191,17 @@ fn outputs_from_synthetic_results() {
     assert!((t - 2.0).abs() < 1e-12);
     let y1: f64 = row[2].parse().unwrap();
     let expect = signal(Mode::Scheduling, FaultCase::Fixed, 1, 2.0).0;
-    assert!((y1 - expect).abs() < 1e-7 * expect.abs().max(1e-3), "{y1} vs {expect}");
+    assert!(
+        (y1 - expect).abs() < 1e-7 * expect.abs().max(1e-3),
+        "{y1} vs {expect}"
+    );
     let rdr = csv::Reader::from_path(dir.path().join("runs_passive_varying.csv")).unwrap();
     let mut rdr = rdr;
-    assert_eq!(rdr.headers().unwrap().len(), 1 + 2 * 3, "failed plant left out");
+    assert_eq!(
+        rdr.headers().unwrap().len(),
+        1 + 2 * 3,
+        "failed plant left out"
+    );
 
     // Figures: SVG and PNG, non-empty and of the right kind.
     for stem in [
@@ -214,7 +229,10 @@ fn outputs_from_synthetic_results() {
     assert!(md.contains("![Fig. 7"));
     assert!(md.contains("(fig9_envelope_fixed.png)"));
     assert!(md.trim_end().ends_with("section from elsewhere"));
-    assert!(md.contains("Communication step: 0.001 s"), "step in the report");
+    assert!(
+        md.contains("Communication step: 0.001 s"),
+        "step in the report"
+    );
 
     // Nothing temporary left behind.
     for entry in std::fs::read_dir(dir.path()).unwrap() {
@@ -235,13 +253,19 @@ fn a_failing_figure_does_not_stop_the_other_outputs() {
     let summary = write_outputs(dir.path(), &cfg, &plants, &results, &[]).unwrap();
     let errors = summary.output_errors();
     assert_eq!(errors.len(), 1, "{errors:?}");
-    assert!(errors[0].starts_with("fig7_responses_fixed.png"), "{errors:?}");
+    assert!(
+        errors[0].starts_with("fig7_responses_fixed.png"),
+        "{errors:?}"
+    );
     assert!(dir.path().join("fig7_responses_fixed.svg").is_file());
     assert!(dir.path().join("fig11_envelope_varying.png").is_file());
     assert!(dir.path().join("table1.json").is_file());
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     assert!(md.contains("not written: fig7_responses_fixed.png"), "{md}");
-    assert!(!md.contains("(fig7_responses_fixed.png)"), "no link to a missing file");
+    assert!(
+        !md.contains("(fig7_responses_fixed.png)"),
+        "no link to a missing file"
+    );
     let s = read_json(&dir.path().join("summary.json"));
     let outputs = s["outputs"].as_array().unwrap();
     assert!(outputs
@@ -293,8 +317,14 @@ fn bad_config_and_bad_directory_are_errors() {
     assert!(err.contains("trace_interval"), "{err}");
     let file = dir.path().join("not_a_dir");
     std::fs::write(&file, b"x").unwrap();
-    let err = write_outputs(&file.join("out"), &StudyConfig::default(), &plants, &[], &[])
-        .unwrap_err();
+    let err = write_outputs(
+        &file.join("out"),
+        &StudyConfig::default(),
+        &plants,
+        &[],
+        &[],
+    )
+    .unwrap_err();
     assert!(err.contains("not_a_dir"), "{err}");
 }
 
@@ -303,7 +333,10 @@ fn study_config_round_trips_through_toml_and_json() {
     let cfg: StudyConfig = toml::from_str("fault_time = 4.0\nseed = 5\n").unwrap();
     assert_eq!(cfg.fault_time, 4.0);
     assert_eq!(cfg.seed, Some(5));
-    assert_eq!(cfg.stop_time, 10.0, "missing fields take the paper's values");
+    assert_eq!(
+        cfg.stop_time, 10.0,
+        "missing fields take the paper's values"
+    );
     let err = toml::from_str::<StudyConfig>("fault_tme = 4.0\n").unwrap_err();
     assert!(err.to_string().contains("fault_tme"), "{err}");
     let back: StudyConfig = serde_json::from_str(&serde_json::to_string(&cfg).unwrap()).unwrap();

@@ -46,12 +46,24 @@ fn on_step_nanoseconds() {
         assert!(r.complete);
         per_step.push(elapsed.as_secs_f64() * 1e9 / (steps + 1) as f64);
     }
+    // The same loop feeding the values to black_box only: the harness's own share.
+    let mut baseline = Vec::new();
+    for _ in 0..7 {
+        let start = Instant::now();
+        for i in 0..=steps {
+            let t = i as f64 * h;
+            black_box((black_box(t), black_box(ys[i]), black_box(us[i]), black_box(t >= 5.0012)));
+        }
+        baseline.push(start.elapsed().as_secs_f64() * 1e9 / (steps + 1) as f64);
+    }
     per_step.sort_by(f64::total_cmp);
+    baseline.sort_by(f64::total_cmp);
     let median = per_step[per_step.len() / 2];
     println!(
-        "RunAccumulator::on_step: median {median:.2} ns, min {:.2} ns per call over 7 runs of {} calls (checksum {checksum:.3})",
+        "RunAccumulator::on_step: median {median:.2} ns, min {:.2} ns per call over 7 runs of {} calls; the bare loop takes {:.2} ns (checksum {checksum:.3})",
         per_step[0],
-        steps + 1
+        steps + 1,
+        baseline[baseline.len() / 2]
     );
     if !cfg!(debug_assertions) {
         assert!(

@@ -91,6 +91,17 @@ impl ModelDescription {
         read::read(xml)
     }
 
+    /// [`ModelDescription::from_xml`] for the bytes of a file, decoded as its XML
+    /// declaration says: UTF-8 (the default), US-ASCII or ISO-8859-1.
+    pub fn from_xml_bytes(xml: &[u8]) -> Result<Self, Error> {
+        Self::from_xml(&read::decode(xml)?)
+    }
+
+    /// [`ModelDescription::from_xml_unchecked`] for the bytes of a file.
+    pub fn from_xml_bytes_unchecked(xml: &[u8]) -> Result<Self, Error> {
+        Self::from_xml_unchecked(&read::decode(xml)?)
+    }
+
     /// Writes the description as UTF-8 XML, indented, in the schema's element order.
     /// Empty lists are left out rather than written as empty elements, and an empty
     /// dependency list is written as `dependencies=""`. It does not check the
@@ -110,8 +121,8 @@ impl ModelDescription {
     /// [`ModelDescription::validate`] plus the remaining rules fmpy's `validate_fmu`
     /// applies (the exact set of initial unknowns, no `start` where `initial` is
     /// calculated, no continuous non-Real variables, no `initial` on inputs, all states
-    /// listed for Model Exchange). Some published descriptions break these; a
-    /// description this project writes must not.
+    /// listed for Model Exchange, names that follow the naming convention). Some
+    /// published descriptions break these; a description this project writes must not.
     pub fn validate_strict(&self) -> Result<(), Error> {
         first(self.problems(Strictness::Strict))
     }

@@ -1,8 +1,10 @@
 //! Reading: quick-xml events into a small element tree (positions kept), then the tree
 //! into [`ModelDescription`].
 
+use std::borrow::Cow;
 use std::str::FromStr;
 
+use quick_xml::events::attributes::AttrError;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::{Reader, XmlVersion};
 
@@ -101,11 +103,11 @@ fn node_from(start: &BytesStart<'_>, pos: usize, p: &Positions<'_>) -> Result<No
         let attr = attr.map_err(|e| {
             // Attribute error offsets are relative to the byte after '<'.
             let rel = match &e {
-                quick_xml::events::attributes::AttrError::ExpectedEq(r)
-                | quick_xml::events::attributes::AttrError::ExpectedValue(r)
-                | quick_xml::events::attributes::AttrError::UnquotedValue(r)
-                | quick_xml::events::attributes::AttrError::ExpectedQuote(r, _)
-                | quick_xml::events::attributes::AttrError::Duplicated(r, _) => *r,
+                AttrError::ExpectedEq(r)
+                | AttrError::ExpectedValue(r)
+                | AttrError::UnquotedValue(r)
+                | AttrError::ExpectedQuote(r, _)
+                | AttrError::Duplicated(r, _) => *r,
             };
             p.xml_error(pos + 1 + rel, format!("in element <{name}>: {e}"))
         })?;
@@ -175,7 +177,8 @@ fn parse_tree(src: &str, p: &Positions<'_>) -> Result<Node, Error> {
                 }
             }
             Event::Text(text) if stack.is_empty() && !text.xml10_content().trim().is_empty() => {
-                let lead = src[pos..].len() - src[pos..].trim_start().len();
+                let rest = src.get(pos..).unwrap_or_default();
+                let lead = rest.len() - rest.trim_start().len();
                 return Err(p.xml_error(pos + lead, "text outside the root element"));
             }
             Event::Eof => {
@@ -194,6 +197,66 @@ fn parse_tree(src: &str, p: &Positions<'_>) -> Result<Node, Error> {
             _ => {}
         }
     }
+}
+
+/// Decodes a file's bytes by its XML declaration: UTF-8 (the default, with or without a
+/// byte order mark), US-ASCII or ISO-8859-1.
+pub(crate) fn decode(bytes: &[u8]) -> Result<Cow<'_, str>, Error> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    if bytes.starts_with(b"\xFE\xFF") || bytes.starts_with(b"\xFF\xFE") {
+        return Err(Error::Xml {
+            line: 1,
+            column: 1,
+            message: "the file is UTF-16, which is not supported: use UTF-8".into(),
+        });
+    }
+    let declared = declared_encoding(bytes).map(|e| e.to_ascii_lowercase());
+    match declared.as_deref() {
+        None | Some("utf-8" | "utf8" | "us-ascii" | "ascii") => match std::str::from_utf8(bytes) {
+            Ok(text) => Ok(Cow::Borrowed(text)),
+            Err(e) => {
+                let valid = &bytes[..e.valid_up_to()];
+                // The valid prefix is UTF-8 by construction.
+                let prefix = String::from_utf8_lossy(valid);
+                let (line, column) = Positions { src: &prefix }.line_col(prefix.len());
+                Err(Error::Xml {
+                    line,
+                    column,
+                    message: format!(
+                        "invalid UTF-8 at byte {} (the declared or default encoding is UTF-8)",
+                        e.valid_up_to()
+                    ),
+                })
+            }
+        },
+        Some("iso-8859-1" | "iso8859-1" | "iso_8859-1" | "latin1" | "latin-1" | "l1") => {
+            Ok(Cow::Owned(bytes.iter().map(|&b| char::from(b)).collect()))
+        }
+        Some(other) => Err(Error::Xml {
+            line: 1,
+            column: 1,
+            message: format!(
+                "encoding \"{other}\" is not supported (supported: UTF-8, US-ASCII, ISO-8859-1)"
+            ),
+        }),
+    }
+}
+
+/// The `encoding` pseudo-attribute of a leading `<?xml ...?>` declaration.
+fn declared_encoding(bytes: &[u8]) -> Option<String> {
+    let rest = bytes.strip_prefix(b"<?xml")?;
+    let end = rest.windows(2).position(|w| w == b"?>")?;
+    let decl = String::from_utf8_lossy(&rest[..end]).into_owned();
+    let at = decl.find("encoding")?;
+    let after = decl[at + "encoding".len()..]
+        .trim_start()
+        .strip_prefix('=')?
+        .trim_start();
+    let quote = after.chars().next().filter(|c| *c == '"' || *c == '\'')?;
+    let value = &after[1..];
+    value
+        .find(quote)
+        .map(|close| value[..close].trim().to_owned())
 }
 
 /// Reads a whole description.
@@ -247,7 +310,13 @@ impl Mapper<'_> {
     }
 
     /// An error about one attribute, located at the attribute.
-    fn attr_err(&self, element: &str, node: &Node, key: &str, message: impl std::fmt::Display) -> Error {
+    fn attr_err(
+        &self,
+        element: &str,
+        node: &Node,
+        key: &str,
+        message: impl std::fmt::Display,
+    ) -> Error {
         let pos = node
             .attrs
             .iter()
@@ -304,7 +373,9 @@ impl Mapper<'_> {
     }
 
     fn i32(&self, element: &str, node: &Node, key: &str) -> Result<Option<i32>, Error> {
-        self.parsed(element, node, key, "a 32-bit integer", |s| s.trim().parse().ok())
+        self.parsed(element, node, key, "a 32-bit integer", |s| {
+            s.trim().parse().ok()
+        })
     }
 
     fn u32(&self, element: &str, node: &Node, key: &str) -> Result<Option<u32>, Error> {
@@ -431,17 +502,17 @@ impl Mapper<'_> {
             None => None,
         };
 
-        let vars_node = self.single(root, "ModelVariables")?.ok_or_else(|| {
-            self.err(el, root, "missing required element <ModelVariables>")
-        })?;
+        let vars_node = self
+            .single(root, "ModelVariables")?
+            .ok_or_else(|| self.err(el, root, "missing required element <ModelVariables>"))?;
         let mut model_variables = Vec::new();
         for (i, n) in self.children(vars_node, "ScalarVariable").enumerate() {
             model_variables.push(self.scalar_variable(n, i + 1)?);
         }
 
-        let structure_node = self.single(root, "ModelStructure")?.ok_or_else(|| {
-            self.err(el, root, "missing required element <ModelStructure>")
-        })?;
+        let structure_node = self
+            .single(root, "ModelStructure")?
+            .ok_or_else(|| self.err(el, root, "missing required element <ModelStructure>"))?;
         let model_structure = self.model_structure(structure_node)?;
 
         Ok(ModelDescription {
@@ -517,9 +588,7 @@ impl Mapper<'_> {
                 "canHandleVariableCommunicationStepSize",
             )?,
             can_interpolate_inputs: self.flag(e, n, "canInterpolateInputs")?,
-            max_output_derivative_order: self
-                .u32(e, n, "maxOutputDerivativeOrder")?
-                .unwrap_or(0),
+            max_output_derivative_order: self.u32(e, n, "maxOutputDerivativeOrder")?.unwrap_or(0),
             can_run_asynchronuously: self.flag(e, n, "canRunAsynchronuously")?,
             can_be_instantiated_only_once_per_process: self.flag(
                 e,
@@ -545,9 +614,8 @@ impl Mapper<'_> {
         let base_unit = match self.single(n, "BaseUnit")? {
             Some(b) => {
                 let be = format!("{e}/BaseUnit");
-                let exp = |key: &str| -> Result<i32, Error> {
-                    Ok(self.i32(&be, b, key)?.unwrap_or(0))
-                };
+                let exp =
+                    |key: &str| -> Result<i32, Error> { Ok(self.i32(&be, b, key)?.unwrap_or(0)) };
                 Some(BaseUnit {
                     kg: exp("kg")?,
                     m: exp("m")?,
@@ -582,7 +650,10 @@ impl Mapper<'_> {
     /// The one type element (`Real`, `Integer`, ...) of a SimpleType or ScalarVariable.
     fn type_element<'n>(&self, element: &str, n: &'n Node) -> Result<&'n Node, Error> {
         const TYPES: [&str; 5] = ["Real", "Integer", "Boolean", "String", "Enumeration"];
-        let mut found = n.children.iter().filter(|c| TYPES.contains(&c.name.as_str()));
+        let mut found = n
+            .children
+            .iter()
+            .filter(|c| TYPES.contains(&c.name.as_str()));
         let first = found.next().ok_or_else(|| {
             self.err(
                 element,
@@ -633,11 +704,9 @@ impl Mapper<'_> {
                     let ie = format!("{te}/Item[{}]", i + 1);
                     items.push(EnumerationItem {
                         name: self.required(&ie, item, "name")?.to_owned(),
-                        value: self
-                            .i32(&ie, item, "value")?
-                            .ok_or_else(|| {
-                                self.err(&ie, item, "missing required attribute \"value\"")
-                            })?,
+                        value: self.i32(&ie, item, "value")?.ok_or_else(|| {
+                            self.err(&ie, item, "missing required attribute \"value\"")
+                        })?,
                         description: self.string(item, "description"),
                     });
                 }

@@ -16,8 +16,9 @@ pub enum Strictness {
     Standard,
     /// Also the rules that fmpy's `validate_fmu` adds: no `start` with
     /// `initial="calculated"`, no continuous non-Real variables, no `initial` on inputs,
-    /// the exact ordered set of `InitialUnknowns`, and every state derivative listed in
-    /// `Derivatives` when Model Exchange is offered.
+    /// the exact ordered set of `InitialUnknowns`, every state derivative listed in
+    /// `Derivatives` when Model Exchange is offered, and variable names that follow
+    /// `variableNamingConvention`.
     Strict,
 }
 
@@ -92,7 +93,9 @@ fn allowed_initials(c: Causality, v: Variability, strict: bool) -> &'static [Ini
         (V::Fixed | V::Tunable, C::Parameter) => &[I::Exact],
         (V::Fixed | V::Tunable, C::CalculatedParameter | C::Local) => &[I::Calculated, I::Approx],
         (V::Discrete | V::Continuous, C::Input) if !strict => &[I::Exact],
-        (V::Discrete | V::Continuous, C::Output | C::Local) => &[I::Calculated, I::Exact, I::Approx],
+        (V::Discrete | V::Continuous, C::Output | C::Local) => {
+            &[I::Calculated, I::Exact, I::Approx]
+        }
         _ => &[],
     }
 }
@@ -101,7 +104,10 @@ fn names(list: &[Initial]) -> String {
     if list.is_empty() {
         "none".to_owned()
     } else {
-        list.iter().map(|i| i.as_str()).collect::<Vec<_>>().join(", ")
+        list.iter()
+            .map(|i| i.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 }
 
@@ -129,6 +135,128 @@ fn start_of(v: &ScalarVariable) -> Option<(Start<'_>, String)> {
             .as_deref()
             .map(|t| (Start::String(t), format!("\"{t}\""))),
     }
+}
+
+/// Why a variable name breaks its naming convention (FMI 2.0, section 2.2.9), if it does.
+fn name_problem(name: &str, convention: Option<&str>) -> Option<String> {
+    if convention == Some("structured") {
+        if structured_name(name) {
+            None
+        } else {
+            Some(format!(
+                "\"{name}\" is not a legal name for variableNamingConvention=\"structured\""
+            ))
+        }
+    } else {
+        name.chars()
+            .find(|c| matches!(c, '\r' | '\n' | '\t'))
+            .map(|c| {
+                format!(
+                    "the name contains the character U+{:04X}, which a flat name must not",
+                    u32::from(c)
+                )
+            })
+    }
+}
+
+/// The grammar of structured names:
+/// `name = identifier | "der(" identifier ["," unsignedInteger] ")"`,
+/// `identifier = bname [arrayIndices] {"." bname [arrayIndices]}`,
+/// `bname = nondigit {digit | nondigit} | Q-name`.
+fn structured_name(name: &str) -> bool {
+    let s = name.as_bytes();
+    let mut i = 0;
+    if let Some(rest) = name.strip_prefix("der(") {
+        i = name.len() - rest.len();
+        if !identifier(s, &mut i) {
+            return false;
+        }
+        if s.get(i) == Some(&b',') {
+            i += 1;
+            if !unsigned(s, &mut i) {
+                return false;
+            }
+        }
+        return s.get(i) == Some(&b')') && i + 1 == s.len();
+    }
+    identifier(s, &mut i) && i == s.len()
+}
+
+fn identifier(s: &[u8], i: &mut usize) -> bool {
+    loop {
+        if !bname(s, i) {
+            return false;
+        }
+        if s.get(*i) == Some(&b'[') {
+            *i += 1;
+            loop {
+                if !unsigned(s, i) {
+                    return false;
+                }
+                match s.get(*i) {
+                    Some(b',') => *i += 1,
+                    Some(b']') => {
+                        *i += 1;
+                        break;
+                    }
+                    _ => return false,
+                }
+            }
+        }
+        if s.get(*i) == Some(&b'.') {
+            *i += 1;
+        } else {
+            return true;
+        }
+    }
+}
+
+fn bname(s: &[u8], i: &mut usize) -> bool {
+    let nondigit = |b: u8| b == b'_' || b.is_ascii_alphabetic();
+    match s.get(*i) {
+        Some(&b) if nondigit(b) => {
+            *i += 1;
+            while s
+                .get(*i)
+                .is_some_and(|&b| nondigit(b) || b.is_ascii_digit())
+            {
+                *i += 1;
+            }
+            true
+        }
+        Some(b'\'') => {
+            *i += 1;
+            let start = *i;
+            loop {
+                match s.get(*i) {
+                    Some(b'\'') => {
+                        *i += 1;
+                        return *i - 1 > start;
+                    }
+                    Some(b'\\') => match s.get(*i + 1) {
+                        Some(
+                            b'\'' | b'"' | b'?' | b'\\' | b'a' | b'b' | b'f' | b'n' | b'r' | b't'
+                            | b'v',
+                        ) => *i += 2,
+                        _ => return false,
+                    },
+                    Some(&b) if (b.is_ascii_graphic() && b != b'"' && b != b'`') || b == b' ' => {
+                        *i += 1
+                    }
+                    _ => return false,
+                }
+            }
+        }
+        _ => false,
+    }
+}
+
+fn unsigned(s: &[u8], i: &mut usize) -> bool {
+    let start = *i;
+    while s.get(*i).is_some_and(u8::is_ascii_digit) {
+        *i += 1;
+    }
+    *i > start
 }
 
 impl Checker<'_> {
@@ -187,7 +315,10 @@ impl Checker<'_> {
             }
             for (i, f) in files.iter().enumerate() {
                 if f.trim().is_empty() {
-                    self.push(format!("{element}/SourceFiles/File[{}]", i + 1), "name is empty");
+                    self.push(
+                        format!("{element}/SourceFiles/File[{}]", i + 1),
+                        "name is empty",
+                    );
                 }
             }
         };
@@ -263,7 +394,10 @@ impl Checker<'_> {
         let defined = unit.and_then(|u| md.unit(u));
         if let Some(u) = unit {
             if defined.is_none() {
-                self.push(element, format!("unit \"{u}\" is not defined in UnitDefinitions"));
+                self.push(
+                    element,
+                    format!("unit \"{u}\" is not defined in UnitDefinitions"),
+                );
             }
         }
         if let Some(d) = display_unit {
@@ -322,7 +456,11 @@ impl Checker<'_> {
                         if lo > hi {
                             self.push(
                                 &el,
-                                format!("min ({}) is greater than max ({})", format_f64(*lo), format_f64(*hi)),
+                                format!(
+                                    "min ({}) is greater than max ({})",
+                                    format_f64(*lo),
+                                    format_f64(*hi)
+                                ),
                             );
                         }
                     }
@@ -353,7 +491,10 @@ impl Checker<'_> {
                         if !values.insert(it.value) {
                             self.push(
                                 format!("{el}/Item \"{}\"", it.name),
-                                format!("value {} is used by another item of this enumeration", it.value),
+                                format!(
+                                    "value {} is used by another item of this enumeration",
+                                    it.value
+                                ),
                             );
                         }
                     }
@@ -376,7 +517,10 @@ impl Checker<'_> {
         }
         for (i, c) in md.log_categories.iter().enumerate() {
             if c.name.is_empty() {
-                self.push(format!("LogCategories/Category[{}]", i + 1), "name is empty");
+                self.push(
+                    format!("LogCategories/Category[{}]", i + 1),
+                    "name is empty",
+                );
             }
         }
     }
@@ -394,7 +538,10 @@ impl Checker<'_> {
         ] {
             if let Some(x) = value {
                 if !x.is_finite() {
-                    self.push(el, format!("{name} is {}, expected a finite number", format_f64(x)));
+                    self.push(
+                        el,
+                        format!("{name} is {}, expected a finite number", format_f64(x)),
+                    );
                 }
             }
         }
@@ -413,7 +560,10 @@ impl Checker<'_> {
         for (name, value) in [("tolerance", d.tolerance), ("stepSize", d.step_size)] {
             if let Some(x) = value {
                 if x <= 0.0 {
-                    self.push(el, format!("{name} is {}, expected a positive number", format_f64(x)));
+                    self.push(
+                        el,
+                        format!("{name} is {}, expected a positive number", format_f64(x)),
+                    );
                 }
             }
         }
@@ -466,6 +616,10 @@ impl Checker<'_> {
         };
         if v.name.is_empty() {
             self.push(&el, "name is empty");
+        } else if self.strict {
+            if let Some(problem) = name_problem(&v.name, md.variable_naming_convention.as_deref()) {
+                self.push(&el, problem);
+            }
         }
 
         // Causality, variability, initial (FMI 2.0, section 2.2.7).
@@ -507,7 +661,10 @@ impl Checker<'_> {
         if v.causality == Causality::Independent && !matches!(v.kind, VariableKind::Real(_)) {
             self.push(
                 &el,
-                format!("the independent variable must be Real, not {}", v.kind.type_name()),
+                format!(
+                    "the independent variable must be Real, not {}",
+                    v.kind.type_name()
+                ),
             );
         }
 
@@ -515,21 +672,33 @@ impl Checker<'_> {
         let initial = v.effective_initial();
         if !v.has_start() {
             if v.causality == Causality::Input {
-                self.push(&el, "has no start value, which causality=\"input\" requires");
+                self.push(
+                    &el,
+                    "has no start value, which causality=\"input\" requires",
+                );
             } else if let Some(init @ (Initial::Exact | Initial::Approx)) = initial {
                 if legal {
-                    self.push(&el, format!("has no start value, which initial=\"{init}\" requires"));
+                    self.push(
+                        &el,
+                        format!("has no start value, which initial=\"{init}\" requires"),
+                    );
                 }
             }
         } else if v.causality == Causality::Independent {
-            self.push(&el, "has causality=\"independent\" and must not have a start value");
+            self.push(
+                &el,
+                "has causality=\"independent\" and must not have a start value",
+            );
         } else if self.strict && initial == Some(Initial::Calculated) {
             let how = if v.initial.is_some() {
                 "initial=\"calculated\""
             } else {
                 "initial=\"calculated\" (the default for this causality and variability)"
             };
-            self.push(&el, format!("has a start value, which {how} does not allow"));
+            self.push(
+                &el,
+                format!("has a start value, which {how} does not allow"),
+            );
         }
 
         // Declared type.
@@ -580,7 +749,10 @@ impl Checker<'_> {
                 let f = format_f64;
                 if let (Some(lo), Some(hi)) = (min, max) {
                     if lo > hi {
-                        self.push(&el, format!("min ({}) is greater than max ({})", f(lo), f(hi)));
+                        self.push(
+                            &el,
+                            format!("min ({}) is greater than max ({})", f(lo), f(hi)),
+                        );
                     }
                 }
                 if let Some(s) = r.start {
@@ -634,7 +806,10 @@ impl Checker<'_> {
                     if !items.is_empty() && !items.iter().any(|it| it.value == s) {
                         self.push(
                             &el,
-                            format!("start {s} is not the value of any item of enumeration \"{}\"", t.name),
+                            format!(
+                                "start {s} is not the value of any item of enumeration \"{}\"",
+                                t.name
+                            ),
                         );
                     }
                 }
@@ -653,7 +828,10 @@ impl Checker<'_> {
             if min.is_some_and(|lo| s < lo) || max.is_some_and(|hi| s > hi) {
                 let lo = min.map_or("-INF".to_owned(), |x| x.to_string());
                 let hi = max.map_or("INF".to_owned(), |x| x.to_string());
-                self.push(el, format!("start {s} is outside [min, max] = [{lo}, {hi}]"));
+                self.push(
+                    el,
+                    format!("start {s} is outside [min, max] = [{lo}, {hi}]"),
+                );
             }
         }
     }
@@ -816,8 +994,12 @@ impl Checker<'_> {
         }
 
         // The exact set of initial unknowns (FMI 2.0, section 2.2.8).
-        let calculated_or_approx =
-            |v: &ScalarVariable| matches!(v.effective_initial(), Some(Initial::Approx | Initial::Calculated));
+        let calculated_or_approx = |v: &ScalarVariable| {
+            matches!(
+                v.effective_initial(),
+                Some(Initial::Approx | Initial::Calculated)
+            )
+        };
         let mut expected: Vec<u32> = Vec::new();
         for (i, v) in md.model_variables.iter().enumerate() {
             let index = u32::try_from(i + 1).unwrap_or(u32::MAX);

@@ -94,7 +94,12 @@ impl El {
     }
 
     /// A number written only when it differs from the XML default.
-    fn non_default<T: PartialEq + ToString>(self, key: &str, value: T, default: T) -> Result<Self, Error> {
+    fn non_default<T: PartialEq + ToString>(
+        self,
+        key: &str,
+        value: T,
+        default: T,
+    ) -> Result<Self, Error> {
         if value == default {
             Ok(self)
         } else {
@@ -170,7 +175,10 @@ pub(crate) fn write(md: &ModelDescription) -> Result<String, Error> {
         .opt("copyright", md.copyright.as_deref())?
         .opt("license", md.license.as_deref())?
         .opt("generationTool", md.generation_tool.as_deref())?
-        .opt("generationDateAndTime", md.generation_date_and_time.as_deref())?
+        .opt(
+            "generationDateAndTime",
+            md.generation_date_and_time.as_deref(),
+        )?
         .opt(
             "variableNamingConvention",
             md.variable_naming_convention.as_deref(),
@@ -233,7 +241,8 @@ pub(crate) fn write(md: &ModelDescription) -> Result<String, Error> {
     )?;
 
     let ms = &md.model_structure;
-    let any = !(ms.outputs.is_empty() && ms.derivatives.is_empty() && ms.initial_unknowns.is_empty());
+    let any =
+        !(ms.outputs.is_empty() && ms.derivatives.is_empty() && ms.initial_unknowns.is_empty());
     out.element(El::new("ModelStructure", "ModelStructure"), any, |out| {
         // An empty list element is invalid against the schema: leave it out.
         for (name, list) in [
@@ -257,7 +266,10 @@ pub(crate) fn write(md: &ModelDescription) -> Result<String, Error> {
     let mut bytes = out.w.into_inner();
     bytes.push(b'\n');
     String::from_utf8(bytes).map_err(|e| {
-        Error::invalid("fmiModelDescription", format!("written XML is not UTF-8: {e}"))
+        Error::invalid(
+            "fmiModelDescription",
+            format!("written XML is not UTF-8: {e}"),
+        )
     })
 }
 
@@ -308,7 +320,11 @@ fn write_co_simulation(out: &mut Out, cs: &CoSimulation) -> Result<(), Error> {
             cs.can_handle_variable_communication_step_size,
         )?
         .flag("canInterpolateInputs", cs.can_interpolate_inputs)?
-        .non_default("maxOutputDerivativeOrder", cs.max_output_derivative_order, 0)?
+        .non_default(
+            "maxOutputDerivativeOrder",
+            cs.max_output_derivative_order,
+            0,
+        )?
         .flag("canRunAsynchronuously", cs.can_run_asynchronuously)?
         .flag(
             "canBeInstantiatedOnlyOncePerProcess",

@@ -1,6 +1,9 @@
 //! Writing and reading back: nothing is lost, and what is written is what the schema
 //! and fmpy accept (no empty list elements, `dependencies=""` for an empty list).
 
+// A test crate: its helpers fail the test by panicking.
+#![allow(clippy::panic)]
+
 use model_description::*;
 
 mod common;
@@ -34,9 +37,11 @@ fn minimal_description_round_trips() {
 #[test]
 fn third_party_descriptions_round_trip() {
     for name in FIXTURES {
-        let md = ModelDescription::from_xml(&fixture(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let md =
+            ModelDescription::from_xml(&fixture(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         let xml = md.to_xml().unwrap_or_else(|e| panic!("{name}: {e}"));
-        let back = ModelDescription::from_xml(&xml).unwrap_or_else(|e| panic!("{name}: {e}\n{xml}"));
+        let back =
+            ModelDescription::from_xml(&xml).unwrap_or_else(|e| panic!("{name}: {e}\n{xml}"));
         assert_eq!(back, md, "{name}");
         assert_eq!(back.to_xml().as_deref(), Ok(xml.as_str()), "{name}");
     }
@@ -50,7 +55,9 @@ fn empty_dependencies_are_written_as_empty_attribute() {
         "{xml}"
     );
     assert!(
-        xml.contains(r#"<Unknown index="8" dependencies="4 6" dependenciesKind="discrete dependent"/>"#),
+        xml.contains(
+            r#"<Unknown index="8" dependencies="4 6" dependenciesKind="discrete dependent"/>"#
+        ),
         "{xml}"
     );
     // No dependency information: neither attribute.
@@ -86,7 +93,12 @@ fn no_empty_list_elements_are_written() {
 #[test]
 fn elements_are_written_in_schema_order() {
     let xml = everything().to_xml().unwrap_or_else(|e| panic!("{e}"));
-    assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\""), "{xml}");
+    assert!(
+        xml.starts_with(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fmiModelDescription fmiVersion=\"2.0\""
+        ),
+        "{xml}"
+    );
     let order = [
         "<ModelExchange",
         "<CoSimulation",
@@ -103,11 +115,20 @@ fn elements_are_written_in_schema_order() {
     ];
     let positions: Vec<usize> = order
         .iter()
-        .map(|tag| xml.find(tag).unwrap_or_else(|| panic!("{tag} missing:\n{xml}")))
+        .map(|tag| {
+            xml.find(tag)
+                .unwrap_or_else(|| panic!("{tag} missing:\n{xml}"))
+        })
         .collect();
-    assert!(positions.windows(2).all(|w| w[0] < w[1]), "{positions:?}\n{xml}");
+    assert!(
+        positions.windows(2).all(|w| w[0] < w[1]),
+        "{positions:?}\n{xml}"
+    );
     // Indented: each ScalarVariable on its own line, two spaces per level.
-    assert!(xml.contains("\n  <ModelVariables>\n    <ScalarVariable name=\"time\""), "{xml}");
+    assert!(
+        xml.contains("\n  <ModelVariables>\n    <ScalarVariable name=\"time\""),
+        "{xml}"
+    );
 }
 
 #[test]
@@ -133,7 +154,9 @@ fn numbers_are_written_so_they_read_back_exactly() {
         let xml = md.to_xml().unwrap_or_else(|e| panic!("{e}"));
         let back = ModelDescription::from_xml(&xml).unwrap_or_else(|e| panic!("{x}: {e}"));
         match &back.model_variables[0].kind {
-            VariableKind::Real(r) => assert_eq!(r.start.map(f64::to_bits), Some(x.to_bits()), "{x}"),
+            VariableKind::Real(r) => {
+                assert_eq!(r.start.map(f64::to_bits), Some(x.to_bits()), "{x}")
+            }
             other => panic!("{other:?}"),
         }
     }
@@ -142,7 +165,9 @@ fn numbers_are_written_so_they_read_back_exactly() {
     let xml = md.to_xml().unwrap_or_else(|e| panic!("{e}"));
     assert!(xml.contains(r#"start="NaN""#), "{xml}");
     let back = ModelDescription::from_xml(&xml).unwrap_or_else(|e| panic!("{e}"));
-    assert!(matches!(&back.model_variables[0].kind, VariableKind::Real(r) if r.start.is_some_and(f64::is_nan)));
+    assert!(
+        matches!(&back.model_variables[0].kind, VariableKind::Real(r) if r.start.is_some_and(f64::is_nan))
+    );
 
     // The XML spellings of a few values.
     for (x, text) in [
@@ -167,7 +192,10 @@ fn characters_xml_cannot_carry_are_rejected_when_writing() {
     match md.to_xml() {
         Err(Error::Invalid { element, message }) => {
             assert_eq!(element, "ScalarVariable \"y\"");
-            assert!(message.contains("\"description\"") && message.contains("U+0007"), "{message}");
+            assert!(
+                message.contains("\"description\"") && message.contains("U+0007"),
+                "{message}"
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -177,7 +205,10 @@ fn characters_xml_cannot_carry_are_rejected_when_writing() {
 fn json_round_trip() {
     let md = everything();
     let json = serde_json::to_string_pretty(&md).unwrap_or_else(|e| panic!("{e}"));
-    assert!(json.contains("\"causality\": \"calculatedParameter\""), "{json}");
+    assert!(
+        json.contains("\"causality\": \"calculatedParameter\""),
+        "{json}"
+    );
     let back: ModelDescription = serde_json::from_str(&json).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(back, md);
 }

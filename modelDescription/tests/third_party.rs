@@ -1,6 +1,9 @@
 //! Descriptions shaped like published ones (the Reference-FMUs set and tool exports):
 //! they must read, with every attribute in place, and pass the standard checks.
 
+// A test crate: its helpers fail the test by panicking.
+#![allow(clippy::panic)]
+
 use model_description::*;
 
 fn fixture(name: &str) -> String {
@@ -134,7 +137,10 @@ fn oscillator_with_two_states() {
     let md = read("oscillator.xml");
     assert_eq!(md.model_name, "Relaxation oscillator");
     assert_eq!(md.model_variables.len(), 5);
-    assert_eq!(real(md.variable("der(q)").expect("der(q)")).derivative, Some(3));
+    assert_eq!(
+        real(md.variable("der(q)").expect("der(q)")).derivative,
+        Some(3)
+    );
     assert_eq!(md.model_structure.derivatives.len(), 2);
     assert_eq!(
         md.model_structure.initial_unknowns[1].dependencies,
@@ -174,7 +180,11 @@ fn file_reader_output_with_start_and_default_initial() {
     let strict = strict_messages(&md);
     assert_eq!(strict.len(), 2, "{strict:?}");
     assert!(strict[0].contains("has a start value"), "{}", strict[0]);
-    assert!(strict[1].contains("expected {1 \"value\"} but found {}"), "{}", strict[1]);
+    assert!(
+        strict[1].contains("expected {1 \"value\"} but found {}"),
+        "{}",
+        strict[1]
+    );
 }
 
 #[test]
@@ -217,12 +227,27 @@ fn passthrough_with_all_types_and_enumerations() {
         Some(&SimpleTypeKind::String)
     );
 
-    let kinds: Vec<&str> = md.model_variables.iter().map(|v| v.kind.type_name()).collect();
+    let kinds: Vec<&str> = md
+        .model_variables
+        .iter()
+        .map(|v| v.kind.type_name())
+        .collect();
     assert_eq!(
         kinds,
         [
-            "Real", "Real", "Real", "Real", "Real", "Real", "Integer", "Integer", "Boolean",
-            "Boolean", "String", "Enumeration", "Enumeration"
+            "Real",
+            "Real",
+            "Real",
+            "Real",
+            "Real",
+            "Real",
+            "Integer",
+            "Integer",
+            "Boolean",
+            "Boolean",
+            "String",
+            "Enumeration",
+            "Enumeration"
         ]
     );
     let input = md.variable("continuous_real_in").expect("input");
@@ -326,15 +351,21 @@ fn tool_export_with_vendor_annotations_and_extra_attributes() {
         })
     );
     assert_eq!(power.display_units[0].factor, 0.001);
-    assert_eq!(md.unit("1").map(|u| (&u.base_unit, u.display_units.len())), Some((&None, 0)));
     assert_eq!(
-        md.unit("rad/s").and_then(|u| u.base_unit.as_ref()).map(|b| (b.s, b.rad)),
+        md.unit("1").map(|u| (&u.base_unit, u.display_units.len())),
+        Some((&None, 0))
+    );
+    assert_eq!(
+        md.unit("rad/s")
+            .and_then(|u| u.base_unit.as_ref())
+            .map(|b| (b.s, b.rad)),
         Some((-1, 1))
     );
 
     assert_eq!(md.type_definitions.len(), 5);
     assert_eq!(
-        md.simple_type("Modelica.SIunits.Temperature").map(|t| &t.kind),
+        md.simple_type("Modelica.SIunits.Temperature")
+            .map(|t| &t.kind),
         Some(&SimpleTypeKind::Real {
             quantity: Some("ThermodynamicTemperature".into()),
             unit: Some("K".into()),
@@ -347,7 +378,8 @@ fn tool_export_with_vendor_annotations_and_extra_attributes() {
         })
     );
     assert!(matches!(
-        md.simple_type("Modelica.SIunits.TemperatureDifference").map(|t| &t.kind),
+        md.simple_type("Modelica.SIunits.TemperatureDifference")
+            .map(|t| &t.kind),
         Some(SimpleTypeKind::Real {
             relative_quantity: Some(true),
             ..
@@ -372,11 +404,17 @@ fn tool_export_with_vendor_annotations_and_extra_attributes() {
     assert_eq!(on.variability, Variability::Discrete);
     let t = md.variable("T").expect("T");
     let tr = real(t);
-    assert_eq!((tr.start, tr.min, tr.max), (Some(293.15), Some(200.0), Some(500.0)));
+    assert_eq!(
+        (tr.start, tr.min, tr.max),
+        (Some(293.15), Some(200.0), Some(500.0))
+    );
     let alias = md.variable("T_C").expect("T_C");
     assert_eq!(alias.value_reference, t.value_reference);
     assert_eq!(real(alias).display_unit.as_deref(), Some("degC"));
-    assert_eq!(real(md.variable("P").expect("P")).display_unit.as_deref(), Some("kW"));
+    assert_eq!(
+        real(md.variable("P").expect("P")).display_unit.as_deref(),
+        Some("kW")
+    );
     assert_eq!(real(md.variable("C").expect("C")).start, Some(4.2e5));
     assert_eq!(
         md.variable("n").map(|v| &v.kind),
@@ -396,7 +434,10 @@ fn tool_export_with_vendor_annotations_and_extra_attributes() {
         md.model_structure.derivatives[0].dependencies_kind,
         Some(vec![DependencyKind::Dependent, DependencyKind::Constant])
     );
-    assert_eq!(md.model_structure.initial_unknowns[1].dependencies, Some(vec![]));
+    assert_eq!(
+        md.model_structure.initial_unknowns[1].dependencies,
+        Some(vec![])
+    );
     assert_eq!(md.validate_strict(), Ok(()));
 }
 
@@ -436,4 +477,67 @@ fn xsd_value_spellings_are_accepted() {
     assert_eq!(u.min, Some(f64::NEG_INFINITY));
     assert_eq!(md.model_structure.outputs[0].index, 1);
     assert_eq!(md.model_structure.outputs[0].dependencies, Some(vec![1]));
+}
+
+#[test]
+fn file_bytes_are_decoded_by_the_declared_encoding() {
+    // The Reference-FMUs declare ISO-8859-1; a byte 0xFC is then "ü".
+    let latin1: Vec<u8> = fixture("decay.xml")
+        .replace("the state", "Zustand f\u{fc}r x")
+        .chars()
+        .map(|c| u8::try_from(u32::from(c)).unwrap_or(b'?'))
+        .collect();
+    assert!(latin1.contains(&0xFC));
+    let md = ModelDescription::from_xml_bytes(&latin1).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        md.model_variables[0].description.as_deref(),
+        Some("Zustand f\u{fc}r x")
+    );
+
+    // UTF-8, with a byte order mark.
+    let mut utf8 = b"\xEF\xBB\xBF".to_vec();
+    utf8.extend_from_slice(
+        fixture("ball.xml")
+            .replace("Height above", "H\u{f6}he \u{fc}ber")
+            .as_bytes(),
+    );
+    let md = ModelDescription::from_xml_bytes(&utf8).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        md.model_variables[0].description.as_deref(),
+        Some("H\u{f6}he \u{fc}ber the plate")
+    );
+
+    // Latin-1 bytes in a file that declares UTF-8: located.
+    let mut bad = fixture("ball.xml").into_bytes();
+    let at = bad
+        .windows(12)
+        .position(|w| w == b"Height above")
+        .unwrap_or_else(|| panic!("fixture changed"));
+    bad[at] = 0xE4;
+    match ModelDescription::from_xml_bytes(&bad) {
+        Err(Error::Xml {
+            line,
+            column,
+            message,
+        }) => {
+            assert_eq!(line, 53);
+            assert!(message.contains("invalid UTF-8"), "{message}");
+            let text = fixture("ball.xml");
+            let line_text = text.lines().nth(52).unwrap_or_default();
+            assert_eq!(line_text.find("Height above").map(|c| c + 1), Some(column));
+        }
+        other => panic!("{other:?}"),
+    }
+    for (bytes, part) in [
+        (&b"\xFF\xFE<\0f\0"[..], "UTF-16"),
+        (
+            &b"<?xml version=\"1.0\" encoding=\"Shift_JIS\"?><a/>"[..],
+            "\"shift_jis\" is not supported",
+        ),
+    ] {
+        match ModelDescription::from_xml_bytes(bytes) {
+            Err(Error::Xml { message, .. }) => assert!(message.contains(part), "{message}"),
+            other => panic!("{other:?}"),
+        }
+    }
 }

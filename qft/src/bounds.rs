@@ -238,6 +238,12 @@ pub fn quadratic_forbidden(a: f64, b: f64, c: f64) -> [Option<(f64, f64)>; 2] {
 }
 
 /// A template prepared for bound computation at one frequency.
+///
+/// Speed: for every specification only the linear coefficient of the quadratic depends
+/// on the phase, so the product of its roots, and with it the geometric centre of each
+/// point's forbidden interval, is fixed per frequency. For robust stability and output
+/// disturbance the centres are ordered by `|P_i / P0|` alone; sorted once here, each
+/// phase's union is then a single stack sweep instead of a sort.
 #[derive(Clone, Debug)]
 pub struct Prepared {
     /// Frequency (rad/s).
@@ -246,11 +252,89 @@ pub struct Prepared {
     sin_d: Vec<f64>,
     rho: Vec<f64>,
     pabs: Vec<f64>,
+    /// Point indices by decreasing `rho` (increasing interval centre).
+    order: Vec<u32>,
     k_lo: f64,
     k_hi: f64,
     k_samples: Vec<f64>,
     p0: f64,
     kappa0: f64,
+}
+
+/// Collects forbidden intervals: those reaching 0 or infinity as a running bound,
+/// bounded ones either merged on a stack (when arriving by increasing centre) or
+/// buffered for a sort.
+struct Collector<'a> {
+    below: f64,
+    above: f64,
+    stack: Vec<(f64, f64)>,
+    buf: &'a mut Vec<(f64, f64)>,
+    sorted: bool,
+}
+
+impl<'a> Collector<'a> {
+    fn new(buf: &'a mut Vec<(f64, f64)>, sorted: bool) -> Self {
+        buf.clear();
+        Collector {
+            below: 0.0,
+            above: f64::INFINITY,
+            stack: Vec::new(),
+            buf,
+            sorted,
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, lo: f64, hi: f64) {
+        if lo <= 0.0 {
+            if hi > self.below {
+                self.below = hi;
+            }
+        } else if hi == f64::INFINITY {
+            if lo < self.above {
+                self.above = lo;
+            }
+        } else if self.sorted {
+            // Centres arrive in increasing order, so every stacked segment starts below
+            // this interval's end: the overlapping ones are a suffix of the stack.
+            let (mut lo, mut hi) = (lo, hi);
+            while let Some(&(tl, th)) = self.stack.last() {
+                if th < lo {
+                    break;
+                }
+                lo = lo.min(tl);
+                hi = hi.max(th);
+                self.stack.pop();
+            }
+            self.stack.push((lo, hi));
+        } else {
+            self.buf.push((lo, hi));
+        }
+    }
+
+    fn finish(self) -> MagSet {
+        let Collector {
+            below,
+            above,
+            mut stack,
+            buf,
+            sorted,
+        } = self;
+        if !sorted {
+            stack = MagSet::from_unsorted(buf).0;
+        }
+        if below > 0.0 {
+            stack.push((0.0, below));
+        }
+        if above < f64::INFINITY {
+            stack.push((above, f64::INFINITY));
+        }
+        if below > 0.0 || above < f64::INFINITY {
+            MagSet::from_unsorted(&mut stack)
+        } else {
+            MagSet(stack)
+        }
+    }
 }
 
 impl Prepared {
@@ -262,22 +346,25 @@ impl Prepared {
         let mut sin_d = Vec::with_capacity(n);
         let mut rho = Vec::with_capacity(n);
         let mut pabs = Vec::with_capacity(n);
-        let inv0 = 1.0 / t.nominal;
+        // P_i / P0 with the nominal's fault gain taken out: loop gains enter separately.
+        let inv0 = t.nominal_loop_gain / t.nominal;
         for &p in &t.points {
             let r = p * inv0;
-            let (m, d) = r.to_polar();
-            cos_d.push(d.cos());
-            sin_d.push(d.sin());
+            let m = r.norm();
+            cos_d.push(r.re / m);
+            sin_d.push(r.im / m);
             rho.push(m);
             pabs.push(p.norm());
         }
-        let kappa0 = t.nominal_loop_gain;
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        order.sort_unstable_by(|&a, &b| rho[b as usize].total_cmp(&rho[a as usize]));
         Prepared {
             w: t.w,
             cos_d,
             sin_d,
             rho,
             pabs,
+            order,
             k_lo: t.loop_gain.lo,
             k_hi: t.loop_gain.hi,
             k_samples: if loop_gain_samples.is_empty() {
@@ -286,7 +373,7 @@ impl Prepared {
                 loop_gain_samples.to_vec()
             },
             p0: t.nominal.norm(),
-            kappa0,
+            kappa0: t.nominal_loop_gain,
         }
     }
 
@@ -303,9 +390,65 @@ impl Prepared {
     /// Forbidden `|L0|` at loop phase `phi` (radians) for one specification with
     /// weight value `wt`. `buf` is scratch space.
     pub fn forbidden(&self, kind: SpecKind, wt: f64, phi: f64, buf: &mut Vec<(f64, f64)>) -> MagSet {
-        buf.clear();
-        self.push_forbidden(kind, wt, phi, buf);
-        MagSet::from_unsorted(buf)
+        let (sp, cp) = phi.sin_cos();
+        let w2 = wt * wt;
+        // Loop gains relative to the nominal one.
+        let klo = self.k_lo / self.kappa0;
+        let khi = self.k_hi / self.kappa0;
+        match kind {
+            SpecKind::RobustStability | SpecKind::OutputDisturbance => {
+                let mut col = Collector::new(buf, true);
+                // Quadratic in y = rho * kappa * m, identical for every point up to cos(psi).
+                let (a, c) = if kind == SpecKind::RobustStability {
+                    (w2 - 1.0, w2)
+                } else {
+                    (w2, w2 - 1.0)
+                };
+                for &i in &self.order {
+                    let i = i as usize;
+                    let cpsi = cp * self.cos_d[i] - sp * self.sin_d[i];
+                    let [f1, f2] = quadratic_forbidden(a, 2.0 * w2 * cpsi, c);
+                    let rho = self.rho[i];
+                    // union over kappa in [klo, khi] of F / (rho kappa)
+                    for (lo, hi) in [f1, f2].into_iter().flatten() {
+                        col.push(lo / (rho * khi), hi / (rho * klo));
+                    }
+                }
+                col.finish()
+            }
+            SpecKind::InputDisturbance => {
+                let mut col = Collector::new(buf, false);
+                for i in 0..self.rho.len() {
+                    let cpsi = cp * self.cos_d[i] - sp * self.sin_d[i];
+                    let (rho, pa) = (self.rho[i], self.pabs[i]);
+                    for &k in &self.k_samples {
+                        let kr = k / self.kappa0;
+                        let pk = k * pa;
+                        let [f1, f2] = quadratic_forbidden(w2, 2.0 * w2 * cpsi, w2 - pk * pk);
+                        for (lo, hi) in [f1, f2].into_iter().flatten() {
+                            col.push(lo / (rho * kr), hi / (rho * kr));
+                        }
+                    }
+                }
+                col.finish()
+            }
+            SpecKind::ControlEffort => {
+                let mut col = Collector::new(buf, false);
+                let ip2 = 1.0 / (self.p0 * self.p0);
+                for i in 0..self.rho.len() {
+                    let cpsi = cp * self.cos_d[i] - sp * self.sin_d[i];
+                    for &k in &self.k_samples {
+                        let y = self.rho[i] * k / self.kappa0;
+                        let [f1, f2] =
+                            quadratic_forbidden(w2 * y * y - ip2, 2.0 * w2 * y * cpsi, w2);
+                        for (lo, hi) in [f1, f2].into_iter().flatten() {
+                            col.push(lo, hi);
+                        }
+                    }
+                }
+                col.finish()
+            }
+        }
     }
 
     /// Forbidden `|L0|` at phase `phi` for several specifications at once (their union).
@@ -315,90 +458,14 @@ impl Prepared {
         phi: f64,
         buf: &mut Vec<(f64, f64)>,
     ) -> MagSet {
-        buf.clear();
-        for &(kind, wt) in specs {
-            self.push_forbidden(kind, wt, phi, buf);
-        }
-        MagSet::from_unsorted(buf)
-    }
-
-    fn push_forbidden(&self, kind: SpecKind, wt: f64, phi: f64, buf: &mut Vec<(f64, f64)>) {
-        let (sp, cp) = phi.sin_cos();
-        let w2 = wt * wt;
-        // Loop gains relative to the nominal one.
-        let klo = self.k_lo / self.kappa0;
-        let khi = self.k_hi / self.kappa0;
-        // Forbidden intervals with lo = 0 collapse into one running maximum, intervals
-        // with hi = inf into one running minimum; only bounded ones need sorting.
-        let mut below = 0.0f64;
-        let mut above = f64::INFINITY;
-        let mut push = |lo: f64, hi: f64, buf: &mut Vec<(f64, f64)>| {
-            if lo <= 0.0 {
-                below = below.max(hi);
-            } else if hi == f64::INFINITY {
-                above = above.min(lo);
+        specs.iter().fold(MagSet::empty(), |acc, &(kind, wt)| {
+            let f = self.forbidden(kind, wt, phi, buf);
+            if acc.is_empty() {
+                f
             } else {
-                buf.push((lo, hi));
+                acc.union(&f)
             }
-        };
-        match kind {
-            SpecKind::RobustStability | SpecKind::OutputDisturbance => {
-                // Quadratic in y = rho * kappa * m, identical for every point up to cos(psi).
-                let (a, c) = if kind == SpecKind::RobustStability {
-                    (w2 - 1.0, w2)
-                } else {
-                    (w2, w2 - 1.0)
-                };
-                for ((&cd, &sd), &rho) in self.cos_d.iter().zip(&self.sin_d).zip(&self.rho) {
-                    let cpsi = cp * cd - sp * sd;
-                    let b = 2.0 * w2 * cpsi;
-                    let [f1, f2] = quadratic_forbidden(a, b, c);
-                    // union over kappa in [klo, khi] of F / (rho kappa)
-                    for (lo, hi) in [f1, f2].into_iter().flatten() {
-                        push(lo / (rho * khi), hi / (rho * klo), buf);
-                    }
-                }
-            }
-            SpecKind::InputDisturbance => {
-                for (((&cd, &sd), &rho), &pa) in self
-                    .cos_d
-                    .iter()
-                    .zip(&self.sin_d)
-                    .zip(&self.rho)
-                    .zip(&self.pabs)
-                {
-                    let cpsi = cp * cd - sp * sd;
-                    for &k in &self.k_samples {
-                        let kr = k / self.kappa0;
-                        let pk = k * pa;
-                        let [f1, f2] = quadratic_forbidden(w2, 2.0 * w2 * cpsi, w2 - pk * pk);
-                        for (lo, hi) in [f1, f2].into_iter().flatten() {
-                            push(lo / (rho * kr), hi / (rho * kr), buf);
-                        }
-                    }
-                }
-            }
-            SpecKind::ControlEffort => {
-                let ip2 = 1.0 / (self.p0 * self.p0);
-                for ((&cd, &sd), &rho) in self.cos_d.iter().zip(&self.sin_d).zip(&self.rho) {
-                    let cpsi = cp * cd - sp * sd;
-                    for &k in &self.k_samples {
-                        let y = rho * k / self.kappa0;
-                        let [f1, f2] =
-                            quadratic_forbidden(w2 * y * y - ip2, 2.0 * w2 * y * cpsi, w2);
-                        for (lo, hi) in [f1, f2].into_iter().flatten() {
-                            push(lo, hi, buf);
-                        }
-                    }
-                }
-            }
-        }
-        if below > 0.0 {
-            buf.push((0.0, below));
-        }
-        if above < f64::INFINITY {
-            buf.push((above, f64::INFINITY));
-        }
+        })
     }
 }
 

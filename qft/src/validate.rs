@@ -93,7 +93,8 @@ pub struct SpecCheck {
     pub label: String,
     /// Worst case over the design frequencies in range.
     pub design: Option<Worst>,
-    /// Worst case over the dense grid (and the range's finite ends).
+    /// Worst case over the dense grid (and the range's finite ends), each of the worst
+    /// few plants' peaks refined between grid points by golden-section search.
     pub dense: Option<Worst>,
     /// Ratio at most 1 at the design frequencies.
     pub passes_design: bool,
@@ -120,12 +121,83 @@ pub struct Validation {
     pub dense_points: usize,
 }
 
+#[derive(Clone, Copy)]
 struct Acc {
     ratio: f64,
     value: f64,
     w: f64,
     plant: usize,
     kappa: f64,
+}
+
+/// How many of the worst (plant, loop gain) pairs get their peak refined between grid points.
+const REFINE_CANDIDATES: usize = 16;
+
+fn eval_at(
+    family: &PlantFamily,
+    set: &PlantSet,
+    spec: &Spec,
+    controller: &Factored,
+    plant: usize,
+    kappa: f64,
+    w: f64,
+) -> Acc {
+    let g = controller.freq_response(w);
+    let pk = set
+        .plants
+        .get(plant)
+        .map(|p| family.freq_response(p, w) * kappa)
+        .unwrap_or(Complex64::new(f64::NAN, f64::NAN));
+    let v = spec.kind.value(pk * g, pk, g);
+    Acc {
+        ratio: v / spec.weight.at(w),
+        value: v,
+        w,
+        plant,
+        kappa,
+    }
+}
+
+/// Golden-section search for the largest ratio on `[a, b]` (log frequency).
+#[allow(clippy::too_many_arguments)]
+fn refine(
+    family: &PlantFamily,
+    set: &PlantSet,
+    spec: &Spec,
+    controller: &Factored,
+    start: Acc,
+    a: f64,
+    b: f64,
+) -> Acc {
+    let f = |lw: f64| eval_at(family, set, spec, controller, start.plant, start.kappa, 10f64.powf(lw));
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = (a.log10(), b.log10());
+    let mut x1 = hi - r * (hi - lo);
+    let mut x2 = lo + r * (hi - lo);
+    let mut f1 = f(x1);
+    let mut f2 = f(x2);
+    let mut best = start;
+    for _ in 0..40 {
+        if f1.ratio > f2.ratio {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - r * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + r * (hi - lo);
+            f2 = f(x2);
+        }
+        for c in [f1, f2] {
+            if c.ratio > best.ratio {
+                best = c;
+            }
+        }
+    }
+    best
 }
 
 fn worst_over(
@@ -135,30 +207,61 @@ fn worst_over(
     controller: &Factored,
     ws: &[f64],
     kappas: &[f64],
+    refine_peaks: bool,
 ) -> Option<Worst> {
-    let mut acc: Option<Acc> = None;
-    for &w in ws.iter().filter(|&&w| spec.applies(w)) {
+    let mut ws: Vec<f64> = ws.iter().copied().filter(|&w| spec.applies(w)).collect();
+    ws.sort_by(f64::total_cmp);
+    let nk = kappas.len();
+    // best grid point per (plant, loop gain)
+    let mut per: Vec<Option<(Acc, usize)>> = vec![None; set.len() * nk];
+    for (iw, &w) in ws.iter().enumerate() {
         let g = controller.freq_response(w);
         let wt = spec.weight.at(w);
         for (i, p) in set.plants.iter().enumerate() {
             let pv = family.freq_response(p, w);
-            for &k in kappas {
+            for (j, &k) in kappas.iter().enumerate() {
                 let pk = pv * k;
                 let v = spec.kind.value(pk * g, pk, g);
                 let r = v / wt;
-                if acc.as_ref().is_none_or(|a| r > a.ratio || r.is_nan()) {
-                    acc = Some(Acc {
-                        ratio: r,
-                        value: v,
-                        w,
-                        plant: i,
-                        kappa: k,
-                    });
+                let slot = &mut per[i * nk + j];
+                if slot.as_ref().is_none_or(|(a, _)| r > a.ratio || r.is_nan()) {
+                    *slot = Some((
+                        Acc {
+                            ratio: r,
+                            value: v,
+                            w,
+                            plant: i,
+                            kappa: k,
+                        },
+                        iw,
+                    ));
                 }
             }
         }
     }
-    acc.map(|a| Worst {
+    let mut cands: Vec<(Acc, usize)> = per.into_iter().flatten().collect();
+    cands.sort_by(|a, b| b.0.ratio.total_cmp(&a.0.ratio));
+    let mut best = cands.first().map(|c| c.0)?;
+    if best.ratio.is_nan() {
+        return Some(to_worst(best, set));
+    }
+    if refine_peaks {
+        for &(acc, iw) in cands.iter().take(REFINE_CANDIDATES) {
+            let a = ws[iw.saturating_sub(1)];
+            let b = ws[(iw + 1).min(ws.len() - 1)];
+            if b > a {
+                let r = refine(family, set, spec, controller, acc, a, b);
+                if r.ratio > best.ratio {
+                    best = r;
+                }
+            }
+        }
+    }
+    Some(to_worst(best, set))
+}
+
+fn to_worst(a: Acc, set: &PlantSet) -> Worst {
+    Worst {
         ratio: a.ratio,
         ratio_db: 20.0 * a.ratio.log10(),
         value: a.value,
@@ -167,7 +270,7 @@ fn worst_over(
         plant: a.plant,
         params: set.describe(a.plant),
         loop_gain: a.kappa,
-    })
+    }
 }
 
 /// Validates `controller` on every plant of `set` (vertices, edges, random points) and
@@ -193,8 +296,9 @@ pub fn validate(
                     ws.push(e);
                 }
             }
-            let design = worst_over(family, set, spec, controller, design_frequencies, kappas);
-            let dense = worst_over(family, set, spec, controller, &ws, kappas);
+            let design =
+                worst_over(family, set, spec, controller, design_frequencies, kappas, false);
+            let dense = worst_over(family, set, spec, controller, &ws, kappas, true);
             SpecCheck {
                 spec: i,
                 label: spec.label(),

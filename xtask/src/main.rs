@@ -247,15 +247,14 @@ fn python_env() -> Result<PathBuf> {
 fn test() -> Result<()> {
     ensure_system_packages()?;
     build_fmus()?;
-    run(Command::new(cargo()).args(["build", "--release", "-p", "harness"]))?;
-    run(Command::new(cargo()).args(["test", "--workspace", "--release"]))?;
     let python = python_env()?;
-    if root().join("tests/python").is_dir() {
-        run(Command::new(python)
-            .args(["-m", "pytest", "-q", "tests/python"])
-            .env("HARNESS", root().join("target/release/harness")))?;
-    }
-    Ok(())
+    run(Command::new(cargo()).args(["build", "--release", "-p", "harness"]))?;
+    run(Command::new(cargo())
+        .args(["test", "--workspace", "--release"])
+        .env("FMPY_PYTHON", &python))?;
+    run(Command::new(&python)
+        .args(["-m", "pytest", "-q", "tests/python"])
+        .env("HARNESS", root().join("target/release/harness")))
 }
 
 fn reproduce(args: &[String]) -> Result<()> {

@@ -60,10 +60,11 @@ impl Api {
     pub fn load(binary: &Path) -> Result<Api> {
         // SAFETY: loading a shared library runs its initializers; an FMU binary is
         // trusted code by the FMI standard's design.
-        let library = unsafe { libloading::Library::new(binary) }.map_err(|e| Error::LoadBinary {
-            path: binary.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let library =
+            unsafe { libloading::Library::new(binary) }.map_err(|e| Error::LoadBinary {
+                path: binary.to_path_buf(),
+                message: e.to_string(),
+            })?;
         let mut missing: Vec<String> = Vec::new();
 
         fn symbol<T: FnType + Copy>(
@@ -91,7 +92,10 @@ impl Api {
         let instantiate = required!(fmi2InstantiateTYPE, "fmi2Instantiate");
         let free_instance = required!(fmi2FreeInstanceTYPE, "fmi2FreeInstance");
         let setup_experiment = required!(fmi2SetupExperimentTYPE, "fmi2SetupExperiment");
-        let enter_init = required!(fmi2EnterInitializationModeTYPE, "fmi2EnterInitializationMode");
+        let enter_init = required!(
+            fmi2EnterInitializationModeTYPE,
+            "fmi2EnterInitializationMode"
+        );
         let exit_init = required!(fmi2ExitInitializationModeTYPE, "fmi2ExitInitializationMode");
         let terminate = required!(fmi2TerminateTYPE, "fmi2Terminate");
         let reset = required!(fmi2ResetTYPE, "fmi2Reset");
@@ -235,6 +239,10 @@ pub(crate) fn c_text(ptr: *const c_char) -> Option<String> {
         None
     } else {
         // SAFETY: a non-NULL string from the FMU is NUL-terminated (FMI 2.0, 2.1.3).
-        Some(unsafe { CStr::from_ptr(ptr) }.to_string_lossy().into_owned())
+        Some(
+            unsafe { CStr::from_ptr(ptr) }
+                .to_string_lossy()
+                .into_owned(),
+        )
     }
 }

@@ -107,7 +107,10 @@ pub(crate) fn sniff_fmi_version(xml: &str) -> Option<String> {
     let end = rest.find('>')?;
     let tag = &rest[..end];
     let at = tag.find("fmiVersion")?;
-    let after = tag[at + "fmiVersion".len()..].trim_start().strip_prefix('=')?.trim_start();
+    let after = tag[at + "fmiVersion".len()..]
+        .trim_start()
+        .strip_prefix('=')?
+        .trim_start();
     let quote = after.chars().next()?;
     if quote != '"' && quote != '\'' {
         return None;

@@ -134,7 +134,9 @@ pub enum StepOutcome {
     Completed,
     /// `fmi2Discard` with `fmi2Terminated` true: the FMU ended the simulation at
     /// the given time.
-    Terminated { at: f64 },
+    Terminated {
+        at: f64,
+    },
 }
 
 /// Options for creating an instance.
@@ -321,8 +323,14 @@ impl Instance {
         let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
         let f = self.fmu.api().set_debug_logging;
         // SAFETY: the pointer array and strings outlive the call.
-        let status =
-            unsafe { f(self.component, c_int::from(on), pointers.len(), pointers.as_ptr()) };
+        let status = unsafe {
+            f(
+                self.component,
+                c_int::from(on),
+                pointers.len(),
+                pointers.as_ptr(),
+            )
+        };
         self.check(status, "fmi2SetDebugLogging")
     }
 
@@ -480,7 +488,14 @@ impl Instance {
         let mut pointers: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
         let f = self.fmu.api().get_string;
         // SAFETY: both arrays hold `vrs.len()` elements.
-        let status = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), pointers.as_mut_ptr()) };
+        let status = unsafe {
+            f(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                pointers.as_mut_ptr(),
+            )
+        };
         self.check(status, "fmi2GetString")?;
         Ok(pointers
             .iter()

@@ -82,10 +82,9 @@ impl Fmu {
         let description = describe::parse(path, &xml)?;
 
         let binaries = unpacked.root.join("binaries");
-        let binary = binaries.join(PLATFORM).join(format!(
-            "{}.{LIBRARY_SUFFIX}",
-            description.model_identifier
-        ));
+        let binary = binaries
+            .join(PLATFORM)
+            .join(format!("{}.{LIBRARY_SUFFIX}", description.model_identifier));
         if !binary.is_file() {
             let mut available: Vec<String> = Vec::new();
             if let Ok(entries) = std::fs::read_dir(&binaries) {
@@ -124,13 +123,16 @@ impl Fmu {
             },
             other => other,
         })?;
-        let guid = CString::new(description.guid.as_str()).map_err(|_| Error::InvalidDescription {
-            path: path.to_path_buf(),
-            element: "fmiModelDescription".to_owned(),
-            message: "the guid contains a NUL character".to_owned(),
-        })?;
+        let guid =
+            CString::new(description.guid.as_str()).map_err(|_| Error::InvalidDescription {
+                path: path.to_path_buf(),
+                element: "fmiModelDescription".to_owned(),
+                message: "the guid contains a NUL character".to_owned(),
+            })?;
         let resources_uri = CString::new(archive::file_uri(&unpacked.root.join("resources")))
-            .map_err(|_| Error::config(path.display().to_string(), "path contains a NUL character"))?;
+            .map_err(|_| {
+                Error::config(path.display().to_string(), "path contains a NUL character")
+            })?;
         Ok(Fmu {
             inner: Arc::new(Inner {
                 api,
@@ -222,14 +224,21 @@ impl Fmu {
 }
 
 /// Up to three names within a small edit distance of `name`.
-pub(crate) fn suggestions<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Vec<String> {
+pub(crate) fn suggestions<'a>(
+    name: &str,
+    candidates: impl Iterator<Item = &'a str>,
+) -> Vec<String> {
     let limit = (name.chars().count() / 3).max(2);
     let mut scored: Vec<(usize, &str)> = candidates
         .map(|c| (edit_distance(name, c), c))
         .filter(|(d, _)| *d <= limit)
         .collect();
     scored.sort();
-    scored.into_iter().take(3).map(|(_, c)| format!("'{c}'")).collect()
+    scored
+        .into_iter()
+        .take(3)
+        .map(|(_, c)| format!("'{c}'"))
+        .collect()
 }
 
 fn edit_distance(a: &str, b: &str) -> usize {

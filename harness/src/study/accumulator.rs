@@ -144,7 +144,9 @@ impl Window {
     fn observe(&mut self, guarded_t: f64, t: f64, a: f64) {
         if guarded_t >= self.start && guarded_t < self.end {
             self.seen = true;
-            self.peak = self.peak.max(a);
+            if a > self.peak {
+                self.peak = a;
+            }
             // NaN counts as outside.
             if a > self.band || a.is_nan() {
                 self.out_t = t;
@@ -275,12 +277,18 @@ impl RunAccumulator {
 
         let a = y.abs();
         let au = u.abs();
-        self.max_abs_u = self.max_abs_u.max(au);
+        if au > self.max_abs_u {
+            self.max_abs_u = au;
+        }
         if !(y.is_finite() && u.is_finite()) && self.first_non_finite.is_none() {
             self.first_non_finite = Some(t);
         }
-        self.disturbance.observe(guarded_t, t, a);
-        self.fault.observe(guarded_t, t, a);
+        // The windows are adjacent: [disturbance, fault) and [fault, end).
+        if guarded_t >= self.fault.start {
+            self.fault.observe(guarded_t, t, a);
+        } else {
+            self.disturbance.observe(guarded_t, t, a);
+        }
 
         if fault_detected != self.last_flag {
             self.last_flag = fault_detected;
@@ -293,54 +301,60 @@ impl RunAccumulator {
             }
         }
 
+        if guarded_t >= self.env_next {
+            self.record_envelope(guarded_t, mid_t, au);
+        }
+        if guarded_t >= self.trace_next {
+            self.record_trace(guarded_t, mid_t, y, u);
+        }
+        self.prev_y = y;
+        self.prev_u = u;
+    }
+
+    /// Takes every envelope sample due by `guarded_t` (several when a step spans them).
+    #[inline(never)]
+    fn record_envelope(&mut self, guarded_t: f64, mid_t: f64, au: f64) {
         while guarded_t >= self.env_next {
             let v = if self.env_next < mid_t {
                 self.prev_u.abs()
             } else {
                 au
             };
-            self.record_envelope(v);
+            if let Some(slot) = self.env.get_mut(self.env_k) {
+                *slot = v;
+            }
+            self.env_k += 1;
+            self.env_next = if self.env_k < self.env.len() {
+                self.env_k as f64 * self.env_interval
+            } else {
+                f64::NAN
+            };
         }
+    }
+
+    /// Takes every trace sample due by `guarded_t`.
+    #[inline(never)]
+    fn record_trace(&mut self, guarded_t: f64, mid_t: f64, y: f64, u: f64) {
         while guarded_t >= self.trace_next {
-            let (ys, us) = if self.trace_next < mid_t {
+            let (yv, uv) = if self.trace_next < mid_t {
                 (self.prev_y, self.prev_u)
             } else {
                 (y, u)
             };
-            self.record_trace(ys, us);
+            if let (Some(ys), Some(us)) = (
+                self.y_trace.get_mut(self.trace_k),
+                self.u_trace.get_mut(self.trace_k),
+            ) {
+                *ys = yv as f32;
+                *us = uv as f32;
+            }
+            self.trace_k += 1;
+            self.trace_next = if self.trace_k < self.y_trace.len() {
+                self.trace_k as f64 * self.trace_interval
+            } else {
+                f64::NAN
+            };
         }
-        self.prev_y = y;
-        self.prev_u = u;
-    }
-
-    #[inline(never)]
-    fn record_envelope(&mut self, au: f64) {
-        if let Some(slot) = self.env.get_mut(self.env_k) {
-            *slot = au;
-        }
-        self.env_k += 1;
-        self.env_next = if self.env_k < self.env.len() {
-            self.env_k as f64 * self.env_interval
-        } else {
-            f64::NAN
-        };
-    }
-
-    #[inline(never)]
-    fn record_trace(&mut self, y: f64, u: f64) {
-        if let (Some(ys), Some(us)) = (
-            self.y_trace.get_mut(self.trace_k),
-            self.u_trace.get_mut(self.trace_k),
-        ) {
-            *ys = y as f32;
-            *us = u as f32;
-        }
-        self.trace_k += 1;
-        self.trace_next = if self.trace_k < self.y_trace.len() {
-            self.trace_k as f64 * self.trace_interval
-        } else {
-            f64::NAN
-        };
     }
 
     pub fn finish(self) -> RunResult {

@@ -204,17 +204,16 @@ fn draw_responses<DB: DrawingBackend>(
             .flatten()
             .map(|&(_, y)| y)
             .chain([band, -band]),
-        (-cfg.disturbance_amplitude.abs(), cfg.disturbance_amplitude.abs()),
+        (
+            -cfg.disturbance_amplitude.abs(),
+            cfg.disturbance_amplitude.abs(),
+        ),
     );
     let area = root
         .titled(&fig.title, (FONT, 22))
         .map_err(|e| format!("title: {e}"))?;
     let n = fig.panels.len().max(1);
-    for ((panel, panel_lines), sub) in fig
-        .panels
-        .iter()
-        .zip(&lines)
-        .zip(area.split_evenly((n, 1)))
+    for ((panel, panel_lines), sub) in fig.panels.iter().zip(&lines).zip(area.split_evenly((n, 1)))
     {
         let color = mode_color(panel.mode);
         let mut chart = ChartBuilder::on(&sub)
@@ -408,7 +407,13 @@ mod tests {
     fn decimation_keeps_extremes_and_window() {
         let dt = 0.001;
         let v: Vec<f32> = (0..10_001)
-            .map(|k| if k == 5003 { 3.0 } else { (k as f64 * dt * 7.0).sin() as f32 })
+            .map(|k| {
+                if k == 5003 {
+                    3.0
+                } else {
+                    (k as f64 * dt * 7.0).sin() as f32
+                }
+            })
             .collect();
         let pts = decimate(dt, &v, 2.0, 8.0);
         assert!(pts.len() <= 2 * BUCKETS);

@@ -58,7 +58,9 @@ pub struct Summary {
 
 impl Summary {
     pub fn group(&self, mode: Mode, case: FaultCase) -> Option<&GroupSummary> {
-        self.groups.iter().find(|g| g.mode == mode && g.case == case)
+        self.groups
+            .iter()
+            .find(|g| g.mode == mode && g.case == case)
     }
 
     /// Files that could not be written, with the reason.
@@ -93,8 +95,12 @@ pub fn write_outputs(
     extra_sections: &[String],
 ) -> Result<Summary, String> {
     cfg.validate()?;
-    std::fs::create_dir_all(out_dir)
-        .map_err(|e| format!("{}: cannot create the output directory: {e}", out_dir.display()))?;
+    std::fs::create_dir_all(out_dir).map_err(|e| {
+        format!(
+            "{}: cannot create the output directory: {e}",
+            out_dir.display()
+        )
+    })?;
 
     let mut summary = aggregate(cfg, plants, results);
     let groups = collect_groups(results, &mut Vec::new());
@@ -131,7 +137,11 @@ pub fn write_outputs(
     } else {
         for (&(mode, case), runs) in &groups {
             let name = format!("runs_{}_{}.csv", mode.name(), case.name());
-            record(&mut outputs, &name, write_runs_csv(&out_dir.join(&name), cfg, runs));
+            record(
+                &mut outputs,
+                &name,
+                write_runs_csv(&out_dir.join(&name), cfg, runs),
+            );
         }
     }
     let mut figure_list = Vec::new();
@@ -160,7 +170,11 @@ pub fn write_outputs(
 
     let summary_outcome =
         json_bytes(&summary).and_then(|b| write_atomic(&out_dir.join("summary.json"), &b));
-    if let Some(o) = summary.outputs.iter_mut().find(|o| o.file == "summary.json") {
+    if let Some(o) = summary
+        .outputs
+        .iter_mut()
+        .find(|o| o.file == "summary.json")
+    {
         if o.error.is_none() {
             o.error = summary_outcome.err();
         }
@@ -175,7 +189,12 @@ pub fn write_outputs(
     let core: Vec<String> = summary
         .outputs
         .iter()
-        .filter(|o| matches!(o.file.as_str(), "table1.json" | "summary.json" | "report.md"))
+        .filter(|o| {
+            matches!(
+                o.file.as_str(),
+                "table1.json" | "summary.json" | "report.md"
+            )
+        })
         .filter_map(|o| o.error.as_ref().map(|e| format!("{}: {e}", o.file)))
         .collect();
     if core.is_empty() {
@@ -357,7 +376,11 @@ fn write_envelopes(path: &Path, cfg: &StudyConfig, groups: &[GroupSummary]) -> R
     })
 }
 
-fn write_runs_csv(path: &Path, cfg: &StudyConfig, runs: &[(usize, &RunResult)]) -> Result<(), String> {
+fn write_runs_csv(
+    path: &Path,
+    cfg: &StudyConfig,
+    runs: &[(usize, &RunResult)],
+) -> Result<(), String> {
     write_atomic_with(path, |w| {
         let mut csv = csv::Writer::from_writer(w);
         let mut header = vec!["t".to_string()];
@@ -439,7 +462,11 @@ fn figure_specs<'a>(
         ));
         let z1 = (cfg.fault_time + 1.5).min(cfg.stop_time);
         if z1 > cfg.fault_time {
-            let zoom_no = if case == FaultCase::Fixed { "8" } else { "10, zoomed" };
+            let zoom_no = if case == FaultCase::Fixed {
+                "8"
+            } else {
+                "10, zoomed"
+            };
             let caption = format!(
                 "Fig. {zoom_no}: responses between {} s and {z1} s, {}",
                 cfg.fault_time,

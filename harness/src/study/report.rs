@@ -77,7 +77,11 @@ fn write_run(md: &mut String, cfg: &StudyConfig, s: &Summary) -> std::fmt::Resul
         (Some(a), Some(b)) => format!("from {} s to {} s", sig(a), sig(b)),
         _ => "unknown (no completed run)".into(),
     };
-    writeln!(md, "- Communication step: {step}; stop time {} s.", cfg.stop_time)?;
+    writeln!(
+        md,
+        "- Communication step: {step}; stop time {} s.",
+        cfg.stop_time
+    )?;
     writeln!(
         md,
         "- Output disturbance: step of {} at {} s. Faults from {} s: case (i) ka = ks = 0.5; case (ii) ka = ks ramping 0.6 -> 0.5 over [5, 6] s.",
@@ -86,7 +90,15 @@ fn write_run(md: &mut String, cfg: &StudyConfig, s: &Summary) -> std::fmt::Resul
     let groups: Vec<String> = s
         .groups
         .iter()
-        .map(|g| format!("{} / {} ({} ok, {} failed)", g.mode.name(), g.case.name(), g.runs, g.failed))
+        .map(|g| {
+            format!(
+                "{} / {} ({} ok, {} failed)",
+                g.mode.name(),
+                g.case.name(),
+                g.runs,
+                g.failed
+            )
+        })
         .collect();
     writeln!(md, "- Designs and cases: {}.", groups.join(", "))?;
     writeln!(
@@ -162,11 +174,12 @@ fn write_table1(md: &mut String, s: &Summary) -> std::fmt::Result {
         "| case | 1-norm here | paper | 2-norm here | paper |\n|---|---|---|---|---|"
     )?;
     for case in FaultCase::ALL {
-        let d = |table: &dyn Fn(Mode) -> Option<Norms>, f: fn(Norms) -> f64| {
-            match (table(Mode::Scheduling), table(Mode::Passive)) {
-                (Some(a), Some(b)) => Some(f(a) - f(b)),
-                _ => None,
-            }
+        let d = |table: &dyn Fn(Mode) -> Option<Norms>, f: fn(Norms) -> f64| match (
+            table(Mode::Scheduling),
+            table(Mode::Passive),
+        ) {
+            (Some(a), Some(b)) => Some(f(a) - f(b)),
+            _ => None,
         };
         let here = |m: Mode| s.table1.get(m, case);
         let paper = |m: Mode| paper_table1(m, case);
@@ -301,11 +314,18 @@ fn write_figures(md: &mut String, figures: &[FigureEntry]) -> std::fmt::Result {
     }
     for f in figures {
         writeln!(md, "### {}\n", f.caption)?;
-        let png_failed = f.errors.iter().any(|e| e.starts_with(&format!("{}.png", f.stem)));
+        let png_failed = f
+            .errors
+            .iter()
+            .any(|e| e.starts_with(&format!("{}.png", f.stem)));
         if !png_failed {
             writeln!(md, "![{}]({}.png)\n", f.caption, f.stem)?;
         }
-        if !f.errors.iter().any(|e| e.starts_with(&format!("{}.svg", f.stem))) {
+        if !f
+            .errors
+            .iter()
+            .any(|e| e.starts_with(&format!("{}.svg", f.stem)))
+        {
             writeln!(md, "[SVG]({}.svg)\n", f.stem)?;
         }
         for e in &f.errors {

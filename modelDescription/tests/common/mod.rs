@@ -320,7 +320,10 @@ pub fn everything() -> ModelDescription {
                 Unknown {
                     index: 8,
                     dependencies: Some(vec![4, 6]),
-                    dependencies_kind: Some(vec![DependencyKind::Discrete, DependencyKind::Dependent]),
+                    dependencies_kind: Some(vec![
+                        DependencyKind::Discrete,
+                        DependencyKind::Dependent,
+                    ]),
                 },
             ],
             derivatives: vec![Unknown {

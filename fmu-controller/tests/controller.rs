@@ -1,0 +1,287 @@
+//! The controller itself: realization, parameters, scheduling, limits, FMU state.
+
+mod common;
+
+use common::*;
+use fmu_controller::{SchedulingQft, Vr, INFO, VARIABLES};
+use fmu_export::{Kind, Model, Values};
+use lti::Complex64;
+use qft::beam::BeamSet;
+use qft::paper;
+
+/// `s²/w² + 2 ζ s/w + 1`, written out here rather than taken from lti.
+fn quad(s: Complex64, w: f64, zeta: f64) -> Complex64 {
+    s * s / (w * w) + s * (2.0 * zeta / w) + 1.0
+}
+
+/// Eq. (8)/(9) with the integrator, evaluated directly from the printed numbers.
+fn eq_8_9(gain: f64, w: f64) -> Complex64 {
+    let s = Complex64::new(0.0, w);
+    gain * quad(s, 233.5, 0.189) * quad(s, 27.89, 0.1992)
+        / (s * quad(s, 188.0, 0.3126) * quad(s, 3490.0, 0.6715))
+}
+
+#[test]
+fn realization_matches_eq_8_and_9_at_the_design_frequencies() {
+    let (model, _) = init_with(&[], Some(1.0), None).unwrap();
+    let mut worst = 0.0f64;
+    for &w in &paper::DESIGN_FREQUENCIES {
+        for (faulty, gain) in [(false, 13.5), (true, 83.0)] {
+            let got = model.controller_response(w, faulty).unwrap();
+            let want = eq_8_9(gain, w);
+            let rel = (got - want).norm() / want.norm();
+            worst = worst.max(rel);
+            assert!(rel < 1e-9, "w = {w}, faulty = {faulty}: {got} vs {want} ({rel:e})");
+        }
+    }
+    assert_eq!(paper::DESIGN_FREQUENCIES.len(), 17);
+    // Without the integrator the response loses exactly the factor 1/(jw).
+    let (plain, _) = init_with(&[(Vr::Integrator, 0.0)], Some(1.0), None).unwrap();
+    for &w in &paper::DESIGN_FREQUENCIES {
+        let got = plain.controller_response(w, false).unwrap();
+        let want = eq_8_9(13.5, w) * Complex64::new(0.0, w);
+        assert!((got - want).norm() / want.norm() < 1e-9, "w = {w}");
+    }
+    println!("worst relative error over 17 frequencies, G and Gf: {worst:e}");
+}
+
+#[test]
+fn defaults_are_the_papers_and_the_table_is_well_formed() {
+    fmu_export::description::check_table(VARIABLES).unwrap();
+    assert_eq!(INFO.model_identifier, "SchedulingQFT");
+    assert_eq!(INFO.model_name, "SchedulingQFT");
+    let (model, values) = init_with(&[], Some(1.0), None).unwrap();
+    let p = model.params().unwrap();
+    assert_eq!(p.gain_nominal, paper::NOMINAL_GAIN);
+    assert_eq!(p.gain_faulty, paper::FAULTY_GAIN);
+    assert_eq!(p.zeros, paper::CONTROLLER_ZEROS);
+    assert_eq!(p.poles, paper::CONTROLLER_POLES);
+    assert_eq!(p.bd_pole, paper::BD_POLE);
+    assert_eq!(p.disturbance_amplitude, paper::DISTURBANCE_AMPLITUDE);
+    assert_eq!(p.disturbance_time, paper::DISTURBANCE_TIME);
+    assert_eq!(p.plant_set, BeamSet::paper());
+    assert!(p.integrator && p.u_max.is_none() && p.n_random == 128 && p.margin == 1.0);
+    assert_eq!(p.mode, fmu_controller::Mode::Scheduling);
+    assert_eq!(p.latch_mode, fmu_controller::LatchMode::Latch);
+    // Outputs at the start time: nothing detected, G active, threshold = floor.
+    assert_eq!(values.real(Vr::U as u32), 0.0);
+    assert!(!values.boolean(Vr::FaultDetected as u32));
+    assert_eq!(values.integer(Vr::ActiveController as u32), 0);
+    assert_eq!(values.real(Vr::DetectionTime as u32), -1.0);
+    assert_eq!(values.real(Vr::Threshold as u32), p.floor);
+    // Enumerations number their items from 1.
+    for v in VARIABLES {
+        if let Kind::Enumeration { items, start, .. } = v.kind {
+            assert!(start >= 1 && start as usize <= items.len(), "{}", v.name);
+        }
+    }
+}
+
+#[test]
+fn invalid_parameters_fail_initialize_naming_the_parameter() {
+    let nan = f64::NAN;
+    let cases: &[(Vr, f64, &str)] = &[
+        (Vr::GainNominal, -1.0, "gain_nominal = -1"),
+        (Vr::GainFaulty, 0.0, "gain_faulty = 0"),
+        (Vr::Zero1W, 0.0, "zero1_w = 0"),
+        (Vr::Zero2Zeta, nan, "zero2_zeta = NaN"),
+        (Vr::Pole1W, -188.0, "pole1_w = -188"),
+        (Vr::Pole2Zeta, -0.1, "pole2_zeta = -0.1"),
+        (Vr::PlantKMin, 0.9, "plant_k_min = 0.9 > plant_k_max = 0.8"),
+        (Vr::PlantW2Max, 100.0, "plant_w2_min = 121.6 > plant_w2_max = 100"),
+        (Vr::PlantW1Min, nan, "plant_w1_min = NaN"),
+        (Vr::PlantKMin, 0.0, "plant_k_min = 0"),
+        (Vr::PlantZeta3Min, -0.01, "plant_zeta3_min = -0.01"),
+        (Vr::Mode, 4.0, "mode = 4"),
+        (Vr::LatchMode, 0.0, "latch_mode = 0"),
+        (Vr::ThresholdSource, 3.0, "threshold_source = 3"),
+        (Vr::UMax, -1.0, "u_max = -1"),
+        (Vr::UMax, nan, "u_max = NaN"),
+        (Vr::NRandom, -3.0, "n_random = -3"),
+        (Vr::Seed, -1.0, "seed = -1"),
+        (Vr::BdPole, 0.0, "bd_pole = 0"),
+        (Vr::DisturbanceTime, nan, "disturbance_time = NaN"),
+        (Vr::DisturbanceAmplitude, f64::INFINITY, "disturbance_amplitude = inf"),
+        (Vr::Margin, nan, "margin = NaN"),
+        (Vr::ThresholdFloor, -1e-3, "threshold_floor = -0.001"),
+        (Vr::DwellTime, -1.0, "dwell_time = -1"),
+        (Vr::EnvelopeStep, 0.0, "envelope_step = 0"),
+        (Vr::EnvelopeSampling, -1e-4, "envelope_sampling = -0.0001"),
+        (Vr::EnvelopeWindow, f64::INFINITY, "envelope_window = inf"),
+        (Vr::EnvelopeHorizon, -1.0, "envelope_horizon = -1"),
+        // A design that destabilizes the fault-free loop has no y_max.
+        (Vr::GainNominal, 1e5, "gain_nominal"),
+        // No resources folder given.
+        (Vr::ThresholdSource, 2.0, "threshold_source = tabulated"),
+    ];
+    for &(vr, value, needle) in cases {
+        match init_with(&[(vr, value)], Some(1.0), None) {
+            Ok(_) => panic!("{:?} = {value} was accepted", vr),
+            Err(msg) => assert!(msg.contains(needle), "{:?} = {value}: message \"{msg}\""),
+        }
+    }
+    // Stepping an uninitialized model is an error, not a crash.
+    let mut m = SchedulingQft::new();
+    let mut v = Values::start(VARIABLES);
+    assert!(m.do_step(&mut v, 0.0, H).is_err());
+    // A bad input is reported with its name and time.
+    let (mut m, mut v) = init_with(&[], Some(1.0), None).unwrap();
+    v.set(Vr::Ym as u32, nan);
+    let msg = m.do_step(&mut v, 0.0, H).unwrap_err();
+    assert!(msg.contains("ym = NaN at t = 0"), "{msg}");
+}
+
+#[test]
+fn bad_parameter_fails_exit_initialization_through_the_c_abi() {
+    use fmu_export::abi::STATUS_OK;
+    use fmu_export::testing::Driver;
+    let mut d = Driver::<SchedulingQft>::instantiate("bad", true).unwrap();
+    let status = d.initialize_with(|d| {
+        d.set_real(Vr::Pole2Zeta as u32, -0.5);
+    });
+    assert_ne!(status, STATUS_OK);
+    assert!(d.logged("pole2_zeta = -0.5"), "{:?}", d.messages());
+}
+
+#[test]
+fn tabulated_threshold_is_read_from_resources() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("threshold.csv");
+    std::fs::write(&path, "time,threshold\n# user envelope\n0, 0.01\n1, 0.03\n2, 0\n").unwrap();
+    let tab = [
+        (Vr::ThresholdSource, 2.0),
+        (Vr::DisturbanceAmplitude, 0.0),
+        (Vr::ThresholdFloor, 0.001),
+    ];
+    let (model, _) = init_with(&tab, Some(5.0), Some(dir.path().to_path_buf())).unwrap();
+    assert!(model.envelope().is_none());
+    for (t, want) in [(0.25, 0.015), (1.0, 0.03), (1.5, 0.015), (2.0, 0.001), (3.0, 0.001)] {
+        let got = model.threshold_at(t).unwrap();
+        assert!((got - want).abs() < 1e-15, "t = {t}: {got} vs {want}");
+    }
+    // Margin scales the table like the computed envelope.
+    let mut scaled = tab.to_vec();
+    scaled.push((Vr::Margin, 2.0));
+    let (model, _) = init_with(&scaled, Some(5.0), Some(dir.path().to_path_buf())).unwrap();
+    assert!((model.threshold_at(1.0).unwrap() - 0.06).abs() < 1e-15);
+
+    for (text, needle) in [
+        ("0,0.01\n1,abc\n", "line 2"),
+        ("0,0.01\n0,0.02\n", "does not increase"),
+        ("0,0.01\n1,-0.02\n", "not negative"),
+        ("0,0.01\n", "at least two rows"),
+        ("0,0.01,5\n1,0\n", "expected two numbers"),
+    ] {
+        std::fs::write(&path, text).unwrap();
+        let err = init_with(&tab, Some(5.0), Some(dir.path().to_path_buf())).unwrap_err();
+        assert!(
+            err.contains(needle) && err.contains("threshold_source"),
+            "{text:?}: {err}"
+        );
+    }
+    std::fs::remove_file(&path).unwrap();
+    let err = init_with(&tab, Some(5.0), Some(dir.path().to_path_buf())).unwrap_err();
+    assert!(err.contains("cannot read"), "{err}");
+}
+
+#[test]
+fn switching_is_bumpless() {
+    let (mut model, mut values) = init_with(&[], Some(T_END), None).unwrap();
+    let plant = BeamSet::paper().vertices()[0];
+    let run = simulate(&mut model, &mut values, &plant, Fault::Fixed, H, 5.1);
+    let i = run.active.iter().position(|&a| a == 1).unwrap();
+    assert!(run.t[i] > 5.0);
+    let jump = (run.u[i + 1] - run.u[i]).abs();
+    let normal = (i + 1..i + 21)
+        .map(|k| (run.u[k + 1] - run.u[k]).abs())
+        .fold(0.0f64, f64::max);
+    // Scheduling the gain at the output instead would have jumped by u (gf/g - 1).
+    let output_side = run.u[i].abs() * (83.0 / 13.5 - 1.0);
+    println!("switch at t = {}: |du| = {jump:e}, normal |du| up to {normal:e}, gain at the output would jump {output_side:e}", run.t[i]);
+    assert!(jump <= normal, "{jump} > {normal}");
+    assert!(jump < 1e-3 * output_side);
+}
+
+#[test]
+fn outputs_evaluate_without_committing_the_decision() {
+    let (mut model, mut values) = init_with(&[], Some(1.0), None).unwrap();
+    values.set(Vr::Ym as u32, 0.05);
+    model.update_outputs(&mut values, 0.1);
+    assert!(values.boolean(Vr::FaultDetected as u32));
+    assert_eq!(values.integer(Vr::ActiveController as u32), 1);
+    assert_eq!(values.real(Vr::Residual as u32), 0.05);
+    // The importer changes its mind before stepping: nothing was latched.
+    values.set(Vr::Ym as u32, 0.0);
+    model.update_outputs(&mut values, 0.1);
+    assert!(!values.boolean(Vr::FaultDetected as u32));
+    assert_eq!(values.real(Vr::DetectionTime as u32), -1.0);
+    // A step commits it, and the latch holds.
+    values.set(Vr::Ym as u32, -0.05);
+    model.do_step(&mut values, 0.1, H).unwrap();
+    values.set(Vr::Ym as u32, 0.0);
+    model.update_outputs(&mut values, 0.1 + H);
+    assert!(values.boolean(Vr::FaultDetected as u32));
+    assert_eq!(values.real(Vr::DetectionTime as u32), 0.1);
+}
+
+/// Open-loop drive: constant ym for `steps` steps from `t0`, returns the u values.
+fn drive(model: &mut SchedulingQft, values: &mut Values, ym: f64, t0: f64, steps: usize) -> Vec<f64> {
+    (0..steps)
+        .map(|k| {
+            let t = t0 + k as f64 * H;
+            values.set(Vr::Ym as u32, ym);
+            model.do_step(values, t, H).unwrap();
+            values.real(Vr::U as u32)
+        })
+        .collect()
+}
+
+#[test]
+fn actuator_limit_holds_and_anti_windup_releases_at_once() {
+    let common = [(Vr::Mode, 1.0), (Vr::Margin, 0.0)];
+    let mut limited = common.to_vec();
+    limited.push((Vr::UMax, 0.5));
+    let (mut lim, mut lv) = init_with(&limited, Some(5.0), None).unwrap();
+    let (mut free, mut fv) = init_with(&common, Some(5.0), None).unwrap();
+    // e = +0.1 for 2 s: the integrator drives u far beyond 0.5 V without the limit.
+    let u_lim = drive(&mut lim, &mut lv, -0.1, 0.0, 20_000);
+    let u_free = drive(&mut free, &mut fv, -0.1, 0.0, 20_000);
+    assert!(u_lim.iter().all(|u| u.abs() <= 0.5));
+    assert!(*u_free.last().unwrap() > 2.0);
+    assert_eq!(*u_lim.last().unwrap(), 0.5);
+    // The error reverses: with anti-windup u leaves the limit within milliseconds,
+    // while the unlimited integrator still sits above 2 V after 50 ms.
+    let back_lim = drive(&mut lim, &mut lv, 0.1, 2.0, 500);
+    let back_free = drive(&mut free, &mut fv, 0.1, 2.0, 500);
+    let left = back_lim.iter().position(|&u| u < 0.45).unwrap();
+    println!("left the limit after {} ms", left as f64 * H * 1e3);
+    assert!((left as f64) * H < 0.01);
+    assert!(back_free.iter().all(|&u| u > 2.0));
+    // A limit that is never reached changes nothing, to the bit.
+    let mut loose = common.to_vec();
+    loose.push((Vr::UMax, 1e6));
+    let (mut a, mut av) = init_with(&loose, Some(5.0), None).unwrap();
+    let (mut b, mut bv) = init_with(&common, Some(5.0), None).unwrap();
+    assert_eq!(drive(&mut a, &mut av, -0.1, 0.0, 2000), drive(&mut b, &mut bv, -0.1, 0.0, 2000));
+}
+
+#[test]
+fn fmu_state_round_trip_reproduces_the_run() {
+    let overrides = [(Vr::LatchMode, 3.0), (Vr::DwellTime, 0.01)];
+    let (mut model, mut values) = init_with(&overrides, Some(2.0), None).unwrap();
+    drive(&mut model, &mut values, 0.02, 0.0, 100);
+    drive(&mut model, &mut values, 0.0, 100.0 * H, 50);
+    let saved = model.save_state();
+    let saved_values = values.clone();
+    let n = model.controller_state().unwrap().len();
+    assert_eq!(saved.len(), n + 3);
+    let t1 = 150.0 * H;
+    let first = drive(&mut model, &mut values, 0.0, t1, 200);
+    let (mut other, _) = init_with(&overrides, Some(2.0), None).unwrap();
+    other.restore_state(&saved).unwrap();
+    let mut v2 = saved_values;
+    let second = drive(&mut other, &mut v2, 0.0, t1, 200);
+    assert_eq!(first, second);
+    assert_eq!(values, v2);
+    assert!(other.restore_state(&saved[..n]).unwrap_err().contains("expected"));
+}

@@ -1,0 +1,168 @@
+//! The Monte Carlo runner on FMUs built from C: failing, crashing and hanging jobs
+//! are reported with the FMU's messages while every other job completes, the
+//! outputs stay readable, and results do not depend on the thread count.
+// Helpers of these tests stop the test with a message on a failed step.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod support;
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use harness::fmi::{Fmu, InstanceOptions};
+use harness::master::{InstanceSpec, Ordering, SystemSpec, Value};
+use harness::paper::{jobs, run_jobs, ProbeNames, SpecOf, StudyOptions};
+use harness::study::{self, FaultCase, JobKey, Mode, StudyConfig};
+use support::*;
+
+fn toy_names() -> ProbeNames {
+    ProbeNames {
+        y: "plant.y".to_owned(),
+        u: "controller.y".to_owned(),
+        fault_detected: "controller.positive".to_owned(),
+    }
+}
+
+/// A lag driven by a constant input, feeding an integrator; `faults(key)` adds
+/// start values (e.g. `fail_at_step`) to the plant and the controller.
+fn toy_specs(
+    fmu: &Fmu,
+    faults: impl Fn(&JobKey) -> (Vec<(String, Value)>, Vec<(String, Value)>) + Send + Sync + 'static,
+) -> SpecOf {
+    let fmu = fmu.clone();
+    Arc::new(move |key: &JobKey| {
+        let (mut plant_extra, mut ctrl_extra) = faults(key);
+        let mut plant = vec![
+            ("T".to_owned(), Value::Real(0.05 * (key.plant + 1) as f64)),
+            ("u".to_owned(), Value::Real(1.0)),
+        ];
+        plant.append(&mut plant_extra);
+        let mut controller = vec![("kind".to_owned(), Value::Integer(3))];
+        controller.append(&mut ctrl_extra);
+        SystemSpec {
+            context: format!("toy job {key:?}"),
+            instances: vec![
+                InstanceSpec {
+                    name: "plant".to_owned(),
+                    fmu: fmu.clone(),
+                    start_values: plant,
+                },
+                InstanceSpec {
+                    name: "controller".to_owned(),
+                    fmu: fmu.clone(),
+                    start_values: controller,
+                },
+            ],
+            connections: vec![("plant.y".to_owned(), "controller.u".to_owned())],
+            probes: vec!["controller.y".to_owned(), "controller.positive".to_owned()],
+            ordering: Ordering::GaussSeidel,
+            options: InstanceOptions::default(),
+        }
+    })
+}
+
+fn options(threads: usize, timeout: Option<Duration>) -> StudyOptions {
+    StudyOptions {
+        config: StudyConfig::default(),
+        threads: Some(threads),
+        job_timeout: timeout,
+        progress: false,
+        ..StudyOptions::default()
+    }
+}
+
+#[test]
+fn failing_fatal_and_hanging_jobs_do_not_stop_the_study() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(toy_fmu(dir.path())).unwrap();
+    let keys = jobs(3);
+    let fail = JobKey {
+        mode: Mode::Passive,
+        case: FaultCase::Fixed,
+        plant: 1,
+    };
+    let fatal = JobKey {
+        mode: Mode::Scheduling,
+        case: FaultCase::Varying,
+        plant: 2,
+    };
+    let hang = JobKey {
+        mode: Mode::FaultFree,
+        case: FaultCase::Varying,
+        plant: 0,
+    };
+    let specs = toy_specs(&fmu, move |key| {
+        let int = |n: &str, v: i32| vec![(n.to_owned(), Value::Integer(v))];
+        if *key == fail {
+            (Vec::new(), int("fail_at_step", 50_000))
+        } else if *key == fatal {
+            (int("fatal_at_step", 20_000), Vec::new())
+        } else if *key == hang {
+            (int("hang_at_step", 10), Vec::new())
+        } else {
+            (Vec::new(), Vec::new())
+        }
+    });
+    let opts = options(2, Some(Duration::from_secs(3)));
+    let results = run_jobs(&keys, &opts, &toy_names(), specs).unwrap();
+    assert_eq!(results.len(), keys.len());
+    for ((key, result), expected) in results.iter().zip(&keys) {
+        assert_eq!(key, expected, "results come in job order");
+        match result {
+            Ok(r) => {
+                assert!(
+                    *key != fail && *key != fatal && *key != hang,
+                    "{key:?} should have failed"
+                );
+                assert_eq!(r.steps, 100_001, "every step of {key:?} was seen");
+                assert!(r.complete);
+            }
+            Err(e) if *key == fail => {
+                assert!(e.contains("injected failure at step 50000 (t = 5)"), "{e}");
+                assert!(
+                    e.contains("fmi2Error") && e.contains("instance 'controller'"),
+                    "{e}"
+                );
+            }
+            Err(e) if *key == fatal => {
+                assert!(
+                    e.contains("fmi2Fatal") && e.contains("injected fatal error at step 20000"),
+                    "{e}"
+                );
+            }
+            Err(e) if *key == hang => assert!(e.contains("timed out after 3 s"), "{e}"),
+            Err(e) => panic!("{key:?} failed: {e}"),
+        }
+    }
+
+    // The study's outputs are written for the jobs that completed and list the others.
+    let plants = qft::beam::BeamSet::paper().sample(1, 3);
+    let out = dir.path().join("out");
+    let summary = study::write_outputs(&out, &opts.config, &plants, &results, &[]).unwrap();
+    assert_eq!(summary.failed_jobs.len(), 3);
+    assert_eq!(summary.succeeded, keys.len() - 3);
+    let table: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("table1.json")).unwrap()).unwrap();
+    assert!(table["passive"]["fixed"]["norm1"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn results_are_bitwise_identical_with_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(toy_fmu(dir.path())).unwrap();
+    let keys = jobs(2);
+    let run = |threads: usize| {
+        let specs = toy_specs(&fmu, |_| (Vec::new(), Vec::new()));
+        let results = run_jobs(&keys, &options(threads, None), &toy_names(), specs).unwrap();
+        serde_json::to_string(
+            &results
+                .iter()
+                .map(|(k, r)| (k, r.as_ref().unwrap()))
+                .collect::<Vec<_>>(),
+        )
+        .unwrap()
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+    assert_eq!(one, run(2), "repeated runs agree too");
+}

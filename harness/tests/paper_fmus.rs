@@ -1,0 +1,223 @@
+//! The harness on the project's own FMUs (target/fmu, built by `cargo xtask fmu`).
+// Helpers of these tests stop the test with a message on a failed step.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod support;
+
+use std::path::PathBuf;
+
+use harness::fmi::{BaseType, Causality};
+use harness::paper::{self, PaperFmus, StudyOptions};
+use harness::scenario::{run_scenario, Scenario};
+use harness::study::{FaultCase, JobKey, Mode, StudyConfig};
+use support::*;
+
+fn workspace() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("the harness crate sits in the workspace")
+        .to_path_buf()
+}
+
+/// The folder with the built FMUs; fails the test with how to build them.
+fn fmus_dir() -> PathBuf {
+    let dir = std::env::var_os("HARNESS_FMUS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace().join("target/fmu"));
+    for name in [paper::PLANT_FMU, paper::CONTROLLER_FMU] {
+        assert!(
+            dir.join(name).is_file(),
+            "{} is missing: run `cargo xtask fmu` first",
+            dir.join(name).display()
+        );
+    }
+    dir
+}
+
+fn fmus() -> PaperFmus {
+    PaperFmus::open(&fmus_dir()).unwrap()
+}
+
+#[test]
+fn the_fmus_expose_what_the_study_sets_and_reads() {
+    let f = fmus();
+    for name in ["k", "w1", "w2", "w3", "z1", "z2", "z3", "disturbance_amplitude", "disturbance_time", "fault_start", "fault_end", "ka_start", "ka_end", "ks_start", "ks_end"] {
+        let v = f.plant.variable(name).unwrap_or_else(|| panic!("plant lacks {name}"));
+        assert_eq!((v.base, v.causality), (BaseType::Real, Causality::Parameter), "{name}");
+    }
+    assert_eq!(f.plant.variable("fault_mode").unwrap().base, BaseType::Enumeration);
+    for name in ["y", "ym"] {
+        assert_eq!(f.plant.variable(name).unwrap().causality, Causality::Output);
+    }
+    assert_eq!(f.plant.variable("u").unwrap().causality, Causality::Input);
+    assert_eq!(f.controller.variable("mode").unwrap().base, BaseType::Enumeration);
+    assert_eq!(f.controller.variable("fault_detected").unwrap().base, BaseType::Boolean);
+    assert_eq!(f.controller.variable("ym").unwrap().causality, Causality::Input);
+    assert_eq!(f.controller.variable("u").unwrap().causality, Causality::Output);
+}
+
+/// One nominal plant per design, case (i): the figures READING.md section 6 gives
+/// (32 plants, worst case) bound the nominal plant's: settling within 2 s of the
+/// disturbance for every design, detection right after the fault onset and no
+/// false alarm for the scheduling design, a larger peak after the fault for the
+/// fault-free design than for the scheduled one.
+#[test]
+fn one_nominal_run_per_design_behaves_as_the_paper_says() {
+    let f = fmus();
+    let opts = StudyOptions {
+        progress: false,
+        ..StudyOptions::default()
+    };
+    let nominal = qft::beam::BeamSet::paper().nominal();
+    let run = |mode| {
+        paper::run_job(&f, JobKey { mode, case: FaultCase::Fixed, plant: 0 }, &nominal, &opts).unwrap()
+    };
+    let free = run(Mode::FaultFree);
+    let passive = run(Mode::Passive);
+    let sched = run(Mode::Scheduling);
+    for (name, r) in [("fault_free", &free), ("passive", &passive), ("scheduling", &sched)] {
+        assert!(r.complete && r.first_non_finite.is_none(), "{name}: {r:?}");
+        assert_eq!(r.steps, 100_001, "{name}");
+        let settle = r.settle_after_disturbance.unwrap_or(f64::INFINITY);
+        assert!(settle < 2.0, "{name}: settles after the disturbance in {settle} s");
+        assert!(r.peak_y_after_disturbance >= 0.09 && r.peak_y_after_disturbance <= 0.1 + 1e-9, "{name}: {}", r.peak_y_after_disturbance);
+    }
+    let detected = sched.detection_time.expect("the scheduling design detects the fault");
+    assert!((5.0..5.2).contains(&detected), "detection at {detected}");
+    assert!(!sched.false_detection);
+    let settle = sched.settle_after_fault.unwrap_or(f64::INFINITY);
+    assert!(settle < 2.0, "scheduling settles after the fault in {settle} s");
+    assert!(
+        free.peak_y_after_fault > sched.peak_y_after_fault,
+        "fault-free peak {} vs scheduling {}",
+        free.peak_y_after_fault,
+        sched.peak_y_after_fault
+    );
+}
+
+#[test]
+fn study_results_do_not_depend_on_the_thread_count() {
+    let f = fmus();
+    let run = |threads| {
+        let opts = StudyOptions {
+            plants: 2,
+            threads: Some(threads),
+            progress: false,
+            ..StudyOptions::default()
+        };
+        let run = paper::run_study(&f, &opts).unwrap();
+        assert_eq!(run.failed, 0);
+        serde_json::to_string(&run.results.iter().map(|(k, r)| (k, r.as_ref().unwrap())).collect::<Vec<_>>()).unwrap()
+    };
+    assert_eq!(run(1), run(2));
+}
+
+#[test]
+fn the_six_scenarios_load_and_one_runs() {
+    let dir = workspace().join("scenarios");
+    let fmus = fmus_dir();
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let scn = Scenario::load(&path, Some(&fmus)).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(scn.spec.instances.len(), 2);
+            assert_eq!(scn.experiment.step, 1e-4);
+            names.push(path.file_stem().unwrap().to_string_lossy().into_owned());
+        }
+    }
+    names.sort();
+    assert_eq!(
+        names,
+        ["fixed_fault_free", "fixed_passive", "fixed_scheduling", "varying_fault_free", "varying_passive", "varying_scheduling"]
+    );
+    let scn = Scenario::load(&dir.join("varying_scheduling.toml"), Some(&fmus)).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let csv_path = out.path().join("varying_scheduling.csv");
+    let report = run_scenario(&scn, Some(&csv_path)).unwrap();
+    assert!(report.runs[0].error.is_none(), "{:?}", report.runs[0].error);
+    let (header, rows) = read_csv(&csv_path);
+    assert_eq!(rows.len(), 10_001);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (t, ka, fd, active) = (col("time"), col("plant.ka"), col("controller.fault_detected"), col("controller.active_controller"));
+    // The ramp: ka = 0.6 at 5 s, 0.55 at 5.5 s, 0.5 from 6 s.
+    let at = |time: f64| rows.iter().find(|r| (r[t] - time).abs() < 1e-9).unwrap();
+    assert!((at(4.0)[ka] - 1.0).abs() < 1e-12);
+    assert!((at(5.5)[ka] - 0.55).abs() < 1e-3, "{}", at(5.5)[ka]);
+    assert!((at(7.0)[ka] - 0.5).abs() < 1e-12);
+    assert_eq!(at(4.0)[fd], 0.0);
+    assert_eq!(at(9.0)[fd], 1.0);
+    assert_eq!(at(9.0)[active], 1.0);
+}
+
+#[test]
+fn reproduce_writes_table1_and_the_report() {
+    let out = tempfile::tempdir().unwrap();
+    let (code, stdout, stderr) = run_cli(&[
+        "--json",
+        "reproduce",
+        "--plants",
+        "3",
+        "--fmus",
+        fmus_dir().to_str().unwrap(),
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(report["jobs"], 18);
+    assert_eq!(report["failed"], 0);
+    let table: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("table1.json")).unwrap()).unwrap();
+    for mode in ["passive", "scheduling", "fault_free"] {
+        for case in ["fixed", "varying"] {
+            let n1 = table[mode][case]["norm1"].as_f64().unwrap();
+            let n2 = table[mode][case]["norm2"].as_f64().unwrap();
+            assert!(n1 > 100.0 && n2 > 1.0 && n2 < n1, "{mode} {case}: {n1} {n2}");
+        }
+    }
+    assert!(out.path().join("report.md").is_file());
+}
+
+/// A study interrupted by SIGINT exits with 130 and leaves readable outputs
+/// covering the jobs that finished.
+#[test]
+fn interrupted_study_keeps_what_finished() {
+    let out = tempfile::tempdir().unwrap();
+    let mut child = harness()
+        .args(["reproduce", "--plants", "64", "--threads", "1", "--fmus"])
+        .arg(fmus_dir())
+        .arg("--out")
+        .arg(out.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // SAFETY: signalling our own child process.
+    let rc = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    assert_eq!(rc, 0);
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
+    let succeeded = summary["succeeded"].as_u64().unwrap();
+    assert!(succeeded > 0 && succeeded < 384, "{succeeded}");
+    assert!(summary["failed_jobs"][0]["error"].as_str().unwrap().contains("interrupted"));
+    assert!(out.path().join("table1.json").is_file());
+}
+
+/// The default study config is what the plant FMU is told.
+#[test]
+fn plant_values_follow_the_study_config() {
+    let cfg = StudyConfig::default();
+    let p = qft::beam::BeamSet::paper().nominal();
+    let v = paper::plant_values(&p, FaultCase::Varying, &cfg);
+    let get = |n: &str| v.iter().find(|(name, _)| name == n).unwrap().1.clone();
+    use harness::master::Value;
+    assert_eq!(get("fault_mode"), Value::Integer(3));
+    assert_eq!(get("ka_start"), Value::Real(0.6));
+    assert_eq!(get("ks_end"), Value::Real(0.5));
+    assert_eq!(get("fault_end"), Value::Real(6.0));
+    assert_eq!(get("k"), Value::Real(p.k));
+}

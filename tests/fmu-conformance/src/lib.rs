@@ -1,0 +1,195 @@
+//! Loads a built `.fmu` (from `target/fmu`) with every FMI 2.0 Co-Simulation
+//! function resolved, so tests can call the binary the way the most careless
+//! importer would: raw pointers, any order, any values.
+
+use std::ffi::{c_char, c_void, CStr};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+pub use fmi_sys::fmi2 as sys;
+use model_description::ModelDescription;
+
+/// The FMU archives the tests run against.
+pub fn fmu_path(model_identifier: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../target/fmu")
+        .join(format!("{model_identifier}.fmu"))
+}
+
+macro_rules! functions {
+    ($($field:ident: $ty:ident = $name:literal,)*) => {
+        /// Every FMI 2.0 Co-Simulation function of one binary.
+        #[allow(non_snake_case)]
+        pub struct Functions { $(pub $field: <sys::$ty as Inner>::F,)* }
+
+        impl Functions {
+            fn load(lib: &libloading::Library) -> Result<Self, String> {
+                Ok(Functions {
+                    $($field: {
+                        // SAFETY: the symbol's type is the standard's typedef.
+                        let f = unsafe { lib.get::<sys::$ty>(concat!($name, "\0").as_bytes()) }
+                            .map_err(|e| format!("{}: {e}", $name))?;
+                        (*f).ok_or_else(|| format!("{} is null", $name))?
+                    },)*
+                })
+            }
+        }
+    };
+}
+
+/// The function type inside a header typedef `Option<unsafe extern "C" fn ...>`.
+pub trait Inner {
+    type F: Copy;
+}
+impl<T: Copy> Inner for Option<T> {
+    type F = T;
+}
+
+functions! {
+    get_types_platform: fmi2GetTypesPlatformTYPE = "fmi2GetTypesPlatform",
+    get_version: fmi2GetVersionTYPE = "fmi2GetVersion",
+    set_debug_logging: fmi2SetDebugLoggingTYPE = "fmi2SetDebugLogging",
+    instantiate: fmi2InstantiateTYPE = "fmi2Instantiate",
+    free_instance: fmi2FreeInstanceTYPE = "fmi2FreeInstance",
+    setup_experiment: fmi2SetupExperimentTYPE = "fmi2SetupExperiment",
+    enter_initialization_mode: fmi2EnterInitializationModeTYPE = "fmi2EnterInitializationMode",
+    exit_initialization_mode: fmi2ExitInitializationModeTYPE = "fmi2ExitInitializationMode",
+    terminate: fmi2TerminateTYPE = "fmi2Terminate",
+    reset: fmi2ResetTYPE = "fmi2Reset",
+    get_real: fmi2GetRealTYPE = "fmi2GetReal",
+    get_integer: fmi2GetIntegerTYPE = "fmi2GetInteger",
+    get_boolean: fmi2GetBooleanTYPE = "fmi2GetBoolean",
+    get_string: fmi2GetStringTYPE = "fmi2GetString",
+    set_real: fmi2SetRealTYPE = "fmi2SetReal",
+    set_integer: fmi2SetIntegerTYPE = "fmi2SetInteger",
+    set_boolean: fmi2SetBooleanTYPE = "fmi2SetBoolean",
+    set_string: fmi2SetStringTYPE = "fmi2SetString",
+    get_fmu_state: fmi2GetFMUstateTYPE = "fmi2GetFMUstate",
+    set_fmu_state: fmi2SetFMUstateTYPE = "fmi2SetFMUstate",
+    free_fmu_state: fmi2FreeFMUstateTYPE = "fmi2FreeFMUstate",
+    serialized_fmu_state_size: fmi2SerializedFMUstateSizeTYPE = "fmi2SerializedFMUstateSize",
+    serialize_fmu_state: fmi2SerializeFMUstateTYPE = "fmi2SerializeFMUstate",
+    deserialize_fmu_state: fmi2DeSerializeFMUstateTYPE = "fmi2DeSerializeFMUstate",
+    get_directional_derivative: fmi2GetDirectionalDerivativeTYPE = "fmi2GetDirectionalDerivative",
+    set_real_input_derivatives: fmi2SetRealInputDerivativesTYPE = "fmi2SetRealInputDerivatives",
+    get_real_output_derivatives: fmi2GetRealOutputDerivativesTYPE = "fmi2GetRealOutputDerivatives",
+    do_step: fmi2DoStepTYPE = "fmi2DoStep",
+    cancel_step: fmi2CancelStepTYPE = "fmi2CancelStep",
+    get_status: fmi2GetStatusTYPE = "fmi2GetStatus",
+    get_real_status: fmi2GetRealStatusTYPE = "fmi2GetRealStatus",
+    get_integer_status: fmi2GetIntegerStatusTYPE = "fmi2GetIntegerStatus",
+    get_boolean_status: fmi2GetBooleanStatusTYPE = "fmi2GetBooleanStatus",
+    get_string_status: fmi2GetStringStatusTYPE = "fmi2GetStringStatus",
+}
+
+/// An unpacked FMU with its binary loaded.
+pub struct LoadedFmu {
+    pub description: ModelDescription,
+    pub resources_uri: String,
+    pub f: Functions,
+    _lib: libloading::Library,
+    _dir: tempfile::TempDir,
+}
+
+impl LoadedFmu {
+    pub fn open(path: &Path) -> Result<Self, String> {
+        let file = std::fs::File::open(path).map_err(|e| {
+            format!("{}: {e} (run `cargo xtask fmu` first)", path.display())
+        })?;
+        let mut archive = zip::ZipArchive::new(file).map_err(|e| format!("{}: {e}", path.display()))?;
+        let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+        archive.extract(dir.path()).map_err(|e| format!("{}: {e}", path.display()))?;
+        let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml"))
+            .map_err(|e| e.to_string())?;
+        let description = ModelDescription::from_xml(&xml).map_err(|e| e.to_string())?;
+        let id = description
+            .co_simulation
+            .as_ref()
+            .map(|c| c.model_identifier.clone())
+            .ok_or("not a Co-Simulation FMU")?;
+        let binary = dir.path().join(format!("binaries/linux64/{id}.so"));
+        // SAFETY: the project's own FMU binary.
+        let lib = unsafe { libloading::Library::new(&binary) }.map_err(|e| e.to_string())?;
+        let f = Functions::load(&lib)?;
+        let resources_uri = format!("file://{}", dir.path().join("resources").display());
+        Ok(LoadedFmu {
+            description,
+            resources_uri,
+            f,
+            _lib: lib,
+            _dir: dir,
+        })
+    }
+
+    pub fn vr(&self, name: &str) -> u32 {
+        self.description
+            .variable(name)
+            .map(|v| v.value_reference)
+            .unwrap_or(u32::MAX)
+    }
+}
+
+/// Messages the logger received, over all instances (for sanity counts).
+pub static MESSAGES: AtomicUsize = AtomicUsize::new(0);
+
+/// A logger that checks what the FMU passes: a known status, non-null UTF-8
+/// strings, the "%s" format this project's FMUs use. Called with the six
+/// arguments those FMUs pass (see `fmu_export::testing` for why a non-variadic
+/// function receives them correctly on x86-64).
+unsafe extern "C" fn checking_logger(
+    _env: *mut c_void,
+    name: *const c_char,
+    status: sys::fmi2Status,
+    category: *const c_char,
+    format: *const c_char,
+    message: *const c_char,
+) {
+    assert!(status <= sys::fmi2Status_fmi2Fatal, "logger status {status}");
+    for p in [name, category, format, message] {
+        assert!(!p.is_null(), "null string passed to the logger");
+        // SAFETY: checked non-null; the FMU passes NUL-terminated strings.
+        assert!(unsafe { CStr::from_ptr(p) }.to_str().is_ok(), "logger string is not UTF-8");
+    }
+    // SAFETY: as above.
+    assert_eq!(unsafe { CStr::from_ptr(format) }.to_bytes(), b"%s");
+    MESSAGES.fetch_add(1, Ordering::Relaxed);
+}
+
+/// Callback functions with the checking logger.
+pub fn callbacks() -> sys::fmi2CallbackFunctions {
+    // SAFETY: see `checking_logger`.
+    let logger: sys::fmi2CallbackLogger = unsafe {
+        std::mem::transmute::<
+            Option<
+                unsafe extern "C" fn(
+                    *mut c_void,
+                    *const c_char,
+                    sys::fmi2Status,
+                    *const c_char,
+                    *const c_char,
+                    *const c_char,
+                ),
+            >,
+            sys::fmi2CallbackLogger,
+        >(Some(checking_logger))
+    };
+    sys::fmi2CallbackFunctions {
+        logger,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    }
+}
+
+/// Resident set size of this process in KiB (Linux `/proc/self/status`).
+pub fn rss_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmRSS:"))
+                .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse().ok()))
+        })
+        .unwrap_or(0)
+}

@@ -1,0 +1,394 @@
+//! Random FMI call sequences against the built binaries: any order, null
+//! pointers, unknown and duplicated value references, wrong types, NaN/Inf/huge
+//! values, bad step sizes and communication points, foreign and freed FMU
+//! states, truncated and random serialized states. Every call must return a
+//! status the standard allows; none may crash, abort or hang.
+//!
+//! `FUZZ_CASES` sets the number of sequences per FMU (default 100000).
+
+use std::ffi::CString;
+use std::ptr::{null, null_mut};
+
+use fmu_conformance::{callbacks, fmu_path, sys, LoadedFmu};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestRunner};
+
+/// A value an importer might pass for a Real.
+fn real_value() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(0.0),
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+        Just(1e308),
+        Just(-1e308),
+        Just(f64::MIN_POSITIVE),
+        -10.0..10.0f64,
+    ]
+}
+
+#[derive(Clone, Debug)]
+enum Op {
+    Instantiate { bad_guid: bool, model_exchange: bool, null_name: bool },
+    Free(usize),
+    Setup(usize, f64, Option<f64>),
+    Enter(usize),
+    Exit(usize),
+    Terminate(usize),
+    Reset(usize),
+    SetReal(usize, Vec<u32>, Vec<f64>, bool),
+    SetInteger(usize, Vec<u32>, Vec<i32>),
+    SetBoolean(usize, Vec<u32>, Vec<i32>),
+    GetReal(usize, Vec<u32>, bool),
+    GetInteger(usize, Vec<u32>),
+    GetBoolean(usize, Vec<u32>),
+    Strings(usize, usize),
+    DoStep(usize, f64, f64),
+    DoStepAtTime(usize, f64),
+    GetState(usize, bool),
+    SetState(usize, usize),
+    FreeState(usize, usize),
+    Serialize(usize, usize),
+    Deserialize(usize, Vec<u8>, Option<usize>),
+    Logging(usize, bool, Vec<u8>),
+    Status(usize, u8, u32),
+    Unsupported(usize, u8),
+}
+
+/// The value references of one FMU plus out-of-range ones.
+fn vrs(known: Vec<u32>) -> impl Strategy<Value = Vec<u32>> {
+    let pick = prop_oneof![
+        proptest::sample::select(known),
+        Just(u32::MAX),
+        Just(1000u32),
+    ];
+    proptest::collection::vec(pick, 0..4)
+}
+
+fn op(known: Vec<u32>, integer_values: Vec<i32>) -> impl Strategy<Value = Op> {
+    let i = 0usize..3;
+    let ints = proptest::collection::vec(proptest::sample::select(integer_values), 0..4);
+    prop_oneof![
+        3 => (any::<bool>(), prop::bool::weighted(0.05), prop::bool::weighted(0.05))
+            .prop_map(|(g, m, n)| Op::Instantiate { bad_guid: g && m, model_exchange: m, null_name: n }),
+        1 => i.clone().prop_map(Op::Free),
+        2 => (i.clone(), real_value(), prop::option::of(real_value())).prop_map(|(a, b, c)| Op::Setup(a, b, c)),
+        3 => i.clone().prop_map(Op::Enter),
+        3 => i.clone().prop_map(Op::Exit),
+        1 => i.clone().prop_map(Op::Terminate),
+        1 => i.clone().prop_map(Op::Reset),
+        4 => (i.clone(), vrs(known.clone()), proptest::collection::vec(real_value(), 0..4), prop::bool::weighted(0.1))
+            .prop_map(|(a, v, x, null)| Op::SetReal(a, v, x, null)),
+        2 => (i.clone(), vrs(known.clone()), ints.clone()).prop_map(|(a, v, x)| Op::SetInteger(a, v, x)),
+        1 => (i.clone(), vrs(known.clone()), ints).prop_map(|(a, v, x)| Op::SetBoolean(a, v, x)),
+        3 => (i.clone(), vrs(known.clone()), prop::bool::weighted(0.1)).prop_map(|(a, v, n)| Op::GetReal(a, v, n)),
+        1 => (i.clone(), vrs(known.clone())).prop_map(|(a, v)| Op::GetInteger(a, v)),
+        1 => (i.clone(), vrs(known)).prop_map(|(a, v)| Op::GetBoolean(a, v)),
+        1 => (i.clone(), 0usize..3).prop_map(|(a, n)| Op::Strings(a, n)),
+        3 => (i.clone(), real_value(), prop_oneof![Just(1e-4), Just(1e-3), real_value()]).prop_map(|(a, t, h)| Op::DoStep(a, t, h)),
+        6 => (i.clone(), prop_oneof![Just(1e-4), Just(1e-2), Just(0.37), real_value()]).prop_map(|(a, h)| Op::DoStepAtTime(a, h)),
+        2 => (i.clone(), any::<bool>()).prop_map(|(a, r)| Op::GetState(a, r)),
+        2 => (i.clone(), 0usize..4).prop_map(|(a, s)| Op::SetState(a, s)),
+        1 => (i.clone(), 0usize..4).prop_map(|(a, s)| Op::FreeState(a, s)),
+        1 => (i.clone(), 0usize..4).prop_map(|(a, s)| Op::Serialize(a, s)),
+        1 => (i.clone(), proptest::collection::vec(any::<u8>(), 0..64), prop::option::of(0usize..4)).prop_map(|(a, b, t)| Op::Deserialize(a, b, t)),
+        1 => (i.clone(), any::<bool>(), proptest::collection::vec(0u8..6, 0..3)).prop_map(|(a, on, c)| Op::Logging(a, on, c)),
+        1 => (i.clone(), 0u8..4, 0u32..5).prop_map(|(a, w, k)| Op::Status(a, w, k)),
+        1 => (i, 0u8..4).prop_map(|(a, w)| Op::Unsupported(a, w)),
+    ]
+}
+
+/// Instances and states alive during one sequence, with each instance's time.
+struct World<'a> {
+    fmu: &'a LoadedFmu,
+    guid: CString,
+    resources: CString,
+    callbacks: Box<sys::fmi2CallbackFunctions>,
+    instances: Vec<(sys::fmi2Component, f64)>,
+    /// FMU states: (owner index, pointer); pointers of freed states are kept to
+    /// be passed again (the FMU must refuse them without touching them).
+    states: Vec<(usize, sys::fmi2FMUstate)>,
+    serialized: Option<Vec<u8>>,
+}
+
+fn allowed(status: sys::fmi2Status) -> Result<(), TestCaseError> {
+    prop_assert!(status <= sys::fmi2Status_fmi2Fatal, "status {status}");
+    prop_assert!(status != sys::fmi2Status_fmi2Pending, "fmi2Pending from a synchronous FMU");
+    Ok(())
+}
+
+impl<'a> World<'a> {
+    fn new(fmu: &'a LoadedFmu) -> Self {
+        World {
+            fmu,
+            guid: CString::new(fmu.description.guid.clone()).unwrap_or_default(),
+            resources: CString::new(fmu.resources_uri.clone()).unwrap_or_default(),
+            callbacks: Box::new(callbacks()),
+            instances: Vec::new(),
+            states: Vec::new(),
+            serialized: None,
+        }
+    }
+
+    fn inst(&self, i: usize) -> Option<(sys::fmi2Component, f64)> {
+        self.instances.get(i % self.instances.len().max(1)).copied()
+    }
+
+    fn state(&self, s: usize) -> sys::fmi2FMUstate {
+        self.states.get(s).map(|(_, p)| *p).unwrap_or(null_mut())
+    }
+
+    fn apply(&mut self, op: &Op) -> Result<(), TestCaseError> {
+        let f = &self.fmu.f;
+        // Null-instance calls must be refused too.
+        let (c, t) = match op {
+            Op::Instantiate { .. } => (null_mut(), 0.0),
+            Op::Free(i) | Op::Setup(i, ..) | Op::Enter(i) | Op::Exit(i) | Op::Terminate(i) | Op::Reset(i)
+            | Op::SetReal(i, ..) | Op::SetInteger(i, ..) | Op::SetBoolean(i, ..) | Op::GetReal(i, ..)
+            | Op::GetInteger(i, ..) | Op::GetBoolean(i, ..) | Op::Strings(i, ..) | Op::DoStep(i, ..)
+            | Op::DoStepAtTime(i, ..) | Op::GetState(i, ..) | Op::SetState(i, ..) | Op::FreeState(i, ..)
+            | Op::Serialize(i, ..) | Op::Deserialize(i, ..) | Op::Logging(i, ..) | Op::Status(i, ..)
+            | Op::Unsupported(i, ..) => self.inst(*i).unwrap_or((null_mut(), 0.0)),
+        };
+        // SAFETY (whole match): every pointer passed is valid for the length
+        // passed, or null, which the FMU must refuse; instances and states are
+        // live ones or states the FMU itself must recognise as not live.
+        unsafe {
+            match op {
+                Op::Instantiate { bad_guid, model_exchange, null_name } => {
+                    if self.instances.len() >= 3 {
+                        return Ok(());
+                    }
+                    let name = c"fuzz";
+                    let guid = if *bad_guid { c"{bad}".as_ptr() } else { self.guid.as_ptr() };
+                    let kind = if *model_exchange { sys::fmi2Type_fmi2ModelExchange } else { sys::fmi2Type_fmi2CoSimulation };
+                    let c = (f.instantiate)(
+                        if *null_name { null() } else { name.as_ptr() },
+                        kind,
+                        guid,
+                        self.resources.as_ptr(),
+                        &*self.callbacks,
+                        0,
+                        1,
+                    );
+                    let should_work = !*bad_guid && !*model_exchange && !*null_name;
+                    prop_assert_eq!(!c.is_null(), should_work);
+                    if !c.is_null() {
+                        self.instances.push((c, 0.0));
+                    }
+                }
+                Op::Free(i) => {
+                    if !self.instances.is_empty() {
+                        let k = i % self.instances.len();
+                        let (c, _) = self.instances.remove(k);
+                        (f.free_instance)(c);
+                        // States owned by a freed instance are gone with it.
+                        self.states.retain(|(o, _)| *o != k);
+                        for (o, _) in self.states.iter_mut() {
+                            if *o > k {
+                                *o -= 1;
+                            }
+                        }
+                    } else {
+                        (f.free_instance)(null_mut());
+                    }
+                }
+                Op::Setup(_, start, stop) => {
+                    let s = (f.setup_experiment)(c, 0, 0.0, *start, i32::from(stop.is_some()), stop.unwrap_or(0.0));
+                    allowed(s)?;
+                    if s == sys::fmi2Status_fmi2OK {
+                        self.set_time(c, *start);
+                    }
+                }
+                Op::Enter(_) => allowed((f.enter_initialization_mode)(c))?,
+                Op::Exit(_) => allowed((f.exit_initialization_mode)(c))?,
+                Op::Terminate(_) => allowed((f.terminate)(c))?,
+                Op::Reset(_) => {
+                    let s = (f.reset)(c);
+                    allowed(s)?;
+                    if s == sys::fmi2Status_fmi2OK {
+                        self.set_time(c, 0.0);
+                    }
+                }
+                Op::SetReal(_, vr, v, null_values) => {
+                    let n = vr.len().min(v.len());
+                    allowed((f.set_real)(c, vr.as_ptr(), n, if *null_values { null() } else { v.as_ptr() }))?;
+                }
+                Op::SetInteger(_, vr, v) => {
+                    allowed((f.set_integer)(c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()))?;
+                }
+                Op::SetBoolean(_, vr, v) => {
+                    allowed((f.set_boolean)(c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()))?;
+                }
+                Op::GetReal(_, vr, null_values) => {
+                    let mut out = vec![0.0; vr.len()];
+                    let p = if *null_values { null_mut() } else { out.as_mut_ptr() };
+                    allowed((f.get_real)(c, vr.as_ptr(), vr.len(), p))?;
+                }
+                Op::GetInteger(_, vr) => {
+                    let mut out = vec![0; vr.len()];
+                    allowed((f.get_integer)(c, vr.as_ptr(), vr.len(), out.as_mut_ptr()))?;
+                }
+                Op::GetBoolean(_, vr) => {
+                    let mut out = vec![0; vr.len()];
+                    allowed((f.get_boolean)(c, vr.as_ptr(), vr.len(), out.as_mut_ptr()))?;
+                }
+                Op::Strings(_, n) => {
+                    let vr = [0u32; 2];
+                    let mut out: [sys::fmi2String; 2] = [null(); 2];
+                    let n = (*n).min(2);
+                    allowed((f.get_string)(c, vr.as_ptr(), n, out.as_mut_ptr()))?;
+                    let vals = [c"x".as_ptr(); 2];
+                    allowed((f.set_string)(c, vr.as_ptr(), n, vals.as_ptr()))?;
+                }
+                Op::DoStep(_, t, h) => allowed((f.do_step)(c, *t, *h, 1))?,
+                Op::DoStepAtTime(_, h) => {
+                    let s = (f.do_step)(c, t, *h, 1);
+                    allowed(s)?;
+                    if s == sys::fmi2Status_fmi2OK {
+                        self.set_time(c, t + h);
+                    }
+                }
+                Op::GetState(_, reuse) => {
+                    let mut s: sys::fmi2FMUstate = if *reuse { self.state(0) } else { null_mut() };
+                    let status = (f.get_fmu_state)(c, &mut s);
+                    allowed(status)?;
+                    if status == sys::fmi2Status_fmi2OK && !s.is_null() && !self.states.iter().any(|(_, p)| *p == s) {
+                        let owner = self.instances.iter().position(|(x, _)| *x == c).unwrap_or(0);
+                        self.states.push((owner, s));
+                    }
+                }
+                Op::SetState(_, s) => allowed((f.set_fmu_state)(c, self.state(*s)))?,
+                Op::FreeState(_, s) => {
+                    let mut p = self.state(*s);
+                    allowed((f.free_fmu_state)(c, &mut p))?;
+                    // A freed state stays in the list: passing it again must be refused.
+                }
+                Op::Serialize(_, s) => {
+                    let state = self.state(*s);
+                    let mut size = 0usize;
+                    let st = (f.serialized_fmu_state_size)(c, state, &mut size);
+                    allowed(st)?;
+                    if st == sys::fmi2Status_fmi2OK {
+                        prop_assert!(size < 1 << 20, "serialized state of {size} bytes");
+                        let mut buf = vec![0u8; size];
+                        let st = (f.serialize_fmu_state)(c, state, buf.as_mut_ptr() as *mut _, size);
+                        allowed(st)?;
+                        if st == sys::fmi2Status_fmi2OK {
+                            self.serialized = Some(buf);
+                        }
+                        // A wrong size must be refused, not overrun.
+                        let mut small = vec![0u8; size / 2];
+                        allowed((f.serialize_fmu_state)(c, state, small.as_mut_ptr() as *mut _, small.len()))?;
+                    }
+                }
+                Op::Deserialize(_, random, truncate) => {
+                    let bytes = match (&self.serialized, truncate) {
+                        (Some(b), Some(k)) => b[..b.len() * k / 4].to_vec(),
+                        (Some(b), None) if random.is_empty() => b.clone(),
+                        _ => random.clone(),
+                    };
+                    let mut s: sys::fmi2FMUstate = null_mut();
+                    let st = (f.deserialize_fmu_state)(c, bytes.as_ptr() as *const _, bytes.len(), &mut s);
+                    allowed(st)?;
+                    if st == sys::fmi2Status_fmi2OK && !s.is_null() {
+                        let owner = self.instances.iter().position(|(x, _)| *x == c).unwrap_or(0);
+                        self.states.push((owner, s));
+                    }
+                }
+                Op::Logging(_, on, cats) => {
+                    const NAMES: [&std::ffi::CStr; 6] = [c"logEvents", c"logStatusWarning", c"logStatusError", c"logAll", c"bogus", c""];
+                    let ptrs: Vec<*const std::ffi::c_char> = cats.iter().map(|k| NAMES[*k as usize].as_ptr()).collect();
+                    allowed((f.set_debug_logging)(c, i32::from(*on), ptrs.len(), ptrs.as_ptr()))?;
+                    allowed((f.set_debug_logging)(c, 1, 2, null()))?;
+                }
+                Op::Status(_, which, kind) => {
+                    let mut st: sys::fmi2Status = 0;
+                    let mut r = 0.0;
+                    let mut i = 0;
+                    let mut b = 0;
+                    let mut s: sys::fmi2String = null();
+                    let status = match which {
+                        0 => (f.get_status)(c, *kind, &mut st),
+                        1 => (f.get_real_status)(c, *kind, &mut r),
+                        2 => (f.get_integer_status)(c, *kind, &mut i),
+                        _ => (f.get_boolean_status)(c, *kind, &mut b),
+                    };
+                    allowed(status)?;
+                    allowed((f.get_string_status)(c, *kind, &mut s))?;
+                    allowed((f.get_real_status)(c, *kind, null_mut()))?;
+                }
+                Op::Unsupported(_, which) => {
+                    let vr = [0u32];
+                    let order = [1i32];
+                    let mut v = [0.0];
+                    let status = match which {
+                        0 => (f.get_directional_derivative)(c, vr.as_ptr(), 1, vr.as_ptr(), 1, v.as_ptr(), v.as_mut_ptr()),
+                        1 => (f.set_real_input_derivatives)(c, vr.as_ptr(), 1, order.as_ptr(), v.as_ptr()),
+                        2 => (f.get_real_output_derivatives)(c, vr.as_ptr(), 1, order.as_ptr(), v.as_mut_ptr()),
+                        _ => (f.cancel_step)(c),
+                    };
+                    prop_assert!(status == sys::fmi2Status_fmi2Error || status == sys::fmi2Status_fmi2Fatal || c.is_null());
+                    allowed(status)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn set_time(&mut self, c: sys::fmi2Component, t: f64) {
+        if let Some(entry) = self.instances.iter_mut().find(|(x, _)| *x == c) {
+            entry.1 = t;
+        }
+    }
+}
+
+impl Drop for World<'_> {
+    fn drop(&mut self) {
+        for (c, _) in self.instances.drain(..) {
+            // SAFETY: live instances, freed once; their states go with them.
+            unsafe { (self.fmu.f.free_instance)(c) };
+        }
+    }
+}
+
+fn fuzz(model_identifier: &str) {
+    let fmu = match LoadedFmu::open(&fmu_path(model_identifier)) {
+        Ok(f) => f,
+        Err(e) => panic!("{e}"),
+    };
+    let known: Vec<u32> = fmu.description.model_variables.iter().map(|v| v.value_reference).collect();
+    // Integer values: enumeration items, edges and garbage.
+    let integer_values = vec![-1, 0, 1, 2, 3, 4, i32::MAX, i32::MIN];
+    let cases: u32 = std::env::var("FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(100_000);
+    let mut runner = TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let strategy = proptest::collection::vec(op(known, integer_values), 1..40);
+    let result = runner.run(&strategy, |ops| {
+        let mut world = World::new(&fmu);
+        for op in &ops {
+            world.apply(op)?;
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{model_identifier}: {e}");
+    }
+    eprintln!(
+        "{model_identifier}: {cases} random call sequences, {} log messages checked",
+        fmu_conformance::MESSAGES.load(std::sync::atomic::Ordering::Relaxed)
+    );
+}
+
+#[test]
+fn piezo_beam_survives_random_call_sequences() {
+    fuzz("PiezoBeam");
+}
+
+#[test]
+fn scheduling_qft_survives_random_call_sequences() {
+    fuzz("SchedulingQFT");
+}

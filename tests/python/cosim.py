@@ -1,0 +1,251 @@
+"""A co-simulation master on fmpy's FMU2Slave that repeats the harness's loop call
+for call (harness/src/master.rs, run.rs):
+
+- instantiate every instance, fmi2SetupExperiment(tolerance, start, stop), set the
+  start values one by one in the order given;
+- fmi2EnterInitializationMode on each instance in declaration order, then
+  fmi2ExitInitializationMode on each, then read every instance's outputs;
+- macro step t_k -> t_k+1 with t_k = start + k h:
+  Gauss-Seidel: per instance in order: set its connected inputs from the latest
+  values, fmi2DoStep(t_k, t_k+1 - t_k), read its outputs;
+  Jacobi: all set and step with the values of t_k, then all outputs are read;
+- record at t_0 and then at the first communication point at or past each multiple of
+  the output interval (every point without one).
+"""
+
+import ctypes
+import shutil
+import time as clock
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave, fmi2Boolean, fmi2Integer, fmi2Real, fmi2True, fmi2ValueReference
+
+
+class Instance:
+    def __init__(self, name, fmu_path, start_values=()):
+        self.name = name
+        self.path = str(fmu_path)
+        self.md = read_model_description(self.path)
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.start_values = list(start_values.items()) if isinstance(start_values, dict) else list(start_values)
+        for n, _ in self.start_values:
+            if n not in self.variables:
+                raise KeyError(f"instance {name}: {self.md.modelName} has no variable '{n}'")
+        self.unzipdir = None
+        self.fmu = None
+
+    def var(self, name):
+        try:
+            return self.variables[name]
+        except KeyError:
+            raise KeyError(f"instance {self.name}: {self.md.modelName} has no variable '{name}'") from None
+
+    def open(self, tolerance, start, stop):
+        self.unzipdir = extract(self.path)
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=self.name,
+        )
+        self.fmu.instantiate()
+        self.fmu.setupExperiment(tolerance=tolerance, startTime=start, stopTime=stop)
+        for n, value in self.start_values:
+            v = self.var(n)
+            if v.type == "Real":
+                self.fmu.setReal([v.valueReference], [float(value)])
+            elif v.type in ("Integer", "Enumeration"):
+                self.fmu.setInteger([v.valueReference], [int(value)])
+            elif v.type == "Boolean":
+                self.fmu.setBoolean([v.valueReference], [bool(value)])
+            else:
+                self.fmu.setString([v.valueReference], [str(value)])
+
+    def close(self):
+        if self.fmu is not None:
+            self.fmu.terminate()
+            self.fmu.freeInstance()
+            self.fmu = None
+        if self.unzipdir is not None:
+            shutil.rmtree(self.unzipdir, ignore_errors=True)
+            self.unzipdir = None
+
+
+_CTYPE = {"Real": fmi2Real, "Integer": fmi2Integer, "Enumeration": fmi2Integer, "Boolean": fmi2Boolean}
+_GET = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Enumeration": "fmi2GetInteger", "Boolean": "fmi2GetBoolean"}
+_SET = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Enumeration": "fmi2SetInteger", "Boolean": "fmi2SetBoolean"}
+
+
+def _wire(t):
+    return "Integer" if t == "Enumeration" else t
+
+
+class _Block:
+    """One fmi2Get*/fmi2Set* call: preallocated value references and values."""
+
+    def __init__(self, wire, vrs):
+        self.wire = wire
+        self.n = len(vrs)
+        self.vr = (fmi2ValueReference * self.n)(*vrs)
+        self.values = (_CTYPE[wire] * self.n)()
+
+
+class System:
+    """Instances coupled output -> input, stepped like the harness."""
+
+    def __init__(self, instances, connections, probes=(), ordering="gauss-seidel"):
+        if ordering not in ("gauss-seidel", "jacobi"):
+            raise ValueError(f"unknown ordering '{ordering}'")
+        self.instances = list(instances)
+        self.by_name = {i.name: i for i in self.instances}
+        self.ordering = ordering
+        self.connections = [self._resolve_pair(c) for c in connections]
+        self.probes = list(probes)
+        # outputs read after each step: connected outputs and probes
+        self.reads = {i.name: {} for i in self.instances}
+        for (fi, fv), _ in self.connections:
+            self._add_read(fi, fv)
+        for p in self.probes:
+            self._add_read(*self._resolve(p))
+
+    def _resolve(self, qualified):
+        inst, _, var = qualified.partition(".")
+        if inst not in self.by_name or not var:
+            raise KeyError(f"'{qualified}' is not of the form instance.variable of this system")
+        return inst, self.by_name[inst].var(var)
+
+    def _resolve_pair(self, pair):
+        a, b = pair
+        return self._resolve(a), self._resolve(b)
+
+    def _add_read(self, inst, v):
+        wire = _wire(v.type)
+        self.reads[inst].setdefault(wire, [])
+        if v.valueReference not in self.reads[inst][wire]:
+            self.reads[inst][wire].append(v.valueReference)
+
+    def _prepare(self):
+        self.get_blocks = {}
+        self.slot = {}
+        for inst in self.instances:
+            blocks = []
+            for wire, vrs in self.reads[inst.name].items():
+                b = _Block(wire, vrs)
+                blocks.append(b)
+                for j, vr in enumerate(vrs):
+                    self.slot[(inst.name, wire, vr)] = (b, j)
+            self.get_blocks[inst.name] = blocks
+        self.set_blocks = {}
+        for inst in self.instances:
+            by_wire = {}
+            for (fi, fv), (ti, tv) in self.connections:
+                if ti != inst.name:
+                    continue
+                wire = _wire(tv.type)
+                by_wire.setdefault(wire, []).append((tv.valueReference, self.slot[(fi, _wire(fv.type), fv.valueReference)]))
+            blocks = []
+            for wire, items in by_wire.items():
+                b = _Block(wire, [vr for vr, _ in items])
+                b.sources = [src for _, src in items]
+                blocks.append(b)
+            self.set_blocks[inst.name] = blocks
+        self.calls = {}
+        for inst in self.instances:
+            f = inst.fmu
+            self.calls[inst.name] = (
+                f.component,
+                [(getattr(f, _SET[b.wire]), b) for b in self.set_blocks[inst.name]],
+                f.fmi2DoStep,
+                [(getattr(f, _GET[b.wire]), b) for b in self.get_blocks[inst.name]],
+            )
+
+    def initialize(self, start, stop, tolerance=None):
+        for inst in self.instances:
+            inst.open(tolerance, start, stop)
+        for inst in self.instances:
+            inst.fmu.enterInitializationMode()
+        for inst in self.instances:
+            inst.fmu.exitInitializationMode()
+        self._prepare()
+        for inst in self.instances:
+            self._get(inst.name)
+
+    def _set(self, name):
+        c, sets, _, _ = self.calls[name]
+        for f, b in sets:
+            for j, (src, k) in enumerate(b.sources):
+                b.values[j] = src.values[k]
+            f(c, b.vr, b.n, b.values)
+
+    def _get(self, name):
+        c, _, _, gets = self.calls[name]
+        for f, b in gets:
+            f(c, b.vr, b.n, b.values)
+
+    def step(self, t, h):
+        names = [i.name for i in self.instances]
+        if self.ordering == "gauss-seidel":
+            for n in names:
+                self._set(n)
+                c, _, do_step, _ = self.calls[n]
+                do_step(c, t, h, fmi2True)
+                self._get(n)
+        else:
+            for n in names:
+                self._set(n)
+                c, _, do_step, _ = self.calls[n]
+                do_step(c, t, h, fmi2True)
+            for n in names:
+                self._get(n)
+
+    def value(self, qualified):
+        inst, v = self._resolve(qualified)
+        b, j = self.slot[(inst, _wire(v.type), v.valueReference)]
+        x = b.values[j]
+        return float(x)
+
+    def close(self):
+        for inst in self.instances:
+            inst.close()
+
+
+def run(system, start, stop, step, record, output_interval=None, tolerance=None):
+    """Runs `system` like `harness run`; returns (rows, seconds spent stepping)."""
+    n = round((stop - start) / step)
+    if abs(n * step - (stop - start)) > 1e-9 * max(abs(stop - start), step):
+        raise ValueError(f"[{start}, {stop}] is not a whole number of steps of {step}")
+    system.initialize(start, stop, tolerance)
+    try:
+        rows = [[start] + [system.value(r) for r in record]]
+        eps = 1e-9 * step
+        next_output = 1
+        began = clock.perf_counter()
+        for k in range(n):
+            t = start + k * step
+            t1 = stop if k + 1 >= n else start + (k + 1) * step
+            system.step(t, t1 - t)
+            if output_interval is None:
+                rows.append([t1] + [system.value(r) for r in record])
+            else:
+                due = start + next_output * output_interval
+                if t1 + eps >= due:
+                    rows.append([t1] + [system.value(r) for r in record])
+                    while start + next_output * output_interval <= t1 + eps:
+                        next_output += 1
+        spent = clock.perf_counter() - began
+    finally:
+        system.close()
+    return np.array(rows, dtype=float), spent
+
+
+def loop_system(plant_fmu, controller_fmu, plant_values, mode, ordering="gauss-seidel", probes=()):
+    """The paper's two-instance loop (harness/src/paper.rs job_spec)."""
+    plant = Instance("plant", plant_fmu, plant_values)
+    controller = Instance("controller", controller_fmu, {"mode": mode})
+    return System(
+        [plant, controller],
+        [("plant.ym", "controller.ym"), ("controller.u", "plant.u")],
+        probes=probes,
+        ordering=ordering,
+    )
