@@ -5,7 +5,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use fmu_export::{Context, LogCategory, Model, ModelInfo, Values};
-use lti::{Complex64, Factored, StateSpace, ZohCache};
+use lti::{Complex64, StateSpace, ZohCache};
+use nalgebra::DMatrix;
 
 use crate::detector::Detector;
 use crate::envelope::{Envelope, Sampling};
@@ -22,13 +23,34 @@ struct Dynamics {
     c: Vec<f64>,
     d: f64,
     x: Vec<f64>,
+    /// Index of the integrator's state (it comes first in the cascade).
+    integrator: Option<usize>,
+}
+
+/// The unit-gain controller `[1/s] · zeros / poles` as a cascade whose first state,
+/// when there is an integrator, is the integral of the input: the anti-windup acts
+/// on it. Its DC contribution to `u` is exactly that state, since every quadratic
+/// term is 1 at `s = 0`.
+fn unit_realization(params: &Params) -> Result<(StateSpace, Option<usize>), String> {
+    let shape = params.unit_controller().with_s_power(0);
+    let rest = shape
+        .realize()
+        .map_err(|e| format!("controller parameters: {e}"))?;
+    if !params.integrator {
+        return Ok((rest, None));
+    }
+    let one = |x: f64| DMatrix::from_element(1, 1, x);
+    let integrator = StateSpace::new(one(0.0), one(1.0), one(1.0), one(0.0))
+        .map_err(|e| format!("controller integrator: {e}"))?;
+    let ss = integrator
+        .try_series(&rest)
+        .map_err(|e| format!("controller realization: {e}"))?;
+    Ok((ss, Some(0)))
 }
 
 impl Dynamics {
-    fn new(unit: &Factored) -> Result<Self, String> {
-        let ss = unit
-            .realize()
-            .map_err(|e| format!("controller parameters: {e}"))?;
+    fn new(params: &Params) -> Result<Self, String> {
+        let (ss, integrator) = unit_realization(params)?;
         let c = ss.c.iter().copied().collect();
         let d = ss.d[(0, 0)];
         let n = ss.order();
@@ -38,6 +60,7 @@ impl Dynamics {
             c,
             d,
             x: vec![0.0; n],
+            integrator,
         })
     }
 
@@ -48,12 +71,23 @@ impl Dynamics {
             .fold(self.d * w, |acc, (c, x)| acc + c * x)
     }
 
-    fn step(&mut self, h: f64, w: f64) -> Result<(), String> {
+    /// One step with `w` held. With a limit, conditional integration: the
+    /// integrator does not integrate over a step that starts with its state (its DC
+    /// contribution to `u`) at or beyond the limit and `w` pushing further out, so
+    /// it never winds up past what the actuator can deliver. Below the limit the
+    /// step is the unlimited one, to the bit.
+    fn step(&mut self, h: f64, w: f64, u_max: Option<f64>) -> Result<(), String> {
         let stepper = self
             .cache
             .stepper(h)
             .map_err(|e| format!("communication step {h}: {e}"))?;
-        stepper.step(&mut self.x, w);
+        let frozen = match (u_max, self.integrator.and_then(|i| self.x.get(i).copied())) {
+            (Some(m), Some(xi)) => xi.abs() >= m && w * xi > 0.0,
+            _ => false,
+        };
+        // w enters the cascade only through the integrator, so holding it at 0
+        // freezes exactly the integrator.
+        stepper.step(&mut self.x, if frozen { 0.0 } else { w });
         Ok(())
     }
 }
@@ -225,11 +259,7 @@ fn build_threshold(params: &Params, ctx: &Context) -> Result<Threshold, String> 
 
 /// G as one system (gain included), realized the same way as the running controller.
 fn nominal_controller(params: &Params) -> Result<StateSpace, String> {
-    let ss = params
-        .unit_controller()
-        .realize()
-        .map_err(|e| format!("controller parameters: {e}"))?;
-    Ok(ss.scaled_input(params.gain_nominal))
+    Ok(unit_realization(params)?.0.scaled_input(params.gain_nominal))
 }
 
 const NOT_INITIALIZED: &str = "the model is not initialized (fmi2ExitInitializationMode failed \
@@ -289,7 +319,7 @@ impl Model for SchedulingQft {
 
     fn initialize(&mut self, values: &mut Values, ctx: &Context) -> Result<(), String> {
         let params = Params::read(values)?;
-        let dynamics = Dynamics::new(&params.unit_controller())?;
+        let dynamics = Dynamics::new(&params)?;
         let threshold = build_threshold(&params, ctx)?;
         let ready = Ready {
             params,
@@ -307,16 +337,7 @@ impl Model for SchedulingQft {
         let ready = self.ready.as_mut().ok_or(NOT_INITIALIZED)?;
         let ev = ready.evaluate(values, time)?;
         ready.detector = ev.detector;
-        let mut w = ev.w;
-        if let Some(m) = ready.params.u_max {
-            // Conditional integration: while the demand is saturated, an error that
-            // would drive it further is not integrated.
-            let raw = ready.dynamics.output(w);
-            if raw.abs() >= m && w * raw > 0.0 {
-                w = 0.0;
-            }
-        }
-        ready.dynamics.step(step, w)?;
+        ready.dynamics.step(step, ev.w, ready.params.u_max)?;
         let next = ready.evaluate(values, time + step)?;
         ready.write(values, &next);
         Ok(())

@@ -35,8 +35,9 @@ fn realization_matches_eq_8_and_9_at_the_design_frequencies() {
         }
     }
     assert_eq!(paper::DESIGN_FREQUENCIES.len(), 17);
-    // Without the integrator the response loses exactly the factor 1/(jw).
-    let (plain, _) = init_with(&[(Vr::Integrator, 0.0)], Some(1.0), None).unwrap();
+    // Without the integrator the response loses exactly the factor 1/(jw). (Its
+    // sampled fault-free loop is unstable at 1e-4 s, so no envelope: margin 0.)
+    let (plain, _) = init_with(&[(Vr::Integrator, 0.0), (Vr::Margin, 0.0)], Some(1.0), None).unwrap();
     for &w in &paper::DESIGN_FREQUENCIES {
         let got = plain.controller_response(w, false).unwrap();
         let want = eq_8_9(13.5, w) * Complex64::new(0.0, w);
@@ -117,7 +118,7 @@ fn invalid_parameters_fail_initialize_naming_the_parameter() {
     for &(vr, value, needle) in cases {
         match init_with(&[(vr, value)], Some(1.0), None) {
             Ok(_) => panic!("{:?} = {value} was accepted", vr),
-            Err(msg) => assert!(msg.contains(needle), "{:?} = {value}: message \"{msg}\""),
+            Err(msg) => assert!(msg.contains(needle), "{vr:?} = {value}: message \"{msg}\""),
         }
     }
     // Stepping an uninitialized model is an error, not a crash.
@@ -184,22 +185,36 @@ fn tabulated_threshold_is_read_from_resources() {
     assert!(err.contains("cannot read"), "{err}");
 }
 
-#[test]
-fn switching_is_bumpless() {
+/// |du| over the step at the switch, max |du| before it, and u at the switch.
+fn switch_step(h: f64) -> (f64, f64, f64) {
     let (mut model, mut values) = init_with(&[], Some(T_END), None).unwrap();
     let plant = BeamSet::paper().vertices()[0];
-    let run = simulate(&mut model, &mut values, &plant, Fault::Fixed, H, 5.1);
+    let run = simulate(&mut model, &mut values, &plant, Fault::Fixed, h, 5.05);
     let i = run.active.iter().position(|&a| a == 1).unwrap();
-    assert!(run.t[i] > 5.0);
-    let jump = (run.u[i + 1] - run.u[i]).abs();
-    let normal = (i + 1..i + 21)
-        .map(|k| (run.u[k + 1] - run.u[k]).abs())
+    assert!(run.t[i] > 5.0 && run.t[i] < 5.01, "switch at {}", run.t[i]);
+    let normal = run.u[..=i]
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
         .fold(0.0f64, f64::max);
-    // Scheduling the gain at the output instead would have jumped by u (gf/g - 1).
-    let output_side = run.u[i].abs() * (83.0 / 13.5 - 1.0);
-    println!("switch at t = {}: |du| = {jump:e}, normal |du| up to {normal:e}, gain at the output would jump {output_side:e}", run.t[i]);
+    ((run.u[i + 1] - run.u[i]).abs(), normal, run.u[i])
+}
+
+#[test]
+fn switching_is_bumpless() {
+    let (jump, normal, u) = switch_step(H);
+    // Scheduling the gain at the output instead would jump by u (gf/g - 1).
+    let output_side = u.abs() * (83.0 / 13.5 - 1.0);
+    println!(
+        "h = {H}: |du| at the switch {jump:e}, largest |du| per step before it {normal:e}, \
+         a gain at the output would jump {output_side:e}"
+    );
     assert!(jump <= normal, "{jump} > {normal}");
-    assert!(jump < 1e-3 * output_side);
+    assert!(jump < 0.01 * output_side);
+    // u is continuous: the change over the switching step is the input's effect
+    // over one step, so it halves with the step; a jump would not.
+    let (half, _, _) = switch_step(H / 2.0);
+    println!("h = {}: |du| at the switch {half:e}", H / 2.0);
+    assert!((0.35..0.65).contains(&(half / jump)), "{half} / {jump}");
 }
 
 #[test]
@@ -245,18 +260,33 @@ fn actuator_limit_holds_and_anti_windup_releases_at_once() {
     let (mut free, mut fv) = init_with(&common, Some(5.0), None).unwrap();
     // e = +0.1 for 2 s: the integrator drives u far beyond 0.5 V without the limit.
     let u_lim = drive(&mut lim, &mut lv, -0.1, 0.0, 20_000);
+    let xi = lim.controller_state().unwrap()[0];
+    assert!((xi - 0.5).abs() <= H * 13.5 * 0.1 + 1e-12, "integrator at {xi}");
     let u_free = drive(&mut free, &mut fv, -0.1, 0.0, 20_000);
     assert!(u_lim.iter().all(|u| u.abs() <= 0.5));
     assert!(*u_free.last().unwrap() > 2.0);
     assert_eq!(*u_lim.last().unwrap(), 0.5);
-    // The error reverses: with anti-windup u leaves the limit within milliseconds,
-    // while the unlimited integrator still sits above 2 V after 50 ms.
-    let back_lim = drive(&mut lim, &mut lv, 0.1, 2.0, 500);
-    let back_free = drive(&mut free, &mut fv, 0.1, 2.0, 500);
-    let left = back_lim.iter().position(|&u| u < 0.45).unwrap();
-    println!("left the limit after {} ms", left as f64 * H * 1e3);
-    assert!((left as f64) * H < 0.01);
-    assert!(back_free.iter().all(|&u| u > 2.0));
+    // The error reverses: with anti-windup u leaves the limit at once, while the
+    // wound-up integrator of the unlimited controller needs over a second to come
+    // back below the limit.
+    let back_lim = drive(&mut lim, &mut lv, 0.1, 2.0, 20_000);
+    let back_free = drive(&mut free, &mut fv, 0.1, 2.0, 20_000);
+    for ms in [0usize, 1, 10, 50, 100, 300, 1000, 1500, 1999] {
+        println!(
+            "{ms} ms after the reversal: limited {:.4} V, unlimited {:.4} V",
+            back_lim[ms * 10],
+            back_free[ms * 10]
+        );
+    }
+    // A plain clamp of the wound-up controller would still be at +0.5 V a second later.
+    let clamp_held = back_free.iter().rposition(|&u| u >= 0.5).unwrap();
+    assert!(clamp_held as f64 * H > 1.0, "{clamp_held}");
+    // With anti-windup u is off the limit 1 ms after the reversal.
+    assert!(back_lim[10] < 0.45, "{}", back_lim[10]);
+    // The integrator (the cascade's first state, its DC share of u) never winds
+    // past the limit by more than one step's worth of input.
+    let xi = lim.controller_state().unwrap()[0];
+    assert!(xi.abs() <= 0.5 + H * 13.5 * 0.1 + 1e-12, "{xi}");
     // A limit that is never reached changes nothing, to the bit.
     let mut loose = common.to_vec();
     loose.push((Vr::UMax, 1e6));

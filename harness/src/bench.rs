@@ -92,12 +92,25 @@ print(json.dumps({"ns_per_step": elapsed * 1e9 / n, "y": y, "u": u}))
 
 /// Runs [`FMPY_SCRIPT`] with `python` for `steps` steps and compares its final y
 /// and u with the harness's after the same steps.
-pub fn fmpy_figures(python: &Path, fmus_dir: &Path, fmus: &PaperFmus, steps: u64, harness_ns: f64) -> Result<FmpyFigures> {
+pub fn fmpy_figures(
+    python: &Path,
+    fmus_dir: &Path,
+    fmus: &PaperFmus,
+    steps: u64,
+    harness_ns: f64,
+) -> Result<FmpyFigures> {
     let options = StudyOptions::default();
     let cfg = &options.config;
     let h = options.step;
     let params = BeamSet::paper().nominal();
-    let spec = paper::job_spec(fmus, &params, Mode::Scheduling, FaultCase::Fixed, cfg, Ordering::GaussSeidel);
+    let spec = paper::job_spec(
+        fmus,
+        &params,
+        Mode::Scheduling,
+        FaultCase::Fixed,
+        cfg,
+        Ordering::GaussSeidel,
+    );
     let json_value = |v: &crate::master::Value| match v {
         crate::master::Value::Real(x) => serde_json::json!(x),
         crate::master::Value::Integer(i) => serde_json::json!(i),
@@ -145,7 +158,9 @@ pub fn fmpy_figures(python: &Path, fmus_dir: &Path, fmus: &PaperFmus, steps: u64
     for k in 0..steps {
         system.step(k as f64 * h, h)?;
     }
-    let diff = (system.real(p.y) - y_py).abs().max((system.real(p.u) - u_py).abs());
+    let diff = (system.real(p.y) - y_py)
+        .abs()
+        .max((system.real(p.u) - u_py).abs());
     Ok(FmpyFigures {
         steps,
         ns_per_step: ns,
@@ -244,6 +259,7 @@ pub fn run_bench(
     repeats: usize,
     study: bool,
     threads: Option<usize>,
+    fmpy_python: Option<&Path>,
 ) -> Result<BenchFigures> {
     let fmus = PaperFmus::open(fmus_dir)?;
     let (mut plain, n) = time_macro_steps(&fmus, repeats, false)?;
@@ -263,7 +279,13 @@ pub fn run_bench(
         fmpy: None,
     };
     if let Some(python) = fmpy_python {
-        figures.fmpy = Some(fmpy_figures(python, fmus_dir, &fmus, FMPY_STEPS, figures.macro_step_ns_median)?);
+        figures.fmpy = Some(fmpy_figures(
+            python,
+            fmus_dir,
+            &fmus,
+            FMPY_STEPS,
+            figures.macro_step_ns_median,
+        )?);
     }
     if study {
         let out = tempfile::Builder::new()

@@ -181,6 +181,12 @@ fn print_json(value: &impl serde::Serialize) -> std::result::Result<(), Failure>
 
 /// Entry point of the binary.
 pub fn main() -> ExitCode {
+    // Die quietly on a closed pipe (`harness info X.fmu | head`) like other
+    // command-line tools, rather than failing a print.
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     match dispatch(&cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -597,7 +603,13 @@ fn install_interrupt_handler() {
 }
 
 fn bench_cmd(a: &BenchArgs, json: bool) -> std::result::Result<(), Failure> {
-    let figures = bench::run_bench(&a.fmus, a.repeats, !a.no_study, a.threads, a.fmpy.as_deref())?;
+    let figures = bench::run_bench(
+        &a.fmus,
+        a.repeats,
+        !a.no_study,
+        a.threads,
+        a.fmpy.as_deref(),
+    )?;
     if json {
         return print_json(&figures);
     }

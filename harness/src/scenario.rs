@@ -57,7 +57,7 @@ struct FileScenario {
     #[serde(default)]
     experiment: Option<Spanned<FileExperiment>>,
     #[serde(default)]
-    instance: Vec<Spanned<FileInstance>>,
+    instance: Vec<FileInstance>,
     #[serde(default)]
     sweep: BTreeMap<Spanned<String>, Spanned<Vec<Spanned<toml::Value>>>>,
 }
@@ -179,8 +179,6 @@ impl Scenario {
         let mut fmus: HashMap<PathBuf, Fmu> = HashMap::new();
         let mut instances = Vec::new();
         for inst in &file.instance {
-            let inst_span = inst.span();
-            let inst = inst.get_ref();
             let name = inst.name.get_ref().clone();
             if name.is_empty() || name.contains('.') {
                 return Err(ctx.err(
@@ -229,7 +227,6 @@ impl Scenario {
                     })?;
                 start_values.push((key.get_ref().clone(), v));
             }
-            let _ = inst_span;
             instances.push(InstanceSpec {
                 name,
                 fmu,

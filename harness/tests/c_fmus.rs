@@ -332,7 +332,11 @@ fn unpacked_folder_opens_like_the_archive() {
 fn variable_step_schedule_hits_the_output_points() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = Fmu::open(toy_fmu(dir.path())).unwrap();
-    let spec = single(&fmu, &[("T", Value::Real(0.3)), ("u", Value::Real(1.0))], &["toy.y", "toy.steps"]);
+    let spec = single(
+        &fmu,
+        &[("T", Value::Real(0.3)), ("u", Value::Real(1.0))],
+        &["toy.y", "toy.steps"],
+    );
     let exp = Experiment {
         start: 0.0,
         stop: 1.013,

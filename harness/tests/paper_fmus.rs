@@ -41,19 +41,57 @@ fn fmus() -> PaperFmus {
 #[test]
 fn the_fmus_expose_what_the_study_sets_and_reads() {
     let f = fmus();
-    for name in ["k", "w1", "w2", "w3", "z1", "z2", "z3", "disturbance_amplitude", "disturbance_time", "fault_start", "fault_end", "ka_start", "ka_end", "ks_start", "ks_end"] {
-        let v = f.plant.variable(name).unwrap_or_else(|| panic!("plant lacks {name}"));
-        assert_eq!((v.base, v.causality), (BaseType::Real, Causality::Parameter), "{name}");
+    for name in [
+        "k",
+        "w1",
+        "w2",
+        "w3",
+        "z1",
+        "z2",
+        "z3",
+        "disturbance_amplitude",
+        "disturbance_time",
+        "fault_start",
+        "fault_end",
+        "ka_start",
+        "ka_end",
+        "ks_start",
+        "ks_end",
+    ] {
+        let v = f
+            .plant
+            .variable(name)
+            .unwrap_or_else(|| panic!("plant lacks {name}"));
+        assert_eq!(
+            (v.base, v.causality),
+            (BaseType::Real, Causality::Parameter),
+            "{name}"
+        );
     }
-    assert_eq!(f.plant.variable("fault_mode").unwrap().base, BaseType::Enumeration);
+    assert_eq!(
+        f.plant.variable("fault_mode").unwrap().base,
+        BaseType::Enumeration
+    );
     for name in ["y", "ym"] {
         assert_eq!(f.plant.variable(name).unwrap().causality, Causality::Output);
     }
     assert_eq!(f.plant.variable("u").unwrap().causality, Causality::Input);
-    assert_eq!(f.controller.variable("mode").unwrap().base, BaseType::Enumeration);
-    assert_eq!(f.controller.variable("fault_detected").unwrap().base, BaseType::Boolean);
-    assert_eq!(f.controller.variable("ym").unwrap().causality, Causality::Input);
-    assert_eq!(f.controller.variable("u").unwrap().causality, Causality::Output);
+    assert_eq!(
+        f.controller.variable("mode").unwrap().base,
+        BaseType::Enumeration
+    );
+    assert_eq!(
+        f.controller.variable("fault_detected").unwrap().base,
+        BaseType::Boolean
+    );
+    assert_eq!(
+        f.controller.variable("ym").unwrap().causality,
+        Causality::Input
+    );
+    assert_eq!(
+        f.controller.variable("u").unwrap().causality,
+        Causality::Output
+    );
 }
 
 /// One nominal plant per design, case (i): the figures READING.md section 6 gives
@@ -70,23 +108,49 @@ fn one_nominal_run_per_design_behaves_as_the_paper_says() {
     };
     let nominal = qft::beam::BeamSet::paper().nominal();
     let run = |mode| {
-        paper::run_job(&f, JobKey { mode, case: FaultCase::Fixed, plant: 0 }, &nominal, &opts).unwrap()
+        paper::run_job(
+            &f,
+            JobKey {
+                mode,
+                case: FaultCase::Fixed,
+                plant: 0,
+            },
+            &nominal,
+            &opts,
+        )
+        .unwrap()
     };
     let free = run(Mode::FaultFree);
     let passive = run(Mode::Passive);
     let sched = run(Mode::Scheduling);
-    for (name, r) in [("fault_free", &free), ("passive", &passive), ("scheduling", &sched)] {
+    for (name, r) in [
+        ("fault_free", &free),
+        ("passive", &passive),
+        ("scheduling", &sched),
+    ] {
         assert!(r.complete && r.first_non_finite.is_none(), "{name}: {r:?}");
         assert_eq!(r.steps, 100_001, "{name}");
         let settle = r.settle_after_disturbance.unwrap_or(f64::INFINITY);
-        assert!(settle < 2.0, "{name}: settles after the disturbance in {settle} s");
-        assert!(r.peak_y_after_disturbance >= 0.09 && r.peak_y_after_disturbance <= 0.1 + 1e-9, "{name}: {}", r.peak_y_after_disturbance);
+        assert!(
+            settle < 2.0,
+            "{name}: settles after the disturbance in {settle} s"
+        );
+        assert!(
+            r.peak_y_after_disturbance >= 0.09 && r.peak_y_after_disturbance <= 0.1 + 1e-9,
+            "{name}: {}",
+            r.peak_y_after_disturbance
+        );
     }
-    let detected = sched.detection_time.expect("the scheduling design detects the fault");
+    let detected = sched
+        .detection_time
+        .expect("the scheduling design detects the fault");
     assert!((5.0..5.2).contains(&detected), "detection at {detected}");
     assert!(!sched.false_detection);
     let settle = sched.settle_after_fault.unwrap_or(f64::INFINITY);
-    assert!(settle < 2.0, "scheduling settles after the fault in {settle} s");
+    assert!(
+        settle < 2.0,
+        "scheduling settles after the fault in {settle} s"
+    );
     assert!(
         free.peak_y_after_fault > sched.peak_y_after_fault,
         "fault-free peak {} vs scheduling {}",
@@ -107,7 +171,13 @@ fn study_results_do_not_depend_on_the_thread_count() {
         };
         let run = paper::run_study(&f, &opts).unwrap();
         assert_eq!(run.failed, 0);
-        serde_json::to_string(&run.results.iter().map(|(k, r)| (k, r.as_ref().unwrap())).collect::<Vec<_>>()).unwrap()
+        serde_json::to_string(
+            &run.results
+                .iter()
+                .map(|(k, r)| (k, r.as_ref().unwrap()))
+                .collect::<Vec<_>>(),
+        )
+        .unwrap()
     };
     assert_eq!(run(1), run(2));
 }
@@ -129,7 +199,14 @@ fn the_six_scenarios_load_and_one_runs() {
     names.sort();
     assert_eq!(
         names,
-        ["fixed_fault_free", "fixed_passive", "fixed_scheduling", "varying_fault_free", "varying_passive", "varying_scheduling"]
+        [
+            "fixed_fault_free",
+            "fixed_passive",
+            "fixed_scheduling",
+            "varying_fault_free",
+            "varying_passive",
+            "varying_scheduling"
+        ]
     );
     let scn = Scenario::load(&dir.join("varying_scheduling.toml"), Some(&fmus)).unwrap();
     let out = tempfile::tempdir().unwrap();
@@ -139,7 +216,12 @@ fn the_six_scenarios_load_and_one_runs() {
     let (header, rows) = read_csv(&csv_path);
     assert_eq!(rows.len(), 10_001);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
-    let (t, ka, fd, active) = (col("time"), col("plant.ka"), col("controller.fault_detected"), col("controller.active_controller"));
+    let (t, ka, fd, active) = (
+        col("time"),
+        col("plant.ka"),
+        col("controller.fault_detected"),
+        col("controller.active_controller"),
+    );
     // The ramp: ka = 0.6 at 5 s, 0.55 at 5.5 s, 0.5 from 6 s.
     let at = |time: f64| rows.iter().find(|r| (r[t] - time).abs() < 1e-9).unwrap();
     assert!((at(4.0)[ka] - 1.0).abs() < 1e-12);
@@ -168,12 +250,16 @@ fn reproduce_writes_table1_and_the_report() {
     assert_eq!(report["jobs"], 18);
     assert_eq!(report["failed"], 0);
     let table: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.path().join("table1.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("table1.json")).unwrap())
+            .unwrap();
     for mode in ["passive", "scheduling", "fault_free"] {
         for case in ["fixed", "varying"] {
             let n1 = table[mode][case]["norm1"].as_f64().unwrap();
             let n2 = table[mode][case]["norm2"].as_f64().unwrap();
-            assert!(n1 > 100.0 && n2 > 1.0 && n2 < n1, "{mode} {case}: {n1} {n2}");
+            assert!(
+                n1 > 100.0 && n2 > 1.0 && n2 < n1,
+                "{mode} {case}: {n1} {n2}"
+            );
         }
     }
     assert!(out.path().join("report.md").is_file());
@@ -200,10 +286,14 @@ fn interrupted_study_keeps_what_finished() {
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130));
     let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap())
+            .unwrap();
     let succeeded = summary["succeeded"].as_u64().unwrap();
     assert!(succeeded > 0 && succeeded < 384, "{succeeded}");
-    assert!(summary["failed_jobs"][0]["error"].as_str().unwrap().contains("interrupted"));
+    assert!(summary["failed_jobs"][0]["error"]
+        .as_str()
+        .unwrap()
+        .contains("interrupted"));
     assert!(out.path().join("table1.json").is_file());
 }
 

@@ -329,3 +329,34 @@ fn invalid_config_is_rejected_by_try_new() {
     let err = RunAccumulator::try_new(&cfg).unwrap_err();
     assert!(err.contains("settle_band"), "{err}");
 }
+
+#[test]
+fn spikes_between_trace_samples_are_kept_in_the_bins() {
+    let cfg = StudyConfig::default();
+    let h = 1e-4;
+    // One point at 1.0011 s, between the trace samples 1.000 and 1.002 s.
+    let r = drive(&cfg, h, |t| {
+        let u = if (t - 1.0011).abs() < 0.5 * h {
+            5.0
+        } else if (t - 3.0013).abs() < 0.5 * h {
+            -4.0
+        } else {
+            0.25
+        };
+        (0.0, u, false)
+    });
+    assert_eq!(r.u_trace_min.len(), 5001);
+    assert_eq!(r.u_trace[501], 0.25, "point sample misses the spike");
+    assert_eq!(r.u_trace_max[501], 5.0);
+    assert_eq!(r.u_trace_min[501], 0.25);
+    assert_eq!(r.u_trace_max[500], 0.25, "the bin before holds no spike");
+    assert_eq!(r.u_trace_min[1501], -4.0);
+    assert_eq!(r.u_trace_max[1501], 0.25);
+    assert!((r.max_abs_u - 5.0).abs() < 1e-15);
+    for k in 0..5001 {
+        assert!(
+            r.u_trace_min[k] <= r.u_trace[k] && r.u_trace[k] <= r.u_trace_max[k],
+            "k = {k}"
+        );
+    }
+}

@@ -1,6 +1,9 @@
 //! write_outputs on synthetic results: table1.json shape and values, summary.json,
 //! CSVs, figures, the report, and failures that must not stop the other outputs.
 
+// Helpers outside #[test] functions unwrap too: a failure there is a test failure.
+#![allow(clippy::unwrap_used)]
+
 use harness::study::{
     write_outputs, FaultCase, JobKey, Mode, RunAccumulator, RunResult, StudyConfig,
 };

@@ -52,7 +52,12 @@ fn on_step_nanoseconds() {
         let start = Instant::now();
         for i in 0..=steps {
             let t = i as f64 * h;
-            black_box((black_box(t), black_box(ys[i]), black_box(us[i]), black_box(t >= 5.0012)));
+            black_box((
+                black_box(t),
+                black_box(ys[i]),
+                black_box(us[i]),
+                black_box(t >= 5.0012),
+            ));
         }
         baseline.push(start.elapsed().as_secs_f64() * 1e9 / (steps + 1) as f64);
     }

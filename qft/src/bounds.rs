@@ -203,6 +203,10 @@ pub fn quadratic_forbidden(a: f64, b: f64, c: f64) -> [Option<(f64, f64)>; 2] {
         }
         return [(c < 0.0).then_some((0.0, INF)), None];
     }
+    if a > 0.0 && c > 0.0 && b >= 0.0 {
+        // both roots negative (or complex): nothing forbidden for m > 0
+        return [None, None];
+    }
     let disc = b * b - 4.0 * a * c;
     if disc <= 0.0 {
         return if a > 0.0 {
@@ -252,8 +256,8 @@ pub struct Prepared {
     sin_d: Vec<f64>,
     rho: Vec<f64>,
     pabs: Vec<f64>,
-    /// Point indices by decreasing `rho` (increasing interval centre).
-    order: Vec<u32>,
+    /// `(cos delta, sin delta, 1/rho)` by decreasing `rho` (increasing interval centre).
+    sorted: Vec<(f64, f64, f64)>,
     k_lo: f64,
     k_hi: f64,
     k_samples: Vec<f64>,
@@ -356,15 +360,19 @@ impl Prepared {
             rho.push(m);
             pabs.push(p.norm());
         }
-        let mut order: Vec<u32> = (0..n as u32).collect();
-        order.sort_unstable_by(|&a, &b| rho[b as usize].total_cmp(&rho[a as usize]));
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_unstable_by(|&a, &b| rho[b].total_cmp(&rho[a]));
+        let sorted = order
+            .iter()
+            .map(|&i| (cos_d[i], sin_d[i], 1.0 / rho[i]))
+            .collect();
         Prepared {
             w: t.w,
             cos_d,
             sin_d,
             rho,
             pabs,
-            order,
+            sorted,
             k_lo: t.loop_gain.lo,
             k_hi: t.loop_gain.hi,
             k_samples: if loop_gain_samples.is_empty() {
@@ -404,14 +412,16 @@ impl Prepared {
                 } else {
                     (w2, w2 - 1.0)
                 };
-                for &i in &self.order {
-                    let i = i as usize;
-                    let cpsi = cp * self.cos_d[i] - sp * self.sin_d[i];
+                let (ihi, ilo) = (1.0 / khi, 1.0 / klo);
+                for &(cd, sd, irho) in &self.sorted {
+                    let cpsi = cp * cd - sp * sd;
                     let [f1, f2] = quadratic_forbidden(a, 2.0 * w2 * cpsi, c);
-                    let rho = self.rho[i];
                     // union over kappa in [klo, khi] of F / (rho kappa)
-                    for (lo, hi) in [f1, f2].into_iter().flatten() {
-                        col.push(lo / (rho * khi), hi / (rho * klo));
+                    if let Some((lo, hi)) = f1 {
+                        col.push(lo * irho * ihi, hi * irho * ilo);
+                    }
+                    if let Some((lo, hi)) = f2 {
+                        col.push(lo * irho * ihi, hi * irho * ilo);
                     }
                 }
                 col.finish()

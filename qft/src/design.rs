@@ -125,13 +125,12 @@ pub struct GainDesign {
 
 fn gains_at(
     t: &Template,
+    prep: &Prepared,
     specs: &[Spec],
     structure: &Factored,
-    loop_gain_samples: &[f64],
     only: Option<SpecKind>,
     buf: &mut Vec<(f64, f64)>,
 ) -> GainSet {
-    let prep = Prepared::new(t, loop_gain_samples);
     let l1 = t.nominal * structure.freq_response(t.w);
     let (scale, phi) = l1.to_polar();
     let active: Vec<(SpecKind, f64)> = specs_at(specs, t.w)
@@ -218,10 +217,14 @@ pub fn design_gain(
         ..structure.clone()
     };
     let mut buf = Vec::new();
+    let rs_only = Some(SpecKind::RobustStability);
+    let mut rs = GainSet::all();
     let per_frequency: Vec<FrequencyGains> = templates
         .iter()
         .map(|t| {
-            let allowed = gains_at(t, specs, &unit, loop_gain_samples, None, &mut buf);
+            let prep = Prepared::new(t, loop_gain_samples);
+            let allowed = gains_at(t, &prep, specs, &unit, None, &mut buf);
+            rs = rs.intersect(&gains_at(t, &prep, specs, &unit, rs_only, &mut buf));
             let min_gain = allowed.0.first().map(|&(lo, _)| lo).filter(|&g| g > 0.0);
             FrequencyGains {
                 w: t.w,
@@ -241,36 +244,16 @@ pub fn design_gain(
             break;
         }
     }
-    let rs: GainSet = templates
-        .iter()
-        .map(|t| {
-            gains_at(
-                t,
-                specs,
-                &unit,
-                loop_gain_samples,
-                Some(SpecKind::RobustStability),
-                &mut buf,
-            )
-        })
-        .fold(GainSet::all(), |acc, g| acc.intersect(&g));
     let max_gain_robust_stability = min_gain
         .and_then(|g| rs.component(g))
         .map(|(_, hi)| hi);
-    let dense_templates = Template::all(family, set, dense);
     let mut dense_allowed = allowed.clone();
     let mut dense_rs = rs.clone();
-    for t in &dense_templates {
-        dense_allowed =
-            dense_allowed.intersect(&gains_at(t, specs, &unit, loop_gain_samples, None, &mut buf));
-        dense_rs = dense_rs.intersect(&gains_at(
-            t,
-            specs,
-            &unit,
-            loop_gain_samples,
-            Some(SpecKind::RobustStability),
-            &mut buf,
-        ));
+    for &w in dense {
+        let t = Template::at(family, set, w);
+        let prep = Prepared::new(&t, loop_gain_samples);
+        dense_allowed = dense_allowed.intersect(&gains_at(&t, &prep, specs, &unit, None, &mut buf));
+        dense_rs = dense_rs.intersect(&gains_at(&t, &prep, specs, &unit, rs_only, &mut buf));
     }
     // The robust-stability range on the dense grid nearest to the design's lower end.
     let dense_max_gain_robust_stability = min_gain.and_then(|g| {

@@ -121,14 +121,15 @@ def zoh_response(sys, u, h, x0=None):
 def fault_gain(case, t):
     """ka(t) = ks(t) of a fault case (the plant FMU's schedule, as section 5.3 reads)."""
     c = FAULT_CASES[case]
-    t = np.asarray(t, float)
-    if c["fault_mode"] == 1:
-        return np.ones_like(t)
-    if c["fault_mode"] == 2:
-        return np.where(t >= c["fault_start"], c["ka_start"], 1.0)
-    s = np.clip((t - c["fault_start"]) / (c["fault_end"] - c["fault_start"]), 0.0, 1.0)
-    ramp = c["ka_start"] + (c["ka_end"] - c["ka_start"]) * s
-    return np.where(t >= c["fault_start"], ramp, 1.0)
+    if np.ndim(t) == 0:
+        t = float(t)
+        if c["fault_mode"] == 1 or t < c["fault_start"]:
+            return 1.0
+        if c["fault_mode"] == 2:
+            return c["ka_start"]
+        s = min(max((t - c["fault_start"]) / (c["fault_end"] - c["fault_start"]), 0.0), 1.0)
+        return c["ka_start"] + (c["ka_end"] - c["ka_start"]) * s
+    return np.array([fault_gain(case, x) for x in np.asarray(t, float)])
 
 
 class ContinuousLoop:
@@ -169,16 +170,21 @@ class ContinuousLoop:
         return m, n
 
     def outputs(self, x, t, ks):
-        cp = self.p[2][0]
-        cc = self.c[2][0]
+        """y, u, ym and the right derivatives of y and u at t."""
+        ap, bp, cp, _ = self.p
+        ac, bc, cc, _ = self.c
         d = DISTURBANCE if t >= DISTURBANCE_TIME else 0.0
-        y = cp @ x[: self.np] + d
-        u = cc @ x[self.np :]
-        return y, u, ks * y
+        xp, xc = x[: self.np], x[self.np :]
+        y = cp[0] @ xp + d
+        u = cc[0] @ xc
+        ka = ks  # the section 5.3 faults act together
+        dy = cp[0] @ (ap @ xp + bp[:, 0] * (ka * u))
+        du = cc[0] @ (ac @ xc + bc[:, 0] * (self.gain(t) * -(ks * y)))
+        return y, u, ks * y, dy, du
 
     def simulate(self, times):
-        """y, u, ym at `times` (increasing, from 0): exact matrix exponentials where the
-        coefficients are constant, an adaptive Runge-Kutta (DOP853, rtol 1e-12) over the
+        """y, u, ym, dy/dt, du/dt at `times` (increasing, from 0): exact matrix exponentials where the
+        coefficients are constant, an adaptive Runge-Kutta (DOP853, rtol 1e-10) over the
         fault ramp."""
         times = np.asarray(times, float)
         breaks = [DISTURBANCE_TIME, FAULT_CASES[self.case]["fault_start"]]
@@ -190,7 +196,7 @@ class ContinuousLoop:
         breaks = sorted(b for b in set(breaks) if times[0] < b < times[-1])
         edges = [times[0], *breaks, times[-1]]
         x = np.zeros(self.np + self.nc)
-        out = np.empty((len(times), 3))
+        out = np.empty((len(times), 5))
         t_prev = times[0]
         k = 0
         ramp_span = (FAULT_CASES[self.case]["fault_start"], FAULT_CASES[self.case]["fault_end"])
@@ -203,13 +209,20 @@ class ContinuousLoop:
             last = hi == edges[-1]
             sel = np.nonzero((times >= lo) & ((times <= hi) if last else (times < hi)))[0]
             if in_ramp:
+                # M(kappa) = A0 + kappa A1 and n(kappa) = kappa n1, kappa = ka = ks linear in t
+                m0, _ = self.system(0.0, 0.0, g, d)
+                m1, n1 = self.system(1.0, 1.0, g, d)
+                a1 = m1 - m0
+                c = FAULT_CASES[self.case]
+                t0, t1, k0, k1 = c["fault_start"], c["fault_end"], c["ka_start"], c["ka_end"]
+
                 def rhs(t, x):
-                    kt = float(fault_gain(self.case, t))
-                    m, n = self.system(kt, kt, g, d)
-                    return m @ x + n
+                    kt = k0 + (k1 - k0) * (t - t0) / (t1 - t0)
+                    return m0 @ x + kt * (a1 @ x + n1)
+
                 pts = np.concatenate([[t_prev], times[sel], [hi]])
                 sol = scipy.integrate.solve_ivp(
-                    rhs, (t_prev, hi), x, method="DOP853", rtol=1e-12, atol=1e-15, t_eval=np.unique(pts)
+                    rhs, (t_prev, hi), x, method="DOP853", rtol=1e-10, atol=1e-13, t_eval=np.unique(pts)
                 )
                 if not sol.success:
                     raise RuntimeError(f"continuous reference over the ramp: {sol.message}")
@@ -243,4 +256,4 @@ class ContinuousLoop:
                 x = advance(x, hi - t)
             t_prev = hi
             k += len(sel)
-        return out[:, 0], out[:, 1], out[:, 2]
+        return out.T

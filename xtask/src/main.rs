@@ -105,9 +105,10 @@ fn output(cmd: &mut Command) -> Result<Vec<u8>> {
 }
 
 /// System packages the build and tests need, with a file that shows each is there.
-const SYSTEM_PACKAGES: [(&str, &str); 3] = [
+const SYSTEM_PACKAGES: [(&str, &str); 4] = [
     ("libclang-dev", "libclang.so, for fmi-sys's bindgen"),
     ("python3-venv", "the Python virtual environment of the fmpy tests"),
+    ("libfontconfig-dev", "font lookup for the figures' text (plotters)"),
     ("fonts-dejavu-core", "the font of the figures"),
 ];
 

@@ -58,6 +58,11 @@ pub struct RunResult {
     /// y and u at k * trace_interval (NaN where never reached).
     pub y_trace: Vec<f32>,
     pub u_trace: Vec<f32>,
+    /// Smallest and largest u at full rate between trace samples (bin k ends with the
+    /// step that records sample k): the control envelope figures use these, so a spike
+    /// between samples is not lost.
+    pub u_trace_min: Vec<f32>,
+    pub u_trace_max: Vec<f32>,
 }
 
 /// The scalar part of a [`RunResult`], for per-run tables.
@@ -206,6 +211,11 @@ pub struct RunAccumulator {
     env_interval: f64,
     y_trace: Vec<f32>,
     u_trace: Vec<f32>,
+    u_bin_min: Vec<f32>,
+    u_bin_max: Vec<f32>,
+    /// Running extremes of u since the last trace sample.
+    u_run_min: f64,
+    u_run_max: f64,
     trace_k: usize,
     trace_next: f64,
     trace_interval: f64,
@@ -244,6 +254,10 @@ impl RunAccumulator {
             env_interval: cfg.envelope_interval,
             y_trace: vec![f32::NAN; trace_len],
             u_trace: vec![f32::NAN; trace_len],
+            u_bin_min: vec![f32::NAN; trace_len],
+            u_bin_max: vec![f32::NAN; trace_len],
+            u_run_min: f64::INFINITY,
+            u_run_max: f64::NEG_INFINITY,
             trace_k: 0,
             trace_next: if trace_len > 0 { 0.0 } else { f64::NAN },
             trace_interval: cfg.trace_interval,
@@ -304,6 +318,12 @@ impl RunAccumulator {
         if guarded_t >= self.env_next {
             self.record_envelope(guarded_t, mid_t, au);
         }
+        if u < self.u_run_min {
+            self.u_run_min = u;
+        }
+        if u > self.u_run_max {
+            self.u_run_max = u;
+        }
         if guarded_t >= self.trace_next {
             self.record_trace(guarded_t, mid_t, y, u);
         }
@@ -341,12 +361,18 @@ impl RunAccumulator {
             } else {
                 (y, u)
             };
-            if let (Some(ys), Some(us)) = (
-                self.y_trace.get_mut(self.trace_k),
-                self.u_trace.get_mut(self.trace_k),
+            let k = self.trace_k;
+            if let (Some(ys), Some(us), Some(lo), Some(hi)) = (
+                self.y_trace.get_mut(k),
+                self.u_trace.get_mut(k),
+                self.u_bin_min.get_mut(k),
+                self.u_bin_max.get_mut(k),
             ) {
                 *ys = yv as f32;
                 *us = uv as f32;
+                // Several samples in one step share that step's extremes.
+                *lo = self.u_run_min.min(uv) as f32;
+                *hi = self.u_run_max.max(uv) as f32;
             }
             self.trace_k += 1;
             self.trace_next = if self.trace_k < self.y_trace.len() {
@@ -355,6 +381,8 @@ impl RunAccumulator {
                 f64::NAN
             };
         }
+        self.u_run_min = f64::INFINITY;
+        self.u_run_max = f64::NEG_INFINITY;
     }
 
     pub fn finish(self) -> RunResult {
@@ -388,6 +416,8 @@ impl RunAccumulator {
             u_envelope_samples: self.env,
             y_trace: self.y_trace,
             u_trace: self.u_trace,
+            u_trace_min: self.u_bin_min,
+            u_trace_max: self.u_bin_max,
         }
     }
 

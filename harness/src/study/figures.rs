@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 const FONT: &str = "sans-serif";
 /// Points kept per trace and pixel column pair; about the plot width, so lines look
 /// the same as at full resolution (each bucket keeps its minimum and maximum).
-const BUCKETS: usize = 900;
+const BUCKETS: usize = 600;
 pub(crate) const Y_LABEL: &str = "tip displacement y (paper's unit)";
 pub(crate) const U_LABEL: &str = "control voltage u (V)";
 
@@ -63,7 +63,7 @@ pub(crate) fn render(
 ) -> Vec<(PathBuf, Result<(), String>)> {
     let size = match fig {
         Figure::Responses(r) => (1100, 330 * r.panels.len().max(1) as u32 + 50),
-        Figure::Envelope(_) => (1100, 560),
+        Figure::Envelope(_) => (1100, 900),
     };
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
@@ -112,6 +112,13 @@ fn draw<DB: DrawingBackend>(
         Figure::Responses(r) => draw_responses(root, cfg, r),
         Figure::Envelope(e) => draw_envelope(root, cfg, e),
     }
+}
+
+/// Six significant digits, for labels.
+pub(crate) fn short(x: f64) -> String {
+    format!("{x:.5e}")
+        .parse::<f64>()
+        .map_or_else(|_| x.to_string(), |r| r.to_string())
 }
 
 fn err<E: std::fmt::Display>(e: E) -> String {
@@ -187,7 +194,8 @@ fn draw_responses<DB: DrawingBackend>(
     let band = cfg.band();
     let mut tol: Vec<(f64, f64)> = Vec::new();
     let t_start = x0.max(cfg.disturbance_time);
-    if t_start < x1 {
+    // Drawn where it is visible: past a few time constants it lies on the zero line.
+    if t_start < x1 && cfg.tolerance(t_start) > band {
         tol = (0..=400)
             .map(|i| {
                 let t = t_start + (x1 - t_start) * f64::from(i) / 400.0;
@@ -222,6 +230,7 @@ fn draw_responses<DB: DrawingBackend>(
                 (FONT, 17),
             )
             .margin(8)
+            .margin_right(24)
             .x_label_area_size(38)
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
@@ -280,7 +289,7 @@ fn draw_responses<DB: DrawingBackend>(
                 ))
                 .map_err(err)?;
             if k == 0 {
-                s.label(format!("settle band ±{band}"))
+                s.label(format!("settle band ±{}", short(band)))
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(1))
                     });
@@ -340,62 +349,75 @@ fn draw_envelope<DB: DrawingBackend>(
             )
         })
         .collect();
-    let (y0, y1) = padded_range(
+    let values = |from: f64| {
         series
             .iter()
             .flat_map(|(_, lo, hi)| lo.iter().chain(hi))
+            .filter(move |(t, _)| *t >= from)
             .map(|&(_, y)| y)
-            .chain([0.0]),
-        (-1.0, 1.0),
-    );
+            .chain([0.0])
+    };
+    let full = padded_range(values(0.0), (-1.0, 1.0));
+    // The levels the norms are made of, without the transient right after the step.
+    let settle_from = cfg.disturbance_time + 0.3;
+    let detail = padded_range(values(settle_from), full);
     let area = root
         .titled(&fig.title, (FONT, 22))
         .map_err(|e| format!("title: {e}"))?;
-    let mut chart = ChartBuilder::on(&area)
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0.0..x1, y0..y1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("time t (s)")
-        .y_desc(U_LABEL)
-        .axis_desc_style((FONT, 14))
-        .label_style((FONT, 12))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(err)?;
-    for (mode, lo, hi) in &series {
-        let color = mode_color(*mode);
+    let panels = area.split_evenly((2, 1));
+    let specs = [
+        (full, "full range".to_string()),
+        (
+            detail,
+            format!("detail: vertical range of the levels from t = {settle_from} s"),
+        ),
+    ];
+    for (sub, ((y0, y1), caption)) in panels.iter().zip(specs) {
+        let mut chart = ChartBuilder::on(sub)
+            .caption(caption, (FONT, 16))
+            .margin(8)
+            .margin_right(24)
+            .x_label_area_size(38)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..x1, y0..y1)
+            .map_err(err)?;
         chart
-            .draw_series(LineSeries::new(hi.iter().copied(), color.stroke_width(2)))
-            .map_err(err)?
-            .label(format!("max over plants, {}", mode.label()))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+            .configure_mesh()
+            .x_desc("time t (s)")
+            .y_desc(U_LABEL)
+            .axis_desc_style((FONT, 14))
+            .label_style((FONT, 12))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(err)?;
+        let clip =
+            |pts: &Points| -> Points { pts.iter().map(|&(t, y)| (t, y.clamp(y0, y1))).collect() };
+        for (mode, lo, hi) in &series {
+            let color = mode_color(*mode);
+            chart
+                .draw_series(LineSeries::new(clip(hi), color.stroke_width(2)))
+                .map_err(err)?
+                .label(format!("max over plants, {}", mode.label()))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+            chart
+                .draw_series(DashedLineSeries::new(clip(lo), 6, 4, color.stroke_width(2)))
+                .map_err(err)?
+                .label(format!("min over plants, {}", mode.label()))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 8, y)], color.stroke_width(2))
+                });
+        }
         chart
-            .draw_series(DashedLineSeries::new(
-                lo.iter().copied(),
-                6,
-                4,
-                color.stroke_width(2),
-            ))
-            .map_err(err)?
-            .label(format!("min over plants, {}", mode.label()))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 8, y)], color.stroke_width(2))
-            });
+            .configure_series_labels()
+            .label_font((FONT, 12))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.5))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
     }
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 13))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.5))
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(err)?;
     Ok(())
 }
 

@@ -508,7 +508,8 @@ fn figure_specs<'a>(
     specs
 }
 
-/// Pointwise min and max over runs of u at the trace samples (NaN where no run has one).
+/// Min and max over runs of u in each trace bin, from the full-rate extremes (NaN where
+/// no run has a value).
 fn min_max_over_runs(runs: &[(usize, &RunResult)], len: usize) -> Option<(Vec<f64>, Vec<f64>)> {
     if runs.is_empty() {
         return None;
@@ -516,10 +517,11 @@ fn min_max_over_runs(runs: &[(usize, &RunResult)], len: usize) -> Option<(Vec<f6
     let mut lo = vec![f64::NAN; len];
     let mut hi = vec![f64::NAN; len];
     for (_, r) in runs {
-        for ((l, h), &u) in lo.iter_mut().zip(hi.iter_mut()).zip(&r.u_trace) {
-            let u = f64::from(u);
-            *l = l.min(u);
-            *h = h.max(u);
+        for (l, &u) in lo.iter_mut().zip(&r.u_trace_min) {
+            *l = l.min(f64::from(u));
+        }
+        for (h, &u) in hi.iter_mut().zip(&r.u_trace_max) {
+            *h = h.max(f64::from(u));
         }
     }
     Some((lo, hi))

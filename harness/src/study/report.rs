@@ -1,6 +1,7 @@
 //! report.md: what was run, Table 1 beside the paper's, settling and detection, the
 //! figures, failures, then the sections supplied by other parts of the study.
 
+use super::figures::short as sig;
 use super::{paper_table1, FaultCase, Mode, Norms, StudyConfig, Summary};
 use qft::beam::BeamParams;
 use std::fmt::Write as _;
@@ -17,13 +18,6 @@ fn opt(v: Option<f64>, digits: usize) -> String {
         Some(x) => format!("{x:.digits$}"),
         None => "-".into(),
     }
-}
-
-/// Six significant digits, without the rounding noise of a time difference.
-fn sig(x: f64) -> String {
-    format!("{x:.5e}")
-        .parse::<f64>()
-        .map_or_else(|_| x.to_string(), |r| r.to_string())
 }
 
 fn opt_ms(v: Option<f64>) -> String {
@@ -84,8 +78,12 @@ fn write_run(md: &mut String, cfg: &StudyConfig, s: &Summary) -> std::fmt::Resul
     )?;
     writeln!(
         md,
-        "- Output disturbance: step of {} at {} s. Faults from {} s: case (i) ka = ks = 0.5; case (ii) ka = ks ramping 0.6 -> 0.5 over [5, 6] s.",
-        cfg.disturbance_amplitude, cfg.disturbance_time, cfg.fault_time
+        "- Output disturbance: step of {} at {} s. Faults from {} s: {}; {}.",
+        cfg.disturbance_amplitude,
+        cfg.disturbance_time,
+        cfg.fault_time,
+        FaultCase::Fixed.label(),
+        FaultCase::Varying.label()
     )?;
     let groups: Vec<String> = s
         .groups
@@ -111,8 +109,8 @@ fn write_run(md: &mut String, cfg: &StudyConfig, s: &Summary) -> std::fmt::Resul
     writeln!(
         md,
         "- Settling: |y| within {} ({}% of the step) after each event, required within {} s.",
-        cfg.band(),
-        cfg.settle_band * 100.0,
+        sig(cfg.band()),
+        sig(cfg.settle_band * 100.0),
         cfg.settle_within
     )?;
     if !s.plants.is_empty() {
@@ -225,7 +223,7 @@ fn write_settling(md: &mut String, cfg: &StudyConfig, s: &Summary) -> std::fmt::
     writeln!(
         md,
         "Settling time: from the event until |y| stays within {}; worst over plants (plant index), count meeting {} s, count never settling within the window. Peak: max |y| after the event.\n",
-        cfg.band(),
+        sig(cfg.band()),
         cfg.settle_within
     )?;
     writeln!(
@@ -261,7 +259,7 @@ fn write_settling(md: &mut String, cfg: &StudyConfig, s: &Summary) -> std::fmt::
         cfg.disturbance_time,
         cfg.trace_interval
     )?;
-    writeln!(md, "| design | case | runs violating | earliest violation (s) | max \\|u\\| (V) |\n|---|---|---|---|---|")?;
+    writeln!(md, "| design | case | runs violating | earliest violation (s) | max \\|u\\| at full rate (V) |\n|---|---|---|---|---|")?;
     for g in &s.groups {
         writeln!(
             md,
