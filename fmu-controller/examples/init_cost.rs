@@ -8,7 +8,10 @@ use fmu_export::{Context, Model, Values};
 
 fn main() -> Result<(), String> {
     let stop = match std::env::args().nth(1) {
-        Some(s) => Some(s.parse::<f64>().map_err(|e| format!("stop time {s}: {e}"))?),
+        Some(s) => Some(
+            s.parse::<f64>()
+                .map_err(|e| format!("stop time {s}: {e}"))?,
+        ),
         None => None,
     };
     let log = |_: fmu_export::LogCategory, m: &str| println!("{m}");
@@ -21,10 +24,6 @@ fn main() -> Result<(), String> {
     let mut best = f64::INFINITY;
     for _ in 0..5 {
         let mut values = Values::start(VARIABLES);
-        if let Ok(h) = std::env::var("ENVELOPE_STEP") {
-            let h: f64 = h.parse().map_err(|e| format!("ENVELOPE_STEP {h}: {e}"))?;
-            values.set(fmu_controller::Vr::EnvelopeStep as u32, h);
-        }
         let mut model = SchedulingQft::new();
         let t = Instant::now();
         model.initialize(&mut values, &ctx)?;

@@ -18,6 +18,8 @@
 //! envelope but none above the widened one. It also keeps a disturbance that
 //! arrives a little early or late covered.
 
+use std::sync::{Arc, Mutex};
+
 use lti::{StateSpace, MAX_ORDER};
 use nalgebra::DMatrix;
 use qft::beam::BeamParams;
@@ -37,6 +39,12 @@ pub struct Envelope {
     reach: usize,
     plants: usize,
 }
+
+/// Envelopes kept by [`Envelope::compute_shared`].
+pub const CACHE_ENTRIES: usize = 8;
+
+type CacheEntry = (Vec<u64>, Arc<Envelope>);
+static CACHE: Mutex<Vec<CacheEntry>> = Mutex::new(Vec::new());
 
 /// Largest number of grid points accepted.
 pub const MAX_POINTS: usize = 10_000_000;
@@ -88,9 +96,13 @@ fn spectral_radius(m: &DMatrix<f64>) -> f64 {
     if m.is_empty() {
         return 0.0;
     }
-    m.complex_eigenvalues()
-        .iter()
-        .fold(0.0f64, |a, z| if z.norm().is_nan() { f64::NAN } else { a.max(z.norm()) })
+    m.complex_eigenvalues().iter().fold(0.0f64, |a, z| {
+        if z.norm().is_nan() {
+            f64::NAN
+        } else {
+            a.max(z.norm())
+        }
+    })
 }
 
 impl Loop {
@@ -126,21 +138,19 @@ impl Loop {
                 let d = cl.d[(0, 1)];
                 let c2 = &c * &cl.a * &cl.a;
                 let off2 = (&c * &cl.a * &b)[(0, 0)];
-                let dy = StateSpace::new(cl.a.clone(), b, c.clone(), DMatrix::from_element(1, 1, d))
-                    .map_err(|e| format!("closed loop with plant ({}): {e}", who()))?;
+                let dy =
+                    StateSpace::new(cl.a.clone(), b, c.clone(), DMatrix::from_element(1, 1, d))
+                        .map_err(|e| format!("closed loop with plant ({}): {e}", who()))?;
                 let disc = dy
                     .discretize(grid)
                     .map_err(|e| format!("parameter envelope_step = {grid}: {e}"))?;
                 (disc.ad, disc.bd, c, d, c2, off2)
             }
-            Sampling::Sampled { period } => {
-                sampled_loop(&ps, controller, period, grid).map_err(|e| {
-                    format!("sampled loop with plant ({}): {e}", who())
-                })?
-            }
+            Sampling::Sampled { period } => sampled_loop(&ps, controller, period, grid)
+                .map_err(|e| format!("sampled loop with plant ({}): {e}", who()))?,
         };
         let rho = spectral_radius(&phi);
-        if !(rho < 1.0) {
+        if rho.is_nan() || rho >= 1.0 {
             return Err(format!(
                 "the fault-free loop with plant ({}) sampled every {} s is unstable (spectral \
                  radius {rho}): choose a smaller envelope_sampling or check gain_nominal",
@@ -163,7 +173,14 @@ impl Loop {
     }
 }
 
-type LoopMatrices = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, f64, DMatrix<f64>, f64);
+type LoopMatrices = (
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DMatrix<f64>,
+    f64,
+    DMatrix<f64>,
+    f64,
+);
 
 /// The sampled-data loop over one grid step of `grid = q · period`. With the states
 /// `z = [xp; xc]` at a communication point and the disturbance on:
@@ -193,7 +210,8 @@ fn sampled_loop(
     m.view_mut((0, 0), (np, np))
         .copy_from(&(&pd.ad - &pd.bd * dc * &ps.c));
     m.view_mut((0, np), (np, nc)).copy_from(&(&pd.bd * &cs.c));
-    m.view_mut((np, 0), (nc, np)).copy_from(&(-(&cd.bd * &ps.c)));
+    m.view_mut((np, 0), (nc, np))
+        .copy_from(&(-(&cd.bd * &ps.c)));
     m.view_mut((np, np), (nc, nc)).copy_from(&cd.ad);
     let mut g = DMatrix::zeros(n, 1);
     g.view_mut((0, 0), (np, 1)).copy_from(&(-(&pd.bd * dc)));
@@ -293,6 +311,48 @@ impl Batch {
 impl Envelope {
     /// Computes the envelope over `plants` with `controller` (nominal gain
     /// included) on `m` grid intervals of `step`.
+    /// [`Envelope::compute`], memoized per process on the exact bits of its
+    /// inputs: an importer creating many instances with the same parameters (a
+    /// Monte Carlo study creates hundreds) computes the envelope once. The
+    /// cache keeps the [`CACHE_ENTRIES`] most recent envelopes.
+    pub fn compute_shared(
+        plants: &[BeamParams],
+        controller: &StateSpace,
+        sampling: Sampling,
+        step: f64,
+        m: usize,
+        window: f64,
+    ) -> Result<Arc<Self>, String> {
+        let mut key: Vec<u64> = Vec::with_capacity(plants.len() * 7 + controller.a.len() + 16);
+        for p in plants {
+            key.extend(p.to_array().iter().map(|v| v.to_bits()));
+        }
+        key.push(u64::MAX);
+        for m in [&controller.a, &controller.b, &controller.c, &controller.d] {
+            key.push(m.nrows() as u64);
+            key.extend(m.iter().map(|v| v.to_bits()));
+        }
+        match sampling {
+            Sampling::Continuous => key.push(0),
+            Sampling::Sampled { period } => key.extend([1, period.to_bits()]),
+        }
+        key.extend([step.to_bits(), m as u64, window.to_bits()]);
+        // A poisoned lock only means another thread panicked mid-insert; the
+        // entries themselves are immutable, so the cache stays usable.
+        let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, env)) = cache.iter().find(|(k, _)| *k == key) {
+            return Ok(Arc::clone(env));
+        }
+        // Computing under the lock lets concurrent instances with the same
+        // parameters wait for one computation instead of repeating it.
+        let env = Arc::new(Self::compute(plants, controller, sampling, step, m, window)?);
+        if cache.len() >= CACHE_ENTRIES {
+            cache.remove(0);
+        }
+        cache.push((key, Arc::clone(&env)));
+        Ok(env)
+    }
+
     pub fn compute(
         plants: &[BeamParams],
         controller: &StateSpace,
@@ -302,10 +362,14 @@ impl Envelope {
         window: f64,
     ) -> Result<Self, String> {
         if !(window.is_finite() && window >= 0.0) {
-            return Err(format!("parameter envelope_window = {window}: must not be negative"));
+            return Err(format!(
+                "parameter envelope_window = {window}: must not be negative"
+            ));
         }
         if !(step.is_finite() && step > 0.0) {
-            return Err(format!("parameter envelope_step = {step}: must be positive"));
+            return Err(format!(
+                "parameter envelope_step = {step}: must be positive"
+            ));
         }
         let step = match sampling {
             Sampling::Continuous => step,
@@ -337,11 +401,7 @@ impl Envelope {
         let mut rest = loops.as_slice();
         while !rest.is_empty() {
             let n = rest[0].n;
-            let take = rest
-                .iter()
-                .take(LANES)
-                .take_while(|lp| lp.n == n)
-                .count();
+            let take = rest.iter().take(LANES).take_while(|lp| lp.n == n).count();
             let (batch, tail) = rest.split_at(take);
             if let Some(b) = Batch::new(batch) {
                 b.fold_into(&mut samples, &mut curvature);

@@ -132,7 +132,11 @@ impl Ready {
             Mode::Passive => true,
             Mode::Scheduling => detector.detected,
         };
-        let g = if faulty { p.gain_faulty } else { p.gain_nominal };
+        let g = if faulty {
+            p.gain_faulty
+        } else {
+            p.gain_nominal
+        };
         Ok(Evaluation {
             residual,
             threshold,
@@ -217,7 +221,7 @@ fn build_threshold(params: &Params, ctx: &Context) -> Result<Threshold, String> 
             let mut plants = params.plant_set.vertices();
             plants.extend(params.plant_set.sample(params.seed, params.n_random));
             let controller = nominal_controller(params)?;
-            let env = Envelope::compute(
+            let env = Envelope::compute_shared(
                 &plants,
                 &controller,
                 sampling,
@@ -244,7 +248,7 @@ fn build_threshold(params: &Params, ctx: &Context) -> Result<Threshold, String> 
                     started.elapsed().as_secs_f64() * 1e3
                 ),
             );
-            YMax::Computed(Arc::new(env))
+            YMax::Computed(env)
         }
     };
     Ok(Threshold {
@@ -259,7 +263,9 @@ fn build_threshold(params: &Params, ctx: &Context) -> Result<Threshold, String> 
 
 /// G as one system (gain included), realized the same way as the running controller.
 fn nominal_controller(params: &Params) -> Result<StateSpace, String> {
-    Ok(unit_realization(params)?.0.scaled_input(params.gain_nominal))
+    Ok(unit_realization(params)?
+        .0
+        .scaled_input(params.gain_nominal))
 }
 
 const NOT_INITIALIZED: &str = "the model is not initialized (fmi2ExitInitializationMode failed \

@@ -79,7 +79,10 @@ fn finite(values: &Values, vr: Vr) -> Result<f64, String> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(format!("parameter {} = {v}: must be a finite number", name(vr)))
+        Err(format!(
+            "parameter {} = {v}: must be a finite number",
+            name(vr)
+        ))
     }
 }
 
@@ -97,7 +100,10 @@ fn non_negative(values: &Values, vr: Vr) -> Result<f64, String> {
     if v >= 0.0 {
         Ok(v)
     } else {
-        Err(format!("parameter {} = {v}: must not be negative", name(vr)))
+        Err(format!(
+            "parameter {} = {v}: must not be negative",
+            name(vr)
+        ))
     }
 }
 
@@ -233,10 +239,7 @@ impl Params {
     /// gain multiplies its input.
     pub fn unit_controller(&self) -> Factored {
         let base = Factored::new(1.0).with_s_power(if self.integrator { -1 } else { 0 });
-        let with_zeros = self
-            .zeros
-            .iter()
-            .fold(base, |f, &q| f.with_complex_zero(q));
+        let with_zeros = self.zeros.iter().fold(base, |f, &q| f.with_complex_zero(q));
         self.poles
             .iter()
             .fold(with_zeros, |f, &q| f.with_complex_pole(q))

@@ -32,7 +32,10 @@ impl Table {
         let mut value = Vec::new();
         for (index, record) in reader.records().enumerate() {
             let record = record.map_err(|e| format!("threshold table {origin}: {e}"))?;
-            let line = record.position().map(|p| p.line()).unwrap_or(index as u64 + 1);
+            let line = record
+                .position()
+                .map(|p| p.line())
+                .unwrap_or(index as u64 + 1);
             let fields: Vec<&str> = record.iter().collect();
             if fields.iter().all(|f| f.is_empty()) {
                 continue;

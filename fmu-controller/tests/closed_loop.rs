@@ -1,6 +1,8 @@
 //! The paper's scenario (section 5.3, READING.md section 6) with the beam simulated
 //! here: fault-free G, passive Gf and the scheduling controller on several plants
 //! of the set, for the fixed and the ramp fault.
+// Test helpers outside #[test] functions unwrap too: a failure is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
 
@@ -17,7 +19,12 @@ fn plants() -> Vec<BeamParams> {
     let v = set.vertices();
     let mut p = vec![v[0], v[126]];
     // The envelope's own random draw (seed 1), as the Monte Carlo uses it.
-    p.extend(set.sample(1, 128).into_iter().filter(|p| p.k < 0.35).take(2));
+    p.extend(
+        set.sample(1, 128)
+            .into_iter()
+            .filter(|p| p.k < 0.35)
+            .take(2),
+    );
     p
 }
 
@@ -66,9 +73,12 @@ fn scenario(fault: Fault) {
         assert!(meets(ff_d), "G after the disturbance: {ff_d:?}");
         assert!(!meets(ff_f), "G after the fault: {ff_f:?}");
         assert!(meets(pa_d) && meets(pa_f), "Gf: {pa_d:?} / {pa_f:?}");
-        assert!(meets(sc_d) && meets(sc_f), "scheduling: {sc_d:?} / {sc_f:?}");
+        assert!(
+            meets(sc_d) && meets(sc_f),
+            "scheduling: {sc_d:?} / {sc_f:?}"
+        );
         // Switches within a few milliseconds after the fault, never before.
-        assert!(switch >= 5.0 && switch < 5.005, "switch at {switch}");
+        assert!((5.0..5.005).contains(&switch), "switch at {switch}");
         assert_eq!(sc.detection_time, switch);
         assert!(sc.t.iter().zip(&sc.detected).all(|(&t, &d)| !d || t >= 5.0));
         // Latched: Gf from the switch to the end.
@@ -123,7 +133,11 @@ fn latch_memoryless_and_hysteresis_in_the_loop() {
     let r_latch = run(&latch, &p, Fault::Fixed);
     let r_mem = run(&memoryless, &p, Fault::Fixed);
     let r_hys = run(&hysteresis, &p, Fault::Fixed);
-    let (tl, tm, th) = (transitions(&r_latch), transitions(&r_mem), transitions(&r_hys));
+    let (tl, tm, th) = (
+        transitions(&r_latch),
+        transitions(&r_mem),
+        transitions(&r_hys),
+    );
     println!(
         "transitions: latch {}, memoryless {}, hysteresis {} ({:?})",
         tl.len(),
@@ -149,7 +163,10 @@ fn latch_memoryless_and_hysteresis_in_the_loop() {
             .zip(r_hys.residual.iter().zip(&r_hys.threshold))
             .filter(|(&t, _)| t < t_release && t >= t_release - 0.5 + 1e-9)
             .all(|(_, (r, thr))| r <= thr);
-        assert!(quiet, "released at {t_release} without 0.5 s below the threshold");
+        assert!(
+            quiet,
+            "released at {t_release} without 0.5 s below the threshold"
+        );
     }
     // All three detect at the same instant; only the memory differs.
     assert_eq!(r_latch.detection_time, r_mem.detection_time);

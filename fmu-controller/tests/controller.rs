@@ -1,4 +1,6 @@
 //! The controller itself: realization, parameters, scheduling, limits, FMU state.
+// Test helpers outside #[test] functions unwrap too: a failure is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
 
@@ -31,13 +33,17 @@ fn realization_matches_eq_8_and_9_at_the_design_frequencies() {
             let want = eq_8_9(gain, w);
             let rel = (got - want).norm() / want.norm();
             worst = worst.max(rel);
-            assert!(rel < 1e-9, "w = {w}, faulty = {faulty}: {got} vs {want} ({rel:e})");
+            assert!(
+                rel < 1e-9,
+                "w = {w}, faulty = {faulty}: {got} vs {want} ({rel:e})"
+            );
         }
     }
     assert_eq!(paper::DESIGN_FREQUENCIES.len(), 17);
     // Without the integrator the response loses exactly the factor 1/(jw). (Its
     // sampled fault-free loop is unstable at 1e-4 s, so no envelope: margin 0.)
-    let (plain, _) = init_with(&[(Vr::Integrator, 0.0), (Vr::Margin, 0.0)], Some(1.0), None).unwrap();
+    let (plain, _) =
+        init_with(&[(Vr::Integrator, 0.0), (Vr::Margin, 0.0)], Some(1.0), None).unwrap();
     for &w in &paper::DESIGN_FREQUENCIES {
         let got = plain.controller_response(w, false).unwrap();
         let want = eq_8_9(13.5, w) * Complex64::new(0.0, w);
@@ -89,7 +95,11 @@ fn invalid_parameters_fail_initialize_naming_the_parameter() {
         (Vr::Pole1W, -188.0, "pole1_w = -188"),
         (Vr::Pole2Zeta, -0.1, "pole2_zeta = -0.1"),
         (Vr::PlantKMin, 0.9, "plant_k_min = 0.9 > plant_k_max = 0.8"),
-        (Vr::PlantW2Max, 100.0, "plant_w2_min = 121.6 > plant_w2_max = 100"),
+        (
+            Vr::PlantW2Max,
+            100.0,
+            "plant_w2_min = 121.6 > plant_w2_max = 100",
+        ),
         (Vr::PlantW1Min, nan, "plant_w1_min = NaN"),
         (Vr::PlantKMin, 0.0, "plant_k_min = 0"),
         (Vr::PlantZeta3Min, -0.01, "plant_zeta3_min = -0.01"),
@@ -102,7 +112,11 @@ fn invalid_parameters_fail_initialize_naming_the_parameter() {
         (Vr::Seed, -1.0, "seed = -1"),
         (Vr::BdPole, 0.0, "bd_pole = 0"),
         (Vr::DisturbanceTime, nan, "disturbance_time = NaN"),
-        (Vr::DisturbanceAmplitude, f64::INFINITY, "disturbance_amplitude = inf"),
+        (
+            Vr::DisturbanceAmplitude,
+            f64::INFINITY,
+            "disturbance_amplitude = inf",
+        ),
         (Vr::Margin, nan, "margin = NaN"),
         (Vr::ThresholdFloor, -1e-3, "threshold_floor = -0.001"),
         (Vr::DwellTime, -1.0, "dwell_time = -1"),
@@ -148,7 +162,11 @@ fn bad_parameter_fails_exit_initialization_through_the_c_abi() {
 fn tabulated_threshold_is_read_from_resources() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("threshold.csv");
-    std::fs::write(&path, "time,threshold\n# user envelope\n0, 0.01\n1, 0.03\n2, 0\n").unwrap();
+    std::fs::write(
+        &path,
+        "time,threshold\n# user envelope\n0, 0.01\n1, 0.03\n2, 0\n",
+    )
+    .unwrap();
     let tab = [
         (Vr::ThresholdSource, 2.0),
         (Vr::DisturbanceAmplitude, 0.0),
@@ -156,7 +174,13 @@ fn tabulated_threshold_is_read_from_resources() {
     ];
     let (model, _) = init_with(&tab, Some(5.0), Some(dir.path().to_path_buf())).unwrap();
     assert!(model.envelope().is_none());
-    for (t, want) in [(0.25, 0.015), (1.0, 0.03), (1.5, 0.015), (2.0, 0.001), (3.0, 0.001)] {
+    for (t, want) in [
+        (0.25, 0.015),
+        (1.0, 0.03),
+        (1.5, 0.015),
+        (2.0, 0.001),
+        (3.0, 0.001),
+    ] {
         let got = model.threshold_at(t).unwrap();
         assert!((got - want).abs() < 1e-15, "t = {t}: {got} vs {want}");
     }
@@ -240,7 +264,13 @@ fn outputs_evaluate_without_committing_the_decision() {
 }
 
 /// Open-loop drive: constant ym for `steps` steps from `t0`, returns the u values.
-fn drive(model: &mut SchedulingQft, values: &mut Values, ym: f64, t0: f64, steps: usize) -> Vec<f64> {
+fn drive(
+    model: &mut SchedulingQft,
+    values: &mut Values,
+    ym: f64,
+    t0: f64,
+    steps: usize,
+) -> Vec<f64> {
     (0..steps)
         .map(|k| {
             let t = t0 + k as f64 * H;
@@ -261,7 +291,10 @@ fn actuator_limit_holds_and_anti_windup_releases_at_once() {
     // e = +0.1 for 2 s: the integrator drives u far beyond 0.5 V without the limit.
     let u_lim = drive(&mut lim, &mut lv, -0.1, 0.0, 20_000);
     let xi = lim.controller_state().unwrap()[0];
-    assert!((xi - 0.5).abs() <= H * 13.5 * 0.1 + 1e-12, "integrator at {xi}");
+    assert!(
+        (xi - 0.5).abs() <= H * 13.5 * 0.1 + 1e-12,
+        "integrator at {xi}"
+    );
     let u_free = drive(&mut free, &mut fv, -0.1, 0.0, 20_000);
     assert!(u_lim.iter().all(|u| u.abs() <= 0.5));
     assert!(*u_free.last().unwrap() > 2.0);
@@ -292,7 +325,10 @@ fn actuator_limit_holds_and_anti_windup_releases_at_once() {
     loose.push((Vr::UMax, 1e6));
     let (mut a, mut av) = init_with(&loose, Some(5.0), None).unwrap();
     let (mut b, mut bv) = init_with(&common, Some(5.0), None).unwrap();
-    assert_eq!(drive(&mut a, &mut av, -0.1, 0.0, 2000), drive(&mut b, &mut bv, -0.1, 0.0, 2000));
+    assert_eq!(
+        drive(&mut a, &mut av, -0.1, 0.0, 2000),
+        drive(&mut b, &mut bv, -0.1, 0.0, 2000)
+    );
 }
 
 #[test]
@@ -313,5 +349,43 @@ fn fmu_state_round_trip_reproduces_the_run() {
     let second = drive(&mut other, &mut v2, 0.0, t1, 200);
     assert_eq!(first, second);
     assert_eq!(values, v2);
-    assert!(other.restore_state(&saved[..n]).unwrap_err().contains("expected"));
+    assert!(other
+        .restore_state(&saved[..n])
+        .unwrap_err()
+        .contains("expected"));
+}
+
+#[test]
+fn model_description_is_valid_and_round_trips() {
+    let md = fmu_export::model_description::<SchedulingQft>();
+    md.validate_strict().unwrap();
+    let xml = md.to_xml().unwrap();
+    let back = model_description::ModelDescription::from_xml(&xml).unwrap();
+    assert_eq!(back.model_variables.len(), VARIABLES.len());
+    for name in ["Mode", "LatchMode", "ThresholdSource"] {
+        assert!(back.simple_type(name).is_some(), "{name}");
+    }
+    for v in VARIABLES {
+        let sv = back.variable(v.name).unwrap();
+        assert_eq!(sv.value_reference, v.vr);
+    }
+    assert!(xml.contains("modelIdentifier=\"SchedulingQFT\""));
+}
+
+#[test]
+fn documentation_describes_every_variable() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/documentation/index.html");
+    let html = std::fs::read_to_string(path).unwrap();
+    for v in VARIABLES {
+        assert!(
+            html.contains(v.name),
+            "documentation/index.html does not mention {}",
+            v.name
+        );
+        if let Kind::Enumeration { items, .. } = v.kind {
+            for (item, _) in items {
+                assert!(html.contains(item), "{} item {item}", v.name);
+            }
+        }
+    }
 }

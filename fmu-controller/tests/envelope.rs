@@ -2,6 +2,8 @@
 //! and the controller of Eq. (8) realized here in controllable canonical sections,
 //! discretized with this file's own matrix exponential (Taylor series with scaling
 //! and squaring), the reference itself checked against RK4.
+// Test helpers outside #[test] functions unwrap too: a failure is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
 
@@ -87,7 +89,8 @@ fn series(first: &Ss, second: &Ss) -> Ss {
     b.view_mut((n1, 0), (n2, 1))
         .copy_from(&(&second.b * first.d));
     let mut c = DMatrix::zeros(1, n1 + n2);
-    c.view_mut((0, 0), (1, n1)).copy_from(&(&first.c * second.d));
+    c.view_mut((0, 0), (1, n1))
+        .copy_from(&(&first.c * second.d));
     c.view_mut((0, n1), (1, n2)).copy_from(&second.c);
     Ss {
         a,
@@ -146,7 +149,12 @@ fn rows(m: &DMatrix<f64>) -> Vec<f64> {
 fn matvec(a: &[f64], x: &[f64], plus: &[f64], out: &mut [f64]) {
     let n = x.len();
     for (i, o) in out.iter_mut().enumerate() {
-        *o = plus[i] + a[i * n..(i + 1) * n].iter().zip(x).map(|(a, x)| a * x).sum::<f64>();
+        *o = plus[i]
+            + a[i * n..(i + 1) * n]
+                .iter()
+                .zip(x)
+                .map(|(a, x)| a * x)
+                .sum::<f64>();
     }
 }
 
@@ -255,7 +263,10 @@ fn sampled_y_max_matches_an_independent_computation() {
         .zip(&reference)
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
-    println!("sampled envelope vs independent ({} points): {worst:e}", m + 1);
+    println!(
+        "sampled envelope vs independent ({} points): {worst:e}",
+        m + 1
+    );
     assert!(worst < 1e-6, "{worst}");
     // y_max(t) in metres bounds the reference at every grid point.
     for (k, r) in reference.iter().enumerate() {
@@ -281,7 +292,10 @@ fn continuous_y_max_matches_an_independent_computation() {
         .zip(&reference)
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
-    println!("continuous envelope vs independent ({} points): {worst:e}", m + 1);
+    println!(
+        "continuous envelope vs independent ({} points): {worst:e}",
+        m + 1
+    );
     assert!(worst < 1e-6, "{worst}");
 }
 
@@ -306,7 +320,11 @@ fn threshold_covers_the_loop_at_every_communication_point() {
             if ymax > 0.0 {
                 worst = worst.max(y.abs() / ymax);
             }
-            assert!(y.abs() <= ymax || y.abs() <= 2e-4, "t = {t}: |y| {} > y_max {ymax} for {p:?}", y.abs());
+            assert!(
+                y.abs() <= ymax || y.abs() <= 2e-4,
+                "t = {t}: |y| {} > y_max {ymax} for {p:?}",
+                y.abs()
+            );
         }
     }
     println!("largest |y| / y_max over {} plants: {worst}", plants.len());
@@ -326,7 +344,11 @@ fn envelope_timing_and_shape() {
     for k in 0..1000 {
         let t = k as f64 * 0.01;
         let thr = model.threshold_at(t).unwrap();
-        let tol = if t >= 0.5 { 0.1 * (-2.5 * (t - 0.5)).exp() } else { 0.0 };
+        let tol = if t >= 0.5 {
+            0.1 * (-2.5 * (t - 0.5)).exp()
+        } else {
+            0.0
+        };
         assert!(thr >= tol && thr >= 2e-4 && thr >= model.y_max_at(t).unwrap());
     }
 }

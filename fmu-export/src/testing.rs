@@ -43,7 +43,9 @@ unsafe extern "C" fn collect(
     }
 }
 
-/// Calls the C ABI of model `M` as an importer would.
+/// Calls the C ABI of model `M` as an importer would. Methods taking an
+/// `fmi2FMUstate` are safe: the instance checks the pointer against the states
+/// it handed out before touching it, which is the behaviour under test.
 pub struct Driver<M: Model> {
     pub c: fmi2Component,
     pub log: Log,
@@ -195,16 +197,19 @@ impl<M: Model> Driver<M> {
         }
     }
 
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn set_state(&mut self, s: fmi2FMUstate) -> fmi2Status {
         // SAFETY: `self.c` is live; the state is checked by the instance.
         unsafe { abi::set_fmu_state::<M>(self.c, s) }
     }
 
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn free_state(&mut self, mut s: fmi2FMUstate) -> fmi2Status {
         // SAFETY: a writable slot.
         unsafe { abi::free_fmu_state::<M>(self.c, &mut s) }
     }
 
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn serialize(&mut self, s: fmi2FMUstate) -> Result<Vec<u8>, fmi2Status> {
         let mut size = 0usize;
         // SAFETY: writable size and buffer of that size.

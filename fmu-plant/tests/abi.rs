@@ -1,6 +1,9 @@
 //! PiezoBeam through its C ABI: exactness against an independent modal solution
 //! of Eq. (5), call-order and argument checks, FMU state.
 
+// Test helpers fail the test by panicking.
+#![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
+
 use fmu_export::abi::{STATUS_ERROR, STATUS_OK};
 use fmu_export::testing::Driver;
 use fmu_plant::{fault_mode, vr, PiezoBeam};

@@ -246,6 +246,9 @@ pub fn run_spec(
     h: f64,
 ) -> Result<RunResult> {
     let n = step_count(cfg.stop_time, h)?;
+    if INTERRUPTED.load(AtomicOrdering::Relaxed) {
+        return Err(Error::Interrupted);
+    }
     let mut system = System::instantiate(spec, 0.0, Some(cfg.stop_time), None)?;
     system.initialize()?;
     let p = JobProbes::named(&system, names)?;

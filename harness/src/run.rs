@@ -278,7 +278,14 @@ fn step_all<W: Write>(
         for k in 0..segment.count {
             let t = segment.point(k);
             let t1 = segment.point(k + 1);
-            match system.step(t, t1 - t)? {
+            // The nominal step, so that FMUs caching per-step data see one value;
+            // only the last step of a segment may be shorter.
+            let h = if k + 1 < segment.count || (t1 - t - segment.step).abs() <= 1e-9 * segment.step {
+                segment.step
+            } else {
+                t1 - t
+            };
+            match system.step(t, h)? {
                 StepOutcome::Completed => {}
                 StepOutcome::Terminated { at } => {
                     if let Some(rec) = recorder.as_mut() {

@@ -279,7 +279,8 @@ fn interrupted_study_keeps_what_finished() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // Long enough to unpack the FMUs (slow in a debug build) and finish a few jobs.
+    std::thread::sleep(std::time::Duration::from_secs(6));
     // SAFETY: signalling our own child process.
     let rc = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
     assert_eq!(rc, 0);

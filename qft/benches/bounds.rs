@@ -47,16 +47,26 @@ fn main() -> Result<(), String> {
     time("templates (17 frequencies)", 20, || {
         Template::all(&family, &set, &paper::DESIGN_FREQUENCIES)
     });
-    time("all bounds (17 frequencies x 361 phases, T and S)", 10, || {
-        Bounds::compute(&templates, &specs, &grid, &kappas)
-    });
+    time(
+        "all bounds (17 frequencies x 361 phases, T and S)",
+        10,
+        || Bounds::compute(&templates, &specs, &grid, &kappas),
+    );
     let structure = paper::controller(1.0);
-    time("fixed-structure gain design (design frequencies)", 20, || {
-        design_gain(&family, &set, &templates, &specs, &kappas, &structure, &[])
-    });
+    time(
+        "fixed-structure gain design (design frequencies)",
+        20,
+        || design_gain(&family, &set, &templates, &specs, &kappas, &structure, &[]),
+    );
     let dense = qft::design::logspace(1e-2, 1e4, 2000);
-    time("gain design plus dense-grid gain check (2000 frequencies)", 5, || {
-        design_gain(&family, &set, &templates, &specs, &kappas, &structure, &dense)
-    });
+    time(
+        "gain design plus dense-grid gain check (2000 frequencies)",
+        5,
+        || {
+            design_gain(
+                &family, &set, &templates, &specs, &kappas, &structure, &dense,
+            )
+        },
+    );
     Ok(())
 }

@@ -397,7 +397,13 @@ impl Prepared {
 
     /// Forbidden `|L0|` at loop phase `phi` (radians) for one specification with
     /// weight value `wt`. `buf` is scratch space.
-    pub fn forbidden(&self, kind: SpecKind, wt: f64, phi: f64, buf: &mut Vec<(f64, f64)>) -> MagSet {
+    pub fn forbidden(
+        &self,
+        kind: SpecKind,
+        wt: f64,
+        phi: f64,
+        buf: &mut Vec<(f64, f64)>,
+    ) -> MagSet {
         let (sp, cp) = phi.sin_cos();
         let w2 = wt * wt;
         // Loop gains relative to the nominal one.
@@ -563,7 +569,9 @@ pub fn specs_at(specs: &[Spec], w: f64) -> Vec<(usize, SpecKind, f64)> {
 }
 
 fn shape_of(sets: &[MagSet]) -> BoundShape {
-    let open = sets.iter().any(|s| s.has_lower_open() || s.has_upper_open());
+    let open = sets
+        .iter()
+        .any(|s| s.has_lower_open() || s.has_upper_open());
     let closed = sets.iter().any(|s| s.has_closed());
     match (open, closed) {
         (false, false) => BoundShape::None,
@@ -682,10 +690,14 @@ pub fn check_loop(
             }
         })
         .collect();
-    let (worst_margin_db, worst_w) = points
-        .iter()
-        .map(|p| (p.margin_db, p.w))
-        .fold((f64::INFINITY, f64::NAN), |a, b| if b.0 < a.0 { b } else { a });
+    let (worst_margin_db, worst_w) =
+        points
+            .iter()
+            .map(|p| (p.margin_db, p.w))
+            .fold(
+                (f64::INFINITY, f64::NAN),
+                |a, b| if b.0 < a.0 { b } else { a },
+            );
     LoopCheck {
         passes: worst_margin_db >= 0.0,
         points,
@@ -728,18 +740,25 @@ mod tests {
         assert!((half - 56.28).abs() < 0.005, "{half}");
         for d in [-56.2, 0.0, 56.2] {
             let phi = (-180.0f64 + d).to_radians();
-            assert!(!prep.forbidden(SpecKind::RobustStability, m, phi, &mut buf).is_empty());
+            assert!(!prep
+                .forbidden(SpecKind::RobustStability, m, phi, &mut buf)
+                .is_empty());
         }
         for d in [-56.35, 56.35, 90.0, 180.0] {
             let phi = (-180.0f64 + d).to_radians();
-            assert!(prep.forbidden(SpecKind::RobustStability, m, phi, &mut buf).is_empty());
+            assert!(prep
+                .forbidden(SpecKind::RobustStability, m, phi, &mut buf)
+                .is_empty());
         }
     }
 
     #[test]
     fn quadratic_forbidden_covers_all_sign_cases() {
         // m² - 3m + 2 < 0 on (1, 2)
-        assert_eq!(quadratic_forbidden(1.0, -3.0, 2.0), [Some((1.0, 2.0)), None]);
+        assert_eq!(
+            quadratic_forbidden(1.0, -3.0, 2.0),
+            [Some((1.0, 2.0)), None]
+        );
         // -(m-1)(m-2) < 0 outside [1, 2]
         assert_eq!(
             quadratic_forbidden(-1.0, 3.0, -2.0),
@@ -748,14 +767,23 @@ mod tests {
         // m² + m + 1: never negative
         assert_eq!(quadratic_forbidden(1.0, 1.0, 1.0), [None, None]);
         // m² - 1 < 0 on (0, 1) for m > 0
-        assert_eq!(quadratic_forbidden(1.0, 0.0, -1.0), [Some((0.0, 1.0)), None]);
+        assert_eq!(
+            quadratic_forbidden(1.0, 0.0, -1.0),
+            [Some((0.0, 1.0)), None]
+        );
         // linear: 2m - 4 < 0 on (0, 2); -2m + 4 < 0 on (2, inf)
-        assert_eq!(quadratic_forbidden(0.0, 2.0, -4.0), [Some((0.0, 2.0)), None]);
+        assert_eq!(
+            quadratic_forbidden(0.0, 2.0, -4.0),
+            [Some((0.0, 2.0)), None]
+        );
         assert_eq!(
             quadratic_forbidden(0.0, -2.0, 4.0),
             [Some((2.0, f64::INFINITY)), None]
         );
-        assert_eq!(quadratic_forbidden(-1.0, 0.0, -1.0), [Some((0.0, f64::INFINITY)), None]);
+        assert_eq!(
+            quadratic_forbidden(-1.0, 0.0, -1.0),
+            [Some((0.0, f64::INFINITY)), None]
+        );
     }
 
     #[test]

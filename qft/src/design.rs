@@ -244,9 +244,7 @@ pub fn design_gain(
             break;
         }
     }
-    let max_gain_robust_stability = min_gain
-        .and_then(|g| rs.component(g))
-        .map(|(_, hi)| hi);
+    let max_gain_robust_stability = min_gain.and_then(|g| rs.component(g)).map(|(_, hi)| hi);
     let mut dense_allowed = allowed.clone();
     let mut dense_rs = rs.clone();
     for &w in dense {

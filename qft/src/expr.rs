@@ -396,7 +396,9 @@ impl Expr {
 
 fn real_const(c: Complex64, what: &str) -> Result<f64, String> {
     if c.im != 0.0 {
-        return Err(format!("{what} has an imaginary part: not a real rational function"));
+        return Err(format!(
+            "{what} has an imaginary part: not a real rational function"
+        ));
     }
     Ok(c.re)
 }
@@ -444,7 +446,9 @@ fn rational(node: &Node, p: &[f64]) -> Result<Rational, String> {
                     Some(n) => n,
                     None => {
                         let rb = rational(b, p)?;
-                        if rb.num.degree() == 0 && rb.den.degree() == 0 && ra.num.degree() == 0
+                        if rb.num.degree() == 0
+                            && rb.den.degree() == 0
+                            && ra.num.degree() == 0
                             && ra.den.degree() == 0
                         {
                             let base = ra.num.0[0] / ra.den.0[0];
@@ -509,7 +513,11 @@ mod tests {
 
     #[test]
     fn evaluates_like_direct_arithmetic() {
-        let e = Expr::parse("k/((s + a)*(s + b)) - 2^3 + -s^2/4", &names(&["k", "a", "b"])).unwrap();
+        let e = Expr::parse(
+            "k/((s + a)*(s + b)) - 2^3 + -s^2/4",
+            &names(&["k", "a", "b"]),
+        )
+        .unwrap();
         let s = Complex64::new(0.3, 1.7);
         let (k, a, b) = (2.0, 3.0, 5.0);
         let direct = k / ((s + a) * (s + b)) - 8.0 - s * s / 4.0;
@@ -548,7 +556,10 @@ mod tests {
         assert_eq!(err.offset, 6);
         assert!(err.message.contains("expected ')'"));
         let err = Expr::parse("s $ 1", &[]).err().unwrap();
-        assert_eq!((err.offset, err.message.as_str()), (2, "unexpected character '$'"));
+        assert_eq!(
+            (err.offset, err.message.as_str()),
+            (2, "unexpected character '$'")
+        );
         assert!(Expr::parse("s 1", &[]).is_err());
         assert!(Expr::parse("", &[]).is_err());
         assert!(Expr::parse("1..2", &[]).is_err());

@@ -349,7 +349,13 @@ impl PlantSet {
                     .faults
                     .iter()
                     .enumerate()
-                    .map(|(i, f)| if idx >> i & 1 == 1 { f.range.hi } else { f.range.lo })
+                    .map(|(i, f)| {
+                        if idx >> i & 1 == 1 {
+                            f.range.hi
+                        } else {
+                            f.range.lo
+                        }
+                    })
                     .product();
                 out.push(prod);
             }
@@ -383,7 +389,11 @@ pub fn poly_roots(p: &Poly) -> Vec<Complex64> {
     let c = &c[low..=deg];
     let m = c.len() - 1;
     let scale = (c[0] / c[m]).abs().powf(1.0 / m as f64);
-    let scale = if scale.is_finite() && scale > 0.0 { scale } else { 1.0 };
+    let scale = if scale.is_finite() && scale > 0.0 {
+        scale
+    } else {
+        1.0
+    };
     // coefficients of p(scale * z), made monic
     let mut sc: Vec<f64> = c
         .iter()
@@ -510,6 +520,9 @@ mod tests {
         assert!(beam.validate().is_ok());
         let mut bad = beam.clone();
         bad.params[0].nominal = 5.0;
-        assert!(bad.validate().err().is_some_and(|e| e.contains("parameter k")));
+        assert!(bad
+            .validate()
+            .err()
+            .is_some_and(|e| e.contains("parameter k")));
     }
 }

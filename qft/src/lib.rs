@@ -12,6 +12,8 @@ pub mod spec;
 pub mod template;
 
 pub use beam::{BeamParams, BeamSet, Interval};
+pub mod analysis;
 pub mod design;
+pub mod problem;
 pub mod switching;
 pub mod validate;

@@ -190,7 +190,11 @@ impl Spec {
     /// Checks the range and that the weight is finite and positive at a few frequencies.
     pub fn validate(&self) -> Result<(), String> {
         if !(self.w_min.is_finite() && self.w_min >= 0.0) {
-            return Err(format!("{}: w_min = {} must be >= 0", self.kind.name(), self.w_min));
+            return Err(format!(
+                "{}: w_min = {} must be >= 0",
+                self.kind.name(),
+                self.w_min
+            ));
         }
         if let Some(h) = self.w_max {
             if !(h.is_finite() && h >= self.w_min) {
@@ -236,10 +240,7 @@ mod tests {
         for w in [0.1, 1.0, 2.0] {
             assert!((s.weight.at(w) - paper::bd(w)).abs() < 1e-15);
         }
-        assert_eq!(
-            t.label(),
-            "|L/(1+L)| <= 1.6000 dB, w in [0, inf)"
-        );
+        assert_eq!(t.label(), "|L/(1+L)| <= 1.6000 dB, w in [0, inf)");
     }
 
     #[test]

@@ -52,7 +52,10 @@ impl ValidationOptions {
             ));
         }
         if self.points < 2 {
-            return Err(format!("validation needs at least 2 points, got {}", self.points));
+            return Err(format!(
+                "validation needs at least 2 points, got {}",
+                self.points
+            ));
         }
         Ok(())
     }
@@ -169,7 +172,17 @@ fn refine(
     a: f64,
     b: f64,
 ) -> Acc {
-    let f = |lw: f64| eval_at(family, set, spec, controller, start.plant, start.kappa, 10f64.powf(lw));
+    let f = |lw: f64| {
+        eval_at(
+            family,
+            set,
+            spec,
+            controller,
+            start.plant,
+            start.kappa,
+            10f64.powf(lw),
+        )
+    };
     let r = 0.5 * (5f64.sqrt() - 1.0);
     let (mut lo, mut hi) = (a.log10(), b.log10());
     let mut x1 = hi - r * (hi - lo);
@@ -296,8 +309,15 @@ pub fn validate(
                     ws.push(e);
                 }
             }
-            let design =
-                worst_over(family, set, spec, controller, design_frequencies, kappas, false);
+            let design = worst_over(
+                family,
+                set,
+                spec,
+                controller,
+                design_frequencies,
+                kappas,
+                false,
+            );
             let dense = worst_over(family, set, spec, controller, &ws, kappas, true);
             SpecCheck {
                 spec: i,

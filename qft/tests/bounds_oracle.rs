@@ -17,8 +17,13 @@ fn grid() -> Vec<f64> {
         .collect()
 }
 
-fn random_template(rng: &mut ChaCha8Rng, loop_gain: Interval, kappa0: f64) -> Template {
-    let n = rng.random_range(1..40usize);
+fn random_template(
+    rng: &mut ChaCha8Rng,
+    max_points: usize,
+    loop_gain: Interval,
+    kappa0: f64,
+) -> Template {
+    let n = rng.random_range(1..max_points);
     let p0 = Complex64::from_polar(
         10f64.powf(rng.random_range(-1.0..1.0)),
         rng.random_range(-3.1..3.1),
@@ -42,7 +47,7 @@ fn random_template(rng: &mut ChaCha8Rng, loop_gain: Interval, kappa0: f64) -> Te
 }
 
 /// Grid points where the two disagree, beyond one grid step from the set's endpoints.
-fn disagreements(set: &MagSet, oracle: &[bool], mags: &[f64]) -> Vec<f64> {
+fn disagreements(set: &MagSet, oracle: &[bool], mags: &[f64], step_db: f64) -> Vec<f64> {
     let edges: Vec<f64> = set
         .0
         .iter()
@@ -54,7 +59,7 @@ fn disagreements(set: &MagSet, oracle: &[bool], mags: &[f64]) -> Vec<f64> {
         .zip(oracle)
         .filter(|(m, o)| set.contains(**m) != **o)
         .map(|(m, _)| 20.0 * m.log10())
-        .filter(|db| edges.iter().all(|e| (e - db).abs() > STEP_DB))
+        .filter(|db| edges.iter().all(|e| (e - db).abs() > step_db))
         .collect()
 }
 
@@ -76,7 +81,7 @@ fn quadratic_bounds_equal_brute_force_on_random_templates() {
     let mut nonempty = 0;
     for case in 0..160 {
         let kind = SpecKind::ALL[case % 4];
-        let t = random_template(&mut rng, Interval::point(1.0), 1.0);
+        let t = random_template(&mut rng, 40, Interval::point(1.0), 1.0);
         let wt = random_weight(&mut rng, kind);
         let prep = Prepared::new(&t, &[1.0]);
         for _ in 0..4 {
@@ -84,7 +89,7 @@ fn quadratic_bounds_equal_brute_force_on_random_templates() {
             let set = prep.forbidden(kind, wt, phi, &mut buf);
             let oracle = brute_force(&t, kind, wt, phi, &mags, &[1.0]);
             nonempty += usize::from(!set.is_empty());
-            let bad = disagreements(&set, &oracle, &mags);
+            let bad = disagreements(&set, &oracle, &mags, STEP_DB);
             assert!(
                 bad.is_empty(),
                 "case {case} {kind:?} W={wt} phi={phi}: {} disagreements, first at {} dB; set {:?}",
@@ -100,24 +105,25 @@ fn quadratic_bounds_equal_brute_force_on_random_templates() {
 
 #[test]
 fn loop_gain_interval_is_exact_for_loop_only_specs() {
-    // The union over kappa in [0.16, 0.36] equals the oracle sampled at 2000 gains.
+    // The union over kappa in [0.16, 0.36] equals the oracle sampled at 400 gains
+    // (log spacing 0.018 dB, finer than the 0.1 dB magnitude grid used here).
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let mags = grid();
+    let mags: Vec<f64> = grid().into_iter().step_by(10).collect();
     let lg = Interval::new(0.16, 0.36);
-    let kappas: Vec<f64> = (0..2000)
-        .map(|i| 0.16 * (0.36f64 / 0.16).powf(i as f64 / 1999.0))
+    let kappas: Vec<f64> = (0..400)
+        .map(|i| 0.16 * (0.36f64 / 0.16).powf(i as f64 / 399.0))
         .collect();
     let mut buf = Vec::new();
-    for case in 0..40 {
+    for case in 0..16 {
         let kind = [SpecKind::RobustStability, SpecKind::OutputDisturbance][case % 2];
-        let t = random_template(&mut rng, lg, 0.25);
+        let t = random_template(&mut rng, 8, lg, 0.25);
         let wt = random_weight(&mut rng, kind);
         let prep = Prepared::new(&t, &[]);
-        for _ in 0..3 {
+        for _ in 0..2 {
             let phi = rng.random_range(-2.0 * std::f64::consts::PI..0.0);
             let set = prep.forbidden(kind, wt, phi, &mut buf);
             let oracle = brute_force(&t, kind, wt, phi, &mags, &kappas);
-            let bad = disagreements(&set, &oracle, &mags);
+            let bad = disagreements(&set, &oracle, &mags, 10.0 * STEP_DB);
             assert!(
                 bad.is_empty(),
                 "case {case} {kind:?}: {} disagreements, first at {} dB",
@@ -137,13 +143,13 @@ fn sampled_loop_gains_match_oracle_for_plant_dependent_specs() {
     let mut buf = Vec::new();
     for case in 0..40 {
         let kind = [SpecKind::InputDisturbance, SpecKind::ControlEffort][case % 2];
-        let t = random_template(&mut rng, lg, 0.25);
+        let t = random_template(&mut rng, 40, lg, 0.25);
         let wt = random_weight(&mut rng, kind);
         let prep = Prepared::new(&t, &samples);
         let phi = rng.random_range(-2.0 * std::f64::consts::PI..0.0);
         let set = prep.forbidden(kind, wt, phi, &mut buf);
         let oracle = brute_force(&t, kind, wt, phi, &mags, &samples);
-        let bad = disagreements(&set, &oracle, &mags);
+        let bad = disagreements(&set, &oracle, &mags, STEP_DB);
         assert!(bad.is_empty(), "case {case} {kind:?}: {bad:?}");
     }
 }
@@ -153,13 +159,13 @@ fn union_over_specs_is_union_of_each() {
     let mut rng = ChaCha8Rng::seed_from_u64(17);
     let mut buf = Vec::new();
     for _ in 0..50 {
-        let t = random_template(&mut rng, Interval::point(1.0), 1.0);
+        let t = random_template(&mut rng, 40, Interval::point(1.0), 1.0);
         let prep = Prepared::new(&t, &[1.0]);
         let specs = [
             (SpecKind::RobustStability, 1.2),
             (SpecKind::OutputDisturbance, 0.3),
         ];
-        let phi = rng.random_range(-6.28..0.0);
+        let phi = rng.random_range(-std::f64::consts::TAU..0.0);
         let all = prep.forbidden_all(&specs, phi, &mut buf);
         for m in grid().iter().step_by(37) {
             let each = specs

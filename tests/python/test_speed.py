@@ -5,10 +5,10 @@ The timed loop is the harness bench's (harness/src/bench.rs): the centre plant, 
 scheduling controller, the fixed fault, h = 1e-4 s, Gauss-Seidel with the plant first,
 instances created and initialized outside the timed part. Two ways of driving
 FMU2Slave are timed:
-- `ns_per_coupled_step`: its documented methods (setReal, doStep, getReal), as a
-  user's script would call them;
-- `ns_per_coupled_step_preallocated`: its fmi2* functions with preallocated ctypes
-  arrays (cosim.System), the fastest fmpy allows.
+- `ns_per_coupled_step`: its documented methods (setReal, doStep, getReal) in a
+  hand-written loop, as a user's script would call them;
+- `ns_per_coupled_step_master`: the generic master of cosim.py (its fmi2* functions
+  with preallocated ctypes arrays, driven from the connection tables).
 """
 
 import datetime
@@ -66,7 +66,7 @@ def _methods_loop(plant_fmu, controller_fmu, values):
     return elapsed * 1e9 / STEPS, trace
 
 
-def _preallocated_loop(plant_fmu, controller_fmu, values):
+def _master_loop(plant_fmu, controller_fmu, values):
     system = cosim.loop_system(plant_fmu, controller_fmu, values, refs.MODES["scheduling"], probes=["plant.y"])
     rows, seconds = cosim.run(system, 0.0, STEPS * H, H, ["plant.y"], tolerance=L.TOLERANCE)
     return seconds * 1e9 / STEPS, rows[1:, 1]
@@ -74,12 +74,12 @@ def _preallocated_loop(plant_fmu, controller_fmu, values):
 
 def test_fmpy_speed_on_the_coupled_loop(plant_fmu, controller_fmu, loops, bench_dir):
     values = L.plant_values("nominal", "fixed")
-    methods, prealloc = [], []
+    methods, master = [], []
     for _ in range(REPEATS):
         ns, trace_m = _methods_loop(plant_fmu, controller_fmu, values)
         methods.append(ns)
-        ns, trace_p = _preallocated_loop(plant_fmu, controller_fmu, values)
-        prealloc.append(ns)
+        ns, trace_p = _master_loop(plant_fmu, controller_fmu, values)
+        master.append(ns)
     # both loops compute the harness's result
     ours = loops.harness_run("nominal", "fixed", "scheduling", stop=STEPS * H)
     at_outputs = slice(9, None, 10)  # every 1e-3 s, as the harness recorded
@@ -93,8 +93,8 @@ def test_fmpy_speed_on_the_coupled_loop(plant_fmu, controller_fmu, loops, bench_
         "centre plant, scheduling controller, fixed fault, h = 1e-4 s",
         "ns_per_coupled_step": statistics.median(methods),
         "ns_per_coupled_step_min": min(methods),
-        "ns_per_coupled_step_preallocated": statistics.median(prealloc),
-        "ns_per_coupled_step_preallocated_min": min(prealloc),
+        "ns_per_coupled_step_master": statistics.median(master),
+        "ns_per_coupled_step_master_min": min(master),
         "steps_per_repeat": STEPS,
         "repeats": REPEATS,
         "step_size": H,
@@ -103,9 +103,9 @@ def test_fmpy_speed_on_the_coupled_loop(plant_fmu, controller_fmu, loops, bench_
         "machine": platform.machine(),
         "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
     }
-    for key in ("ns_per_coupled_step", "ns_per_coupled_step_preallocated"):
+    for key in ("ns_per_coupled_step", "ns_per_coupled_step_master"):
         assert np.isfinite(figures[key]) and figures[key] > 0
     path = bench_dir / "fmpy_loop.json"
     path.write_text(json.dumps(figures, indent=2) + "\n")
     print(f"\nfmpy coupled step: {figures['ns_per_coupled_step']:.0f} ns (methods), "
-          f"{figures['ns_per_coupled_step_preallocated']:.0f} ns (preallocated); written to {path}")
+          f"{figures['ns_per_coupled_step_master']:.0f} ns (generic master); written to {path}")

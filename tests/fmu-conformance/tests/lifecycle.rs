@@ -1,6 +1,9 @@
 //! Many instances per process: create/free cycles without memory growth, and
 //! instances stepped from several threads giving the sequential results.
 
+// Test helpers fail the test by panicking.
+#![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
+
 use std::ffi::CString;
 use std::ptr::null_mut;
 
@@ -124,8 +127,8 @@ fn threads_give_the_sequential_results() {
     let mut instances: Vec<Instance> = (0..4).map(|i| Instance::new(&fmu, &starts(i))).collect();
     let (a, b) = instances.split_at_mut(2);
     let parallel: Vec<Vec<f64>> = std::thread::scope(|s| {
-        let ha = s.spawn(|| a.iter_mut().map(|i| trajectory(i)).collect::<Vec<_>>());
-        let hb = s.spawn(|| b.iter_mut().map(|i| trajectory(i)).collect::<Vec<_>>());
+        let ha = s.spawn(|| a.iter_mut().map(trajectory).collect::<Vec<_>>());
+        let hb = s.spawn(|| b.iter_mut().map(trajectory).collect::<Vec<_>>());
         let mut out = ha.join().unwrap();
         out.extend(hb.join().unwrap());
         out

@@ -6,6 +6,9 @@
 //!
 //! `FUZZ_CASES` sets the number of sequences per FMU (default 100000).
 
+// Test helpers fail the test by panicking.
+#![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
+
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 

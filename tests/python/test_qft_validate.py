@@ -1,0 +1,176 @@
+"""The frequency-domain figures of `harness qft validate --json` against python-control
+evaluations of the same loops.
+
+The JSON carries, per controller, a validation (qft/src/validate.rs): each
+specification's worst case on the design frequencies and on a dense grid, with the
+plant's parameters, the fault loop gain and the frequency. Each worst case is
+recomputed here from Eq. (5) and Eq. (8)/(9) with 1/s; and the worst |T| is checked
+against an independent dense search over the 128 vertex plants (READING.md section 1:
+1.21 dB for G, 1.96 dB for Gf at ka ks = 0.36).
+"""
+
+import json
+import math
+import re
+
+import numpy as np
+import pytest
+import control
+
+import refs
+
+pytestmark = pytest.mark.needs_qft_validate
+
+NUM = r"([-+0-9.eE]+)"
+QUAD = re.compile(rf"\(s²/{NUM}² \+ 2·{NUM} s/{NUM} \+ 1\)")
+REAL = re.compile(rf"\(s/{NUM} \+ 1\)")
+
+
+def parse_factored(text):
+    """'13.5 (s²/27.89² + 2·0.1992 s/27.89 + 1)... / [s (...)...]' (lti's Display) as
+    (gain, zeros, poles, s power)."""
+    gain_text, _, rest = text.strip().partition(" ")
+    num_text, _, den_text = rest.partition(" / [")
+    den_text = den_text.rstrip("]")
+
+    def side(t):
+        quads = [(float(w), float(z)) for w, z, w2 in QUAD.findall(t) if math.isclose(float(w), float(w2))]
+        reals = [float(w) for w in REAL.findall(t)]
+        bare = QUAD.sub("", REAL.sub("", t)).split()
+        power = sum(int(b[2:]) if b.startswith("s^") else 1 for b in bare if b.startswith("s"))
+        return quads, reals, power
+
+    zq, zr, zs = side(num_text)
+    pq, pr, ps = side(den_text)
+    return float(gain_text), zq, pq, zs - ps, zr, pr
+
+
+def closed_loop_value(kind, params, kappa, gain, w):
+    """The bounded closed-loop magnitude at w, from python-control transfer functions."""
+    p = refs.plant_tf(params) * kappa
+    g = control.ss2tf(refs.controller_ss(gain))
+    loop = p * g
+    s = 1j * np.atleast_1d(w)
+    if kind == "|L/(1+L)|":
+        h = control.feedback(loop, 1)
+    elif kind == "|1/(1+L)|":
+        h = control.feedback(control.tf([1], [1]), loop)
+    elif kind == "|P/(1+L)|":
+        h = control.feedback(p, g)
+    elif kind == "|G/(1+L)|":
+        h = control.feedback(g, p)
+    else:
+        raise AssertionError(f"unknown specification kind {kind}")
+    return np.abs(h(s))
+
+
+def validations(doc):
+    """Every object with 'controller' and 'specs' in the JSON."""
+    found = []
+
+    def walk(x):
+        if isinstance(x, dict):
+            if "controller" in x and "specs" in x:
+                found.append(x)
+            for v in x.values():
+                walk(v)
+        elif isinstance(x, list):
+            for v in x:
+                walk(v)
+
+    walk(doc)
+    return found
+
+
+@pytest.fixture(scope="module")
+def qft_json(harness):
+    harness.require("qft", "validate")
+    out = harness.run("qft", "validate", "--json", timeout=900)
+    try:
+        doc = json.loads(out.stdout)
+    except json.JSONDecodeError as e:
+        pytest.fail(f"`harness qft validate --json` printed no JSON ({e}): {out.stdout[:500]}", pytrace=False)
+    found = validations(doc)
+    if not found:
+        pytest.fail("`harness qft validate --json` holds no validation objects (with 'controller' and 'specs')", pytrace=False)
+    return found
+
+
+def _by_gain(found):
+    out = {}
+    for v in found:
+        gain, zq, pq, power, zr, pr = parse_factored(v["controller"])
+        out.setdefault(gain, []).append(v)
+    return out
+
+
+def test_controllers_are_eq8_and_eq9_with_integrator(qft_json):
+    gains = set()
+    for v in qft_json:
+        gain, zq, pq, power, zr, pr = parse_factored(v["controller"])
+        gains.add(gain)
+        assert power == -1, f"{v['controller']}: s power {power}, expected -1 (the 1/s of READING.md)"
+        assert not zr and not pr, f"{v['controller']}: real factors, expected none"
+        for got, want in ((sorted(zq), sorted(refs.CONTROLLER_ZEROS)), (sorted(pq), sorted(refs.CONTROLLER_POLES))):
+            assert len(got) == len(want) and all(
+                math.isclose(a, c, rel_tol=1e-6) and math.isclose(b, d, rel_tol=1e-6) for (a, b), (c, d) in zip(got, want)
+            ), f"{v['controller']}: factors {got}, expected {want}"
+    assert {refs.GAIN_G, refs.GAIN_GF} <= gains, f"controllers validated: gains {sorted(gains)}"
+
+
+def test_worst_cases_match_python_control(qft_json):
+    checked = 0
+    for v in qft_json:
+        gain = parse_factored(v["controller"])[0]
+        for spec in v["specs"]:
+            kind = spec["label"].split(" <=")[0].strip()
+            for where in ("design", "dense"):
+                worst = spec.get(where)
+                if worst is None:
+                    continue
+                params = dict(worst["params"])
+                assert set(refs.NOMINAL) <= set(params), f"plant parameters {sorted(params)}"
+                value = closed_loop_value(kind, params, worst["loop_gain"], gain, worst["w"])[0]
+                assert worst["value"] == pytest.approx(value, rel=1e-9), (
+                    f"{v['controller'][:8]}... {spec['label']} ({where}): harness {worst['value']}, "
+                    f"python-control {value} at w = {worst['w']}, loop gain {worst['loop_gain']}, plant {params}"
+                )
+                assert worst["value_db"] == pytest.approx(20 * math.log10(value), abs=1e-9)
+                assert worst["ratio_db"] == pytest.approx(20 * math.log10(worst["ratio"]), abs=1e-9)
+                checked += 1
+            if spec.get("design") is not None:
+                assert spec["passes_design"] == (spec["design"]["ratio"] <= 1.0)
+            if spec.get("dense") is not None:
+                assert spec["passes_dense"] == (spec["dense"]["ratio"] <= 1.0)
+    assert checked >= 4, f"only {checked} worst cases found"
+
+
+def _vertices():
+    names = list(refs.BOX)
+    for i in range(2 ** len(names)):
+        yield {n: refs.BOX[n][(i >> j) & 1] for j, n in enumerate(names)}
+
+
+@pytest.mark.parametrize("gain, kappas, reading_db", [(refs.GAIN_G, [1.0], 1.21), (refs.GAIN_GF, [0.16, 0.25, 0.36], 1.96)])
+def test_dense_robust_stability_against_an_independent_search(qft_json, gain, kappas, reading_db):
+    """|T| on a dense grid over the 128 vertices: no vertex exceeds the harness's
+    worst, and its worst plant reproduces its value; both near READING.md's figure."""
+    candidates = [v for v in _by_gain(qft_json).get(gain, [])]
+    assert candidates, f"no validation of the controller with gain {gain}"
+    spec = next(
+        (s for v in candidates for s in v["specs"] if s["label"].startswith("|L/(1+L)|") and s.get("dense")), None
+    )
+    assert spec is not None, "no robust-stability (|L/(1+L)|) dense result"
+    worst = spec["dense"]
+    w = np.logspace(-2, 4, 2000)
+    g = refs.controller_freq(gain, w)
+    best = 0.0
+    for p in _vertices():
+        pv = refs.plant_freq(p, w)
+        for k in kappas:
+            l = k * pv * g
+            best = max(best, float(np.max(np.abs(l / (1 + l)))))
+    # grids differ slightly: 1e-3 leaves room for a peak between the harness's points
+    assert best <= worst["value"] * (1 + 1e-3), f"a vertex reaches |T| = {best}, the harness's worst is {worst['value']}"
+    assert 20 * math.log10(best) == pytest.approx(reading_db, abs=0.05)
+    assert worst["value_db"] == pytest.approx(reading_db, abs=0.05)
