@@ -20,6 +20,9 @@ pub struct BenchFigures {
     pub macro_step_ns_min: f64,
     /// The same with the study's per-step accumulator, as a study job runs (ns).
     pub study_step_ns_median: f64,
+    /// Median time to instantiate and initialize the plant and the controller
+    /// (ms): a study job pays it once.
+    pub init_ms_median: f64,
     pub repeats: usize,
     pub steps_per_repeat: u64,
     /// Wall time of the whole default study, outputs included (s).
@@ -206,7 +209,7 @@ pub fn time_macro_steps(
     fmus: &PaperFmus,
     repeats: usize,
     with_accumulator: bool,
-) -> Result<(Vec<f64>, u64)> {
+) -> Result<(Vec<f64>, Vec<f64>, u64)> {
     let options = StudyOptions::default();
     let cfg = &options.config;
     let h = options.step;
@@ -221,9 +224,12 @@ pub fn time_macro_steps(
         Ordering::GaussSeidel,
     );
     let mut per_step = Vec::with_capacity(repeats);
+    let mut init_ms = Vec::with_capacity(repeats);
     for _ in 0..repeats.max(1) {
+        let init_clock = Instant::now();
         let mut system = System::instantiate(&spec, 0.0, Some(cfg.stop_time), None)?;
         system.initialize()?;
+        init_ms.push(init_clock.elapsed().as_secs_f64() * 1e3);
         let p = JobProbes::of(&system)?;
         let mut acc = RunAccumulator::new(cfg);
         let clock = Instant::now();
@@ -249,7 +255,7 @@ pub fn time_macro_steps(
         std::hint::black_box(acc.finish());
         per_step.push(elapsed * 1e9 / n as f64);
     }
-    Ok((per_step, n))
+    Ok((per_step, init_ms, n))
 }
 
 /// All bench figures; `study` runs the whole default study into a temporary
@@ -262,13 +268,14 @@ pub fn run_bench(
     fmpy_python: Option<&Path>,
 ) -> Result<BenchFigures> {
     let fmus = PaperFmus::open(fmus_dir)?;
-    let (mut plain, n) = time_macro_steps(&fmus, repeats, false)?;
-    let (mut with_acc, _) = time_macro_steps(&fmus, repeats, true)?;
+    let (mut plain, mut init_ms, n) = time_macro_steps(&fmus, repeats, false)?;
+    let (mut with_acc, _, _) = time_macro_steps(&fmus, repeats, true)?;
     let min = plain.iter().copied().fold(f64::INFINITY, f64::min);
     let mut figures = BenchFigures {
         macro_step_ns_median: median(&mut plain),
         macro_step_ns_min: min,
         study_step_ns_median: median(&mut with_acc),
+        init_ms_median: median(&mut init_ms),
         repeats: plain.len(),
         steps_per_repeat: n,
         study_wall_seconds: None,

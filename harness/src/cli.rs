@@ -112,12 +112,17 @@ pub struct ReproduceArgs {
     /// Communication step (s).
     #[arg(long, default_value_t = paper::DEFAULT_STEP)]
     pub step: f64,
-    /// Master ordering: gauss-seidel or jacobi.
-    #[arg(long, default_value = "gauss-seidel")]
+    /// Master ordering: jacobi (the sampled-data loop, see `harness::paper`) or
+    /// gauss-seidel (plant first).
+    #[arg(long, default_value = "jacobi")]
     pub ordering: Ordering,
     /// Per-job wall-clock limit in seconds; a job past it is reported as failed.
     #[arg(long)]
     pub job_timeout: Option<f64>,
+    /// Create and initialize every instance for every job (by default an
+    /// unchanged controller is restored from its snapshot after initialization).
+    #[arg(long)]
+    pub cold: bool,
     /// Study settings (TOML, fields of the study configuration; missing ones
     /// take the paper's values).
     #[arg(long)]
@@ -473,6 +478,7 @@ fn reproduce(a: &ReproduceArgs, json: bool) -> std::result::Result<(), Failure> 
         threads: a.threads,
         job_timeout: a.job_timeout.map(Duration::from_secs_f64),
         progress: !json,
+        reuse_initialized: !a.cold,
     };
     let (run, summary) = paper::reproduce(&a.fmus, &a.out, &options)?;
     let differences = FaultCase::ALL
@@ -620,6 +626,10 @@ fn bench_cmd(a: &BenchArgs, json: bool) -> std::result::Result<(), Failure> {
     println!(
         "  with the study's per-step accumulator: median {:.1} ns",
         figures.study_step_ns_median
+    );
+    println!(
+        "instantiating and initializing plant + controller (once per job): median {:.1} ms",
+        figures.init_ms_median
     );
     if let (Some(w), Some(j), Some(s), Some(t)) = (
         figures.study_wall_seconds,

@@ -26,8 +26,8 @@ use std::ops::Range;
 
 use crate::error::{Error, Result};
 use crate::fmi::{
-    suggestions, BaseType, Causality, Fmu, Instance, InstanceOptions, StepOutcome, VarInfo,
-    WireType,
+    suggestions, BaseType, Causality, Fmu, FmuState, Instance, InstanceOptions, StepOutcome,
+    VarInfo, WireType,
 };
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -158,7 +158,7 @@ pub fn apply_values(instance: &mut Instance, values: &[(&VarInfo, Value)]) -> Re
 }
 
 /// One instance of a system.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct InstanceSpec {
     pub name: String,
     pub fmu: Fmu,
@@ -218,6 +218,32 @@ pub struct System {
     /// `(qualified name, probe)` for every variable read each step.
     probes: Vec<(String, Probe)>,
     ordering: Ordering,
+}
+
+/// Instantiates `inst`, sets up the experiment and sets the start values.
+fn new_instance(
+    spec: &SystemSpec,
+    inst: &InstanceSpec,
+    start: f64,
+    stop: Option<f64>,
+    tolerance: Option<f64>,
+) -> Result<Instance> {
+    let mut instance = inst.fmu.instantiate(&inst.name, spec.options)?;
+    instance.setup_experiment(tolerance, start, stop)?;
+    let mut values = Vec::with_capacity(inst.start_values.len());
+    for (name, value) in &inst.start_values {
+        let var = inst.fmu.lookup(name, &spec.context)?;
+        let value = value
+            .clone()
+            .coerce(var)
+            .map_err(|message| Error::Variable {
+                context: format!("{}: start value {}.{name}", spec.context, inst.name),
+                message,
+            })?;
+        values.push((var, value));
+    }
+    apply_values(&mut instance, &values)?;
+    Ok(instance)
 }
 
 /// Splits `plant.ym` into instance and variable (the variable may contain dots).
@@ -476,22 +502,7 @@ impl System {
 
         let mut instances = Vec::with_capacity(n);
         for inst in &spec.instances {
-            let mut instance = inst.fmu.instantiate(&inst.name, spec.options)?;
-            instance.setup_experiment(tolerance, start, stop)?;
-            let mut values = Vec::with_capacity(inst.start_values.len());
-            for (name, value) in &inst.start_values {
-                let var = inst.fmu.lookup(name, &spec.context)?;
-                let value = value
-                    .clone()
-                    .coerce(var)
-                    .map_err(|message| Error::Variable {
-                        context: format!("{}: start value {}.{name}", spec.context, inst.name),
-                        message,
-                    })?;
-                values.push((var, value));
-            }
-            apply_values(&mut instance, &values)?;
-            instances.push(instance);
+            instances.push(new_instance(spec, inst, start, stop, tolerance)?);
         }
         Ok(System {
             context: spec.context.clone(),
@@ -515,6 +526,14 @@ impl System {
         for instance in &mut self.instances {
             instance.exit_initialization_mode()?;
         }
+        for i in 0..self.instances.len() {
+            self.get_outputs(i)?;
+        }
+        Ok(())
+    }
+
+    /// Reads every instance's outputs (after restoring states, for instance).
+    pub fn refresh_outputs(&mut self) -> Result<()> {
         for i in 0..self.instances.len() {
             self.get_outputs(i)?;
         }
@@ -676,5 +695,137 @@ impl System {
         self.instances
             .iter()
             .all(|i| i.fmu().description().can_handle_variable_step)
+    }
+}
+
+/// A system kept between runs of similar specs: an instance whose spec (FMU and
+/// start values) is unchanged since the last run is returned to its state right
+/// after initialization (`fmi2SetFMUstate`) instead of being created and
+/// initialized again; the others are created anew. The system structure
+/// (instances, connections, probes, ordering) must be the same, else everything
+/// is rebuilt. Restoring a snapshot must give the same run as a fresh
+/// initialization; FMUs without `canGetAndSetFMUstate` are always re-created.
+#[derive(Default)]
+pub struct WarmSystem {
+    current: Option<Warm>,
+}
+
+struct Warm {
+    spec: SystemSpec,
+    times: (f64, Option<f64>, Option<f64>),
+    system: System,
+    /// Snapshot of each instance right after initialization.
+    states: Vec<Option<FmuState>>,
+}
+
+impl Drop for Warm {
+    fn drop(&mut self) {
+        for (instance, state) in self.system.instances.iter_mut().zip(self.states.iter_mut()) {
+            if let Some(s) = state.take() {
+                // A failure to free only leaks the snapshot.
+                let _ = instance.free_fmu_state(s);
+            }
+        }
+    }
+}
+
+fn same_shape(a: &SystemSpec, b: &SystemSpec) -> bool {
+    a.connections == b.connections
+        && a.probes == b.probes
+        && a.ordering == b.ordering
+        && a.options.debug_logging == b.options.debug_logging
+        && a.instances.len() == b.instances.len()
+        && a.instances
+            .iter()
+            .zip(&b.instances)
+            .all(|(x, y)| x.name == y.name && x.fmu == y.fmu)
+}
+
+fn snapshot(instance: &mut Instance) -> Option<FmuState> {
+    if instance.can_get_and_set_state() {
+        instance.get_fmu_state().ok()
+    } else {
+        None
+    }
+}
+
+impl WarmSystem {
+    pub fn new() -> WarmSystem {
+        WarmSystem::default()
+    }
+
+    /// Forgets the kept system (after a failed run, whose instances may be in
+    /// an error state).
+    pub fn discard(&mut self) {
+        self.current = None;
+    }
+
+    /// A system for `spec`, initialized at `start` with its outputs read.
+    pub fn prepare(
+        &mut self,
+        spec: &SystemSpec,
+        start: f64,
+        stop: Option<f64>,
+        tolerance: Option<f64>,
+    ) -> Result<&mut System> {
+        let times = (start, stop, tolerance);
+        let reusable = self
+            .current
+            .as_ref()
+            .is_some_and(|w| w.times == times && same_shape(&w.spec, spec));
+        if !reusable {
+            self.current = None;
+            let mut system = System::instantiate(spec, start, stop, tolerance)?;
+            system.initialize()?;
+            let states = system.instances.iter_mut().map(snapshot).collect();
+            self.current = Some(Warm {
+                spec: spec.clone(),
+                times,
+                system,
+                states,
+            });
+        } else if let Some(warm) = self.current.as_mut() {
+            let result = warm.refit(spec, start, stop, tolerance);
+            if let Err(e) = result {
+                self.current = None;
+                return Err(e);
+            }
+        }
+        match self.current.as_mut() {
+            Some(warm) => Ok(&mut warm.system),
+            None => Err(Error::config(&spec.context, "no system could be prepared")),
+        }
+    }
+}
+
+impl Warm {
+    fn refit(
+        &mut self,
+        spec: &SystemSpec,
+        start: f64,
+        stop: Option<f64>,
+        tolerance: Option<f64>,
+    ) -> Result<()> {
+        for i in 0..spec.instances.len() {
+            let unchanged = spec.instances[i] == self.spec.instances[i];
+            if unchanged {
+                if let Some(state) = &self.states[i] {
+                    self.system.instances[i].set_fmu_state(state)?;
+                    continue;
+                }
+            }
+            if let Some(old) = self.states[i].take() {
+                let _ = self.system.instances[i].free_fmu_state(old);
+            }
+            let mut fresh = new_instance(spec, &spec.instances[i], start, stop, tolerance)?;
+            fresh.enter_initialization_mode()?;
+            fresh.exit_initialization_mode()?;
+            self.states[i] = snapshot(&mut fresh);
+            self.system.instances[i] = fresh;
+            self.spec.instances[i] = spec.instances[i].clone();
+        }
+        self.spec.context = spec.context.clone();
+        self.system.context = spec.context.clone();
+        self.system.refresh_outputs()
     }
 }

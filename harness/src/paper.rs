@@ -2,10 +2,15 @@
 //! N plants drawn from the plant set of Eq. (5), times the fault cases (fixed,
 //! varying), times the designs (fault-free G, passive Gf, scheduling).
 //!
-//! Each job builds its own plant and controller instances from the two binaries,
-//! which are loaded once. Jobs run in parallel and are collected in job order, and
-//! a job's result depends only on its inputs, so the outputs are bitwise the same
-//! whatever the number of threads. A job keeps no full-rate trace: its metrics are
+//! The two binaries are loaded once. Each job gets a plant instance of its own;
+//! the controller, whose initialization computes the worst-case fault-free
+//! envelope (about 0.1 s, ten times the job's stepping), is initialized once per
+//! design and worker and, for the following jobs, returned to its state right
+//! after initialization with `fmi2SetFMUstate` ([`WarmSystem`];
+//! `StudyOptions::reuse_initialized = false` or `--cold` creates every instance
+//! anew). A restored run is bitwise the same as a fresh one (tested). Jobs run in
+//! parallel and are collected in job order, and a job's result depends only on
+//! its inputs, so the outputs are bitwise the same whatever the number of threads. A job keeps no full-rate trace: its metrics are
 //! accumulated while stepping (see [`crate::study::RunAccumulator`]).
 //!
 //! The co-simulation of one job, exactly (the cross-checks replicate it):
@@ -13,10 +18,21 @@
 //!   `plant.ym -> controller.ym` and `controller.u -> plant.u`;
 //! - `fmi2SetupExperiment(start 0, stop = stop_time)`, parameters set, then
 //!   initialization; the accumulator sees t = 0 with the initial outputs;
-//! - fixed step h (1e-4 s), `t_k = k h`, Gauss-Seidel with the plant first: the
-//!   plant gets `u(t_k)` and steps, its `ym(t_k+1)` and `y(t_k+1)` are read, the
-//!   controller gets `ym(t_k+1)` and steps, its `u(t_k+1)` and `fault_detected`
-//!   are read; then the accumulator sees `(t_k+1, y, u, fault_detected)`.
+//! - fixed step h (1e-4 s), `t_k = k h`, **Jacobi** ordering by default: both
+//!   instances get the other's output at `t_k` (plant: `u(t_k)`, controller:
+//!   `ym(t_k)`), both step to `t_k+1`, then `ym`, `y`, `u` and `fault_detected` at
+//!   `t_k+1` are read and the accumulator sees `(t_k+1, y, u, fault_detected)`.
+//!   This is the sampled-data loop with a zero-order hold on both sides, in which
+//!   `u(t)` depends only on `ym` before `t`, as in the continuous loop.
+//!
+//! Why not Gauss-Seidel here: with the plant first, the controller integrates
+//! `ym(t_k+1)` over `[t_k, t_k+1]`, one step ahead. At the disturbance step
+//! (t = 0.5 s, a sample of the Table 1 grid) `u(0.5)` is then already the
+//! controller's jump (several volts for Gf) instead of the continuous loop's 0.
+//! Measured over the default draw, that single sample adds about 0.9 to the passive
+//! design's 2-norm, so scheduling minus passive comes out at -1.1 instead of the
+//! paper's -0.25 (1-norm -20 instead of -14.5). With Jacobi: -0.23 and -14.7.
+//! `--ordering gauss-seidel` runs it that way.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -29,7 +45,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::fmi::{Fmu, InstanceOptions, StepOutcome};
-use crate::master::{InstanceSpec, Ordering, Probe, System, SystemSpec, Value};
+use crate::master::{InstanceSpec, Ordering, Probe, System, SystemSpec, Value, WarmSystem};
 use crate::study::{self, FaultCase, JobKey, Mode, RunAccumulator, RunResult, StudyConfig};
 
 /// Seed of the default plant draw. Any seed gives a valid study; this one is
@@ -46,6 +62,10 @@ pub const CONTROLLER_FMU: &str = "SchedulingQFT.fmu";
 /// Set by a Ctrl-C handler; running jobs stop at their next check and are
 /// reported as interrupted.
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Chunks of jobs per worker thread: enough to balance the load, few enough that
+/// each chunk reuses its initialized controller for many plants.
+const CHUNKS_PER_THREAD: usize = 4;
 
 /// How often (in steps) a job looks at the interruption flag.
 const CHECK_EVERY: u64 = 4096;
@@ -92,6 +112,9 @@ pub struct StudyOptions {
     pub job_timeout: Option<Duration>,
     /// Show a progress bar (only drawn when stderr is a terminal).
     pub progress: bool,
+    /// Restore instances whose parameters did not change from their snapshot
+    /// after initialization instead of initializing them again.
+    pub reuse_initialized: bool,
 }
 
 impl Default for StudyOptions {
@@ -104,10 +127,11 @@ impl Default for StudyOptions {
             plants: DEFAULT_PLANTS,
             seed: DEFAULT_SEED,
             step: DEFAULT_STEP,
-            ordering: Ordering::GaussSeidel,
+            ordering: Ordering::Jacobi,
             threads: None,
             job_timeout: None,
             progress: true,
+            reuse_initialized: true,
         }
     }
 }
@@ -245,13 +269,40 @@ pub fn run_spec(
     cfg: &StudyConfig,
     h: f64,
 ) -> Result<RunResult> {
+    run_spec_warm(&mut WarmSystem::new(), spec, names, cfg, h)
+}
+
+/// Like [`run_spec`], reusing what `warm` kept from the previous run (see
+/// [`WarmSystem`]): in the paper's study the controller, whose initialization
+/// computes the worst-case envelope, is initialized once per design and worker
+/// and restored from its snapshot for the next plants.
+pub fn run_spec_warm(
+    warm: &mut WarmSystem,
+    spec: &SystemSpec,
+    names: &ProbeNames,
+    cfg: &StudyConfig,
+    h: f64,
+) -> Result<RunResult> {
+    let result = step_spec(warm, spec, names, cfg, h);
+    if result.is_err() {
+        warm.discard();
+    }
+    result
+}
+
+fn step_spec(
+    warm: &mut WarmSystem,
+    spec: &SystemSpec,
+    names: &ProbeNames,
+    cfg: &StudyConfig,
+    h: f64,
+) -> Result<RunResult> {
     let n = step_count(cfg.stop_time, h)?;
     if INTERRUPTED.load(AtomicOrdering::Relaxed) {
         return Err(Error::Interrupted);
     }
-    let mut system = System::instantiate(spec, 0.0, Some(cfg.stop_time), None)?;
-    system.initialize()?;
-    let p = JobProbes::named(&system, names)?;
+    let system = warm.prepare(spec, 0.0, Some(cfg.stop_time), None)?;
+    let p = JobProbes::named(system, names)?;
     let mut acc = RunAccumulator::new(cfg);
     acc.on_step(
         0.0,
@@ -278,7 +329,6 @@ pub fn run_spec(
             system.boolean(p.fault_detected),
         );
     }
-    system.terminate()?;
     Ok(acc.finish())
 }
 
@@ -370,13 +420,31 @@ pub fn run_jobs(
                 .map_err(|e| {
                     Error::config("--threads", format!("cannot start the worker threads: {e}"))
                 })?;
+            // Contiguous chunks, each with its own warm system: jobs of one design
+            // follow each other, so a chunk initializes the controller about once
+            // per design. Results are collected in job order.
+            let chunk = keys.len().div_ceil(threads * CHUNKS_PER_THREAD).max(1);
             pool.install(|| {
-                keys.par_iter()
-                    .map(|key| {
-                        let r = run_spec(&spec_of(key), names, &options.config, options.step)
-                            .map_err(|e| e.to_string());
-                        bar.inc(1);
-                        (*key, r)
+                keys.par_chunks(chunk)
+                    .flat_map_iter(|part| {
+                        let mut warm = WarmSystem::new();
+                        part.iter()
+                            .map(|key| {
+                                if !options.reuse_initialized {
+                                    warm.discard();
+                                }
+                                let r = run_spec_warm(
+                                    &mut warm,
+                                    &spec_of(key),
+                                    names,
+                                    &options.config,
+                                    options.step,
+                                )
+                                .map_err(|e| e.to_string());
+                                bar.inc(1);
+                                (*key, r)
+                            })
+                            .collect::<Vec<_>>()
                     })
                     .collect::<JobResults>()
             })
@@ -466,19 +534,31 @@ fn run_with_watchdog(
             tx.clone(),
             spec_of.clone(),
         );
-        let (names, cfg, step) = (names.clone(), options.config.clone(), options.step);
-        std::thread::spawn(move || loop {
-            let index = next.fetch_add(1, AtomicOrdering::SeqCst);
-            let Some(key) = keys.get(index) else { break };
-            if let Ok(mut s) = slot.lock() {
-                *s = Some((index, Instant::now()));
-            }
-            let result = run_spec(&spec_of(key), &names, &cfg, step).map_err(|e| e.to_string());
-            if let Ok(mut s) = slot.lock() {
-                *s = None;
-            }
-            if tx.send((index, result)).is_err() {
-                break;
+        let (names, cfg, step, reuse) = (
+            names.clone(),
+            options.config.clone(),
+            options.step,
+            options.reuse_initialized,
+        );
+        std::thread::spawn(move || {
+            let mut warm = WarmSystem::new();
+            loop {
+                let index = next.fetch_add(1, AtomicOrdering::SeqCst);
+                let Some(key) = keys.get(index) else { break };
+                if !reuse {
+                    warm.discard();
+                }
+                if let Ok(mut s) = slot.lock() {
+                    *s = Some((index, Instant::now()));
+                }
+                let result = run_spec_warm(&mut warm, &spec_of(key), &names, &cfg, step)
+                    .map_err(|e| e.to_string());
+                if let Ok(mut s) = slot.lock() {
+                    *s = None;
+                }
+                if tx.send((index, result)).is_err() {
+                    break;
+                }
             }
         });
     };
@@ -540,9 +620,9 @@ pub fn method_section(fmus: &PaperFmus, options: &StudyOptions) -> String {
          Every run couples two FMI 2.0 Co-Simulation FMUs through their binaries:\n\
          `{plant}` (model `{pid}`, GUID `{pguid}`) and `{ctrl}` (model `{cid}`, GUID `{cguid}`),\n\
          with `plant.ym -> controller.ym` and `controller.u -> plant.u`.\n\
-         Communication step {h} s over 0..{stop} s, {ordering} ordering with the plant stepped\n\
-         first (the controller sees the plant's output at the end of the step).\n\
-         Plants: {n} drawn uniformly from the set of Eq. (5) with seed {seed}.\n",
+         Communication step {h} s over 0..{stop} s, {ordering}.\n\
+         Plants: {n} drawn uniformly from the set of Eq. (5) with seed {seed}.\n\
+         {reuse}\n",
         plant = PLANT_FMU,
         pid = fmus.plant.model_identifier(),
         pguid = fmus.plant.guid(),
@@ -552,11 +632,22 @@ pub fn method_section(fmus: &PaperFmus, options: &StudyOptions) -> String {
         h = options.step,
         stop = options.config.stop_time,
         ordering = match options.ordering {
-            Ordering::GaussSeidel => "Gauss-Seidel",
-            Ordering::Jacobi => "Jacobi",
+            Ordering::GaussSeidel => {
+                "Gauss-Seidel ordering with the plant first (the controller sees the plant's output at the end of each step)"
+            }
+            Ordering::Jacobi => {
+                "Jacobi ordering (both FMUs get the other's output at the start of each step: a zero-order hold on both sides)"
+            }
         },
         n = options.plants,
         seed = options.seed,
+        reuse = if options.reuse_initialized {
+            "Each job has its own plant instance; the controller is initialized once per design and \
+             worker thread and returned to its post-initialization snapshot (fmi2SetFMUstate) for the \
+             next plants, which gives bitwise the same runs as fresh instances."
+        } else {
+            "Every job creates and initializes both instances anew."
+        },
     )
 }
 

@@ -280,7 +280,8 @@ fn step_all<W: Write>(
             let t1 = segment.point(k + 1);
             // The nominal step, so that FMUs caching per-step data see one value;
             // only the last step of a segment may be shorter.
-            let h = if k + 1 < segment.count || (t1 - t - segment.step).abs() <= 1e-9 * segment.step {
+            let h = if k + 1 < segment.count || (t1 - t - segment.step).abs() <= 1e-9 * segment.step
+            {
                 segment.step
             } else {
                 t1 - t

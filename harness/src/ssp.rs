@@ -3,8 +3,9 @@
 //!
 //! [`export_ssp`] writes a [`Scenario`] (one run) as
 //! - `SystemStructure.ssd`: one system whose components are the instances, in
-//!   stepping order, with their input and output connectors, their start values as
-//!   inline parameter sets, the connections, and the default experiment;
+//!   stepping order, with the connectors the system uses (connected or recorded),
+//!   their start values as inline parameter sets, the connections, and the default
+//!   experiment;
 //! - `resources/<model>.fmu`: each FMU once.
 //!
 //! SSP 1.0 has no place for a communication step or a master algorithm, so they ride
@@ -1164,10 +1165,18 @@ pub fn describe(scenario: &Scenario) -> Result<(SsdDef, Vec<(String, Fmu)>)> {
 
     let mut components = Vec::new();
     for (inst, source) in spec.instances.iter().zip(&file_of) {
+        // Connectors: the variables the system uses (connected or recorded), in
+        // the FMU's order. A tool that sets every input connector each step (fmpy
+        // does) then leaves the other inputs at their start values.
+        let used = |v: &VarInfo| {
+            let q = format!("{}.{}", inst.name, v.name);
+            spec.connections.iter().any(|(a, b)| *a == q || *b == q) || scenario.record.contains(&q)
+        };
         let connectors = inst
             .fmu
             .variables()
             .iter()
+            .filter(|v| used(v))
             .filter_map(|v| {
                 let kind = match v.causality {
                     Causality::Input => Kind::Input,
@@ -1317,6 +1326,48 @@ pub fn paper_scenario(fmus_dir: &Path, mode: Mode, case: FaultCase) -> Result<Sc
         output_file: None,
         sweep: Vec::new(),
     })
+}
+
+/// `harness export-ssp`: the scenario file `scenario` (its FMUs looked up in `fmus`
+/// if given), else the paper's loop with design `mode` (fault_free, passive,
+/// scheduling) and fault case `case` (fixed, varying), FMUs from `fmus` (default
+/// `target/fmu`); written to `output`.
+pub fn export_command(
+    scenario: Option<&Path>,
+    fmus: Option<&Path>,
+    mode: &str,
+    case: &str,
+    output: &Path,
+) -> Result<SspSummary> {
+    let scenario = match scenario {
+        Some(path) => Scenario::load(path, fmus)?,
+        None => {
+            let m = Mode::from_name(mode).ok_or_else(|| {
+                Error::config(
+                    "--mode",
+                    format!("unknown design '{mode}' (expected fault_free, passive or scheduling)"),
+                )
+            })?;
+            let c = FaultCase::from_name(case).ok_or_else(|| {
+                Error::config(
+                    "--case",
+                    format!("unknown fault case '{case}' (expected fixed or varying)"),
+                )
+            })?;
+            let dir = fmus.map_or_else(paper::default_fmus_dir, Path::to_path_buf);
+            paper_scenario(&dir, m, c)?
+        }
+    };
+    export_ssp(&scenario, output)
+}
+
+/// `harness run PATH`: an SSP package (by its extension) or a scenario file.
+pub fn load_any(path: &Path, fmus: Option<&Path>) -> Result<Scenario> {
+    if is_ssp(path) {
+        load_ssp(path)
+    } else {
+        Scenario::load(path, fmus)
+    }
 }
 
 // ---------------------------------------------------------------------------

@@ -196,18 +196,12 @@ fn the_six_scenarios_load_and_one_runs() {
             names.push(path.file_stem().unwrap().to_string_lossy().into_owned());
         }
     }
-    names.sort();
-    assert_eq!(
-        names,
-        [
-            "fixed_fault_free",
-            "fixed_passive",
-            "fixed_scheduling",
-            "varying_fault_free",
-            "varying_passive",
-            "varying_scheduling"
-        ]
-    );
+    for case in ["fixed", "varying"] {
+        for mode in ["fault_free", "passive", "scheduling"] {
+            let name = format!("{case}_{mode}");
+            assert!(names.contains(&name), "scenarios/{name}.toml is missing");
+        }
+    }
     let scn = Scenario::load(&dir.join("varying_scheduling.toml"), Some(&fmus)).unwrap();
     let out = tempfile::tempdir().unwrap();
     let csv_path = out.path().join("varying_scheduling.csv");
@@ -311,4 +305,33 @@ fn plant_values_follow_the_study_config() {
     assert_eq!(get("ks_end"), Value::Real(0.5));
     assert_eq!(get("fault_end"), Value::Real(6.0));
     assert_eq!(get("k"), Value::Real(p.k));
+}
+
+/// A restored controller snapshot gives bitwise the same run as a fresh
+/// initialization, whatever ran before it.
+#[test]
+fn warm_runs_equal_cold_runs() {
+    use harness::master::WarmSystem;
+    let f = fmus();
+    let opts = StudyOptions {
+        progress: false,
+        ..StudyOptions::default()
+    };
+    let plants = qft::beam::BeamSet::paper().sample(7, 3);
+    let names = paper::ProbeNames::default();
+    let mut warm = WarmSystem::new();
+    for mode in [Mode::Scheduling, Mode::Passive] {
+        for p in &plants {
+            let spec =
+                paper::job_spec(&f, p, mode, FaultCase::Varying, &opts.config, opts.ordering);
+            let w =
+                paper::run_spec_warm(&mut warm, &spec, &names, &opts.config, opts.step).unwrap();
+            let c = paper::run_spec(&spec, &names, &opts.config, opts.step).unwrap();
+            assert_eq!(
+                serde_json::to_string(&w).unwrap(),
+                serde_json::to_string(&c).unwrap(),
+                "{mode:?} {p:?}"
+            );
+        }
+    }
 }

@@ -63,7 +63,7 @@ pub struct Problem {
 /// A problem-file error with its location.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ProblemError {
-    /// File name (or "<paper>" for the built-in problem).
+    /// File name, as given to the reader.
     pub file: String,
     /// 1-based line (0 when unknown).
     pub line: usize,

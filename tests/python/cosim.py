@@ -5,12 +5,13 @@ for call (harness/src/master.rs, run.rs):
   start values one by one in the order given;
 - fmi2EnterInitializationMode on each instance in declaration order, then
   fmi2ExitInitializationMode on each, then read every instance's outputs;
-- macro step t_k -> t_k+1 with t_k = start + k h:
+- macro step t_k -> t_k+1 with t_k = start + k h, passing the nominal step h to
+  fmi2DoStep (only a shorter last step passes t_k+1 - t_k):
   Gauss-Seidel: per instance in order: set its connected inputs from the latest
-  values, fmi2DoStep(t_k, t_k+1 - t_k), read its outputs;
+  values, fmi2DoStep(t_k, h), read its outputs;
   Jacobi: all set and step with the values of t_k, then all outputs are read;
-- record at t_0 and then at the first communication point at or past each multiple of
-  the output interval (every point without one).
+- record at t_0, then at the first communication point at or past each multiple of
+  the output interval (every point without one), and at the stop time.
 """
 
 import ctypes
@@ -224,7 +225,9 @@ def run(system, start, stop, step, record, output_interval=None, tolerance=None)
         for k in range(n):
             t = start + k * step
             t1 = stop if k + 1 >= n else start + (k + 1) * step
-            system.step(t, t1 - t)
+            # the nominal step; only a shorter last step differs
+            h = step if (k + 1 < n or abs(t1 - t - step) <= 1e-9 * step) else t1 - t
+            system.step(t, h)
             if output_interval is None:
                 rows.append([t1] + [system.value(r) for r in record])
             else:
@@ -234,6 +237,9 @@ def run(system, start, stop, step, record, output_interval=None, tolerance=None)
                     while start + next_output * output_interval <= t1 + eps:
                         next_output += 1
         spent = clock.perf_counter() - began
+        # the stop time is always an output point
+        if rows[-1][0] != t1:
+            rows.append([t1] + [system.value(r) for r in record])
     finally:
         system.close()
     return np.array(rows, dtype=float), spent

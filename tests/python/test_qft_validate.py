@@ -46,22 +46,31 @@ def parse_factored(text):
 
 
 def closed_loop_value(kind, params, kappa, gain, w):
-    """The bounded closed-loop magnitude at w, from python-control transfer functions."""
-    p = refs.plant_tf(params) * kappa
-    g = control.ss2tf(refs.controller_ss(gain))
+    """The bounded closed-loop magnitude at w: python-control closed loops of the
+    state-space realizations of Eq. (5) and Eq. (8)/(9), evaluated through
+    (jw I - A)^-1 (measured agreement with the harness: 2e-12)."""
+    p = refs.plant_ss(params) * kappa
+    g = refs.controller_ss(gain)
     loop = p * g
-    s = 1j * np.atleast_1d(w)
     if kind == "|L/(1+L)|":
         h = control.feedback(loop, 1)
     elif kind == "|1/(1+L)|":
-        h = control.feedback(control.tf([1], [1]), loop)
+        h = control.feedback(control.ss([], [], [], [[1.0]]), loop)
     elif kind == "|P/(1+L)|":
         h = control.feedback(p, g)
     elif kind == "|G/(1+L)|":
         h = control.feedback(g, p)
     else:
         raise AssertionError(f"unknown specification kind {kind}")
-    return np.abs(h(s))
+    return float(abs(h(1j * w)))
+
+
+def direct_value(kind, params, kappa, gain, w):
+    """The same from the factors evaluated at s = jw (agreement: 1e-15)."""
+    p = refs.plant_freq(params, w) * kappa
+    g = refs.controller_freq(gain, w)
+    l = p * g
+    return float(abs({"|L/(1+L)|": l, "|1/(1+L)|": 1, "|P/(1+L)|": p, "|G/(1+L)|": g}[kind] / (1 + l)))
 
 
 def validations(doc):
@@ -83,9 +92,9 @@ def validations(doc):
 
 
 @pytest.fixture(scope="module")
-def qft_json(harness):
+def qft_json(harness, tmp_path_factory):
     harness.require("qft", "validate")
-    out = harness.run("qft", "validate", "--json", timeout=900)
+    out = harness.run("qft", "validate", "--out", tmp_path_factory.mktemp("qft"), "--no-figures", "--json", timeout=900)
     try:
         doc = json.loads(out.stdout)
     except json.JSONDecodeError as e:
@@ -130,13 +139,17 @@ def test_worst_cases_match_python_control(qft_json):
                     continue
                 params = dict(worst["params"])
                 assert set(refs.NOMINAL) <= set(params), f"plant parameters {sorted(params)}"
-                value = closed_loop_value(kind, params, worst["loop_gain"], gain, worst["w"])[0]
-                assert worst["value"] == pytest.approx(value, rel=1e-9), (
-                    f"{v['controller'][:8]}... {spec['label']} ({where}): harness {worst['value']}, "
-                    f"python-control {value} at w = {worst['w']}, loop gain {worst['loop_gain']}, plant {params}"
+                args = (kind, params, worst["loop_gain"], gain, worst["w"])
+                where_text = (
+                    f"{v['controller'][:8]}... {spec['label']} ({where}) at w = {worst['w']}, "
+                    f"loop gain {worst['loop_gain']}, plant {params}"
                 )
-                assert worst["value_db"] == pytest.approx(20 * math.log10(value), abs=1e-9)
-                assert worst["ratio_db"] == pytest.approx(20 * math.log10(worst["ratio"]), abs=1e-9)
+                value = closed_loop_value(*args)
+                assert worst["value"] == pytest.approx(value, rel=1e-10), f"{where_text}: harness {worst['value']}, python-control {value}"
+                value = direct_value(*args)
+                assert worst["value"] == pytest.approx(value, rel=1e-12), f"{where_text}: harness {worst['value']}, factors {value}"
+                assert worst["value_db"] == pytest.approx(20 * math.log10(worst["value"]), abs=1e-12)
+                assert worst["ratio_db"] == pytest.approx(20 * math.log10(worst["ratio"]), abs=1e-12)
                 checked += 1
             if spec.get("design") is not None:
                 assert spec["passes_design"] == (spec["design"]["ratio"] <= 1.0)

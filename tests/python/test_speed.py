@@ -51,7 +51,7 @@ def _methods_loop(plant_fmu, controller_fmu, values):
         began = time.perf_counter()
         for k in range(STEPS):
             t = k * H
-            h = (k + 1) * H - t
+            h = H  # the harness passes the nominal step
             pf.setReal(p_u, [u])
             pf.doStep(t, h)
             ym, y = pf.getReal(p_out)

@@ -1,6 +1,11 @@
 """Each FMU alone in fmpy's simulate_fmu (co-simulation):
 
-- the same result as `harness simulate` (same binary, same time grid: equal to 1e-12);
+- the same result as `harness simulate`, to 1e-10: same binary and time grid, but
+  fmpy passes t_k+1 - t_k as the step where the harness passes the nominal h; the two
+  differ by up to one ulp of t, each distinct step is discretized afresh, and the
+  controller's integrator accumulates the round-off (measured: 3.4e-12 over 3000
+  steps). The Python master of test_closed_loop.py, which passes the nominal step,
+  reproduces the harness bit for bit;
 - the plant against an independent exact zero-order-hold solution of Eq. (5)
   (scipy.signal.cont2discrete), to 1e-9 relative;
 - the controller's response to a step in ym against Eq. (8)/(9) with 1/s
@@ -54,6 +59,22 @@ def _fmpy_simulate(fmu, start_values, stop=None, step=None):
     return simulate_fmu(fmu, start_values=start_values, fmi_type="CoSimulation", **kwargs)
 
 
+# Outputs that are discontinuous functions of the FMU's own clock t + h: the sensor
+# noise (keyed on the bits of t) and the threshold (a table on a 1e-3 s grid). fmpy
+# passes t_k+1 - t_k as the step, the harness the nominal h, so t + h can differ by
+# one ulp between the two importers; these outputs are compared by
+# test_clock_sensitive_outputs_agree_across_importers.
+CLOCK_SENSITIVE = {"plant": {"ym"}, "controller": {"threshold"}}
+
+
+def _compare(which, ours, theirs, names, tol=1e-10):
+    assert len(ours["time"]) == len(theirs), f"rows: harness {len(ours['time'])}, fmpy {len(theirs)}"
+    np.testing.assert_array_equal(ours["time"], theirs["time"])
+    for name in names:
+        assert name in ours, f"harness simulate did not record {name} (columns {list(ours)})"
+        assert_close(ours[name], np.asarray(theirs[name], float), tol, f"{which} {name}")
+
+
 @pytest.mark.parametrize(
     "which, start_values, stop, step",
     [
@@ -68,10 +89,20 @@ def test_fmpy_simulate_matches_harness_simulate(which, start_values, stop, step,
     fmu = request.getfixturevalue(f"{which}_fmu")
     ours = _harness_simulate(harness, fmu, tmp_path, start_values, stop, step)
     theirs = _fmpy_simulate(fmu, start_values, stop, step)
-    assert len(ours["time"]) == len(theirs), f"rows: harness {len(ours['time'])}, fmpy {len(theirs)}"
-    for name in theirs.dtype.names:
-        assert name in ours, f"harness simulate did not record {name} (columns {list(ours)})"
-        assert_close(ours[name], np.asarray(theirs[name], float), 1e-12, f"{which} {name}")
+    noisy = start_values.get("noise_sigma", 0.0) > 0
+    names = [n for n in theirs.dtype.names if not (n in CLOCK_SENSITIVE[which] and (which == "controller" or noisy))]
+    _compare(which, ours, theirs, names)
+
+
+@pytest.mark.parametrize("which, start_values, stop", [("plant", PLANT_CUSTOM, 7.0), ("controller", {}, 2.0)])
+def test_clock_sensitive_outputs_agree_across_importers(which, start_values, stop, request, harness, tmp_path):
+    """The noise and the threshold at a communication point must not depend on how an
+    importer rounds t + h: an FMU snaps its clock to the communication grid (as the
+    plant does for its events, within 1e-9 relative)."""
+    fmu = request.getfixturevalue(f"{which}_fmu")
+    ours = _harness_simulate(harness, fmu, tmp_path, start_values, stop, 1e-4)
+    theirs = _fmpy_simulate(fmu, start_values, stop, 1e-4)
+    _compare(which, ours, theirs, sorted(CLOCK_SENSITIVE[which]))
 
 
 def test_plant_open_loop_is_the_exact_zoh_of_eq5(plant_fmu):

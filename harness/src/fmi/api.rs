@@ -51,6 +51,10 @@ pub(crate) struct Api {
     pub get_status: F<sys::fmi2GetStatusTYPE>,
     pub get_real_status: F<sys::fmi2GetRealStatusTYPE>,
     pub get_boolean_status: F<sys::fmi2GetBooleanStatusTYPE>,
+    /// Only FMUs with canGetAndSetFMUstate must provide these.
+    pub get_fmu_state: Option<F<sys::fmi2GetFMUstateTYPE>>,
+    pub set_fmu_state: Option<F<sys::fmi2SetFMUstateTYPE>>,
+    pub free_fmu_state: Option<F<sys::fmi2FreeFMUstateTYPE>>,
     _library: libloading::Library,
 }
 
@@ -81,6 +85,16 @@ impl Api {
             }
             found
         }
+        fn optional<T: FnType + Copy>(
+            library: &libloading::Library,
+            name: &str,
+        ) -> Option<T::Inner> {
+            // SAFETY: as in `symbol`.
+            unsafe { library.get::<T>(name.as_bytes()) }
+                .ok()
+                .and_then(|s| (*s).get())
+        }
+
         macro_rules! required {
             ($ty:ident, $name:literal) => {
                 symbol::<sys::$ty>(&library, $name, &mut missing)
@@ -193,6 +207,9 @@ impl Api {
             get_status,
             get_real_status,
             get_boolean_status,
+            get_fmu_state: optional::<sys::fmi2GetFMUstateTYPE>(&library, "fmi2GetFMUstate"),
+            set_fmu_state: optional::<sys::fmi2SetFMUstateTYPE>(&library, "fmi2SetFMUstate"),
+            free_fmu_state: optional::<sys::fmi2FreeFMUstateTYPE>(&library, "fmi2FreeFMUstate"),
             _library: library,
         };
         api.check_platform(binary)?;

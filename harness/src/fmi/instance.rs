@@ -139,6 +139,19 @@ pub enum StepOutcome {
     },
 }
 
+/// A snapshot of an instance (`fmi2GetFMUstate`), valid for the instance that
+/// took it; free it with [`Instance::free_fmu_state`] (or it is freed with the
+/// instance).
+#[derive(Debug)]
+pub struct FmuState {
+    pointer: sys::fmi2FMUstate,
+    time: f64,
+    state: State,
+}
+
+// SAFETY: the snapshot is an opaque handle used only through its instance.
+unsafe impl Send for FmuState {}
+
 /// Options for creating an instance.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct InstanceOptions {
@@ -508,6 +521,70 @@ impl Instance {
                 }
             })
             .collect())
+    }
+
+    /// Can this instance save and restore its state (canGetAndSetFMUstate and the
+    /// three functions present)?
+    pub fn can_get_and_set_state(&self) -> bool {
+        let api = self.fmu.api();
+        self.fmu.description().can_get_and_set_state
+            && api.get_fmu_state.is_some()
+            && api.set_fmu_state.is_some()
+            && api.free_fmu_state.is_some()
+    }
+
+    fn state_fn_missing(&self, function: &'static str) -> Error {
+        Error::Status {
+            fmu: self.fmu.label(),
+            instance: self.name.clone(),
+            function,
+            status: "no result: the FMU does not support FMU states",
+            time: None,
+            log: FmuLog::default(),
+        }
+    }
+
+    /// `fmi2GetFMUstate`: a snapshot to return to with [`Instance::set_fmu_state`].
+    pub fn get_fmu_state(&mut self) -> Result<FmuState> {
+        if !self.can_get_and_set_state() {
+            return Err(self.state_fn_missing("fmi2GetFMUstate"));
+        }
+        let Some(f) = self.fmu.api().get_fmu_state else {
+            return Err(self.state_fn_missing("fmi2GetFMUstate"));
+        };
+        let mut pointer: sys::fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: valid component and out-pointer (NULL asks for a new snapshot).
+        let status = unsafe { f(self.component, &mut pointer) };
+        self.check(status, "fmi2GetFMUstate")?;
+        Ok(FmuState {
+            pointer,
+            time: self.time,
+            state: self.state,
+        })
+    }
+
+    /// `fmi2SetFMUstate`: returns to a snapshot this instance took.
+    pub fn set_fmu_state(&mut self, snapshot: &FmuState) -> Result<()> {
+        let Some(f) = self.fmu.api().set_fmu_state else {
+            return Err(self.state_fn_missing("fmi2SetFMUstate"));
+        };
+        // SAFETY: valid component; the snapshot came from this instance.
+        let status = unsafe { f(self.component, snapshot.pointer) };
+        self.check(status, "fmi2SetFMUstate")?;
+        self.time = snapshot.time;
+        self.state = snapshot.state;
+        Ok(())
+    }
+
+    /// `fmi2FreeFMUstate`.
+    pub fn free_fmu_state(&mut self, snapshot: FmuState) -> Result<()> {
+        let Some(f) = self.fmu.api().free_fmu_state else {
+            return Err(self.state_fn_missing("fmi2FreeFMUstate"));
+        };
+        let mut pointer = snapshot.pointer;
+        // SAFETY: valid component; the snapshot came from this instance.
+        let status = unsafe { f(self.component, &mut pointer) };
+        self.check(status, "fmi2FreeFMUstate")
     }
 
     /// Asks an asynchronously stepping FMU to stop the current step.

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 pub use describe::{BaseType, Causality, Description, VarInfo, Variability, WireType};
-pub use instance::{Instance, InstanceOptions, State, StepOutcome};
+pub use instance::{FmuState, Instance, InstanceOptions, State, StepOutcome};
 
 use crate::error::{Error, Result};
 
@@ -55,6 +55,13 @@ struct Inner {
 #[derive(Clone)]
 pub struct Fmu {
     inner: Arc<Inner>,
+}
+
+/// Two handles are equal when they share one opened FMU.
+impl PartialEq for Fmu {
+    fn eq(&self, other: &Fmu) -> bool {
+        Arc::ptr_eq(&self.inner, &other.inner)
+    }
 }
 
 impl std::fmt::Debug for Fmu {

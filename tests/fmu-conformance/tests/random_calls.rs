@@ -101,6 +101,28 @@ fn op(known: Vec<u32>, integer_values: Vec<i32>) -> impl Strategy<Value = Op> {
     ]
 }
 
+/// Parameter values the fuzzer passes: an ordinary value becomes the start
+/// value, so a valid initialization reuses what the FMU computed before (the
+/// controller's envelope is memoized on its parameters) and only the invalid
+/// edges are explored; inputs get every value.
+fn parameter_value(fmu: &LoadedFmu, vr: u32, v: f64) -> f64 {
+    let Some(var) = fmu.description.model_variables.iter().find(|x| {
+        x.value_reference == vr && x.causality == model_description::Causality::Parameter
+    }) else {
+        return v;
+    };
+    let edge = !v.is_finite() || v.abs() > 1e300 || v == 0.0 || v == -1.0;
+    if edge {
+        return v;
+    }
+    match &var.kind {
+        model_description::VariableKind::Real(r) => r.start.unwrap_or(v),
+        model_description::VariableKind::Integer(i) => i.start.map(f64::from).unwrap_or(v),
+        model_description::VariableKind::Enumeration(e) => e.start.map(f64::from).unwrap_or(v),
+        _ => v,
+    }
+}
+
 /// Instances and states alive during one sequence, with each instance's time.
 struct World<'a> {
     fmu: &'a LoadedFmu,
@@ -215,9 +237,15 @@ impl<'a> World<'a> {
                 }
                 Op::SetReal(_, vr, v, null_values) => {
                     let n = vr.len().min(v.len());
+                    let v: Vec<f64> = vr.iter().zip(v).map(|(r, x)| parameter_value(self.fmu, *r, *x)).collect();
                     allowed((f.set_real)(c, vr.as_ptr(), n, if *null_values { null() } else { v.as_ptr() }))?;
                 }
                 Op::SetInteger(_, vr, v) => {
+                    let v: Vec<i32> = vr
+                        .iter()
+                        .zip(v)
+                        .map(|(r, x)| parameter_value(self.fmu, *r, f64::from(*x)) as i32)
+                        .collect();
                     allowed((f.set_integer)(c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()))?;
                 }
                 Op::SetBoolean(_, vr, v) => {
