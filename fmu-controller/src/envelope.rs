@@ -40,6 +40,9 @@ pub struct Envelope {
     plants: usize,
 }
 
+/// Fraction of a grid step within which a time counts as on the grid point.
+const GRID_SNAP: f64 = 1e-6;
+
 /// Envelopes kept by [`Envelope::compute_shared`].
 pub const CACHE_ENTRIES: usize = 8;
 
@@ -468,7 +471,13 @@ impl Envelope {
         if tau.is_nan() {
             return 0.0;
         }
-        let j = (tau / self.step).floor() + self.reach as f64;
+        // A time a rounding error below a grid point belongs to the interval the
+        // grid point starts: importers reach t = k h as a sum of steps or as a
+        // product, and both must see the same bound.
+        let x = tau / self.step;
+        let nearest = x.round();
+        let x = if (x - nearest).abs() < GRID_SNAP { nearest } else { x };
+        let j = x.floor() + self.reach as f64;
         if j < 0.0 || j >= self.bound.len() as f64 {
             return 0.0;
         }

@@ -16,7 +16,7 @@ const fn real(start: f64, unit: Option<&'static str>, min: Option<f64>) -> Kind 
 }
 
 const V: Option<&str> = Some("V");
-const M: Option<&str> = Some("m");
+const M: Option<&str> = Some("mm");
 const S: Option<&str> = Some("s");
 const RAD_S: Option<&str> = Some("rad/s");
 const ZERO: Option<f64> = Some(0.0);

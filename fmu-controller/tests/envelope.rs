@@ -268,7 +268,7 @@ fn sampled_y_max_matches_an_independent_computation() {
         m + 1
     );
     assert!(worst < 1e-6, "{worst}");
-    // y_max(t) in metres bounds the reference at every grid point.
+    // y_max(t) in mm bounds the reference at every grid point.
     for (k, r) in reference.iter().enumerate() {
         let t = 0.5 + k as f64 * env.step();
         assert!(model.y_max_at(t).unwrap() >= 0.1 * r, "t = {t}");

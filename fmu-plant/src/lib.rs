@@ -202,14 +202,16 @@ impl Schedule {
         }
     }
 
-    /// Gaussian noise at `t`, a pure function of (seed, t): reproducible under
-    /// any call order, FMU-state restore or thread schedule.
+    /// Gaussian noise at `t`, a pure function of (seed, t rounded to the
+    /// nanosecond): reproducible under any call order, FMU-state restore or
+    /// thread schedule, and the same whether an importer reaches t as a sum of
+    /// steps or as k h.
     fn noise(&self, t: f64) -> f64 {
         if self.noise_sigma == 0.0 {
             return 0.0;
         }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.noise_seed);
-        rng.set_stream(t.to_bits());
+        rng.set_stream((t * 1e9).round() as i64 as u64);
         let unit = |x: u64| ((x >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64);
         let (u1, u2) = (unit(rng.next_u64()), unit(rng.next_u64()));
         self.noise_sigma * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()

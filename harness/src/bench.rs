@@ -305,7 +305,7 @@ pub fn run_bench(
             ..StudyOptions::default()
         };
         let clock = Instant::now();
-        let (run, _) = paper::reproduce(fmus_dir, out.path(), &options)?;
+        let (run, _) = paper::reproduce(fmus_dir, out.path(), &options, false)?;
         figures.study_wall_seconds = Some(clock.elapsed().as_secs_f64());
         figures.study_jobs = Some(run.jobs);
         figures.study_coupled_steps = Some(run.jobs as u64 * n);

@@ -13,7 +13,7 @@ use crate::fmi::{Causality, Fmu, InstanceOptions, WireType};
 use crate::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
 use crate::paper::{self, StudyOptions};
 use crate::run::{self, CsvRecorder, Experiment};
-use crate::scenario::{self, Scenario};
+use crate::scenario;
 use crate::study::{paper_table1, FaultCase, Mode, StudyConfig};
 
 #[derive(Parser, Debug)]
@@ -42,8 +42,13 @@ pub enum Command {
     Bench(BenchArgs),
     /// Show an FMU's description and variables.
     Info(InfoArgs),
-    // The `qft` subcommand (frequency-domain design and figures) is wired to
-    // `harness::qft_cmd` here.
+    /// Write the closed loop (or a scenario) as an SSP 1.0 package.
+    ExportSsp(ExportSspArgs),
+    /// QFT design, bounds, validation and switching condition (Figures 3-6).
+    Qft {
+        #[command(subcommand)]
+        cmd: crate::qft_cmd::QftCommand,
+    },
 }
 
 #[derive(clap::Args, Debug)]
@@ -119,10 +124,14 @@ pub struct ReproduceArgs {
     /// Per-job wall-clock limit in seconds; a job past it is reported as failed.
     #[arg(long)]
     pub job_timeout: Option<f64>,
-    /// Create and initialize every instance for every job (by default an
-    /// unchanged controller is restored from its snapshot after initialization).
+    /// Restore an instance whose parameters did not change since the worker's
+    /// previous job from its snapshot after initialization (fmi2SetFMUstate)
+    /// instead of creating and initializing it again.
     #[arg(long)]
-    pub cold: bool,
+    pub reuse_initialized: bool,
+    /// Leave out the frequency-domain section (QFT design and checks, Figures 3-6).
+    #[arg(long)]
+    pub skip_qft: bool,
     /// Study settings (TOML, fields of the study configuration; missing ones
     /// take the paper's values).
     #[arg(long)]
@@ -147,6 +156,24 @@ pub struct BenchArgs {
     /// fmpy installed), and compare its results.
     #[arg(long, value_name = "PYTHON")]
     pub fmpy: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ExportSspArgs {
+    /// Scenario file to export (default: the paper's loop on the centre plant).
+    pub scenario: Option<PathBuf>,
+    /// The .ssp file to write.
+    #[arg(long, default_value = "loop.ssp")]
+    pub output_file: PathBuf,
+    /// Folder holding the FMUs (default for the paper's loop: target/fmu).
+    #[arg(long)]
+    pub fmus: Option<PathBuf>,
+    /// Design of the paper's loop: fault_free, passive or scheduling.
+    #[arg(long, default_value = "scheduling")]
+    pub mode: String,
+    /// Fault case of the paper's loop: fixed or varying.
+    #[arg(long, default_value = "fixed")]
+    pub case: String,
 }
 
 #[derive(clap::Args, Debug)]
@@ -209,6 +236,10 @@ fn dispatch(cli: &Cli) -> std::result::Result<(), Failure> {
         Command::Reproduce(a) => reproduce(a, cli.json),
         Command::Bench(a) => bench_cmd(a, cli.json),
         Command::Info(a) => info(a, cli.json),
+        Command::ExportSsp(a) => export_ssp_cmd(a, cli.json),
+        Command::Qft { cmd } => {
+            crate::qft_cmd::execute(cmd, cli.json).map_err(|message| Failure { message, code: 1 })
+        }
     }
 }
 
@@ -356,7 +387,7 @@ fn simulate(a: &SimulateArgs, json: bool) -> std::result::Result<(), Failure> {
 }
 
 fn run_cmd(a: &RunArgs, json: bool) -> std::result::Result<(), Failure> {
-    let scn = Scenario::load(&a.scenario, a.fmus.as_deref())?;
+    let scn = crate::ssp::load_any(&a.scenario, a.fmus.as_deref())?;
     let default_output = PathBuf::from(format!(
         "{}.csv",
         a.scenario
@@ -478,9 +509,9 @@ fn reproduce(a: &ReproduceArgs, json: bool) -> std::result::Result<(), Failure> 
         threads: a.threads,
         job_timeout: a.job_timeout.map(Duration::from_secs_f64),
         progress: !json,
-        reuse_initialized: !a.cold,
+        reuse_initialized: a.reuse_initialized,
     };
-    let (run, summary) = paper::reproduce(&a.fmus, &a.out, &options)?;
+    let (run, summary) = paper::reproduce(&a.fmus, &a.out, &options, !a.skip_qft)?;
     let differences = FaultCase::ALL
         .iter()
         .filter_map(|&case| {
@@ -706,5 +737,32 @@ fn info(a: &InfoArgs, json: bool) -> std::result::Result<(), Failure> {
                 .unwrap_or_default()
         );
     }
+    Ok(())
+}
+
+fn export_ssp_cmd(a: &ExportSspArgs, json: bool) -> std::result::Result<(), Failure> {
+    let summary = crate::ssp::export_command(
+        a.scenario.as_deref(),
+        a.fmus.as_deref(),
+        &a.mode,
+        &a.case,
+        &a.output_file,
+    )?;
+    if json {
+        return print_json(&summary);
+    }
+    println!(
+        "wrote {}: {} components ({}), {} connections, {} parameter values",
+        summary.path.display(),
+        summary.components.len(),
+        summary
+            .components
+            .iter()
+            .map(|(n, f)| format!("{n}: {f}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        summary.connections,
+        summary.parameters
+    );
     Ok(())
 }

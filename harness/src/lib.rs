@@ -18,8 +18,10 @@ pub mod error;
 pub mod fmi;
 pub mod master;
 pub mod paper;
+pub mod qft_cmd;
 pub mod run;
 pub mod scenario;
+pub mod ssp;
 pub mod study;
 
 pub use error::{Error, Result};

@@ -2,15 +2,16 @@
 //! N plants drawn from the plant set of Eq. (5), times the fault cases (fixed,
 //! varying), times the designs (fault-free G, passive Gf, scheduling).
 //!
-//! The two binaries are loaded once. Each job gets a plant instance of its own;
-//! the controller, whose initialization computes the worst-case fault-free
-//! envelope (about 0.1 s, ten times the job's stepping), is initialized once per
-//! design and worker and, for the following jobs, returned to its state right
-//! after initialization with `fmi2SetFMUstate` ([`WarmSystem`];
-//! `StudyOptions::reuse_initialized = false` or `--cold` creates every instance
-//! anew). A restored run is bitwise the same as a fresh one (tested). Jobs run in
-//! parallel and are collected in job order, and a job's result depends only on
-//! its inputs, so the outputs are bitwise the same whatever the number of threads. A job keeps no full-rate trace: its metrics are
+//! The two binaries are loaded once and each job creates and initializes its own
+//! plant and controller instances. With `StudyOptions::reuse_initialized`
+//! (`--reuse-initialized`) an instance whose parameters did not change since the
+//! worker's previous job (the controller, for jobs of one design) is instead
+//! returned to its snapshot right after initialization with `fmi2SetFMUstate`
+//! ([`WarmSystem`]); that pays off when an FMU's initialization is costly, and a
+//! restored run is bitwise the same as a fresh one (tested). Jobs run in parallel
+//! and are collected in job order, and a job's result depends only on its inputs,
+//! so the outputs are bitwise the same whatever the number of threads. A job
+//! keeps no full-rate trace: its metrics are
 //! accumulated while stepping (see [`crate::study::RunAccumulator`]).
 //!
 //! The co-simulation of one job, exactly (the cross-checks replicate it):
@@ -64,7 +65,8 @@ pub const CONTROLLER_FMU: &str = "SchedulingQFT.fmu";
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// Chunks of jobs per worker thread: enough to balance the load, few enough that
-/// each chunk reuses its initialized controller for many plants.
+/// with `reuse_initialized` each chunk reuses its initialized controller for many
+/// plants.
 const CHUNKS_PER_THREAD: usize = 4;
 
 /// How often (in steps) a job looks at the interruption flag.
@@ -131,7 +133,7 @@ impl Default for StudyOptions {
             threads: None,
             job_timeout: None,
             progress: true,
-            reuse_initialized: true,
+            reuse_initialized: false,
         }
     }
 }
@@ -652,14 +654,25 @@ pub fn method_section(fmus: &PaperFmus, options: &StudyOptions) -> String {
 }
 
 /// Runs the study and writes its outputs into `out_dir`.
+/// With `frequency_domain`, the report also gets the QFT design and checks
+/// (Figures 3-6); if that part fails, the report says why and the time-domain
+/// results are written all the same.
 pub fn reproduce(
     fmus_dir: &Path,
     out_dir: &Path,
     options: &StudyOptions,
+    frequency_domain: bool,
 ) -> Result<(StudyRun, study::Summary)> {
     let fmus = PaperFmus::open(fmus_dir)?;
     let run = run_study(&fmus, options)?;
-    let extra = vec![method_section(&fmus, options)];
+    let mut extra = vec![method_section(&fmus, options)];
+    if frequency_domain {
+        extra.push(
+            crate::qft_cmd::write_report_section(out_dir).unwrap_or_else(|e| {
+                format!("## Frequency-domain design and checks\n\nNot produced: {e}\n")
+            }),
+        );
+    }
     let summary = study::write_outputs(out_dir, &options.config, &run.plants, &run.results, &extra)
         .map_err(|m| Error::Output {
             path: out_dir.to_path_buf(),

@@ -14,7 +14,6 @@ for call (harness/src/master.rs, run.rs):
   the output interval (every point without one), and at the stop time.
 """
 
-import ctypes
 import shutil
 import time as clock
 

@@ -1,5 +1,5 @@
-"""The paper's loop run two ways, cached per session: by `harness run` on a scenario
-file, and by the Python master of cosim.py on the same binaries."""
+"""The paper's loop run two ways, each run computed once per test run: by `harness run`
+on a scenario file, and by the Python master of cosim.py on the same binaries."""
 
 import cosim
 import refs

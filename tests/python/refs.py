@@ -198,7 +198,6 @@ class ContinuousLoop:
         x = np.zeros(self.np + self.nc)
         out = np.empty((len(times), 5))
         t_prev = times[0]
-        k = 0
         ramp_span = (FAULT_CASES[self.case]["fault_start"], FAULT_CASES[self.case]["fault_end"])
         for lo, hi in zip(edges[:-1], edges[1:]):
             mid = 0.5 * (lo + hi)
@@ -255,5 +254,4 @@ class ContinuousLoop:
                     out[i] = self.outputs(x, t, ks)
                 x = advance(x, hi - t)
             t_prev = hi
-            k += len(sel)
         return out.T

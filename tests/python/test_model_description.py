@@ -2,7 +2,6 @@
 problem, the documented variables, units, start values and capability flags; and
 the checker behind these tests catches a description that regresses."""
 
-import shutil
 import subprocess
 import sys
 import zipfile

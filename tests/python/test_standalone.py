@@ -13,8 +13,9 @@
 
 Why 1e-9: both sides are exact discretizations of the same linear system through
 different realizations (scaled second-order sections here, the lti crate's there), so
-they differ only by round-off in matrix exponentials and in the accumulation over
-1e4 steps of stable dynamics; measured differences are below 1e-12 relative.
+they differ only by round-off in the matrix exponentials and its accumulation over
+the steps; measured: 3e-15 for the plant (8000 steps), 6e-12 for the controller,
+whose integrator sums the round-off of 2000 steps.
 """
 
 import numpy as np
@@ -94,7 +95,9 @@ def test_fmpy_simulate_matches_harness_simulate(which, start_values, stop, step,
     _compare(which, ours, theirs, names)
 
 
-@pytest.mark.parametrize("which, start_values, stop", [("plant", PLANT_CUSTOM, 7.0), ("controller", {}, 2.0)])
+@pytest.mark.parametrize(
+    "which, start_values, stop", [("plant", PLANT_CUSTOM, 7.0), ("controller", {}, 2.0)], ids=["plant-noise", "controller-threshold"]
+)
 def test_clock_sensitive_outputs_agree_across_importers(which, start_values, stop, request, harness, tmp_path):
     """The noise and the threshold at a communication point must not depend on how an
     importer rounds t + h: an FMU snaps its clock to the communication grid (as the

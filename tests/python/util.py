@@ -1,4 +1,4 @@
-"""Small helpers: CSV reading, comparisons with a stated tolerance, scenario files."""
+"""Utilities: CSV reading, comparisons with a stated tolerance, scenario files."""
 
 import math
 
