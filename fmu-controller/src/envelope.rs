@@ -348,7 +348,9 @@ impl Envelope {
         }
         // Computing under the lock lets concurrent instances with the same
         // parameters wait for one computation instead of repeating it.
-        let env = Arc::new(Self::compute(plants, controller, sampling, step, m, window)?);
+        let env = Arc::new(Self::compute(
+            plants, controller, sampling, step, m, window,
+        )?);
         if cache.len() >= CACHE_ENTRIES {
             cache.remove(0);
         }
@@ -476,7 +478,11 @@ impl Envelope {
         // product, and both must see the same bound.
         let x = tau / self.step;
         let nearest = x.round();
-        let x = if (x - nearest).abs() < GRID_SNAP { nearest } else { x };
+        let x = if (x - nearest).abs() < GRID_SNAP {
+            nearest
+        } else {
+            x
+        };
         let j = x.floor() + self.reach as f64;
         if j < 0.0 || j >= self.bound.len() as f64 {
             return 0.0;

@@ -1,6 +1,7 @@
 //! The SchedulingQFT model: G and Gf sharing one realization with the scheduled
 //! gain on its input, the detector of Eq. (3), and the FMU hooks.
 
+use std::cell::Cell;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -109,9 +110,27 @@ struct Ready {
     dynamics: Dynamics,
     threshold: Threshold,
     detector: Detector,
+    /// The last `(t, threshold(t))`: a step evaluates the threshold at its end,
+    /// and the next step starts there, so each communication point costs one
+    /// evaluation (an exponential and an envelope lookup) instead of two.
+    last_threshold: Cell<(f64, f64)>,
 }
 
+/// Times this close (relative) are the same communication point: `t + h` of
+/// one step and the importer's `k h` of the next differ by rounding only.
+const SAME_POINT: f64 = 1e-12;
+
 impl Ready {
+    fn threshold_at(&self, t: f64) -> f64 {
+        let (tm, v) = self.last_threshold.get();
+        if (t - tm).abs() <= SAME_POINT * t.abs().max(1.0) {
+            return v;
+        }
+        let v = self.threshold.at(t);
+        self.last_threshold.set((t, v));
+        v
+    }
+
     fn evaluate(&self, values: &Values, t: f64) -> Result<Evaluation, String> {
         let ym = values.real(Vr::Ym as u32);
         let r = values.real(Vr::R as u32);
@@ -122,7 +141,7 @@ impl Ready {
             return Err(format!("input r = {r} at t = {t}: must be finite"));
         }
         let residual = ym.abs();
-        let threshold = self.threshold.at(t);
+        let threshold = self.threshold_at(t);
         let p = &self.params;
         let detector = self
             .detector
@@ -332,6 +351,7 @@ impl Model for SchedulingQft {
             dynamics,
             threshold,
             detector: Detector::new(),
+            last_threshold: Cell::new((f64::NAN, 0.0)),
         };
         let ev = ready.evaluate(values, ctx.start_time)?;
         ready.write(values, &ev);

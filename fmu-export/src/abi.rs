@@ -70,14 +70,18 @@ unsafe fn with<M: Model>(
         return ERROR;
     }
     if handle.inner.state() == FsmState::Fatal {
-        return handle.inner.error(function, "the instance is in the fatal state") as fmi2Status;
+        return handle
+            .inner
+            .error(function, "the instance is in the fatal state") as fmi2Status;
     }
     match catch_unwind(AssertUnwindSafe(|| f(&mut handle.inner))) {
         Ok(s) => status(s),
         Err(payload) => {
             let message = panic_message(payload.as_ref());
             // Logging itself must not unwind into C either.
-            let _ = catch_unwind(AssertUnwindSafe(|| handle.inner.mark_fatal(function, &message)));
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                handle.inner.mark_fatal(function, &message)
+            }));
             FATAL
         }
     }
@@ -125,22 +129,24 @@ fn log_sink(functions: &fmi2CallbackFunctions, name: &str) -> Option<LogSink> {
     let logger = functions.logger?;
     let env = functions.componentEnvironment as usize;
     let name = c_message(name);
-    Some(Box::new(move |status: Status, category: &str, message: &str| {
-        let category = c_message(category);
-        let message = c_message(message);
-        // SAFETY: the importer gave this logger and environment for the
-        // instance's lifetime; all strings are NUL-terminated.
-        unsafe {
-            logger(
-                env as *mut c_void,
-                name.as_ptr(),
-                status as fmi2Status,
-                category.as_ptr(),
-                c"%s".as_ptr(),
-                message.as_ptr(),
-            )
-        }
-    }))
+    Some(Box::new(
+        move |status: Status, category: &str, message: &str| {
+            let category = c_message(category);
+            let message = c_message(message);
+            // SAFETY: the importer gave this logger and environment for the
+            // instance's lifetime; all strings are NUL-terminated.
+            unsafe {
+                logger(
+                    env as *mut c_void,
+                    name.as_ptr(),
+                    status as fmi2Status,
+                    category.as_ptr(),
+                    c"%s".as_ptr(),
+                    message.as_ptr(),
+                )
+            }
+        },
+    ))
 }
 
 /// # Safety
@@ -164,7 +170,11 @@ pub unsafe fn instantiate<M: Model>(
         let sink = log_sink(functions, name);
         let refuse = |message: String| {
             if let Some(sink) = &sink {
-                sink(Status::Error, "logStatusError", &format!("fmi2Instantiate: {message}"));
+                sink(
+                    Status::Error,
+                    "logStatusError",
+                    &format!("fmi2Instantiate: {message}"),
+                );
             }
         };
         if instance_name.is_null() || name.is_empty() {
@@ -410,7 +420,15 @@ pub unsafe fn set_integer<M: Model>(
     value: *const fmi2Integer,
 ) -> fmi2Status {
     unsafe {
-        set_values::<M, _>(c, "fmi2SetInteger", TypeClass::Integer, vr, n, value, f64::from)
+        set_values::<M, _>(
+            c,
+            "fmi2SetInteger",
+            TypeClass::Integer,
+            vr,
+            n,
+            value,
+            f64::from,
+        )
     }
 }
 
@@ -433,7 +451,11 @@ pub unsafe fn set_boolean<M: Model>(
 ///
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn no_strings<M: Model>(c: fmi2Component, function: &'static str, n: usize) -> fmi2Status {
+pub unsafe fn no_strings<M: Model>(
+    c: fmi2Component,
+    function: &'static str,
+    n: usize,
+) -> fmi2Status {
     unsafe {
         with::<M>(c, function, |inst| {
             if let Err(s) = inst.check_state(function, allowed::GET) {
@@ -444,7 +466,10 @@ pub unsafe fn no_strings<M: Model>(c: fmi2Component, function: &'static str, n: 
             if n == 0 {
                 Status::Ok
             } else {
-                inst.error(function, "unknown value reference: the model has no String variables")
+                inst.error(
+                    function,
+                    "unknown value reference: the model has no String variables",
+                )
             }
         })
     }
@@ -598,7 +623,10 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 pub unsafe fn unsupported<M: Model>(c: fmi2Component, function: &'static str) -> fmi2Status {
     unsafe {
         with::<M>(c, function, |inst| {
-            inst.error(function, "not supported by this FMU (see its capability flags)")
+            inst.error(
+                function,
+                "not supported by this FMU (see its capability flags)",
+            )
         })
     }
 }
@@ -628,7 +656,10 @@ pub unsafe fn get_status<M: Model>(
                 return inst.error(F, "value is null");
             }
             if kind != sys::fmi2StatusKind_fmi2DoStepStatus {
-                return inst.error(F, &format!("status kind {kind} is not provided (only fmi2DoStepStatus)"));
+                return inst.error(
+                    F,
+                    &format!("status kind {kind} is not provided (only fmi2DoStepStatus)"),
+                );
             }
             match inst.do_step_status() {
                 Ok(s) => {
@@ -656,7 +687,10 @@ pub unsafe fn get_real_status<M: Model>(
                 return inst.error(F, "value is null");
             }
             if kind != sys::fmi2StatusKind_fmi2LastSuccessfulTime {
-                return inst.error(F, &format!("status kind {kind} is not provided (only fmi2LastSuccessfulTime)"));
+                return inst.error(
+                    F,
+                    &format!("status kind {kind} is not provided (only fmi2LastSuccessfulTime)"),
+                );
             }
             match inst.last_successful_time() {
                 Ok(t) => {
@@ -684,7 +718,10 @@ pub unsafe fn get_boolean_status<M: Model>(
                 return inst.error(F, "value is null");
             }
             if kind != sys::fmi2StatusKind_fmi2Terminated {
-                return inst.error(F, &format!("status kind {kind} is not provided (only fmi2Terminated)"));
+                return inst.error(
+                    F,
+                    &format!("status kind {kind} is not provided (only fmi2Terminated)"),
+                );
             }
             match inst.terminated_status() {
                 Ok(t) => {
@@ -702,10 +739,16 @@ pub unsafe fn get_boolean_status<M: Model>(
 ///
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn status_not_provided<M: Model>(c: fmi2Component, function: &'static str) -> fmi2Status {
+pub unsafe fn status_not_provided<M: Model>(
+    c: fmi2Component,
+    function: &'static str,
+) -> fmi2Status {
     unsafe {
         with::<M>(c, function, |inst| {
-            inst.error(function, "no status of this type is provided (synchronous FMU)")
+            inst.error(
+                function,
+                "no status of this type is provided (synchronous FMU)",
+            )
         })
     }
 }

@@ -242,14 +242,20 @@ pub fn check_table(vars: &[Var]) -> Result<(), String> {
         if vars[..i].iter().any(|w| w.name == v.name) {
             return Err(format!("variable name \"{}\" is declared twice", v.name));
         }
-        if let Kind::Real { start, min, max, .. } = v.kind {
+        if let Kind::Real {
+            start, min, max, ..
+        } = v.kind
+        {
             if min.is_some_and(|m| start < m) || max.is_some_and(|m| start > m) {
                 return Err(format!("start of \"{}\" is outside [min, max]", v.name));
             }
         }
         if let Kind::Enumeration { items, start, .. } = v.kind {
             if start < 1 || start as usize > items.len() {
-                return Err(format!("start of enumeration \"{}\" is not an item", v.name));
+                return Err(format!(
+                    "start of enumeration \"{}\" is not an item",
+                    v.name
+                ));
             }
         }
     }
@@ -269,7 +275,10 @@ pub fn print<M: Model>() -> std::process::ExitCode {
             }
         },
         Err(e) => {
-            eprintln!("cannot write the description of {}: {e}", M::info().model_identifier);
+            eprintln!(
+                "cannot write the description of {}: {e}",
+                M::info().model_identifier
+            );
             std::process::ExitCode::FAILURE
         }
     }

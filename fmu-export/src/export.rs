@@ -53,7 +53,14 @@ macro_rules! export_fmu {
             ) -> fmi2Component {
                 unsafe {
                     a::instantiate::<M>(
-                        guid(), name, kind, guid_in, resources, functions, visible, logging_on,
+                        guid(),
+                        name,
+                        kind,
+                        guid_in,
+                        resources,
+                        functions,
+                        visible,
+                        logging_on,
                     )
                 }
             }

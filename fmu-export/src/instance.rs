@@ -129,9 +129,18 @@ struct Categories {
 
 /// The log categories this crate declares in every modelDescription.
 pub const LOG_CATEGORIES: [(&str, &str); 4] = [
-    ("logEvents", "Events: initialization, detections, state changes"),
-    ("logStatusWarning", "Messages of calls returning fmi2Warning"),
-    ("logStatusError", "Messages of calls returning fmi2Error or fmi2Fatal"),
+    (
+        "logEvents",
+        "Events: initialization, detections, state changes",
+    ),
+    (
+        "logStatusWarning",
+        "Messages of calls returning fmi2Warning",
+    ),
+    (
+        "logStatusError",
+        "Messages of calls returning fmi2Error or fmi2Fatal",
+    ),
     ("logAll", "Every call"),
 ];
 
@@ -238,10 +247,7 @@ impl<M: Model> Instance<M> {
         if allowed.contains(self.state) {
             Ok(())
         } else {
-            Err(self.error(
-                function,
-                &format!("not allowed in state {:?}", self.state),
-            ))
+            Err(self.error(function, &format!("not allowed in state {:?}", self.state)))
         }
     }
 
@@ -401,7 +407,10 @@ impl<M: Model> Instance<M> {
             )),
             None => Err(self.error(
                 function,
-                &format!("unknown value reference {vr} for a {} variable", expected.name()),
+                &format!(
+                    "unknown value reference {vr} for a {} variable",
+                    expected.name()
+                ),
             )),
         }
     }
@@ -604,7 +613,10 @@ impl<M: Model> Instance<M> {
             return Status::Ok;
         }
         if !self.live_states.remove(&ptr) {
-            return self.error(F, "the FMUstate was freed already or not created by this instance");
+            return self.error(
+                F,
+                "the FMUstate was freed already or not created by this instance",
+            );
         }
         // SAFETY: `ptr` came from `Box::into_raw` in `register` and was live.
         drop(unsafe { Box::from_raw(ptr as *mut Snapshot<M>) });
@@ -625,7 +637,11 @@ impl<M: Model> Instance<M> {
         postcard::to_stdvec(&ser).map_err(|e| self.error(function, &format!("{e}")))
     }
 
-    pub fn deserialize_fmu_state(&mut self, bytes: &[u8], existing: usize) -> Result<usize, Status> {
+    pub fn deserialize_fmu_state(
+        &mut self,
+        bytes: &[u8],
+        existing: usize,
+    ) -> Result<usize, Status> {
         const F: &str = "fmi2DeSerializeFMUstate";
         self.check_state(F, allowed::FMU_STATE)?;
         if existing != 0 && !self.live_states.contains(&existing) {
@@ -760,7 +776,10 @@ fn check_value(var: &Var, v: f64) -> Result<(), String> {
                 .enumerate()
                 .map(|(i, (n, _))| format!("{} = {n}", i + 1))
                 .collect();
-            Err(format!("not an item of the enumeration ({})", names.join(", ")))
+            Err(format!(
+                "not an item of the enumeration ({})",
+                names.join(", ")
+            ))
         }
         _ => Ok(()),
     }

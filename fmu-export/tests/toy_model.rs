@@ -19,7 +19,13 @@ static VARS: [Var; 4] = [
         vr: 0,
         causality: Causality::Parameter,
         variability: Variability::Fixed,
-        kind: Kind::Real { start: 1.0, unit: Some("s"), min: Some(0.0), max: None, nominal: None },
+        kind: Kind::Real {
+            start: 1.0,
+            unit: Some("s"),
+            min: Some(0.0),
+            max: None,
+            nominal: None,
+        },
         description: "time constant",
     },
     Var {
@@ -27,7 +33,13 @@ static VARS: [Var; 4] = [
         vr: 1,
         causality: Causality::Input,
         variability: Variability::Continuous,
-        kind: Kind::Real { start: 0.0, unit: None, min: None, max: None, nominal: None },
+        kind: Kind::Real {
+            start: 0.0,
+            unit: None,
+            min: None,
+            max: None,
+            nominal: None,
+        },
         description: "",
     },
     Var {
@@ -35,7 +47,13 @@ static VARS: [Var; 4] = [
         vr: 2,
         causality: Causality::Output,
         variability: Variability::Continuous,
-        kind: Kind::Real { start: 0.0, unit: None, min: None, max: None, nominal: None },
+        kind: Kind::Real {
+            start: 0.0,
+            unit: None,
+            min: None,
+            max: None,
+            nominal: None,
+        },
         description: "",
     },
     Var {
@@ -55,7 +73,12 @@ static INFO: ModelInfo = ModelInfo {
     author: "",
     version: "1",
     variables: &VARS,
-    default_experiment: DefaultExperiment { start_time: 0.0, stop_time: 1.0, tolerance: 1e-6, step_size: 0.01 },
+    default_experiment: DefaultExperiment {
+        start_time: 0.0,
+        stop_time: 1.0,
+        tolerance: 1e-6,
+        step_size: 0.01,
+    },
     can_handle_variable_communication_step_size: true,
 };
 
@@ -132,18 +155,29 @@ fn debug_logging_categories() {
     // Errors can be switched off explicitly, and unknown categories are refused.
     let cat = c"logStatusError";
     let cats = [cat.as_ptr()];
-    assert_eq!(unsafe { abi::set_debug_logging::<Lag>(d.c, 0, 1, cats.as_ptr()) }, STATUS_OK);
+    assert_eq!(
+        unsafe { abi::set_debug_logging::<Lag>(d.c, 0, 1, cats.as_ptr()) },
+        STATUS_OK
+    );
     let before = d.messages().len();
     assert_eq!(d.set_real(99, 1.0), STATUS_ERROR);
     assert_eq!(d.messages().len(), before);
     let bad = [c"logNothing".as_ptr()];
-    assert_eq!(unsafe { abi::set_debug_logging::<Lag>(d.c, 1, 1, bad.as_ptr()) }, STATUS_ERROR);
+    assert_eq!(
+        unsafe { abi::set_debug_logging::<Lag>(d.c, 1, 1, bad.as_ptr()) },
+        STATUS_ERROR
+    );
 }
 
 #[test]
 fn parameter_error_names_parameter_and_instance_can_retry_after_reset() {
     let mut d = Driver::<Lag>::instantiate("lag", false).unwrap();
-    assert_eq!(d.initialize_with(|d| { d.set_real(0, -2.0); }), STATUS_ERROR);
+    assert_eq!(
+        d.initialize_with(|d| {
+            d.set_real(0, -2.0);
+        }),
+        STATUS_ERROR
+    );
     assert!(d.logged("tau = -2"));
     assert_eq!(d.reset(), STATUS_OK);
     assert_eq!(d.initialize(), STATUS_OK);

@@ -22,7 +22,10 @@ fn main() {
     let lib = match unsafe { libloading::Library::new(&path) } {
         Ok(l) => l,
         Err(e) => {
-            eprintln!("cannot load {}: {e} (build it with `cargo build --release -p fmu-plant`)", path.display());
+            eprintln!(
+                "cannot load {}: {e} (build it with `cargo build --release -p fmu-plant`)",
+                path.display()
+            );
             std::process::exit(1);
         }
     };
@@ -37,12 +40,30 @@ fn main() {
             }
         };
     }
-    type Inst = unsafe extern "C" fn(sys::fmi2String, sys::fmi2Type, sys::fmi2String, sys::fmi2String, *const sys::fmi2CallbackFunctions, sys::fmi2Boolean, sys::fmi2Boolean) -> sys::fmi2Component;
-    type Setup = unsafe extern "C" fn(sys::fmi2Component, sys::fmi2Boolean, f64, f64, sys::fmi2Boolean, f64) -> sys::fmi2Status;
+    type Inst = unsafe extern "C" fn(
+        sys::fmi2String,
+        sys::fmi2Type,
+        sys::fmi2String,
+        sys::fmi2String,
+        *const sys::fmi2CallbackFunctions,
+        sys::fmi2Boolean,
+        sys::fmi2Boolean,
+    ) -> sys::fmi2Component;
+    type Setup = unsafe extern "C" fn(
+        sys::fmi2Component,
+        sys::fmi2Boolean,
+        f64,
+        f64,
+        sys::fmi2Boolean,
+        f64,
+    ) -> sys::fmi2Status;
     type Mode = unsafe extern "C" fn(sys::fmi2Component) -> sys::fmi2Status;
-    type SetReal = unsafe extern "C" fn(sys::fmi2Component, *const u32, usize, *const f64) -> sys::fmi2Status;
-    type GetReal = unsafe extern "C" fn(sys::fmi2Component, *const u32, usize, *mut f64) -> sys::fmi2Status;
-    type DoStep = unsafe extern "C" fn(sys::fmi2Component, f64, f64, sys::fmi2Boolean) -> sys::fmi2Status;
+    type SetReal =
+        unsafe extern "C" fn(sys::fmi2Component, *const u32, usize, *const f64) -> sys::fmi2Status;
+    type GetReal =
+        unsafe extern "C" fn(sys::fmi2Component, *const u32, usize, *mut f64) -> sys::fmi2Status;
+    type DoStep =
+        unsafe extern "C" fn(sys::fmi2Component, f64, f64, sys::fmi2Boolean) -> sys::fmi2Status;
     type Free = unsafe extern "C" fn(sys::fmi2Component);
     let instantiate = sym!(fmi2Instantiate, Inst);
     let setup = sym!(fmi2SetupExperiment, Setup);
@@ -53,7 +74,8 @@ fn main() {
     let do_step = sym!(fmi2DoStep, DoStep);
     let free = sym!(fmi2FreeInstance, Free);
 
-    let guid = std::ffi::CString::new(fmu_export::guid::<fmu_plant::PiezoBeam>()).unwrap_or_default();
+    let guid =
+        std::ffi::CString::new(fmu_export::guid::<fmu_plant::PiezoBeam>()).unwrap_or_default();
     let callbacks = sys::fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,
@@ -62,7 +84,15 @@ fn main() {
         componentEnvironment: std::ptr::null_mut::<c_void>(),
     };
     let c = unsafe {
-        instantiate(c"bench".as_ptr(), sys::fmi2Type_fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0)
+        instantiate(
+            c"bench".as_ptr(),
+            sys::fmi2Type_fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &callbacks,
+            0,
+            0,
+        )
     };
     if c.is_null() {
         eprintln!("fmi2Instantiate failed");
@@ -102,6 +132,8 @@ fn main() {
         println!("{{\"benchmark\":\"piezo_beam_do_step\",\"step_size\":{h},\"ns_per_step\":{{\"min\":{min:.2},\"median\":{median:.2},\"max\":{max:.2}}},\"target_median_ns\":30}}");
     } else {
         println!("PiezoBeam set u / fmi2DoStep(h = 1e-4) / get ym through the C ABI ({} repeats of {steps_per_repeat} steps):", ns.len());
-        println!("  ns per step: min {min:.1}  median {median:.1}  max {max:.1}   (target: median < 30)");
+        println!(
+            "  ns per step: min {min:.1}  median {median:.1}  max {max:.1}   (target: median < 30)"
+        );
     }
 }

@@ -97,47 +97,255 @@ pub mod fault_mode {
 
 /// The variable table: the one place a variable of this FMU is declared.
 pub static VARIABLES: [Var; 27] = [
-    real("k", vr::K, Parameter, 0.5, Some("mm/V"), Some(0.0), "Static gain of Eq. (5) (paper: [0.2, 0.8])"),
-    real("w1", vr::W1, Parameter, 33.0, Some("rad/s"), Some(0.0), "First mode frequency (paper: [30, 36])"),
-    real("w2", vr::W2, Parameter, 122.15, Some("rad/s"), Some(0.0), "Second mode frequency (paper: [121.6, 122.7])"),
-    real("w3", vr::W3, Parameter, 75.75, Some("rad/s"), Some(0.0), "Zero pair frequency (paper: [71.5, 80])"),
-    real("z1", vr::Z1, Parameter, 0.037, None, Some(0.0), "First mode damping ratio (paper: [0.03, 0.044])"),
-    real("z2", vr::Z2, Parameter, 0.1, None, Some(0.0), "Second mode damping ratio (paper: [0.09, 0.11])"),
-    real("z3", vr::Z3, Parameter, 0.0545, None, Some(0.0), "Zero pair damping ratio (paper: [0.05, 0.059])"),
-    real("disturbance_amplitude", vr::DISTURBANCE_AMPLITUDE, Parameter, 0.1, Some("mm"), None, "Built-in output disturbance step added to y"),
-    real("disturbance_time", vr::DISTURBANCE_TIME, Parameter, 0.5, Some("s"), None, "Time of the built-in disturbance step"),
+    real(
+        "k",
+        vr::K,
+        Parameter,
+        0.5,
+        Some("mm/V"),
+        Some(0.0),
+        "Static gain of Eq. (5) (paper: [0.2, 0.8])",
+    ),
+    real(
+        "w1",
+        vr::W1,
+        Parameter,
+        33.0,
+        Some("rad/s"),
+        Some(0.0),
+        "First mode frequency (paper: [30, 36])",
+    ),
+    real(
+        "w2",
+        vr::W2,
+        Parameter,
+        122.15,
+        Some("rad/s"),
+        Some(0.0),
+        "Second mode frequency (paper: [121.6, 122.7])",
+    ),
+    real(
+        "w3",
+        vr::W3,
+        Parameter,
+        75.75,
+        Some("rad/s"),
+        Some(0.0),
+        "Zero pair frequency (paper: [71.5, 80])",
+    ),
+    real(
+        "z1",
+        vr::Z1,
+        Parameter,
+        0.037,
+        None,
+        Some(0.0),
+        "First mode damping ratio (paper: [0.03, 0.044])",
+    ),
+    real(
+        "z2",
+        vr::Z2,
+        Parameter,
+        0.1,
+        None,
+        Some(0.0),
+        "Second mode damping ratio (paper: [0.09, 0.11])",
+    ),
+    real(
+        "z3",
+        vr::Z3,
+        Parameter,
+        0.0545,
+        None,
+        Some(0.0),
+        "Zero pair damping ratio (paper: [0.05, 0.059])",
+    ),
+    real(
+        "disturbance_amplitude",
+        vr::DISTURBANCE_AMPLITUDE,
+        Parameter,
+        0.1,
+        Some("mm"),
+        None,
+        "Built-in output disturbance step added to y",
+    ),
+    real(
+        "disturbance_time",
+        vr::DISTURBANCE_TIME,
+        Parameter,
+        0.5,
+        Some("s"),
+        None,
+        "Time of the built-in disturbance step",
+    ),
     Var {
         name: "fault_mode",
         vr: vr::FAULT_MODE,
         causality: Parameter,
         variability: Variability::Fixed,
-        kind: Kind::Enumeration { type_name: "FaultMode", items: FAULT_MODES, start: fault_mode::FIXED },
+        kind: Kind::Enumeration {
+            type_name: "FaultMode",
+            items: FAULT_MODES,
+            start: fault_mode::FIXED,
+        },
         description: "Built-in fault schedule",
     },
-    real("fault_start", vr::FAULT_START, Parameter, 5.0, Some("s"), None, "Fault onset"),
-    real("fault_end", vr::FAULT_END, Parameter, 6.0, Some("s"), None, "End of the ramp (ramp mode)"),
-    real("ka_start", vr::KA_START, Parameter, 0.5, None, Some(0.0), "Actuator fault magnitude at onset"),
-    real("ka_end", vr::KA_END, Parameter, 0.5, None, Some(0.0), "Actuator fault magnitude at the end of the ramp"),
-    real("ks_start", vr::KS_START, Parameter, 0.5, None, Some(0.0), "Sensor fault magnitude at onset"),
-    real("ks_end", vr::KS_END, Parameter, 0.5, None, Some(0.0), "Sensor fault magnitude at the end of the ramp"),
-    real("noise_sigma", vr::NOISE_SIGMA, Parameter, 0.0, Some("mm"), Some(0.0), "Standard deviation of Gaussian sensor noise on ym"),
+    real(
+        "fault_start",
+        vr::FAULT_START,
+        Parameter,
+        5.0,
+        Some("s"),
+        None,
+        "Fault onset",
+    ),
+    real(
+        "fault_end",
+        vr::FAULT_END,
+        Parameter,
+        6.0,
+        Some("s"),
+        None,
+        "End of the ramp (ramp mode)",
+    ),
+    real(
+        "ka_start",
+        vr::KA_START,
+        Parameter,
+        0.5,
+        None,
+        Some(0.0),
+        "Actuator fault magnitude at onset",
+    ),
+    real(
+        "ka_end",
+        vr::KA_END,
+        Parameter,
+        0.5,
+        None,
+        Some(0.0),
+        "Actuator fault magnitude at the end of the ramp",
+    ),
+    real(
+        "ks_start",
+        vr::KS_START,
+        Parameter,
+        0.5,
+        None,
+        Some(0.0),
+        "Sensor fault magnitude at onset",
+    ),
+    real(
+        "ks_end",
+        vr::KS_END,
+        Parameter,
+        0.5,
+        None,
+        Some(0.0),
+        "Sensor fault magnitude at the end of the ramp",
+    ),
+    real(
+        "noise_sigma",
+        vr::NOISE_SIGMA,
+        Parameter,
+        0.0,
+        Some("mm"),
+        Some(0.0),
+        "Standard deviation of Gaussian sensor noise on ym",
+    ),
     Var {
         name: "noise_seed",
         vr: vr::NOISE_SEED,
         causality: Parameter,
         variability: Variability::Fixed,
-        kind: Kind::Integer { start: 0, min: None, max: None },
+        kind: Kind::Integer {
+            start: 0,
+            min: None,
+            max: None,
+        },
         description: "Seed of the sensor noise; the noise at time t depends only on (seed, t)",
     },
-    real("u", vr::U, Input, 0.0, Some("V"), None, "Control voltage demanded of the actuator"),
-    real("d", vr::D, Input, 0.0, Some("mm"), None, "Additional output disturbance added to y"),
-    real("ka_ext", vr::KA_EXT, Input, 1.0, None, None, "Additional multiplicative actuator fault"),
-    real("ks_ext", vr::KS_EXT, Input, 1.0, None, None, "Additional multiplicative sensor fault"),
-    real("y", vr::Y, Output, 0.0, Some("mm"), None, "True tip displacement (beam + disturbances)"),
-    real("ym", vr::YM, Output, 0.0, Some("mm"), None, "Measured tip displacement: ks * y + noise"),
-    real("ka", vr::KA, Output, 1.0, None, None, "Effective actuator fault magnitude"),
-    real("ks", vr::KS, Output, 1.0, None, None, "Effective sensor fault magnitude"),
-    real("u_applied", vr::U_APPLIED, Output, 0.0, Some("V"), None, "Voltage the actuator delivers: ka * u"),
+    real(
+        "u",
+        vr::U,
+        Input,
+        0.0,
+        Some("V"),
+        None,
+        "Control voltage demanded of the actuator",
+    ),
+    real(
+        "d",
+        vr::D,
+        Input,
+        0.0,
+        Some("mm"),
+        None,
+        "Additional output disturbance added to y",
+    ),
+    real(
+        "ka_ext",
+        vr::KA_EXT,
+        Input,
+        1.0,
+        None,
+        None,
+        "Additional multiplicative actuator fault",
+    ),
+    real(
+        "ks_ext",
+        vr::KS_EXT,
+        Input,
+        1.0,
+        None,
+        None,
+        "Additional multiplicative sensor fault",
+    ),
+    real(
+        "y",
+        vr::Y,
+        Output,
+        0.0,
+        Some("mm"),
+        None,
+        "True tip displacement (beam + disturbances)",
+    ),
+    real(
+        "ym",
+        vr::YM,
+        Output,
+        0.0,
+        Some("mm"),
+        None,
+        "Measured tip displacement: ks * y + noise",
+    ),
+    real(
+        "ka",
+        vr::KA,
+        Output,
+        1.0,
+        None,
+        None,
+        "Effective actuator fault magnitude",
+    ),
+    real(
+        "ks",
+        vr::KS,
+        Output,
+        1.0,
+        None,
+        None,
+        "Effective sensor fault magnitude",
+    ),
+    real(
+        "u_applied",
+        vr::U_APPLIED,
+        Output,
+        0.0,
+        Some("V"),
+        None,
+        "Voltage the actuator delivers: ka * u",
+    ),
 ];
 
 /// Identity and variables of `PiezoBeam`.
@@ -195,7 +403,8 @@ impl Schedule {
             fault_mode::FIXED if reached(t, self.fault_start) => start,
             fault_mode::RAMP if reached(t, self.fault_end) => end,
             fault_mode::RAMP if reached(t, self.fault_start) => {
-                let s = ((t - self.fault_start) / (self.fault_end - self.fault_start)).clamp(0.0, 1.0);
+                let s =
+                    ((t - self.fault_start) / (self.fault_end - self.fault_start)).clamp(0.0, 1.0);
                 start + (end - start) * s
             }
             _ => 1.0,
@@ -223,7 +432,10 @@ fn finite(values: &Values, vr: u32) -> Result<f64, String> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(format!("parameter {} = {v} is not finite", VARIABLES[vr as usize].name))
+        Err(format!(
+            "parameter {} = {v} is not finite",
+            VARIABLES[vr as usize].name
+        ))
     }
 }
 
@@ -232,7 +444,10 @@ fn non_negative(values: &Values, vr: u32) -> Result<f64, String> {
     if v >= 0.0 {
         Ok(v)
     } else {
-        Err(format!("parameter {} = {v} must be >= 0", VARIABLES[vr as usize].name))
+        Err(format!(
+            "parameter {} = {v} must be >= 0",
+            VARIABLES[vr as usize].name
+        ))
     }
 }
 
@@ -260,7 +475,10 @@ impl PiezoBeam {
         };
         for (vr, v) in [(vr::K, p.k), (vr::W1, p.w1), (vr::W2, p.w2), (vr::W3, p.w3)] {
             if v <= 0.0 {
-                return Err(format!("parameter {} = {v} must be > 0", VARIABLES[vr as usize].name));
+                return Err(format!(
+                    "parameter {} = {v} must be > 0",
+                    VARIABLES[vr as usize].name
+                ));
             }
         }
         for vr in [vr::Z1, vr::Z2, vr::Z3] {
@@ -277,13 +495,21 @@ impl PiezoBeam {
             fault_mode,
             fault_start: finite(values, vr::FAULT_START)?,
             fault_end: finite(values, vr::FAULT_END)?,
-            ka: (non_negative(values, vr::KA_START)?, non_negative(values, vr::KA_END)?),
-            ks: (non_negative(values, vr::KS_START)?, non_negative(values, vr::KS_END)?),
+            ka: (
+                non_negative(values, vr::KA_START)?,
+                non_negative(values, vr::KA_END)?,
+            ),
+            ks: (
+                non_negative(values, vr::KS_START)?,
+                non_negative(values, vr::KS_END)?,
+            ),
             noise_sigma: non_negative(values, vr::NOISE_SIGMA)?,
             noise_seed: values.integer(vr::NOISE_SEED) as u32 as u64,
         };
         if !(fault_mode::NONE..=fault_mode::RAMP).contains(&fault_mode) {
-            return Err(format!("parameter fault_mode = {fault_mode} is not 1 (none), 2 (fixed) or 3 (ramp)"));
+            return Err(format!(
+                "parameter fault_mode = {fault_mode} is not 1 (none), 2 (fixed) or 3 (ramp)"
+            ));
         }
         if fault_mode == fault_mode::RAMP && s.fault_end <= s.fault_start {
             return Err(format!(
@@ -391,7 +617,10 @@ mod tests {
         let description = fmu_export::model_description::<PiezoBeam>();
         description.validate_strict().unwrap();
         let xml = description.to_xml().unwrap();
-        assert_eq!(model_description::ModelDescription::from_xml(&xml).unwrap(), description);
+        assert_eq!(
+            model_description::ModelDescription::from_xml(&xml).unwrap(),
+            description
+        );
     }
 
     #[test]
@@ -419,7 +648,9 @@ mod tests {
         let mut v = Values::start(&VARIABLES);
         v.set_integer(vr::FAULT_MODE, fault_mode::RAMP);
         v.set(vr::FAULT_END, 4.0);
-        assert!(PiezoBeam::schedule(&v).unwrap_err().contains("fault_end = 4"));
+        assert!(PiezoBeam::schedule(&v)
+            .unwrap_err()
+            .contains("fault_end = 4"));
     }
 
     #[test]

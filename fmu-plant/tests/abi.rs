@@ -30,11 +30,13 @@ impl ModalStep {
         };
         let mut terms = Vec::new();
         for pole in roots(p.w1, p.z1) {
-            let r = p.k * quad(pole, p.w3, p.z3) / (dquad(pole, p.w1, p.z1) * quad(pole, p.w2, p.z2));
+            let r =
+                p.k * quad(pole, p.w3, p.z3) / (dquad(pole, p.w1, p.z1) * quad(pole, p.w2, p.z2));
             terms.push((pole, r / pole));
         }
         for pole in roots(p.w2, p.z2) {
-            let r = p.k * quad(pole, p.w3, p.z3) / (dquad(pole, p.w2, p.z2) * quad(pole, p.w1, p.z1));
+            let r =
+                p.k * quad(pole, p.w3, p.z3) / (dquad(pole, p.w2, p.z2) * quad(pole, p.w1, p.z1));
             terms.push((pole, r / pole));
         }
         ModalStep { dc: p.k, terms }
@@ -147,7 +149,10 @@ fn fault_outputs_follow_the_ramp() {
             0.5
         };
         let ka = plant.get_real(vr::KA).unwrap();
-        assert!((ka - expected).abs() < 1e-12, "t = {t}: ka = {ka}, expected {expected}");
+        assert!(
+            (ka - expected).abs() < 1e-12,
+            "t = {t}: ka = {ka}, expected {expected}"
+        );
         assert_eq!(plant.get_real(vr::KS).unwrap(), ka);
         assert!((plant.get_real(vr::U_APPLIED).unwrap() - 3.0 * ka).abs() < 1e-12);
     }
@@ -199,7 +204,8 @@ fn call_order_and_argument_errors_are_reported_and_survivable() {
     assert_eq!(plant.do_step(0.0, 1e-3), STATUS_OK);
     assert!(plant.get_real(vr::Y).unwrap() > 0.0);
     // Null instance.
-    let status = unsafe { fmu_export::abi::do_step::<PiezoBeam>(std::ptr::null_mut(), 0.0, 1.0, 0) };
+    let status =
+        unsafe { fmu_export::abi::do_step::<PiezoBeam>(std::ptr::null_mut(), 0.0, 1.0, 0) };
     assert_eq!(status, STATUS_ERROR);
 }
 

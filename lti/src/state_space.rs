@@ -36,6 +36,10 @@ fn to_complex(m: &DMatrix<f64>) -> DMatrix<Complex64> {
     m.map(|x| Complex64::new(x, 0.0))
 }
 
+/// Iteration limit of the Schur decomposition behind [`StateSpace::poles`]; a
+/// 9-state loop converges in a few dozen.
+pub const SCHUR_ITERATIONS: usize = 10_000;
+
 impl StateSpace {
     /// Builds a system after checking the matrix dimensions agree.
     pub fn new(
@@ -270,12 +274,23 @@ impl StateSpace {
         Ok(StateSpace { a, b, c, d })
     }
 
-    /// Eigenvalues of A (real Schur form).
+    /// Eigenvalues of A (real Schur form). NaN entries stand for eigenvalues
+    /// that could not be computed: A not finite, or the Schur iteration not
+    /// converging within [`SCHUR_ITERATIONS`] (nalgebra's unbounded iteration
+    /// would spin forever on such input).
     pub fn poles(&self) -> Vec<Complex64> {
-        if self.order() == 0 {
+        let n = self.order();
+        if n == 0 {
             return Vec::new();
         }
-        self.a.complex_eigenvalues().iter().copied().collect()
+        let unknown = vec![Complex64::new(f64::NAN, f64::NAN); n];
+        if self.a.iter().any(|v| !v.is_finite()) {
+            return unknown;
+        }
+        match nalgebra::linalg::Schur::try_new(self.a.clone(), f64::EPSILON, SCHUR_ITERATIONS) {
+            Some(schur) => schur.complex_eigenvalues().iter().copied().collect(),
+            None => unknown,
+        }
     }
 
     /// All poles in the open left half plane, by a margin of `1e-10 (1 + max|A|)`:
@@ -293,6 +308,18 @@ impl StateSpace {
     pub fn discretize(&self, h: f64) -> Result<Discrete, LtiError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(LtiError::InvalidStep { h });
+        }
+        // Scaling and squaring takes log2 of the norm: an infinite or NaN entry
+        // would make it square without end.
+        if self
+            .a
+            .iter()
+            .chain(self.b.iter())
+            .any(|v| !(v * h).is_finite())
+        {
+            return Err(LtiError::NonFinite {
+                what: "state-space matrices (A h, B h)",
+            });
         }
         let (n, m) = (self.order(), self.inputs());
         let mut big = DMatrix::zeros(n + m, n + m);

@@ -376,3 +376,32 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn non_finite_systems_fail_fast_instead_of_spinning() {
+    use nalgebra::DMatrix;
+    let mut a = DMatrix::from_element(3, 3, 1.0);
+    a[(1, 2)] = f64::NAN;
+    // Built directly: arithmetic on valid systems (a closed loop of huge gains) can
+    // overflow to such matrices even though `StateSpace::new` refuses them.
+    let ss = lti::StateSpace {
+        a,
+        b: DMatrix::from_element(3, 1, 1.0),
+        c: DMatrix::from_element(1, 3, 1.0),
+        d: DMatrix::zeros(1, 1),
+    };
+    assert!(ss.poles().iter().all(|p| p.re.is_nan()));
+    assert!(!ss.is_stable());
+    assert!(ss.discretize(1e-3).is_err());
+    let huge = lti::StateSpace::new(
+        DMatrix::from_element(2, 2, 1e308),
+        DMatrix::from_element(2, 1, 1.0),
+        DMatrix::from_element(1, 2, 1.0),
+        DMatrix::zeros(1, 1),
+    )
+    .unwrap();
+    let started = std::time::Instant::now();
+    let _ = huge.poles();
+    assert!(huge.discretize(10.0).is_err());
+    assert!(started.elapsed().as_secs_f64() < 5.0);
+}

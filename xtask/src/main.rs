@@ -107,8 +107,14 @@ fn output(cmd: &mut Command) -> Result<Vec<u8>> {
 /// System packages the build and tests need, with a file that shows each is there.
 const SYSTEM_PACKAGES: [(&str, &str); 4] = [
     ("libclang-dev", "libclang.so, for fmi-sys's bindgen"),
-    ("python3-venv", "the Python virtual environment of the fmpy tests"),
-    ("libfontconfig-dev", "font lookup for the figures' text (plotters)"),
+    (
+        "python3-venv",
+        "the Python virtual environment of the fmpy tests",
+    ),
+    (
+        "libfontconfig-dev",
+        "font lookup for the figures' text (plotters)",
+    ),
     ("fonts-dejavu-core", "the font of the figures"),
 ];
 
@@ -122,7 +128,11 @@ fn package_installed(name: &str) -> bool {
 
 /// Installs missing system packages when running as root, else names the command.
 fn ensure_system_packages() -> Result<()> {
-    if Command::new("dpkg-query").arg("--version").output().is_err() {
+    if Command::new("dpkg-query")
+        .arg("--version")
+        .output()
+        .is_err()
+    {
         eprintln!("note: not a Debian system; make sure libclang, python3 venv and a TrueType font are installed");
         return Ok(());
     }

@@ -30,9 +30,28 @@ fn real_value() -> impl Strategy<Value = f64> {
     ]
 }
 
+/// Start and stop times: the edges, and one ordinary stop time (the
+/// controller's envelope depends on the stop time, so ordinary values are kept
+/// to a few to let valid initializations reuse it).
+fn time_value() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(0.0),
+        Just(10.0),
+        Just(-1.0),
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(-1e308),
+        Just(1e308),
+    ]
+}
+
 #[derive(Clone, Debug)]
 enum Op {
-    Instantiate { bad_guid: bool, model_exchange: bool, null_name: bool },
+    Instantiate {
+        bad_guid: bool,
+        model_exchange: bool,
+        null_name: bool,
+    },
     Free(usize),
     Setup(usize, f64, Option<f64>),
     Enter(usize),
@@ -75,7 +94,7 @@ fn op(known: Vec<u32>, integer_values: Vec<i32>) -> impl Strategy<Value = Op> {
         3 => (any::<bool>(), prop::bool::weighted(0.05), prop::bool::weighted(0.05))
             .prop_map(|(g, m, n)| Op::Instantiate { bad_guid: g && m, model_exchange: m, null_name: n }),
         1 => i.clone().prop_map(Op::Free),
-        2 => (i.clone(), real_value(), prop::option::of(real_value())).prop_map(|(a, b, c)| Op::Setup(a, b, c)),
+        2 => (i.clone(), time_value(), prop::option::of(time_value())).prop_map(|(a, b, c)| Op::Setup(a, b, c)),
         3 => i.clone().prop_map(Op::Enter),
         3 => i.clone().prop_map(Op::Exit),
         1 => i.clone().prop_map(Op::Terminate),
@@ -138,7 +157,10 @@ struct World<'a> {
 
 fn allowed(status: sys::fmi2Status) -> Result<(), TestCaseError> {
     prop_assert!(status <= sys::fmi2Status_fmi2Fatal, "status {status}");
-    prop_assert!(status != sys::fmi2Status_fmi2Pending, "fmi2Pending from a synchronous FMU");
+    prop_assert!(
+        status != sys::fmi2Status_fmi2Pending,
+        "fmi2Pending from a synchronous FMU"
+    );
     Ok(())
 }
 
@@ -168,11 +190,28 @@ impl<'a> World<'a> {
         // Null-instance calls must be refused too.
         let (c, t) = match op {
             Op::Instantiate { .. } => (null_mut(), 0.0),
-            Op::Free(i) | Op::Setup(i, ..) | Op::Enter(i) | Op::Exit(i) | Op::Terminate(i) | Op::Reset(i)
-            | Op::SetReal(i, ..) | Op::SetInteger(i, ..) | Op::SetBoolean(i, ..) | Op::GetReal(i, ..)
-            | Op::GetInteger(i, ..) | Op::GetBoolean(i, ..) | Op::Strings(i, ..) | Op::DoStep(i, ..)
-            | Op::DoStepAtTime(i, ..) | Op::GetState(i, ..) | Op::SetState(i, ..) | Op::FreeState(i, ..)
-            | Op::Serialize(i, ..) | Op::Deserialize(i, ..) | Op::Logging(i, ..) | Op::Status(i, ..)
+            Op::Free(i)
+            | Op::Setup(i, ..)
+            | Op::Enter(i)
+            | Op::Exit(i)
+            | Op::Terminate(i)
+            | Op::Reset(i)
+            | Op::SetReal(i, ..)
+            | Op::SetInteger(i, ..)
+            | Op::SetBoolean(i, ..)
+            | Op::GetReal(i, ..)
+            | Op::GetInteger(i, ..)
+            | Op::GetBoolean(i, ..)
+            | Op::Strings(i, ..)
+            | Op::DoStep(i, ..)
+            | Op::DoStepAtTime(i, ..)
+            | Op::GetState(i, ..)
+            | Op::SetState(i, ..)
+            | Op::FreeState(i, ..)
+            | Op::Serialize(i, ..)
+            | Op::Deserialize(i, ..)
+            | Op::Logging(i, ..)
+            | Op::Status(i, ..)
             | Op::Unsupported(i, ..) => self.inst(*i).unwrap_or((null_mut(), 0.0)),
         };
         // SAFETY (whole match): every pointer passed is valid for the length
@@ -180,13 +219,25 @@ impl<'a> World<'a> {
         // live ones or states the FMU itself must recognise as not live.
         unsafe {
             match op {
-                Op::Instantiate { bad_guid, model_exchange, null_name } => {
+                Op::Instantiate {
+                    bad_guid,
+                    model_exchange,
+                    null_name,
+                } => {
                     if self.instances.len() >= 3 {
                         return Ok(());
                     }
                     let name = c"fuzz";
-                    let guid = if *bad_guid { c"{bad}".as_ptr() } else { self.guid.as_ptr() };
-                    let kind = if *model_exchange { sys::fmi2Type_fmi2ModelExchange } else { sys::fmi2Type_fmi2CoSimulation };
+                    let guid = if *bad_guid {
+                        c"{bad}".as_ptr()
+                    } else {
+                        self.guid.as_ptr()
+                    };
+                    let kind = if *model_exchange {
+                        sys::fmi2Type_fmi2ModelExchange
+                    } else {
+                        sys::fmi2Type_fmi2CoSimulation
+                    };
                     let c = (f.instantiate)(
                         if *null_name { null() } else { name.as_ptr() },
                         kind,
@@ -219,7 +270,14 @@ impl<'a> World<'a> {
                     }
                 }
                 Op::Setup(_, start, stop) => {
-                    let s = (f.setup_experiment)(c, 0, 0.0, *start, i32::from(stop.is_some()), stop.unwrap_or(0.0));
+                    let s = (f.setup_experiment)(
+                        c,
+                        0,
+                        0.0,
+                        *start,
+                        i32::from(stop.is_some()),
+                        stop.unwrap_or(0.0),
+                    );
                     allowed(s)?;
                     if s == sys::fmi2Status_fmi2OK {
                         self.set_time(c, *start);
@@ -237,8 +295,17 @@ impl<'a> World<'a> {
                 }
                 Op::SetReal(_, vr, v, null_values) => {
                     let n = vr.len().min(v.len());
-                    let v: Vec<f64> = vr.iter().zip(v).map(|(r, x)| parameter_value(self.fmu, *r, *x)).collect();
-                    allowed((f.set_real)(c, vr.as_ptr(), n, if *null_values { null() } else { v.as_ptr() }))?;
+                    let v: Vec<f64> = vr
+                        .iter()
+                        .zip(v)
+                        .map(|(r, x)| parameter_value(self.fmu, *r, *x))
+                        .collect();
+                    allowed((f.set_real)(
+                        c,
+                        vr.as_ptr(),
+                        n,
+                        if *null_values { null() } else { v.as_ptr() },
+                    ))?;
                 }
                 Op::SetInteger(_, vr, v) => {
                     let v: Vec<i32> = vr
@@ -246,14 +313,28 @@ impl<'a> World<'a> {
                         .zip(v)
                         .map(|(r, x)| parameter_value(self.fmu, *r, f64::from(*x)) as i32)
                         .collect();
-                    allowed((f.set_integer)(c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()))?;
+                    allowed((f.set_integer)(
+                        c,
+                        vr.as_ptr(),
+                        vr.len().min(v.len()),
+                        v.as_ptr(),
+                    ))?;
                 }
                 Op::SetBoolean(_, vr, v) => {
-                    allowed((f.set_boolean)(c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()))?;
+                    allowed((f.set_boolean)(
+                        c,
+                        vr.as_ptr(),
+                        vr.len().min(v.len()),
+                        v.as_ptr(),
+                    ))?;
                 }
                 Op::GetReal(_, vr, null_values) => {
                     let mut out = vec![0.0; vr.len()];
-                    let p = if *null_values { null_mut() } else { out.as_mut_ptr() };
+                    let p = if *null_values {
+                        null_mut()
+                    } else {
+                        out.as_mut_ptr()
+                    };
                     allowed((f.get_real)(c, vr.as_ptr(), vr.len(), p))?;
                 }
                 Op::GetInteger(_, vr) => {
@@ -284,8 +365,15 @@ impl<'a> World<'a> {
                     let mut s: sys::fmi2FMUstate = if *reuse { self.state(0) } else { null_mut() };
                     let status = (f.get_fmu_state)(c, &mut s);
                     allowed(status)?;
-                    if status == sys::fmi2Status_fmi2OK && !s.is_null() && !self.states.iter().any(|(_, p)| *p == s) {
-                        let owner = self.instances.iter().position(|(x, _)| *x == c).unwrap_or(0);
+                    if status == sys::fmi2Status_fmi2OK
+                        && !s.is_null()
+                        && !self.states.iter().any(|(_, p)| *p == s)
+                    {
+                        let owner = self
+                            .instances
+                            .iter()
+                            .position(|(x, _)| *x == c)
+                            .unwrap_or(0);
                         self.states.push((owner, s));
                     }
                 }
@@ -303,14 +391,20 @@ impl<'a> World<'a> {
                     if st == sys::fmi2Status_fmi2OK {
                         prop_assert!(size < 1 << 20, "serialized state of {size} bytes");
                         let mut buf = vec![0u8; size];
-                        let st = (f.serialize_fmu_state)(c, state, buf.as_mut_ptr() as *mut _, size);
+                        let st =
+                            (f.serialize_fmu_state)(c, state, buf.as_mut_ptr() as *mut _, size);
                         allowed(st)?;
                         if st == sys::fmi2Status_fmi2OK {
                             self.serialized = Some(buf);
                         }
                         // A wrong size must be refused, not overrun.
                         let mut small = vec![0u8; size / 2];
-                        allowed((f.serialize_fmu_state)(c, state, small.as_mut_ptr() as *mut _, small.len()))?;
+                        allowed((f.serialize_fmu_state)(
+                            c,
+                            state,
+                            small.as_mut_ptr() as *mut _,
+                            small.len(),
+                        ))?;
                     }
                 }
                 Op::Deserialize(_, random, truncate) => {
@@ -320,17 +414,39 @@ impl<'a> World<'a> {
                         _ => random.clone(),
                     };
                     let mut s: sys::fmi2FMUstate = null_mut();
-                    let st = (f.deserialize_fmu_state)(c, bytes.as_ptr() as *const _, bytes.len(), &mut s);
+                    let st = (f.deserialize_fmu_state)(
+                        c,
+                        bytes.as_ptr() as *const _,
+                        bytes.len(),
+                        &mut s,
+                    );
                     allowed(st)?;
                     if st == sys::fmi2Status_fmi2OK && !s.is_null() {
-                        let owner = self.instances.iter().position(|(x, _)| *x == c).unwrap_or(0);
+                        let owner = self
+                            .instances
+                            .iter()
+                            .position(|(x, _)| *x == c)
+                            .unwrap_or(0);
                         self.states.push((owner, s));
                     }
                 }
                 Op::Logging(_, on, cats) => {
-                    const NAMES: [&std::ffi::CStr; 6] = [c"logEvents", c"logStatusWarning", c"logStatusError", c"logAll", c"bogus", c""];
-                    let ptrs: Vec<*const std::ffi::c_char> = cats.iter().map(|k| NAMES[*k as usize].as_ptr()).collect();
-                    allowed((f.set_debug_logging)(c, i32::from(*on), ptrs.len(), ptrs.as_ptr()))?;
+                    const NAMES: [&std::ffi::CStr; 6] = [
+                        c"logEvents",
+                        c"logStatusWarning",
+                        c"logStatusError",
+                        c"logAll",
+                        c"bogus",
+                        c"",
+                    ];
+                    let ptrs: Vec<*const std::ffi::c_char> =
+                        cats.iter().map(|k| NAMES[*k as usize].as_ptr()).collect();
+                    allowed((f.set_debug_logging)(
+                        c,
+                        i32::from(*on),
+                        ptrs.len(),
+                        ptrs.as_ptr(),
+                    ))?;
                     allowed((f.set_debug_logging)(c, 1, 2, null()))?;
                 }
                 Op::Status(_, which, kind) => {
@@ -354,12 +470,36 @@ impl<'a> World<'a> {
                     let order = [1i32];
                     let mut v = [0.0];
                     let status = match which {
-                        0 => (f.get_directional_derivative)(c, vr.as_ptr(), 1, vr.as_ptr(), 1, v.as_ptr(), v.as_mut_ptr()),
-                        1 => (f.set_real_input_derivatives)(c, vr.as_ptr(), 1, order.as_ptr(), v.as_ptr()),
-                        2 => (f.get_real_output_derivatives)(c, vr.as_ptr(), 1, order.as_ptr(), v.as_mut_ptr()),
+                        0 => (f.get_directional_derivative)(
+                            c,
+                            vr.as_ptr(),
+                            1,
+                            vr.as_ptr(),
+                            1,
+                            v.as_ptr(),
+                            v.as_mut_ptr(),
+                        ),
+                        1 => (f.set_real_input_derivatives)(
+                            c,
+                            vr.as_ptr(),
+                            1,
+                            order.as_ptr(),
+                            v.as_ptr(),
+                        ),
+                        2 => (f.get_real_output_derivatives)(
+                            c,
+                            vr.as_ptr(),
+                            1,
+                            order.as_ptr(),
+                            v.as_mut_ptr(),
+                        ),
                         _ => (f.cancel_step)(c),
                     };
-                    prop_assert!(status == sys::fmi2Status_fmi2Error || status == sys::fmi2Status_fmi2Fatal || c.is_null());
+                    prop_assert!(
+                        status == sys::fmi2Status_fmi2Error
+                            || status == sys::fmi2Status_fmi2Fatal
+                            || c.is_null()
+                    );
                     allowed(status)?;
                 }
             }
@@ -388,10 +528,18 @@ fn fuzz(model_identifier: &str) {
         Ok(f) => f,
         Err(e) => panic!("{e}"),
     };
-    let known: Vec<u32> = fmu.description.model_variables.iter().map(|v| v.value_reference).collect();
+    let known: Vec<u32> = fmu
+        .description
+        .model_variables
+        .iter()
+        .map(|v| v.value_reference)
+        .collect();
     // Integer values: enumeration items, edges and garbage.
     let integer_values = vec![-1, 0, 1, 2, 3, 4, i32::MAX, i32::MIN];
-    let cases: u32 = std::env::var("FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(100_000);
+    let cases: u32 = std::env::var("FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(100_000);
     let mut runner = TestRunner::new(Config {
         cases,
         failure_persistence: None,
