@@ -49,6 +49,10 @@ pub const CACHE_ENTRIES: usize = 8;
 type CacheEntry = (Vec<u64>, Arc<Envelope>);
 static CACHE: Mutex<Vec<CacheEntry>> = Mutex::new(Vec::new());
 
+/// Largest number of communication steps one grid step of a sampled envelope
+/// may span (each is a matrix product at initialization).
+pub const MAX_SUBSTEPS: usize = 100_000;
+
 /// Largest number of grid points accepted.
 pub const MAX_POINTS: usize = 10_000_000;
 /// Largest plants × grid points accepted (a few seconds of computation).
@@ -199,7 +203,14 @@ fn sampled_loop(
     if ps.d.iter().any(|&x| x != 0.0) {
         return Err("the plant has direct feedthrough; a sampled loop needs none".into());
     }
-    let q = (grid / period).round().max(1.0) as usize;
+    let ratio = (grid / period).round().max(1.0);
+    if !(ratio <= MAX_SUBSTEPS as f64) {
+        return Err(format!(
+            "parameters envelope_step and envelope_sampling = {period}: the grid step {grid} \
+             spans {ratio} communication steps, more than {MAX_SUBSTEPS}"
+        ));
+    }
+    let q = ratio as usize;
     let pd = ps
         .discretize(period)
         .map_err(|e| format!("parameter envelope_sampling = {period}: {e}"))?;
