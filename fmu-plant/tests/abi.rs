@@ -215,6 +215,66 @@ fn wrong_guid_is_refused() {
     assert!(Driver::<PiezoBeam>::instantiate_with("beam", guid, "{not-the-guid}", false).is_none());
 }
 
+/// Every Real parameter at its invalid edges: NaN and infinity for all; zero,
+/// negative and absurdly large where the physics forbids them.
+#[test]
+fn every_parameter_is_checked_at_its_invalid_edges() {
+    use fmu_export::{Causality, Kind};
+    let positive = ["k", "w1", "w2", "w3"];
+    let non_negative = [
+        "z1",
+        "z2",
+        "z3",
+        "ka_start",
+        "ka_end",
+        "ks_start",
+        "ks_end",
+        "noise_sigma",
+    ];
+    let mut checked = 0;
+    for var in fmu_plant::VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+    {
+        let mut bad: Vec<f64> = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        if positive.contains(&var.name) {
+            bad.extend([0.0, -1.0, -1e300]);
+        }
+        if non_negative.contains(&var.name) {
+            bad.extend([-1e-9, -1e300]);
+        }
+        // Any integer is a valid noise seed.
+        if var.name == "noise_seed" {
+            continue;
+        }
+        for value in bad {
+            let mut plant = Plant::instantiate("beam", false).unwrap();
+            let mut set_status = STATUS_OK;
+            let status = plant.initialize_with(|d| {
+                set_status = match var.kind {
+                    Kind::Real { .. } => d.set_real(var.vr, value),
+                    _ => d.set_integer(var.vr, if value.is_nan() { 0 } else { -7 }),
+                };
+            });
+            // Refused when set (enumerations) or at initialization (the rest).
+            assert!(
+                set_status == STATUS_ERROR || status == STATUS_ERROR,
+                "{} = {value} was accepted",
+                var.name
+            );
+            assert!(
+                plant.logged(&format!("{} = ", var.name))
+                    || plant.logged(&format!("\"{}\"", var.name)),
+                "{} = {value}: {:?}",
+                var.name,
+                plant.messages()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 55, "{checked} cases");
+}
+
 #[test]
 fn bad_parameters_fail_initialization_with_their_name() {
     let cases: [(u32, f64, &str); 4] = [
