@@ -180,7 +180,7 @@ fn outputs_from_synthetic_results() {
     assert_eq!(rdr.headers().unwrap().len(), 7);
     assert_eq!(rdr.records().count(), 1001);
 
-    // runs CSV: t, y per plant, u per plant, at 2 ms.
+    // runs CSV: t, y per plant, u per plant, at the 0.01 s envelope interval.
     let mut rdr = csv::Reader::from_path(dir.path().join("runs_scheduling_fixed.csv")).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
     assert_eq!(header[0], "t");
@@ -188,8 +188,8 @@ fn outputs_from_synthetic_results() {
     assert_eq!(header[PLANTS + 1], "u_p0");
     assert_eq!(header.len(), 1 + 2 * PLANTS);
     let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
-    assert_eq!(rows.len(), 5001);
-    let row = &rows[1000];
+    assert_eq!(rows.len(), 1001);
+    let row = &rows[200];
     let t: f64 = row[0].parse().unwrap();
     assert!((t - 2.0).abs() < 1e-12);
     let y1: f64 = row[2].parse().unwrap();

@@ -79,7 +79,8 @@ type Groups<'a> = BTreeMap<(Mode, FaultCase), Vec<(usize, &'a RunResult)>>;
 ///   (null where a design/case has no successful run);
 /// - `summary.json`: the returned [`Summary`];
 /// - `envelopes.csv`: t and the |u| envelope of every design/case at `envelope_interval`;
-/// - `runs_<mode>_<case>.csv`: t, then y of every successful plant, then u, at `trace_interval`;
+/// - `runs_<mode>_<case>.csv`: t, then y of every successful plant, then u, every
+///   `envelope_interval` (a multiple of `trace_interval`, whose finer samples feed the figures);
 /// - figures `fig7_responses_fixed`, `fig8_zoom_fixed`, `fig9_envelope_fixed`,
 ///   `fig10_responses_varying`, `fig10_zoom_varying`, `fig11_envelope_varying` (.svg, .png);
 /// - `report.md`, ending with `extra_sections`.
@@ -395,7 +396,14 @@ fn write_runs_csv(
             }
             csv.write_field(&field).map_err(|e| e.to_string())
         };
-        for k in 0..cfg.trace_len() {
+        // Rows at the envelope interval (0.01 s by default, Table 1's grid), not
+        // at the figures' finer trace interval: 768 runs at 2 ms would be ~100 MB.
+        let stride = if cfg.trace_interval > 0.0 {
+            ((cfg.envelope_interval / cfg.trace_interval).round() as usize).max(1)
+        } else {
+            1
+        };
+        for k in (0..cfg.trace_len()).step_by(stride) {
             csv.write_field(grid_time(k, cfg.trace_interval))
                 .map_err(|e| e.to_string())?;
             for (_, r) in runs {
