@@ -204,7 +204,7 @@ fn sampled_loop(
         return Err("the plant has direct feedthrough; a sampled loop needs none".into());
     }
     let ratio = (grid / period).round().max(1.0);
-    if !(ratio <= MAX_SUBSTEPS as f64) {
+    if ratio.is_nan() || ratio > MAX_SUBSTEPS as f64 {
         return Err(format!(
             "parameters envelope_step and envelope_sampling = {period}: the grid step {grid} \
              spans {ratio} communication steps, more than {MAX_SUBSTEPS}"

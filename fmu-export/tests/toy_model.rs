@@ -1,6 +1,9 @@
 //! The export layer on a toy model: state machine, logging categories, panics
 //! caught at the boundary, FMU state, the generated description.
 
+// The toy model panics on purpose; test helpers fail by panicking.
+#![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
+
 use fmu_export::abi::{self, STATUS_ERROR, STATUS_FATAL, STATUS_OK};
 use fmu_export::testing::Driver;
 use fmu_export::{
@@ -91,7 +94,7 @@ impl Model for Lag {
     }
     fn initialize(&mut self, values: &mut Values, ctx: &Context) -> Result<(), String> {
         let tau = values.real(0);
-        if !(tau > 0.0) {
+        if tau.is_nan() || tau <= 0.0 {
             return Err(format!("parameter tau = {tau} must be > 0"));
         }
         (ctx.log)(fmu_export::LogCategory::Events, "lag ready");

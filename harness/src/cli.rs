@@ -44,6 +44,8 @@ pub enum Command {
     Info(InfoArgs),
     /// Write the closed loop (or a scenario) as an SSP 1.0 package.
     ExportSsp(ExportSspArgs),
+    /// Fault-detection quality of the scheduling controller (Monte Carlo).
+    DetectStudy(crate::detect_study::cli::DetectStudyArgs),
     /// QFT design, bounds, validation and switching condition (Figures 3-6).
     Qft {
         #[command(subcommand)]
@@ -237,6 +239,7 @@ fn dispatch(cli: &Cli) -> std::result::Result<(), Failure> {
         Command::Bench(a) => bench_cmd(a, cli.json),
         Command::Info(a) => info(a, cli.json),
         Command::ExportSsp(a) => export_ssp_cmd(a, cli.json),
+        Command::DetectStudy(a) => Ok(crate::detect_study::cli::command(a, cli.json)?),
         Command::Qft { cmd } => {
             crate::qft_cmd::execute(cmd, cli.json).map_err(|message| Failure { message, code: 1 })
         }

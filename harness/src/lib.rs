@@ -14,6 +14,7 @@
 
 pub mod bench;
 pub mod cli;
+pub mod detect_study;
 pub mod error;
 pub mod fmi;
 pub mod master;

@@ -17,6 +17,7 @@
 //!   (tested against verdict runs at several floors). One run thus answers every
 //!   floor of the trade-off curve.
 
+pub mod cli;
 mod figures;
 mod runner;
 
@@ -24,26 +25,36 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use qft::beam::{BeamParams, BeamSet};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::paper::PaperFmus;
-pub use runner::{run_jobs, FaultSpec, Job, JobOutcome, Loop};
+pub use runner::{job_spec, run_job, run_jobs, FaultSpec, Job, JobOutcome, Loop, Outcomes, BAND};
 
 /// Seed of the study's plant and fault draws; the controller's envelope uses
 /// seed 1, so these plants are independent of it.
 pub const DEFAULT_SEED: u64 = 8;
 /// Seed of the controller FMU's envelope plants (its `seed` parameter default).
 pub const ENVELOPE_SEED: u64 = 1;
-/// The controller FMU's default floor, which the verdict runs use unless told.
-pub const DEFAULT_FLOOR: f64 = 2e-4;
+/// The floor the verdict runs use unless told: the one this study recommends, the
+/// lowest floor of the grid with no false alarm in 1040 fault-free 10 s runs at
+/// noise 1e-4 and margin 1.2 (7e-4 gave 4). The controller FMU's own default is
+/// 2e-4, which suits noise-free simulation.
+pub const DEFAULT_FLOOR: f64 = 8e-4;
+/// The margin the verdict runs use unless told, as recommended by this study: with
+/// margin 1 (the FMU's default, Eq. (3) as written) any sensor noise alarms at the
+/// disturbance step, where y and y_max both equal the step, and near 2.5 s, where y
+/// of some plants comes within a few percent of y_max.
+pub const DEFAULT_MARGIN: f64 = 1.2;
+/// Margins of the trade-off curves: 1 is Eq. (3) as written.
+pub const MARGINS: [f64; 3] = [1.0, 1.05, 1.2];
 /// Floors of the trade-off curve (m).
 pub const FLOORS: [f64; 13] = [
     0.0, 5e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5e-4, 6e-4, 7e-4, 8e-4, 1e-3, 1.5e-3, 2e-3,
 ];
 /// Sensor noise levels (standard deviation, m); 1e-4 is 0.1% of the step.
-pub const NOISE_LEVELS: [f64; 5] = [0.0, 1e-5, 3e-5, 1e-4, 3e-4];
+pub const NOISE_LEVELS: [f64; 4] = [0.0, 3e-5, 1e-4, 3e-4];
 /// Onset times of the transient study (s): the disturbance hits at 0.5 s.
 pub const ONSETS: [f64; 7] = [0.6, 0.8, 1.0, 1.5, 2.0, 3.0, 5.0];
 /// Onset of the "after the disturbance has settled" runs (s): the worst fault-free
@@ -71,8 +82,12 @@ pub struct DetectOptions {
     pub onset_runs: usize,
     /// Sweep runs per noise level with a fault.
     pub noisy_fault_runs: usize,
-    /// Floor of the verdict runs.
+    /// Extra fault-free 10 s sweep runs at noise 1e-4 and the verdict margin: the
+    /// false-alarm target is per mille, which 40 runs cannot resolve.
+    pub noise_target_runs: usize,
+    /// Floor and margin of the verdict runs and of the single-margin sweeps.
     pub floor: f64,
+    pub margin: f64,
     pub seed: u64,
     pub step: f64,
     pub threads: Option<usize>,
@@ -90,7 +105,9 @@ impl Default for DetectOptions {
             channel_runs: 60,
             onset_runs: 40,
             noisy_fault_runs: 40,
+            noise_target_runs: 1000,
             floor: DEFAULT_FLOOR,
+            margin: DEFAULT_MARGIN,
             seed: DEFAULT_SEED,
             step: crate::paper::DEFAULT_STEP,
             threads: None,
@@ -110,6 +127,7 @@ impl DetectOptions {
             channel_runs: 3,
             onset_runs: 2,
             noisy_fault_runs: 2,
+            noise_target_runs: 2,
             ..DetectOptions::default()
         }
     }
@@ -119,6 +137,15 @@ impl DetectOptions {
             return Err(Error::config(
                 "detect-study --floor",
                 format!("must be >= 0, got {}", self.floor),
+            ));
+        }
+        if !(self.margin.is_finite() && self.margin > 0.0) {
+            return Err(Error::config(
+                "detect-study --margin",
+                format!(
+                    "must be > 0 (0 would switch y_max off), got {}",
+                    self.margin
+                ),
             ));
         }
         if !(self.step.is_finite() && self.step > 0.0) {
@@ -173,10 +200,10 @@ pub fn boundary_plants(seed: u64, n: usize) -> Vec<BeamParams> {
         .into_iter()
         .map(|p| {
             let mut a = p.to_array();
-            let mask: u32 = rng.gen_range(1..128);
+            let mask: u32 = rng.random_range(1..128);
             for (i, (slot, int)) in a.iter_mut().zip(iv.iter()).enumerate() {
                 if mask >> i & 1 == 1 {
-                    *slot = if rng.gen_bool(0.5) { int.hi } else { int.lo };
+                    *slot = if rng.random_bool(0.5) { int.hi } else { int.lo };
                 }
             }
             BeamParams::from_array(a)
@@ -185,7 +212,7 @@ pub fn boundary_plants(seed: u64, n: usize) -> Vec<BeamParams> {
 }
 
 fn uniform(rng: &mut rand_chacha::ChaCha8Rng, lo: f64, hi: f64) -> f64 {
-    lo + (hi - lo) * rng.gen::<f64>()
+    lo + (hi - lo) * rng.random::<f64>()
 }
 
 /// Every job of the study, in a fixed order.
@@ -201,7 +228,10 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
         noise_sigma: 0.0,
         noise_seed: 0,
         stop,
-        loop_kind: Loop::Scheduling { floor: o.floor },
+        loop_kind: Loop::Scheduling {
+            floor: o.floor,
+            margin: o.margin,
+        },
         index: 0,
     };
     for p in draw(1, o.fault_free_interior) {
@@ -212,7 +242,10 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
             o.fault_free_horizon,
         ));
     }
-    for p in boundary_plants(o.seed.wrapping_mul(1000).wrapping_add(2), o.fault_free_boundary) {
+    for p in boundary_plants(
+        o.seed.wrapping_mul(1000).wrapping_add(2),
+        o.fault_free_boundary,
+    ) {
         jobs.push(verdict(
             Group::FaultFreeBoundary,
             p,
@@ -220,20 +253,39 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
             o.fault_free_horizon,
         ));
     }
-    let sweep = |group, plant, fault, sigma: f64, seed: u64, stop| Job {
+    let sweep_m = |group, plant, fault, sigma: f64, seed: u64, stop, margin| Job {
         group,
         plant,
         fault,
         noise_sigma: sigma,
         noise_seed: seed,
         stop,
-        loop_kind: Loop::Sweep,
+        loop_kind: Loop::Sweep { margin },
         index: 0,
     };
-    for (li, &sigma) in NOISE_LEVELS.iter().enumerate() {
-        for (i, p) in draw(3, o.noise_runs).into_iter().enumerate() {
-            let seed = (li * 100_000 + i) as u64 + 1;
-            jobs.push(sweep(Group::NoiseSweep, p, None, sigma, seed, 10.0));
+    let sweep = |group, plant, fault, sigma: f64, seed: u64, stop| {
+        sweep_m(group, plant, fault, sigma, seed, stop, o.margin)
+    };
+    for &margin in &MARGINS {
+        for (li, &sigma) in NOISE_LEVELS.iter().enumerate() {
+            for (i, p) in draw(3, o.noise_runs).into_iter().enumerate() {
+                let seed = (li * 100_000 + i) as u64 + 1;
+                jobs.push(sweep_m(
+                    Group::NoiseSweep,
+                    p,
+                    None,
+                    sigma,
+                    seed,
+                    10.0,
+                    margin,
+                ));
+            }
+        }
+    }
+    if MARGINS.contains(&o.margin) {
+        for (i, p) in draw(21, o.noise_target_runs).into_iter().enumerate() {
+            let seed = i as u64 + 900_001;
+            jobs.push(sweep(Group::NoiseSweep, p, None, 1e-4, seed, 10.0));
         }
     }
     let stop_after = SETTLED_ONSET + 3.0;
@@ -241,7 +293,11 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
         for p in draw(if ramp { 5 } else { 4 }, o.paired_runs) {
             let (ka, ks) = (uniform(&mut rng, 0.4, 0.6), uniform(&mut rng, 0.4, 0.6));
             let fault = Some(FaultSpec::new(SETTLED_ONSET, ka, ks, ramp));
-            for loop_kind in [Loop::Scheduling { floor: o.floor }, Loop::Passive] {
+            let sched = Loop::Scheduling {
+                floor: o.floor,
+                margin: o.margin,
+            };
+            for loop_kind in [sched, Loop::Passive] {
                 jobs.push(Job {
                     loop_kind,
                     ..verdict(group, p, fault, stop_after)
@@ -250,13 +306,13 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
         }
     }
     for p in draw(6, o.range_runs) {
-        let (ka, ks) = (uniform(&mut rng, 0.3, 0.9), uniform(&mut rng, 0.3, 0.9));
+        let (ka, ks) = (uniform(&mut rng, 0.3, 1.0), uniform(&mut rng, 0.3, 1.0));
         let fault = Some(FaultSpec::new(SETTLED_ONSET, ka, ks, false));
         jobs.push(sweep(Group::Range, p, fault, 0.0, 0, SETTLED_ONSET + 1.0));
     }
     for (group, g) in [(Group::ActuatorOnly, 7), (Group::SensorOnly, 8)] {
         for p in draw(g, o.channel_runs) {
-            let x = uniform(&mut rng, 0.3, 0.9);
+            let x = uniform(&mut rng, 0.3, 1.0);
             let (ka, ks) = if group == Group::ActuatorOnly {
                 (x, 1.0)
             } else {
@@ -266,26 +322,45 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
             jobs.push(sweep(group, p, fault, 0.0, 0, SETTLED_ONSET + 1.0));
         }
     }
+    // The same plants and faults for every margin, so that margins compare on
+    // paired runs.
+    let mut onset_draws = Vec::new();
     for (oi, &onset) in ONSETS.iter().enumerate() {
         for p in draw(9 + oi as u64, o.onset_runs) {
             let (ka, ks) = (uniform(&mut rng, 0.4, 0.6), uniform(&mut rng, 0.4, 0.6));
-            let fault = Some(FaultSpec::new(onset, ka, ks, false));
-            jobs.push(sweep(Group::Onset, p, fault, 0.0, 0, onset + 1.0));
+            onset_draws.push((p, FaultSpec::new(onset, ka, ks, false)));
         }
     }
-    for (li, &sigma) in NOISE_LEVELS.iter().enumerate() {
-        for (i, p) in draw(20, o.noisy_fault_runs).into_iter().enumerate() {
-            let (ka, ks) = (uniform(&mut rng, 0.4, 0.6), uniform(&mut rng, 0.4, 0.6));
-            let fault = Some(FaultSpec::new(SETTLED_ONSET, ka, ks, false));
-            let seed = (li * 100_000 + i) as u64 + 50_001;
-            jobs.push(sweep(
-                Group::NoisyFault,
+    let mut noisy_draws = Vec::new();
+    for p in draw(20, o.noisy_fault_runs) {
+        let (ka, ks) = (uniform(&mut rng, 0.4, 0.6), uniform(&mut rng, 0.4, 0.6));
+        noisy_draws.push((p, FaultSpec::new(SETTLED_ONSET, ka, ks, false)));
+    }
+    for &margin in &MARGINS {
+        for &(p, f) in &onset_draws {
+            jobs.push(sweep_m(
+                Group::Onset,
                 p,
-                fault,
-                sigma,
-                seed,
-                SETTLED_ONSET + 1.0,
+                Some(f),
+                0.0,
+                0,
+                f.onset + 1.0,
+                margin,
             ));
+        }
+        for (li, &sigma) in NOISE_LEVELS.iter().enumerate() {
+            for (i, &(p, f)) in noisy_draws.iter().enumerate() {
+                let seed = (li * 100_000 + i) as u64 + 50_001;
+                jobs.push(sweep_m(
+                    Group::NoisyFault,
+                    p,
+                    Some(f),
+                    sigma,
+                    seed,
+                    SETTLED_ONSET + 1.0,
+                    margin,
+                ));
+            }
         }
     }
     for (i, j) in jobs.iter_mut().enumerate() {
@@ -350,10 +425,21 @@ impl Delays {
 /// One point of the trade-off curve: one floor at one noise level.
 #[derive(Clone, Debug, Serialize)]
 pub struct TradeOff {
+    pub margin: f64,
     pub noise_sigma: f64,
     pub floor: f64,
     /// Fault-free 10 s runs with a detection.
     pub false_alarms: Rate,
+    /// When the first false alarm of those runs came (s).
+    pub alarm_time: Delays,
+    /// Points of those runs where the comparison held, over all their points.
+    pub exceeding_points: u64,
+    pub points: u64,
+    /// 1 - (1 - p)^100001 with p = exceeding_points / points: the alarm rate per
+    /// 10 s run if exceedances were independent from point to point (white noise
+    /// on a settled loop); with 0 exceeding points, p is taken as 3 / points (the
+    /// 95% upper bound), so the figure is an upper bound.
+    pub per_run_estimate: f64,
     /// Faulty runs (onset 3 s, ka, ks in [0.4, 0.6]) with a detection before the onset.
     pub early_alarms: Rate,
     /// Faulty runs not detected within 1 s of the onset (early alarms excluded).
@@ -400,6 +486,11 @@ pub struct DetectSummary {
     /// Largest residual / threshold over the fault-free verdict runs (below 1: no alarm).
     pub fault_free_closest: f64,
     pub fault_free_closest_time: f64,
+    /// The same from 10 ms after the disturbance step on.
+    pub fault_free_closest_late: f64,
+    pub fault_free_closest_late_time: f64,
+    /// Largest residual / threshold over the fault-free verdict runs per 0.5 s of time.
+    pub fault_free_closest_by_bin: Vec<f64>,
     /// Noise-free 10 s sweep runs: largest residual / threshold (floor 0) before
     /// and after the fault-free horizon, which justifies the shorter horizon.
     pub ratio_before_horizon: f64,
@@ -468,6 +559,20 @@ fn group_detection(label: &str, outs: &[&JobOutcome], fi: Option<usize>) -> Grou
     }
 }
 
+/// One-sided 95% upper bound of a rate: exact (Clopper-Pearson) for 0 events,
+/// 1 - 0.05^(1/n); for more events the normal approximation p + 1.645 sigma.
+pub fn upper_bound_95(r: &Rate) -> f64 {
+    if r.of == 0 {
+        return f64::NAN;
+    }
+    let n = r.of as f64;
+    if r.count == 0 {
+        1.0 - 0.05f64.powf(1.0 / n)
+    } else {
+        (r.rate + 1.645 * (r.rate * (1.0 - r.rate) / n).sqrt()).min(1.0)
+    }
+}
+
 fn fmt_rate(r: &Rate) -> String {
     format!("{}/{} ({:.3}%)", r.count, r.of, 100.0 * r.rate)
 }
@@ -480,7 +585,12 @@ pub fn summarize(
     wall_seconds: f64,
     threads: usize,
 ) -> DetectSummary {
-    let of = |g: Group| outcomes.iter().filter(|x| x.job.group == g).collect::<Vec<_>>();
+    let of = |g: Group| {
+        outcomes
+            .iter()
+            .filter(|x| x.job.group == g)
+            .collect::<Vec<_>>()
+    };
     let fi = floor_index(o.floor);
     let interior = of(Group::FaultFreeInterior);
     let boundary = of(Group::FaultFreeBoundary);
@@ -494,10 +604,14 @@ pub fn summarize(
         .iter()
         .map(|x| (x.max_ratio, x.max_ratio_time))
         .fold((0.0f64, f64::NAN), |a, b| if b.0 > a.0 { b } else { a });
+    let (closest_late, closest_late_t) = all_ff
+        .iter()
+        .map(|x| (x.max_ratio_late, x.max_ratio_late_time))
+        .fold((0.0f64, f64::NAN), |a, b| if b.0 > a.0 { b } else { a });
 
     let sweep_clean: Vec<&JobOutcome> = of(Group::NoiseSweep)
         .into_iter()
-        .filter(|x| x.job.noise_sigma == 0.0)
+        .filter(|x| x.job.noise_sigma == 0.0 && x.job.loop_kind == Loop::Sweep { margin: o.margin })
         .collect();
     let ratio_before = sweep_clean
         .iter()
@@ -563,16 +677,16 @@ pub fn summarize(
     }
 
     let channels = vec![
+        group_detection("ka, ks in [0.3, 1]", &of(Group::Range), fi),
         group_detection(
-            "ka, ks in [0.3, 0.9]",
-            &of(Group::Range),
+            "actuator only, ka in [0.3, 1]",
+            &of(Group::ActuatorOnly),
             fi,
         ),
-        group_detection("actuator only, ka in [0.3, 0.9]", &of(Group::ActuatorOnly), fi),
-        group_detection("sensor only, ks in [0.3, 0.9]", &of(Group::SensorOnly), fi),
+        group_detection("sensor only, ks in [0.3, 1]", &of(Group::SensorOnly), fi),
     ];
     let range = of(Group::Range);
-    let edges = [0.09, 0.2, 0.3, 0.36, 0.45, 0.55, 0.65, 0.75, 0.82];
+    let edges = [0.09, 0.2, 0.3, 0.36, 0.5, 0.7, 0.8, 0.9, 0.95, 0.98, 1.0];
     let product_bins = edges
         .windows(2)
         .map(|w| {
@@ -595,39 +709,60 @@ pub fn summarize(
         })
         .collect();
     let onset_runs = of(Group::Onset);
-    let onsets = ONSETS
-        .iter()
-        .map(|&t| {
+    let mut onsets = Vec::new();
+    for &margin in &MARGINS {
+        for &t in &ONSETS {
             let inside: Vec<&JobOutcome> = onset_runs
                 .iter()
-                .filter(|x| x.job.fault.is_some_and(|f| f.onset == t))
+                .filter(|x| {
+                    x.job.loop_kind == Loop::Sweep { margin }
+                        && x.job.fault.is_some_and(|f| f.onset == t)
+                })
                 .copied()
                 .collect();
-            group_detection(&format!("onset {t} s"), &inside, fi)
-        })
-        .collect();
+            onsets.push(group_detection(
+                &format!("margin {margin}, onset {t} s"),
+                &inside,
+                fi,
+            ));
+        }
+    }
 
     let noise = of(Group::NoiseSweep);
     let noisy = of(Group::NoisyFault);
     let mut trade_off = Vec::new();
-    for &sigma in &NOISE_LEVELS {
-        let ff: Vec<&JobOutcome> = noise
-            .iter()
-            .filter(|x| x.job.noise_sigma == sigma)
-            .copied()
-            .collect();
-        let fl: Vec<&JobOutcome> = noisy
-            .iter()
-            .filter(|x| x.job.noise_sigma == sigma)
-            .copied()
-            .collect();
+    for (&margin, &sigma) in MARGINS
+        .iter()
+        .flat_map(|m| NOISE_LEVELS.iter().map(move |s| (m, s)))
+    {
+        fn pick<'a>(runs: &[&'a JobOutcome], sigma: f64, margin: f64) -> Vec<&'a JobOutcome> {
+            runs.iter()
+                .filter(|x| x.job.noise_sigma == sigma && x.job.loop_kind == Loop::Sweep { margin })
+                .copied()
+                .collect()
+        }
+        let ff = pick(&noise, sigma, margin);
+        let fl = pick(&noisy, sigma, margin);
         for (i, &floor) in FLOORS.iter().enumerate() {
             let a = group_detection("", &ff, Some(i));
             let b = group_detection("", &fl, Some(i));
+            let times: Vec<f64> = ff.iter().filter_map(|x| x.first_by_floor[i]).collect();
+            let exceeding: u64 = ff.iter().map(|x| x.exceed_by_floor[i]).sum();
+            let points: u64 = ff.iter().map(|x| x.points_before_onset).sum();
+            let p = if points == 0 {
+                f64::NAN
+            } else {
+                (if exceeding == 0 { 3 } else { exceeding }) as f64 / points as f64
+            };
             trade_off.push(TradeOff {
+                margin,
+                exceeding_points: exceeding,
+                points,
+                per_run_estimate: 1.0 - (1.0 - p.min(1.0)).powf(100_001.0),
                 noise_sigma: sigma,
                 floor,
                 false_alarms: a.false_alarms,
+                alarm_time: Delays::of(times),
                 early_alarms: b.false_alarms,
                 missed: b.missed,
                 delay: b.delay,
@@ -655,7 +790,7 @@ pub fn summarize(
         .iter()
         .filter(|x| {
             let t = match (x.job.loop_kind, fi) {
-                (Loop::Sweep, Some(i)) => x.first_by_floor[i],
+                (Loop::Sweep { .. }, Some(i)) => x.first_by_floor[i],
                 _ => x.detection_time,
             };
             x.job.fault.is_some_and(|f| t.is_some_and(|t| t >= f.onset))
@@ -675,7 +810,10 @@ pub fn summarize(
     let pd = Delays::of(all_delays);
     targets.push(Target {
         name: "noise-free: median detection delay at most 5 ms (paired scheduling runs)".into(),
-        measured: format!("median {:.4} s, max {:.4} s over {} runs", pd.median, pd.max, pd.n),
+        measured: format!(
+            "median {:.4} s, max {:.4} s over {} runs",
+            pd.median, pd.max, pd.n
+        ),
         met: pd.median <= 5e-3,
     });
     let met: usize = paired.iter().map(|p| p.tolerance_met.count).sum();
@@ -705,17 +843,21 @@ pub fn summarize(
     });
     if let Some(t) = trade_off
         .iter()
-        .find(|t| t.noise_sigma == 1e-4 && Some(t.floor) == Some(o.floor))
+        .find(|t| t.noise_sigma == 1e-4 && t.floor == o.floor && t.margin == o.margin)
     {
         targets.push(Target {
             name: format!(
-                "noise 1e-4: false alarms at most 0.1% per 10 s run at the floor {}",
-                o.floor
+                "noise 1e-4: false alarms at most 0.1% per 10 s run at floor {} and margin {}",
+                o.floor, o.margin
             ),
             measured: format!(
-                "{}; delay median {:.4} s (noise-free sweep at this floor: see trade-off)",
+                "observed {} (95% upper bound {:.2}%); independent-points estimate {:.2e} per run; \
+                 delay median {:.4} s, max {:.4} s",
                 fmt_rate(&t.false_alarms),
-                t.delay.median
+                100.0 * upper_bound_95(&t.false_alarms),
+                t.per_run_estimate,
+                t.delay.median,
+                t.delay.max
             ),
             met: t.false_alarms.rate <= 1e-3,
         });
@@ -729,6 +871,16 @@ pub fn summarize(
         fault_free,
         fault_free_closest: closest,
         fault_free_closest_time: closest_t,
+        fault_free_closest_late: closest_late,
+        fault_free_closest_late_time: closest_late_t,
+        fault_free_closest_by_bin: (0..20)
+            .map(|b| {
+                all_ff
+                    .iter()
+                    .filter_map(|x| x.ratio_bins.get(b).copied())
+                    .fold(0.0, f64::max)
+            })
+            .collect(),
         ratio_before_horizon: ratio_before,
         ratio_after_horizon: ratio_after,
         paired,
@@ -789,7 +941,10 @@ pub fn markdown(s: &DetectSummary) -> String {
          seed {}, verdict floor {} m, margin 1. Failed jobs: {}.\n",
         s.jobs, o.step, s.wall_seconds, s.threads, o.seed, o.floor, s.failed.len()
     );
-    let _ = writeln!(m, "## Targets\n\n| target | measured | met |\n|---|---|---|");
+    let _ = writeln!(
+        m,
+        "## Targets\n\n| target | measured | met |\n|---|---|---|"
+    );
     for t in &s.targets {
         let _ = writeln!(
             m,
@@ -806,19 +961,44 @@ pub fn markdown(s: &DetectSummary) -> String {
         o.fault_free_horizon
     );
     for g in &s.fault_free {
-        let _ = writeln!(m, "| {} | {} | {} |", g.label, g.runs, fmt_rate(&g.false_alarms));
+        let _ = writeln!(
+            m,
+            "| {} | {} | {} |",
+            g.label,
+            g.runs,
+            fmt_rate(&g.false_alarms)
+        );
     }
     let _ = writeln!(
         m,
-        "\nClosest approach: max residual / threshold = {:.4} at t = {:.4} s (1 would alarm).\n\
+        "\nClosest approach: max residual / threshold = {:.4} at t = {:.4} s (1 would alarm); \
+         from 10 ms after the disturbance step on (at the step y and the threshold both equal \
+         the step by construction): {:.4} at t = {:.4} s.\n\
          Horizon check on the noise-free 10 s sweep runs (floor 0): max residual / threshold \
-         {:.4} before {} s and {:.4} after it, so the shorter horizon of the verdict runs \
-         covers where the detector comes closest to alarming.\n",
+         {:.4} before {} s and {:.4} after it: {}.\n",
         s.fault_free_closest,
         s.fault_free_closest_time,
+        s.fault_free_closest_late,
+        s.fault_free_closest_late_time,
         s.ratio_before_horizon,
         o.fault_free_horizon,
-        s.ratio_after_horizon
+        s.ratio_after_horizon,
+        if s.ratio_after_horizon < s.ratio_before_horizon {
+            "the shorter horizon of the verdict runs covers where the detector comes closest to alarming"
+        } else {
+            "**the detector comes closer to alarming after the verdict runs' horizon; lengthen it**"
+        }
+    );
+    let _ = writeln!(
+        m,
+        "Largest residual / threshold of the fault-free verdict runs per 0.5 s: {}\n",
+        s.fault_free_closest_by_bin
+            .iter()
+            .take((o.fault_free_horizon / 0.5).ceil() as usize)
+            .enumerate()
+            .map(|(i, r)| format!("[{}, {}) s: {r:.4}", i as f64 * 0.5, (i + 1) as f64 * 0.5))
+            .collect::<Vec<_>>()
+            .join("; ")
     );
     let _ = writeln!(
         m,
@@ -870,7 +1050,7 @@ pub fn markdown(s: &DetectSummary) -> String {
     );
     let _ = writeln!(
         m,
-        "\n### Detection against ka * ks (ka, ks in [0.3, 0.9])\n\n| ka*ks | detected | delay median / max (s) |\n|---|---|---|"
+        "\n### Detection against ka * ks (ka, ks in [0.3, 1])\n\n| ka*ks | detected | delay median / max (s) |\n|---|---|---|"
     );
     for b in &s.product_bins {
         let _ = writeln!(
@@ -885,7 +1065,10 @@ pub fn markdown(s: &DetectSummary) -> String {
     }
     det_table(
         &mut m,
-        &format!("Onset time (ka, ks in [0.4, 0.6], G loop, floor {}, detection within 1 s)", o.floor),
+        &format!(
+            "Onset time (ka, ks in [0.4, 0.6], G loop, floor {}, detection within 1 s)",
+            o.floor
+        ),
         &s.onsets,
     );
     let _ = writeln!(
@@ -893,16 +1076,22 @@ pub fn markdown(s: &DetectSummary) -> String {
         "\n## Trade-off: floor against noise\n\n\
          False alarms: fault-free runs over 0..10 s. Delay and misses: fault at {SETTLED_ONSET} s, \
          ka, ks in [0.4, 0.6], detection within 1 s; early alarms are detections before the onset \
-         (3 s of exposure instead of 10 s).\n\n\
-         | noise sigma | floor | false alarms | early alarms | missed | delay median / max (s) |\n|---|---|---|---|---|---|"
+         (3 s of exposure instead of 10 s). Per-run estimate: 1 - (1 - p)^100001 with p the \
+         fraction of points of the fault-free runs where the comparison held (3 / points when none \
+         did: an upper bound), i.e. as if exceedances were independent from point to point.\n\n\
+         | margin | noise sigma | floor | false alarms | first alarm min / median (s) | per-run estimate | early alarms | missed | delay median / max (s) |\n|---|---|---|---|---|---|---|---|---|"
     );
     for t in &s.trade_off {
         let _ = writeln!(
             m,
-            "| {:e} | {:e} | {} | {} | {} | {:.4} / {:.4} |",
+            "| {} | {:e} | {:e} | {} | {:.4} / {:.4} | {:.2e} | {} | {} | {:.4} / {:.4} |",
+            t.margin,
             t.noise_sigma,
             t.floor,
             fmt_rate(&t.false_alarms),
+            t.alarm_time.min,
+            t.alarm_time.median,
+            t.per_run_estimate,
             fmt_rate(&t.early_alarms),
             fmt_rate(&t.missed),
             t.delay.median,

@@ -1,0 +1,132 @@
+//! The `harness detect-study` command.
+
+use std::path::PathBuf;
+
+use super::{DetectOptions, DetectSummary};
+use crate::error::Result;
+
+/// Options of `harness detect-study`; sizes default to the full study.
+#[derive(clap::Args, Debug)]
+pub struct DetectStudyArgs {
+    /// Output folder.
+    #[arg(long, default_value = "target/detect-study")]
+    pub out: PathBuf,
+    /// Folder holding PiezoBeam.fmu and SchedulingQFT.fmu.
+    #[arg(long, default_value = "target/fmu")]
+    pub fmus: PathBuf,
+    /// Small sizes for a quick check (overridden by the size options given).
+    #[arg(long)]
+    pub quick: bool,
+    /// Fault-free runs on plants drawn uniformly from the plant set.
+    #[arg(long)]
+    pub fault_free: Option<usize>,
+    /// Fault-free runs on plants on the faces of the plant set.
+    #[arg(long)]
+    pub boundary: Option<usize>,
+    /// Horizon of those fault-free runs (s).
+    #[arg(long)]
+    pub fault_free_horizon: Option<f64>,
+    /// Fault-free 10 s runs per noise level (trade-off curve).
+    #[arg(long)]
+    pub noise_runs: Option<usize>,
+    /// Paired scheduling / passive runs per fault shape.
+    #[arg(long)]
+    pub pairs: Option<usize>,
+    /// Runs with ka, ks in [0.3, 0.9].
+    #[arg(long)]
+    pub range_runs: Option<usize>,
+    /// Runs per single-channel fault (actuator only, sensor only).
+    #[arg(long)]
+    pub channel_runs: Option<usize>,
+    /// Runs per onset time.
+    #[arg(long)]
+    pub onset_runs: Option<usize>,
+    /// Faulty runs per noise level.
+    #[arg(long)]
+    pub noisy_fault_runs: Option<usize>,
+    /// Extra fault-free 10 s runs at noise 1e-4 and the verdict margin.
+    #[arg(long)]
+    pub noise_target_runs: Option<usize>,
+    /// Detector floor of the verdict runs (m); must be one of the trade-off floors
+    /// for the sweep tables to show it.
+    #[arg(long)]
+    pub floor: Option<f64>,
+    /// Margin on y_max of the verdict runs and of the single-margin sweeps.
+    #[arg(long)]
+    pub margin: Option<f64>,
+    /// Seed of the plant, fault and noise draws (not 1: the envelope's seed).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+impl DetectStudyArgs {
+    pub fn options(&self) -> DetectOptions {
+        let mut o = if self.quick {
+            DetectOptions::quick()
+        } else {
+            DetectOptions::default()
+        };
+        let set = |slot: &mut usize, v: Option<usize>| {
+            if let Some(v) = v {
+                *slot = v;
+            }
+        };
+        set(&mut o.fault_free_interior, self.fault_free);
+        set(&mut o.fault_free_boundary, self.boundary);
+        set(&mut o.noise_runs, self.noise_runs);
+        set(&mut o.paired_runs, self.pairs);
+        set(&mut o.range_runs, self.range_runs);
+        set(&mut o.channel_runs, self.channel_runs);
+        set(&mut o.onset_runs, self.onset_runs);
+        set(&mut o.noisy_fault_runs, self.noisy_fault_runs);
+        set(&mut o.noise_target_runs, self.noise_target_runs);
+        if let Some(h) = self.fault_free_horizon {
+            o.fault_free_horizon = h;
+        }
+        if let Some(f) = self.floor {
+            o.floor = f;
+        }
+        if let Some(m) = self.margin {
+            o.margin = m;
+        }
+        if let Some(s) = self.seed {
+            o.seed = s;
+        }
+        o.threads = self.threads;
+        o
+    }
+}
+
+/// Runs the study, writes its outputs and prints the targets.
+pub fn command(a: &DetectStudyArgs, json: bool) -> Result<()> {
+    let o = a.options();
+    let s: DetectSummary = super::reproduce(&a.fmus, &a.out, &o)?;
+    if json {
+        let text = serde_json::to_string_pretty(&s.targets).map_err(|e| crate::Error::Output {
+            path: a.out.join("detect_study.json"),
+            message: e.to_string(),
+        })?;
+        println!("{text}");
+    } else {
+        println!(
+            "detect-study: {} runs in {:.1} s on {} threads ({} failed); outputs in {}",
+            s.jobs,
+            s.wall_seconds,
+            s.threads,
+            s.failed.len(),
+            a.out.display()
+        );
+        for t in &s.targets {
+            println!(
+                "  [{}] {}: {}",
+                if t.met { "met" } else { "NOT MET" },
+                t.name,
+                t.measured
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,375 @@
+//! One co-simulation of the detection study and what is kept of it.
+
+use qft::beam::BeamParams;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::{Group, FLOORS};
+use crate::error::{Error, Result};
+use crate::fmi::{InstanceOptions, StepOutcome};
+use crate::master::{InstanceSpec, Ordering, SystemSpec, Value, WarmSystem};
+use crate::paper::{step_count, PaperFmus};
+
+/// Settle band (m): 5% of the 0.1 disturbance step (READING.md section 6).
+pub const BAND: f64 = 0.005;
+/// Width of the bins of the residual / threshold record (s).
+const RATIO_BIN: f64 = 0.5;
+/// Bins covering 0..10 s.
+const RATIO_BINS: usize = 20;
+/// 10 ms after the disturbance step (s).
+const LATE: f64 = 0.51;
+
+/// Which controller runs.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Loop {
+    /// Scheduling mode at this floor and margin: the FMU decides and switches.
+    Scheduling { floor: f64, margin: f64 },
+    /// Gf always, for the paired effort comparison.
+    Passive,
+    /// G always with floor 0 and this margin; detection for every floor of
+    /// [`FLOORS`] evaluated from the detector's residual and threshold outputs.
+    Sweep { margin: f64 },
+}
+
+/// An actuator and sensor fault: fixed from `onset`, or a ramp from
+/// `min(1, x + 0.1)` to `x` over `[onset, onset + 1]` (as the paper's 0.6 -> 0.5).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FaultSpec {
+    pub onset: f64,
+    pub ka: f64,
+    pub ks: f64,
+    pub ramp: bool,
+}
+
+impl FaultSpec {
+    pub fn new(onset: f64, ka: f64, ks: f64, ramp: bool) -> Self {
+        FaultSpec {
+            onset,
+            ka,
+            ks,
+            ramp,
+        }
+    }
+
+    /// ka * ks at the end of the fault.
+    pub fn product(&self) -> f64 {
+        self.ka * self.ks
+    }
+}
+
+/// One co-simulation.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Job {
+    pub index: usize,
+    pub group: Group,
+    pub plant: BeamParams,
+    pub fault: Option<FaultSpec>,
+    pub noise_sigma: f64,
+    pub noise_seed: u64,
+    pub stop: f64,
+    pub loop_kind: Loop,
+}
+
+/// What a run keeps.
+#[derive(Clone, Debug, Serialize)]
+pub struct JobOutcome {
+    #[serde(skip)]
+    pub job: Job,
+    /// First point where the FMU's `fault_detected` was true.
+    pub detection_time: Option<f64>,
+    /// Sweep runs: first detection for each floor of [`FLOORS`].
+    pub first_by_floor: Vec<Option<f64>>,
+    /// Sweep runs: points before the onset where the comparison held, per floor.
+    pub exceed_by_floor: Vec<u64>,
+    /// Points before the onset.
+    pub points_before_onset: u64,
+    /// Largest residual / threshold before the onset (whole run without a fault).
+    pub max_ratio: f64,
+    pub max_ratio_time: f64,
+    /// The same from 10 ms after the disturbance step on: at the step every plant's
+    /// y equals the step and so does the threshold (tolerance and y_max), a tie by
+    /// construction that says nothing about the plant.
+    pub max_ratio_late: f64,
+    pub max_ratio_late_time: f64,
+    /// The same maximum per 0.5 s bin of time.
+    pub ratio_bins: Vec<f64>,
+    /// sqrt(sum u^2 h): the 2-norm of u over the run.
+    pub u_norm2: f64,
+    /// Last point at or after the onset with |y| > 0.005.
+    pub last_outside_band: Option<f64>,
+    pub inside_at_end: bool,
+}
+
+impl JobOutcome {
+    /// Largest ratio in the bins ending at or before `t`.
+    pub fn max_ratio_before(&self, t: f64) -> f64 {
+        self.ratio_bins
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| (*i as f64 + 1.0) * RATIO_BIN <= t + 1e-9)
+            .map(|(_, &r)| r)
+            .fold(0.0, f64::max)
+    }
+
+    /// Largest ratio in the bins starting at or after `t`.
+    pub fn max_ratio_after(&self, t: f64) -> f64 {
+        self.ratio_bins
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i as f64 * RATIO_BIN >= t - 1e-9)
+            .map(|(_, &r)| r)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Accumulates a run's outcome point by point.
+struct Acc {
+    h: f64,
+    onset: f64,
+    sweep: bool,
+    out: JobOutcome,
+    prev_threshold: Option<f64>,
+}
+
+impl Acc {
+    fn new(job: &Job, h: f64) -> Acc {
+        let sweep = matches!(job.loop_kind, Loop::Sweep { .. });
+        Acc {
+            h,
+            onset: job.fault.map_or(f64::INFINITY, |f| f.onset),
+            sweep,
+            out: JobOutcome {
+                job: *job,
+                detection_time: None,
+                first_by_floor: if sweep {
+                    vec![None; FLOORS.len()]
+                } else {
+                    Vec::new()
+                },
+                exceed_by_floor: if sweep {
+                    vec![0; FLOORS.len()]
+                } else {
+                    Vec::new()
+                },
+                points_before_onset: 0,
+                max_ratio: 0.0,
+                max_ratio_time: f64::NAN,
+                max_ratio_late: 0.0,
+                max_ratio_late_time: f64::NAN,
+                ratio_bins: vec![0.0; RATIO_BINS],
+                u_norm2: 0.0,
+                last_outside_band: None,
+                inside_at_end: false,
+            },
+            prev_threshold: None,
+        }
+    }
+
+    /// A point `t` with the plant's y, the control u, the detector's flag,
+    /// residual and threshold outputs.
+    fn point(&mut self, t: f64, y: f64, u: f64, detected: bool, residual: f64, threshold: f64) {
+        let o = &mut self.out;
+        if detected && o.detection_time.is_none() {
+            o.detection_time = Some(t);
+        }
+        if self.sweep {
+            // The latched flag at this point is the committed comparison at the
+            // previous point's threshold or the current one's, on the same residual
+            // (see the controller's do_step), so either threshold may decide.
+            let base = self.prev_threshold.map_or(threshold, |p| p.min(threshold));
+            let before = t + 0.5 * self.h < self.onset;
+            for ((slot, count), &f) in o
+                .first_by_floor
+                .iter_mut()
+                .zip(o.exceed_by_floor.iter_mut())
+                .zip(FLOORS.iter())
+            {
+                if residual > base.max(f) {
+                    if slot.is_none() {
+                        *slot = Some(t);
+                    }
+                    if before {
+                        *count += 1;
+                    }
+                }
+            }
+        }
+        self.prev_threshold = Some(threshold);
+        if t + 0.5 * self.h < self.onset {
+            o.points_before_onset += 1;
+            let ratio = if threshold > 0.0 {
+                residual / threshold
+            } else if residual > 0.0 {
+                f64::INFINITY
+            } else {
+                0.0
+            };
+            if ratio > o.max_ratio {
+                o.max_ratio = ratio;
+                o.max_ratio_time = t;
+            }
+            if t >= LATE && ratio > o.max_ratio_late {
+                o.max_ratio_late = ratio;
+                o.max_ratio_late_time = t;
+            }
+            let bin = ((t / RATIO_BIN) as usize).min(RATIO_BINS - 1);
+            o.ratio_bins[bin] = o.ratio_bins[bin].max(ratio);
+        } else if y.abs() > BAND {
+            o.last_outside_band = Some(t);
+        }
+        o.inside_at_end = y.abs() <= BAND;
+        o.u_norm2 += u * u * self.h;
+    }
+
+    fn finish(mut self) -> JobOutcome {
+        self.out.u_norm2 = self.out.u_norm2.sqrt();
+        self.out
+    }
+}
+
+fn plant_values(job: &Job) -> Vec<(String, Value)> {
+    let p = &job.plant;
+    let real = |name: &str, x: f64| (name.to_owned(), Value::Real(x));
+    let mut v = vec![
+        real("k", p.k),
+        real("w1", p.w1),
+        real("w2", p.w2),
+        real("w3", p.w3),
+        real("z1", p.z1),
+        real("z2", p.z2),
+        real("z3", p.z3),
+        real("disturbance_amplitude", 0.1),
+        real("disturbance_time", 0.5),
+        real("noise_sigma", job.noise_sigma),
+        (
+            "noise_seed".to_owned(),
+            Value::Integer(job.noise_seed as u32 as i32),
+        ),
+    ];
+    match job.fault {
+        None => v.push(("fault_mode".to_owned(), Value::Integer(1))),
+        Some(f) => {
+            let (mode, ka0, ks0) = if f.ramp {
+                (3, (f.ka + 0.1).min(1.0), (f.ks + 0.1).min(1.0))
+            } else {
+                (2, f.ka, f.ks)
+            };
+            v.extend([
+                ("fault_mode".to_owned(), Value::Integer(mode)),
+                real("fault_start", f.onset),
+                real("fault_end", f.onset + 1.0),
+                real("ka_start", ka0),
+                real("ka_end", f.ka),
+                real("ks_start", ks0),
+                real("ks_end", f.ks),
+            ]);
+        }
+    }
+    v
+}
+
+/// The two-instance system of a job.
+pub fn job_spec(fmus: &PaperFmus, job: &Job) -> SystemSpec {
+    let (mode, floor, margin) = match job.loop_kind {
+        Loop::Scheduling { floor, margin } => (3, floor, margin),
+        Loop::Passive => (2, super::DEFAULT_FLOOR, super::DEFAULT_MARGIN),
+        Loop::Sweep { margin } => (1, 0.0, margin),
+    };
+    SystemSpec {
+        context: format!("detect-study job {} ({:?})", job.index, job.group),
+        instances: vec![
+            InstanceSpec {
+                name: "plant".to_owned(),
+                fmu: fmus.plant.clone(),
+                start_values: plant_values(job),
+            },
+            InstanceSpec {
+                name: "controller".to_owned(),
+                fmu: fmus.controller.clone(),
+                start_values: vec![
+                    ("mode".to_owned(), Value::Integer(mode)),
+                    ("threshold_floor".to_owned(), Value::Real(floor)),
+                    ("margin".to_owned(), Value::Real(margin)),
+                ],
+            },
+        ],
+        connections: vec![
+            ("plant.ym".to_owned(), "controller.ym".to_owned()),
+            ("controller.u".to_owned(), "plant.u".to_owned()),
+        ],
+        probes: vec![
+            "plant.y".to_owned(),
+            "controller.fault_detected".to_owned(),
+            "controller.residual".to_owned(),
+            "controller.threshold".to_owned(),
+        ],
+        ordering: Ordering::Jacobi,
+        options: InstanceOptions::default(),
+    }
+}
+
+/// Runs one job, reusing what `warm` kept from the previous one.
+pub fn run_job(fmus: &PaperFmus, warm: &mut WarmSystem, job: &Job, h: f64) -> Result<JobOutcome> {
+    let n = step_count(job.stop, h)?;
+    let spec = job_spec(fmus, job);
+    // No stop time: the controller's envelope is then its 10 s horizon in every
+    // run, whatever the run's length, and is computed once per process.
+    let system = warm.prepare(&spec, 0.0, None, None)?;
+    let y = system.probe("plant.y")?;
+    let u = system.probe("controller.u")?;
+    let fd = system.probe("controller.fault_detected")?;
+    let res = system.probe("controller.residual")?;
+    let thr = system.probe("controller.threshold")?;
+    let mut acc = Acc::new(job, h);
+    let read = |acc: &mut Acc, t: f64, s: &crate::master::System| {
+        acc.point(
+            t,
+            s.real(y),
+            s.real(u),
+            s.boolean(fd),
+            s.real(res),
+            s.real(thr),
+        );
+    };
+    read(&mut acc, 0.0, system);
+    for k in 0..n {
+        let t = k as f64 * h;
+        if let StepOutcome::Terminated { at } = system.step(t, h)? {
+            return Err(Error::config(
+                spec.context.clone(),
+                format!("an FMU ended the simulation early, at t = {at}"),
+            ));
+        }
+        read(&mut acc, (k + 1) as f64 * h, system);
+    }
+    Ok(acc.finish())
+}
+
+/// Results of all jobs, in job order.
+pub type Outcomes = Vec<std::result::Result<JobOutcome, String>>;
+
+/// Runs `jobs` on `threads` workers; results in job order.
+pub fn run_jobs(fmus: &PaperFmus, jobs: &[Job], h: f64, threads: usize) -> Result<Outcomes> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::config("--threads", format!("cannot start the worker threads: {e}")))?;
+    let chunk = jobs.len().div_ceil(threads * 8).max(1);
+    Ok(pool.install(|| {
+        jobs.par_chunks(chunk)
+            .flat_map_iter(|part| {
+                let mut warm = WarmSystem::new();
+                part.iter()
+                    .map(|job| {
+                        let r = run_job(fmus, &mut warm, job, h);
+                        if r.is_err() {
+                            warm.discard();
+                        }
+                        r.map_err(|e| e.to_string())
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }))
+}

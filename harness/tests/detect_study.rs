@@ -1,0 +1,291 @@
+//! `harness detect-study` on the project's own FMUs (target/fmu, built by
+//! `cargo xtask fmu`).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::PathBuf;
+
+use harness::detect_study::{
+    self, boundary_plants, plan, run_job, run_jobs, Delays, DetectOptions, FaultSpec, Group, Job,
+    Loop, FLOORS,
+};
+use harness::master::WarmSystem;
+use harness::paper::{self, PaperFmus};
+use qft::beam::BeamSet;
+
+fn fmus_dir() -> PathBuf {
+    let dir = std::env::var_os("HARNESS_FMUS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .parent()
+                .expect("the harness crate sits in the workspace")
+                .join("target/fmu")
+        });
+    for name in [paper::PLANT_FMU, paper::CONTROLLER_FMU] {
+        assert!(
+            dir.join(name).is_file(),
+            "{} is missing: run `cargo xtask fmu` first",
+            dir.join(name).display()
+        );
+    }
+    dir
+}
+
+fn fmus() -> PaperFmus {
+    PaperFmus::open(&fmus_dir()).unwrap()
+}
+
+fn job(loop_kind: Loop, fault: Option<FaultSpec>, sigma: f64, stop: f64, plant: usize) -> Job {
+    Job {
+        index: 0,
+        group: Group::Onset,
+        plant: BeamSet::paper().sample(77, plant + 1)[plant],
+        fault,
+        noise_sigma: sigma,
+        noise_seed: 4242,
+        stop,
+        loop_kind,
+    }
+}
+
+/// The sweep's post-hoc detection for a floor must equal the FMU's own latched
+/// `fault_detected` in scheduling mode at that floor: before the first detection
+/// both runs are the same G loop, and the comparison is the FMU's.
+#[test]
+fn sweep_floors_match_the_fmus_own_verdict() {
+    let fmus = fmus();
+    let margin = 1.2;
+    let cases = [
+        // A fault during the disturbance transient: y_max decides.
+        (Some(FaultSpec::new(0.8, 0.5, 0.45, false)), 0.0, 1.8, 0),
+        // A ramp after the transient: the floor decides.
+        (Some(FaultSpec::new(2.0, 0.7, 0.9, true)), 0.0, 2.6, 1),
+        // Noise, no fault: false alarms at the low floors.
+        (None, 1e-4, 3.0, 2),
+    ];
+    let floors = [1e-4, 4e-4, 8e-4, 2e-3];
+    let mut compared = 0;
+    let mut detections = 0;
+    for (fault, sigma, stop, plant) in cases {
+        let mut warm = WarmSystem::new();
+        let sweep = run_job(
+            &fmus,
+            &mut warm,
+            &job(Loop::Sweep { margin }, fault, sigma, stop, plant),
+            1e-4,
+        )
+        .unwrap();
+        for &floor in &floors {
+            let i = FLOORS.iter().position(|&f| f == floor).unwrap();
+            let verdict = run_job(
+                &fmus,
+                &mut warm,
+                &job(
+                    Loop::Scheduling { floor, margin },
+                    fault,
+                    sigma,
+                    stop,
+                    plant,
+                ),
+                1e-4,
+            )
+            .unwrap();
+            assert_eq!(
+                sweep.first_by_floor[i], verdict.detection_time,
+                "floor {floor}, fault {fault:?}, noise {sigma}"
+            );
+            compared += 1;
+            detections += usize::from(verdict.detection_time.is_some());
+        }
+    }
+    // The comparison must have seen detections, else it proves nothing.
+    assert!(
+        detections >= 6,
+        "only {detections} of {compared} runs detected"
+    );
+    assert!(
+        detections < compared,
+        "every run detected: the cases do not discriminate"
+    );
+}
+
+/// A fault-free run does not alarm; the paper's fault (ka = ks = 0.5) after the
+/// transient is caught within a few steps, the loop settles after the switch, and
+/// the scheduling loop spends less control than passive Gf on the same plant.
+#[test]
+fn verdict_runs_detect_settle_and_save_effort() {
+    let fmus = fmus();
+    let mut warm = WarmSystem::new();
+    let sched = Loop::Scheduling {
+        floor: detect_study::DEFAULT_FLOOR,
+        margin: detect_study::DEFAULT_MARGIN,
+    };
+    let clean = run_job(&fmus, &mut warm, &job(sched, None, 0.0, 2.0, 3), 1e-4).unwrap();
+    assert_eq!(clean.detection_time, None);
+    assert!(
+        clean.max_ratio < 1.0 && clean.max_ratio > 0.5,
+        "{}",
+        clean.max_ratio
+    );
+
+    let fault = Some(FaultSpec::new(3.0, 0.5, 0.5, false));
+    let s = run_job(&fmus, &mut warm, &job(sched, fault, 0.0, 6.0, 3), 1e-4).unwrap();
+    let p = run_job(
+        &fmus,
+        &mut warm,
+        &job(Loop::Passive, fault, 0.0, 6.0, 3),
+        1e-4,
+    )
+    .unwrap();
+    let td = s.detection_time.expect("the fault is detected");
+    assert!((3.0..3.01).contains(&td), "detected at {td}");
+    let last = s
+        .last_outside_band
+        .expect("the fault moves y out of the band");
+    assert!(
+        last > td && last - td < 2.0 && s.inside_at_end,
+        "last exit {last}"
+    );
+    assert!(s.u_norm2 < p.u_norm2, "{} vs {}", s.u_norm2, p.u_norm2);
+    // Before the fault, passive runs Gf (gain 83 against 13.5): more effort.
+    assert!(p.u_norm2 > 0.0 && s.u_norm2 > 0.5 * p.u_norm2);
+}
+
+#[test]
+fn boundary_plants_lie_on_faces_of_the_set() {
+    let iv = BeamSet::paper().intervals();
+    let plants = boundary_plants(5, 200);
+    assert_eq!(plants.len(), 200);
+    let mut moved = [0usize; 7];
+    for p in &plants {
+        let a = p.to_array();
+        let mut on_bound = 0;
+        for (i, (x, int)) in a.iter().zip(iv.iter()).enumerate() {
+            assert!(int.lo <= *x && *x <= int.hi, "{x} outside {int:?}");
+            if *x == int.lo || *x == int.hi {
+                on_bound += 1;
+                moved[i] += 1;
+            }
+        }
+        assert!(on_bound >= 1, "{a:?} is not on the boundary");
+    }
+    // Every parameter is moved to a bound in some plants, not in all.
+    assert!(moved.iter().all(|&m| m > 50 && m < 150), "{moved:?}");
+}
+
+#[test]
+fn plan_has_the_requested_sizes_and_independent_plants() {
+    let o = DetectOptions::default();
+    let jobs = plan(&o);
+    let count = |g: Group| jobs.iter().filter(|j| j.group == g).count();
+    assert_eq!(count(Group::FaultFreeInterior), 9000);
+    assert_eq!(count(Group::FaultFreeBoundary), 1000);
+    assert_eq!(count(Group::PairedFixed), 2 * o.paired_runs);
+    assert!(jobs.iter().enumerate().all(|(i, j)| j.index == i));
+    // None of the interior plants is one of the envelope's random plants (seed 1).
+    let envelope = BeamSet::paper().sample(detect_study::ENVELOPE_SEED, 128);
+    assert!(jobs
+        .iter()
+        .filter(|j| j.group == Group::FaultFreeInterior)
+        .all(|j| !envelope.contains(&j.plant)));
+    // Faults of the settled runs are inside their ranges.
+    for j in jobs.iter().filter(|j| j.group == Group::PairedRamp) {
+        let f = j.fault.unwrap();
+        assert!(f.ramp && (0.4..=0.6).contains(&f.ka) && (0.4..=0.6).contains(&f.ks));
+    }
+}
+
+#[test]
+fn bad_options_name_the_option() {
+    let cases: [(DetectOptions, &str); 4] = [
+        (
+            DetectOptions {
+                seed: detect_study::ENVELOPE_SEED,
+                ..DetectOptions::quick()
+            },
+            "--seed",
+        ),
+        (
+            DetectOptions {
+                floor: -1.0,
+                ..DetectOptions::quick()
+            },
+            "--floor",
+        ),
+        (
+            DetectOptions {
+                margin: 0.0,
+                ..DetectOptions::quick()
+            },
+            "--margin",
+        ),
+        (
+            DetectOptions {
+                fault_free_horizon: 0.2,
+                ..DetectOptions::quick()
+            },
+            "--fault-free-horizon",
+        ),
+    ];
+    for (o, name) in cases {
+        let e = o.validate().unwrap_err().to_string();
+        assert!(e.contains(name), "{e}");
+    }
+}
+
+#[test]
+fn delay_quantiles_and_jobs_in_order() {
+    let d = Delays::of(vec![5.0, 1.0, f64::NAN, 3.0, 2.0, 4.0]);
+    assert_eq!((d.n, d.min, d.median, d.max), (5, 1.0, 3.0, 5.0));
+    assert!(Delays::of(Vec::new()).median.is_nan());
+    // Results come back in job order whatever the threads.
+    let fmus = fmus();
+    let jobs: Vec<Job> = (0..4)
+        .map(|i| Job {
+            index: i,
+            ..job(Loop::Sweep { margin: 1.2 }, None, 1e-4, 0.6, i)
+        })
+        .collect();
+    let one = run_jobs(&fmus, &jobs, 1e-4, 1).unwrap();
+    let two = run_jobs(&fmus, &jobs, 1e-4, 2).unwrap();
+    for (a, b) in one.iter().zip(&two) {
+        let (a, b) = (a.as_ref().unwrap(), b.as_ref().unwrap());
+        assert_eq!(a.first_by_floor, b.first_by_floor);
+        assert_eq!(a.u_norm2.to_bits(), b.u_norm2.to_bits());
+    }
+}
+
+#[test]
+fn quick_study_writes_json_markdown_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = detect_study::reproduce(&fmus_dir(), dir.path(), &DetectOptions::quick()).unwrap();
+    assert!(s.failed.is_empty(), "{:?}", s.failed);
+    assert_eq!(s.targets.len(), 6);
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("detect_study.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(json["jobs"].as_u64(), Some(s.jobs as u64));
+    let md = std::fs::read_to_string(dir.path().join("detect_study.md")).unwrap();
+    assert!(md.contains("## Targets") && md.contains("Trade-off"));
+    for f in ["detect_tradeoff.svg", "detect_tradeoff.png"] {
+        assert!(
+            std::fs::metadata(dir.path().join(f)).unwrap().len() > 1000,
+            "{f}"
+        );
+    }
+}
+
+#[test]
+fn zero_event_upper_bound_is_the_exact_one() {
+    use harness::detect_study::{upper_bound_95, Rate};
+    // 0 of n: 1 - 0.05^(1/n), about 3 / n.
+    let r = Rate {
+        count: 0,
+        of: 1000,
+        rate: 0.0,
+    };
+    let b = upper_bound_95(&r);
+    assert!((b - 0.002_991).abs() < 1e-6, "{b}");
+    assert!((0.05f64 - (1.0 - b).powi(1000)).abs() < 1e-12);
+}
