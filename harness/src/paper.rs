@@ -138,6 +138,16 @@ impl Default for StudyOptions {
     }
 }
 
+/// The beam's parameters as start values of the plant FMU, under the names of
+/// [`BeamParams::NAMES`] (the plant FMU declares the same).
+pub fn beam_start_values(params: &BeamParams) -> Vec<(String, Value)> {
+    BeamParams::NAMES
+        .iter()
+        .zip(params.to_array())
+        .map(|(name, x)| ((*name).to_owned(), Value::Real(x)))
+        .collect()
+}
+
 /// The plant's parameters for one job.
 pub fn plant_values(
     params: &BeamParams,
@@ -149,14 +159,8 @@ pub fn plant_values(
         FaultCase::Varying => (3, 0.6, 0.5),
     };
     let real = |name: &str, x: f64| (name.to_owned(), Value::Real(x));
-    vec![
-        real("k", params.k),
-        real("w1", params.w1),
-        real("w2", params.w2),
-        real("w3", params.w3),
-        real("z1", params.z1),
-        real("z2", params.z2),
-        real("z3", params.z3),
+    let mut values = beam_start_values(params);
+    values.extend([
         real("disturbance_amplitude", cfg.disturbance_amplitude),
         real("disturbance_time", cfg.disturbance_time),
         ("fault_mode".to_owned(), Value::Integer(mode)),
@@ -167,7 +171,8 @@ pub fn plant_values(
         real("ka_end", ka1),
         real("ks_start", ka0),
         real("ks_end", ka1),
-    ]
+    ]);
+    values
 }
 
 /// The two-instance system of one job.

@@ -229,16 +229,9 @@ impl Acc {
 }
 
 fn plant_values(job: &Job) -> Vec<(String, Value)> {
-    let p = &job.plant;
     let real = |name: &str, x: f64| (name.to_owned(), Value::Real(x));
-    let mut v = vec![
-        real("k", p.k),
-        real("w1", p.w1),
-        real("w2", p.w2),
-        real("w3", p.w3),
-        real("z1", p.z1),
-        real("z2", p.z2),
-        real("z3", p.z3),
+    let mut v = crate::paper::beam_start_values(&job.plant);
+    v.extend([
         real("disturbance_amplitude", 0.1),
         real("disturbance_time", 0.5),
         real("noise_sigma", job.noise_sigma),
@@ -246,7 +239,7 @@ fn plant_values(job: &Job) -> Vec<(String, Value)> {
             "noise_seed".to_owned(),
             Value::Integer(job.noise_seed as u32 as i32),
         ),
-    ];
+    ]);
     match job.fault {
         None => v.push(("fault_mode".to_owned(), Value::Integer(1))),
         Some(f) => {
