@@ -105,15 +105,7 @@ pub fn fmpy_figures(
     let options = StudyOptions::default();
     let cfg = &options.config;
     let h = options.step;
-    let params = BeamSet::paper().nominal();
-    let spec = paper::job_spec(
-        fmus,
-        &params,
-        Mode::Scheduling,
-        FaultCase::Fixed,
-        cfg,
-        Ordering::GaussSeidel,
-    );
+    let spec = benchmark_loop(fmus, cfg);
     let json_value = |v: &crate::master::Value| match v {
         crate::master::Value::Real(x) => serde_json::json!(x),
         crate::master::Value::Integer(i) => serde_json::json!(i),
@@ -214,15 +206,7 @@ pub fn time_macro_steps(
     let cfg = &options.config;
     let h = options.step;
     let n = paper::step_count(cfg.stop_time, h)?;
-    let params = BeamSet::paper().nominal();
-    let spec = paper::job_spec(
-        fmus,
-        &params,
-        Mode::Scheduling,
-        FaultCase::Fixed,
-        cfg,
-        Ordering::GaussSeidel,
-    );
+    let spec = benchmark_loop(fmus, cfg);
     let mut per_step = Vec::with_capacity(repeats);
     let mut init_ms = Vec::with_capacity(repeats);
     for _ in 0..repeats.max(1) {
@@ -313,6 +297,19 @@ pub fn run_bench(
     }
     figures.peak_rss_mib = peak_rss_mib();
     Ok(figures)
+}
+
+/// The loop every speed figure is measured on: the centre plant with the
+/// scheduling controller, fixed fault, Gauss-Seidel ordering.
+fn benchmark_loop(fmus: &PaperFmus, cfg: &crate::study::StudyConfig) -> crate::master::SystemSpec {
+    paper::job_spec(
+        fmus,
+        &BeamSet::paper().nominal(),
+        Mode::Scheduling,
+        FaultCase::Fixed,
+        cfg,
+        Ordering::GaussSeidel,
+    )
 }
 
 #[cfg(test)]
