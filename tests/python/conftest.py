@@ -5,6 +5,9 @@ Paths (override with environment variables):
   written by `cargo xtask fmu`);
 - HARNESS: the harness binary (default target/release/harness).
 
+The toy FMU (harness/tests/support/toy.c, a hand-written C model) is built with gcc
+into a temporary folder once per test run.
+
 A test that needs an artefact that is not there fails with a message saying how to
 make it; nothing is skipped silently.
 """
@@ -45,6 +48,17 @@ def plant_fmu():
 def controller_fmu():
     """Path of SchedulingQFT.fmu."""
     return _require_fmu("SchedulingQFT.fmu")
+
+
+@pytest.fixture(scope="session")
+def toy_fmu(tmp_path_factory):
+    """Path of the toy FMU, compiled from C by gcc (tests/python/toy.py)."""
+    import toy
+
+    try:
+        return str(toy.build(tmp_path_factory.mktemp("toy")))
+    except RuntimeError as e:
+        pytest.fail(str(e), pytrace=False)
 
 
 class Harness:

@@ -9,83 +9,71 @@ use std::process::Command;
 
 pub const TOY_GUID: &str = "{toy-guid-0001}";
 const TOY_C: &str = include_str!("toy.c");
+/// The toy's modelDescription.xml with `@GUID@` for its GUID; tests/python builds
+/// its toy FMU from the same file.
+const TOY_XML: &str = include_str!("toy.xml");
+const GUID_PLACEHOLDER: &str = "@GUID@";
+/// The gcc options of toy.c, shared with tests/python.
+const TOY_BUILD: &str = include_str!("toy.build");
 
-/// The variables of the toy FMU (value references as in toy.c).
+/// `text` with its one occurrence of `old` replaced by `new`.
+fn swap(text: &str, old: &str, new: &str) -> String {
+    assert!(text.contains(old), "toy.xml lacks {old:?}");
+    text.replacen(old, new, 1)
+}
+
+/// The variables of the toy FMU (value references as in toy.c): its
+/// `<ModelVariables>` and `<ModelStructure>`.
 pub fn toy_variables() -> String {
-    r#"  <ModelVariables>
-    <ScalarVariable name="T" valueReference="0" causality="parameter" variability="fixed">
-      <Real start="1" unit="s"/>
-    </ScalarVariable>
-    <ScalarVariable name="x0" valueReference="1" causality="parameter" variability="fixed">
-      <Real start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="u" valueReference="2" causality="input">
-      <Real start="0"/>
-    </ScalarVariable>
-    <ScalarVariable name="y" valueReference="3" causality="output" initial="calculated">
-      <Real/>
-    </ScalarVariable>
-    <ScalarVariable name="kind" valueReference="4" causality="parameter" variability="fixed">
-      <Integer start="1"/>
-    </ScalarVariable>
-    <ScalarVariable name="fail_at_step" valueReference="5" causality="parameter" variability="fixed">
-      <Integer start="-1"/>
-    </ScalarVariable>
-    <ScalarVariable name="hang_at_step" valueReference="6" causality="parameter" variability="fixed">
-      <Integer start="-1"/>
-    </ScalarVariable>
-    <ScalarVariable name="fatal_at_step" valueReference="7" causality="parameter" variability="fixed">
-      <Integer start="-1"/>
-    </ScalarVariable>
-    <ScalarVariable name="discard_at_step" valueReference="8" causality="parameter" variability="fixed">
-      <Integer start="-1"/>
-    </ScalarVariable>
-    <ScalarVariable name="positive" valueReference="9" causality="output" variability="discrete" initial="calculated">
-      <Boolean/>
-    </ScalarVariable>
-    <ScalarVariable name="steps" valueReference="10" causality="output" variability="discrete" initial="calculated">
-      <Integer/>
-    </ScalarVariable>
-  </ModelVariables>
-  <ModelStructure>
-    <Outputs>
-      <Unknown index="4"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-    </Outputs>
-    <InitialUnknowns>
-      <Unknown index="4"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-    </InitialUnknowns>
-  </ModelStructure>
-"#
-    .to_owned()
+    let from = TOY_XML
+        .find("  <ModelVariables>")
+        .expect("toy.xml has ModelVariables");
+    let to = TOY_XML
+        .find("</fmiModelDescription>")
+        .expect("toy.xml is closed");
+    TOY_XML[from..to].to_owned()
 }
 
 /// A complete modelDescription.xml for the toy FMU.
 pub fn toy_description(guid: &str) -> String {
-    description("2.0", guid, &cs_element("Toy"), &toy_variables())
+    TOY_XML.replace(GUID_PLACEHOLDER, guid)
 }
 
+/// The toy's `<CoSimulation>` element (one line) with another model identifier.
 pub fn cs_element(model_identifier: &str) -> String {
-    format!(
-        r#"  <CoSimulation modelIdentifier="{model_identifier}" canHandleVariableCommunicationStepSize="true"/>
-"#
+    let from = TOY_XML
+        .find("  <CoSimulation ")
+        .expect("toy.xml has CoSimulation");
+    let to = from + TOY_XML[from..].find('\n').expect("line end") + 1;
+    swap(
+        &TOY_XML[from..to],
+        r#"modelIdentifier="Toy""#,
+        &format!(r#"modelIdentifier="{model_identifier}""#),
     )
 }
 
+/// The toy's description with another FMI version, interface element (the
+/// `<CoSimulation>` line) and variables.
 pub fn description(version: &str, guid: &str, interface: &str, variables: &str) -> String {
-    format!(
-        r#"<?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="{version}" modelName="Toy" guid="{guid}" generationTool="gcc by hand" variableNamingConvention="flat">
-{interface}  <UnitDefinitions>
-    <Unit name="s"><BaseUnit s="1"/></Unit>
-  </UnitDefinitions>
-  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.01"/>
-{variables}</fmiModelDescription>
-"#
-    )
+    let xml = swap(
+        &toy_description(guid),
+        r#"fmiVersion="2.0""#,
+        &format!(r#"fmiVersion="{version}""#),
+    );
+    let xml = swap(&xml, &cs_element("Toy"), interface);
+    swap(&xml, &toy_variables(), variables)
+}
+
+/// The value of `key = ...` in toy.build, split into arguments.
+fn build_args(key: &str) -> Vec<&'static str> {
+    TOY_BUILD
+        .lines()
+        .filter(|l| !l.trim_start().starts_with('#'))
+        .find_map(|l| {
+            let (k, v) = l.split_once('=')?;
+            (k.trim() == key).then(|| v.split_whitespace().collect())
+        })
+        .unwrap_or_else(|| panic!("toy.build lacks {key}"))
 }
 
 /// Compiles toy.c into `out` with extra gcc flags.
@@ -95,11 +83,12 @@ pub fn compile_toy(out: &Path, flags: &[&str]) -> PathBuf {
     let src = dir.join("toy.c");
     std::fs::write(&src, TOY_C).expect("write toy.c");
     let status = Command::new("gcc")
-        .args(["-shared", "-fPIC", "-O2", "-Wall", "-Werror", "-o"])
+        .args(build_args("cflags"))
+        .arg("-o")
         .arg(out)
         .arg(&src)
         .args(flags)
-        .arg("-lm")
+        .args(build_args("libs"))
         .status()
         .expect("gcc must be installed to build the test FMUs");
     assert!(status.success(), "gcc failed on toy.c");

@@ -11,6 +11,11 @@
  * fail_at_step -> fmi2Error, fatal_at_step -> fmi2Fatal, hang_at_step -> never
  * returns, discard_at_step -> fmi2Discard with fmi2Terminated true.
  *
+ * It exports every function of the FMI 2.0 Co-Simulation interface, as the standard
+ * asks of a binary (importers such as fmpy load them all); the capabilities its
+ * description does not claim (FMU state, directional and input/output derivatives)
+ * return fmi2Error.
+ *
  * Compile-time options: -DGUID="..." (the GUID it accepts), -DOMIT_DOSTEP (leaves
  * fmi2DoStep out of the binary). */
 #include <math.h>
@@ -267,4 +272,61 @@ EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, 
 EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *v) {
     (void)c; (void)s; (void)v;
     return fmi2Discard;
+}
+
+
+/* Capabilities the description does not claim: present, refusing. */
+#define UNSUPPORTED(c, fn)                                                                 \
+    do {                                                                                   \
+        LOG((Toy *)(c), fmi2Error, "logStatusError", fn " is not supported by this FMU"); \
+        return fmi2Error;                                                                  \
+    } while (0)
+
+EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    (void)s;
+    UNSUPPORTED(c, "fmi2GetFMUstate");
+}
+
+EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
+    (void)s;
+    UNSUPPORTED(c, "fmi2SetFMUstate");
+}
+
+EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    (void)s;
+    UNSUPPORTED(c, "fmi2FreeFMUstate");
+}
+
+EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *size) {
+    (void)s; (void)size;
+    UNSUPPORTED(c, "fmi2SerializedFMUstateSize");
+}
+
+EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte bytes[], size_t size) {
+    (void)s; (void)bytes; (void)size;
+    UNSUPPORTED(c, "fmi2SerializeFMUstate");
+}
+
+EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *s) {
+    (void)bytes; (void)size; (void)s;
+    UNSUPPORTED(c, "fmi2DeSerializeFMUstate");
+}
+
+EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown[], size_t nUnknown,
+                                               const fmi2ValueReference vKnown[], size_t nKnown,
+                                               const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
+    (void)vUnknown; (void)nUnknown; (void)vKnown; (void)nKnown; (void)dvKnown; (void)dvUnknown;
+    UNSUPPORTED(c, "fmi2GetDirectionalDerivative");
+}
+
+EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                              const fmi2Integer order[], const fmi2Real value[]) {
+    (void)vr; (void)n; (void)order; (void)value;
+    UNSUPPORTED(c, "fmi2SetRealInputDerivatives");
+}
+
+EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                               const fmi2Integer order[], fmi2Real value[]) {
+    (void)vr; (void)n; (void)order; (void)value;
+    UNSUPPORTED(c, "fmi2GetRealOutputDerivatives");
 }
