@@ -571,7 +571,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
                 }
                 Ok(data) => inst.error(
                     F,
-                    &format!(
+                    format_args!(
                         "size {} differs from fmi2SerializedFMUstateSize's {}",
                         out.len(),
                         data.len()
@@ -658,7 +658,7 @@ pub unsafe fn get_status<M: Model>(
             if kind != sys::fmi2StatusKind_fmi2DoStepStatus {
                 return inst.error(
                     F,
-                    &format!("status kind {kind} is not provided (only fmi2DoStepStatus)"),
+                    format_args!("status kind {kind} is not provided (only fmi2DoStepStatus)"),
                 );
             }
             match inst.do_step_status() {
@@ -689,7 +689,9 @@ pub unsafe fn get_real_status<M: Model>(
             if kind != sys::fmi2StatusKind_fmi2LastSuccessfulTime {
                 return inst.error(
                     F,
-                    &format!("status kind {kind} is not provided (only fmi2LastSuccessfulTime)"),
+                    format_args!(
+                        "status kind {kind} is not provided (only fmi2LastSuccessfulTime)"
+                    ),
                 );
             }
             match inst.last_successful_time() {
@@ -720,7 +722,7 @@ pub unsafe fn get_boolean_status<M: Model>(
             if kind != sys::fmi2StatusKind_fmi2Terminated {
                 return inst.error(
                     F,
-                    &format!("status kind {kind} is not provided (only fmi2Terminated)"),
+                    format_args!("status kind {kind} is not provided (only fmi2Terminated)"),
                 );
             }
             match inst.terminated_status() {

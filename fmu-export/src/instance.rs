@@ -5,6 +5,7 @@
 
 use std::collections::HashSet;
 use std::ffi::{CStr, CString};
+use std::fmt;
 use std::path::PathBuf;
 
 use crate::model::{Causality, Context, Kind, LogCategory, Model, Values, Var, Variability};
@@ -216,28 +217,40 @@ impl<M: Model> Instance<M> {
         &self.values
     }
 
-    /// Sends a message to the importer if its category is enabled.
-    pub fn log(&self, status: Status, category: LogCategory, message: &str) {
+    /// Whether a message of `category` would reach the importer.
+    fn logs(&self, category: LogCategory) -> bool {
         let enabled = match category {
             LogCategory::Events => self.categories.events,
             LogCategory::StatusWarning => self.categories.warning,
             LogCategory::StatusError => self.categories.error,
             LogCategory::All => self.categories.all,
         };
-        if enabled {
+        enabled && self.log_sink.is_some()
+    }
+
+    /// Sends a message to the importer if its category is enabled.
+    pub fn log(&self, status: Status, category: LogCategory, message: &str) {
+        if self.logs(category) {
             if let Some(sink) = &self.log_sink {
                 sink(status, category_name(category), message);
             }
         }
     }
 
-    /// Logs an error under `logStatusError` and returns `Status::Error`.
-    pub fn error(&self, function: &str, message: &str) -> Status {
-        self.log(
-            Status::Error,
-            LogCategory::StatusError,
-            &format!("{function}: {message}"),
-        );
+    /// Logs `function: message` under `logStatusError` and returns
+    /// `Status::Error`. Messages are formatted here and only if they are logged:
+    /// callers on the hot path pass `format_args!`, so a check that passes costs
+    /// no formatting and no allocation, and this code stays out of their way.
+    #[cold]
+    #[inline(never)]
+    pub fn error(&self, function: &str, message: impl fmt::Display) -> Status {
+        if self.logs(LogCategory::StatusError) {
+            self.log(
+                Status::Error,
+                LogCategory::StatusError,
+                &format!("{function}: {message}"),
+            );
+        }
         Status::Error
     }
 
@@ -247,7 +260,10 @@ impl<M: Model> Instance<M> {
         if allowed.contains(self.state) {
             Ok(())
         } else {
-            Err(self.error(function, &format!("not allowed in state {:?}", self.state)))
+            Err(self.error(
+                function,
+                format_args!("not allowed in state {:?}", self.state),
+            ))
         }
     }
 
@@ -284,7 +300,7 @@ impl<M: Model> Instance<M> {
                 other => {
                     return self.error(
                         "fmi2SetDebugLogging",
-                        &format!("unknown log category \"{other}\""),
+                        format_args!("unknown log category \"{other}\""),
                     )
                 }
             }
@@ -298,13 +314,15 @@ impl<M: Model> Instance<M> {
             return s;
         }
         if !start_time.is_finite() {
-            return self.error(F, &format!("startTime {start_time} is not finite"));
+            return self.error(F, format_args!("startTime {start_time} is not finite"));
         }
         if let Some(stop) = stop_time {
             if !stop.is_finite() || stop < start_time {
                 return self.error(
                     F,
-                    &format!("stopTime {stop} is not a finite time after startTime {start_time}"),
+                    format_args!(
+                        "stopTime {stop} is not a finite time after startTime {start_time}"
+                    ),
                 );
             }
         }
@@ -390,28 +408,42 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// Looks up a variable by value reference and checks its type.
+    /// Looks up a variable by value reference and checks its type. Value
+    /// references are the table's indices, so this is one bounds check.
     #[inline]
     fn var(&self, function: &str, vr: u32, expected: TypeClass) -> Result<&'static Var, Status> {
-        let vars = M::info().variables;
-        match vars.get(vr as usize) {
+        match M::info().variables.get(vr as usize) {
             Some(var) if TypeClass::of(&var.kind) == expected => Ok(var),
-            Some(var) => Err(self.error(
+            found => Err(self.wrong_var(function, vr, found, expected)),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn wrong_var(
+        &self,
+        function: &str,
+        vr: u32,
+        found: Option<&Var>,
+        expected: TypeClass,
+    ) -> Status {
+        match found {
+            Some(var) => self.error(
                 function,
-                &format!(
+                format_args!(
                     "value reference {vr} is \"{}\", a {} variable, not {}",
                     var.name,
                     TypeClass::of(&var.kind).name(),
                     expected.name()
                 ),
-            )),
-            None => Err(self.error(
+            ),
+            None => self.error(
                 function,
-                &format!(
+                format_args!(
                     "unknown value reference {vr} for a {} variable",
                     expected.name()
                 ),
-            )),
+            ),
         }
     }
 
@@ -466,11 +498,11 @@ impl<M: Model> Instance<M> {
                 Err(s) => return s,
             };
             if let Err(why) = settable(var, self.state) {
-                return self.error(function, &format!("cannot set \"{}\": {why}", var.name));
+                return self.error(function, format_args!("cannot set \"{}\": {why}", var.name));
             }
             let v = value(i);
             if let Err(why) = check_value(var, v) {
-                return self.error(function, &format!("\"{}\" = {v}: {why}", var.name));
+                return self.error(function, format_args!("\"{}\" = {v}: {why}", var.name));
             }
             self.values.set(vr, v);
         }
@@ -483,36 +515,36 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check_state(F, allowed::DO_STEP) {
             return s;
         }
-        if !(step > 0.0 && step.is_finite()) {
+        if !(step > 0.0 && finite(step)) {
             return self.error(
                 F,
-                &format!("communicationStepSize {step} is not a positive finite number"),
+                format_args!("communicationStepSize {step} is not a positive finite number"),
             );
         }
-        let scale = self.time.abs().max(step).max(1.0);
-        if !current.is_finite() || (current - self.time).abs() > TIME_TOLERANCE * scale {
+        // The exact comparisons first: the tolerance only matters when they fail.
+        let tolerance = || TIME_TOLERANCE * self.time.abs().max(step).max(1.0);
+        if !finite(current) || (current != self.time && (current - self.time).abs() > tolerance()) {
             return self.error(
                 F,
-                &format!(
+                format_args!(
                     "currentCommunicationPoint {current} does not match the FMU's time {}",
                     self.time
                 ),
             );
         }
         if let Some(stop) = self.stop_time {
-            if current + step > stop + TIME_TOLERANCE * scale {
-                return self.error(
-                    F,
-                    &format!("step to {} goes beyond stopTime {stop}", current + step),
-                );
+            let end = current + step;
+            if end > stop && end > stop + tolerance() {
+                return self.error(F, format_args!("step to {end} goes beyond stopTime {stop}"));
             }
         }
         match self.model.do_step(&mut self.values, current, step) {
             Ok(()) => {
                 self.time = current + step;
                 self.last_successful_time = self.time;
-                // `do_step` wrote the outputs at the new time from the held inputs.
-                self.outputs_stale = false;
+                // `do_step` wrote the outputs at the new time from the held inputs,
+                // or left them to `update_outputs`.
+                self.outputs_stale = M::DEFERS_STEP_OUTPUTS;
                 Status::Ok
             }
             Err(message) => {
@@ -634,7 +666,7 @@ impl<M: Model> Instance<M> {
             initialized: snap.initialized,
             model_state: snap.model.save_state(),
         };
-        postcard::to_stdvec(&ser).map_err(|e| self.error(function, &format!("{e}")))
+        postcard::to_stdvec(&ser).map_err(|e| self.error(function, e))
     }
 
     pub fn deserialize_fmu_state(
@@ -648,18 +680,18 @@ impl<M: Model> Instance<M> {
             return Err(self.error(F, "the FMUstate passed in was not created by this instance"));
         }
         let ser: SerializedSnapshot = postcard::from_bytes(bytes)
-            .map_err(|e| self.error(F, &format!("not a serialized FMU state: {e}")))?;
+            .map_err(|e| self.error(F, format_args!("not a serialized FMU state: {e}")))?;
         if ser.guid != self.guid {
             return Err(self.error(
                 F,
-                &format!("the state belongs to GUID {}, not {}", ser.guid, self.guid),
+                format_args!("the state belongs to GUID {}, not {}", ser.guid, self.guid),
             ));
         }
         let n = M::info().variables.len();
         if ser.values.len() != n {
             return Err(self.error(
                 F,
-                &format!("the state has {} values, the model {n}", ser.values.len()),
+                format_args!("the state has {} values, the model {n}", ser.values.len()),
             ));
         }
         let state = [
@@ -672,7 +704,7 @@ impl<M: Model> Instance<M> {
         ]
         .into_iter()
         .find(|s| *s as u8 == ser.state)
-        .ok_or_else(|| self.error(F, &format!("invalid machine state {}", ser.state)))?;
+        .ok_or_else(|| self.error(F, format_args!("invalid machine state {}", ser.state)))?;
         if !ser.time.is_finite() {
             return Err(self.error(F, "the state's time is not finite"));
         }
@@ -762,26 +794,50 @@ fn settable(var: &Var, state: FsmState) -> Result<(), &'static str> {
     }
 }
 
+/// `x.is_finite()` as one float comparison. Next to other float tests LLVM
+/// rewrites `is_finite` into a longer sequence of integer bit tests; these run
+/// on every `fmi2DoStep` and `fmi2SetReal`.
+#[inline]
+fn finite(x: f64) -> bool {
+    x.abs() <= f64::MAX
+}
+
 /// Range and finiteness checks a value must pass to be stored. Parameters are
 /// checked in full by the model at initialization; inputs must be finite here
 /// because they enter the next step directly.
-fn check_value(var: &Var, v: f64) -> Result<(), String> {
+#[inline]
+fn check_value(var: &Var, v: f64) -> Result<(), ValueFault> {
     match var.kind {
-        Kind::Real { .. } if var.causality == Causality::Input && !v.is_finite() => {
-            Err("an input must be finite".to_owned())
+        Kind::Real { .. } if var.causality == Causality::Input && !finite(v) => {
+            Err(ValueFault::InputNotFinite)
         }
         Kind::Enumeration { items, .. } if v < 1.0 || v > items.len() as f64 => {
-            let names: Vec<String> = items
-                .iter()
-                .enumerate()
-                .map(|(i, (n, _))| format!("{} = {n}", i + 1))
-                .collect();
-            Err(format!(
-                "not an item of the enumeration ({})",
-                names.join(", ")
-            ))
+            Err(ValueFault::NotAnItem(items))
         }
         _ => Ok(()),
+    }
+}
+
+/// Why [`check_value`] refused a value; the message is only built when logged.
+#[derive(Clone, Copy, Debug)]
+enum ValueFault {
+    InputNotFinite,
+    NotAnItem(&'static [(&'static str, &'static str)]),
+}
+
+impl fmt::Display for ValueFault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ValueFault::InputNotFinite => f.write_str("an input must be finite"),
+            ValueFault::NotAnItem(items) => {
+                f.write_str("not an item of the enumeration (")?;
+                for (i, (name, _)) in items.iter().enumerate() {
+                    let sep = if i == 0 { "" } else { ", " };
+                    write!(f, "{sep}{} = {name}", i + 1)?;
+                }
+                f.write_str(")")
+            }
+        }
     }
 }
 

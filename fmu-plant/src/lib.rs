@@ -370,18 +370,26 @@ pub static INFO: ModelInfo = ModelInfo {
 /// steps still sees the step.
 const EVENT_TOLERANCE: f64 = 1e-9;
 
-fn reached(t: f64, event: f64) -> bool {
-    t >= event - EVENT_TOLERANCE * event.abs().max(1.0)
+/// The earliest communication point at which an event at `event` has been
+/// reached; a parameter-only value, computed once at initialization.
+fn reached_from(event: f64) -> f64 {
+    event - EVENT_TOLERANCE * event.abs().max(1.0)
 }
 
-/// The validated scenario parameters.
+/// The validated scenario parameters, with what depends on them alone
+/// precomputed so that evaluating the schedule is a few comparisons.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Schedule {
     disturbance_amplitude: f64,
-    disturbance_time: f64,
+    /// [`reached_from`] of the disturbance time.
+    disturbance_from: f64,
     fault_mode: i32,
     fault_start: f64,
-    fault_end: f64,
+    /// `fault_end - fault_start`.
+    fault_span: f64,
+    /// [`reached_from`] of the fault start and end.
+    fault_start_from: f64,
+    fault_end_from: f64,
     ka: (f64, f64),
     ks: (f64, f64),
     noise_sigma: f64,
@@ -390,24 +398,26 @@ struct Schedule {
 
 impl Schedule {
     fn disturbance(&self, t: f64) -> f64 {
-        if reached(t, self.disturbance_time) {
+        if t >= self.disturbance_from {
             self.disturbance_amplitude
         } else {
             0.0
         }
     }
 
-    /// Fault magnitude at `t` for the pair (start value, end value).
-    fn fault(&self, t: f64, (start, end): (f64, f64)) -> f64 {
+    /// Actuator and sensor fault magnitudes `(ka, ks)` at `t`: one pass over
+    /// the schedule for both.
+    #[inline]
+    fn faults(&self, t: f64) -> (f64, f64) {
+        let (ka, ks) = (self.ka, self.ks);
         match self.fault_mode {
-            fault_mode::FIXED if reached(t, self.fault_start) => start,
-            fault_mode::RAMP if reached(t, self.fault_end) => end,
-            fault_mode::RAMP if reached(t, self.fault_start) => {
-                let s =
-                    ((t - self.fault_start) / (self.fault_end - self.fault_start)).clamp(0.0, 1.0);
-                start + (end - start) * s
+            fault_mode::FIXED if t >= self.fault_start_from => (ka.0, ks.0),
+            fault_mode::RAMP if t >= self.fault_end_from => (ka.1, ks.1),
+            fault_mode::RAMP if t >= self.fault_start_from => {
+                let s = ((t - self.fault_start) / self.fault_span).clamp(0.0, 1.0);
+                (ka.0 + (ka.1 - ka.0) * s, ks.0 + (ks.1 - ks.0) * s)
             }
-            _ => 1.0,
+            _ => (1.0, 1.0),
         }
     }
 
@@ -415,10 +425,19 @@ impl Schedule {
     /// nanosecond): reproducible under any call order, FMU-state restore or
     /// thread schedule, and the same whether an importer reaches t as a sum of
     /// steps or as k h.
+    #[inline]
     fn noise(&self, t: f64) -> f64 {
         if self.noise_sigma == 0.0 {
-            return 0.0;
+            0.0
+        } else {
+            self.gaussian(t)
         }
+    }
+
+    /// [`Schedule::noise`] when it is on; out of line, so that without noise a
+    /// step pays one comparison.
+    #[inline(never)]
+    fn gaussian(&self, t: f64) -> f64 {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.noise_seed);
         rng.set_stream((t * 1e9).round() as i64 as u64);
         let unit = |x: u64| ((x >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64);
@@ -454,11 +473,44 @@ fn non_negative(values: &Values, vr: u32) -> Result<f64, String> {
 /// The beam with its fault and disturbance schedule.
 #[derive(Clone, Debug)]
 pub struct PiezoBeam {
-    beam: Option<ZohCache>,
+    /// `None` until initialized.
+    running: Option<Running>,
+}
+
+/// Order of the beam of Eq. (5): two modes. Fixed-size state and output row
+/// let the output be computed unrolled, straight from the stepped state.
+const ORDER: usize = 4;
+
+/// What an initialized beam steps with.
+#[derive(Clone, Debug)]
+struct Running {
+    beam: ZohCache,
     /// Output row of the realization (y = c x; Eq. 5 is strictly proper).
-    c: Vec<f64>,
-    schedule: Option<Schedule>,
-    x: Vec<f64>,
+    c: [f64; ORDER],
+    schedule: Schedule,
+    x: [f64; ORDER],
+}
+
+impl Running {
+    /// y, ym, ka, ks and u_applied at `time` from the state and the inputs.
+    #[inline]
+    fn write_outputs(&self, values: &mut Values, time: f64) {
+        // One length check up front lets the compiler drop the one per access.
+        if values.0.len() != VARIABLES.len() {
+            return;
+        }
+        let s = &self.schedule;
+        let beam_y: f64 = self.c.iter().zip(&self.x).map(|(c, x)| c * x).sum();
+        let y = beam_y + s.disturbance(time) + values.real(vr::D);
+        let (fault_ka, fault_ks) = s.faults(time);
+        let ka = fault_ka * values.real(vr::KA_EXT);
+        let ks = fault_ks * values.real(vr::KS_EXT);
+        values.set(vr::Y, y);
+        values.set(vr::YM, ks * y + s.noise(time));
+        values.set(vr::KA, ka);
+        values.set(vr::KS, ks);
+        values.set(vr::U_APPLIED, ka * values.real(vr::U));
+    }
 }
 
 impl PiezoBeam {
@@ -489,12 +541,16 @@ impl PiezoBeam {
 
     fn schedule(values: &Values) -> Result<Schedule, String> {
         let fault_mode = values.integer(vr::FAULT_MODE);
+        let fault_start = finite(values, vr::FAULT_START)?;
+        let fault_end = finite(values, vr::FAULT_END)?;
         let s = Schedule {
             disturbance_amplitude: finite(values, vr::DISTURBANCE_AMPLITUDE)?,
-            disturbance_time: finite(values, vr::DISTURBANCE_TIME)?,
+            disturbance_from: reached_from(finite(values, vr::DISTURBANCE_TIME)?),
             fault_mode,
-            fault_start: finite(values, vr::FAULT_START)?,
-            fault_end: finite(values, vr::FAULT_END)?,
+            fault_start,
+            fault_span: fault_end - fault_start,
+            fault_start_from: reached_from(fault_start),
+            fault_end_from: reached_from(fault_end),
             ka: (
                 non_negative(values, vr::KA_START)?,
                 non_negative(values, vr::KA_END)?,
@@ -511,29 +567,12 @@ impl PiezoBeam {
                 "parameter fault_mode = {fault_mode} is not 1 (none), 2 (fixed) or 3 (ramp)"
             ));
         }
-        if fault_mode == fault_mode::RAMP && s.fault_end <= s.fault_start {
+        if fault_mode == fault_mode::RAMP && fault_end <= fault_start {
             return Err(format!(
-                "parameter fault_end = {} must be after fault_start = {} for a ramp",
-                s.fault_end, s.fault_start
+                "parameter fault_end = {fault_end} must be after fault_start = {fault_start} for a ramp"
             ));
         }
         Ok(s)
-    }
-
-    /// y, ym, ka, ks and u_applied at `time` from the state and the inputs.
-    fn write_outputs(&self, values: &mut Values, time: f64) {
-        let Some(s) = self.schedule else {
-            return;
-        };
-        let beam_y: f64 = self.c.iter().zip(&self.x).map(|(c, x)| c * x).sum();
-        let y = beam_y + s.disturbance(time) + values.real(vr::D);
-        let ka = s.fault(time, s.ka) * values.real(vr::KA_EXT);
-        let ks = s.fault(time, s.ks) * values.real(vr::KS_EXT);
-        values.set(vr::Y, y);
-        values.set(vr::YM, ks * y + s.noise(time));
-        values.set(vr::KA, ka);
-        values.set(vr::KS, ks);
-        values.set(vr::U_APPLIED, ka * values.real(vr::U));
     }
 }
 
@@ -543,12 +582,7 @@ impl Model for PiezoBeam {
     }
 
     fn new() -> Self {
-        PiezoBeam {
-            beam: None,
-            c: Vec::new(),
-            schedule: None,
-            x: Vec::new(),
-        }
+        PiezoBeam { running: None }
     }
 
     fn initialize(&mut self, values: &mut Values, ctx: &Context) -> Result<(), String> {
@@ -561,46 +595,62 @@ impl Model for PiezoBeam {
         if ss.d.iter().any(|d| *d != 0.0) {
             return Err("beam realization: Eq. (5) must be strictly proper".to_owned());
         }
-        self.c = ss.c.iter().copied().collect();
+        let c = ss.c.as_slice().try_into().map_err(|_| {
+            format!(
+                "beam realization: order {}, Eq. (5) has order {ORDER}",
+                ss.order()
+            )
+        })?;
         let beam = ZohCache::new(ss).map_err(|e| format!("beam realization: {e}"))?;
-        self.x = vec![0.0; beam.order()];
-        self.beam = Some(beam);
-        self.schedule = Some(schedule);
-        self.write_outputs(values, ctx.start_time);
+        let running = Running {
+            beam,
+            c,
+            schedule,
+            x: [0.0; ORDER],
+        };
+        running.write_outputs(values, ctx.start_time);
+        self.running = Some(running);
         Ok(())
     }
 
     #[inline]
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String> {
-        let (Some(beam), Some(s)) = (self.beam.as_mut(), self.schedule) else {
+        let Some(r) = self.running.as_mut() else {
             return Err("the model is not initialized".to_owned());
         };
-        let applied = s.fault(time, s.ka) * values.real(vr::KA_EXT) * values.real(vr::U);
-        let stepper = beam
+        let applied = r.schedule.faults(time).0 * values.real(vr::KA_EXT) * values.real(vr::U);
+        let stepper = r
+            .beam
             .stepper(step)
             .map_err(|e| format!("discretization for step {step}: {e}"))?;
-        stepper.step(&mut self.x, applied);
-        self.write_outputs(values, time + step);
+        stepper.step(&mut r.x, applied);
+        r.write_outputs(values, time + step);
         Ok(())
     }
 
     fn update_outputs(&mut self, values: &mut Values, time: f64) {
-        self.write_outputs(values, time);
+        if let Some(r) = &self.running {
+            r.write_outputs(values, time);
+        }
     }
 
     fn save_state(&self) -> Vec<f64> {
-        self.x.clone()
+        self.running
+            .as_ref()
+            .map(|r| r.x.to_vec())
+            .unwrap_or_default()
     }
 
     fn restore_state(&mut self, state: &[f64]) -> Result<(), String> {
-        if state.len() != self.x.len() {
+        let x = self.running.as_mut().map_or(&mut [][..], |r| &mut r.x[..]);
+        if state.len() != x.len() {
             return Err(format!(
                 "the saved beam state has {} entries, the beam {}",
                 state.len(),
-                self.x.len()
+                x.len()
             ));
         }
-        self.x.copy_from_slice(state);
+        x.copy_from_slice(state);
         Ok(())
     }
 }
@@ -630,11 +680,12 @@ mod tests {
         v.set(vr::KA_START, 0.6);
         v.set(vr::KA_END, 0.5);
         let s = PiezoBeam::schedule(&v).unwrap();
-        assert_eq!(s.fault(4.9, s.ka), 1.0);
-        assert_eq!(s.fault(5.0, s.ka), 0.6);
-        assert!((s.fault(5.5, s.ka) - 0.55).abs() < 1e-15);
-        assert_eq!(s.fault(6.0, s.ka), 0.5);
-        assert_eq!(s.fault(9.0, s.ka), 0.5);
+        let ka = |t| s.faults(t).0;
+        assert_eq!(ka(4.9), 1.0);
+        assert_eq!(ka(5.0), 0.6);
+        assert!((ka(5.5) - 0.55).abs() < 1e-15);
+        assert_eq!(ka(6.0), 0.5);
+        assert_eq!(ka(9.0), 0.5);
     }
 
     #[test]

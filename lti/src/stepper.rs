@@ -167,19 +167,24 @@ impl ZohCache {
     }
 
     /// The stepper for step size `h`, discretizing only if `h` differs from the cached one.
+    #[inline]
     pub fn stepper(&mut self, h: f64) -> Result<&SisoStepper, LtiError> {
-        let stale = match &self.stepper {
-            Some(s) => s.h != h,
-            None => true,
-        };
-        if stale {
-            let st = SisoStepper::new(&self.ss.discretize(h)?)?;
-            self.discretizations += 1;
-            self.stepper = Some(st);
+        if !matches!(&self.stepper, Some(s) if s.h == h) {
+            return self.rediscretize(h);
         }
         self.stepper.as_ref().ok_or(LtiError::NonFinite {
             what: "cached discretization",
         })
+    }
+
+    /// The slow path of [`ZohCache::stepper`], kept out of line so the per-step
+    /// call stays small.
+    #[cold]
+    #[inline(never)]
+    fn rediscretize(&mut self, h: f64) -> Result<&SisoStepper, LtiError> {
+        let st = SisoStepper::new(&self.ss.discretize(h)?)?;
+        self.discretizations += 1;
+        Ok(self.stepper.insert(st))
     }
 
     /// Number of states.
