@@ -10,13 +10,14 @@
 
 pub mod detector;
 pub mod envelope;
+pub mod filter;
 mod model;
 pub mod params;
 pub mod threshold;
 pub mod vars;
 
 pub use envelope::{Envelope, Sampling};
-pub use model::SchedulingQft;
+pub use model::{SchedulingQft, STATE_EXTRA};
 pub use params::{LatchMode, Mode, Params, ThresholdSource};
 pub use vars::{Vr, INFO, VARIABLES};
 

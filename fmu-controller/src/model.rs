@@ -11,6 +11,7 @@ use nalgebra::DMatrix;
 
 use crate::detector::Detector;
 use crate::envelope::{Envelope, Sampling};
+use crate::filter::LowPass;
 use crate::params::{Mode, Params, ThresholdSource};
 use crate::threshold::{Table, Threshold, YMax, TABLE_FILE};
 use crate::vars::{Vr, INFO};
@@ -96,6 +97,8 @@ impl Dynamics {
 /// One evaluation of the detector and the scheduled gain at a communication point.
 #[derive(Clone, Copy, Debug)]
 struct Evaluation {
+    /// `ym` through the residual filter, committed at `fmi2DoStep`.
+    filtered: f64,
     residual: f64,
     threshold: f64,
     detector: Detector,
@@ -110,38 +113,41 @@ struct Ready {
     dynamics: Dynamics,
     threshold: Threshold,
     detector: Detector,
-    /// The last `(t, threshold(t))`: a step evaluates the threshold at its end,
-    /// and the next step starts there, so each communication point costs one
-    /// evaluation (an exponential and an envelope lookup) instead of two.
-    last_threshold: Cell<(f64, f64)>,
+    filter: LowPass,
+    /// The last evaluation with its `(t, ym, r)`: the importer reads the outputs
+    /// at a point (after setting `ym`) and then steps from it, and both need the
+    /// same evaluation. Cleared whenever the committed state changes.
+    evaluated: Cell<Option<(f64, f64, f64, Evaluation)>>,
 }
 
-/// Times this close (relative) are the same communication point: `t + h` of
-/// one step and the importer's `k h` of the next differ by rounding only.
-const SAME_POINT: f64 = 1e-12;
-
 impl Ready {
-    fn threshold_at(&self, t: f64) -> f64 {
-        let (tm, v) = self.last_threshold.get();
-        if (t - tm).abs() <= SAME_POINT * t.abs().max(1.0) {
-            return v;
-        }
-        let v = self.threshold.at(t);
-        self.last_threshold.set((t, v));
-        v
-    }
-
-    fn evaluate(&self, values: &Values, t: f64) -> Result<Evaluation, String> {
+    /// [`Ready::evaluate`], memoized on its inputs.
+    fn evaluate_at(&self, values: &Values, t: f64) -> Result<Evaluation, String> {
         let ym = values.real(Vr::Ym as u32);
         let r = values.real(Vr::R as u32);
+        if let Some((te, yme, re, ev)) = self.evaluated.get() {
+            // Exact equality only: a near-equal time would make the result depend
+            // on what was evaluated before, which an FMU-state restore cannot
+            // reproduce.
+            if te == t && yme == ym && re == r {
+                return Ok(ev);
+            }
+        }
+        let ev = self.evaluate(ym, r, t)?;
+        self.evaluated.set(Some((t, ym, r, ev)));
+        Ok(ev)
+    }
+
+    fn evaluate(&self, ym: f64, r: f64, t: f64) -> Result<Evaluation, String> {
         if !ym.is_finite() {
             return Err(format!("input ym = {ym} at t = {t}: must be finite"));
         }
         if !r.is_finite() {
             return Err(format!("input r = {r} at t = {t}: must be finite"));
         }
-        let residual = ym.abs();
-        let threshold = self.threshold_at(t);
+        let filtered = self.filter.at(t, ym);
+        let residual = filtered.abs();
+        let threshold = self.threshold.at(t);
         let p = &self.params;
         let detector = self
             .detector
@@ -157,6 +163,7 @@ impl Ready {
             p.gain_nominal
         };
         Ok(Evaluation {
+            filtered,
             residual,
             threshold,
             detector,
@@ -287,6 +294,10 @@ fn nominal_controller(params: &Params) -> Result<StateSpace, String> {
         .scaled_input(params.gain_nominal))
 }
 
+/// Values of the FMU state beyond the controller's states: the detector's
+/// three and the residual filter's two.
+pub const STATE_EXTRA: usize = 5;
+
 const NOT_INITIALIZED: &str = "the model is not initialized (fmi2ExitInitializationMode failed \
                                or was not called)";
 
@@ -338,6 +349,8 @@ impl Model for SchedulingQft {
         &INFO
     }
 
+    const DEFERS_STEP_OUTPUTS: bool = true;
+
     fn new() -> Self {
         SchedulingQft { ready: None }
     }
@@ -346,14 +359,16 @@ impl Model for SchedulingQft {
         let params = Params::read(values)?;
         let dynamics = Dynamics::new(&params)?;
         let threshold = build_threshold(&params, ctx)?;
+        let filter = LowPass::new(params.residual_filter, ctx.start_time);
         let ready = Ready {
             params,
             dynamics,
             threshold,
             detector: Detector::new(),
-            last_threshold: Cell::new((f64::NAN, 0.0)),
+            filter,
+            evaluated: Cell::new(None),
         };
-        let ev = ready.evaluate(values, ctx.start_time)?;
+        let ev = ready.evaluate_at(values, ctx.start_time)?;
         ready.write(values, &ev);
         self.ready = Some(ready);
         Ok(())
@@ -361,17 +376,18 @@ impl Model for SchedulingQft {
 
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String> {
         let ready = self.ready.as_mut().ok_or(NOT_INITIALIZED)?;
-        let ev = ready.evaluate(values, time)?;
+        let ev = ready.evaluate_at(values, time)?;
         ready.detector = ev.detector;
-        ready.dynamics.step(step, ev.w, ready.params.u_max)?;
-        let next = ready.evaluate(values, time + step)?;
-        ready.write(values, &next);
-        Ok(())
+        ready.filter.commit(time, ev.filtered);
+        ready.evaluated.set(None);
+        // The outputs at time + step are left to `update_outputs`
+        // (DEFERS_STEP_OUTPUTS): the importer sets the new ym before reading them.
+        ready.dynamics.step(step, ev.w, ready.params.u_max)
     }
 
     fn update_outputs(&mut self, values: &mut Values, time: f64) {
         if let Some(ready) = &self.ready {
-            if let Ok(ev) = ready.evaluate(values, time) {
+            if let Ok(ev) = ready.evaluate_at(values, time) {
                 ready.write(values, &ev);
             }
         }
@@ -384,6 +400,7 @@ impl Model for SchedulingQft {
                 s.push(f64::from(u8::from(r.detector.detected)));
                 s.push(r.detector.first_detection.unwrap_or(f64::NAN));
                 s.push(r.detector.below_since.unwrap_or(f64::NAN));
+                s.extend(r.filter.saved());
                 s
             }
             None => Vec::new(),
@@ -397,17 +414,20 @@ impl Model for SchedulingQft {
             None => return Err(NOT_INITIALIZED.to_owned()),
         };
         let n = ready.dynamics.x.len();
-        if state.len() != n + 3 {
+        if state.len() != n + STATE_EXTRA {
             return Err(format!(
-                "FMU state has {} values, expected {} ({n} controller states + 3 detector values)",
+                "FMU state has {} values, expected {} ({n} controller states + 3 detector \
+                 values + 2 residual-filter values)",
                 state.len(),
-                n + 3
+                n + STATE_EXTRA
             ));
         }
         if state[..n].iter().any(|x| !x.is_finite()) {
             return Err("FMU state: a controller state is not finite".to_owned());
         }
         let opt = |v: f64| (!v.is_nan()).then_some(v);
+        ready.filter.restore([state[n + 3], state[n + 4]])?;
+        ready.evaluated.set(None);
         ready.dynamics.x.copy_from_slice(&state[..n]);
         ready.detector = Detector {
             detected: state[n] != 0.0,

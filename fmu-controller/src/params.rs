@@ -60,6 +60,8 @@ pub struct Params {
     pub disturbance_time: f64,
     pub margin: f64,
     pub floor: f64,
+    /// Time constant of the residual's low-pass (s); 0: none.
+    pub residual_filter: f64,
     pub envelope_step: f64,
     /// 0: the continuous loop.
     pub envelope_sampling: f64,
@@ -225,6 +227,7 @@ impl Params {
             disturbance_time: finite(values, Vr::DisturbanceTime)?,
             margin: non_negative(values, Vr::Margin)?,
             floor: non_negative(values, Vr::ThresholdFloor)?,
+            residual_filter: non_negative(values, Vr::ResidualFilter)?,
             envelope_step: positive(values, Vr::EnvelopeStep)?,
             envelope_sampling: non_negative(values, Vr::EnvelopeSampling)?,
             envelope_window: non_negative(values, Vr::EnvelopeWindow)?,

@@ -86,7 +86,7 @@ variables! {
     Threshold => "threshold", Output, Continuous, real(0.0, M, None),
         "Detection threshold max(tolerance, margin * y_max, floor) at the current time";
     Residual => "residual", Output, Continuous, real(0.0, M, None),
-        "|ym|, compared with the threshold";
+        "|ym|, low-pass filtered when residual_filter > 0; compared with the threshold";
     DetectionTime => "detection_time", Output, Discrete, real(-1.0, S, None),
         "Communication point of the first detection; -1 until then";
     Ym => "ym", Input, Continuous, real(0.0, M, None),
@@ -134,10 +134,12 @@ variables! {
         "Expected output-disturbance step amplitude";
     DisturbanceTime => "disturbance_time", Parameter, Fixed, real(0.5, S, None),
         "Expected output-disturbance step time";
-    Margin => "margin", Parameter, Fixed, real(1.0, None, ZERO),
+    Margin => "margin", Parameter, Fixed, real(1.2, None, ZERO),
         "Safety factor on the worst-case fault-free output y_max";
-    ThresholdFloor => "threshold_floor", Parameter, Fixed, real(2e-4, M, ZERO),
+    ThresholdFloor => "threshold_floor", Parameter, Fixed, real(5e-4, M, ZERO),
         "Lowest threshold: guards against noise, round-off and plants between the samples";
+    ResidualFilter => "residual_filter", Parameter, Fixed, real(5e-4, S, ZERO),
+        "Time constant of the first-order low-pass applied to ym before |.| is compared (0 = none, Eq. (3) as written)";
     EnvelopeStep => "envelope_step", Parameter, Fixed, real(1e-3, S, ZERO),
         "Time grid of the computed y_max envelope (rounded to a multiple of envelope_sampling)";
     EnvelopeSampling => "envelope_sampling", Parameter, Fixed, real(1e-4, S, ZERO),

@@ -67,7 +67,10 @@ fn defaults_are_the_papers_and_the_table_is_well_formed() {
     assert_eq!(p.disturbance_amplitude, paper::DISTURBANCE_AMPLITUDE);
     assert_eq!(p.disturbance_time, paper::DISTURBANCE_TIME);
     assert_eq!(p.plant_set, BeamSet::paper());
-    assert!(p.integrator && p.u_max.is_none() && p.n_random == 128 && p.margin == 1.0);
+    assert!(p.integrator && p.u_max.is_none() && p.n_random == 128);
+    // The detector's defaults are not the paper's (Eq. (3) as written is margin 1,
+    // no floor, no filter) but the ones `harness detect-study` recommends.
+    assert_eq!((p.margin, p.floor, p.residual_filter), (1.2, 5e-4, 5e-4));
     assert_eq!(p.mode, fmu_controller::Mode::Scheduling);
     assert_eq!(p.latch_mode, fmu_controller::LatchMode::Latch);
     // Outputs at the start time: nothing detected, G active, threshold = floor.
@@ -171,6 +174,7 @@ fn tabulated_threshold_is_read_from_resources() {
         (Vr::ThresholdSource, 2.0),
         (Vr::DisturbanceAmplitude, 0.0),
         (Vr::ThresholdFloor, 0.001),
+        (Vr::Margin, 1.0),
     ];
     let (model, _) = init_with(&tab, Some(5.0), Some(dir.path().to_path_buf())).unwrap();
     assert!(model.envelope().is_none());
@@ -233,7 +237,9 @@ fn switching_is_bumpless() {
          a gain at the output would jump {output_side:e}"
     );
     assert!(jump <= normal, "{jump} > {normal}");
-    assert!(jump < 0.01 * output_side);
+    // The step's change is h-small and grows with |e| at the switch, i.e. with the
+    // detection delay (1.3% of the output-side jump at the default detector).
+    assert!(jump < 0.02 * output_side);
     // u is continuous: the change over the switching step is the input's effect
     // over one step, so it halves with the step; a jump would not.
     let (half, _, _) = switch_step(H / 2.0);
@@ -276,6 +282,8 @@ fn drive(
             let t = t0 + k as f64 * H;
             values.set(Vr::Ym as u32, ym);
             model.do_step(values, t, H).unwrap();
+            // The model defers its outputs to the next read, as an instance would.
+            model.update_outputs(values, t + H);
             values.real(Vr::U as u32)
         })
         .collect()
@@ -333,14 +341,20 @@ fn actuator_limit_holds_and_anti_windup_releases_at_once() {
 
 #[test]
 fn fmu_state_round_trip_reproduces_the_run() {
-    let overrides = [(Vr::LatchMode, 3.0), (Vr::DwellTime, 0.01)];
+    // The filter's memory is part of the state: a restored run that lost it
+    // would compare a different residual.
+    let overrides = [
+        (Vr::LatchMode, 3.0),
+        (Vr::DwellTime, 0.01),
+        (Vr::ResidualFilter, 5e-4),
+    ];
     let (mut model, mut values) = init_with(&overrides, Some(2.0), None).unwrap();
     drive(&mut model, &mut values, 0.02, 0.0, 100);
     drive(&mut model, &mut values, 0.0, 100.0 * H, 50);
     let saved = model.save_state();
     let saved_values = values.clone();
     let n = model.controller_state().unwrap().len();
-    assert_eq!(saved.len(), n + 3);
+    assert_eq!(saved.len(), n + fmu_controller::STATE_EXTRA);
     let t1 = 150.0 * H;
     let first = drive(&mut model, &mut values, 0.0, t1, 200);
     let (mut other, _) = init_with(&overrides, Some(2.0), None).unwrap();

@@ -169,8 +169,15 @@ pub trait Model: Clone + Send + 'static {
     /// the outputs at the start time into `values`.
     fn initialize(&mut self, values: &mut Values, ctx: &Context) -> Result<(), String>;
 
+    /// Whether [`Model::do_step`] leaves the outputs at `time + step` to
+    /// [`Model::update_outputs`], which then runs before they are next read. A
+    /// model whose outputs depend on its inputs recomputes them anyway once the
+    /// importer sets the next inputs; deferring saves computing them twice.
+    const DEFERS_STEP_OUTPUTS: bool = false;
+
     /// Advance from `time` to `time + step` with the inputs in `values` held, then
-    /// write the outputs at `time + step` into `values`.
+    /// write the outputs at `time + step` into `values` (unless
+    /// [`Model::DEFERS_STEP_OUTPUTS`]).
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String>;
 
     /// Recompute the outputs at `time` after inputs changed between steps (direct

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use harness::detect_study::{
     self, boundary_plants, plan, run_job, run_jobs, Delays, DetectOptions, FaultSpec, Group, Job,
-    Loop, FLOORS,
+    Loop, Setting, FLOORS,
 };
 use harness::master::WarmSystem;
 use harness::paper::{self, PaperFmus};
@@ -54,7 +54,6 @@ fn job(loop_kind: Loop, fault: Option<FaultSpec>, sigma: f64, stop: f64, plant: 
 #[test]
 fn sweep_floors_match_the_fmus_own_verdict() {
     let fmus = fmus();
-    let margin = 1.2;
     let cases = [
         // A fault during the disturbance transient: y_max decides.
         (Some(FaultSpec::new(0.8, 0.5, 0.45, false)), 0.0, 1.8, 0),
@@ -66,12 +65,23 @@ fn sweep_floors_match_the_fmus_own_verdict() {
     let floors = [1e-4, 4e-4, 8e-4, 2e-3];
     let mut compared = 0;
     let mut detections = 0;
-    for (fault, sigma, stop, plant) in cases {
+    // Unfiltered and filtered: the sweep reads the residual the FMU compares.
+    let settings = [
+        Setting {
+            margin: 1.2,
+            filter: 0.0,
+        },
+        detect_study::DEFAULT_SETTING,
+    ];
+    for (setting, (fault, sigma, stop, plant)) in settings
+        .iter()
+        .flat_map(|&s| cases.iter().map(move |&c| (s, c)))
+    {
         let mut warm = WarmSystem::new();
         let sweep = run_job(
             &fmus,
             &mut warm,
-            &job(Loop::Sweep { margin }, fault, sigma, stop, plant),
+            &job(Loop::Sweep { setting }, fault, sigma, stop, plant),
             1e-4,
         )
         .unwrap();
@@ -81,7 +91,7 @@ fn sweep_floors_match_the_fmus_own_verdict() {
                 &fmus,
                 &mut warm,
                 &job(
-                    Loop::Scheduling { floor, margin },
+                    Loop::Scheduling { floor, setting },
                     fault,
                     sigma,
                     stop,
@@ -92,7 +102,7 @@ fn sweep_floors_match_the_fmus_own_verdict() {
             .unwrap();
             assert_eq!(
                 sweep.first_by_floor[i], verdict.detection_time,
-                "floor {floor}, fault {fault:?}, noise {sigma}"
+                "floor {floor}, fault {fault:?}, noise {sigma}, {setting}"
             );
             compared += 1;
             detections += usize::from(verdict.detection_time.is_some());
@@ -100,7 +110,7 @@ fn sweep_floors_match_the_fmus_own_verdict() {
     }
     // The comparison must have seen detections, else it proves nothing.
     assert!(
-        detections >= 6,
+        detections >= 12,
         "only {detections} of {compared} runs detected"
     );
     assert!(
@@ -118,7 +128,7 @@ fn verdict_runs_detect_settle_and_save_effort() {
     let mut warm = WarmSystem::new();
     let sched = Loop::Scheduling {
         floor: detect_study::DEFAULT_FLOOR,
-        margin: detect_study::DEFAULT_MARGIN,
+        setting: detect_study::DEFAULT_SETTING,
     };
     let clean = run_job(&fmus, &mut warm, &job(sched, None, 0.0, 2.0, 3), 1e-4).unwrap();
     assert_eq!(clean.detection_time, None);
@@ -197,7 +207,7 @@ fn plan_has_the_requested_sizes_and_independent_plants() {
 
 #[test]
 fn bad_options_name_the_option() {
-    let cases: [(DetectOptions, &str); 4] = [
+    let cases: [(DetectOptions, &str); 5] = [
         (
             DetectOptions {
                 seed: detect_study::ENVELOPE_SEED,
@@ -214,10 +224,23 @@ fn bad_options_name_the_option() {
         ),
         (
             DetectOptions {
-                margin: 0.0,
+                setting: Setting {
+                    margin: 0.0,
+                    filter: 0.0,
+                },
                 ..DetectOptions::quick()
             },
             "--margin",
+        ),
+        (
+            DetectOptions {
+                setting: Setting {
+                    margin: 1.0,
+                    filter: -1e-3,
+                },
+                ..DetectOptions::quick()
+            },
+            "--filter",
         ),
         (
             DetectOptions {
@@ -243,7 +266,15 @@ fn delay_quantiles_and_jobs_in_order() {
     let jobs: Vec<Job> = (0..4)
         .map(|i| Job {
             index: i,
-            ..job(Loop::Sweep { margin: 1.2 }, None, 1e-4, 0.6, i)
+            ..job(
+                Loop::Sweep {
+                    setting: detect_study::DEFAULT_SETTING,
+                },
+                None,
+                1e-4,
+                0.6,
+                i,
+            )
         })
         .collect();
     let one = run_jobs(&fmus, &jobs, 1e-4, 1).unwrap();
@@ -288,4 +319,20 @@ fn zero_event_upper_bound_is_the_exact_one() {
     let b = upper_bound_95(&r);
     assert!((b - 0.002_991).abs() < 1e-6, "{b}");
     assert!((0.05f64 - (1.0 - b).powi(1000)).abs() < 1e-12);
+}
+
+/// The study's recommended detector is what the controller FMU ships with, so a
+/// user who drops the FMU in gets the measured behaviour.
+#[test]
+fn study_defaults_are_the_controller_fmus_defaults() {
+    let fmus = fmus();
+    let md = fmus.controller.description();
+    let start = |name: &str| {
+        let v = &md.variables[md.by_name[name]];
+        v.start.as_deref().and_then(|s| s.parse::<f64>().ok())
+    };
+    let s = detect_study::DEFAULT_SETTING;
+    assert_eq!(start("margin"), Some(s.margin));
+    assert_eq!(start("residual_filter"), Some(s.filter));
+    assert_eq!(start("threshold_floor"), Some(detect_study::DEFAULT_FLOOR));
 }

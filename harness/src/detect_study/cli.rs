@@ -51,9 +51,13 @@ pub struct DetectStudyArgs {
     /// for the sweep tables to show it.
     #[arg(long)]
     pub floor: Option<f64>,
-    /// Margin on y_max of the verdict runs and of the single-margin sweeps.
+    /// Margin on y_max of the verdict runs and of the single-setting sweeps.
     #[arg(long)]
     pub margin: Option<f64>,
+    /// Time constant of the residual filter (s) of the verdict runs and of the
+    /// single-setting sweeps; 0: unfiltered.
+    #[arg(long)]
+    pub filter: Option<f64>,
     /// Seed of the plant, fault and noise draws (not 1: the envelope's seed).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -90,7 +94,10 @@ impl DetectStudyArgs {
             o.floor = f;
         }
         if let Some(m) = self.margin {
-            o.margin = m;
+            o.setting.margin = m;
+        }
+        if let Some(f) = self.filter {
+            o.setting.filter = f;
         }
         if let Some(s) = self.seed {
             o.seed = s;

@@ -7,13 +7,13 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{DetectSummary, FLOORS, MARGINS, NOISE_LEVELS};
+use super::{DetectSummary, Setting, FLOORS, NOISE_LEVELS, SETTINGS};
 
 const FONT: &str = "sans-serif";
 
 /// Title, y label, y range top and the plotted quantity of one panel row.
 type PanelSpec<'a> = (&'a str, &'a str, f64, &'a dyn Fn(&super::TradeOff) -> f64);
-const SIZE: (u32, u32) = (1500, 900);
+const SIZE: (u32, u32) = (1900, 900);
 
 fn color(i: usize) -> RGBColor {
     const C: [RGBColor; 5] = [
@@ -56,13 +56,13 @@ fn draw<DB: DrawingBackend>(
     s: &DetectSummary,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(err)?;
-    let panels = root.split_evenly((2, MARGINS.len()));
+    let panels = root.split_evenly((2, SETTINGS.len()));
     let x_max = FLOORS.iter().copied().fold(0.0, f64::max) * 1e3;
     let series =
-        |margin: f64, sigma: f64, f: &dyn Fn(&super::TradeOff) -> f64| -> Vec<(f64, f64)> {
+        |setting: Setting, sigma: f64, f: &dyn Fn(&super::TradeOff) -> f64| -> Vec<(f64, f64)> {
             s.trade_off
                 .iter()
-                .filter(|t| t.noise_sigma == sigma && t.margin == margin)
+                .filter(|t| t.noise_sigma == sigma && t.setting == setting)
                 .map(|t| (t.floor * 1e3, f(t)))
                 .filter(|(_, v)| v.is_finite())
                 .collect()
@@ -89,11 +89,11 @@ fn draw<DB: DrawingBackend>(
         ),
     ];
     for (k, area) in panels.iter().enumerate() {
-        let (row, col) = (k / MARGINS.len(), k % MARGINS.len());
+        let (row, col) = (k / SETTINGS.len(), k % SETTINGS.len());
         let (title, ylabel, ymax, f) = specs[row];
-        let margin = MARGINS[col];
+        let setting = SETTINGS[col];
         let mut chart = ChartBuilder::on(area)
-            .caption(format!("{title}, margin {margin}"), (FONT, 18))
+            .caption(format!("{title}, {setting}"), (FONT, 16))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
@@ -108,7 +108,7 @@ fn draw<DB: DrawingBackend>(
             .map_err(err)?;
         for (i, &sigma) in NOISE_LEVELS.iter().enumerate() {
             let c = color(i);
-            let pts = series(margin, sigma, f);
+            let pts = series(setting, sigma, f);
             chart
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
                 .map_err(err)?

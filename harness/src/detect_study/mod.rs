@@ -30,25 +30,45 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::paper::PaperFmus;
-pub use runner::{job_spec, run_job, run_jobs, FaultSpec, Job, JobOutcome, Loop, Outcomes, BAND};
+pub use runner::{
+    job_spec, run_job, run_jobs, FaultSpec, Job, JobOutcome, Loop, Outcomes, Setting, BAND,
+};
 
 /// Seed of the study's plant and fault draws; the controller's envelope uses
 /// seed 1, so these plants are independent of it.
 pub const DEFAULT_SEED: u64 = 8;
 /// Seed of the controller FMU's envelope plants (its `seed` parameter default).
 pub const ENVELOPE_SEED: u64 = 1;
-/// The floor the verdict runs use unless told: the one this study recommends, the
-/// lowest floor of the grid with no false alarm in 1040 fault-free 10 s runs at
-/// noise 1e-4 and margin 1.2 (7e-4 gave 4). The controller FMU's own default is
-/// 2e-4, which suits noise-free simulation.
-pub const DEFAULT_FLOOR: f64 = 8e-4;
-/// The margin the verdict runs use unless told, as recommended by this study: with
-/// margin 1 (the FMU's default, Eq. (3) as written) any sensor noise alarms at the
-/// disturbance step, where y and y_max both equal the step, and near 2.5 s, where y
-/// of some plants comes within a few percent of y_max.
-pub const DEFAULT_MARGIN: f64 = 1.2;
-/// Margins of the trade-off curves: 1 is Eq. (3) as written.
-pub const MARGINS: [f64; 3] = [1.0, 1.05, 1.2];
+/// The floor the verdict runs use unless told, and the controller FMU's default:
+/// with [`DEFAULT_SETTING`], the lowest floor of the grid with no false alarm in
+/// 1040 fault-free 10 s runs at noise 1e-4 is 3e-4 (2e-4 gave 4%); 5e-4 keeps a
+/// factor 1.7 over it for about 0.3 ms of delay.
+pub const DEFAULT_FLOOR: f64 = 5e-4;
+/// The margin and filter the verdict runs use unless told, and the controller
+/// FMU's defaults. Unfiltered, with margin 1 (Eq. (3) as written) any sensor noise
+/// alarms at the disturbance step, where y and y_max both equal the step, and
+/// margin 1.2 needs a floor of 8e-4 at noise 1e-4, which delays detection past
+/// 5 ms; the 0.5 ms filter divides the noise by 3 at a lag of about 0.5 ms.
+pub const DEFAULT_SETTING: Setting = Setting {
+    margin: 1.2,
+    filter: 5e-4,
+};
+/// Settings of the trade-off curves: margin 1 unfiltered is Eq. (3) as written.
+pub const SETTINGS: [Setting; 4] = [
+    Setting {
+        margin: 1.0,
+        filter: 0.0,
+    },
+    Setting {
+        margin: 1.2,
+        filter: 0.0,
+    },
+    Setting {
+        margin: 1.0,
+        filter: 5e-4,
+    },
+    DEFAULT_SETTING,
+];
 /// Floors of the trade-off curve (m).
 pub const FLOORS: [f64; 13] = [
     0.0, 5e-5, 1e-4, 2e-4, 3e-4, 4e-4, 5e-4, 6e-4, 7e-4, 8e-4, 1e-3, 1.5e-3, 2e-3,
@@ -82,12 +102,12 @@ pub struct DetectOptions {
     pub onset_runs: usize,
     /// Sweep runs per noise level with a fault.
     pub noisy_fault_runs: usize,
-    /// Extra fault-free 10 s sweep runs at noise 1e-4 and the verdict margin: the
+    /// Extra fault-free 10 s sweep runs at noise 1e-4 and the verdict setting: the
     /// false-alarm target is per mille, which 40 runs cannot resolve.
     pub noise_target_runs: usize,
-    /// Floor and margin of the verdict runs and of the single-margin sweeps.
+    /// Floor and setting of the verdict runs and of the single-setting sweeps.
     pub floor: f64,
-    pub margin: f64,
+    pub setting: Setting,
     pub seed: u64,
     pub step: f64,
     pub threads: Option<usize>,
@@ -107,7 +127,7 @@ impl Default for DetectOptions {
             noisy_fault_runs: 40,
             noise_target_runs: 1000,
             floor: DEFAULT_FLOOR,
-            margin: DEFAULT_MARGIN,
+            setting: DEFAULT_SETTING,
             seed: DEFAULT_SEED,
             step: crate::paper::DEFAULT_STEP,
             threads: None,
@@ -139,13 +159,18 @@ impl DetectOptions {
                 format!("must be >= 0, got {}", self.floor),
             ));
         }
-        if !(self.margin.is_finite() && self.margin > 0.0) {
+        let margin = self.setting.margin;
+        if !(margin.is_finite() && margin > 0.0) {
             return Err(Error::config(
                 "detect-study --margin",
-                format!(
-                    "must be > 0 (0 would switch y_max off), got {}",
-                    self.margin
-                ),
+                format!("must be > 0 (0 would switch y_max off), got {margin}"),
+            ));
+        }
+        let filter = self.setting.filter;
+        if !(filter.is_finite() && filter >= 0.0) {
+            return Err(Error::config(
+                "detect-study --filter",
+                format!("must be >= 0 s, got {filter}"),
             ));
         }
         if !(self.step.is_finite() && self.step > 0.0) {
@@ -230,7 +255,7 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
         stop,
         loop_kind: Loop::Scheduling {
             floor: o.floor,
-            margin: o.margin,
+            setting: o.setting,
         },
         index: 0,
     };
@@ -253,20 +278,20 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
             o.fault_free_horizon,
         ));
     }
-    let sweep_m = |group, plant, fault, sigma: f64, seed: u64, stop, margin| Job {
+    let sweep_m = |group, plant, fault, sigma: f64, seed: u64, stop, setting| Job {
         group,
         plant,
         fault,
         noise_sigma: sigma,
         noise_seed: seed,
         stop,
-        loop_kind: Loop::Sweep { margin },
+        loop_kind: Loop::Sweep { setting },
         index: 0,
     };
     let sweep = |group, plant, fault, sigma: f64, seed: u64, stop| {
-        sweep_m(group, plant, fault, sigma, seed, stop, o.margin)
+        sweep_m(group, plant, fault, sigma, seed, stop, o.setting)
     };
-    for &margin in &MARGINS {
+    for &setting in &SETTINGS {
         for (li, &sigma) in NOISE_LEVELS.iter().enumerate() {
             for (i, p) in draw(3, o.noise_runs).into_iter().enumerate() {
                 let seed = (li * 100_000 + i) as u64 + 1;
@@ -277,12 +302,12 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
                     sigma,
                     seed,
                     10.0,
-                    margin,
+                    setting,
                 ));
             }
         }
     }
-    if MARGINS.contains(&o.margin) {
+    if SETTINGS.contains(&o.setting) {
         for (i, p) in draw(21, o.noise_target_runs).into_iter().enumerate() {
             let seed = i as u64 + 900_001;
             jobs.push(sweep(Group::NoiseSweep, p, None, 1e-4, seed, 10.0));
@@ -295,7 +320,7 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
             let fault = Some(FaultSpec::new(SETTLED_ONSET, ka, ks, ramp));
             let sched = Loop::Scheduling {
                 floor: o.floor,
-                margin: o.margin,
+                setting: o.setting,
             };
             for loop_kind in [sched, Loop::Passive] {
                 jobs.push(Job {
@@ -322,7 +347,7 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
             jobs.push(sweep(group, p, fault, 0.0, 0, SETTLED_ONSET + 1.0));
         }
     }
-    // The same plants and faults for every margin, so that margins compare on
+    // The same plants and faults for every setting, so that settings compare on
     // paired runs.
     let mut onset_draws = Vec::new();
     for (oi, &onset) in ONSETS.iter().enumerate() {
@@ -336,7 +361,7 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
         let (ka, ks) = (uniform(&mut rng, 0.4, 0.6), uniform(&mut rng, 0.4, 0.6));
         noisy_draws.push((p, FaultSpec::new(SETTLED_ONSET, ka, ks, false)));
     }
-    for &margin in &MARGINS {
+    for &setting in &SETTINGS {
         for &(p, f) in &onset_draws {
             jobs.push(sweep_m(
                 Group::Onset,
@@ -345,7 +370,7 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
                 0.0,
                 0,
                 f.onset + 1.0,
-                margin,
+                setting,
             ));
         }
         for (li, &sigma) in NOISE_LEVELS.iter().enumerate() {
@@ -358,7 +383,7 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
                     sigma,
                     seed,
                     SETTLED_ONSET + 1.0,
-                    margin,
+                    setting,
                 ));
             }
         }
@@ -425,7 +450,7 @@ impl Delays {
 /// One point of the trade-off curve: one floor at one noise level.
 #[derive(Clone, Debug, Serialize)]
 pub struct TradeOff {
-    pub margin: f64,
+    pub setting: Setting,
     pub noise_sigma: f64,
     pub floor: f64,
     /// Fault-free 10 s runs with a detection.
@@ -611,7 +636,9 @@ pub fn summarize(
 
     let sweep_clean: Vec<&JobOutcome> = of(Group::NoiseSweep)
         .into_iter()
-        .filter(|x| x.job.noise_sigma == 0.0 && x.job.loop_kind == Loop::Sweep { margin: o.margin })
+        .filter(|x| {
+            x.job.noise_sigma == 0.0 && x.job.loop_kind == Loop::Sweep { setting: o.setting }
+        })
         .collect();
     let ratio_before = sweep_clean
         .iter()
@@ -710,18 +737,18 @@ pub fn summarize(
         .collect();
     let onset_runs = of(Group::Onset);
     let mut onsets = Vec::new();
-    for &margin in &MARGINS {
+    for &setting in &SETTINGS {
         for &t in &ONSETS {
             let inside: Vec<&JobOutcome> = onset_runs
                 .iter()
                 .filter(|x| {
-                    x.job.loop_kind == Loop::Sweep { margin }
+                    x.job.loop_kind == Loop::Sweep { setting }
                         && x.job.fault.is_some_and(|f| f.onset == t)
                 })
                 .copied()
                 .collect();
             onsets.push(group_detection(
-                &format!("margin {margin}, onset {t} s"),
+                &format!("{setting}, onset {t} s"),
                 &inside,
                 fi,
             ));
@@ -731,18 +758,20 @@ pub fn summarize(
     let noise = of(Group::NoiseSweep);
     let noisy = of(Group::NoisyFault);
     let mut trade_off = Vec::new();
-    for (&margin, &sigma) in MARGINS
+    for (&setting, &sigma) in SETTINGS
         .iter()
         .flat_map(|m| NOISE_LEVELS.iter().map(move |s| (m, s)))
     {
-        fn pick<'a>(runs: &[&'a JobOutcome], sigma: f64, margin: f64) -> Vec<&'a JobOutcome> {
+        fn pick<'a>(runs: &[&'a JobOutcome], sigma: f64, setting: Setting) -> Vec<&'a JobOutcome> {
             runs.iter()
-                .filter(|x| x.job.noise_sigma == sigma && x.job.loop_kind == Loop::Sweep { margin })
+                .filter(|x| {
+                    x.job.noise_sigma == sigma && x.job.loop_kind == Loop::Sweep { setting }
+                })
                 .copied()
                 .collect()
         }
-        let ff = pick(&noise, sigma, margin);
-        let fl = pick(&noisy, sigma, margin);
+        let ff = pick(&noise, sigma, setting);
+        let fl = pick(&noisy, sigma, setting);
         for (i, &floor) in FLOORS.iter().enumerate() {
             let a = group_detection("", &ff, Some(i));
             let b = group_detection("", &fl, Some(i));
@@ -755,7 +784,7 @@ pub fn summarize(
                 (if exceeding == 0 { 3 } else { exceeding }) as f64 / points as f64
             };
             trade_off.push(TradeOff {
-                margin,
+                setting,
                 exceeding_points: exceeding,
                 points,
                 per_run_estimate: 1.0 - (1.0 - p.min(1.0)).powf(100_001.0),
@@ -843,12 +872,12 @@ pub fn summarize(
     });
     if let Some(t) = trade_off
         .iter()
-        .find(|t| t.noise_sigma == 1e-4 && t.floor == o.floor && t.margin == o.margin)
+        .find(|t| t.noise_sigma == 1e-4 && t.floor == o.floor && t.setting == o.setting)
     {
         targets.push(Target {
             name: format!(
-                "noise 1e-4: false alarms at most 0.1% per 10 s run at floor {} and margin {}",
-                o.floor, o.margin
+                "noise 1e-4: false alarms at most 0.1% per 10 s run at floor {} and {}",
+                o.floor, o.setting
             ),
             measured: format!(
                 "observed {} (95% upper bound {:.2}%); independent-points estimate {:.2e} per run; \
@@ -938,8 +967,15 @@ pub fn markdown(s: &DetectSummary) -> String {
     let _ = writeln!(
         m,
         "{} co-simulations of PiezoBeam + SchedulingQFT (Jacobi, h = {} s) in {:.1} s on {} threads; \
-         seed {}, verdict floor {} m, margin 1. Failed jobs: {}.\n",
-        s.jobs, o.step, s.wall_seconds, s.threads, o.seed, o.floor, s.failed.len()
+         seed {}, verdict floor {} m, {}. Failed jobs: {}.\n",
+        s.jobs,
+        o.step,
+        s.wall_seconds,
+        s.threads,
+        o.seed,
+        o.floor,
+        o.setting,
+        s.failed.len()
     );
     let _ = writeln!(
         m,
@@ -1079,13 +1115,13 @@ pub fn markdown(s: &DetectSummary) -> String {
          (3 s of exposure instead of 10 s). Per-run estimate: 1 - (1 - p)^100001 with p the \
          fraction of points of the fault-free runs where the comparison held (3 / points when none \
          did: an upper bound), i.e. as if exceedances were independent from point to point.\n\n\
-         | margin | noise sigma | floor | false alarms | first alarm min / median (s) | per-run estimate | early alarms | missed | delay median / max (s) |\n|---|---|---|---|---|---|---|---|---|"
+         | setting | noise sigma | floor | false alarms | first alarm min / median (s) | per-run estimate | early alarms | missed | delay median / max (s) |\n|---|---|---|---|---|---|---|---|---|"
     );
     for t in &s.trade_off {
         let _ = writeln!(
             m,
             "| {} | {:e} | {:e} | {} | {:.4} / {:.4} | {:.2e} | {} | {} | {:.4} / {:.4} |",
-            t.margin,
+            t.setting,
             t.noise_sigma,
             t.floor,
             fmt_rate(&t.false_alarms),

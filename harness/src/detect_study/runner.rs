@@ -19,17 +19,36 @@ const RATIO_BINS: usize = 20;
 /// 10 ms after the disturbance step (s).
 const LATE: f64 = 0.51;
 
+/// The detector's parameters besides the floor: what the trade-off curves vary.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Setting {
+    /// Factor on y_max (`margin`).
+    pub margin: f64,
+    /// Time constant of the residual's low-pass (`residual_filter`, s); 0: none.
+    pub filter: f64,
+}
+
+impl std::fmt::Display for Setting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.filter > 0.0 {
+            write!(f, "margin {}, filter {} ms", self.margin, self.filter * 1e3)
+        } else {
+            write!(f, "margin {}, unfiltered", self.margin)
+        }
+    }
+}
+
 /// Which controller runs.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Loop {
-    /// Scheduling mode at this floor and margin: the FMU decides and switches.
-    Scheduling { floor: f64, margin: f64 },
+    /// Scheduling mode at this floor and setting: the FMU decides and switches.
+    Scheduling { floor: f64, setting: Setting },
     /// Gf always, for the paired effort comparison.
     Passive,
-    /// G always with floor 0 and this margin; detection for every floor of
+    /// G always with floor 0 and this setting; detection for every floor of
     /// [`FLOORS`] evaluated from the detector's residual and threshold outputs.
-    Sweep { margin: f64 },
+    Sweep { setting: Setting },
 }
 
 /// An actuator and sensor fault: fixed from `onset`, or a ramp from
@@ -264,10 +283,10 @@ fn plant_values(job: &Job) -> Vec<(String, Value)> {
 
 /// The two-instance system of a job.
 pub fn job_spec(fmus: &PaperFmus, job: &Job) -> SystemSpec {
-    let (mode, floor, margin) = match job.loop_kind {
-        Loop::Scheduling { floor, margin } => (3, floor, margin),
-        Loop::Passive => (2, super::DEFAULT_FLOOR, super::DEFAULT_MARGIN),
-        Loop::Sweep { margin } => (1, 0.0, margin),
+    let (mode, floor, setting) = match job.loop_kind {
+        Loop::Scheduling { floor, setting } => (3, floor, setting),
+        Loop::Passive => (2, super::DEFAULT_FLOOR, super::DEFAULT_SETTING),
+        Loop::Sweep { setting } => (1, 0.0, setting),
     };
     SystemSpec {
         context: format!("detect-study job {} ({:?})", job.index, job.group),
@@ -283,7 +302,8 @@ pub fn job_spec(fmus: &PaperFmus, job: &Job) -> SystemSpec {
                 start_values: vec![
                     ("mode".to_owned(), Value::Integer(mode)),
                     ("threshold_floor".to_owned(), Value::Real(floor)),
-                    ("margin".to_owned(), Value::Real(margin)),
+                    ("margin".to_owned(), Value::Real(setting.margin)),
+                    ("residual_filter".to_owned(), Value::Real(setting.filter)),
                 ],
             },
         ],
