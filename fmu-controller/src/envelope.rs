@@ -487,18 +487,22 @@ impl Envelope {
         // A time a rounding error below a grid point belongs to the interval the
         // grid point starts: importers reach t = k h as a sum of steps or as a
         // product, and both must see the same bound.
-        let x = tau / self.step;
-        let nearest = x.round();
-        let x = if (x - nearest).abs() < GRID_SNAP {
-            nearest
-        } else {
-            x
-        };
-        let j = x.floor() + self.reach as f64;
-        if j < 0.0 || j >= self.bound.len() as f64 {
+        // Shifted by the reach, every index in the table is >= 0, so truncation
+        // is the floor (and much cheaper than libm's round/floor on a baseline
+        // x86-64 target, which the FMU binary must run on).
+        let x = tau / self.step + self.reach as f64;
+        if !(x > -GRID_SNAP && x < self.bound.len() as f64) {
             return 0.0;
         }
-        self.bound.get(j as usize).copied().unwrap_or(0.0)
+        let nearest = (x + 0.5) as usize as f64;
+        let j = if (x - nearest).abs() < GRID_SNAP {
+            nearest as usize
+        } else if x < 0.0 {
+            return 0.0;
+        } else {
+            x as usize
+        };
+        self.bound.get(j).copied().unwrap_or(0.0)
     }
 }
 

@@ -11,7 +11,7 @@ use nalgebra::DMatrix;
 
 use crate::detector::Detector;
 use crate::envelope::{Envelope, Sampling};
-use crate::filter::LowPass;
+use crate::filter::{Clock, LowPass};
 use crate::params::{Mode, Params, ThresholdSource};
 use crate::threshold::{Table, Threshold, YMax, TABLE_FILE};
 use crate::vars::{Vr, INFO};
@@ -114,40 +114,45 @@ struct Ready {
     threshold: Threshold,
     detector: Detector,
     filter: LowPass,
-    /// The last evaluation with its `(t, ym, r)`: the importer reads the outputs
-    /// at a point (after setting `ym`) and then steps from it, and both need the
-    /// same evaluation. Cleared whenever the committed state changes.
-    evaluated: Cell<Option<(f64, f64, f64, Evaluation)>>,
+    clock: Clock,
+    /// `(t, threshold(t))` of the last evaluation: outputs read after a step and
+    /// the next step's own evaluation are at the same point (with different
+    /// `ym`), so each point costs one exponential and one envelope lookup. Exact
+    /// on the time, which [`Clock::point`] makes canonical, so a restored state
+    /// evaluates as the original did.
+    threshold_memo: Cell<(f64, f64)>,
 }
 
 impl Ready {
-    /// [`Ready::evaluate`], memoized on its inputs.
+    /// [`Ready::evaluate`] at the point `t` names (see [`Clock::point`]).
     fn evaluate_at(&self, values: &Values, t: f64) -> Result<Evaluation, String> {
         let ym = values.real(Vr::Ym as u32);
         let r = values.real(Vr::R as u32);
-        if let Some((te, yme, re, ev)) = self.evaluated.get() {
-            // Exact equality only: a near-equal time would make the result depend
-            // on what was evaluated before, which an FMU-state restore cannot
-            // reproduce.
-            if te == t && yme == ym && re == r {
-                return Ok(ev);
-            }
-        }
-        let ev = self.evaluate(ym, r, t)?;
-        self.evaluated.set(Some((t, ym, r, ev)));
-        Ok(ev)
+        let (t, dt) = self.clock.point(t);
+        self.evaluate(ym, r, t, dt)
     }
 
-    fn evaluate(&self, ym: f64, r: f64, t: f64) -> Result<Evaluation, String> {
+    fn threshold_at(&self, t: f64) -> f64 {
+        let (tm, v) = self.threshold_memo.get();
+        if tm == t {
+            return v;
+        }
+        let v = self.threshold.at(t);
+        self.threshold_memo.set((t, v));
+        v
+    }
+
+    /// The evaluation at the point `t`, `dt` after the committed one.
+    fn evaluate(&self, ym: f64, r: f64, t: f64, dt: f64) -> Result<Evaluation, String> {
         if !ym.is_finite() {
             return Err(format!("input ym = {ym} at t = {t}: must be finite"));
         }
         if !r.is_finite() {
             return Err(format!("input r = {r} at t = {t}: must be finite"));
         }
-        let filtered = self.filter.at(t, ym);
+        let filtered = self.filter.at(dt, ym);
         let residual = filtered.abs();
-        let threshold = self.threshold.at(t);
+        let threshold = self.threshold_at(t);
         let p = &self.params;
         let detector = self
             .detector
@@ -295,8 +300,8 @@ fn nominal_controller(params: &Params) -> Result<StateSpace, String> {
 }
 
 /// Values of the FMU state beyond the controller's states: the detector's
-/// three and the residual filter's two.
-pub const STATE_EXTRA: usize = 5;
+/// three, the committed time and step, and the residual filter's value.
+pub const STATE_EXTRA: usize = 6;
 
 const NOT_INITIALIZED: &str = "the model is not initialized (fmi2ExitInitializationMode failed \
                                or was not called)";
@@ -359,14 +364,15 @@ impl Model for SchedulingQft {
         let params = Params::read(values)?;
         let dynamics = Dynamics::new(&params)?;
         let threshold = build_threshold(&params, ctx)?;
-        let filter = LowPass::new(params.residual_filter, ctx.start_time);
+        let filter = LowPass::new(params.residual_filter);
         let ready = Ready {
             params,
             dynamics,
             threshold,
             detector: Detector::new(),
             filter,
-            evaluated: Cell::new(None),
+            clock: Clock::new(ctx.start_time),
+            threshold_memo: Cell::new((f64::NAN, 0.0)),
         };
         let ev = ready.evaluate_at(values, ctx.start_time)?;
         ready.write(values, &ev);
@@ -378,8 +384,10 @@ impl Model for SchedulingQft {
         let ready = self.ready.as_mut().ok_or(NOT_INITIALIZED)?;
         let ev = ready.evaluate_at(values, time)?;
         ready.detector = ev.detector;
-        ready.filter.commit(time, ev.filtered);
-        ready.evaluated.set(None);
+        ready.filter.commit(ev.filtered);
+        // The importer's time, not the snapped one: snapped points would drift
+        // from the importer's by a rounding error per step.
+        ready.clock.commit(time, step);
         // The outputs at time + step are left to `update_outputs`
         // (DEFERS_STEP_OUTPUTS): the importer sets the new ym before reading them.
         ready.dynamics.step(step, ev.w, ready.params.u_max)
@@ -400,7 +408,8 @@ impl Model for SchedulingQft {
                 s.push(f64::from(u8::from(r.detector.detected)));
                 s.push(r.detector.first_detection.unwrap_or(f64::NAN));
                 s.push(r.detector.below_since.unwrap_or(f64::NAN));
-                s.extend(r.filter.saved());
+                s.extend(r.clock.saved());
+                s.push(r.filter.saved());
                 s
             }
             None => Vec::new(),
@@ -417,7 +426,7 @@ impl Model for SchedulingQft {
         if state.len() != n + STATE_EXTRA {
             return Err(format!(
                 "FMU state has {} values, expected {} ({n} controller states + 3 detector \
-                 values + 2 residual-filter values)",
+                 values + the committed time and step + the residual filter's value)",
                 state.len(),
                 n + STATE_EXTRA
             ));
@@ -426,8 +435,9 @@ impl Model for SchedulingQft {
             return Err("FMU state: a controller state is not finite".to_owned());
         }
         let opt = |v: f64| (!v.is_nan()).then_some(v);
-        ready.filter.restore([state[n + 3], state[n + 4]])?;
-        ready.evaluated.set(None);
+        let clock = Clock::restore([state[n + 3], state[n + 4]])?;
+        ready.filter.restore(state[n + 5])?;
+        ready.clock = clock;
         ready.dynamics.x.copy_from_slice(&state[..n]);
         ready.detector = Detector {
             detected: state[n] != 0.0,

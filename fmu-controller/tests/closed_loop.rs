@@ -79,7 +79,12 @@ fn scenario(fault: Fault) {
         );
         // Switches within a few milliseconds after the fault, never before.
         assert!((5.0..5.005).contains(&switch), "switch at {switch}");
-        assert_eq!(sc.detection_time, switch);
+        // The FMU reports the point as it reached it (t_k + h), the driver as k h.
+        assert!(
+            (sc.detection_time - switch).abs() < 1e-12 * switch,
+            "{} vs {switch}",
+            sc.detection_time
+        );
         assert!(sc.t.iter().zip(&sc.detected).all(|(&t, &d)| !d || t >= 5.0));
         // Latched: Gf from the switch to the end.
         assert!(sc
