@@ -68,8 +68,8 @@ fn sweep_floors_match_the_fmus_own_verdict() {
     // Unfiltered and filtered: the sweep reads the residual the FMU compares.
     let settings = [
         Setting {
-            margin: 1.2,
             filter: 0.0,
+            ..detect_study::DEFAULT_SETTING
         },
         detect_study::DEFAULT_SETTING,
     ];
@@ -226,7 +226,7 @@ fn bad_options_name_the_option() {
             DetectOptions {
                 setting: Setting {
                     margin: 0.0,
-                    filter: 0.0,
+                    ..detect_study::DEFAULT_SETTING
                 },
                 ..DetectOptions::quick()
             },
@@ -235,8 +235,8 @@ fn bad_options_name_the_option() {
         (
             DetectOptions {
                 setting: Setting {
-                    margin: 1.0,
                     filter: -1e-3,
+                    ..detect_study::DEFAULT_SETTING
                 },
                 ..DetectOptions::quick()
             },
@@ -335,4 +335,6 @@ fn study_defaults_are_the_controller_fmus_defaults() {
     assert_eq!(start("margin"), Some(s.margin));
     assert_eq!(start("residual_filter"), Some(s.filter));
     assert_eq!(start("threshold_floor"), Some(detect_study::DEFAULT_FLOOR));
+    assert_eq!(start("envelope_window"), Some(s.window));
+    assert_eq!(start("n_random"), Some(f64::from(s.random_plants)));
 }

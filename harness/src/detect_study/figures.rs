@@ -13,7 +13,7 @@ const FONT: &str = "sans-serif";
 
 /// Title, y label, y range top and the plotted quantity of one panel row.
 type PanelSpec<'a> = (&'a str, &'a str, f64, &'a dyn Fn(&super::TradeOff) -> f64);
-const SIZE: (u32, u32) = (1900, 900);
+const SIZE: (u32, u32) = (2400, 900);
 
 fn color(i: usize) -> RGBColor {
     const C: [RGBColor; 5] = [

@@ -52,22 +52,33 @@ pub const DEFAULT_FLOOR: f64 = 5e-4;
 pub const DEFAULT_SETTING: Setting = Setting {
     margin: 1.2,
     filter: 5e-4,
+    window: 0.1,
+    random_plants: 128,
+};
+/// A denser, less widened envelope (2128 plants, 20 ms window): tighter during
+/// the disturbance transient, where faults hide inside the default envelope.
+pub const DENSE_ENVELOPE: Setting = Setting {
+    window: 0.02,
+    random_plants: 2000,
+    ..DEFAULT_SETTING
 };
 /// Settings of the trade-off curves: margin 1 unfiltered is Eq. (3) as written.
-pub const SETTINGS: [Setting; 4] = [
+pub const SETTINGS: [Setting; 5] = [
     Setting {
         margin: 1.0,
         filter: 0.0,
+        ..DEFAULT_SETTING
     },
     Setting {
-        margin: 1.2,
         filter: 0.0,
+        ..DEFAULT_SETTING
     },
     Setting {
         margin: 1.0,
-        filter: 5e-4,
+        ..DEFAULT_SETTING
     },
     DEFAULT_SETTING,
+    DENSE_ENVELOPE,
 ];
 /// Floors of the trade-off curve (m).
 pub const FLOORS: [f64; 13] = [
@@ -205,6 +216,8 @@ impl DetectOptions {
 pub enum Group {
     FaultFreeInterior,
     FaultFreeBoundary,
+    /// The interior and boundary plants again, at [`DENSE_ENVELOPE`].
+    FaultFreeDense,
     NoiseSweep,
     PairedFixed,
     PairedRamp,
@@ -278,6 +291,19 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
             o.fault_free_horizon,
         ));
     }
+    // The denser envelope is tighter; its false alarms are measured on the same plants.
+    let dense: Vec<Job> = jobs
+        .iter()
+        .map(|j| Job {
+            group: Group::FaultFreeDense,
+            loop_kind: Loop::Scheduling {
+                floor: o.floor,
+                setting: DENSE_ENVELOPE,
+            },
+            ..*j
+        })
+        .collect();
+    jobs.extend(dense);
     let sweep_m = |group, plant, fault, sigma: f64, seed: u64, stop, setting| Job {
         group,
         plant,
@@ -516,6 +542,8 @@ pub struct DetectSummary {
     pub fault_free_closest_late_time: f64,
     /// Largest residual / threshold over the fault-free verdict runs per 0.5 s of time.
     pub fault_free_closest_by_bin: Vec<f64>,
+    /// Largest residual / threshold of the fault-free runs at [`DENSE_ENVELOPE`].
+    pub dense_envelope_closest: f64,
     /// Noise-free 10 s sweep runs: largest residual / threshold (floor 0) before
     /// and after the fault-free horizon, which justifies the shorter horizon.
     pub ratio_before_horizon: f64,
@@ -625,6 +653,13 @@ pub fn summarize(
     ];
     let all_ff: Vec<&JobOutcome> = interior.iter().chain(boundary.iter()).copied().collect();
     fault_free.push(group_detection("fault-free, all", &all_ff, None));
+    let dense = of(Group::FaultFreeDense);
+    fault_free.push(group_detection(
+        &format!("fault-free, all, {DENSE_ENVELOPE}"),
+        &dense,
+        None,
+    ));
+    let dense_closest = dense.iter().map(|x| x.max_ratio).fold(0.0f64, f64::max);
     let (closest, closest_t) = all_ff
         .iter()
         .map(|x| (x.max_ratio, x.max_ratio_time))
@@ -902,6 +937,7 @@ pub fn summarize(
         fault_free_closest_time: closest_t,
         fault_free_closest_late: closest_late,
         fault_free_closest_late_time: closest_late_t,
+        dense_envelope_closest: dense_closest,
         fault_free_closest_by_bin: (0..20)
             .map(|b| {
                 all_ff
@@ -1024,6 +1060,11 @@ pub fn markdown(s: &DetectSummary) -> String {
         } else {
             "**the detector comes closer to alarming after the verdict runs' horizon; lengthen it**"
         }
+    );
+    let _ = writeln!(
+        m,
+        "With {DENSE_ENVELOPE} (the same plants): max residual / threshold {:.4}.\n",
+        s.dense_envelope_closest
     );
     let _ = writeln!(
         m,

@@ -26,15 +26,29 @@ pub struct Setting {
     pub margin: f64,
     /// Time constant of the residual's low-pass (`residual_filter`, s); 0: none.
     pub filter: f64,
+    /// Widening of the y_max envelope (`envelope_window`, s).
+    pub window: f64,
+    /// Random plants of the envelope beside the 128 vertices (`n_random`).
+    pub random_plants: i32,
 }
 
 impl std::fmt::Display for Setting {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if self.filter > 0.0 {
-            write!(f, "margin {}, filter {} ms", self.margin, self.filter * 1e3)
+            write!(f, "margin {}, filter {} ms", self.margin, self.filter * 1e3)?;
         } else {
-            write!(f, "margin {}, unfiltered", self.margin)
+            write!(f, "margin {}, unfiltered", self.margin)?;
         }
+        let d = super::DEFAULT_SETTING;
+        if self.window != d.window || self.random_plants != d.random_plants {
+            write!(
+                f,
+                ", window {} ms, {} random plants",
+                self.window * 1e3,
+                self.random_plants
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -304,6 +318,8 @@ pub fn job_spec(fmus: &PaperFmus, job: &Job) -> SystemSpec {
                     ("threshold_floor".to_owned(), Value::Real(floor)),
                     ("margin".to_owned(), Value::Real(setting.margin)),
                     ("residual_filter".to_owned(), Value::Real(setting.filter)),
+                    ("envelope_window".to_owned(), Value::Real(setting.window)),
+                    ("n_random".to_owned(), Value::Integer(setting.random_plants)),
                 ],
             },
         ],
