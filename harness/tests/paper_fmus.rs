@@ -265,7 +265,9 @@ fn reproduce_writes_table1_and_the_report() {
 fn interrupted_study_keeps_what_finished() {
     let out = tempfile::tempdir().unwrap();
     let mut child = harness()
-        .args(["reproduce", "--plants", "64", "--threads", "1", "--fmus"])
+        // 512 plants x 6 = 3072 jobs: tens of seconds on one thread, so the
+        // signal lands mid-study however fast the machine is.
+        .args(["reproduce", "--plants", "512", "--threads", "1", "--fmus"])
         .arg(fmus_dir())
         .arg("--out")
         .arg(out.path())
@@ -284,7 +286,7 @@ fn interrupted_study_keeps_what_finished() {
         serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap())
             .unwrap();
     let succeeded = summary["succeeded"].as_u64().unwrap();
-    assert!(succeeded > 0 && succeeded < 384, "{succeeded}");
+    assert!(succeeded > 0 && succeeded < 3072, "{succeeded}");
     assert!(summary["failed_jobs"][0]["error"]
         .as_str()
         .unwrap()
