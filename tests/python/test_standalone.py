@@ -143,7 +143,9 @@ def test_plant_open_loop_is_the_exact_zoh_of_eq5(plant_fmu):
     [
         (1, 0.01, refs.GAIN_G),
         (2, 0.01, refs.GAIN_GF),
-        # |ym| far above the threshold: detected at t = 0, Gf from the first step
+        # |ym| far above the threshold and the residual unfiltered (the filter starts
+        # at rest, so it would see ym one step later): detected at t = 0, Gf from
+        # the first step
         (3, 0.5, refs.GAIN_GF),
     ],
     ids=["fault_free-G", "passive-Gf", "scheduling-detected"],
@@ -151,7 +153,8 @@ def test_plant_open_loop_is_the_exact_zoh_of_eq5(plant_fmu):
 def test_controller_step_response_is_eq8_eq9_with_integrator(controller_fmu, mode, ym, gain):
     h, stop = 1e-3, 2.0
     res = simulate_fmu(
-        controller_fmu, start_values={"mode": mode, "ym": ym}, stop_time=stop, output_interval=h,
+        controller_fmu, start_values={"mode": mode, "ym": ym, "residual_filter": 0.0},
+        stop_time=stop, output_interval=h,
         output=["u", "fault_detected", "active_controller"], fmi_type="CoSimulation",
     )
     t = np.asarray(res["time"], float)
