@@ -41,8 +41,7 @@ pub const DEFAULT_SEED: u64 = 8;
 pub const ENVELOPE_SEED: u64 = 1;
 /// The floor the verdict runs use unless told, and the controller FMU's default:
 /// with [`DEFAULT_SETTING`], the lowest floor of the grid with no false alarm in
-/// 1040 fault-free 10 s runs at noise 1e-4 is 3e-4 (2e-4 gave 4%); 5e-4 keeps a
-/// factor 1.7 over it for about 0.3 ms of delay.
+/// 3040 fault-free 10 s runs at noise 1e-4 (4e-4 gave 1, 3e-4 gave 3, 2e-4 4.4%).
 pub const DEFAULT_FLOOR: f64 = 5e-4;
 /// The margin and filter the verdict runs use unless told, and the controller
 /// FMU's defaults. Unfiltered, with margin 1 (Eq. (3) as written) any sensor noise
@@ -136,7 +135,7 @@ impl Default for DetectOptions {
             channel_runs: 60,
             onset_runs: 40,
             noisy_fault_runs: 40,
-            noise_target_runs: 1000,
+            noise_target_runs: 3000,
             floor: DEFAULT_FLOOR,
             setting: DEFAULT_SETTING,
             seed: DEFAULT_SEED,

@@ -10,6 +10,8 @@ use crate::fmi::{InstanceOptions, StepOutcome};
 use crate::master::{InstanceSpec, Ordering, SystemSpec, Value, WarmSystem};
 use crate::paper::{step_count, PaperFmus};
 
+/// Largest number of jobs a worker runs on one set of instances.
+const CHUNK_JOBS: usize = 16;
 /// Settle band (m): 5% of the 0.1 disturbance step (READING.md section 6).
 pub const BAND: f64 = 0.005;
 /// Width of the bins of the residual / threshold record (s).
@@ -384,7 +386,11 @@ pub fn run_jobs(fmus: &PaperFmus, jobs: &[Job], h: f64, threads: usize) -> Resul
         .num_threads(threads)
         .build()
         .map_err(|e| Error::config("--threads", format!("cannot start the worker threads: {e}")))?;
-    let chunk = jobs.len().div_ceil(threads * 8).max(1);
+    // Small chunks: jobs range from 0.6 s to 10 s of simulated time and the long
+    // ones are planned together, so large chunks leave one thread working alone at
+    // the end. A chunk reuses its instances (WarmSystem), which costs one
+    // instantiation per chunk.
+    let chunk = jobs.len().div_ceil(threads * 8).clamp(1, CHUNK_JOBS);
     Ok(pool.install(|| {
         jobs.par_chunks(chunk)
             .flat_map_iter(|part| {
