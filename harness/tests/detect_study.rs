@@ -2,38 +2,15 @@
 //! `cargo xtask fmu`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use std::path::PathBuf;
+mod support;
 
 use harness::detect_study::{
     self, boundary_plants, plan, run_job, run_jobs, Delays, DetectOptions, FaultSpec, Group, Job,
     Loop, Setting, FLOORS,
 };
 use harness::master::WarmSystem;
-use harness::paper::{self, PaperFmus};
 use qft::beam::BeamSet;
-
-fn fmus_dir() -> PathBuf {
-    let dir = std::env::var_os("HARNESS_FMUS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                .parent()
-                .expect("the harness crate sits in the workspace")
-                .join("target/fmu")
-        });
-    for name in [paper::PLANT_FMU, paper::CONTROLLER_FMU] {
-        assert!(
-            dir.join(name).is_file(),
-            "{} is missing: run `cargo xtask fmu` first",
-            dir.join(name).display()
-        );
-    }
-    dir
-}
-
-fn fmus() -> PaperFmus {
-    PaperFmus::open(&fmus_dir()).unwrap()
-}
+use support::{fmus, fmus_dir};
 
 fn job(loop_kind: Loop, fault: Option<FaultSpec>, sigma: f64, stop: f64, plant: usize) -> Job {
     Job {

@@ -4,39 +4,11 @@
 
 mod support;
 
-use std::path::PathBuf;
-
 use harness::fmi::{BaseType, Causality};
-use harness::paper::{self, PaperFmus, StudyOptions};
+use harness::paper::{self, StudyOptions};
 use harness::scenario::{run_scenario, Scenario};
 use harness::study::{FaultCase, JobKey, Mode, StudyConfig};
 use support::*;
-
-fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("the harness crate sits in the workspace")
-        .to_path_buf()
-}
-
-/// The folder with the built FMUs; fails the test with how to build them.
-fn fmus_dir() -> PathBuf {
-    let dir = std::env::var_os("HARNESS_FMUS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace().join("target/fmu"));
-    for name in [paper::PLANT_FMU, paper::CONTROLLER_FMU] {
-        assert!(
-            dir.join(name).is_file(),
-            "{} is missing: run `cargo xtask fmu` first",
-            dir.join(name).display()
-        );
-    }
-    dir
-}
-
-fn fmus() -> PaperFmus {
-    PaperFmus::open(&fmus_dir()).unwrap()
-}
 
 #[test]
 fn the_fmus_expose_what_the_study_sets_and_reads() {

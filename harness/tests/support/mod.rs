@@ -179,3 +179,32 @@ pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .collect();
     (header, rows)
 }
+
+/// The workspace root.
+pub fn workspace() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("the harness crate sits in the workspace")
+        .to_path_buf()
+}
+
+/// The folder with the project's built FMUs (`HARNESS_FMUS` or target/fmu); fails
+/// the test with how to build them.
+pub fn fmus_dir() -> PathBuf {
+    let dir = std::env::var_os("HARNESS_FMUS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace().join("target/fmu"));
+    for name in [harness::paper::PLANT_FMU, harness::paper::CONTROLLER_FMU] {
+        assert!(
+            dir.join(name).is_file(),
+            "{} is missing: run `cargo xtask fmu` first",
+            dir.join(name).display()
+        );
+    }
+    dir
+}
+
+/// The project's two FMUs, opened.
+pub fn fmus() -> harness::paper::PaperFmus {
+    harness::paper::PaperFmus::open(&fmus_dir()).unwrap()
+}
