@@ -490,17 +490,19 @@ impl Envelope {
         // Shifted by the reach, every index in the table is >= 0, so truncation
         // is the floor (and much cheaper than libm's round/floor on a baseline
         // x86-64 target, which the FMU binary must run on).
-        let x = tau / self.step + self.reach as f64;
+        let x = tau / self.step + self.reach as i64 as f64;
         if !(x > -GRID_SNAP && x < self.bound.len() as f64) {
             return 0.0;
         }
-        let nearest = (x + 0.5) as usize as f64;
+        // Through i64 (one instruction; usize conversions are a dozen on
+        // x86-64): both arguments are in (-0.5, len), so the values are the same.
+        let nearest = (x + 0.5) as i64 as f64;
         let j = if (x - nearest).abs() < GRID_SNAP {
-            nearest as usize
+            nearest as i64 as usize
         } else if x < 0.0 {
             return 0.0;
         } else {
-            x as usize
+            x as i64 as usize
         };
         self.bound.get(j).copied().unwrap_or(0.0)
     }

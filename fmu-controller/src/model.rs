@@ -125,7 +125,7 @@ struct Ready {
 
 impl Ready {
     /// [`Ready::evaluate`] at the point `t` names (see [`Clock::point`]).
-    fn evaluate_at(&self, values: &Values, t: f64) -> Result<Evaluation, String> {
+    fn evaluate_at(&self, values: &Values, t: f64) -> Evaluation {
         let ym = values.real(Vr::Ym as u32);
         let r = values.real(Vr::R as u32);
         let (t, dt) = self.clock.point(t);
@@ -142,14 +142,10 @@ impl Ready {
         v
     }
 
-    /// The evaluation at the point `t`, `dt` after the committed one.
-    fn evaluate(&self, ym: f64, r: f64, t: f64, dt: f64) -> Result<Evaluation, String> {
-        if !ym.is_finite() {
-            return Err(format!("input ym = {ym} at t = {t}: must be finite"));
-        }
-        if !r.is_finite() {
-            return Err(format!("input r = {r} at t = {t}: must be finite"));
-        }
+    /// The evaluation at the point `t`, `dt` after the committed one. `ym` and
+    /// `r` are finite: fmu-export refuses a non-finite input, whether set or in
+    /// a deserialized state.
+    fn evaluate(&self, ym: f64, r: f64, t: f64, dt: f64) -> Evaluation {
         let filtered = self.filter.at(dt, ym);
         let residual = filtered.abs();
         let threshold = self.threshold_at(t);
@@ -167,14 +163,14 @@ impl Ready {
         } else {
             p.gain_nominal
         };
-        Ok(Evaluation {
+        Evaluation {
             filtered,
             residual,
             threshold,
             detector,
             faulty,
             w: g * (r - ym),
-        })
+        }
     }
 
     fn limit(&self, u: f64) -> f64 {
@@ -185,6 +181,10 @@ impl Ready {
     }
 
     fn write(&self, values: &mut Values, ev: &Evaluation) {
+        // One length check up front lets the compiler drop the one per access.
+        if values.0.len() != crate::vars::VARIABLES.len() {
+            return;
+        }
         values.set(Vr::U as u32, self.limit(self.dynamics.output(ev.w)));
         values.set_boolean(Vr::FaultDetected as u32, ev.detector.detected);
         values.set_integer(Vr::ActiveController as u32, i32::from(ev.faulty));
@@ -282,14 +282,14 @@ fn build_threshold(params: &Params, ctx: &Context) -> Result<Threshold, String> 
             YMax::Computed(env)
         }
     };
-    Ok(Threshold {
-        amplitude: params.disturbance_amplitude.abs(),
-        t_d: params.disturbance_time,
-        bd_pole: params.bd_pole,
-        margin: params.margin,
-        floor: params.floor,
+    Ok(Threshold::new(
+        params.disturbance_amplitude.abs(),
+        params.disturbance_time,
+        params.bd_pole,
+        params.margin,
+        params.floor,
         y_max,
-    })
+    ))
 }
 
 /// G as one system (gain included), realized the same way as the running controller.
@@ -374,7 +374,7 @@ impl Model for SchedulingQft {
             clock: Clock::new(ctx.start_time),
             threshold_memo: Cell::new((f64::NAN, 0.0)),
         };
-        let ev = ready.evaluate_at(values, ctx.start_time)?;
+        let ev = ready.evaluate_at(values, ctx.start_time);
         ready.write(values, &ev);
         self.ready = Some(ready);
         Ok(())
@@ -382,7 +382,7 @@ impl Model for SchedulingQft {
 
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String> {
         let ready = self.ready.as_mut().ok_or(NOT_INITIALIZED)?;
-        let ev = ready.evaluate_at(values, time)?;
+        let ev = ready.evaluate_at(values, time);
         ready.detector = ev.detector;
         ready.filter.commit(ev.filtered);
         // The importer's time, not the snapped one: snapped points would drift
@@ -395,9 +395,8 @@ impl Model for SchedulingQft {
 
     fn update_outputs(&mut self, values: &mut Values, time: f64) {
         if let Some(ready) = &self.ready {
-            if let Ok(ev) = ready.evaluate_at(values, time) {
-                ready.write(values, &ev);
-            }
+            let ev = ready.evaluate_at(values, time);
+            ready.write(values, &ev);
         }
     }
 

@@ -130,9 +130,54 @@ pub struct Threshold {
     pub margin: f64,
     pub floor: f64,
     pub y_max: YMax,
+    /// From this time on `tolerance(t) <= floor`, so [`Threshold::at`] skips the
+    /// exponential (see [`tolerance_end`]).
+    tolerance_end: f64,
+}
+
+/// The first time from which `|A| exp(-a (t - t_d)) <= floor` for sure: the exact
+/// crossing plus a slack worth a relative 1e-6 of the exponential, far above its
+/// rounding; checked once by evaluating the tolerance there. Infinite (never
+/// skip) without a floor or when the check fails.
+fn tolerance_end(th: &Threshold) -> f64 {
+    let (a, floor) = (th.bd_pole, th.floor);
+    if !(floor > 0.0 && a > 0.0 && a.is_finite()) {
+        return f64::INFINITY;
+    }
+    if th.amplitude <= floor {
+        // exp(..) <= 1 there, so the product cannot exceed the amplitude.
+        return th.t_d;
+    }
+    let end = th.t_d + ((th.amplitude / floor).ln() + 1e-6) / a;
+    if end.is_finite() && th.tolerance(end) <= floor {
+        end
+    } else {
+        f64::INFINITY
+    }
 }
 
 impl Threshold {
+    pub fn new(
+        amplitude: f64,
+        t_d: f64,
+        bd_pole: f64,
+        margin: f64,
+        floor: f64,
+        y_max: YMax,
+    ) -> Self {
+        let mut th = Threshold {
+            amplitude,
+            t_d,
+            bd_pole,
+            margin,
+            floor,
+            y_max,
+            tolerance_end: f64::INFINITY,
+        };
+        th.tolerance_end = tolerance_end(&th);
+        th
+    }
+
     /// Step response of Bd(s) = s/(s + a) to the expected disturbance:
     /// `|A| exp(-a (t - t_d))` from t_d on, 0 before.
     pub fn tolerance(&self, t: f64) -> f64 {
@@ -159,6 +204,71 @@ impl Threshold {
         } else {
             0.0
         };
-        self.tolerance(t).max(y).max(self.floor)
+        if t >= self.tolerance_end {
+            // tolerance(t) <= floor: the same maximum without the exponential.
+            y.max(self.floor)
+        } else {
+            self.tolerance(t).max(y).max(self.floor)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Eq. (3) with the floor, term by term, exponential always evaluated.
+    fn brute(th: &Threshold, t: f64) -> f64 {
+        let y = if th.margin > 0.0 {
+            th.margin * th.y_max(t)
+        } else {
+            0.0
+        };
+        th.tolerance(t).max(y).max(th.floor)
+    }
+
+    #[test]
+    fn skipping_the_exponential_changes_no_threshold() {
+        let table = Arc::new(Table::parse("0,0\n2,3e-4\n8,1e-4\n", "test").unwrap());
+        // (amplitude, t_d, a, floor): floors below, at and above the amplitude.
+        for (amplitude, t_d, a, floor) in [
+            (1e-3, 1.0, 2.5, 5e-4),
+            (1e-3, 1.0, 2.5, 1e-3),
+            (1e-3, 1.0, 2.5, 2e-3),
+            (2.0, 0.5, 400.0, 1e-9),
+            (1e-3, 1.0, 2.5, 0.0),
+        ] {
+            let th = Threshold::new(
+                amplitude,
+                t_d,
+                a,
+                1.2,
+                floor,
+                YMax::Tabulated(table.clone()),
+            );
+            let end = th.tolerance_end;
+            if floor > 0.0 {
+                assert!(end.is_finite(), "{amplitude} {a} {floor}");
+            }
+            // A fine grid, and every representable time next to the switch.
+            let mut times: Vec<f64> = (0..=100_000).map(|k| k as f64 * 1e-4).collect();
+            if end.is_finite() {
+                let mut t = end;
+                for _ in 0..64 {
+                    t = t.next_down();
+                }
+                for _ in 0..128 {
+                    times.push(t);
+                    t = t.next_up();
+                }
+            }
+            for t in times {
+                assert_eq!(
+                    th.at(t).to_bits(),
+                    brute(&th, t).to_bits(),
+                    "t = {t}, {th:?}"
+                );
+            }
+        }
     }
 }

@@ -142,11 +142,15 @@ fn invalid_parameters_fail_initialize_naming_the_parameter() {
     let mut m = SchedulingQft::new();
     let mut v = Values::start(VARIABLES);
     assert!(m.do_step(&mut v, 0.0, H).is_err());
-    // A bad input is reported with its name and time.
-    let (mut m, mut v) = init_with(&[], Some(1.0), None).unwrap();
-    v.set(Vr::Ym as u32, nan);
-    let msg = m.do_step(&mut v, 0.0, H).unwrap_err();
-    assert!(msg.contains("ym = NaN at t = 0"), "{msg}");
+    // A non-finite input never reaches the model: the FMI layer refuses it,
+    // naming the input, and the instance steps on with its last good value.
+    use fmu_export::abi::{STATUS_ERROR, STATUS_OK};
+    let mut d = fmu_export::testing::Driver::<SchedulingQft>::instantiate("nan", true).unwrap();
+    assert_eq!(d.initialize(), STATUS_OK);
+    assert_eq!(d.set_real(Vr::Ym as u32, nan), STATUS_ERROR);
+    assert!(d.logged("\"ym\" = NaN: an input must be finite"));
+    assert_eq!(d.do_step(0.0, H), STATUS_OK);
+    assert!(d.get_real(Vr::U as u32).unwrap().is_finite());
 }
 
 #[test]

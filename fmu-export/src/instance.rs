@@ -708,6 +708,16 @@ impl<M: Model> Instance<M> {
         if !ser.time.is_finite() {
             return Err(self.error(F, "the state's time is not finite"));
         }
+        // The same checks as fmi2SetReal & co.: a model may rely on its inputs
+        // being finite whichever way they arrived.
+        for (var, &v) in M::info().variables.iter().zip(&ser.values) {
+            if let Err(why) = check_value(var, v) {
+                return Err(self.error(
+                    F,
+                    format_args!("\"{}\" = {v} in the state: {why}", var.name),
+                ));
+            }
+        }
         let values = Values(ser.values);
         let mut model = M::new();
         if ser.initialized {

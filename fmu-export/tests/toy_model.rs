@@ -231,3 +231,23 @@ fn description_round_trips_and_guid_is_stable() {
     assert_eq!(back.model_structure.outputs[0].index, 3);
     fmu_export::description::check_table(&VARS).unwrap();
 }
+
+#[test]
+fn deserialized_state_with_a_non_finite_input_is_refused() {
+    let mut d = Driver::<Lag>::instantiate("lag", true).unwrap();
+    d.initialize();
+    let marker = 1234.5678f64;
+    assert_eq!(d.set_real(1, marker), STATUS_OK);
+    let s = d.get_state().unwrap();
+    let bytes = d.serialize(s).unwrap();
+    assert!(d.deserialize(&bytes).is_ok());
+    // postcard stores the f64 as its 8 little-endian bytes: swap them for NaN.
+    let pos = bytes
+        .windows(8)
+        .position(|w| w == marker.to_le_bytes())
+        .unwrap();
+    let mut bad = bytes.clone();
+    bad[pos..pos + 8].copy_from_slice(&f64::NAN.to_le_bytes());
+    assert_eq!(d.deserialize(&bad).err(), Some(STATUS_ERROR));
+    assert!(d.logged("\"u\" = NaN in the state: an input must be finite"));
+}

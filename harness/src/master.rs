@@ -608,7 +608,7 @@ impl System {
         self.real(probe) != 0.0
     }
 
-    #[inline]
+    #[inline(always)]
     fn set_inputs(&mut self, i: usize) -> Result<()> {
         let plan = &mut self.plans[i];
         let instance = &mut self.instances[i];
@@ -633,7 +633,7 @@ impl System {
         Ok(())
     }
 
-    #[inline]
+    #[inline(always)]
     fn get_outputs(&mut self, i: usize) -> Result<()> {
         let plan = &self.plans[i];
         let instance = &mut self.instances[i];

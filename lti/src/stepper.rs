@@ -117,12 +117,18 @@ fn step_fixed<const N: usize>(ad: &[f64], bd: &[f64], x: &mut [f64], u: f64) {
     let (Some(x), Some(bd)) = (x.first_chunk_mut::<N>(), bd.first_chunk::<N>()) else {
         return step_dyn(N, ad, bd, x, u);
     };
+    if ad.len() < N * N {
+        return step_dyn(N, ad, bd, x, u);
+    }
+    // With N fixed and `ad` checked once, every index below is known in range:
+    // the unrolled update keeps no length checks.
     let mut next = [0.0f64; N];
-    for ((nx, row), b) in next.iter_mut().zip(ad.chunks_exact(N)).zip(bd) {
-        *nx = row
-            .iter()
-            .zip(x.iter())
-            .fold(b * u, |acc, (a, x)| acc + a * x);
+    for (i, nx) in next.iter_mut().enumerate() {
+        let mut acc = bd[i] * u;
+        for (j, xj) in x.iter().enumerate() {
+            acc += ad[i * N + j] * xj;
+        }
+        *nx = acc;
     }
     *x = next;
 }
