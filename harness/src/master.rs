@@ -760,6 +760,19 @@ impl WarmSystem {
         self.current = None;
     }
 
+    /// Runs `run` on this warm system and discards what it kept if the run
+    /// fails, so the next run starts from fresh instances.
+    pub fn run_or_discard<T>(
+        &mut self,
+        run: impl FnOnce(&mut WarmSystem) -> Result<T>,
+    ) -> Result<T> {
+        let result = run(self);
+        if result.is_err() {
+            self.discard();
+        }
+        result
+    }
+
     /// A system for `spec`, initialized at `start` with its outputs read.
     pub fn prepare(
         &mut self,

@@ -290,11 +290,7 @@ pub fn run_spec_warm(
     cfg: &StudyConfig,
     h: f64,
 ) -> Result<RunResult> {
-    let result = step_spec(warm, spec, names, cfg, h);
-    if result.is_err() {
-        warm.discard();
-    }
-    result
+    warm.run_or_discard(|warm| step_spec(warm, spec, names, cfg, h))
 }
 
 fn step_spec(

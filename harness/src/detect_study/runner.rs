@@ -397,11 +397,8 @@ pub fn run_jobs(fmus: &PaperFmus, jobs: &[Job], h: f64, threads: usize) -> Resul
                 let mut warm = WarmSystem::new();
                 part.iter()
                     .map(|job| {
-                        let r = run_job(fmus, &mut warm, job, h);
-                        if r.is_err() {
-                            warm.discard();
-                        }
-                        r.map_err(|e| e.to_string())
+                        warm.run_or_discard(|warm| run_job(fmus, warm, job, h))
+                            .map_err(|e| e.to_string())
                     })
                     .collect::<Vec<_>>()
             })
