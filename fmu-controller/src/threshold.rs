@@ -118,17 +118,18 @@ pub enum YMax {
     Tabulated(Arc<Table>),
 }
 
-/// Everything the threshold depends on.
+/// Everything the threshold depends on; built by [`Threshold::new`], which
+/// derives the time the exponential is no longer needed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Threshold {
     /// |disturbance_amplitude|.
-    pub amplitude: f64,
+    amplitude: f64,
     /// disturbance_time.
-    pub t_d: f64,
+    t_d: f64,
     /// Pole of Bd(s) = s/(s + a).
-    pub bd_pole: f64,
-    pub margin: f64,
-    pub floor: f64,
+    bd_pole: f64,
+    margin: f64,
+    floor: f64,
     pub y_max: YMax,
     /// From this time on `tolerance(t) <= floor`, so [`Threshold::at`] skips the
     /// exponential (see [`tolerance_end`]).
@@ -157,6 +158,8 @@ fn tolerance_end(th: &Threshold) -> f64 {
 }
 
 impl Threshold {
+    /// `max(tolerance, margin · y_max, floor)` for the disturbance `amplitude`
+    /// at `t_d` and the Bd pole `bd_pole`.
     pub fn new(
         amplitude: f64,
         t_d: f64,
