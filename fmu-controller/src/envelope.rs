@@ -481,9 +481,6 @@ impl Envelope {
     /// Upper bound of `max_p |y_p(tau')|` over `|tau' - tau| <= window` (at least one
     /// grid step) for the unit step at `tau = 0`; 0 outside the widened horizon.
     pub fn bound_at(&self, tau: f64) -> f64 {
-        if tau.is_nan() {
-            return 0.0;
-        }
         // A time a rounding error below a grid point belongs to the interval the
         // grid point starts: importers reach t = k h as a sum of steps or as a
         // product, and both must see the same bound.
@@ -491,6 +488,7 @@ impl Envelope {
         // is the floor (and much cheaper than libm's round/floor on a baseline
         // x86-64 target, which the FMU binary must run on).
         let x = tau / self.step + self.reach as i64 as f64;
+        // Also false for NaN.
         if !(x > -GRID_SNAP && x < self.bound.len() as f64) {
             return 0.0;
         }

@@ -67,10 +67,7 @@ impl Dynamics {
     }
 
     fn output(&self, w: f64) -> f64 {
-        self.c
-            .iter()
-            .zip(&self.x)
-            .fold(self.d * w, |acc, (c, x)| acc + c * x)
+        lti::affine(&self.c, &self.x, self.d * w)
     }
 
     /// One step with `w` held. With a limit, conditional integration: the

@@ -16,7 +16,7 @@ pub use factored::{Factored, Quadratic};
 pub use num_complex::Complex64;
 pub use poly::Poly;
 pub use state_space::{Discrete, StateSpace};
-pub use stepper::{SisoStepper, ZohCache, MAX_ORDER};
+pub use stepper::{affine, SisoStepper, ZohCache, MAX_ORDER};
 
 /// Everything that can go wrong building, combining or discretizing a system.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]

@@ -78,10 +78,7 @@ impl SisoStepper {
     /// `C x + D u`.
     #[inline]
     pub fn output(&self, x: &[f64], u: f64) -> f64 {
-        self.c
-            .iter()
-            .zip(x)
-            .fold(self.d * u, |acc, (c, x)| acc + c * x)
+        affine(&self.c, x, self.d * u)
     }
 
     /// `x <- Ad x + Bd u`, with `u` held over the step.
@@ -110,6 +107,35 @@ impl SisoStepper {
         self.step(x, u);
         y
     }
+}
+
+/// `start + c · x`, summed in index order: the output of a SISO model, unrolled
+/// for the orders [`SisoStepper::step`] unrolls.
+#[inline]
+pub fn affine(c: &[f64], x: &[f64], start: f64) -> f64 {
+    match c.len() {
+        1 => affine_fixed::<1>(c, x, start),
+        2 => affine_fixed::<2>(c, x, start),
+        3 => affine_fixed::<3>(c, x, start),
+        4 => affine_fixed::<4>(c, x, start),
+        5 => affine_fixed::<5>(c, x, start),
+        6 => affine_fixed::<6>(c, x, start),
+        7 => affine_fixed::<7>(c, x, start),
+        8 => affine_fixed::<8>(c, x, start),
+        _ => affine_dyn(c, x, start),
+    }
+}
+
+#[inline]
+fn affine_fixed<const N: usize>(c: &[f64], x: &[f64], start: f64) -> f64 {
+    match (c.first_chunk::<N>(), x.first_chunk::<N>()) {
+        (Some(c), Some(x)) => c.iter().zip(x).fold(start, |acc, (c, x)| acc + c * x),
+        _ => affine_dyn(c, x, start),
+    }
+}
+
+fn affine_dyn(c: &[f64], x: &[f64], start: f64) -> f64 {
+    c.iter().zip(x).fold(start, |acc, (c, x)| acc + c * x)
 }
 
 #[inline]
