@@ -405,3 +405,44 @@ fn non_finite_systems_fail_fast_instead_of_spinning() {
     assert!(huge.discretize(10.0).is_err());
     assert!(started.elapsed().as_secs_f64() < 5.0);
 }
+
+/// The unrolled output and state update agree bit for bit with the plain loops
+/// they replace, for every order (unrolled up to 8, looped beyond).
+#[test]
+fn unrolled_orders_match_the_plain_loops() {
+    for n in 0..=12usize {
+        let c: Vec<f64> = (0..n).map(|i| 0.3 - 0.11 * i as f64).collect();
+        let x: Vec<f64> = (0..n).map(|i| (1.7 * i as f64).sin()).collect();
+        let plain = c.iter().zip(&x).fold(0.25, |acc, (c, x)| acc + c * x);
+        assert_eq!(
+            lti::affine(&c, &x, 0.25).to_bits(),
+            plain.to_bits(),
+            "n = {n}"
+        );
+        if n == 0 {
+            continue;
+        }
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                -1.0 - i as f64
+            } else {
+                0.1 * (i + 2 * j) as f64 / n as f64
+            }
+        });
+        let b = DMatrix::from_fn(n, 1, |i, _| 1.0 / (1.0 + i as f64));
+        let cm = DMatrix::from_fn(1, n, |_, j| c[j]);
+        let ss = StateSpace::new(a, b, cm, DMatrix::from_element(1, 1, 0.5)).unwrap();
+        let d = ss.discretize(1e-3).unwrap();
+        let stepper = SisoStepper::new(&d).unwrap();
+        let mut fast = x.clone();
+        stepper.step(&mut fast, 0.7);
+        let plain: Vec<f64> = (0..n)
+            .map(|i| (0..n).fold(d.bd[(i, 0)] * 0.7, |acc, j| acc + d.ad[(i, j)] * x[j]))
+            .collect();
+        assert_eq!(fast, plain, "n = {n}");
+        assert_eq!(
+            stepper.output(&x, 0.7).to_bits(),
+            lti::affine(&c, &x, 0.5 * 0.7).to_bits()
+        );
+    }
+}
