@@ -481,28 +481,52 @@ impl Envelope {
     /// Upper bound of `max_p |y_p(tau')|` over `|tau' - tau| <= window` (at least one
     /// grid step) for the unit step at `tau = 0`; 0 outside the widened horizon.
     pub fn bound_at(&self, tau: f64) -> f64 {
+        self.bound_with_range(tau).0
+    }
+
+    /// [`Envelope::bound_at`] and a range `[lo, hi]` of tau around `tau` over which
+    /// it certainly has the same value, so that a caller stepping through time
+    /// can skip the lookup: the interior of `tau`'s grid interval (or the regions
+    /// before and after the table), kept `2 GRID_SNAP` grid steps off the
+    /// interval's ends. That margin is over 100 times the rounding of
+    /// `tau / step` for every table size accepted (below `MAX_POINTS`). At a
+    /// grid point the range is `tau` alone.
+    pub fn bound_with_range(&self, tau: f64) -> (f64, f64, f64) {
         // A time a rounding error below a grid point belongs to the interval the
         // grid point starts: importers reach t = k h as a sum of steps or as a
         // product, and both must see the same bound.
         // Shifted by the reach, every index in the table is >= 0, so truncation
         // is the floor (and much cheaper than libm's round/floor on a baseline
-        // x86-64 target, which the FMU binary must run on).
-        let x = tau / self.step + self.reach as i64 as f64;
+        // x86-64 target, which the FMU binary must run on). Conversions go
+        // through i64 (one instruction; usize takes a dozen on x86-64): every
+        // argument is in (-0.5, len), so the values are the same.
+        let reach = self.reach as i64 as f64;
+        let x = tau / self.step + reach;
+        let len = self.bound.len() as f64;
+        let tau_of = |x: f64| (x - reach) * self.step;
+        let margin = 2.0 * GRID_SNAP;
         // Also false for NaN.
-        if !(x > -GRID_SNAP && x < self.bound.len() as f64) {
-            return 0.0;
+        if !(x > -GRID_SNAP && x < len) {
+            return if x >= len + margin {
+                (0.0, tau_of(len + margin), f64::INFINITY)
+            } else if x <= -margin {
+                (0.0, f64::NEG_INFINITY, tau_of(-margin))
+            } else {
+                (0.0, tau, tau)
+            };
         }
-        // Through i64 (one instruction; usize conversions are a dozen on
-        // x86-64): both arguments are in (-0.5, len), so the values are the same.
         let nearest = (x + 0.5) as i64 as f64;
-        let j = if (x - nearest).abs() < GRID_SNAP {
-            nearest as i64 as usize
-        } else if x < 0.0 {
-            return 0.0;
-        } else {
-            x as i64 as usize
-        };
-        self.bound.get(j).copied().unwrap_or(0.0)
+        if (x - nearest).abs() < GRID_SNAP {
+            let v = self.bound.get(nearest as i64 as usize).copied();
+            return (v.unwrap_or(0.0), tau, tau);
+        }
+        if x < 0.0 {
+            return (0.0, tau, tau);
+        }
+        let j = x as i64;
+        let v = self.bound.get(j as usize).copied().unwrap_or(0.0);
+        let j = j as f64;
+        (v, tau_of(j + margin), tau_of(j + 1.0 - margin))
     }
 }
 

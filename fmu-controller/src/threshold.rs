@@ -1,6 +1,7 @@
 //! The detection threshold of Eq. (3) with a floor:
 //! `threshold(t) = max(tolerance(t), margin · y_max(t), floor)`.
 
+use std::cell::Cell;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -120,7 +121,7 @@ pub enum YMax {
 
 /// Everything the threshold depends on; built by [`Threshold::new`], which
 /// derives the time the exponential is no longer needed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Threshold {
     /// |disturbance_amplitude|.
     amplitude: f64,
@@ -134,6 +135,10 @@ pub struct Threshold {
     /// From this time on `tolerance(t) <= floor`, so [`Threshold::at`] skips the
     /// exponential (see [`tolerance_end`]).
     tolerance_end: f64,
+    /// `(lo, hi, bound)` of the last envelope lookup: `bound` holds for every
+    /// `tau` in `[lo, hi]` ([`Envelope::bound_with_range`]), ten communication
+    /// points per grid interval at the defaults.
+    bound_memo: Cell<(f64, f64, f64)>,
 }
 
 /// The first time from which `|A| exp(-a (t - t_d)) <= floor` for sure: the exact
@@ -176,6 +181,7 @@ impl Threshold {
             floor,
             y_max,
             tolerance_end: f64::INFINITY,
+            bound_memo: Cell::new((f64::NAN, f64::NAN, 0.0)),
         };
         th.tolerance_end = tolerance_end(&th);
         th
@@ -195,9 +201,20 @@ impl Threshold {
     pub fn y_max(&self, t: f64) -> f64 {
         match &self.y_max {
             YMax::None => 0.0,
-            YMax::Computed(env) => self.amplitude * env.bound_at(t - self.t_d),
+            YMax::Computed(env) => self.amplitude * self.bound(env, t - self.t_d),
             YMax::Tabulated(table) => table.at(t),
         }
+    }
+
+    /// `env.bound_at(tau)`, from the memo when `tau` is in its range.
+    fn bound(&self, env: &Envelope, tau: f64) -> f64 {
+        let (lo, hi, b) = self.bound_memo.get();
+        if lo <= tau && tau <= hi {
+            return b;
+        }
+        let (b, lo, hi) = env.bound_with_range(tau);
+        self.bound_memo.set((lo, hi, b));
+        b
     }
 
     /// `max(tolerance(t), margin · y_max(t), floor)`.

@@ -352,3 +352,82 @@ fn envelope_timing_and_shape() {
         assert!(thr >= tol && thr >= 2e-4 && thr >= model.y_max_at(t).unwrap());
     }
 }
+
+#[test]
+fn bound_ranges_and_the_memo_give_the_lookup_bit_for_bit() {
+    let (model, _) = init_with(&[], Some(T_END), None).unwrap();
+    let env = model.envelope().unwrap();
+    let (amplitude, t_d) = (0.1, 0.5);
+    let h = env.step();
+    // Every range holds what it claims: its ends, their neighbours inside, and
+    // the middle give the same bound.
+    let mut taus: Vec<f64> = (-300..12_000).map(|k| k as f64 * 1.37e-4).collect();
+    for k in [-5i32, 0, 1, 7, 100, 9_000] {
+        let g = k as f64 * h;
+        let mut t = g;
+        for _ in 0..8 {
+            t = t.next_down();
+        }
+        for _ in 0..16 {
+            taus.push(t);
+            t = t.next_up();
+        }
+    }
+    taus.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e9, -1e9]);
+    let mut ranged = 0;
+    for &tau in &taus {
+        let (b, lo, hi) = env.bound_with_range(tau);
+        assert_eq!(b.to_bits(), env.bound_at(tau).to_bits(), "tau = {tau}");
+        if tau.is_nan() {
+            continue;
+        }
+        assert!(lo <= tau && tau <= hi, "tau = {tau}: range [{lo}, {hi}]");
+        if hi > lo {
+            ranged += 1;
+        }
+        let mid = if lo.is_finite() && hi.is_finite() {
+            0.5 * (lo + hi)
+        } else {
+            tau
+        };
+        for probe in [lo, lo.next_up(), mid, hi.next_down(), hi] {
+            if probe.is_finite() && probe >= lo && probe <= hi {
+                assert_eq!(
+                    env.bound_at(probe).to_bits(),
+                    b.to_bits(),
+                    "tau = {tau}, probe {probe} in [{lo}, {hi}]"
+                );
+            }
+        }
+    }
+    assert!(
+        ranged > taus.len() / 2,
+        "{ranged} of {} lookups had a range",
+        taus.len()
+    );
+    // Through the model's memo, in the orders importers use: k h, a running
+    // sum, and jumps back and forth.
+    let direct = |t: f64| amplitude * env.bound_at(t - t_d);
+    let mut sum = 0.0;
+    for k in 0..20_000 {
+        let t = k as f64 * 1e-4;
+        assert_eq!(
+            model.y_max_at(t).unwrap().to_bits(),
+            direct(t).to_bits(),
+            "t = {t}"
+        );
+        assert_eq!(
+            model.y_max_at(sum).unwrap().to_bits(),
+            direct(sum).to_bits(),
+            "sum {sum}"
+        );
+        sum += 1e-4;
+    }
+    for &t in &[3.0, 0.2, 2.9995, 3.0005, 0.5, 0.4999999, 9.99, 0.0, 3.0] {
+        assert_eq!(
+            model.y_max_at(t).unwrap().to_bits(),
+            direct(t).to_bits(),
+            "t = {t}"
+        );
+    }
+}

@@ -456,7 +456,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: reads the slots of `vrs`.
-    #[inline]
+    #[inline(always)]
     pub fn get(
         &mut self,
         function: &str,
@@ -481,7 +481,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean`: writes the slots of `vrs`
     /// after checking that each may be set now and that its value is valid.
-    #[inline]
+    #[inline(always)]
     pub fn set(
         &mut self,
         function: &str,
