@@ -87,6 +87,21 @@ unsafe fn with<M: Model>(
     }
 }
 
+/// The instance behind `c` if it is a live one (the pointer checks of
+/// [`with`]), for the fast paths of the getters and setters.
+///
+/// # Safety
+/// As for [`with`].
+#[inline(always)]
+unsafe fn live<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
+    if c.is_null() {
+        return None;
+    }
+    // SAFETY: as in `with`.
+    let handle = unsafe { &mut *(c as *mut Handle<M>) };
+    (handle.magic == MAGIC).then_some(&mut handle.inner)
+}
+
 /// Slices from C array arguments; `None` when a pointer is null but `n > 0`.
 ///
 /// # Safety
@@ -311,12 +326,42 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe { with::<M>(c, "fmi2Reset", |i| i.reset()) }
 }
 
-/// Shared body of the typed getters.
+/// Shared body of the typed getters: the common case inline, a small leaf with
+/// no error machinery (it only reads, so a call it declines loses nothing),
+/// and everything else out of line.
 ///
 /// # Safety
 /// `vr` and `value` must point to `n` elements (or be null with `n == 0`).
-#[inline]
+#[inline(always)]
 unsafe fn get_values<M: Model, T>(
+    c: fmi2Component,
+    function: &'static str,
+    class: TypeClass,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut T,
+    convert: impl Fn(f64) -> T,
+) -> fmi2Status {
+    // SAFETY: per the function's contract.
+    if let (Some(inst), Some(vrs), Some(out)) =
+        unsafe { (live::<M>(c), slice(vr, n), slice_mut(value, n)) }
+    {
+        if inst.readable(class, vrs) {
+            for (o, &vr) in out.iter_mut().zip(vrs) {
+                *o = convert(inst.value(vr));
+            }
+            return OK;
+        }
+    }
+    unsafe { get_values_checked::<M, T>(c, function, class, vr, n, value, convert) }
+}
+
+/// [`get_values`] with every check and its error report.
+///
+/// # Safety
+/// As for [`get_values`].
+#[inline(never)]
+unsafe fn get_values_checked<M: Model, T>(
     c: fmi2Component,
     function: &'static str,
     class: TypeClass,
@@ -361,6 +406,7 @@ unsafe fn set_values<M: Model, T: Copy>(
 
 /// # Safety
 /// As for [`get_values`].
+#[inline(always)]
 pub unsafe fn get_real<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -372,6 +418,7 @@ pub unsafe fn get_real<M: Model>(
 
 /// # Safety
 /// As for [`get_values`].
+#[inline(always)]
 pub unsafe fn get_integer<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -387,6 +434,7 @@ pub unsafe fn get_integer<M: Model>(
 
 /// # Safety
 /// As for [`get_values`].
+#[inline(always)]
 pub unsafe fn get_boolean<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -402,7 +450,32 @@ pub unsafe fn get_boolean<M: Model>(
 
 /// # Safety
 /// As for [`get_values`].
+#[inline(always)]
 pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    // The common case first, the inputs an importer sets every step: a small
+    // leaf with no error machinery, which changes nothing when it declines.
+    // SAFETY: per the function's contract.
+    if let (Some(inst), Some(vrs), Some(vals)) =
+        unsafe { (live::<M>(c), slice(vr, n), slice(value, n)) }
+    {
+        if inst.set_real_inputs(vrs, vals) {
+            return OK;
+        }
+    }
+    unsafe { set_real_checked::<M>(c, vr, n, value) }
+}
+
+/// [`set_real`] with every check and its error report.
+///
+/// # Safety
+/// As for [`get_values`].
+#[inline(never)]
+unsafe fn set_real_checked<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     n: usize,

@@ -163,6 +163,10 @@ pub struct Instance<M: Model> {
     outputs_stale: bool,
     /// Addresses of the FMU states this instance handed out and not yet freed.
     live_states: HashSet<usize>,
+    /// Per value reference: is it a Real input? Setting one, a finite value in
+    /// any state `fmi2SetReal` is allowed in, needs no other check; the set
+    /// that an importer makes every step then reads this one byte.
+    real_inputs: Box<[bool]>,
 }
 
 /// Relative tolerance on `currentCommunicationPoint` against the instance's time.
@@ -198,6 +202,13 @@ impl<M: Model> Instance<M> {
             initialized: false,
             outputs_stale: false,
             live_states: HashSet::new(),
+            real_inputs: info
+                .variables
+                .iter()
+                .map(|v| {
+                    v.causality == Causality::Input && TypeClass::of(&v.kind) == TypeClass::Real
+                })
+                .collect(),
         }
     }
 
@@ -453,6 +464,53 @@ impl<M: Model> Instance<M> {
             self.model.update_outputs(&mut self.values, self.time);
             self.outputs_stale = false;
         }
+    }
+
+    /// The common `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: every value
+    /// reference of the type asked for, outputs up to date, a state that allows
+    /// reading. Then the slots can be read with [`Instance::value`] and nothing
+    /// else is needed; otherwise [`Instance::get`] refreshes, checks and reports.
+    #[inline(always)]
+    pub fn readable(&self, class: TypeClass, vrs: &[u32]) -> bool {
+        if !allowed::GET.contains(self.state) || (self.initialized && self.outputs_stale) {
+            return false;
+        }
+        let vars = M::info().variables;
+        vrs.iter().all(|&vr| {
+            vars.get(vr as usize)
+                .is_some_and(|var| TypeClass::of(&var.kind) == class)
+        })
+    }
+
+    /// The common `fmi2SetReal`: every value reference a Real input, every value
+    /// finite, a state that allows setting (what `settable` and `check_value`
+    /// decide for such a variable). Stores the values and returns true;
+    /// otherwise changes nothing and returns false, leaving [`Instance::set`] to
+    /// check and report.
+    #[inline(always)]
+    pub fn set_real_inputs(&mut self, vrs: &[u32], values: &[f64]) -> bool {
+        if !allowed::SET.contains(self.state) || vrs.len() != values.len() {
+            return false;
+        }
+        let inputs = &self.real_inputs;
+        if !vrs
+            .iter()
+            .zip(values)
+            .all(|(&vr, &v)| inputs.get(vr as usize) == Some(&true) && finite(v))
+        {
+            return false;
+        }
+        for (&vr, &v) in vrs.iter().zip(values) {
+            self.values.set(vr, v);
+        }
+        self.outputs_stale = true;
+        true
+    }
+
+    /// The slot of `vr`, for a caller that checked [`Instance::readable`].
+    #[inline(always)]
+    pub fn value(&self, vr: u32) -> f64 {
+        self.values.real(vr)
     }
 
     /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: reads the slots of `vrs`.

@@ -145,6 +145,15 @@ impl<M: Model> Driver<M> {
         unsafe { abi::set_real::<M>(self.c, &vr, 1, &value) }
     }
 
+    /// One `fmi2SetReal` call for several value references.
+    pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> fmi2Status {
+        if vrs.len() != values.len() {
+            return abi::STATUS_ERROR;
+        }
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        unsafe { abi::set_real::<M>(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    }
+
     pub fn set_integer(&mut self, vr: u32, value: i32) -> fmi2Status {
         // SAFETY: one element each.
         unsafe { abi::set_integer::<M>(self.c, &vr, 1, &value) }

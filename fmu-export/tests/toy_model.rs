@@ -251,3 +251,44 @@ fn deserialized_state_with_a_non_finite_input_is_refused() {
     assert_eq!(d.deserialize(&bad).err(), Some(STATUS_ERROR));
     assert!(d.logged("\"u\" = NaN in the state: an input must be finite"));
 }
+
+/// fmi2SetReal and fmi2Get* take a short path for the common call (finite
+/// values for Real inputs, up-to-date outputs of the right type); every call it
+/// declines must come out as the checked path decides, in every state.
+#[test]
+fn short_and_checked_paths_agree_in_every_state() {
+    let (tau, u, y, explode) = (0, 1, 2, 3);
+    let mut d = Driver::<Lag>::instantiate("paths", true).unwrap();
+    // Instantiated: inputs and parameters may be set, nothing read.
+    assert_eq!(d.set_real(u, 0.5), STATUS_OK);
+    assert_eq!(d.set_reals(&[u, tau], &[0.5, 1.0]), STATUS_OK);
+    assert_eq!(d.get_real(u).err(), Some(STATUS_ERROR));
+    // Initialization mode (inside initialize_with): set and read back.
+    let status = d.initialize_with(|d| {
+        assert_eq!(d.set_real(u, 1.5), STATUS_OK);
+        assert_eq!(d.get_real(u).unwrap(), 1.5);
+    });
+    assert_eq!(status, STATUS_OK);
+    // Stepping: the input is taken, the output read fresh after the step.
+    assert_eq!(d.set_real(u, 2.0), STATUS_OK);
+    assert_eq!(d.do_step(0.0, 1.0), STATUS_OK);
+    assert_eq!(d.get_real(u).unwrap(), 2.0);
+    assert!(d.get_real(y).unwrap() > 0.0);
+    // Declined calls: what the checked path reports.
+    assert_eq!(d.set_real(u, f64::NAN), STATUS_ERROR);
+    assert!(d.logged("\"u\" = NaN: an input must be finite"));
+    assert_eq!(d.get_real(u).unwrap(), 2.0, "a refused value is not stored");
+    assert_eq!(d.set_reals(&[u, tau], &[3.0, 2.0]), STATUS_ERROR);
+    assert!(d.logged("cannot set \"tau\": a fixed parameter cannot change after initialization"));
+    assert_eq!(d.set_real(y, 1.0), STATUS_ERROR);
+    assert!(d.logged("cannot set \"y\": it is an output"));
+    assert_eq!(d.set_real(explode, 1.0), STATUS_ERROR);
+    assert_eq!(d.set_real(99, 1.0), STATUS_ERROR);
+    assert_eq!(d.get_boolean(u).err(), Some(STATUS_ERROR));
+    assert_eq!(d.get_real(explode).err(), Some(STATUS_ERROR));
+    assert!(!d.get_boolean(explode).unwrap());
+    // Terminated: reads only.
+    assert_eq!(d.terminate(), STATUS_OK);
+    assert_eq!(d.set_real(u, 1.0), STATUS_ERROR);
+    assert!(d.get_real(y).is_ok());
+}
