@@ -74,14 +74,22 @@ unsafe fn with<M: Model>(
             .inner
             .error(function, "the instance is in the fatal state") as fmi2Status;
     }
-    match catch_unwind(AssertUnwindSafe(|| f(&mut handle.inner))) {
+    guarded(&mut handle.inner, function, f)
+}
+
+/// `f` on `inst` with a panic caught, logged, and leaving the instance fatal.
+#[inline]
+fn guarded<M: Model>(
+    inst: &mut Instance<M>,
+    function: &str,
+    f: impl FnOnce(&mut Instance<M>) -> Status,
+) -> fmi2Status {
+    match catch_unwind(AssertUnwindSafe(|| f(inst))) {
         Ok(s) => status(s),
         Err(payload) => {
             let message = panic_message(payload.as_ref());
             // Logging itself must not unwind into C either.
-            let _ = catch_unwind(AssertUnwindSafe(|| {
-                handle.inner.mark_fatal(function, &message)
-            }));
+            let _ = catch_unwind(AssertUnwindSafe(|| inst.mark_fatal(function, &message)));
             FATAL
         }
     }
@@ -326,9 +334,9 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe { with::<M>(c, "fmi2Reset", |i| i.reset()) }
 }
 
-/// Shared body of the typed getters: the common case inline, a small leaf with
-/// no error machinery (it only reads, so a call it declines loses nothing),
-/// and everything else out of line.
+/// Shared body of the typed getters: the common case inline, with no error
+/// machinery (once the outputs are up to date it only reads, so a call it
+/// declines loses nothing), and everything else out of line.
 ///
 /// # Safety
 /// `vr` and `value` must point to `n` elements (or be null with `n == 0`).
@@ -346,6 +354,17 @@ unsafe fn get_values<M: Model, T>(
     if let (Some(inst), Some(vrs), Some(out)) =
         unsafe { (live::<M>(c), slice(vr, n), slice_mut(value, n)) }
     {
+        if inst.outputs_due() {
+            // Outputs a step left to be computed at the first read (as
+            // `Instance::get` would), under the guard of every model call.
+            let s = guarded(inst, function, |i| {
+                i.refresh_outputs();
+                Status::Ok
+            });
+            if s != OK {
+                return s;
+            }
+        }
         if inst.readable(class, vrs) {
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = convert(inst.value(vr));

@@ -458,8 +458,16 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// Would a read now have to compute the outputs first (deferred by the
+    /// last step, or inputs set since)?
+    #[inline(always)]
+    pub fn outputs_due(&self) -> bool {
+        self.initialized && self.outputs_stale && allowed::GET.contains(self.state)
+    }
+
+    /// Brings the outputs up to date with the inputs, if they are not.
     #[inline]
-    fn refresh_outputs(&mut self) {
+    pub fn refresh_outputs(&mut self) {
         if self.outputs_stale {
             self.model.update_outputs(&mut self.values, self.time);
             self.outputs_stale = false;
