@@ -163,10 +163,6 @@ pub struct Instance<M: Model> {
     outputs_stale: bool,
     /// Addresses of the FMU states this instance handed out and not yet freed.
     live_states: HashSet<usize>,
-    /// Per value reference: is it a Real input? Setting one, a finite value in
-    /// any state `fmi2SetReal` is allowed in, needs no other check; the set
-    /// that an importer makes every step then reads this one byte.
-    real_inputs: Box<[bool]>,
 }
 
 /// Relative tolerance on `currentCommunicationPoint` against the instance's time.
@@ -202,13 +198,6 @@ impl<M: Model> Instance<M> {
             initialized: false,
             outputs_stale: false,
             live_states: HashSet::new(),
-            real_inputs: info
-                .variables
-                .iter()
-                .map(|v| {
-                    v.causality == Causality::Input && TypeClass::of(&v.kind) == TypeClass::Real
-                })
-                .collect(),
         }
     }
 
@@ -500,11 +489,17 @@ impl<M: Model> Instance<M> {
         if !allowed::SET.contains(self.state) || vrs.len() != values.len() {
             return false;
         }
-        let inputs = &self.real_inputs;
+        // The table is static: the compiler folds this lookup into bit tests.
+        let vars = M::info().variables;
+        let real_input = |vr: u32| {
+            vars.get(vr as usize).is_some_and(|var| {
+                var.causality == Causality::Input && TypeClass::of(&var.kind) == TypeClass::Real
+            })
+        };
         if !vrs
             .iter()
             .zip(values)
-            .all(|(&vr, &v)| inputs.get(vr as usize) == Some(&true) && finite(v))
+            .all(|(&vr, &v)| real_input(vr) && finite(v))
         {
             return false;
         }
