@@ -1,7 +1,6 @@
 //! The SchedulingQFT model: G and Gf sharing one realization with the scheduled
 //! gain on its input, the detector of Eq. (3), and the FMU hooks.
 
-use std::cell::Cell;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -66,8 +65,22 @@ impl Dynamics {
         })
     }
 
+    /// `C x + D w`; with `D = 0` exactly `C x`, whatever `w` (no `-0.0` from
+    /// `0 · w`), so the value written at the step and the one `update_outputs`
+    /// writes agree to the bit.
     fn output(&self, w: f64) -> f64 {
-        lti::affine(&self.c, &self.x, self.d * w)
+        let feedthrough = if self.state_only_output() {
+            0.0
+        } else {
+            self.d * w
+        };
+        lti::affine(&self.c, &self.x, feedthrough)
+    }
+
+    /// Whether `u` depends on the state alone (`D = 0`, as with the integrator):
+    /// then it is known at the end of a step, before the next `ym` is set.
+    fn state_only_output(&self) -> bool {
+        self.d == 0.0
     }
 
     /// One step with `w` held. With a limit, conditional integration: the
@@ -112,12 +125,6 @@ struct Ready {
     detector: Detector,
     filter: LowPass,
     clock: Clock,
-    /// `(t, threshold(t))` of the last evaluation: outputs read after a step and
-    /// the next step's own evaluation are at the same point (with different
-    /// `ym`), so each point costs one exponential and one envelope lookup. Exact
-    /// on the time, which [`Clock::point`] makes canonical, so a restored state
-    /// evaluates as the original did.
-    threshold_memo: Cell<(f64, f64)>,
 }
 
 impl Ready {
@@ -129,23 +136,13 @@ impl Ready {
         self.evaluate(ym, r, t, dt)
     }
 
-    fn threshold_at(&self, t: f64) -> f64 {
-        let (tm, v) = self.threshold_memo.get();
-        if tm == t {
-            return v;
-        }
-        let v = self.threshold.at(t);
-        self.threshold_memo.set((t, v));
-        v
-    }
-
     /// The evaluation at the point `t`, `dt` after the committed one. `ym` and
     /// `r` are finite: fmu-export refuses a non-finite input, whether set or in
     /// a deserialized state.
     fn evaluate(&self, ym: f64, r: f64, t: f64, dt: f64) -> Evaluation {
         let filtered = self.filter.at(dt, ym);
         let residual = filtered.abs();
-        let threshold = self.threshold_at(t);
+        let threshold = self.threshold.at(t);
         let p = &self.params;
         let detector = self
             .detector
@@ -177,12 +174,23 @@ impl Ready {
         }
     }
 
+    /// Writes `u`, limited, from the state and `w` (`w` unused when
+    /// [`Dynamics::state_only_output`]).
+    #[inline]
+    fn write_control(&self, values: &mut Values, w: f64) {
+        values.set(Vr::U as u32, self.limit(self.dynamics.output(w)));
+    }
+
+    /// Writes the detector's outputs of `ev`, and `u` unless it depends on the
+    /// state alone (then the step wrote it).
     fn write(&self, values: &mut Values, ev: &Evaluation) {
         // One length check up front lets the compiler drop the one per access.
         if values.0.len() != crate::vars::VARIABLES.len() {
             return;
         }
-        values.set(Vr::U as u32, self.limit(self.dynamics.output(ev.w)));
+        if !self.dynamics.state_only_output() {
+            self.write_control(values, ev.w);
+        }
         values.set_boolean(Vr::FaultDetected as u32, ev.detector.detected);
         values.set_integer(Vr::ActiveController as u32, i32::from(ev.faulty));
         values.set(Vr::Threshold as u32, ev.threshold);
@@ -369,9 +377,9 @@ impl Model for SchedulingQft {
             detector: Detector::new(),
             filter,
             clock: Clock::new(ctx.start_time),
-            threshold_memo: Cell::new((f64::NAN, 0.0)),
         };
         let ev = ready.evaluate_at(values, ctx.start_time);
+        ready.write_control(values, ev.w);
         ready.write(values, &ev);
         self.ready = Some(ready);
         Ok(())
@@ -387,7 +395,23 @@ impl Model for SchedulingQft {
         ready.clock.commit(time, step);
         // The outputs at time + step are left to `update_outputs`
         // (DEFERS_STEP_OUTPUTS): the importer sets the new ym before reading them.
-        ready.dynamics.step(step, ev.w, ready.params.u_max)
+        // All but u, when u depends on the state alone (`output_is_current`):
+        // written here, an importer that reads only u never evaluates the
+        // detector's outputs at the new point.
+        ready.dynamics.step(step, ev.w, ready.params.u_max)?;
+        if ready.dynamics.state_only_output() {
+            ready.write_control(values, 0.0);
+        }
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn output_is_current(&self, vr: u32) -> bool {
+        vr == Vr::U as u32
+            && self
+                .ready
+                .as_ref()
+                .is_some_and(|r| r.dynamics.state_only_output())
     }
 
     fn update_outputs(&mut self, values: &mut Values, time: f64) {

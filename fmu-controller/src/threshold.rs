@@ -139,6 +139,21 @@ pub struct Threshold {
     /// `tau` in `[lo, hi]` ([`Envelope::bound_with_range`]), ten communication
     /// points per grid interval at the defaults.
     bound_memo: Cell<(f64, f64, f64)>,
+    /// `(lo, hi, threshold)` of the last [`Threshold::at`]: the value for every
+    /// `t` in `[lo, hi]`, the span from that call's `t` over which the threshold
+    /// certainly stays the same ([`Threshold::constant_until`]); at least that
+    /// `t` itself, which the outputs and the step of one communication point
+    /// both ask for.
+    value_memo: Cell<(f64, f64, f64)>,
+}
+
+/// The largest float below a positive finite `x` (`x` itself otherwise).
+fn below(x: f64) -> f64 {
+    if x > 0.0 && x.is_finite() {
+        f64::from_bits(x.to_bits() - 1)
+    } else {
+        x
+    }
 }
 
 /// The first time from which `|A| exp(-a (t - t_d)) <= floor` for sure: the exact
@@ -182,6 +197,7 @@ impl Threshold {
             y_max,
             tolerance_end: f64::INFINITY,
             bound_memo: Cell::new((f64::NAN, f64::NAN, 0.0)),
+            value_memo: Cell::new((f64::NAN, f64::NAN, 0.0)),
         };
         th.tolerance_end = tolerance_end(&th);
         th
@@ -217,8 +233,47 @@ impl Threshold {
         b
     }
 
-    /// `max(tolerance(t), margin · y_max(t), floor)`.
+    /// `max(tolerance(t), margin · y_max(t), floor)`, from the memo when `t` is
+    /// in its span.
+    #[inline]
     pub fn at(&self, t: f64) -> f64 {
+        let (lo, hi, v) = self.value_memo.get();
+        if lo <= t && t <= hi {
+            return v;
+        }
+        let v = self.compute(t);
+        self.value_memo.set((t, self.constant_until(t), v));
+        v
+    }
+
+    /// The last time up to which the threshold certainly keeps its value at `t`:
+    /// from `tolerance_end` on only the y_max term can change it, and a computed
+    /// envelope's bound holds over the range its memo just recorded for
+    /// `t - t_d`. As `t' - t_d` rounds monotonically in `t'`, every `t'` from `t`
+    /// to the returned end falls in that range. `t` itself otherwise.
+    fn constant_until(&self, t: f64) -> f64 {
+        if !(t >= self.tolerance_end) {
+            return t;
+        }
+        let bound_end = match &self.y_max {
+            _ if self.margin <= 0.0 => return f64::INFINITY,
+            YMax::None => return f64::INFINITY,
+            YMax::Tabulated(_) => return t,
+            YMax::Computed(_) => self.bound_memo.get().1,
+        };
+        let mut end = bound_end + self.t_d;
+        // The sum may round up past the range's end: step down until it is in.
+        for _ in 0..4 {
+            if end - self.t_d <= bound_end {
+                return end.max(t);
+            }
+            end = below(end);
+        }
+        t
+    }
+
+    /// [`Threshold::at`] without the memo.
+    fn compute(&self, t: f64) -> f64 {
         let y = if self.margin > 0.0 {
             self.margin * self.y_max(t)
         } else {

@@ -431,3 +431,58 @@ fn bound_ranges_and_the_memo_give_the_lookup_bit_for_bit() {
         );
     }
 }
+
+#[test]
+fn threshold_memo_gives_the_formula_bit_for_bit() {
+    let (model, _) = init_with(&[], Some(T_END), None).unwrap();
+    let env = model.envelope().unwrap();
+    let p = model.params().unwrap();
+    let (amplitude, t_d) = (p.disturbance_amplitude.abs(), p.disturbance_time);
+    // Eq. (3) with the floor, term by term, every lookup direct.
+    let direct = |t: f64| {
+        let tolerance = if t >= t_d {
+            amplitude * (-p.bd_pole * (t - t_d)).exp()
+        } else {
+            0.0
+        };
+        let y = if p.margin > 0.0 {
+            p.margin * (amplitude * env.bound_at(t - t_d))
+        } else {
+            0.0
+        };
+        tolerance.max(y).max(p.floor)
+    };
+    let check = |t: f64| {
+        assert_eq!(
+            model.threshold_at(t).unwrap().to_bits(),
+            direct(t).to_bits(),
+            "t = {t}"
+        );
+    };
+    // k h, a running sum, each point asked twice (outputs, then the step).
+    let mut sum = 0.0;
+    for k in 0..(T_END / 1e-4) as usize {
+        let t = k as f64 * 1e-4;
+        check(t);
+        check(t);
+        check(sum);
+        sum += 1e-4;
+    }
+    // Jumps back and forth, grid points of the envelope and their neighbours.
+    let h = env.step();
+    for k in [0i32, 1, 7, 100, 1_000, 9_000] {
+        let mut t = t_d + k as f64 * h;
+        for _ in 0..8 {
+            t = t.next_down();
+        }
+        for _ in 0..16 {
+            check(t);
+            t = t.next_up();
+        }
+    }
+    for &t in &[
+        3.0, 0.2, 2.9995, 3.0005, 0.5, 0.4999999, 9.99, 0.0, 3.0, 1e9,
+    ] {
+        check(t);
+    }
+}

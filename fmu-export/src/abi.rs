@@ -354,18 +354,18 @@ unsafe fn get_values<M: Model, T>(
     if let (Some(inst), Some(vrs), Some(out)) =
         unsafe { (live::<M>(c), slice(vr, n), slice_mut(value, n)) }
     {
-        if inst.outputs_due() {
-            // Outputs a step left to be computed at the first read (as
-            // `Instance::get` would), under the guard of every model call.
-            let s = guarded(inst, function, |i| {
-                i.refresh_outputs();
-                Status::Ok
-            });
-            if s != OK {
-                return s;
-            }
-        }
         if inst.readable(class, vrs) {
+            if inst.outputs_due(vrs) {
+                // Outputs a step left to be computed at the first read (as
+                // `Instance::get` would), under the guard of every model call.
+                let s = guarded(inst, function, |i| {
+                    i.refresh_outputs();
+                    Status::Ok
+                });
+                if s != OK {
+                    return s;
+                }
+            }
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = convert(inst.value(vr));
             }

@@ -447,11 +447,14 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Would a read now have to compute the outputs first (deferred by the
-    /// last step, or inputs set since)?
+    /// Must a read of `vrs` compute the outputs first (the last step deferred
+    /// them, or inputs were set since), or is every one of them current
+    /// ([`Model::output_is_current`])?
     #[inline(always)]
-    pub fn outputs_due(&self) -> bool {
-        self.initialized && self.outputs_stale && allowed::GET.contains(self.state)
+    pub fn outputs_due(&self, vrs: &[u32]) -> bool {
+        self.initialized
+            && self.outputs_stale
+            && !vrs.iter().all(|&vr| self.model.output_is_current(vr))
     }
 
     /// Brings the outputs up to date with the inputs, if they are not.
@@ -464,12 +467,13 @@ impl<M: Model> Instance<M> {
     }
 
     /// The common `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: every value
-    /// reference of the type asked for, outputs up to date, a state that allows
-    /// reading. Then the slots can be read with [`Instance::value`] and nothing
-    /// else is needed; otherwise [`Instance::get`] refreshes, checks and reports.
+    /// reference of the type asked for, in a state that allows reading. Then,
+    /// once [`Instance::outputs_due`] is answered, the slots can be read with
+    /// [`Instance::value`] and nothing else is needed; otherwise
+    /// [`Instance::get`] checks and reports.
     #[inline(always)]
     pub fn readable(&self, class: TypeClass, vrs: &[u32]) -> bool {
-        if !allowed::GET.contains(self.state) || (self.initialized && self.outputs_stale) {
+        if !allowed::GET.contains(self.state) {
             return false;
         }
         let vars = M::info().variables;
@@ -528,7 +532,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check_state(function, allowed::GET) {
             return s;
         }
-        if self.initialized {
+        if self.outputs_due(vrs) {
             self.refresh_outputs();
         }
         for (i, &vr) in vrs.iter().enumerate() {

@@ -177,13 +177,26 @@ pub trait Model: Clone + Send + 'static {
 
     /// Advance from `time` to `time + step` with the inputs in `values` held, then
     /// write the outputs at `time + step` into `values` (unless
-    /// [`Model::DEFERS_STEP_OUTPUTS`]).
+    /// [`Model::DEFERS_STEP_OUTPUTS`]; the outputs [`Model::output_is_current`]
+    /// names are written either way).
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String>;
 
     /// Recompute the outputs at `time` after inputs changed between steps (direct
     /// feedthrough). Called lazily before outputs are read. The default does nothing.
     fn update_outputs(&mut self, values: &mut Values, time: f64) {
         let _ = (values, time);
+    }
+
+    /// Whether output `vr` in `values` is up to date whatever inputs were set
+    /// since the last [`Model::update_outputs`]: it depends on no input (no
+    /// direct feedthrough) and [`Model::do_step`] writes it even when it defers
+    /// the others. A read of only such outputs skips `update_outputs`, so an
+    /// importer that reads, say, only the control signal does not pay for
+    /// outputs it never asks for. The default: no output is.
+    #[inline(always)]
+    fn output_is_current(&self, vr: u32) -> bool {
+        let _ = vr;
+        false
     }
 
     /// The dynamic state (beyond `values` and time) for FMU-state serialization.

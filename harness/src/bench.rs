@@ -14,11 +14,14 @@ use crate::study::{FaultCase, Mode, RunAccumulator};
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct BenchFigures {
-    /// Median over repeats of the time of one coupled macro step, without the
-    /// study's accumulator (ns).
+    /// Median over repeats of the time of one coupled macro step, the connected
+    /// outputs read (ns).
     pub macro_step_ns_median: f64,
     pub macro_step_ns_min: f64,
-    /// The same with the study's per-step accumulator, as a study job runs (ns).
+    /// The same with the study's probes (`plant.y`, `controller.fault_detected`)
+    /// read every step too: the loop the fmpy figure runs (ns).
+    pub probed_step_ns_median: f64,
+    /// The probes fed to the study's per-step accumulator, as a study job runs (ns).
     pub study_step_ns_median: f64,
     /// Median time to instantiate and initialize the plant and the controller
     /// (ms): a study job pays it once.
@@ -40,7 +43,8 @@ pub struct BenchFigures {
 pub struct FmpyFigures {
     pub steps: u64,
     pub ns_per_step: f64,
-    /// fmpy's time per step over the harness's median.
+    /// fmpy's time per step over the harness's on the same loop
+    /// ([`BenchFigures::probed_step_ns_median`]).
     pub ratio: f64,
     /// Largest |difference| of y and u between fmpy and the harness after `steps`.
     pub max_abs_difference: f64,
@@ -194,19 +198,35 @@ fn median(values: &mut [f64]) -> f64 {
     }
 }
 
+/// What a timed loop reads after each step, besides stepping.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reads {
+    /// The connected outputs only (`plant.ym`, `controller.u`): the coupled
+    /// macro step itself.
+    Connections,
+    /// Also the study's probes `plant.y` and `controller.fault_detected`, as the
+    /// fmpy loop does.
+    Probes,
+    /// The probes fed to the study's per-step accumulator, as a study job runs.
+    Accumulator,
+}
+
 /// Times `repeats` full runs (0..stop at the study's step) of the nominal plant
-/// with the scheduling controller and the fixed fault; the instances are created
-/// and initialized outside the timed loop.
+/// with the scheduling controller and the fixed fault, reading `reads`; the
+/// instances are created and initialized outside the timed loop.
 pub fn time_macro_steps(
     fmus: &PaperFmus,
     repeats: usize,
-    with_accumulator: bool,
+    reads: Reads,
 ) -> Result<(Vec<f64>, Vec<f64>, u64)> {
     let options = StudyOptions::default();
     let cfg = &options.config;
     let h = options.step;
     let n = paper::step_count(cfg.stop_time, h)?;
-    let spec = benchmark_loop(fmus, cfg);
+    let mut spec = benchmark_loop(fmus, cfg);
+    if reads == Reads::Connections {
+        spec.probes.clear();
+    }
     let mut per_step = Vec::with_capacity(repeats);
     let mut init_ms = Vec::with_capacity(repeats);
     for _ in 0..repeats.max(1) {
@@ -214,26 +234,41 @@ pub fn time_macro_steps(
         let mut system = System::instantiate(&spec, 0.0, Some(cfg.stop_time), None)?;
         system.initialize()?;
         init_ms.push(init_clock.elapsed().as_secs_f64() * 1e3);
-        let p = JobProbes::of(&system)?;
+        let names = paper::ProbeNames::default();
+        let u = system.probe(&names.u)?;
         let mut acc = RunAccumulator::new(cfg);
         let clock = Instant::now();
-        if with_accumulator {
-            for k in 0..n {
-                system.step(k as f64 * h, h)?;
-                acc.on_step(
-                    (k + 1) as f64 * h,
-                    system.real(p.y),
-                    system.real(p.u),
-                    system.boolean(p.fault_detected),
-                );
+        match reads {
+            Reads::Connections => {
+                let mut sink = 0.0;
+                for k in 0..n {
+                    system.step(k as f64 * h, h)?;
+                    sink += system.real(u);
+                }
+                std::hint::black_box(sink);
             }
-        } else {
-            let mut sink = 0.0;
-            for k in 0..n {
-                system.step(k as f64 * h, h)?;
-                sink += system.real(p.y);
+            Reads::Probes => {
+                let p = JobProbes::of(&system)?;
+                let mut sink = 0.0;
+                for k in 0..n {
+                    system.step(k as f64 * h, h)?;
+                    sink +=
+                        system.real(p.y) + f64::from(u8::from(system.boolean(p.fault_detected)));
+                }
+                std::hint::black_box(sink);
             }
-            std::hint::black_box(sink);
+            Reads::Accumulator => {
+                let p = JobProbes::of(&system)?;
+                for k in 0..n {
+                    system.step(k as f64 * h, h)?;
+                    acc.on_step(
+                        (k + 1) as f64 * h,
+                        system.real(p.y),
+                        system.real(p.u),
+                        system.boolean(p.fault_detected),
+                    );
+                }
+            }
         }
         let elapsed = clock.elapsed().as_secs_f64();
         std::hint::black_box(acc.finish());
@@ -252,12 +287,14 @@ pub fn run_bench(
     fmpy_python: Option<&Path>,
 ) -> Result<BenchFigures> {
     let fmus = PaperFmus::open(fmus_dir)?;
-    let (mut plain, mut init_ms, n) = time_macro_steps(&fmus, repeats, false)?;
-    let (mut with_acc, _, _) = time_macro_steps(&fmus, repeats, true)?;
+    let (mut plain, mut init_ms, n) = time_macro_steps(&fmus, repeats, Reads::Connections)?;
+    let (mut probed, _, _) = time_macro_steps(&fmus, repeats, Reads::Probes)?;
+    let (mut with_acc, _, _) = time_macro_steps(&fmus, repeats, Reads::Accumulator)?;
     let min = plain.iter().copied().fold(f64::INFINITY, f64::min);
     let mut figures = BenchFigures {
         macro_step_ns_median: median(&mut plain),
         macro_step_ns_min: min,
+        probed_step_ns_median: median(&mut probed),
         study_step_ns_median: median(&mut with_acc),
         init_ms_median: median(&mut init_ms),
         repeats: plain.len(),
@@ -275,7 +312,7 @@ pub fn run_bench(
             fmus_dir,
             &fmus,
             FMPY_STEPS,
-            figures.macro_step_ns_median,
+            figures.probed_step_ns_median,
         )?);
     }
     if study {

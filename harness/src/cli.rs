@@ -654,11 +654,15 @@ fn bench_cmd(a: &BenchArgs, json: bool) -> std::result::Result<(), Failure> {
         return print_json(&figures);
     }
     println!(
-        "coupled macro step (plant + controller, set/doStep/get, Gauss-Seidel, one core): median {:.1} ns, min {:.1} ns over {} runs of {} steps",
+        "coupled macro step (plant + controller, set/doStep/get of the connections, Gauss-Seidel, one core): median {:.1} ns, min {:.1} ns over {} runs of {} steps",
         figures.macro_step_ns_median, figures.macro_step_ns_min, figures.repeats, figures.steps_per_repeat
     );
     println!(
-        "  with the study's per-step accumulator: median {:.1} ns",
+        "  reading the study's probes too (y, fault_detected; the fmpy loop): median {:.1} ns",
+        figures.probed_step_ns_median
+    );
+    println!(
+        "  feeding them to the study's per-step accumulator: median {:.1} ns",
         figures.study_step_ns_median
     );
     println!(
@@ -678,7 +682,7 @@ fn bench_cmd(a: &BenchArgs, json: bool) -> std::result::Result<(), Failure> {
     }
     if let Some(f) = &figures.fmpy {
         println!(
-            "fmpy, same FMUs and loop in Python: {:.0} ns per step over {} steps, {:.0}x the harness; results differ by at most {:e}",
+            "fmpy, same FMUs and probed loop in Python: {:.0} ns per step over {} steps, {:.0}x the harness on that loop; results differ by at most {:e}",
             f.ns_per_step, f.steps, f.ratio, f.max_abs_difference
         );
     }

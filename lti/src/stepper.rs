@@ -14,7 +14,9 @@ pub const MAX_ORDER: usize = 32;
 pub struct SisoStepper {
     n: usize,
     h: f64,
-    ad: Vec<f64>,
+    /// `Ad` by columns: the update adds `x_j` times column `j` to all rows at
+    /// once, which vectorizes without shuffles.
+    ad_columns: Vec<f64>,
     bd: Vec<f64>,
     c: Vec<f64>,
     d: f64,
@@ -49,16 +51,16 @@ impl SisoStepper {
                 ),
             });
         }
-        let mut ad = Vec::with_capacity(n * n);
-        for i in 0..n {
-            for j in 0..n {
-                ad.push(d.ad[(i, j)]);
+        let mut ad_columns = Vec::with_capacity(n * n);
+        for j in 0..n {
+            for i in 0..n {
+                ad_columns.push(d.ad[(i, j)]);
             }
         }
         Ok(SisoStepper {
             n,
             h: d.h,
-            ad,
+            ad_columns,
             bd: d.bd.iter().copied().collect(),
             c: d.c.iter().copied().collect(),
             d: d.d[(0, 0)],
@@ -87,15 +89,15 @@ impl SisoStepper {
         // Fixed sizes unroll completely; the paper's plant is order 4, the controller 5.
         match self.n {
             0 => {}
-            1 => step_fixed::<1>(&self.ad, &self.bd, x, u),
-            2 => step_fixed::<2>(&self.ad, &self.bd, x, u),
-            3 => step_fixed::<3>(&self.ad, &self.bd, x, u),
-            4 => step_fixed::<4>(&self.ad, &self.bd, x, u),
-            5 => step_fixed::<5>(&self.ad, &self.bd, x, u),
-            6 => step_fixed::<6>(&self.ad, &self.bd, x, u),
-            7 => step_fixed::<7>(&self.ad, &self.bd, x, u),
-            8 => step_fixed::<8>(&self.ad, &self.bd, x, u),
-            n => step_dyn(n, &self.ad, &self.bd, x, u),
+            1 => step_fixed::<1>(&self.ad_columns, &self.bd, x, u),
+            2 => step_fixed::<2>(&self.ad_columns, &self.bd, x, u),
+            3 => step_fixed::<3>(&self.ad_columns, &self.bd, x, u),
+            4 => step_fixed::<4>(&self.ad_columns, &self.bd, x, u),
+            5 => step_fixed::<5>(&self.ad_columns, &self.bd, x, u),
+            6 => step_fixed::<6>(&self.ad_columns, &self.bd, x, u),
+            7 => step_fixed::<7>(&self.ad_columns, &self.bd, x, u),
+            8 => step_fixed::<8>(&self.ad_columns, &self.bd, x, u),
+            n => step_dyn(n, &self.ad_columns, &self.bd, x, u),
         }
     }
 
@@ -139,34 +141,38 @@ fn affine_dyn(c: &[f64], x: &[f64], start: f64) -> f64 {
 }
 
 #[inline]
-fn step_fixed<const N: usize>(ad: &[f64], bd: &[f64], x: &mut [f64], u: f64) {
+fn step_fixed<const N: usize>(ad_columns: &[f64], bd: &[f64], x: &mut [f64], u: f64) {
     let (Some(x), Some(bd)) = (x.first_chunk_mut::<N>(), bd.first_chunk::<N>()) else {
-        return step_dyn(N, ad, bd, x, u);
+        return step_dyn(N, ad_columns, bd, x, u);
     };
-    if ad.len() < N * N {
-        return step_dyn(N, ad, bd, x, u);
+    if ad_columns.len() < N * N {
+        return step_dyn(N, ad_columns, bd, x, u);
     }
-    // With N fixed and `ad` checked once, every index below is known in range:
-    // the unrolled update keeps no length checks.
+    // With N fixed and the matrix checked once, every index below is known in
+    // range: the unrolled update keeps no length checks. Row i sums
+    // `bd_i u + ad_i0 x_0 + ad_i1 x_1 + ...` in that order, column by column.
     let mut next = [0.0f64; N];
-    for (i, nx) in next.iter_mut().enumerate() {
-        let mut acc = bd[i] * u;
-        for (j, xj) in x.iter().enumerate() {
-            acc += ad[i * N + j] * xj;
+    for (nx, b) in next.iter_mut().zip(bd) {
+        *nx = b * u;
+    }
+    for (j, xj) in x.iter().enumerate() {
+        for (i, nx) in next.iter_mut().enumerate() {
+            *nx += ad_columns[j * N + i] * xj;
         }
-        *nx = acc;
     }
     *x = next;
 }
 
 #[inline]
-fn step_dyn(n: usize, ad: &[f64], bd: &[f64], x: &mut [f64], u: f64) {
+fn step_dyn(n: usize, ad_columns: &[f64], bd: &[f64], x: &mut [f64], u: f64) {
     let mut next = [0.0f64; MAX_ORDER];
-    for ((nx, row), b) in next.iter_mut().zip(ad.chunks_exact(n)).zip(bd) {
-        *nx = row
-            .iter()
-            .zip(x.iter())
-            .fold(b * u, |acc, (a, x)| acc + a * x);
+    for (nx, b) in next.iter_mut().zip(bd) {
+        *nx = b * u;
+    }
+    for (column, xj) in ad_columns.chunks_exact(n).zip(x.iter()) {
+        for (nx, a) in next.iter_mut().zip(column) {
+            *nx += a * xj;
+        }
     }
     for (xi, nx) in x.iter_mut().zip(&next[..n]) {
         *xi = *nx;
