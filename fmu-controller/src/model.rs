@@ -68,6 +68,7 @@ impl Dynamics {
     /// `C x + D w`; with `D = 0` exactly `C x`, whatever `w` (no `-0.0` from
     /// `0 · w`), so the value written at the step and the one `update_outputs`
     /// writes agree to the bit.
+    #[inline]
     fn output(&self, w: f64) -> f64 {
         let feedthrough = if self.state_only_output() {
             0.0

@@ -252,7 +252,7 @@ impl Threshold {
     /// `t - t_d`. As `t' - t_d` rounds monotonically in `t'`, every `t'` from `t`
     /// to the returned end falls in that range. `t` itself otherwise.
     fn constant_until(&self, t: f64) -> f64 {
-        if !(t >= self.tolerance_end) {
+        if t.is_nan() || t < self.tolerance_end {
             return t;
         }
         let bound_end = match &self.y_max {

@@ -407,3 +407,54 @@ fn documentation_describes_every_variable() {
         }
     }
 }
+
+/// Closes the loop through the FMI layer for `steps` steps of `H` (output
+/// disturbance 0.1 from 0.5 s, fixed fault 0.5 from 5 s) and returns u at
+/// every point: read alone (`all_outputs = false`: it needs no detector
+/// evaluation when `D = 0`) or after every other output was read.
+fn u_through_the_fmi_layer(integrator: bool, all_outputs: bool, steps: usize) -> Vec<u64> {
+    use fmu_export::abi::STATUS_OK;
+    use fmu_export::testing::Driver;
+    let mut d = Driver::<SchedulingQft>::instantiate("lazy", true).unwrap();
+    let status = d.initialize_with(|d| {
+        d.set_boolean(Vr::Integrator as u32, integrator);
+        if !integrator {
+            // No envelope: the fault-free loop without the integrator is not
+            // the paper's and need not be stable over the whole run.
+            d.set_real(Vr::Margin as u32, 0.0);
+        }
+    });
+    assert_eq!(status, STATUS_OK, "{:?}", d.messages());
+    let mut beam = Beam::new(&BeamSet::paper().nominal(), H);
+    let mut us = Vec::with_capacity(steps);
+    for k in 0..steps {
+        let t = k as f64 * H;
+        let f = Fault::Fixed.gain(t);
+        let y = beam.output() + if t >= 0.5 - 1e-9 { 0.1 } else { 0.0 };
+        assert_eq!(d.set_real(Vr::Ym as u32, f * y), STATUS_OK, "k = {k}");
+        if all_outputs {
+            d.get_real(Vr::Threshold as u32).unwrap();
+            d.get_boolean(Vr::FaultDetected as u32).unwrap();
+        }
+        let u = d.get_real(Vr::U as u32).unwrap();
+        us.push(u.to_bits());
+        beam.step(f * u);
+        assert_eq!(d.do_step(t, H), STATUS_OK);
+    }
+    us
+}
+
+#[test]
+fn u_read_alone_is_the_u_of_a_full_update() {
+    // Past the disturbance, the detection and the switch (7 s); without the
+    // integrator (then u may depend on ym) past the disturbance.
+    for (integrator, steps) in [(true, 70_000), (false, 5_600)] {
+        let alone = u_through_the_fmi_layer(integrator, false, steps);
+        let full = u_through_the_fmi_layer(integrator, true, steps);
+        assert_eq!(alone, full, "integrator = {integrator}");
+        assert!(
+            alone.iter().any(|&u| f64::from_bits(u).abs() > 1e-3),
+            "the loop did act"
+        );
+    }
+}

@@ -334,9 +334,10 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe { with::<M>(c, "fmi2Reset", |i| i.reset()) }
 }
 
-/// Shared body of the typed getters: the common case inline, with no error
-/// machinery (once the outputs are up to date it only reads, so a call it
-/// declines loses nothing), and everything else out of line.
+/// Shared body of the typed getters: the common case inline as a leaf that
+/// only reads (outputs up to date, or current for every value reference asked
+/// for), so a call it declines loses nothing; everything else, the outputs a
+/// step deferred included, out of line.
 ///
 /// # Safety
 /// `vr` and `value` must point to `n` elements (or be null with `n == 0`).
@@ -354,18 +355,7 @@ unsafe fn get_values<M: Model, T>(
     if let (Some(inst), Some(vrs), Some(out)) =
         unsafe { (live::<M>(c), slice(vr, n), slice_mut(value, n)) }
     {
-        if inst.readable(class, vrs) {
-            if inst.outputs_due(vrs) {
-                // Outputs a step left to be computed at the first read (as
-                // `Instance::get` would), under the guard of every model call.
-                let s = guarded(inst, function, |i| {
-                    i.refresh_outputs();
-                    Status::Ok
-                });
-                if s != OK {
-                    return s;
-                }
-            }
+        if inst.readable(class, vrs) && !inst.outputs_due(vrs) {
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = convert(inst.value(vr));
             }
@@ -375,7 +365,8 @@ unsafe fn get_values<M: Model, T>(
     unsafe { get_values_checked::<M, T>(c, function, class, vr, n, value, convert) }
 }
 
-/// [`get_values`] with every check and its error report.
+/// [`get_values`] with every check and its error report, and the outputs
+/// computed first when they are due (under the guard of every model call).
 ///
 /// # Safety
 /// As for [`get_values`].

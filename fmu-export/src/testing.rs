@@ -174,6 +174,16 @@ impl<M: Model> Driver<M> {
         }
     }
 
+    /// One `fmi2GetReal` call for several value references.
+    pub fn get_reals(&mut self, vrs: &[u32]) -> Result<Vec<f64>, fmi2Status> {
+        let mut v = vec![f64::NAN; vrs.len()];
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        match unsafe { abi::get_real::<M>(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) } {
+            abi::STATUS_OK => Ok(v),
+            s => Err(s),
+        }
+    }
+
     pub fn get_integer(&mut self, vr: u32) -> Result<i32, fmi2Status> {
         let mut v = 0;
         // SAFETY: one element each.

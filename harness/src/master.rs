@@ -187,23 +187,73 @@ pub struct Probe {
     slot: usize,
 }
 
+/// Inputs of one type an instance takes from the system's value buffer every
+/// step: slot `slots[k]` goes to `vrs[k]`.
+struct Inputs<T> {
+    vrs: Vec<u32>,
+    slots: Vec<usize>,
+    /// `slots` as one increasing run, when it is one: the values are then
+    /// passed straight from the buffer, with no copy.
+    run: Option<Range<usize>>,
+    /// The gathered values otherwise.
+    scratch: Vec<T>,
+}
+
+impl<T: Copy + Default> Inputs<T> {
+    fn push(&mut self, vr: u32, slot: usize) {
+        self.vrs.push(vr);
+        self.slots.push(slot);
+        self.scratch.push(T::default());
+        let first = self.slots[0];
+        let consecutive = self.slots.iter().enumerate().all(|(k, &s)| s == first + k);
+        self.run = consecutive.then(|| first..first + self.slots.len());
+    }
+
+    /// The value references and their values from `buffer`.
+    #[inline(always)]
+    fn take<'a>(&'a mut self, buffer: &'a [T]) -> (&'a [u32], &'a [T]) {
+        match &self.run {
+            Some(run) => (&self.vrs, &buffer[run.clone()]),
+            None => {
+                for (dst, &src) in self.scratch.iter_mut().zip(&self.slots) {
+                    *dst = buffer[src];
+                }
+                (&self.vrs, &self.scratch)
+            }
+        }
+    }
+}
+
+impl<T> Default for Inputs<T> {
+    fn default() -> Self {
+        Inputs {
+            vrs: Vec::new(),
+            slots: Vec::new(),
+            run: None,
+            scratch: Vec::new(),
+        }
+    }
+}
+
+/// Outputs of one type an instance writes into the slots `slots` of the
+/// system's value buffer every step, in `vrs` order.
+#[derive(Default)]
+struct Outputs {
+    vrs: Vec<u32>,
+    slots: Range<usize>,
+}
+
+/// What one instance exchanges every step.
 #[derive(Default)]
 struct Plan {
-    in_real_vrs: Vec<u32>,
-    in_real_src: Vec<usize>,
-    in_real_vals: Vec<f64>,
-    in_int_vrs: Vec<u32>,
-    in_int_src: Vec<usize>,
-    in_int_vals: Vec<i32>,
-    in_bool_vrs: Vec<u32>,
-    in_bool_src: Vec<usize>,
-    in_bool_vals: Vec<i32>,
-    out_real_vrs: Vec<u32>,
-    out_real: Range<usize>,
-    out_int_vrs: Vec<u32>,
-    out_int: Range<usize>,
-    out_bool_vrs: Vec<u32>,
-    out_bool: Range<usize>,
+    real_in: Inputs<f64>,
+    int_in: Inputs<i32>,
+    bool_in: Inputs<i32>,
+    real_out: Outputs,
+    int_out: Outputs,
+    bool_out: Outputs,
+    /// Any Integer or Boolean exchange at all (one test skips the four lists).
+    discrete: bool,
 }
 
 /// An instantiated, connected system.
@@ -449,17 +499,17 @@ impl System {
             for (wire, vr, qualified) in list {
                 let slot = match wire {
                     WireType::Real => {
-                        plan.out_real_vrs.push(*vr);
+                        plan.real_out.vrs.push(*vr);
                         nr += 1;
                         nr - 1
                     }
                     WireType::Integer => {
-                        plan.out_int_vrs.push(*vr);
+                        plan.int_out.vrs.push(*vr);
                         ni += 1;
                         ni - 1
                     }
                     WireType::Boolean | WireType::String => {
-                        plan.out_bool_vrs.push(*vr);
+                        plan.bool_out.vrs.push(*vr);
                         nb += 1;
                         nb - 1
                     }
@@ -467,9 +517,9 @@ impl System {
                 slot_of.push((index, *wire, *vr, slot));
                 probes.push((qualified.clone(), Probe { wire: *wire, slot }));
             }
-            plan.out_real = r0..nr;
-            plan.out_int = i0..ni;
-            plan.out_bool = b0..nb;
+            plan.real_out.slots = r0..nr;
+            plan.int_out.slots = i0..ni;
+            plan.bool_out.slots = b0..nb;
         }
         let find_slot = |index: usize, wire: WireType, vr: u32| {
             slot_of
@@ -482,22 +532,16 @@ impl System {
             let src = find_slot(*fi, fv.base.wire(), fv.vr);
             let plan = &mut plans[*ti];
             match fv.base.wire() {
-                WireType::Real => {
-                    plan.in_real_vrs.push(tv.vr);
-                    plan.in_real_src.push(src);
-                    plan.in_real_vals.push(0.0);
-                }
-                WireType::Integer => {
-                    plan.in_int_vrs.push(tv.vr);
-                    plan.in_int_src.push(src);
-                    plan.in_int_vals.push(0);
-                }
-                WireType::Boolean | WireType::String => {
-                    plan.in_bool_vrs.push(tv.vr);
-                    plan.in_bool_src.push(src);
-                    plan.in_bool_vals.push(0);
-                }
+                WireType::Real => plan.real_in.push(tv.vr, src),
+                WireType::Integer => plan.int_in.push(tv.vr, src),
+                WireType::Boolean | WireType::String => plan.bool_in.push(tv.vr, src),
             }
+        }
+        for plan in &mut plans {
+            plan.discrete = !(plan.int_in.vrs.is_empty()
+                && plan.bool_in.vrs.is_empty()
+                && plan.int_out.vrs.is_empty()
+                && plan.bool_out.vrs.is_empty());
         }
 
         let mut instances = Vec::with_capacity(n);
@@ -612,23 +656,19 @@ impl System {
     fn set_inputs(&mut self, i: usize) -> Result<()> {
         let plan = &mut self.plans[i];
         let instance = &mut self.instances[i];
-        if !plan.in_real_vrs.is_empty() {
-            for (dst, &src) in plan.in_real_vals.iter_mut().zip(&plan.in_real_src) {
-                *dst = self.reals[src];
-            }
-            instance.set_real(&plan.in_real_vrs, &plan.in_real_vals)?;
+        if !plan.real_in.vrs.is_empty() {
+            let (vrs, values) = plan.real_in.take(&self.reals);
+            instance.set_real(vrs, values)?;
         }
-        if !plan.in_int_vrs.is_empty() {
-            for (dst, &src) in plan.in_int_vals.iter_mut().zip(&plan.in_int_src) {
-                *dst = self.ints[src];
+        if plan.discrete {
+            if !plan.int_in.vrs.is_empty() {
+                let (vrs, values) = plan.int_in.take(&self.ints);
+                instance.set_integer(vrs, values)?;
             }
-            instance.set_integer(&plan.in_int_vrs, &plan.in_int_vals)?;
-        }
-        if !plan.in_bool_vrs.is_empty() {
-            for (dst, &src) in plan.in_bool_vals.iter_mut().zip(&plan.in_bool_src) {
-                *dst = self.bools[src];
+            if !plan.bool_in.vrs.is_empty() {
+                let (vrs, values) = plan.bool_in.take(&self.bools);
+                instance.set_boolean(vrs, values)?;
             }
-            instance.set_boolean(&plan.in_bool_vrs, &plan.in_bool_vals)?;
         }
         Ok(())
     }
@@ -637,14 +677,19 @@ impl System {
     fn get_outputs(&mut self, i: usize) -> Result<()> {
         let plan = &self.plans[i];
         let instance = &mut self.instances[i];
-        if !plan.out_real_vrs.is_empty() {
-            instance.get_real(&plan.out_real_vrs, &mut self.reals[plan.out_real.clone()])?;
+        let out = &plan.real_out;
+        if !out.vrs.is_empty() {
+            instance.get_real(&out.vrs, &mut self.reals[out.slots.clone()])?;
         }
-        if !plan.out_int_vrs.is_empty() {
-            instance.get_integer(&plan.out_int_vrs, &mut self.ints[plan.out_int.clone()])?;
-        }
-        if !plan.out_bool_vrs.is_empty() {
-            instance.get_boolean(&plan.out_bool_vrs, &mut self.bools[plan.out_bool.clone()])?;
+        if plan.discrete {
+            let out = &plan.int_out;
+            if !out.vrs.is_empty() {
+                instance.get_integer(&out.vrs, &mut self.ints[out.slots.clone()])?;
+            }
+            let out = &plan.bool_out;
+            if !out.vrs.is_empty() {
+                instance.get_boolean(&out.vrs, &mut self.bools[out.slots.clone()])?;
+            }
         }
         Ok(())
     }
