@@ -336,8 +336,8 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
 
 /// Shared body of the typed getters: the common case inline as a leaf that
 /// only reads (outputs up to date, or current for every value reference asked
-/// for), so a call it declines loses nothing; everything else, the outputs a
-/// step deferred included, out of line.
+/// for), so a call it declines loses nothing; outputs to compute first, and
+/// everything else, out of line.
 ///
 /// # Safety
 /// `vr` and `value` must point to `n` elements (or be null with `n == 0`).
@@ -355,7 +355,10 @@ unsafe fn get_values<M: Model, T>(
     if let (Some(inst), Some(vrs), Some(out)) =
         unsafe { (live::<M>(c), slice(vr, n), slice_mut(value, n)) }
     {
-        if inst.readable(class, vrs) && !inst.outputs_due(vrs) {
+        if inst.readable(class, vrs) {
+            if inst.outputs_due(vrs) {
+                return read_refreshed(inst, function, vrs, out, convert);
+            }
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = convert(inst.value(vr));
             }
@@ -365,8 +368,29 @@ unsafe fn get_values<M: Model, T>(
     unsafe { get_values_checked::<M, T>(c, function, class, vr, n, value, convert) }
 }
 
-/// [`get_values`] with every check and its error report, and the outputs
-/// computed first when they are due (under the guard of every model call).
+/// The common read when outputs are due: computed first (the outputs a step
+/// deferred, as `Instance::get` would), under the guard of every model call.
+#[inline(never)]
+fn read_refreshed<M: Model, T>(
+    inst: &mut Instance<M>,
+    function: &'static str,
+    vrs: &[u32],
+    out: &mut [T],
+    convert: impl Fn(f64) -> T,
+) -> fmi2Status {
+    let s = guarded(inst, function, |i| {
+        i.refresh_outputs();
+        Status::Ok
+    });
+    if s == OK {
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = convert(inst.value(vr));
+        }
+    }
+    s
+}
+
+/// [`get_values`] with every check and its error report.
 ///
 /// # Safety
 /// As for [`get_values`].
