@@ -490,7 +490,7 @@ impl Envelope {
     /// before and after the table), kept `2 GRID_SNAP` grid steps off the
     /// interval's ends. That margin is over 100 times the rounding of
     /// `tau / step` for every table size accepted (below `MAX_POINTS`). At a
-    /// grid point the range is `tau` alone.
+    /// grid point the range runs from `tau` on through the interval it starts.
     pub fn bound_with_range(&self, tau: f64) -> (f64, f64, f64) {
         // A time a rounding error below a grid point belongs to the interval the
         // grid point starts: importers reach t = k h as a sum of steps or as a
@@ -517,8 +517,12 @@ impl Envelope {
         }
         let nearest = (x + 0.5) as i64 as f64;
         if (x - nearest).abs() < GRID_SNAP {
-            let v = self.bound.get(nearest as i64 as usize).copied();
-            return (v.unwrap_or(0.0), tau, tau);
+            // The interval the grid point starts has the same bound: the range
+            // runs on to that interval's interior end.
+            return match self.bound.get(nearest as i64 as usize) {
+                Some(&v) => (v, tau, tau_of(nearest + 1.0 - margin).max(tau)),
+                None => (0.0, tau, tau),
+            };
         }
         if x < 0.0 {
             return (0.0, tau, tau);

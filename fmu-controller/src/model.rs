@@ -88,8 +88,10 @@ impl Dynamics {
     /// integrator does not integrate over a step that starts with its state (its DC
     /// contribution to `u`) at or beyond the limit and `w` pushing further out, so
     /// it never winds up past what the actuator can deliver. Below the limit the
-    /// step is the unlimited one, to the bit.
-    fn step(&mut self, h: f64, w: f64, u_max: Option<f64>) -> Result<(), String> {
+    /// step is the unlimited one, to the bit. Returns `C x` at the new state:
+    /// `u` there when [`Dynamics::state_only_output`], as [`Dynamics::output`]
+    /// gives it (the same sum).
+    fn step(&mut self, h: f64, w: f64, u_max: Option<f64>) -> Result<f64, String> {
         let stepper = self
             .cache
             .stepper(h)
@@ -100,8 +102,7 @@ impl Dynamics {
         };
         // w enters the cascade only through the integrator, so holding it at 0
         // freezes exactly the integrator.
-        stepper.step(&mut self.x, if frozen { 0.0 } else { w });
-        Ok(())
+        Ok(stepper.step_then_state_output(&mut self.x, if frozen { 0.0 } else { w }))
     }
 }
 
@@ -399,9 +400,9 @@ impl Model for SchedulingQft {
         // All but u, when u depends on the state alone (`output_is_current`):
         // written here, an importer that reads only u never evaluates the
         // detector's outputs at the new point.
-        ready.dynamics.step(step, ev.w, ready.params.u_max)?;
+        let state_output = ready.dynamics.step(step, ev.w, ready.params.u_max)?;
         if ready.dynamics.state_only_output() {
-            ready.write_control(values, 0.0);
+            values.set(Vr::U as u32, ready.limit(state_output));
         }
         Ok(())
     }

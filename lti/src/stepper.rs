@@ -101,6 +101,27 @@ impl SisoStepper {
         }
     }
 
+    /// `x <- Ad x + Bd u`, then `C x` at the new state (no `D` term: the input
+    /// there is not known yet), from the new state before it is stored: for a
+    /// strictly proper system whose output is due right after the step.
+    #[inline]
+    pub fn step_then_state_output(&self, x: &mut [f64], u: f64) -> f64 {
+        match self.n {
+            1 => step_output_fixed::<1>(self, x, u),
+            2 => step_output_fixed::<2>(self, x, u),
+            3 => step_output_fixed::<3>(self, x, u),
+            4 => step_output_fixed::<4>(self, x, u),
+            5 => step_output_fixed::<5>(self, x, u),
+            6 => step_output_fixed::<6>(self, x, u),
+            7 => step_output_fixed::<7>(self, x, u),
+            8 => step_output_fixed::<8>(self, x, u),
+            _ => {
+                self.step(x, u);
+                affine(&self.c, x, 0.0)
+            }
+        }
+    }
+
     /// The output at the start of the step, then the state update: one call per
     /// communication step for a system whose input is held over the step.
     #[inline]
@@ -142,15 +163,38 @@ fn affine_dyn(c: &[f64], x: &[f64], start: f64) -> f64 {
 
 #[inline]
 fn step_fixed<const N: usize>(ad_columns: &[f64], bd: &[f64], x: &mut [f64], u: f64) {
-    let (Some(x), Some(bd)) = (x.first_chunk_mut::<N>(), bd.first_chunk::<N>()) else {
-        return step_dyn(N, ad_columns, bd, x, u);
-    };
-    if ad_columns.len() < N * N {
-        return step_dyn(N, ad_columns, bd, x, u);
+    match (x.first_chunk_mut::<N>(), bd.first_chunk::<N>()) {
+        (Some(x), Some(bd)) if ad_columns.len() >= N * N => *x = next_state(ad_columns, bd, x, u),
+        _ => step_dyn(N, ad_columns, bd, x, u),
     }
-    // With N fixed and the matrix checked once, every index below is known in
-    // range: the unrolled update keeps no length checks. Row i sums
-    // `bd_i u + ad_i0 x_0 + ad_i1 x_1 + ...` in that order, column by column.
+}
+
+/// [`SisoStepper::step_then_state_output`] for order `N`.
+#[inline]
+fn step_output_fixed<const N: usize>(s: &SisoStepper, x: &mut [f64], u: f64) -> f64 {
+    match (
+        x.first_chunk_mut::<N>(),
+        s.bd.first_chunk::<N>(),
+        s.c.first_chunk::<N>(),
+    ) {
+        (Some(x), Some(bd), Some(c)) if s.ad_columns.len() >= N * N => {
+            let next = next_state(&s.ad_columns, bd, x, u);
+            *x = next;
+            c.iter().zip(&next).fold(0.0, |acc, (c, x)| acc + c * x)
+        }
+        _ => {
+            step_dyn(N, &s.ad_columns, &s.bd, x, u);
+            affine(&s.c, x, 0.0)
+        }
+    }
+}
+
+/// `Ad x + Bd u` for order `N`, `ad_columns` holding at least `N * N` values.
+/// With N fixed every index below is known in range: the unrolled update keeps
+/// no length checks. Row i sums `bd_i u + ad_i0 x_0 + ad_i1 x_1 + ...` in that
+/// order, column by column.
+#[inline(always)]
+fn next_state<const N: usize>(ad_columns: &[f64], bd: &[f64; N], x: &[f64; N], u: f64) -> [f64; N] {
     let mut next = [0.0f64; N];
     for (nx, b) in next.iter_mut().zip(bd) {
         *nx = b * u;
@@ -160,7 +204,7 @@ fn step_fixed<const N: usize>(ad_columns: &[f64], bd: &[f64], x: &mut [f64], u: 
             *nx += ad_columns[j * N + i] * xj;
         }
     }
-    *x = next;
+    next
 }
 
 #[inline]

@@ -444,5 +444,15 @@ fn unrolled_orders_match_the_plain_loops() {
             stepper.output(&x, 0.7).to_bits(),
             lti::affine(&c, &x, 0.5 * 0.7).to_bits()
         );
+        // The step with the state output after it: the same state, and the
+        // output summed as `affine` sums it from 0.
+        let mut fused = x.clone();
+        let y = stepper.step_then_state_output(&mut fused, 0.7);
+        assert_eq!(fused, plain, "n = {n}");
+        assert_eq!(
+            y.to_bits(),
+            lti::affine(&c, &plain, 0.0).to_bits(),
+            "n = {n}"
+        );
     }
 }
