@@ -359,9 +359,7 @@ unsafe fn get_values<M: Model, T>(
             if inst.outputs_due(vrs) {
                 return read_refreshed(inst, function, vrs, out, convert);
             }
-            for (o, &vr) in out.iter_mut().zip(vrs) {
-                *o = convert(inst.value(vr));
-            }
+            read_slots(inst, vrs, out, convert);
             return OK;
         }
     }
@@ -383,11 +381,22 @@ fn read_refreshed<M: Model, T>(
         Status::Ok
     });
     if s == OK {
-        for (o, &vr) in out.iter_mut().zip(vrs) {
-            *o = convert(inst.value(vr));
-        }
+        read_slots(inst, vrs, out, convert);
     }
     s
+}
+
+/// The slots of `vrs` into `out`, for a call [`Instance::readable`] accepted.
+#[inline(always)]
+fn read_slots<M: Model, T>(
+    inst: &Instance<M>,
+    vrs: &[u32],
+    out: &mut [T],
+    convert: impl Fn(f64) -> T,
+) {
+    for (o, &vr) in out.iter_mut().zip(vrs) {
+        *o = convert(inst.value(vr));
+    }
 }
 
 /// [`get_values`] with every check and its error report.

@@ -887,3 +887,35 @@ impl Warm {
         self.system.refresh_outputs()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn inputs(slots: &[usize]) -> Inputs<f64> {
+        let mut inputs = Inputs::default();
+        for (k, &slot) in slots.iter().enumerate() {
+            inputs.push(10 + k as u32, slot);
+        }
+        inputs
+    }
+
+    #[test]
+    fn inputs_pass_a_run_of_slots_straight_and_gather_the_others() {
+        let buffer = [0.5, 1.5, 2.5, 3.5, 4.5, 5.5];
+        for (slots, run) in [
+            (&[3][..], Some(3..4)),
+            (&[3, 4, 5][..], Some(3..6)),
+            (&[3, 5][..], None),
+            (&[4, 3][..], None),
+            (&[2, 2][..], None),
+        ] {
+            let mut inputs = inputs(slots);
+            assert_eq!(inputs.run, run, "{slots:?}");
+            let (vrs, values) = inputs.take(&buffer);
+            let expected: Vec<f64> = slots.iter().map(|&s| buffer[s]).collect();
+            assert_eq!(values, &expected[..], "{slots:?}");
+            assert_eq!(vrs, &(10..10 + slots.len() as u32).collect::<Vec<_>>()[..]);
+        }
+    }
+}
