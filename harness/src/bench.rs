@@ -234,21 +234,16 @@ pub fn time_macro_steps(
         let mut system = System::instantiate(&spec, 0.0, Some(cfg.stop_time), None)?;
         system.initialize()?;
         init_ms.push(init_clock.elapsed().as_secs_f64() * 1e3);
-        let names = paper::ProbeNames::default();
-        let u = system.probe(&names.u)?;
+        // Every name resolved before the clock starts.
+        let u = system.probe(&paper::ProbeNames::default().u)?;
+        let probes = match reads {
+            Reads::Connections => None,
+            Reads::Probes | Reads::Accumulator => Some(JobProbes::of(&system)?),
+        };
         let mut acc = RunAccumulator::new(cfg);
         let clock = Instant::now();
-        match reads {
-            Reads::Connections => {
-                let mut sink = 0.0;
-                for k in 0..n {
-                    system.step(k as f64 * h, h)?;
-                    sink += system.real(u);
-                }
-                std::hint::black_box(sink);
-            }
-            Reads::Probes => {
-                let p = JobProbes::of(&system)?;
+        match (reads, probes) {
+            (Reads::Probes, Some(p)) => {
                 let mut sink = 0.0;
                 for k in 0..n {
                     system.step(k as f64 * h, h)?;
@@ -257,8 +252,7 @@ pub fn time_macro_steps(
                 }
                 std::hint::black_box(sink);
             }
-            Reads::Accumulator => {
-                let p = JobProbes::of(&system)?;
+            (Reads::Accumulator, Some(p)) => {
                 for k in 0..n {
                     system.step(k as f64 * h, h)?;
                     acc.on_step(
@@ -268,6 +262,14 @@ pub fn time_macro_steps(
                         system.boolean(p.fault_detected),
                     );
                 }
+            }
+            _ => {
+                let mut sink = 0.0;
+                for k in 0..n {
+                    system.step(k as f64 * h, h)?;
+                    sink += system.real(u);
+                }
+                std::hint::black_box(sink);
             }
         }
         let elapsed = clock.elapsed().as_secs_f64();
