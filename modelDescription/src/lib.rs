@@ -46,6 +46,7 @@ mod read;
 mod types;
 mod validate;
 mod write;
+pub mod xml;
 
 pub use types::*;
 pub use validate::Strictness;

@@ -1,200 +1,31 @@
-//! Reading: quick-xml events into a small element tree (positions kept), then the tree
-//! into [`ModelDescription`].
+//! Reading: the text into an element tree with positions ([`crate::xml`]), then the
+//! tree into [`ModelDescription`].
 
 use std::borrow::Cow;
 use std::str::FromStr;
 
-use quick_xml::events::attributes::AttrError;
-use quick_xml::events::{BytesStart, Event};
-use quick_xml::{Reader, XmlVersion};
-
 use crate::types::*;
+use crate::xml::{self, Element};
 use crate::Error;
 
-/// One XML element with its attributes (unescaped) and the byte offsets in the input of
-/// the element and of each attribute.
-struct Node {
-    name: String,
-    attrs: Vec<Attr>,
-    children: Vec<Node>,
-    pos: usize,
-}
-
-struct Attr {
-    key: String,
-    value: String,
-    pos: usize,
-}
-
-/// Byte offsets of the attributes of the tag at `tag_pos`, in order. quick-xml has
-/// already checked the syntax, so each attribute is `ws* key ws* = ws* quote ... quote`.
-fn attr_positions(src: &str, tag_pos: usize, name: &str, count: usize) -> Vec<usize> {
-    let bytes = src.as_bytes();
-    let mut cursor = tag_pos + 1 + name.len();
-    let mut out = Vec::with_capacity(count);
-    let skip_ws = |mut i: usize| {
-        while bytes.get(i).is_some_and(u8::is_ascii_whitespace) {
-            i += 1;
-        }
-        i
-    };
-    for _ in 0..count {
-        cursor = skip_ws(cursor);
-        out.push(cursor);
-        while bytes
-            .get(cursor)
-            .is_some_and(|&b| b != b'=' && !b.is_ascii_whitespace())
-        {
-            cursor += 1;
-        }
-        cursor = skip_ws(cursor);
-        cursor = skip_ws(cursor + 1);
-        let quote = bytes.get(cursor).copied();
-        cursor += 1;
-        while bytes.get(cursor).is_some_and(|&b| Some(b) != quote) {
-            cursor += 1;
-        }
-        cursor += 1;
-    }
-    out
-}
-
-/// Converts byte offsets to 1-based line and (character) column.
+/// Formats positions in messages as `line L, column C`.
 struct Positions<'a> {
     src: &'a str,
 }
 
 impl Positions<'_> {
-    fn line_col(&self, pos: usize) -> (usize, usize) {
-        let mut pos = pos.min(self.src.len());
-        while !self.src.is_char_boundary(pos) {
-            pos -= 1;
-        }
-        let before = &self.src[..pos];
-        let line = before.matches('\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-        let column = before[line_start..].chars().count() + 1;
-        (line, column)
-    }
-
-    fn xml_error(&self, pos: usize, message: impl Into<String>) -> Error {
-        let (line, column) = self.line_col(pos);
-        Error::Xml {
-            line,
-            column,
-            message: message.into(),
-        }
-    }
-
     fn at(&self, pos: usize) -> String {
-        let (line, column) = self.line_col(pos);
+        let (line, column) = xml::line_column(self.src, pos);
         format!("line {line}, column {column}")
     }
 }
 
-fn to_usize(pos: u64) -> usize {
-    usize::try_from(pos).unwrap_or(usize::MAX)
-}
-
-fn node_from(start: &BytesStart<'_>, pos: usize, p: &Positions<'_>) -> Result<Node, Error> {
-    let name = start.name().as_ref().to_owned();
-    let mut attrs: Vec<Attr> = Vec::new();
-    for attr in start.attributes() {
-        let attr = attr.map_err(|e| {
-            // Attribute error offsets are relative to the byte after '<'.
-            let rel = match &e {
-                AttrError::ExpectedEq(r)
-                | AttrError::ExpectedValue(r)
-                | AttrError::UnquotedValue(r)
-                | AttrError::ExpectedQuote(r, _)
-                | AttrError::Duplicated(r, _) => *r,
-            };
-            p.xml_error(pos + 1 + rel, format!("in element <{name}>: {e}"))
-        })?;
-        let key = attr.key.as_ref().to_owned();
-        match attr.normalized_value(XmlVersion::Implicit1_0) {
-            Ok(value) => attrs.push(Attr {
-                key,
-                value: value.into_owned(),
-                pos,
-            }),
-            Err(e) => {
-                let at = attr_positions(p.src, pos, &name, attrs.len() + 1);
-                return Err(p.xml_error(
-                    at.last().copied().unwrap_or(pos),
-                    format!("attribute \"{key}\" of <{name}>: {e}"),
-                ));
-            }
-        }
-    }
-    let positions = attr_positions(p.src, pos, &name, attrs.len());
-    for (a, at) in attrs.iter_mut().zip(positions) {
-        a.pos = at;
-    }
-    Ok(Node {
-        name,
-        attrs,
-        children: Vec::new(),
-        pos,
-    })
-}
-
-/// Parses well-formed XML into the root element.
-fn parse_tree(src: &str, p: &Positions<'_>) -> Result<Node, Error> {
-    let mut reader = Reader::from_str(src);
-    let mut stack: Vec<Node> = Vec::new();
-    let mut root: Option<Node> = None;
-    loop {
-        let pos = to_usize(reader.buffer_position());
-        let event = reader
-            .read_event()
-            .map_err(|e| p.xml_error(to_usize(reader.error_position()), e.to_string()))?;
-        match event {
-            Event::Start(start) | Event::Empty(start) if root.is_some() && stack.is_empty() => {
-                return Err(p.xml_error(
-                    pos,
-                    format!(
-                        "element <{}> after the end of the root element",
-                        start.name().as_ref()
-                    ),
-                ));
-            }
-            Event::Start(start) => stack.push(node_from(&start, pos, p)?),
-            Event::Empty(start) => {
-                let node = node_from(&start, pos, p)?;
-                match stack.last_mut() {
-                    Some(parent) => parent.children.push(node),
-                    None => root = Some(node),
-                }
-            }
-            Event::End(_) => {
-                // quick-xml has already checked that the end tag matches.
-                if let Some(node) = stack.pop() {
-                    match stack.last_mut() {
-                        Some(parent) => parent.children.push(node),
-                        None => root = Some(node),
-                    }
-                }
-            }
-            Event::Text(text) if stack.is_empty() && !text.xml10_content().trim().is_empty() => {
-                let rest = src.get(pos..).unwrap_or_default();
-                let lead = rest.len() - rest.trim_start().len();
-                return Err(p.xml_error(pos + lead, "text outside the root element"));
-            }
-            Event::Eof => {
-                if let Some(open) = stack.last() {
-                    return Err(p.xml_error(
-                        src.len(),
-                        format!(
-                            "unexpected end of input: element <{}> opened at {} is not closed",
-                            open.name,
-                            p.at(open.pos)
-                        ),
-                    ));
-                }
-                return root.ok_or_else(|| p.xml_error(src.len(), "no root element"));
-            }
-            _ => {}
+impl From<xml::Error> for Error {
+    fn from(e: xml::Error) -> Self {
+        Error::Xml {
+            line: e.line,
+            column: e.column,
+            message: e.kind.to_string(),
         }
     }
 }
@@ -218,7 +49,7 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Cow<'_, str>, Error> {
                 let valid = &bytes[..e.valid_up_to()];
                 // The valid prefix is UTF-8 by construction.
                 let prefix = String::from_utf8_lossy(valid);
-                let (line, column) = Positions { src: &prefix }.line_col(prefix.len());
+                let (line, column) = xml::line_column(&prefix, prefix.len());
                 Err(Error::Xml {
                     line,
                     column,
@@ -262,9 +93,11 @@ fn declared_encoding(bytes: &[u8]) -> Option<String> {
 /// Reads a whole description.
 pub(crate) fn read(xml: &str) -> Result<ModelDescription, Error> {
     let src = xml.strip_prefix('\u{feff}').unwrap_or(xml);
-    let p = Positions { src };
-    let root = parse_tree(src, &p)?;
-    Mapper { p: &p }.model_description(&root)
+    let root = xml::parse(src)?;
+    Mapper {
+        p: &Positions { src },
+    }
+    .model_description(&root)
 }
 
 /// Maps tree nodes to types, naming the element and position in every error.
@@ -272,60 +105,30 @@ struct Mapper<'a> {
     p: &'a Positions<'a>,
 }
 
-fn parse_bool(s: &str) -> Option<bool> {
-    match s.trim() {
-        "true" | "1" => Some(true),
-        "false" | "0" => Some(false),
-        _ => None,
-    }
-}
-
-fn parse_f64(s: &str) -> Option<f64> {
-    match s.trim() {
-        "INF" => Some(f64::INFINITY),
-        "-INF" => Some(f64::NEG_INFINITY),
-        "NaN" => Some(f64::NAN),
-        t => {
-            // xs:double has no "inf"/"infinity"/"nan" spellings.
-            let lower = t.to_ascii_lowercase();
-            if lower.contains("inf") || lower.contains("nan") {
-                None
-            } else {
-                t.parse().ok()
-            }
-        }
-    }
-}
-
 impl Mapper<'_> {
-    fn err(&self, element: &str, node: &Node, message: impl std::fmt::Display) -> Error {
+    fn err(&self, element: &str, node: &Element, message: impl std::fmt::Display) -> Error {
         Error::invalid(element, format!("{message} ({})", self.p.at(node.pos)))
     }
 
-    fn attr<'n>(&self, node: &'n Node, key: &str) -> Option<&'n str> {
-        node.attrs
-            .iter()
-            .find(|a| a.key == key)
-            .map(|a| a.value.as_str())
+    fn attr<'n>(&self, node: &'n Element, key: &str) -> Option<&'n str> {
+        node.attr(key)
     }
 
     /// An error about one attribute, located at the attribute.
     fn attr_err(
         &self,
         element: &str,
-        node: &Node,
+        node: &Element,
         key: &str,
         message: impl std::fmt::Display,
     ) -> Error {
-        let pos = node
-            .attrs
-            .iter()
-            .find(|a| a.key == key)
-            .map_or(node.pos, |a| a.pos);
-        Error::invalid(element, format!("{message} ({})", self.p.at(pos)))
+        Error::invalid(
+            element,
+            format!("{message} ({})", self.p.at(node.attr_pos(key))),
+        )
     }
 
-    fn required<'n>(&self, element: &str, node: &'n Node, key: &str) -> Result<&'n str, Error> {
+    fn required<'n>(&self, element: &str, node: &'n Element, key: &str) -> Result<&'n str, Error> {
         self.attr(node, key).ok_or_else(|| {
             self.err(
                 element,
@@ -335,14 +138,14 @@ impl Mapper<'_> {
         })
     }
 
-    fn string(&self, node: &Node, key: &str) -> Option<String> {
+    fn string(&self, node: &Element, key: &str) -> Option<String> {
         self.attr(node, key).map(str::to_owned)
     }
 
     fn parsed<T>(
         &self,
         element: &str,
-        node: &Node,
+        node: &Element,
         key: &str,
         what: &str,
         parse: impl Fn(&str) -> Option<T>,
@@ -360,25 +163,31 @@ impl Mapper<'_> {
         }
     }
 
-    fn bool(&self, element: &str, node: &Node, key: &str) -> Result<Option<bool>, Error> {
-        self.parsed(element, node, key, "a boolean (true or false)", parse_bool)
+    fn bool(&self, element: &str, node: &Element, key: &str) -> Result<Option<bool>, Error> {
+        self.parsed(
+            element,
+            node,
+            key,
+            "a boolean (true or false)",
+            xml::parse_boolean,
+        )
     }
 
-    fn flag(&self, element: &str, node: &Node, key: &str) -> Result<bool, Error> {
+    fn flag(&self, element: &str, node: &Element, key: &str) -> Result<bool, Error> {
         Ok(self.bool(element, node, key)?.unwrap_or(false))
     }
 
-    fn f64(&self, element: &str, node: &Node, key: &str) -> Result<Option<f64>, Error> {
-        self.parsed(element, node, key, "a number", parse_f64)
+    fn f64(&self, element: &str, node: &Element, key: &str) -> Result<Option<f64>, Error> {
+        self.parsed(element, node, key, "a number", xml::parse_double)
     }
 
-    fn i32(&self, element: &str, node: &Node, key: &str) -> Result<Option<i32>, Error> {
+    fn i32(&self, element: &str, node: &Element, key: &str) -> Result<Option<i32>, Error> {
         self.parsed(element, node, key, "a 32-bit integer", |s| {
             s.trim().parse().ok()
         })
     }
 
-    fn u32(&self, element: &str, node: &Node, key: &str) -> Result<Option<u32>, Error> {
+    fn u32(&self, element: &str, node: &Element, key: &str) -> Result<Option<u32>, Error> {
         self.parsed(element, node, key, "an unsigned 32-bit integer", |s| {
             s.trim().parse().ok()
         })
@@ -387,7 +196,7 @@ impl Mapper<'_> {
     fn list<T>(
         &self,
         element: &str,
-        node: &Node,
+        node: &Element,
         key: &str,
         parse: impl Fn(&str) -> Result<T, String>,
     ) -> Result<Option<Vec<T>>, Error> {
@@ -408,7 +217,7 @@ impl Mapper<'_> {
     fn enumerated<T: FromStr<Err = String>>(
         &self,
         element: &str,
-        node: &Node,
+        node: &Element,
         key: &str,
     ) -> Result<Option<T>, Error> {
         match self.attr(node, key) {
@@ -421,7 +230,7 @@ impl Mapper<'_> {
     }
 
     /// The single child of each name that may occur once; a repeat is an error.
-    fn single<'n>(&self, parent: &'n Node, name: &str) -> Result<Option<&'n Node>, Error> {
+    fn single<'n>(&self, parent: &'n Element, name: &str) -> Result<Option<&'n Element>, Error> {
         let mut found = parent.children.iter().filter(|c| c.name == name);
         let first = found.next();
         match found.next() {
@@ -430,11 +239,15 @@ impl Mapper<'_> {
         }
     }
 
-    fn children<'n>(&self, parent: &'n Node, name: &'n str) -> impl Iterator<Item = &'n Node> {
-        parent.children.iter().filter(move |c| c.name == name)
+    fn children<'n>(
+        &self,
+        parent: &'n Element,
+        name: &'n str,
+    ) -> impl Iterator<Item = &'n Element> {
+        parent.children_named(name)
     }
 
-    fn model_description(&self, root: &Node) -> Result<ModelDescription, Error> {
+    fn model_description(&self, root: &Element) -> Result<ModelDescription, Error> {
         if root.name != "fmiModelDescription" {
             return Err(self.err(
                 &root.name,
@@ -539,7 +352,7 @@ impl Mapper<'_> {
         })
     }
 
-    fn source_files(&self, element: &str, node: &Node) -> Result<Vec<String>, Error> {
+    fn source_files(&self, element: &str, node: &Element) -> Result<Vec<String>, Error> {
         let mut files = Vec::new();
         if let Some(list) = self.single(node, "SourceFiles")? {
             for (i, f) in self.children(list, "File").enumerate() {
@@ -550,7 +363,7 @@ impl Mapper<'_> {
         Ok(files)
     }
 
-    fn model_exchange(&self, n: &Node) -> Result<ModelExchange, Error> {
+    fn model_exchange(&self, n: &Element) -> Result<ModelExchange, Error> {
         let e = "ModelExchange";
         Ok(ModelExchange {
             model_identifier: self.required(e, n, "modelIdentifier")?.to_owned(),
@@ -577,7 +390,7 @@ impl Mapper<'_> {
         })
     }
 
-    fn co_simulation(&self, n: &Node) -> Result<CoSimulation, Error> {
+    fn co_simulation(&self, n: &Element) -> Result<CoSimulation, Error> {
         let e = "CoSimulation";
         Ok(CoSimulation {
             model_identifier: self.required(e, n, "modelIdentifier")?.to_owned(),
@@ -607,7 +420,7 @@ impl Mapper<'_> {
         })
     }
 
-    fn unit(&self, n: &Node, position: usize) -> Result<Unit, Error> {
+    fn unit(&self, n: &Element, position: usize) -> Result<Unit, Error> {
         let e = format!("UnitDefinitions/Unit[{position}]");
         let name = self.required(&e, n, "name")?.to_owned();
         let e = format!("Unit \"{name}\"");
@@ -648,7 +461,7 @@ impl Mapper<'_> {
     }
 
     /// The one type element (`Real`, `Integer`, ...) of a SimpleType or ScalarVariable.
-    fn type_element<'n>(&self, element: &str, n: &'n Node) -> Result<&'n Node, Error> {
+    fn type_element<'n>(&self, element: &str, n: &'n Element) -> Result<&'n Element, Error> {
         const TYPES: [&str; 5] = ["Real", "Integer", "Boolean", "String", "Enumeration"];
         let mut found = n
             .children
@@ -674,7 +487,7 @@ impl Mapper<'_> {
         Ok(first)
     }
 
-    fn simple_type(&self, n: &Node, position: usize) -> Result<SimpleType, Error> {
+    fn simple_type(&self, n: &Element, position: usize) -> Result<SimpleType, Error> {
         let e = format!("TypeDefinitions/SimpleType[{position}]");
         let name = self.required(&e, n, "name")?.to_owned();
         let e = format!("SimpleType \"{name}\"");
@@ -723,7 +536,7 @@ impl Mapper<'_> {
         })
     }
 
-    fn scalar_variable(&self, n: &Node, position: usize) -> Result<ScalarVariable, Error> {
+    fn scalar_variable(&self, n: &Element, position: usize) -> Result<ScalarVariable, Error> {
         let e = format!("ModelVariables/ScalarVariable[{position}]");
         let name = self.required(&e, n, "name")?.to_owned();
         let e = format!("ScalarVariable \"{name}\"");
@@ -786,7 +599,7 @@ impl Mapper<'_> {
         })
     }
 
-    fn model_structure(&self, n: &Node) -> Result<ModelStructure, Error> {
+    fn model_structure(&self, n: &Element) -> Result<ModelStructure, Error> {
         let list = |name: &str| -> Result<Vec<Unknown>, Error> {
             let mut unknowns = Vec::new();
             if let Some(l) = self.single(n, name)? {
@@ -804,7 +617,7 @@ impl Mapper<'_> {
         })
     }
 
-    fn unknown(&self, e: &str, u: &Node) -> Result<Unknown, Error> {
+    fn unknown(&self, e: &str, u: &Element) -> Result<Unknown, Error> {
         Ok(Unknown {
             index: self
                 .u32(e, u, "index")?

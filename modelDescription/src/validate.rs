@@ -5,7 +5,7 @@ use std::collections::{HashMap, HashSet};
 use serde::{Deserialize, Serialize};
 
 use crate::types::*;
-use crate::write::format_f64;
+use crate::xml::format_double;
 use crate::Error;
 
 /// How many rules to apply.
@@ -125,7 +125,7 @@ fn start_of(v: &ScalarVariable) -> Option<(Start<'_>, String)> {
         VariableKind::Real(r) => r.start.map(|s| {
             // 0.0 and -0.0 are the same start value.
             let key = if s == 0.0 { 0 } else { s.to_bits() };
-            (Start::Real(key), format_f64(s))
+            (Start::Real(key), format_double(s))
         }),
         VariableKind::Integer(i) => i.start.map(|s| (Start::Integer(s), s.to_string())),
         VariableKind::Enumeration(e) => e.start.map(|s| (Start::Integer(s), s.to_string())),
@@ -357,8 +357,8 @@ impl Checker<'_> {
                         format!("{el}/BaseUnit"),
                         format!(
                             "factor {} and offset {} must be finite, and factor non-zero",
-                            format_f64(b.factor),
-                            format_f64(b.offset)
+                            format_double(b.factor),
+                            format_double(b.offset)
                         ),
                     );
                 }
@@ -379,8 +379,8 @@ impl Checker<'_> {
                         &del,
                         format!(
                             "factor {} and offset {} must be finite, and factor non-zero",
-                            format_f64(d.factor),
-                            format_f64(d.offset)
+                            format_double(d.factor),
+                            format_double(d.offset)
                         ),
                     );
                 }
@@ -458,8 +458,8 @@ impl Checker<'_> {
                                 &el,
                                 format!(
                                     "min ({}) is greater than max ({})",
-                                    format_f64(*lo),
-                                    format_f64(*hi)
+                                    format_double(*lo),
+                                    format_double(*hi)
                                 ),
                             );
                         }
@@ -540,7 +540,7 @@ impl Checker<'_> {
                 if !x.is_finite() {
                     self.push(
                         el,
-                        format!("{name} is {}, expected a finite number", format_f64(x)),
+                        format!("{name} is {}, expected a finite number", format_double(x)),
                     );
                 }
             }
@@ -551,8 +551,8 @@ impl Checker<'_> {
                     el,
                     format!(
                         "stopTime ({}) is before startTime ({})",
-                        format_f64(t1),
-                        format_f64(t0)
+                        format_double(t1),
+                        format_double(t0)
                     ),
                 );
             }
@@ -562,7 +562,7 @@ impl Checker<'_> {
                 if x <= 0.0 {
                     self.push(
                         el,
-                        format!("{name} is {}, expected a positive number", format_f64(x)),
+                        format!("{name} is {}, expected a positive number", format_double(x)),
                     );
                 }
             }
@@ -746,7 +746,7 @@ impl Checker<'_> {
                 }
                 let min = r.min.or(t_min);
                 let max = r.max.or(t_max);
-                let f = format_f64;
+                let f = format_double;
                 if let (Some(lo), Some(hi)) = (min, max) {
                     if lo > hi {
                         self.push(

@@ -4,26 +4,8 @@ use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 
 use crate::types::*;
+use crate::xml::format_double;
 use crate::Error;
-
-/// Text for an `xs:double` that reads back to the same `f64`.
-pub(crate) fn format_f64(x: f64) -> String {
-    if x.is_nan() {
-        "NaN".to_owned()
-    } else if x == f64::INFINITY {
-        "INF".to_owned()
-    } else if x == f64::NEG_INFINITY {
-        "-INF".to_owned()
-    } else {
-        // `{:?}` is the shortest text that round-trips, with an exponent for very large
-        // or small magnitudes.
-        let s = format!("{x:?}");
-        match s.strip_suffix(".0") {
-            Some(int) => int.to_owned(),
-            None => s,
-        }
-    }
-}
 
 fn format_list<T>(items: &[T], f: impl Fn(&T) -> String) -> String {
     items.iter().map(f).collect::<Vec<_>>().join(" ")
@@ -81,7 +63,7 @@ impl El {
     }
 
     fn opt_f64(self, key: &str, value: Option<f64>) -> Result<Self, Error> {
-        self.opt_display(key, value.map(format_f64))
+        self.opt_display(key, value.map(format_double))
     }
 
     /// A boolean whose XML default is `false`: written only when true.
@@ -111,7 +93,7 @@ impl El {
         if value.to_bits() == default.to_bits() {
             Ok(self)
         } else {
-            self.attr(key, &format_f64(value))
+            self.attr(key, &format_double(value))
         }
     }
 }

@@ -454,13 +454,13 @@ fn byte_order_mark_and_single_quotes_are_accepted() {
 
 #[test]
 fn xsd_value_spellings_are_accepted() {
-    // xs:boolean allows 1/0, xs:double allows INF and a leading '+', and XML
-    // allows whitespace around list items.
+    // xs:boolean allows 1/0, xs:double allows INF, +INF (XML Schema 1.1) and a
+    // leading '+', and XML allows whitespace around list items.
     let xml = r#"<fmiModelDescription fmiVersion="2.0" modelName="m" guid="g">
       <CoSimulation modelIdentifier="m" canHandleVariableCommunicationStepSize="1" canInterpolateInputs="0"/>
       <ModelVariables>
         <ScalarVariable name="u" valueReference="0" causality="input"><Real start="+1.5E2" max="INF" min="-INF"/></ScalarVariable>
-        <ScalarVariable name="y" valueReference="1" causality="output"><Real/></ScalarVariable>
+        <ScalarVariable name="y" valueReference="1" causality="output"><Real max="+INF"/></ScalarVariable>
       </ModelVariables>
       <ModelStructure>
         <Outputs><Unknown index="1 " dependencies="  1 " dependenciesKind=" constant"/></Outputs>
@@ -475,6 +475,7 @@ fn xsd_value_spellings_are_accepted() {
     assert_eq!(u.start, Some(150.0));
     assert_eq!(u.max, Some(f64::INFINITY));
     assert_eq!(u.min, Some(f64::NEG_INFINITY));
+    assert_eq!(real(&md.model_variables[1]).max, Some(f64::INFINITY));
     assert_eq!(md.model_structure.outputs[0].index, 1);
     assert_eq!(md.model_structure.outputs[0].dependencies, Some(vec![1]));
 }
