@@ -1,19 +1,10 @@
 //! The variable table: the one place where the FMU's variables are declared.
 //!
 //! Each entry's value reference is its position, taken from the discriminant of
-//! [`Vr`], so the table and the names used in the code cannot drift apart.
+//! [`Vr`] ([`fmu_export::variables!`]), so the table and the names used in the code
+//! cannot drift apart.
 
-use fmu_export::{Causality, DefaultExperiment, Kind, ModelInfo, Var, Variability};
-
-const fn real(start: f64, unit: Option<&'static str>, min: Option<f64>) -> Kind {
-    Kind::Real {
-        start,
-        unit,
-        min,
-        max: None,
-        nominal: None,
-    }
-}
+use fmu_export::{DefaultExperiment, Kind, ModelInfo};
 
 const V: Option<&str> = Some("V");
 const M: Option<&str> = Some("mm");
@@ -56,129 +47,110 @@ pub const SOURCE_ITEMS: &[(&str, &str)] = &[
     ),
 ];
 
-macro_rules! variables {
-    ($( $id:ident => $name:literal, $caus:ident, $var:ident, $kind:expr, $desc:literal; )*) => {
-        /// Value references, in table order.
-        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-        #[repr(u32)]
-        pub enum Vr { $($id),* }
-
-        /// The variable table; `VARIABLES[i].vr == i`.
-        pub static VARIABLES: &[Var] = &[ $( Var {
-            name: $name,
-            vr: Vr::$id as u32,
-            causality: Causality::$caus,
-            variability: Variability::$var,
-            kind: $kind,
-            description: $desc,
-        } ),* ];
-    };
-}
-
-variables! {
-    U => "u", Output, Continuous, real(0.0, V, None),
+fmu_export::variables! {
+    U => "u", Output, Continuous, Kind::real(0.0, V, None),
         "Control voltage to the piezo actuator (limited to u_max when u_max > 0)";
     FaultDetected => "fault_detected", Output, Discrete, Kind::Boolean { start: false },
         "Detector state at the current communication point";
     ActiveController => "active_controller", Output, Discrete,
         Kind::Integer { start: 0, min: Some(0), max: Some(1) },
         "Controller in use: 0 = G (fault-free design), 1 = Gf (fault-tolerant design)";
-    Threshold => "threshold", Output, Continuous, real(0.0, M, None),
+    Threshold => "threshold", Output, Continuous, Kind::real(0.0, M, None),
         "Detection threshold max(tolerance, margin * y_max, floor) at the current time";
-    Residual => "residual", Output, Continuous, real(0.0, M, None),
+    Residual => "residual", Output, Continuous, Kind::real(0.0, M, None),
         "|ym|, low-pass filtered when residual_filter > 0; compared with the threshold";
-    DetectionTime => "detection_time", Output, Discrete, real(-1.0, S, None),
+    DetectionTime => "detection_time", Output, Discrete, Kind::real(-1.0, S, None),
         "Communication point of the first detection; -1 until then";
-    Ym => "ym", Input, Continuous, real(0.0, M, None),
+    Ym => "ym", Input, Continuous, Kind::real(0.0, M, None),
         "Measured tip displacement (connect to the plant's ym)";
-    R => "r", Input, Continuous, real(0.0, M, None),
+    R => "r", Input, Continuous, Kind::real(0.0, M, None),
         "Reference tip displacement; the error is e = r - ym";
     Mode => "mode", Parameter, Fixed,
         Kind::Enumeration { type_name: "Mode", items: MODE_ITEMS, start: 3 },
         "Which controller runs: fault_free (G), passive (Gf) or scheduling (G, then Gf on detection)";
-    GainNominal => "gain_nominal", Parameter, Fixed, real(13.5, None, ZERO),
+    GainNominal => "gain_nominal", Parameter, Fixed, Kind::real(13.5, None, ZERO),
         "Gain of G, Eq. (8)";
-    GainFaulty => "gain_faulty", Parameter, Fixed, real(83.0, None, ZERO),
+    GainFaulty => "gain_faulty", Parameter, Fixed, Kind::real(83.0, None, ZERO),
         "Gain of Gf, Eq. (9)";
-    Zero1W => "zero1_w", Parameter, Fixed, real(27.89, RAD_S, ZERO),
+    Zero1W => "zero1_w", Parameter, Fixed, Kind::real(27.89, RAD_S, ZERO),
         "Natural frequency of the first complex zero pair";
-    Zero1Zeta => "zero1_zeta", Parameter, Fixed, real(0.1992, None, ZERO),
+    Zero1Zeta => "zero1_zeta", Parameter, Fixed, Kind::real(0.1992, None, ZERO),
         "Damping of the first complex zero pair";
-    Zero2W => "zero2_w", Parameter, Fixed, real(233.5, RAD_S, ZERO),
+    Zero2W => "zero2_w", Parameter, Fixed, Kind::real(233.5, RAD_S, ZERO),
         "Natural frequency of the second complex zero pair";
-    Zero2Zeta => "zero2_zeta", Parameter, Fixed, real(0.189, None, ZERO),
+    Zero2Zeta => "zero2_zeta", Parameter, Fixed, Kind::real(0.189, None, ZERO),
         "Damping of the second complex zero pair";
-    Pole1W => "pole1_w", Parameter, Fixed, real(188.0, RAD_S, ZERO),
+    Pole1W => "pole1_w", Parameter, Fixed, Kind::real(188.0, RAD_S, ZERO),
         "Natural frequency of the first complex pole pair";
-    Pole1Zeta => "pole1_zeta", Parameter, Fixed, real(0.3126, None, ZERO),
+    Pole1Zeta => "pole1_zeta", Parameter, Fixed, Kind::real(0.3126, None, ZERO),
         "Damping of the first complex pole pair";
-    Pole2W => "pole2_w", Parameter, Fixed, real(3490.0, RAD_S, ZERO),
+    Pole2W => "pole2_w", Parameter, Fixed, Kind::real(3490.0, RAD_S, ZERO),
         "Natural frequency of the second complex pole pair";
-    Pole2Zeta => "pole2_zeta", Parameter, Fixed, real(0.6715, None, ZERO),
+    Pole2Zeta => "pole2_zeta", Parameter, Fixed, Kind::real(0.6715, None, ZERO),
         "Damping of the second complex pole pair";
     Integrator => "integrator", Parameter, Fixed, Kind::Boolean { start: true },
         "Include the factor 1/s in G and Gf (the reading of Eq. (8)/(9) that meets spec (7))";
-    UMax => "u_max", Parameter, Fixed, real(0.0, V, ZERO),
+    UMax => "u_max", Parameter, Fixed, Kind::real(0.0, V, ZERO),
         "Actuator voltage limit with anti-windup; 0 = no limit (the paper)";
     LatchMode => "latch_mode", Parameter, Fixed,
         Kind::Enumeration { type_name: "LatchMode", items: LATCH_ITEMS, start: 1 },
         "What the detector does after a detection";
-    DwellTime => "dwell_time", Parameter, Fixed, real(0.5, S, ZERO),
+    DwellTime => "dwell_time", Parameter, Fixed, Kind::real(0.5, S, ZERO),
         "Hysteresis: time the residual must stay at or below the threshold before release";
     ThresholdSource => "threshold_source", Parameter, Fixed,
         Kind::Enumeration { type_name: "ThresholdSource", items: SOURCE_ITEMS, start: 1 },
         "Where y_max(t) comes from";
-    BdPole => "bd_pole", Parameter, Fixed, real(2.5, RAD_S, ZERO),
+    BdPole => "bd_pole", Parameter, Fixed, Kind::real(2.5, RAD_S, ZERO),
         "Pole a of the disturbance tolerance Bd(s) = s/(s + a), Eq. (7)";
-    DisturbanceAmplitude => "disturbance_amplitude", Parameter, Fixed, real(0.1, M, None),
+    DisturbanceAmplitude => "disturbance_amplitude", Parameter, Fixed, Kind::real(0.1, M, None),
         "Expected output-disturbance step amplitude";
-    DisturbanceTime => "disturbance_time", Parameter, Fixed, real(0.5, S, None),
+    DisturbanceTime => "disturbance_time", Parameter, Fixed, Kind::real(0.5, S, None),
         "Expected output-disturbance step time";
-    Margin => "margin", Parameter, Fixed, real(1.2, None, ZERO),
+    Margin => "margin", Parameter, Fixed, Kind::real(1.2, None, ZERO),
         "Safety factor on the worst-case fault-free output y_max";
-    ThresholdFloor => "threshold_floor", Parameter, Fixed, real(5e-4, M, ZERO),
+    ThresholdFloor => "threshold_floor", Parameter, Fixed, Kind::real(5e-4, M, ZERO),
         "Lowest threshold: guards against noise, round-off and plants between the samples";
-    ResidualFilter => "residual_filter", Parameter, Fixed, real(5e-4, S, ZERO),
+    ResidualFilter => "residual_filter", Parameter, Fixed, Kind::real(5e-4, S, ZERO),
         "Time constant of the first-order low-pass applied to ym before |.| is compared (0 = none, Eq. (3) as written)";
-    EnvelopeStep => "envelope_step", Parameter, Fixed, real(1e-3, S, ZERO),
+    EnvelopeStep => "envelope_step", Parameter, Fixed, Kind::real(1e-3, S, ZERO),
         "Time grid of the computed y_max envelope (rounded to a multiple of envelope_sampling)";
-    EnvelopeSampling => "envelope_sampling", Parameter, Fixed, real(1e-4, S, ZERO),
+    EnvelopeSampling => "envelope_sampling", Parameter, Fixed, Kind::real(1e-4, S, ZERO),
         "Communication step the envelope's loop is sampled with (0 = continuous loop)";
-    EnvelopeWindow => "envelope_window", Parameter, Fixed, real(0.1, S, ZERO),
+    EnvelopeWindow => "envelope_window", Parameter, Fixed, Kind::real(0.1, S, ZERO),
         "y_max(t) is the worst case over [t - window, t + window]: covers plants between the samples";
-    EnvelopeHorizon => "envelope_horizon", Parameter, Fixed, real(10.0, S, ZERO),
+    EnvelopeHorizon => "envelope_horizon", Parameter, Fixed, Kind::real(10.0, S, ZERO),
         "Envelope length after the disturbance when the experiment has no stop time";
     NRandom => "n_random", Parameter, Fixed, Kind::Integer { start: 128, min: Some(0), max: None },
         "Seeded random plants added to the 128 vertex plants of the envelope";
     Seed => "seed", Parameter, Fixed, Kind::Integer { start: 1, min: Some(0), max: None },
         "Seed of the random plants";
-    PlantKMin => "plant_k_min", Parameter, Fixed, real(0.2, None, ZERO),
+    PlantKMin => "plant_k_min", Parameter, Fixed, Kind::real(0.2, None, ZERO),
         "Plant set, Eq. (5): lower bound of the gain k";
-    PlantKMax => "plant_k_max", Parameter, Fixed, real(0.8, None, ZERO),
+    PlantKMax => "plant_k_max", Parameter, Fixed, Kind::real(0.8, None, ZERO),
         "Plant set: upper bound of k";
-    PlantW1Min => "plant_w1_min", Parameter, Fixed, real(30.0, RAD_S, ZERO),
+    PlantW1Min => "plant_w1_min", Parameter, Fixed, Kind::real(30.0, RAD_S, ZERO),
         "Plant set: lower bound of the first mode's frequency w1";
-    PlantW1Max => "plant_w1_max", Parameter, Fixed, real(36.0, RAD_S, ZERO),
+    PlantW1Max => "plant_w1_max", Parameter, Fixed, Kind::real(36.0, RAD_S, ZERO),
         "Plant set: upper bound of w1";
-    PlantW2Min => "plant_w2_min", Parameter, Fixed, real(121.6, RAD_S, ZERO),
+    PlantW2Min => "plant_w2_min", Parameter, Fixed, Kind::real(121.6, RAD_S, ZERO),
         "Plant set: lower bound of the second mode's frequency w2";
-    PlantW2Max => "plant_w2_max", Parameter, Fixed, real(122.7, RAD_S, ZERO),
+    PlantW2Max => "plant_w2_max", Parameter, Fixed, Kind::real(122.7, RAD_S, ZERO),
         "Plant set: upper bound of w2";
-    PlantW3Min => "plant_w3_min", Parameter, Fixed, real(71.5, RAD_S, ZERO),
+    PlantW3Min => "plant_w3_min", Parameter, Fixed, Kind::real(71.5, RAD_S, ZERO),
         "Plant set: lower bound of the zero frequency w3";
-    PlantW3Max => "plant_w3_max", Parameter, Fixed, real(80.0, RAD_S, ZERO),
+    PlantW3Max => "plant_w3_max", Parameter, Fixed, Kind::real(80.0, RAD_S, ZERO),
         "Plant set: upper bound of w3";
-    PlantZeta1Min => "plant_zeta1_min", Parameter, Fixed, real(0.03, None, ZERO),
+    PlantZeta1Min => "plant_zeta1_min", Parameter, Fixed, Kind::real(0.03, None, ZERO),
         "Plant set: lower bound of the first mode's damping";
-    PlantZeta1Max => "plant_zeta1_max", Parameter, Fixed, real(0.044, None, ZERO),
+    PlantZeta1Max => "plant_zeta1_max", Parameter, Fixed, Kind::real(0.044, None, ZERO),
         "Plant set: upper bound of the first mode's damping";
-    PlantZeta2Min => "plant_zeta2_min", Parameter, Fixed, real(0.09, None, ZERO),
+    PlantZeta2Min => "plant_zeta2_min", Parameter, Fixed, Kind::real(0.09, None, ZERO),
         "Plant set: lower bound of the second mode's damping";
-    PlantZeta2Max => "plant_zeta2_max", Parameter, Fixed, real(0.11, None, ZERO),
+    PlantZeta2Max => "plant_zeta2_max", Parameter, Fixed, Kind::real(0.11, None, ZERO),
         "Plant set: upper bound of the second mode's damping";
-    PlantZeta3Min => "plant_zeta3_min", Parameter, Fixed, real(0.05, None, ZERO),
+    PlantZeta3Min => "plant_zeta3_min", Parameter, Fixed, Kind::real(0.05, None, ZERO),
         "Plant set: lower bound of the zero damping";
-    PlantZeta3Max => "plant_zeta3_max", Parameter, Fixed, real(0.059, None, ZERO),
+    PlantZeta3Max => "plant_zeta3_max", Parameter, Fixed, Kind::real(0.059, None, ZERO),
         "Plant set: upper bound of the zero damping";
 }
 
@@ -190,7 +162,7 @@ pub static INFO: ModelInfo = ModelInfo {
                   (Jeyasenthil, Lee, Choi 2019): G, Gf and bumpless switching on Eq. (3)",
     author: "fmu-controller",
     version: env!("CARGO_PKG_VERSION"),
-    variables: VARIABLES,
+    variables: &VARIABLES,
     default_experiment: DefaultExperiment {
         start_time: 0.0,
         stop_time: 10.0,

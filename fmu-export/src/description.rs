@@ -4,40 +4,21 @@ use model_description as md;
 use sha2::{Digest, Sha256};
 
 use crate::instance::LOG_CATEGORIES;
-use crate::model::{Causality, Kind, Model, Var, Variability};
+use crate::model::{Causality, Kind, Model, Var};
 
-fn causality(c: Causality) -> md::Causality {
-    match c {
-        Causality::Parameter => md::Causality::Parameter,
-        Causality::CalculatedParameter => md::Causality::CalculatedParameter,
-        Causality::Input => md::Causality::Input,
-        Causality::Output => md::Causality::Output,
-        Causality::Local => md::Causality::Local,
-    }
-}
-
-fn variability(v: Variability) -> md::Variability {
-    match v {
-        Variability::Constant => md::Variability::Constant,
-        Variability::Fixed => md::Variability::Fixed,
-        Variability::Tunable => md::Variability::Tunable,
-        Variability::Discrete => md::Variability::Discrete,
-        Variability::Continuous => md::Variability::Continuous,
-    }
-}
-
-/// Outputs and locals are computed by the model; everything else has an exact start.
+/// Outputs and locals are computed by the model; parameters and inputs have an exact
+/// start (the default, so not written).
 fn initial(var: &Var) -> Option<md::Initial> {
     match var.causality {
         Causality::Output | Causality::Local | Causality::CalculatedParameter => {
             Some(md::Initial::Calculated)
         }
-        Causality::Parameter | Causality::Input => None,
+        Causality::Parameter | Causality::Input | Causality::Independent => None,
     }
 }
 
 fn has_start(var: &Var) -> bool {
-    initial(var).is_none()
+    matches!(var.causality, Causality::Parameter | Causality::Input)
 }
 
 fn scalar_variable(var: &Var) -> md::ScalarVariable {
@@ -81,8 +62,8 @@ fn scalar_variable(var: &Var) -> md::ScalarVariable {
         name: var.name.to_owned(),
         value_reference: var.vr,
         description: (!var.description.is_empty()).then(|| var.description.to_owned()),
-        causality: causality(var.causality),
-        variability: variability(var.variability),
+        causality: var.causality,
+        variability: var.variability,
         initial: initial(var),
         can_handle_multiple_set_per_time_instant: None,
         kind,
@@ -230,9 +211,16 @@ pub fn model_description<M: Model>() -> md::ModelDescription {
 }
 
 /// Checks a variable table: value references equal positions, names unique,
-/// starts inside [min, max], enumeration starts valid.
+/// no independent variable (time is the communication point, not a slot), starts
+/// inside [min, max], enumeration starts valid.
 pub fn check_table(vars: &[Var]) -> Result<(), String> {
     for (i, v) in vars.iter().enumerate() {
+        if v.causality == Causality::Independent {
+            return Err(format!(
+                "variable \"{}\" is independent, which a table cannot declare",
+                v.name
+            ));
+        }
         if v.vr as usize != i {
             return Err(format!(
                 "variable \"{}\" has value reference {} but position {i}",

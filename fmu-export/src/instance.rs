@@ -866,6 +866,7 @@ fn settable(var: &Var, state: FsmState) -> Result<(), &'static str> {
         (Causality::Output, _) => Err("it is an output"),
         (Causality::Local, _) => Err("it is a local variable"),
         (Causality::CalculatedParameter, _) => Err("it is a calculated parameter"),
+        (Causality::Independent, _) => Err("it is the independent variable"),
     }
 }
 

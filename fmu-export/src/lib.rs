@@ -1,14 +1,18 @@
 //! FMI 2.0 Co-Simulation C ABI over a model trait.
 //!
-//! A model crate implements [`Model`] and invokes [`export_fmu!`] once; this crate
-//! is the only place with `extern "C"`. The instance state machine, argument
-//! checks, logging and FMU-state handling live here once for every model.
+//! A model crate declares its variables with [`variables!`], implements [`Model`]
+//! and invokes [`export_fmu!`] once; this crate is the only place with `extern "C"`.
+//! The instance state machine, argument checks, logging and FMU-state handling live
+//! here once for every model. The `testing` feature adds `testing`, an in-process
+//! driver of the C ABI for a model's tests (enable it in `[dev-dependencies]`).
 
 pub mod abi;
 pub mod description;
 mod export;
 pub mod instance;
 pub mod model;
+mod table;
+#[cfg(feature = "testing")]
 pub mod testing;
 
 pub use description::{guid, model_description};

@@ -7,25 +7,9 @@
 
 use std::path::PathBuf;
 
-/// FMI 2.0 causality of a variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-}
-
-/// FMI 2.0 variability of a variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
+/// FMI 2.0 causality and variability: the modelDescription's own types, so a table
+/// entry is written to the XML as it is declared.
+pub use model_description::{Causality, Variability};
 
 /// Type and type-specific attributes of a variable.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,7 +37,21 @@ pub enum Kind {
     },
 }
 
-/// One variable of a model. `vr` must equal the variable's position in the table.
+impl Kind {
+    /// A Real without max or nominal: most rows of a table.
+    pub const fn real(start: f64, unit: Option<&'static str>, min: Option<f64>) -> Kind {
+        Kind::Real {
+            start,
+            unit,
+            min,
+            max: None,
+            nominal: None,
+        }
+    }
+}
+
+/// One variable of a model. `vr` must equal the variable's position in the table,
+/// which [`variables!`](crate::variables) guarantees.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Var {
     pub name: &'static str,

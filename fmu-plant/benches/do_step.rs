@@ -104,7 +104,7 @@ fn main() {
         enter(c);
         exit(c);
     }
-    let (u_vr, ym_vr) = (fmu_plant::vr::U, fmu_plant::vr::YM);
+    let (u_vr, ym_vr) = (fmu_plant::Vr::U as u32, fmu_plant::Vr::Ym as u32);
     let steps_per_repeat = 1_000_000usize;
     let mut t = 0.0f64;
     let mut k = 0u64;

@@ -6,74 +6,17 @@
 //! with its exact zero-order-hold discretization, so a result depends on the
 //! step size only through the hold.
 
-use fmu_export::{
-    Causality, Context, DefaultExperiment, Kind, Model, ModelInfo, Values, Var, Variability,
-};
+use fmu_export::{Context, DefaultExperiment, Kind, Model, ModelInfo, Values};
 use lti::ZohCache;
 use qft::beam::BeamParams;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 
-/// Value references, one per row of [`VARIABLES`].
-pub mod vr {
-    pub const K: u32 = 0;
-    pub const W1: u32 = 1;
-    pub const W2: u32 = 2;
-    pub const W3: u32 = 3;
-    pub const Z1: u32 = 4;
-    pub const Z2: u32 = 5;
-    pub const Z3: u32 = 6;
-    pub const DISTURBANCE_AMPLITUDE: u32 = 7;
-    pub const DISTURBANCE_TIME: u32 = 8;
-    pub const FAULT_MODE: u32 = 9;
-    pub const FAULT_START: u32 = 10;
-    pub const FAULT_END: u32 = 11;
-    pub const KA_START: u32 = 12;
-    pub const KA_END: u32 = 13;
-    pub const KS_START: u32 = 14;
-    pub const KS_END: u32 = 15;
-    pub const NOISE_SIGMA: u32 = 16;
-    pub const NOISE_SEED: u32 = 17;
-    pub const U: u32 = 18;
-    pub const D: u32 = 19;
-    pub const KA_EXT: u32 = 20;
-    pub const KS_EXT: u32 = 21;
-    pub const Y: u32 = 22;
-    pub const YM: u32 = 23;
-    pub const KA: u32 = 24;
-    pub const KS: u32 = 25;
-    pub const U_APPLIED: u32 = 26;
-}
-
-const fn real(
-    name: &'static str,
-    vr: u32,
-    causality: Causality,
-    start: f64,
-    unit: Option<&'static str>,
-    min: Option<f64>,
-    description: &'static str,
-) -> Var {
-    let variability = match causality {
-        Causality::Parameter => Variability::Fixed,
-        _ => Variability::Continuous,
-    };
-    Var {
-        name,
-        vr,
-        causality,
-        variability,
-        kind: Kind::Real {
-            start,
-            unit,
-            min,
-            max: None,
-            nominal: None,
-        },
-        description,
-    }
-}
-
-use Causality::{Input, Output, Parameter};
+const MM: Option<&str> = Some("mm");
+const MM_PER_V: Option<&str> = Some("mm/V");
+const RAD_S: Option<&str> = Some("rad/s");
+const S: Option<&str> = Some("s");
+const V: Option<&str> = Some("V");
+const ZERO: Option<f64> = Some(0.0);
 
 /// Items of the `FaultMode` enumeration (values 1, 2, 3).
 pub const FAULT_MODES: &[(&str, &str)] = &[
@@ -95,258 +38,64 @@ pub mod fault_mode {
     pub const RAMP: i32 = 3;
 }
 
-/// The variable table: the one place a variable of this FMU is declared.
-pub static VARIABLES: [Var; 27] = [
-    real(
-        "k",
-        vr::K,
-        Parameter,
-        0.5,
-        Some("mm/V"),
-        Some(0.0),
-        "Static gain of Eq. (5) (paper: [0.2, 0.8])",
-    ),
-    real(
-        "w1",
-        vr::W1,
-        Parameter,
-        33.0,
-        Some("rad/s"),
-        Some(0.0),
-        "First mode frequency (paper: [30, 36])",
-    ),
-    real(
-        "w2",
-        vr::W2,
-        Parameter,
-        122.15,
-        Some("rad/s"),
-        Some(0.0),
-        "Second mode frequency (paper: [121.6, 122.7])",
-    ),
-    real(
-        "w3",
-        vr::W3,
-        Parameter,
-        75.75,
-        Some("rad/s"),
-        Some(0.0),
-        "Zero pair frequency (paper: [71.5, 80])",
-    ),
-    real(
-        "z1",
-        vr::Z1,
-        Parameter,
-        0.037,
-        None,
-        Some(0.0),
-        "First mode damping ratio (paper: [0.03, 0.044])",
-    ),
-    real(
-        "z2",
-        vr::Z2,
-        Parameter,
-        0.1,
-        None,
-        Some(0.0),
-        "Second mode damping ratio (paper: [0.09, 0.11])",
-    ),
-    real(
-        "z3",
-        vr::Z3,
-        Parameter,
-        0.0545,
-        None,
-        Some(0.0),
-        "Zero pair damping ratio (paper: [0.05, 0.059])",
-    ),
-    real(
-        "disturbance_amplitude",
-        vr::DISTURBANCE_AMPLITUDE,
-        Parameter,
-        0.1,
-        Some("mm"),
-        None,
-        "Built-in output disturbance step added to y",
-    ),
-    real(
-        "disturbance_time",
-        vr::DISTURBANCE_TIME,
-        Parameter,
-        0.5,
-        Some("s"),
-        None,
-        "Time of the built-in disturbance step",
-    ),
-    Var {
-        name: "fault_mode",
-        vr: vr::FAULT_MODE,
-        causality: Parameter,
-        variability: Variability::Fixed,
-        kind: Kind::Enumeration {
-            type_name: "FaultMode",
-            items: FAULT_MODES,
-            start: fault_mode::FIXED,
-        },
-        description: "Built-in fault schedule",
-    },
-    real(
-        "fault_start",
-        vr::FAULT_START,
-        Parameter,
-        5.0,
-        Some("s"),
-        None,
-        "Fault onset",
-    ),
-    real(
-        "fault_end",
-        vr::FAULT_END,
-        Parameter,
-        6.0,
-        Some("s"),
-        None,
-        "End of the ramp (ramp mode)",
-    ),
-    real(
-        "ka_start",
-        vr::KA_START,
-        Parameter,
-        0.5,
-        None,
-        Some(0.0),
-        "Actuator fault magnitude at onset",
-    ),
-    real(
-        "ka_end",
-        vr::KA_END,
-        Parameter,
-        0.5,
-        None,
-        Some(0.0),
-        "Actuator fault magnitude at the end of the ramp",
-    ),
-    real(
-        "ks_start",
-        vr::KS_START,
-        Parameter,
-        0.5,
-        None,
-        Some(0.0),
-        "Sensor fault magnitude at onset",
-    ),
-    real(
-        "ks_end",
-        vr::KS_END,
-        Parameter,
-        0.5,
-        None,
-        Some(0.0),
-        "Sensor fault magnitude at the end of the ramp",
-    ),
-    real(
-        "noise_sigma",
-        vr::NOISE_SIGMA,
-        Parameter,
-        0.0,
-        Some("mm"),
-        Some(0.0),
-        "Standard deviation of Gaussian sensor noise on ym",
-    ),
-    Var {
-        name: "noise_seed",
-        vr: vr::NOISE_SEED,
-        causality: Parameter,
-        variability: Variability::Fixed,
-        kind: Kind::Integer {
-            start: 0,
-            min: None,
-            max: None,
-        },
-        description: "Seed of the sensor noise; the noise at time t depends only on (seed, t)",
-    },
-    real(
-        "u",
-        vr::U,
-        Input,
-        0.0,
-        Some("V"),
-        None,
-        "Control voltage demanded of the actuator",
-    ),
-    real(
-        "d",
-        vr::D,
-        Input,
-        0.0,
-        Some("mm"),
-        None,
-        "Additional output disturbance added to y",
-    ),
-    real(
-        "ka_ext",
-        vr::KA_EXT,
-        Input,
-        1.0,
-        None,
-        None,
-        "Additional multiplicative actuator fault",
-    ),
-    real(
-        "ks_ext",
-        vr::KS_EXT,
-        Input,
-        1.0,
-        None,
-        None,
-        "Additional multiplicative sensor fault",
-    ),
-    real(
-        "y",
-        vr::Y,
-        Output,
-        0.0,
-        Some("mm"),
-        None,
-        "True tip displacement (beam + disturbances)",
-    ),
-    real(
-        "ym",
-        vr::YM,
-        Output,
-        0.0,
-        Some("mm"),
-        None,
-        "Measured tip displacement: ks * y + noise",
-    ),
-    real(
-        "ka",
-        vr::KA,
-        Output,
-        1.0,
-        None,
-        None,
-        "Effective actuator fault magnitude",
-    ),
-    real(
-        "ks",
-        vr::KS,
-        Output,
-        1.0,
-        None,
-        None,
-        "Effective sensor fault magnitude",
-    ),
-    real(
-        "u_applied",
-        vr::U_APPLIED,
-        Output,
-        0.0,
-        Some("V"),
-        None,
-        "Voltage the actuator delivers: ka * u",
-    ),
-];
+// The variable table: the one place a variable of this FMU is declared.
+fmu_export::variables! {
+    K => "k", Parameter, Fixed, Kind::real(0.5, MM_PER_V, ZERO),
+        "Static gain of Eq. (5) (paper: [0.2, 0.8])";
+    W1 => "w1", Parameter, Fixed, Kind::real(33.0, RAD_S, ZERO),
+        "First mode frequency (paper: [30, 36])";
+    W2 => "w2", Parameter, Fixed, Kind::real(122.15, RAD_S, ZERO),
+        "Second mode frequency (paper: [121.6, 122.7])";
+    W3 => "w3", Parameter, Fixed, Kind::real(75.75, RAD_S, ZERO),
+        "Zero pair frequency (paper: [71.5, 80])";
+    Z1 => "z1", Parameter, Fixed, Kind::real(0.037, None, ZERO),
+        "First mode damping ratio (paper: [0.03, 0.044])";
+    Z2 => "z2", Parameter, Fixed, Kind::real(0.1, None, ZERO),
+        "Second mode damping ratio (paper: [0.09, 0.11])";
+    Z3 => "z3", Parameter, Fixed, Kind::real(0.0545, None, ZERO),
+        "Zero pair damping ratio (paper: [0.05, 0.059])";
+    DisturbanceAmplitude => "disturbance_amplitude", Parameter, Fixed, Kind::real(0.1, MM, None),
+        "Built-in output disturbance step added to y";
+    DisturbanceTime => "disturbance_time", Parameter, Fixed, Kind::real(0.5, S, None),
+        "Time of the built-in disturbance step";
+    FaultMode => "fault_mode", Parameter, Fixed,
+        Kind::Enumeration { type_name: "FaultMode", items: FAULT_MODES, start: fault_mode::FIXED },
+        "Built-in fault schedule";
+    FaultStart => "fault_start", Parameter, Fixed, Kind::real(5.0, S, None),
+        "Fault onset";
+    FaultEnd => "fault_end", Parameter, Fixed, Kind::real(6.0, S, None),
+        "End of the ramp (ramp mode)";
+    KaStart => "ka_start", Parameter, Fixed, Kind::real(0.5, None, ZERO),
+        "Actuator fault magnitude at onset";
+    KaEnd => "ka_end", Parameter, Fixed, Kind::real(0.5, None, ZERO),
+        "Actuator fault magnitude at the end of the ramp";
+    KsStart => "ks_start", Parameter, Fixed, Kind::real(0.5, None, ZERO),
+        "Sensor fault magnitude at onset";
+    KsEnd => "ks_end", Parameter, Fixed, Kind::real(0.5, None, ZERO),
+        "Sensor fault magnitude at the end of the ramp";
+    NoiseSigma => "noise_sigma", Parameter, Fixed, Kind::real(0.0, MM, ZERO),
+        "Standard deviation of Gaussian sensor noise on ym";
+    NoiseSeed => "noise_seed", Parameter, Fixed, Kind::Integer { start: 0, min: None, max: None },
+        "Seed of the sensor noise; the noise at time t depends only on (seed, t)";
+    U => "u", Input, Continuous, Kind::real(0.0, V, None),
+        "Control voltage demanded of the actuator";
+    D => "d", Input, Continuous, Kind::real(0.0, MM, None),
+        "Additional output disturbance added to y";
+    KaExt => "ka_ext", Input, Continuous, Kind::real(1.0, None, None),
+        "Additional multiplicative actuator fault";
+    KsExt => "ks_ext", Input, Continuous, Kind::real(1.0, None, None),
+        "Additional multiplicative sensor fault";
+    Y => "y", Output, Continuous, Kind::real(0.0, MM, None),
+        "True tip displacement (beam + disturbances)";
+    Ym => "ym", Output, Continuous, Kind::real(0.0, MM, None),
+        "Measured tip displacement: ks * y + noise";
+    Ka => "ka", Output, Continuous, Kind::real(1.0, None, None),
+        "Effective actuator fault magnitude";
+    Ks => "ks", Output, Continuous, Kind::real(1.0, None, None),
+        "Effective sensor fault magnitude";
+    UApplied => "u_applied", Output, Continuous, Kind::real(0.0, V, None),
+        "Voltage the actuator delivers: ka * u";
+}
 
 /// Identity and variables of `PiezoBeam`.
 pub static INFO: ModelInfo = ModelInfo {
@@ -446,8 +195,8 @@ impl Schedule {
     }
 }
 
-fn finite(values: &Values, vr: u32) -> Result<f64, String> {
-    let v = values.real(vr);
+fn finite(values: &Values, vr: Vr) -> Result<f64, String> {
+    let v = values.real(vr as u32);
     if v.is_finite() {
         Ok(v)
     } else {
@@ -458,7 +207,7 @@ fn finite(values: &Values, vr: u32) -> Result<f64, String> {
     }
 }
 
-fn non_negative(values: &Values, vr: u32) -> Result<f64, String> {
+fn non_negative(values: &Values, vr: Vr) -> Result<f64, String> {
     let v = finite(values, vr)?;
     if v >= 0.0 {
         Ok(v)
@@ -501,15 +250,15 @@ impl Running {
         }
         let s = &self.schedule;
         let beam_y: f64 = self.c.iter().zip(&self.x).map(|(c, x)| c * x).sum();
-        let y = beam_y + s.disturbance(time) + values.real(vr::D);
+        let y = beam_y + s.disturbance(time) + values.real(Vr::D as u32);
         let (fault_ka, fault_ks) = s.faults(time);
-        let ka = fault_ka * values.real(vr::KA_EXT);
-        let ks = fault_ks * values.real(vr::KS_EXT);
-        values.set(vr::Y, y);
-        values.set(vr::YM, ks * y + s.noise(time));
-        values.set(vr::KA, ka);
-        values.set(vr::KS, ks);
-        values.set(vr::U_APPLIED, ka * values.real(vr::U));
+        let ka = fault_ka * values.real(Vr::KaExt as u32);
+        let ks = fault_ks * values.real(Vr::KsExt as u32);
+        values.set(Vr::Y as u32, y);
+        values.set(Vr::Ym as u32, ks * y + s.noise(time));
+        values.set(Vr::Ka as u32, ka);
+        values.set(Vr::Ks as u32, ks);
+        values.set(Vr::UApplied as u32, ka * values.real(Vr::U as u32));
     }
 }
 
@@ -517,15 +266,15 @@ impl PiezoBeam {
     /// The beam parameters from `values`, checked for physical validity.
     pub fn beam_params(values: &Values) -> Result<BeamParams, String> {
         let p = BeamParams {
-            k: finite(values, vr::K)?,
-            w1: finite(values, vr::W1)?,
-            w2: finite(values, vr::W2)?,
-            w3: finite(values, vr::W3)?,
-            z1: finite(values, vr::Z1)?,
-            z2: finite(values, vr::Z2)?,
-            z3: finite(values, vr::Z3)?,
+            k: finite(values, Vr::K)?,
+            w1: finite(values, Vr::W1)?,
+            w2: finite(values, Vr::W2)?,
+            w3: finite(values, Vr::W3)?,
+            z1: finite(values, Vr::Z1)?,
+            z2: finite(values, Vr::Z2)?,
+            z3: finite(values, Vr::Z3)?,
         };
-        for (vr, v) in [(vr::K, p.k), (vr::W1, p.w1), (vr::W2, p.w2), (vr::W3, p.w3)] {
+        for (vr, v) in [(Vr::K, p.k), (Vr::W1, p.w1), (Vr::W2, p.w2), (Vr::W3, p.w3)] {
             if v <= 0.0 {
                 return Err(format!(
                     "parameter {} = {v} must be > 0",
@@ -533,34 +282,34 @@ impl PiezoBeam {
                 ));
             }
         }
-        for vr in [vr::Z1, vr::Z2, vr::Z3] {
+        for vr in [Vr::Z1, Vr::Z2, Vr::Z3] {
             non_negative(values, vr)?;
         }
         Ok(p)
     }
 
     fn schedule(values: &Values) -> Result<Schedule, String> {
-        let fault_mode = values.integer(vr::FAULT_MODE);
-        let fault_start = finite(values, vr::FAULT_START)?;
-        let fault_end = finite(values, vr::FAULT_END)?;
+        let fault_mode = values.integer(Vr::FaultMode as u32);
+        let fault_start = finite(values, Vr::FaultStart)?;
+        let fault_end = finite(values, Vr::FaultEnd)?;
         let s = Schedule {
-            disturbance_amplitude: finite(values, vr::DISTURBANCE_AMPLITUDE)?,
-            disturbance_from: reached_from(finite(values, vr::DISTURBANCE_TIME)?),
+            disturbance_amplitude: finite(values, Vr::DisturbanceAmplitude)?,
+            disturbance_from: reached_from(finite(values, Vr::DisturbanceTime)?),
             fault_mode,
             fault_start,
             fault_span: fault_end - fault_start,
             fault_start_from: reached_from(fault_start),
             fault_end_from: reached_from(fault_end),
             ka: (
-                non_negative(values, vr::KA_START)?,
-                non_negative(values, vr::KA_END)?,
+                non_negative(values, Vr::KaStart)?,
+                non_negative(values, Vr::KaEnd)?,
             ),
             ks: (
-                non_negative(values, vr::KS_START)?,
-                non_negative(values, vr::KS_END)?,
+                non_negative(values, Vr::KsStart)?,
+                non_negative(values, Vr::KsEnd)?,
             ),
-            noise_sigma: non_negative(values, vr::NOISE_SIGMA)?,
-            noise_seed: values.integer(vr::NOISE_SEED) as u32 as u64,
+            noise_sigma: non_negative(values, Vr::NoiseSigma)?,
+            noise_seed: values.integer(Vr::NoiseSeed as u32) as u32 as u64,
         };
         if !(fault_mode::NONE..=fault_mode::RAMP).contains(&fault_mode) {
             return Err(format!(
@@ -618,7 +367,8 @@ impl Model for PiezoBeam {
         let Some(r) = self.running.as_mut() else {
             return Err("the model is not initialized".to_owned());
         };
-        let applied = r.schedule.faults(time).0 * values.real(vr::KA_EXT) * values.real(vr::U);
+        let applied =
+            r.schedule.faults(time).0 * values.real(Vr::KaExt as u32) * values.real(Vr::U as u32);
         let stepper = r
             .beam
             .stepper(step)
@@ -676,9 +426,9 @@ mod tests {
     #[test]
     fn ramp_schedule() {
         let mut v = Values::start(&VARIABLES);
-        v.set_integer(vr::FAULT_MODE, fault_mode::RAMP);
-        v.set(vr::KA_START, 0.6);
-        v.set(vr::KA_END, 0.5);
+        v.set_integer(Vr::FaultMode as u32, fault_mode::RAMP);
+        v.set(Vr::KaStart as u32, 0.6);
+        v.set(Vr::KaEnd as u32, 0.5);
         let s = PiezoBeam::schedule(&v).unwrap();
         let ka = |t| s.faults(t).0;
         assert_eq!(ka(4.9), 1.0);
@@ -691,14 +441,14 @@ mod tests {
     #[test]
     fn bad_parameters_are_named() {
         let mut v = Values::start(&VARIABLES);
-        v.set(vr::K, -1.0);
+        v.set(Vr::K as u32, -1.0);
         assert!(PiezoBeam::beam_params(&v).unwrap_err().contains("k = -1"));
         let mut v = Values::start(&VARIABLES);
-        v.set(vr::Z2, f64::NAN);
+        v.set(Vr::Z2 as u32, f64::NAN);
         assert!(PiezoBeam::beam_params(&v).unwrap_err().contains("z2"));
         let mut v = Values::start(&VARIABLES);
-        v.set_integer(vr::FAULT_MODE, fault_mode::RAMP);
-        v.set(vr::FAULT_END, 4.0);
+        v.set_integer(Vr::FaultMode as u32, fault_mode::RAMP);
+        v.set(Vr::FaultEnd as u32, 4.0);
         assert!(PiezoBeam::schedule(&v)
             .unwrap_err()
             .contains("fault_end = 4"));
@@ -707,8 +457,8 @@ mod tests {
     #[test]
     fn noise_is_reproducible_and_has_the_right_spread() {
         let mut v = Values::start(&VARIABLES);
-        v.set(vr::NOISE_SIGMA, 1e-4);
-        v.set_integer(vr::NOISE_SEED, 7);
+        v.set(Vr::NoiseSigma as u32, 1e-4);
+        v.set_integer(Vr::NoiseSeed as u32, 7);
         let s = PiezoBeam::schedule(&v).unwrap();
         let samples: Vec<f64> = (0..20000).map(|k| s.noise(k as f64 * 1e-4)).collect();
         assert_eq!(samples[123], s.noise(123.0 * 1e-4));

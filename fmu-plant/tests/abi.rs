@@ -6,7 +6,7 @@
 
 use fmu_export::abi::{STATUS_ERROR, STATUS_OK};
 use fmu_export::testing::Driver;
-use fmu_plant::{fault_mode, vr, PiezoBeam};
+use fmu_plant::{fault_mode, PiezoBeam, Vr};
 use num_complex::Complex64;
 use qft::beam::BeamParams;
 
@@ -57,13 +57,13 @@ impl ModalStep {
 
 fn set_params(plant: &mut Plant, p: &BeamParams) {
     for (vr, v) in [
-        (vr::K, p.k),
-        (vr::W1, p.w1),
-        (vr::W2, p.w2),
-        (vr::W3, p.w3),
-        (vr::Z1, p.z1),
-        (vr::Z2, p.z2),
-        (vr::Z3, p.z3),
+        (Vr::K as u32, p.k),
+        (Vr::W1 as u32, p.w1),
+        (Vr::W2 as u32, p.w2),
+        (Vr::W3 as u32, p.w3),
+        (Vr::Z1 as u32, p.z1),
+        (Vr::Z2 as u32, p.z2),
+        (Vr::Z3 as u32, p.z3),
     ] {
         assert_eq!(plant.set_real(vr, v), STATUS_OK);
     }
@@ -98,7 +98,7 @@ fn open_loop_matches_modal_solution_at_every_step_size() {
             for k in 0..n {
                 if let Some(&(_, v)) = change.iter().find(|(kc, _)| *kc == k) {
                     u = v;
-                    assert_eq!(plant.set_real(vr::U, u), STATUS_OK);
+                    assert_eq!(plant.set_real(Vr::U as u32, u), STATUS_OK);
                 }
                 assert_eq!(plant.do_step(k as f64 * h, h), STATUS_OK);
                 let t = (k + 1) as f64 * h;
@@ -113,8 +113,8 @@ fn open_loop_matches_modal_solution_at_every_step_size() {
                 y += (0.5 - 1.0) * 2.0 * modal.at(t - 5.0);
                 y += if t >= 0.5 - 1e-12 { 0.1 } else { 0.0 };
                 let ks = if t >= 5.0 - 1e-12 { 0.5 } else { 1.0 };
-                let got_y = plant.get_real(vr::Y).unwrap();
-                let got_ym = plant.get_real(vr::YM).unwrap();
+                let got_y = plant.get_real(Vr::Y as u32).unwrap();
+                let got_ym = plant.get_real(Vr::Ym as u32).unwrap();
                 worst = worst.max((got_y - y).abs()).max((got_ym - ks * y).abs());
                 scale = scale.max(y.abs());
             }
@@ -131,12 +131,12 @@ fn open_loop_matches_modal_solution_at_every_step_size() {
 fn fault_outputs_follow_the_ramp() {
     let mut plant = Plant::instantiate("beam", false).unwrap();
     let status = plant.initialize_with(|d| {
-        d.set_integer(vr::FAULT_MODE, fault_mode::RAMP);
-        d.set_real(vr::KA_START, 0.6);
-        d.set_real(vr::KS_START, 0.6);
+        d.set_integer(Vr::FaultMode as u32, fault_mode::RAMP);
+        d.set_real(Vr::KaStart as u32, 0.6);
+        d.set_real(Vr::KsStart as u32, 0.6);
     });
     assert_eq!(status, STATUS_OK);
-    assert_eq!(plant.set_real(vr::U, 3.0), STATUS_OK);
+    assert_eq!(plant.set_real(Vr::U as u32, 3.0), STATUS_OK);
     let h = 1e-3;
     for k in 0..7000 {
         plant.do_step(k as f64 * h, h);
@@ -148,13 +148,13 @@ fn fault_outputs_follow_the_ramp() {
         } else {
             0.5
         };
-        let ka = plant.get_real(vr::KA).unwrap();
+        let ka = plant.get_real(Vr::Ka as u32).unwrap();
         assert!(
             (ka - expected).abs() < 1e-12,
             "t = {t}: ka = {ka}, expected {expected}"
         );
-        assert_eq!(plant.get_real(vr::KS).unwrap(), ka);
-        assert!((plant.get_real(vr::U_APPLIED).unwrap() - 3.0 * ka).abs() < 1e-12);
+        assert_eq!(plant.get_real(Vr::Ks as u32).unwrap(), ka);
+        assert!((plant.get_real(Vr::UApplied as u32).unwrap() - 3.0 * ka).abs() < 1e-12);
     }
 }
 
@@ -162,11 +162,11 @@ fn fault_outputs_follow_the_ramp() {
 fn external_inputs_feed_through_before_the_next_step() {
     let mut plant = Plant::instantiate("beam", false).unwrap();
     assert_eq!(plant.initialize(), STATUS_OK);
-    assert_eq!(plant.get_real(vr::Y).unwrap(), 0.0);
-    assert_eq!(plant.set_real(vr::D, 0.25), STATUS_OK);
-    assert_eq!(plant.set_real(vr::KS_EXT, 0.5), STATUS_OK);
-    assert_eq!(plant.get_real(vr::Y).unwrap(), 0.25);
-    assert_eq!(plant.get_real(vr::YM).unwrap(), 0.125);
+    assert_eq!(plant.get_real(Vr::Y as u32).unwrap(), 0.0);
+    assert_eq!(plant.set_real(Vr::D as u32, 0.25), STATUS_OK);
+    assert_eq!(plant.set_real(Vr::KsExt as u32, 0.5), STATUS_OK);
+    assert_eq!(plant.get_real(Vr::Y as u32).unwrap(), 0.25);
+    assert_eq!(plant.get_real(Vr::Ym as u32).unwrap(), 0.125);
 }
 
 #[test]
@@ -179,14 +179,14 @@ fn call_order_and_argument_errors_are_reported_and_survivable() {
     // Unknown value reference, wrong type.
     assert_eq!(plant.set_real(999, 1.0), STATUS_ERROR);
     assert!(plant.logged("unknown value reference 999"));
-    assert_eq!(plant.set_integer(vr::U, 1), STATUS_ERROR);
+    assert_eq!(plant.set_integer(Vr::U as u32, 1), STATUS_ERROR);
     assert!(plant.logged("\"u\", a Real variable, not Integer"));
     // NaN and infinite inputs.
-    assert_eq!(plant.set_real(vr::U, f64::NAN), STATUS_ERROR);
+    assert_eq!(plant.set_real(Vr::U as u32, f64::NAN), STATUS_ERROR);
     assert!(plant.logged("\"u\" = NaN: an input must be finite"));
-    assert_eq!(plant.set_real(vr::D, f64::INFINITY), STATUS_ERROR);
+    assert_eq!(plant.set_real(Vr::D as u32, f64::INFINITY), STATUS_ERROR);
     // A fixed parameter after initialization.
-    assert_eq!(plant.set_real(vr::K, 0.3), STATUS_ERROR);
+    assert_eq!(plant.set_real(Vr::K as u32, 0.3), STATUS_ERROR);
     assert!(plant.logged("cannot set \"k\""));
     // Null pointers.
     let status = unsafe {
@@ -200,9 +200,9 @@ fn call_order_and_argument_errors_are_reported_and_survivable() {
     assert_eq!(plant.do_step(0.0, 0.0), STATUS_ERROR);
     assert_eq!(plant.do_step(0.0, -1e-3), STATUS_ERROR);
     // Still usable.
-    assert_eq!(plant.set_real(vr::U, 1.0), STATUS_OK);
+    assert_eq!(plant.set_real(Vr::U as u32, 1.0), STATUS_OK);
     assert_eq!(plant.do_step(0.0, 1e-3), STATUS_OK);
-    assert!(plant.get_real(vr::Y).unwrap() > 0.0);
+    assert!(plant.get_real(Vr::Y as u32).unwrap() > 0.0);
     // Null instance.
     let status =
         unsafe { fmu_export::abi::do_step::<PiezoBeam>(std::ptr::null_mut(), 0.0, 1.0, 0) };
@@ -278,10 +278,10 @@ fn every_parameter_is_checked_at_its_invalid_edges() {
 #[test]
 fn bad_parameters_fail_initialization_with_their_name() {
     let cases: [(u32, f64, &str); 4] = [
-        (vr::K, 0.0, "k = 0"),
-        (vr::W2, -3.0, "w2 = -3"),
-        (vr::Z1, f64::NAN, "z1 = NaN"),
-        (vr::NOISE_SIGMA, -1.0, "noise_sigma = -1"),
+        (Vr::K as u32, 0.0, "k = 0"),
+        (Vr::W2 as u32, -3.0, "w2 = -3"),
+        (Vr::Z1 as u32, f64::NAN, "z1 = NaN"),
+        (Vr::NoiseSigma as u32, -1.0, "noise_sigma = -1"),
     ];
     for (vr, value, needle) in cases {
         let mut plant = Plant::instantiate("beam", false).unwrap();
@@ -293,8 +293,8 @@ fn bad_parameters_fail_initialization_with_their_name() {
     }
     let mut plant = Plant::instantiate("beam", false).unwrap();
     let status = plant.initialize_with(|d| {
-        d.set_integer(vr::FAULT_MODE, fault_mode::RAMP);
-        d.set_real(vr::FAULT_END, 4.0);
+        d.set_integer(Vr::FaultMode as u32, fault_mode::RAMP);
+        d.set_real(Vr::FaultEnd as u32, 4.0);
     });
     assert_eq!(status, STATUS_ERROR);
     assert!(plant.logged("fault_end = 4"));
@@ -303,9 +303,9 @@ fn bad_parameters_fail_initialization_with_their_name() {
 fn run(plant: &mut Plant, from: usize, steps: usize, h: f64) -> Vec<f64> {
     (from..from + steps)
         .map(|k| {
-            plant.set_real(vr::U, (k as f64 * 0.37).sin());
+            plant.set_real(Vr::U as u32, (k as f64 * 0.37).sin());
             assert_eq!(plant.do_step(k as f64 * h, h), STATUS_OK);
-            plant.get_real(vr::YM).unwrap()
+            plant.get_real(Vr::Ym as u32).unwrap()
         })
         .collect()
 }
@@ -315,7 +315,7 @@ fn fmu_state_restores_bitwise_and_serializes() {
     let h = 1e-3;
     let mut plant = Plant::instantiate("beam", false).unwrap();
     let status = plant.initialize_with(|d| {
-        d.set_real(vr::NOISE_SIGMA, 1e-3);
+        d.set_real(Vr::NoiseSigma as u32, 1e-3);
     });
     assert_eq!(status, STATUS_OK);
     run(&mut plant, 0, 4000, h);
@@ -346,7 +346,7 @@ fn reset_returns_to_instantiated() {
     run(&mut plant, 0, 100, 1e-3);
     assert_eq!(plant.reset(), STATUS_OK);
     assert_eq!(plant.initialize(), STATUS_OK);
-    assert_eq!(plant.get_real(vr::Y).unwrap(), 0.0);
+    assert_eq!(plant.get_real(Vr::Y as u32).unwrap(), 0.0);
     assert_eq!(plant.terminate(), STATUS_OK);
     assert_eq!(plant.do_step(0.0, 1e-3), STATUS_ERROR);
 }
