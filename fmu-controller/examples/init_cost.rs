@@ -23,7 +23,7 @@ fn main() -> Result<(), String> {
     };
     let mut best = f64::INFINITY;
     for _ in 0..5 {
-        let mut values = Values::start(&VARIABLES);
+        let mut values = Values::start(VARIABLES);
         let mut model = SchedulingQft::new();
         let t = Instant::now();
         model.initialize(&mut values, &ctx)?;

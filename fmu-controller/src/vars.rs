@@ -162,7 +162,7 @@ pub static INFO: ModelInfo = ModelInfo {
                   (Jeyasenthil, Lee, Choi 2019): G, Gf and bumpless switching on Eq. (3)",
     author: "fmu-controller",
     version: env!("CARGO_PKG_VERSION"),
-    variables: &VARIABLES,
+    variables: VARIABLES,
     default_experiment: DefaultExperiment {
         start_time: 0.0,
         stop_time: 10.0,

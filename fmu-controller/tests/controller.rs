@@ -54,7 +54,7 @@ fn realization_matches_eq_8_and_9_at_the_design_frequencies() {
 
 #[test]
 fn defaults_are_the_papers_and_the_table_is_well_formed() {
-    fmu_export::description::check_table(&VARIABLES).unwrap();
+    fmu_export::description::check_table(VARIABLES).unwrap();
     assert_eq!(INFO.model_identifier, "SchedulingQFT");
     assert_eq!(INFO.model_name, "SchedulingQFT");
     let (model, values) = init_with(&[], Some(1.0), None).unwrap();
@@ -140,7 +140,7 @@ fn invalid_parameters_fail_initialize_naming_the_parameter() {
     }
     // Stepping an uninitialized model is an error, not a crash.
     let mut m = SchedulingQft::new();
-    let mut v = Values::start(&VARIABLES);
+    let mut v = Values::start(VARIABLES);
     assert!(m.do_step(&mut v, 0.0, H).is_err());
     // A non-finite input never reaches the model: the FMI layer refuses it,
     // naming the input, and the instance steps on with its last good value.

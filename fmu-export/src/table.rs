@@ -3,7 +3,9 @@
 /// Declares a model's variable table: `Vr`, the value references as an enum in
 /// table order, and `VARIABLES`, the table, whose entry `i` has `vr == i` by
 /// construction, so the table and the names the code uses cannot drift apart.
-/// `Vr::X as u32` is a compile-time constant.
+/// `Vr::X as u32` is a compile-time constant. The table is a slice of a promoted
+/// constant, which the compiler addresses directly (a `pub static` array is reached
+/// through the GOT in a cdylib).
 ///
 /// Each row is `Id => "name", Causality, Variability, kind, "description";`.
 ///
@@ -29,7 +31,7 @@ macro_rules! variables {
         pub enum Vr { $($id),* }
 
         /// The variable table; `VARIABLES[i].vr == i`.
-        pub static VARIABLES: [$crate::Var; [$(Vr::$id),*].len()] = [ $( $crate::Var {
+        pub static VARIABLES: &[$crate::Var] = &[ $( $crate::Var {
             name: $name,
             vr: Vr::$id as u32,
             causality: $crate::Causality::$caus,

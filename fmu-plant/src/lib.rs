@@ -104,7 +104,7 @@ pub static INFO: ModelInfo = ModelInfo {
     description: "Piezo-actuated flexible cantilever beam (Eq. 5) with actuator/sensor faults and output disturbance",
     author: "fault-tolerant vibration control project",
     version: env!("CARGO_PKG_VERSION"),
-    variables: &VARIABLES,
+    variables: VARIABLES,
     default_experiment: DefaultExperiment {
         start_time: 0.0,
         stop_time: 10.0,
@@ -413,7 +413,7 @@ mod tests {
 
     #[test]
     fn table_is_consistent() {
-        fmu_export::description::check_table(&VARIABLES).unwrap();
+        fmu_export::description::check_table(VARIABLES).unwrap();
         let description = fmu_export::model_description::<PiezoBeam>();
         description.validate_strict().unwrap();
         let xml = description.to_xml().unwrap();
@@ -425,7 +425,7 @@ mod tests {
 
     #[test]
     fn ramp_schedule() {
-        let mut v = Values::start(&VARIABLES);
+        let mut v = Values::start(VARIABLES);
         v.set_integer(Vr::FaultMode as u32, fault_mode::RAMP);
         v.set(Vr::KaStart as u32, 0.6);
         v.set(Vr::KaEnd as u32, 0.5);
@@ -440,13 +440,13 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_named() {
-        let mut v = Values::start(&VARIABLES);
+        let mut v = Values::start(VARIABLES);
         v.set(Vr::K as u32, -1.0);
         assert!(PiezoBeam::beam_params(&v).unwrap_err().contains("k = -1"));
-        let mut v = Values::start(&VARIABLES);
+        let mut v = Values::start(VARIABLES);
         v.set(Vr::Z2 as u32, f64::NAN);
         assert!(PiezoBeam::beam_params(&v).unwrap_err().contains("z2"));
-        let mut v = Values::start(&VARIABLES);
+        let mut v = Values::start(VARIABLES);
         v.set_integer(Vr::FaultMode as u32, fault_mode::RAMP);
         v.set(Vr::FaultEnd as u32, 4.0);
         assert!(PiezoBeam::schedule(&v)
@@ -456,7 +456,7 @@ mod tests {
 
     #[test]
     fn noise_is_reproducible_and_has_the_right_spread() {
-        let mut v = Values::start(&VARIABLES);
+        let mut v = Values::start(VARIABLES);
         v.set(Vr::NoiseSigma as u32, 1e-4);
         v.set_integer(Vr::NoiseSeed as u32, 7);
         let s = PiezoBeam::schedule(&v).unwrap();

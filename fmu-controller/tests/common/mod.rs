@@ -18,7 +18,7 @@ fn quiet(_: LogCategory, _: &str) {}
 
 /// Start values with some slots changed.
 pub fn values_with(overrides: &[(Vr, f64)]) -> Values {
-    let mut v = Values::start(&VARIABLES);
+    let mut v = Values::start(VARIABLES);
     for &(vr, x) in overrides {
         v.set(vr as u32, x);
     }
