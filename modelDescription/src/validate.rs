@@ -259,7 +259,7 @@ fn unsigned(s: &[u8], i: &mut usize) -> bool {
     *i > start
 }
 
-impl Checker<'_> {
+impl<'a> Checker<'a> {
     fn push(&mut self, element: impl Into<String>, message: impl Into<String>) {
         self.out.push(Error::invalid(element, message));
     }
@@ -608,25 +608,54 @@ impl Checker<'_> {
     }
 
     fn variable(&mut self, i: usize, v: &ScalarVariable) {
-        let md = self.md;
         let el = if v.name.is_empty() {
             format!("ModelVariables/ScalarVariable[{}]", i + 1)
         } else {
             var_element(v)
         };
+        self.variable_name(&el, v);
+        let legal = self.combination(&el, v);
+        self.start_value(&el, v, legal);
+        let declared = self.declared_type(&el, v);
+        match &v.kind {
+            VariableKind::Real(r) => {
+                self.real_attributes(&el, r, declared);
+                if let Some(d) = r.derivative {
+                    self.derivative(&el, i, d);
+                }
+            }
+            VariableKind::Integer(x) => {
+                let (t_min, t_max) = match declared.map(|t| &t.kind) {
+                    Some(SimpleTypeKind::Integer { min, max, .. }) => (*min, *max),
+                    _ => (None, None),
+                };
+                self.int_bounds(&el, x.min.or(t_min), x.max.or(t_max), x.start);
+            }
+            VariableKind::Enumeration(x) => self.enumeration_start(&el, x, declared),
+            VariableKind::Boolean(_) | VariableKind::String(_) => {}
+        }
+    }
+
+    /// A name, and in strict mode its naming convention (FMI 2.0, section 2.2.9).
+    fn variable_name(&mut self, el: &str, v: &ScalarVariable) {
         if v.name.is_empty() {
-            self.push(&el, "name is empty");
+            self.push(el, "name is empty");
         } else if self.strict {
-            if let Some(problem) = name_problem(&v.name, md.variable_naming_convention.as_deref()) {
-                self.push(&el, problem);
+            if let Some(problem) =
+                name_problem(&v.name, self.md.variable_naming_convention.as_deref())
+            {
+                self.push(el, problem);
             }
         }
+    }
 
-        // Causality, variability, initial (FMI 2.0, section 2.2.7).
+    /// Causality, variability, initial (FMI 2.0, section 2.2.7), and the types they
+    /// allow. Returns whether causality and variability may be combined.
+    fn combination(&mut self, el: &str, v: &ScalarVariable) -> bool {
         let legal = allowed_variabilities(v.causality).contains(&v.variability);
         if !legal {
             self.push(
-                &el,
+                el,
                 format!(
                     "the combination causality=\"{}\" and variability=\"{}\" is not allowed",
                     v.causality, v.variability
@@ -636,7 +665,7 @@ impl Checker<'_> {
             let allowed = allowed_initials(v.causality, v.variability, self.strict);
             if !allowed.contains(&init) {
                 self.push(
-                    &el,
+                    el,
                     format!(
                         "initial=\"{init}\" is not allowed with causality=\"{}\" and variability=\"{}\" (allowed: {})",
                         v.causality,
@@ -651,7 +680,7 @@ impl Checker<'_> {
             && !matches!(v.kind, VariableKind::Real(_))
         {
             self.push(
-                &el,
+                el,
                 format!(
                     "is of type {} and must not have variability=\"continuous\" (the default; write variability=\"discrete\")",
                     v.kind.type_name()
@@ -660,33 +689,35 @@ impl Checker<'_> {
         }
         if v.causality == Causality::Independent && !matches!(v.kind, VariableKind::Real(_)) {
             self.push(
-                &el,
+                el,
                 format!(
                     "the independent variable must be Real, not {}",
                     v.kind.type_name()
                 ),
             );
         }
+        legal
+    }
 
-        // Start values.
+    /// Whether a start value is required, allowed or forbidden. A missing start that
+    /// `initial` requires is only reported for a `legal` combination (an illegal one is
+    /// reported already).
+    fn start_value(&mut self, el: &str, v: &ScalarVariable, legal: bool) {
         let initial = v.effective_initial();
         if !v.has_start() {
             if v.causality == Causality::Input {
-                self.push(
-                    &el,
-                    "has no start value, which causality=\"input\" requires",
-                );
+                self.push(el, "has no start value, which causality=\"input\" requires");
             } else if let Some(init @ (Initial::Exact | Initial::Approx)) = initial {
                 if legal {
                     self.push(
-                        &el,
+                        el,
                         format!("has no start value, which initial=\"{init}\" requires"),
                     );
                 }
             }
         } else if v.causality == Causality::Independent {
             self.push(
-                &el,
+                el,
                 "has causality=\"independent\" and must not have a start value",
             );
         } else if self.strict && initial == Some(Initial::Calculated) {
@@ -695,126 +726,121 @@ impl Checker<'_> {
             } else {
                 "initial=\"calculated\" (the default for this causality and variability)"
             };
-            self.push(
-                &el,
-                format!("has a start value, which {how} does not allow"),
-            );
+            self.push(el, format!("has a start value, which {how} does not allow"));
         }
+    }
 
-        // Declared type.
-        let declared = match v.declared_type() {
-            Some(name) => match md.simple_type(name) {
-                Some(t) if t.kind.type_name() == v.kind.type_name() => Some(t),
-                Some(t) => {
-                    self.push(
-                        &el,
-                        format!(
-                            "declaredType \"{name}\" is of type {}, but the variable is {}",
-                            t.kind.type_name(),
-                            v.kind.type_name()
-                        ),
-                    );
-                    None
-                }
-                None => {
-                    self.push(
-                        &el,
-                        format!("declaredType \"{name}\" is not defined in TypeDefinitions"),
-                    );
-                    None
-                }
-            },
-            None => None,
+    /// The simple type a variable declares, if it exists and is of the variable's type.
+    fn declared_type(&mut self, el: &str, v: &ScalarVariable) -> Option<&'a SimpleType> {
+        let name = v.declared_type()?;
+        match self.md.simple_type(name) {
+            Some(t) if t.kind.type_name() == v.kind.type_name() => Some(t),
+            Some(t) => {
+                self.push(
+                    el,
+                    format!(
+                        "declaredType \"{name}\" is of type {}, but the variable is {}",
+                        t.kind.type_name(),
+                        v.kind.type_name()
+                    ),
+                );
+                None
+            }
+            None => {
+                self.push(
+                    el,
+                    format!("declaredType \"{name}\" is not defined in TypeDefinitions"),
+                );
+                None
+            }
+        }
+    }
+
+    /// Units and bounds of a Real, its own or its declared type's.
+    fn real_attributes(&mut self, el: &str, r: &RealVar, declared: Option<&SimpleType>) {
+        let (t_unit, t_display, t_min, t_max) = match declared.map(|t| &t.kind) {
+            Some(SimpleTypeKind::Real {
+                unit,
+                display_unit,
+                min,
+                max,
+                ..
+            }) => (unit.as_deref(), display_unit.as_deref(), *min, *max),
+            _ => (None, None, None, None),
         };
+        let unit = r.unit.as_deref().or(t_unit);
+        let display = r.display_unit.as_deref().or(t_display);
+        if r.unit.is_some() || r.display_unit.is_some() {
+            self.unit_ref(el, unit, display);
+        }
+        let min = r.min.or(t_min);
+        let max = r.max.or(t_max);
+        let f = format_double;
+        if let (Some(lo), Some(hi)) = (min, max) {
+            if lo > hi {
+                self.push(
+                    el,
+                    format!("min ({}) is greater than max ({})", f(lo), f(hi)),
+                );
+            }
+        }
+        if let Some(s) = r.start {
+            if min.is_some_and(|lo| s < lo) || max.is_some_and(|hi| s > hi) {
+                self.push(
+                    el,
+                    format!(
+                        "start {} is outside [min, max] = [{}, {}]",
+                        f(s),
+                        min.map_or("-INF".to_owned(), f),
+                        max.map_or("INF".to_owned(), f)
+                    ),
+                );
+            }
+        }
+    }
 
-        match &v.kind {
-            VariableKind::Real(r) => {
-                let (t_unit, t_display, t_min, t_max) = match declared.map(|t| &t.kind) {
-                    Some(SimpleTypeKind::Real {
-                        unit,
-                        display_unit,
-                        min,
-                        max,
-                        ..
-                    }) => (unit.as_deref(), display_unit.as_deref(), *min, *max),
-                    _ => (None, None, None, None),
-                };
-                let unit = r.unit.as_deref().or(t_unit);
-                let display = r.display_unit.as_deref().or(t_display);
-                if r.unit.is_some() || r.display_unit.is_some() {
-                    self.unit_ref(&el, unit, display);
-                }
-                let min = r.min.or(t_min);
-                let max = r.max.or(t_max);
-                let f = format_double;
-                if let (Some(lo), Some(hi)) = (min, max) {
-                    if lo > hi {
-                        self.push(
-                            &el,
-                            format!("min ({}) is greater than max ({})", f(lo), f(hi)),
-                        );
-                    }
-                }
-                if let Some(s) = r.start {
-                    if min.is_some_and(|lo| s < lo) || max.is_some_and(|hi| s > hi) {
-                        self.push(
-                            &el,
-                            format!(
-                                "start {} is outside [min, max] = [{}, {}]",
-                                f(s),
-                                min.map_or("-INF".to_owned(), f),
-                                max.map_or("INF".to_owned(), f)
-                            ),
-                        );
-                    }
-                }
-                if let Some(d) = r.derivative {
-                    let n = self.n_vars();
-                    match md.variable_at(d) {
-                        None => self.push(
-                            &el,
-                            format!("derivative=\"{d}\" refers to no variable (there are {n}; indices start at 1)"),
-                        ),
-                        Some(_) if usize::try_from(d).ok() == Some(i + 1) => {
-                            self.push(&el, format!("derivative=\"{d}\" refers to the variable itself"))
-                        }
-                        Some(state) if !matches!(state.kind, VariableKind::Real(_)) => self.push(
-                            &el,
-                            format!(
-                                "derivative=\"{d}\" refers to ScalarVariable \"{}\", which is not Real",
-                                state.name
-                            ),
-                        ),
-                        Some(_) => {}
-                    }
-                }
+    /// `derivative="d"` of variable `i` (0-based) names another Real variable.
+    fn derivative(&mut self, el: &str, i: usize, d: u32) {
+        let n = self.n_vars();
+        match self.md.variable_at(d) {
+            None => self.push(
+                el,
+                format!(
+                    "derivative=\"{d}\" refers to no variable (there are {n}; indices start at 1)"
+                ),
+            ),
+            Some(_) if usize::try_from(d).ok() == Some(i + 1) => self.push(
+                el,
+                format!("derivative=\"{d}\" refers to the variable itself"),
+            ),
+            Some(state) if !matches!(state.kind, VariableKind::Real(_)) => self.push(
+                el,
+                format!(
+                    "derivative=\"{d}\" refers to ScalarVariable \"{}\", which is not Real",
+                    state.name
+                ),
+            ),
+            Some(_) => {}
+        }
+    }
+
+    /// Bounds of an enumeration variable, and its start among the type's items.
+    fn enumeration_start(&mut self, el: &str, x: &EnumerationVar, declared: Option<&SimpleType>) {
+        let items = match declared.map(|t| &t.kind) {
+            Some(SimpleTypeKind::Enumeration { items, .. }) => items.as_slice(),
+            _ => &[],
+        };
+        self.int_bounds(el, x.min, x.max, x.start);
+        if let (Some(s), Some(t)) = (x.start, declared) {
+            if !items.is_empty() && !items.iter().any(|it| it.value == s) {
+                self.push(
+                    el,
+                    format!(
+                        "start {s} is not the value of any item of enumeration \"{}\"",
+                        t.name
+                    ),
+                );
             }
-            VariableKind::Integer(x) => {
-                let (t_min, t_max) = match declared.map(|t| &t.kind) {
-                    Some(SimpleTypeKind::Integer { min, max, .. }) => (*min, *max),
-                    _ => (None, None),
-                };
-                self.int_bounds(&el, x.min.or(t_min), x.max.or(t_max), x.start);
-            }
-            VariableKind::Enumeration(x) => {
-                let items = match declared.map(|t| &t.kind) {
-                    Some(SimpleTypeKind::Enumeration { items, .. }) => items.as_slice(),
-                    _ => &[],
-                };
-                self.int_bounds(&el, x.min, x.max, x.start);
-                if let (Some(s), Some(t)) = (x.start, declared) {
-                    if !items.is_empty() && !items.iter().any(|it| it.value == s) {
-                        self.push(
-                            &el,
-                            format!(
-                                "start {s} is not the value of any item of enumeration \"{}\"",
-                                t.name
-                            ),
-                        );
-                    }
-                }
-            }
-            VariableKind::Boolean(_) | VariableKind::String(_) => {}
         }
     }
 
