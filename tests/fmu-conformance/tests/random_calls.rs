@@ -4,17 +4,29 @@
 //! states, truncated and random serialized states. Every call must return a
 //! status the standard allows; none may crash, abort or hang.
 //!
-//! `FUZZ_CASES` sets the number of sequences per FMU (default 100000).
+//! `FUZZ_CASES` sets the number of sequences per FMU (default 100000). Each
+//! campaign prints its seed at the start (to stderr, uncaptured), and sequence `k`
+//! is generated from the seed and `k` alone, so one failing sequence replays on its
+//! own: a failure names both, as in
+//!
+//! ```text
+//! FUZZ_SEED=1234 FUZZ_CASE=567 cargo test --release -p fmu-conformance \
+//!     --test random_calls piezo_beam_survives_random_call_sequences
+//! ```
+//!
+//! `FUZZ_SEED` alone reruns a whole campaign; `FUZZ_CASE` runs only that sequence.
 
 // Test helpers fail the test by panicking.
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
 
 use std::ffi::CString;
+use std::hash::{BuildHasher, RandomState};
+use std::io::Write;
 use std::ptr::{null, null_mut};
 
 use fmu_conformance::{callbacks, fmu_path, sys, LoadedFmu};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
 /// A value an importer might pass for a Real.
 fn real_value() -> impl Strategy<Value = f64> {
@@ -523,7 +535,30 @@ impl Drop for World<'_> {
     }
 }
 
-fn fuzz(model_identifier: &str) {
+/// The shrinking budget of a failing sequence: what one runner over the default
+/// 100000 sequences had, and the same for a replay, which then shrinks alike.
+const SHRINK_ITERATIONS: u32 = 400_000;
+
+/// A `u64` from the environment variable `name`, if set; a malformed value fails
+/// the test rather than silently fuzzing something else.
+fn env_u64(name: &str) -> Option<u64> {
+    let text = std::env::var(name).ok()?;
+    match text.trim().parse() {
+        Ok(v) => Some(v),
+        Err(e) => panic!("{name}={text}: {e}"),
+    }
+}
+
+/// The generator of sequence `case` of the campaign `seed`: independent of every
+/// other sequence, so one can be replayed alone.
+fn case_rng(seed: u64, case: u64) -> TestRng {
+    let mut key = [0u8; 32];
+    key[..8].copy_from_slice(&seed.to_le_bytes());
+    key[8..16].copy_from_slice(&case.to_le_bytes());
+    TestRng::from_seed(RngAlgorithm::ChaCha, &key)
+}
+
+fn fuzz(model_identifier: &str, test_name: &str) {
     let fmu = match LoadedFmu::open(&fmu_path(model_identifier)) {
         Ok(f) => f,
         Err(e) => panic!("{e}"),
@@ -536,38 +571,56 @@ fn fuzz(model_identifier: &str) {
         .collect();
     // Integer values: enumeration items, edges and garbage.
     let integer_values = vec![-1, 0, 1, 2, 3, 4, i32::MAX, i32::MIN];
-    let cases: u32 = std::env::var("FUZZ_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(100_000);
-    let mut runner = TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    });
+    let seed = env_u64("FUZZ_SEED").unwrap_or_else(|| RandomState::new().hash_one(test_name));
+    let cases = match env_u64("FUZZ_CASE") {
+        Some(case) => case..case + 1,
+        None => 0..env_u64("FUZZ_CASES").unwrap_or(100_000),
+    };
+    // Straight to stderr: the test harness captures `eprintln!` until a failure.
+    let _ = writeln!(
+        std::io::stderr(),
+        "{model_identifier}: FUZZ_SEED={seed}, sequences {cases:?}"
+    );
     let strategy = proptest::collection::vec(op(known, integer_values), 1..40);
-    let result = runner.run(&strategy, |ops| {
-        let mut world = World::new(&fmu);
-        for op in &ops {
-            world.apply(op)?;
+    let count = cases.end - cases.start;
+    for case in cases {
+        let config = Config {
+            cases: 1,
+            failure_persistence: None,
+            max_shrink_iters: SHRINK_ITERATIONS,
+            ..Config::default()
+        };
+        let mut runner = TestRunner::new_with_rng(config, case_rng(seed, case));
+        let result = runner.run(&strategy, |ops| {
+            let mut world = World::new(&fmu);
+            for op in &ops {
+                world.apply(op)?;
+            }
+            Ok(())
+        });
+        if let Err(e) = result {
+            panic!(
+                "{model_identifier}: sequence {case} of seed {seed}: {e}\n\
+                 replay it: FUZZ_SEED={seed} FUZZ_CASE={case} cargo test --release \
+                 -p fmu-conformance --test random_calls {test_name}"
+            );
         }
-        Ok(())
-    });
-    if let Err(e) = result {
-        panic!("{model_identifier}: {e}");
     }
     eprintln!(
-        "{model_identifier}: {cases} random call sequences, {} log messages checked",
+        "{model_identifier}: {count} random call sequences, {} log messages checked",
         fmu_conformance::MESSAGES.load(std::sync::atomic::Ordering::Relaxed)
     );
 }
 
 #[test]
 fn piezo_beam_survives_random_call_sequences() {
-    fuzz("PiezoBeam");
+    fuzz("PiezoBeam", "piezo_beam_survives_random_call_sequences");
 }
 
 #[test]
 fn scheduling_qft_survives_random_call_sequences() {
-    fuzz("SchedulingQFT");
+    fuzz(
+        "SchedulingQFT",
+        "scheduling_qft_survives_random_call_sequences",
+    );
 }
