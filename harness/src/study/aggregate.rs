@@ -302,10 +302,66 @@ mod tests {
         assert_eq!(env, vec![1.0, 2.0, 3.0]);
     }
 
+    /// One run's result: `u[k]` at k * 0.01 s, and a spike of 100 half-way between
+    /// the grid points that the sampled envelope must not see.
+    fn sampled_run(cfg: &StudyConfig, u: [f64; 5]) -> RunResult {
+        let mut acc = crate::study::RunAccumulator::new(cfg);
+        for (k, &uk) in u.iter().enumerate() {
+            let t = k as f64 * 0.01;
+            acc.on_step(t, 0.0, uk, false);
+            if k + 1 < u.len() {
+                acc.on_step(t + 0.005, 0.0, 100.0, false);
+            }
+        }
+        acc.finish()
+    }
+
+    /// Table 1 by hand: the envelopes max over two plants of |u| at the five grid
+    /// points are [0, 1, 2, 2, 4] (passive) and [0, 2, 1, 2, 0] (scheduling), so the
+    /// norms are 9 / 5 and 5 / 3, and scheduling minus passive is -4 / -2.
     #[test]
-    fn paper_values_present() {
-        let p = paper_table1(Mode::Passive, FaultCase::Varying).unwrap();
-        assert_eq!((p.norm1, p.norm2), (707.2, 24.2));
+    fn table1_is_the_norm_of_the_sampled_envelope() {
+        let cfg = StudyConfig {
+            disturbance_time: 0.0,
+            fault_time: 0.02,
+            stop_time: 0.04,
+            trace_interval: 0.0,
+            ..StudyConfig::default()
+        };
+        assert_eq!(cfg.envelope_len(), 5);
+        let group = |mode, a, b| {
+            let (ra, rb) = (sampled_run(&cfg, a), sampled_run(&cfg, b));
+            summarize_group(&cfg, mode, FaultCase::Fixed, &[(0, &ra), (1, &rb)], 0)
+        };
+        let passive = group(
+            Mode::Passive,
+            [0.0, -1.0, 2.0, -2.0, 1.0],
+            [0.0, 1.0, -2.0, 1.0, -4.0],
+        );
+        let scheduling = group(
+            Mode::Scheduling,
+            [0.0, 2.0, -1.0, 0.0, 0.0],
+            [0.0, -1.0, 0.5, -2.0, 0.0],
+        );
+        assert_eq!(passive.envelope, [0.0, 1.0, 2.0, 2.0, 4.0]);
+        assert_eq!(scheduling.envelope, [0.0, 2.0, 1.0, 2.0, 0.0]);
+        assert_eq!(
+            passive.max_abs_u, 100.0,
+            "the full-rate maximum sees the spike"
+        );
+
+        let mut table = Table1::default();
+        table.set(Mode::Passive, FaultCase::Fixed, passive.norms);
+        table.set(Mode::Scheduling, FaultCase::Fixed, scheduling.norms);
+        let norms = |mode| table.get(mode, FaultCase::Fixed).unwrap();
+        let (p, s) = (norms(Mode::Passive), norms(Mode::Scheduling));
+        assert_eq!((p.norm1, p.norm2), (9.0, 5.0));
+        assert_eq!((s.norm1, s.norm2), (5.0, 3.0));
+        assert_eq!((s.norm1 - p.norm1, s.norm2 - p.norm2), (-4.0, -2.0));
+        // Without the sample at stop_time (passive: [0, 1, 2, 2]).
+        let head = passive.norms_without_last.unwrap();
+        assert_eq!((head.norm1, head.norm2), (5.0, 3.0));
+        assert!(table.get(Mode::Passive, FaultCase::Varying).is_none());
         assert!(paper_table1(Mode::FaultFree, FaultCase::Fixed).is_none());
     }
 }
