@@ -2,7 +2,7 @@
 //! defaults (128 plants, seed 2019), rounded as the README prints them, and the
 //! report's Table 1 is the one in `table1.json`.
 //!
-//! The study runs once, as the README's command does: about 15 s in a release
+//! The study runs once, as the README's command does: about 20 s in a release
 //! build, a few minutes in a debug one. On a failure the message gives the phrase
 //! the README should contain.
 // Test scaffolding: a missing output or field should stop the test with its message.
