@@ -20,9 +20,9 @@
 
 use std::sync::{Arc, Mutex};
 
-use lti::{StateSpace, MAX_ORDER};
+use beam::BeamParams;
+use lti::{complex_eigenvalues_bounded, LtiError, StateSpace, MAX_ORDER};
 use nalgebra::DMatrix;
-use qft::beam::BeamParams;
 
 /// The computed envelope for a unit disturbance step.
 #[derive(Clone, Debug, PartialEq)]
@@ -98,18 +98,20 @@ fn flat(m: &DMatrix<f64>) -> Vec<f64> {
     out
 }
 
-/// Spectral radius of a square matrix.
-fn spectral_radius(m: &DMatrix<f64>) -> f64 {
+/// Spectral radius of a square matrix (NaN if an eigenvalue is); an error when the
+/// eigenvalues cannot be computed (non-finite entries, no convergence).
+fn spectral_radius(m: &DMatrix<f64>) -> Result<f64, LtiError> {
     if m.is_empty() {
-        return 0.0;
+        return Ok(0.0);
     }
-    m.complex_eigenvalues().iter().fold(0.0f64, |a, z| {
+    let eigenvalues = complex_eigenvalues_bounded(m)?;
+    Ok(eigenvalues.iter().fold(0.0f64, |a, z| {
         if z.norm().is_nan() {
             f64::NAN
         } else {
             a.max(z.norm())
         }
-    })
+    }))
 }
 
 impl Loop {
@@ -156,16 +158,23 @@ impl Loop {
             Sampling::Sampled { period } => sampled_loop(&ps, controller, period, grid)
                 .map_err(|e| format!("sampled loop with plant ({}): {e}", who()))?,
         };
-        let rho = spectral_radius(&phi);
+        let every = match sampling {
+            Sampling::Sampled { period } => period,
+            Sampling::Continuous => grid,
+        };
+        let rho = spectral_radius(&phi).map_err(|e| {
+            format!(
+                "the fault-free loop with plant ({}) sampled every {every} s: its spectral \
+                 radius cannot be computed ({e}), so its stability is unknown: choose a \
+                 smaller envelope_sampling or check gain_nominal",
+                who()
+            )
+        })?;
         if rho.is_nan() || rho >= 1.0 {
             return Err(format!(
-                "the fault-free loop with plant ({}) sampled every {} s is unstable (spectral \
+                "the fault-free loop with plant ({}) sampled every {every} s is unstable (spectral \
                  radius {rho}): choose a smaller envelope_sampling or check gain_nominal",
-                who(),
-                match sampling {
-                    Sampling::Sampled { period } => period,
-                    Sampling::Continuous => grid,
-                }
+                who()
             ));
         }
         Ok(Loop {

@@ -1,9 +1,9 @@
 //! Reading and checking the parameters: every bad value is refused here, with a
 //! message naming the parameter and the value.
 
+use beam::{BeamSet, Interval};
 use fmu_export::{Kind, Values};
 use lti::{Factored, Quadratic};
-use qft::beam::{BeamSet, Interval};
 
 use crate::vars::{Vr, VARIABLES};
 

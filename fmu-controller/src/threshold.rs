@@ -1,6 +1,7 @@
 //! The detection threshold of Eq. (3) with a floor:
 //! `threshold(t) = max(tolerance(t), margin · y_max(t), floor)`.
 
+use beam::paper::tolerance_curve;
 use std::cell::Cell;
 use std::path::Path;
 use std::sync::Arc;
@@ -207,7 +208,7 @@ impl Threshold {
     /// `|A| exp(-a (t - t_d))` from t_d on, 0 before.
     pub fn tolerance(&self, t: f64) -> f64 {
         if t >= self.t_d {
-            self.amplitude * (-self.bd_pole * (t - self.t_d)).exp()
+            tolerance_curve(self.amplitude, self.bd_pole, self.t_d, t)
         } else {
             0.0
         }

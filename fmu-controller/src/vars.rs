@@ -3,6 +3,7 @@
 //! Each entry's value reference is its position, taken from the discriminant of
 //! [`Vr`], so the table and the names used in the code cannot drift apart.
 
+use beam::{paper, BeamSet};
 use fmu_export::{Causality, DefaultExperiment, Kind, ModelInfo, Var, Variability};
 
 const fn real(start: f64, unit: Option<&'static str>, min: Option<f64>) -> Kind {
@@ -20,6 +21,8 @@ const M: Option<&str> = Some("mm");
 const S: Option<&str> = Some("s");
 const RAD_S: Option<&str> = Some("rad/s");
 const ZERO: Option<f64> = Some(0.0);
+/// The plant set of Eq. (5), the default of the `plant_*` parameters.
+const BOX: BeamSet = BeamSet::paper();
 
 /// Items of the `mode` enumeration (value = position + 1).
 pub const MODE_ITEMS: &[(&str, &str)] = &[
@@ -96,25 +99,25 @@ variables! {
     Mode => "mode", Parameter, Fixed,
         Kind::Enumeration { type_name: "Mode", items: MODE_ITEMS, start: 3 },
         "Which controller runs: fault_free (G), passive (Gf) or scheduling (G, then Gf on detection)";
-    GainNominal => "gain_nominal", Parameter, Fixed, real(13.5, None, ZERO),
+    GainNominal => "gain_nominal", Parameter, Fixed, real(paper::NOMINAL_GAIN, None, ZERO),
         "Gain of G, Eq. (8)";
-    GainFaulty => "gain_faulty", Parameter, Fixed, real(83.0, None, ZERO),
+    GainFaulty => "gain_faulty", Parameter, Fixed, real(paper::FAULTY_GAIN, None, ZERO),
         "Gain of Gf, Eq. (9)";
-    Zero1W => "zero1_w", Parameter, Fixed, real(27.89, RAD_S, ZERO),
+    Zero1W => "zero1_w", Parameter, Fixed, real(paper::CONTROLLER_ZEROS[0].w, RAD_S, ZERO),
         "Natural frequency of the first complex zero pair";
-    Zero1Zeta => "zero1_zeta", Parameter, Fixed, real(0.1992, None, ZERO),
+    Zero1Zeta => "zero1_zeta", Parameter, Fixed, real(paper::CONTROLLER_ZEROS[0].zeta, None, ZERO),
         "Damping of the first complex zero pair";
-    Zero2W => "zero2_w", Parameter, Fixed, real(233.5, RAD_S, ZERO),
+    Zero2W => "zero2_w", Parameter, Fixed, real(paper::CONTROLLER_ZEROS[1].w, RAD_S, ZERO),
         "Natural frequency of the second complex zero pair";
-    Zero2Zeta => "zero2_zeta", Parameter, Fixed, real(0.189, None, ZERO),
+    Zero2Zeta => "zero2_zeta", Parameter, Fixed, real(paper::CONTROLLER_ZEROS[1].zeta, None, ZERO),
         "Damping of the second complex zero pair";
-    Pole1W => "pole1_w", Parameter, Fixed, real(188.0, RAD_S, ZERO),
+    Pole1W => "pole1_w", Parameter, Fixed, real(paper::CONTROLLER_POLES[0].w, RAD_S, ZERO),
         "Natural frequency of the first complex pole pair";
-    Pole1Zeta => "pole1_zeta", Parameter, Fixed, real(0.3126, None, ZERO),
+    Pole1Zeta => "pole1_zeta", Parameter, Fixed, real(paper::CONTROLLER_POLES[0].zeta, None, ZERO),
         "Damping of the first complex pole pair";
-    Pole2W => "pole2_w", Parameter, Fixed, real(3490.0, RAD_S, ZERO),
+    Pole2W => "pole2_w", Parameter, Fixed, real(paper::CONTROLLER_POLES[1].w, RAD_S, ZERO),
         "Natural frequency of the second complex pole pair";
-    Pole2Zeta => "pole2_zeta", Parameter, Fixed, real(0.6715, None, ZERO),
+    Pole2Zeta => "pole2_zeta", Parameter, Fixed, real(paper::CONTROLLER_POLES[1].zeta, None, ZERO),
         "Damping of the second complex pole pair";
     Integrator => "integrator", Parameter, Fixed, Kind::Boolean { start: true },
         "Include the factor 1/s in G and Gf (the reading of Eq. (8)/(9) that meets spec (7))";
@@ -128,11 +131,11 @@ variables! {
     ThresholdSource => "threshold_source", Parameter, Fixed,
         Kind::Enumeration { type_name: "ThresholdSource", items: SOURCE_ITEMS, start: 1 },
         "Where y_max(t) comes from";
-    BdPole => "bd_pole", Parameter, Fixed, real(2.5, RAD_S, ZERO),
+    BdPole => "bd_pole", Parameter, Fixed, real(paper::BD_POLE, RAD_S, ZERO),
         "Pole a of the disturbance tolerance Bd(s) = s/(s + a), Eq. (7)";
-    DisturbanceAmplitude => "disturbance_amplitude", Parameter, Fixed, real(0.1, M, None),
+    DisturbanceAmplitude => "disturbance_amplitude", Parameter, Fixed, real(paper::DISTURBANCE_AMPLITUDE, M, None),
         "Expected output-disturbance step amplitude";
-    DisturbanceTime => "disturbance_time", Parameter, Fixed, real(0.5, S, None),
+    DisturbanceTime => "disturbance_time", Parameter, Fixed, real(paper::DISTURBANCE_TIME, S, None),
         "Expected output-disturbance step time";
     Margin => "margin", Parameter, Fixed, real(1.2, None, ZERO),
         "Safety factor on the worst-case fault-free output y_max";
@@ -152,33 +155,33 @@ variables! {
         "Seeded random plants added to the 128 vertex plants of the envelope";
     Seed => "seed", Parameter, Fixed, Kind::Integer { start: 1, min: Some(0), max: None },
         "Seed of the random plants";
-    PlantKMin => "plant_k_min", Parameter, Fixed, real(0.2, None, ZERO),
+    PlantKMin => "plant_k_min", Parameter, Fixed, real(BOX.k.lo, None, ZERO),
         "Plant set, Eq. (5): lower bound of the gain k";
-    PlantKMax => "plant_k_max", Parameter, Fixed, real(0.8, None, ZERO),
+    PlantKMax => "plant_k_max", Parameter, Fixed, real(BOX.k.hi, None, ZERO),
         "Plant set: upper bound of k";
-    PlantW1Min => "plant_w1_min", Parameter, Fixed, real(30.0, RAD_S, ZERO),
+    PlantW1Min => "plant_w1_min", Parameter, Fixed, real(BOX.w1.lo, RAD_S, ZERO),
         "Plant set: lower bound of the first mode's frequency w1";
-    PlantW1Max => "plant_w1_max", Parameter, Fixed, real(36.0, RAD_S, ZERO),
+    PlantW1Max => "plant_w1_max", Parameter, Fixed, real(BOX.w1.hi, RAD_S, ZERO),
         "Plant set: upper bound of w1";
-    PlantW2Min => "plant_w2_min", Parameter, Fixed, real(121.6, RAD_S, ZERO),
+    PlantW2Min => "plant_w2_min", Parameter, Fixed, real(BOX.w2.lo, RAD_S, ZERO),
         "Plant set: lower bound of the second mode's frequency w2";
-    PlantW2Max => "plant_w2_max", Parameter, Fixed, real(122.7, RAD_S, ZERO),
+    PlantW2Max => "plant_w2_max", Parameter, Fixed, real(BOX.w2.hi, RAD_S, ZERO),
         "Plant set: upper bound of w2";
-    PlantW3Min => "plant_w3_min", Parameter, Fixed, real(71.5, RAD_S, ZERO),
+    PlantW3Min => "plant_w3_min", Parameter, Fixed, real(BOX.w3.lo, RAD_S, ZERO),
         "Plant set: lower bound of the zero frequency w3";
-    PlantW3Max => "plant_w3_max", Parameter, Fixed, real(80.0, RAD_S, ZERO),
+    PlantW3Max => "plant_w3_max", Parameter, Fixed, real(BOX.w3.hi, RAD_S, ZERO),
         "Plant set: upper bound of w3";
-    PlantZeta1Min => "plant_zeta1_min", Parameter, Fixed, real(0.03, None, ZERO),
+    PlantZeta1Min => "plant_zeta1_min", Parameter, Fixed, real(BOX.z1.lo, None, ZERO),
         "Plant set: lower bound of the first mode's damping";
-    PlantZeta1Max => "plant_zeta1_max", Parameter, Fixed, real(0.044, None, ZERO),
+    PlantZeta1Max => "plant_zeta1_max", Parameter, Fixed, real(BOX.z1.hi, None, ZERO),
         "Plant set: upper bound of the first mode's damping";
-    PlantZeta2Min => "plant_zeta2_min", Parameter, Fixed, real(0.09, None, ZERO),
+    PlantZeta2Min => "plant_zeta2_min", Parameter, Fixed, real(BOX.z2.lo, None, ZERO),
         "Plant set: lower bound of the second mode's damping";
-    PlantZeta2Max => "plant_zeta2_max", Parameter, Fixed, real(0.11, None, ZERO),
+    PlantZeta2Max => "plant_zeta2_max", Parameter, Fixed, real(BOX.z2.hi, None, ZERO),
         "Plant set: upper bound of the second mode's damping";
-    PlantZeta3Min => "plant_zeta3_min", Parameter, Fixed, real(0.05, None, ZERO),
+    PlantZeta3Min => "plant_zeta3_min", Parameter, Fixed, real(BOX.z3.lo, None, ZERO),
         "Plant set: lower bound of the zero damping";
-    PlantZeta3Max => "plant_zeta3_max", Parameter, Fixed, real(0.059, None, ZERO),
+    PlantZeta3Max => "plant_zeta3_max", Parameter, Fixed, real(BOX.z3.hi, None, ZERO),
         "Plant set: upper bound of the zero damping";
 }
 
@@ -193,7 +196,7 @@ pub static INFO: ModelInfo = ModelInfo {
     variables: VARIABLES,
     default_experiment: DefaultExperiment {
         start_time: 0.0,
-        stop_time: 10.0,
+        stop_time: paper::STOP_TIME,
         tolerance: 1e-6,
         step_size: 1e-4,
     },

@@ -6,10 +6,10 @@
 
 mod common;
 
+use beam::{paper, BeamParams, BeamSet};
 use common::*;
 use fmu_controller::{SchedulingQft, Vr};
 use fmu_export::Values;
-use qft::beam::{BeamParams, BeamSet};
 
 /// Plants with a small gain k: for them the fault (ka ks = 0.25) takes G out of
 /// its specification. (For k near 0.8 the faulty loop k ka ks G equals the
@@ -54,7 +54,12 @@ fn scenario(fault: Fault) {
         let ff = run(&m.fault_free, &p, fault);
         let pa = run(&m.passive, &p, fault);
         let sc = run(&m.scheduling, &p, fault);
-        let settle = |r: &Run| (settling_time(r, 0.5, 5.0), settling_time(r, 5.0, T_END));
+        let settle = |r: &Run| {
+            (
+                settling_time(r, paper::DISTURBANCE_TIME, paper::FAULT_TIME),
+                settling_time(r, paper::FAULT_TIME, T_END),
+            )
+        };
         let (ff_d, ff_f) = settle(&ff);
         let (pa_d, pa_f) = settle(&pa);
         let (sc_d, sc_f) = settle(&sc);
@@ -69,7 +74,7 @@ fn scenario(fault: Fault) {
             peak(&pa, 5.0, T_END),
             peak(&sc, 5.0, T_END)
         );
-        let meets = |s: Option<f64>| s.is_some_and(|s| s <= 2.0);
+        let meets = |s: Option<f64>| s.is_some_and(|s| s <= paper::SETTLE_WITHIN);
         assert!(meets(ff_d), "G after the disturbance: {ff_d:?}");
         assert!(!meets(ff_f), "G after the fault: {ff_f:?}");
         assert!(meets(pa_d) && meets(pa_f), "Gf: {pa_d:?} / {pa_f:?}");

@@ -4,12 +4,11 @@
 
 mod common;
 
+use beam::{paper, BeamSet};
 use common::*;
 use fmu_controller::{SchedulingQft, Vr, INFO, VARIABLES};
 use fmu_export::{Kind, Model, Values};
 use lti::Complex64;
-use qft::beam::BeamSet;
-use qft::paper;
 
 /// `s²/w² + 2 ζ s/w + 1`, written out here rather than taken from lti.
 fn quad(s: Complex64, w: f64, zeta: f64) -> Complex64 {
@@ -430,7 +429,12 @@ fn u_through_the_fmi_layer(integrator: bool, all_outputs: bool, steps: usize) ->
     for k in 0..steps {
         let t = k as f64 * H;
         let f = Fault::Fixed.gain(t);
-        let y = beam.output() + if t >= 0.5 - 1e-9 { 0.1 } else { 0.0 };
+        let y = beam.output()
+            + if t >= paper::DISTURBANCE_TIME - 1e-9 {
+                paper::DISTURBANCE_AMPLITUDE
+            } else {
+                0.0
+            };
         assert_eq!(d.set_real(Vr::Ym as u32, f * y), STATUS_OK, "k = {k}");
         if all_outputs {
             d.get_real(Vr::Threshold as u32).unwrap();

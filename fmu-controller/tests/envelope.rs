@@ -7,10 +7,10 @@
 
 mod common;
 
+use beam::{paper, BeamParams, BeamSet};
 use common::*;
 use fmu_controller::Vr;
 use nalgebra::DMatrix;
-use qft::beam::{BeamParams, BeamSet};
 
 /// exp(M) by scaling and squaring of a 20-term Taylor series.
 fn expm(m: &DMatrix<f64>) -> DMatrix<f64> {
@@ -344,8 +344,13 @@ fn envelope_timing_and_shape() {
     for k in 0..1000 {
         let t = k as f64 * 0.01;
         let thr = model.threshold_at(t).unwrap();
-        let tol = if t >= 0.5 {
-            0.1 * (-2.5 * (t - 0.5)).exp()
+        let tol = if t >= paper::DISTURBANCE_TIME {
+            paper::tolerance_curve(
+                paper::DISTURBANCE_AMPLITUDE,
+                paper::BD_POLE,
+                paper::DISTURBANCE_TIME,
+                t,
+            )
         } else {
             0.0
         };
@@ -357,7 +362,7 @@ fn envelope_timing_and_shape() {
 fn bound_ranges_and_the_memo_give_the_lookup_bit_for_bit() {
     let (model, _) = init_with(&[], Some(T_END), None).unwrap();
     let env = model.envelope().unwrap();
-    let (amplitude, t_d) = (0.1, 0.5);
+    let (amplitude, t_d) = (paper::DISTURBANCE_AMPLITUDE, paper::DISTURBANCE_TIME);
     let h = env.step();
     // Every range holds what it claims: its ends, their neighbours inside, and
     // the middle give the same bound.

@@ -6,11 +6,11 @@
 //! with its exact zero-order-hold discretization, so a result depends on the
 //! step size only through the hold.
 
+use beam::{paper, BeamParams, BeamSet};
 use fmu_export::{
     Causality, Context, DefaultExperiment, Kind, Model, ModelInfo, Values, Var, Variability,
 };
 use lti::ZohCache;
-use qft::beam::BeamParams;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 
 /// Value references, one per row of [`VARIABLES`].
@@ -95,13 +95,16 @@ pub mod fault_mode {
     pub const RAMP: i32 = 3;
 }
 
+/// The centre of the paper's plant set: the beam's start values.
+const NOMINAL: BeamParams = BeamSet::paper().nominal();
+
 /// The variable table: the one place a variable of this FMU is declared.
 pub static VARIABLES: [Var; 27] = [
     real(
         "k",
         vr::K,
         Parameter,
-        0.5,
+        NOMINAL.k,
         Some("mm/V"),
         Some(0.0),
         "Static gain of Eq. (5) (paper: [0.2, 0.8])",
@@ -110,7 +113,7 @@ pub static VARIABLES: [Var; 27] = [
         "w1",
         vr::W1,
         Parameter,
-        33.0,
+        NOMINAL.w1,
         Some("rad/s"),
         Some(0.0),
         "First mode frequency (paper: [30, 36])",
@@ -119,7 +122,7 @@ pub static VARIABLES: [Var; 27] = [
         "w2",
         vr::W2,
         Parameter,
-        122.15,
+        NOMINAL.w2,
         Some("rad/s"),
         Some(0.0),
         "Second mode frequency (paper: [121.6, 122.7])",
@@ -128,7 +131,7 @@ pub static VARIABLES: [Var; 27] = [
         "w3",
         vr::W3,
         Parameter,
-        75.75,
+        NOMINAL.w3,
         Some("rad/s"),
         Some(0.0),
         "Zero pair frequency (paper: [71.5, 80])",
@@ -137,7 +140,7 @@ pub static VARIABLES: [Var; 27] = [
         "z1",
         vr::Z1,
         Parameter,
-        0.037,
+        NOMINAL.z1,
         None,
         Some(0.0),
         "First mode damping ratio (paper: [0.03, 0.044])",
@@ -146,7 +149,7 @@ pub static VARIABLES: [Var; 27] = [
         "z2",
         vr::Z2,
         Parameter,
-        0.1,
+        NOMINAL.z2,
         None,
         Some(0.0),
         "Second mode damping ratio (paper: [0.09, 0.11])",
@@ -155,7 +158,7 @@ pub static VARIABLES: [Var; 27] = [
         "z3",
         vr::Z3,
         Parameter,
-        0.0545,
+        NOMINAL.z3,
         None,
         Some(0.0),
         "Zero pair damping ratio (paper: [0.05, 0.059])",
@@ -164,7 +167,7 @@ pub static VARIABLES: [Var; 27] = [
         "disturbance_amplitude",
         vr::DISTURBANCE_AMPLITUDE,
         Parameter,
-        0.1,
+        paper::DISTURBANCE_AMPLITUDE,
         Some("mm"),
         None,
         "Built-in output disturbance step added to y",
@@ -173,7 +176,7 @@ pub static VARIABLES: [Var; 27] = [
         "disturbance_time",
         vr::DISTURBANCE_TIME,
         Parameter,
-        0.5,
+        paper::DISTURBANCE_TIME,
         Some("s"),
         None,
         "Time of the built-in disturbance step",
@@ -194,7 +197,7 @@ pub static VARIABLES: [Var; 27] = [
         "fault_start",
         vr::FAULT_START,
         Parameter,
-        5.0,
+        paper::FAULT_TIME,
         Some("s"),
         None,
         "Fault onset",
@@ -203,7 +206,7 @@ pub static VARIABLES: [Var; 27] = [
         "fault_end",
         vr::FAULT_END,
         Parameter,
-        6.0,
+        paper::FAULT_TIME + paper::FAULT_RAMP_DURATION,
         Some("s"),
         None,
         "End of the ramp (ramp mode)",
@@ -212,7 +215,7 @@ pub static VARIABLES: [Var; 27] = [
         "ka_start",
         vr::KA_START,
         Parameter,
-        0.5,
+        paper::FAULT_GAIN,
         None,
         Some(0.0),
         "Actuator fault magnitude at onset",
@@ -221,7 +224,7 @@ pub static VARIABLES: [Var; 27] = [
         "ka_end",
         vr::KA_END,
         Parameter,
-        0.5,
+        paper::FAULT_GAIN,
         None,
         Some(0.0),
         "Actuator fault magnitude at the end of the ramp",
@@ -230,7 +233,7 @@ pub static VARIABLES: [Var; 27] = [
         "ks_start",
         vr::KS_START,
         Parameter,
-        0.5,
+        paper::FAULT_GAIN,
         None,
         Some(0.0),
         "Sensor fault magnitude at onset",
@@ -239,7 +242,7 @@ pub static VARIABLES: [Var; 27] = [
         "ks_end",
         vr::KS_END,
         Parameter,
-        0.5,
+        paper::FAULT_GAIN,
         None,
         Some(0.0),
         "Sensor fault magnitude at the end of the ramp",
@@ -358,7 +361,7 @@ pub static INFO: ModelInfo = ModelInfo {
     variables: &VARIABLES,
     default_experiment: DefaultExperiment {
         start_time: 0.0,
-        stop_time: 10.0,
+        stop_time: paper::STOP_TIME,
         tolerance: 1e-6,
         step_size: 1e-4,
     },

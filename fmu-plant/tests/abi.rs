@@ -4,11 +4,11 @@
 // Test helpers fail the test by panicking.
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
 
+use beam::BeamParams;
 use fmu_export::abi::{STATUS_ERROR, STATUS_OK};
 use fmu_export::testing::Driver;
 use fmu_plant::{fault_mode, vr, PiezoBeam};
 use num_complex::Complex64;
-use qft::beam::BeamParams;
 
 type Plant = Driver<PiezoBeam>;
 
@@ -70,7 +70,7 @@ fn set_params(plant: &mut Plant, p: &BeamParams) {
 }
 
 fn parameter_points() -> Vec<BeamParams> {
-    let set = qft::beam::BeamSet::paper();
+    let set = beam::BeamSet::paper();
     let mut points = vec![set.nominal()];
     points.push(set.vertices()[0]);
     points.push(set.vertices()[127]);

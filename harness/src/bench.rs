@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use qft::beam::BeamSet;
+use beam::BeamSet;
 
 use crate::error::{Error, Result};
 use crate::master::{Ordering, System};

@@ -41,7 +41,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering as AtomicOrdering};
 use std::sync::{mpsc, Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use qft::beam::{BeamParams, BeamSet};
+use beam::{BeamParams, BeamSet};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
@@ -155,8 +155,12 @@ pub fn plant_values(
     cfg: &StudyConfig,
 ) -> Vec<(String, Value)> {
     let (mode, ka0, ka1) = match case {
-        FaultCase::Fixed => (2, 0.5, 0.5),
-        FaultCase::Varying => (3, 0.6, 0.5),
+        FaultCase::Fixed => (2, beam::paper::FAULT_GAIN, beam::paper::FAULT_GAIN),
+        FaultCase::Varying => (
+            3,
+            beam::paper::FAULT_RAMP_START_GAIN,
+            beam::paper::FAULT_GAIN,
+        ),
     };
     let real = |name: &str, x: f64| (name.to_owned(), Value::Real(x));
     let mut values = beam_start_values(params);
@@ -166,7 +170,10 @@ pub fn plant_values(
         ("fault_mode".to_owned(), Value::Integer(mode)),
         real("fault_start", cfg.fault_time),
         // Case (ii): the ramp lasts 1 s (READING.md section 6).
-        real("fault_end", cfg.fault_time + 1.0),
+        real(
+            "fault_end",
+            cfg.fault_time + beam::paper::FAULT_RAMP_DURATION,
+        ),
         real("ka_start", ka0),
         real("ka_end", ka1),
         real("ks_start", ka0),

@@ -1297,7 +1297,7 @@ pub fn export_ssp(scenario: &Scenario, output: &Path) -> Result<SspSummary> {
 pub fn paper_scenario(fmus_dir: &Path, mode: Mode, case: FaultCase) -> Result<Scenario> {
     let fmus = PaperFmus::open(fmus_dir)?;
     let cfg = StudyConfig::default();
-    let params = qft::beam::BeamSet::paper().nominal();
+    let params = beam::BeamSet::paper().nominal();
     let mut spec = paper::job_spec(&fmus, &params, mode, case, &cfg, Ordering::GaussSeidel);
     spec.context = format!("paper loop ({}, {})", mode.name(), case.name());
     let record: Vec<String> = PAPER_RECORD.iter().map(|s| (*s).to_owned()).collect();

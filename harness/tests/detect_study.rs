@@ -4,12 +4,12 @@
 
 mod support;
 
+use beam::BeamSet;
 use harness::detect_study::{
     self, boundary_plants, plan, run_job, run_jobs, Delays, DetectOptions, FaultSpec, Group, Job,
     Loop, Setting, FLOORS,
 };
 use harness::master::WarmSystem;
-use qft::beam::BeamSet;
 use support::{fmus, fmus_dir};
 
 fn job(loop_kind: Loop, fault: Option<FaultSpec>, sigma: f64, stop: f64, plant: usize) -> Job {

@@ -136,7 +136,7 @@ fn failing_fatal_and_hanging_jobs_do_not_stop_the_study() {
     }
 
     // The study's outputs are written for the jobs that completed and list the others.
-    let plants = qft::beam::BeamSet::paper().sample(1, 3);
+    let plants = beam::BeamSet::paper().sample(1, 3);
     let out = dir.path().join("out");
     let summary = study::write_outputs(&out, &opts.config, &plants, &results, &[]).unwrap();
     assert_eq!(summary.failed_jobs.len(), 3);

@@ -78,7 +78,7 @@ fn one_nominal_run_per_design_behaves_as_the_paper_says() {
         progress: false,
         ..StudyOptions::default()
     };
-    let nominal = qft::beam::BeamSet::paper().nominal();
+    let nominal = beam::BeamSet::paper().nominal();
     let run = |mode| {
         paper::run_job(
             &f,
@@ -270,7 +270,7 @@ fn interrupted_study_keeps_what_finished() {
 #[test]
 fn plant_values_follow_the_study_config() {
     let cfg = StudyConfig::default();
-    let p = qft::beam::BeamSet::paper().nominal();
+    let p = beam::BeamSet::paper().nominal();
     let v = paper::plant_values(&p, FaultCase::Varying, &cfg);
     let get = |n: &str| v.iter().find(|(name, _)| name == n).unwrap().1.clone();
     use harness::master::Value;
@@ -291,7 +291,7 @@ fn warm_runs_equal_cold_runs() {
         progress: false,
         ..StudyOptions::default()
     };
-    let plants = qft::beam::BeamSet::paper().sample(7, 3);
+    let plants = beam::BeamSet::paper().sample(7, 3);
     let names = paper::ProbeNames::default();
     let mut warm = WarmSystem::new();
     for mode in [Mode::Scheduling, Mode::Passive] {

@@ -4,10 +4,10 @@
 // Helpers outside #[test] functions unwrap too: a failure there is a test failure.
 #![allow(clippy::unwrap_used)]
 
+use beam::BeamSet;
 use harness::study::{
     write_outputs, FaultCase, JobKey, Mode, RunAccumulator, RunResult, StudyConfig,
 };
-use qft::beam::BeamSet;
 use serde_json::Value;
 use std::path::Path;
 

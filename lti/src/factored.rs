@@ -1,6 +1,6 @@
 //! Transfer functions in the factored form QFT designs are written in.
 
-use crate::{LtiError, Poly, StateSpace};
+use crate::{LtiError, Poly, Rational, StateSpace};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -196,6 +196,14 @@ impl Factored {
     /// Denominator polynomial, ascending coefficients.
     pub fn denominator(&self) -> Poly {
         product(&self.denominator_terms())
+    }
+
+    /// The same transfer function as numerator over denominator.
+    pub fn rational(&self) -> Rational {
+        Rational {
+            num: self.numerator(),
+            den: self.denominator(),
+        }
     }
 
     /// Number of zeros.

@@ -1,20 +1,29 @@
-//! Transfer functions in factored (QFT) form, realization, exact zero-order hold.
+//! The one LTI vocabulary of the workspace: transfer functions in factored (QFT) and
+//! rational form, polynomials and their roots, state space, realization, exact
+//! zero-order hold, frequency response and dB.
 //!
-//! The vocabulary follows the QFT literature: a transfer function is a gain times
-//! first-order terms `(s/w + 1)` and quadratic terms `(s²/w² + 2ζ s/w + 1)`, with an
-//! optional power of `s`. From that one object come the frequency response, the
-//! polynomials, a well-conditioned state-space realization (a cascade of first- and
-//! second-order sections) and, through [`StateSpace::discretize`], the exact
-//! zero-order-hold model used by the time-domain steppers.
+//! The factored form follows the QFT literature: a gain times first-order terms
+//! `(s/w + 1)` and quadratic terms `(s²/w² + 2ζ s/w + 1)`, with an optional power of
+//! `s`. From that one object come the frequency response, the polynomials
+//! ([`Factored::rational`]), a well-conditioned state-space realization (a cascade of
+//! first- and second-order sections) and, through [`StateSpace::discretize`], the
+//! exact zero-order-hold model used by the time-domain steppers. Eigenvalues and
+//! roots go through [`complex_eigenvalues_bounded`], whose iteration cannot hang.
 
+mod decibel;
+mod eigen;
 mod factored;
 mod poly;
+mod rational;
 mod state_space;
 mod stepper;
 
+pub use decibel::{db, from_db};
+pub use eigen::{complex_eigenvalues_bounded, SCHUR_ITERATIONS};
 pub use factored::{Factored, Quadratic};
 pub use num_complex::Complex64;
 pub use poly::Poly;
+pub use rational::Rational;
 pub use state_space::{Discrete, StateSpace};
 pub use stepper::{affine, SisoStepper, ZohCache, MAX_ORDER};
 
@@ -84,5 +93,13 @@ pub enum LtiError {
     NonFinite {
         /// Which computation.
         what: &'static str,
+    },
+    /// An iteration did not converge within its limit.
+    #[error("{what} did not converge within {iterations} iterations")]
+    NoConvergence {
+        /// Which iteration.
+        what: &'static str,
+        /// The limit.
+        iterations: usize,
     },
 }

@@ -1,6 +1,6 @@
 //! Continuous state-space systems and their exact zero-order-hold discretization.
 
-use crate::LtiError;
+use crate::{complex_eigenvalues_bounded, LtiError};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
@@ -35,10 +35,6 @@ pub struct Discrete {
 fn to_complex(m: &DMatrix<f64>) -> DMatrix<Complex64> {
     m.map(|x| Complex64::new(x, 0.0))
 }
-
-/// Iteration limit of the Schur decomposition behind [`StateSpace::poles`]; a
-/// 9-state loop converges in a few dozen.
-pub const SCHUR_ITERATIONS: usize = 10_000;
 
 impl StateSpace {
     /// Builds a system after checking the matrix dimensions agree.
@@ -274,23 +270,12 @@ impl StateSpace {
         Ok(StateSpace { a, b, c, d })
     }
 
-    /// Eigenvalues of A (real Schur form). NaN entries stand for eigenvalues
-    /// that could not be computed: A not finite, or the Schur iteration not
-    /// converging within [`SCHUR_ITERATIONS`] (nalgebra's unbounded iteration
-    /// would spin forever on such input).
+    /// Eigenvalues of A ([`complex_eigenvalues_bounded`]). NaN entries stand for
+    /// eigenvalues that could not be computed: A not finite, or the Schur iteration
+    /// not converging within [`crate::SCHUR_ITERATIONS`].
     pub fn poles(&self) -> Vec<Complex64> {
-        let n = self.order();
-        if n == 0 {
-            return Vec::new();
-        }
-        let unknown = vec![Complex64::new(f64::NAN, f64::NAN); n];
-        if self.a.iter().any(|v| !v.is_finite()) {
-            return unknown;
-        }
-        match nalgebra::linalg::Schur::try_new(self.a.clone(), f64::EPSILON, SCHUR_ITERATIONS) {
-            Some(schur) => schur.complex_eigenvalues().iter().copied().collect(),
-            None => unknown,
-        }
+        complex_eigenvalues_bounded(&self.a)
+            .unwrap_or_else(|_| vec![Complex64::new(f64::NAN, f64::NAN); self.order()])
     }
 
     /// All poles in the open left half plane, by a margin of `1e-10 (1 + max|A|)`:

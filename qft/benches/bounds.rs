@@ -1,12 +1,12 @@
 //! Timing of the paper's bounds and fixed-structure design on one core.
 //! Run: `cargo bench -p qft --bench bounds`. Prints min and median of repeated runs.
 
+use beam::{paper, BeamSet};
 use qft::bounds::{Bounds, PhaseGrid};
 use qft::design::design_gain;
 use qft::family::{PlantFamily, TemplateOptions};
 use qft::spec::Spec;
 use qft::template::Template;
-use qft::{paper, BeamSet};
 use std::hint::black_box;
 use std::time::Instant;
 

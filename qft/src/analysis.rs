@@ -1,7 +1,6 @@
 //! The whole QFT study of a problem: for each case its templates, bounds, gain design,
 //! loop check and validation; then the switching condition between two cases.
 
-use crate::beam::Interval;
 use crate::bounds::{check_loop, Bounds, LoopCheck};
 use crate::design::{design_gain, logspace, GainDesign};
 use crate::family::{PlantFamily, PlantSet, TemplateOptions};
@@ -9,6 +8,7 @@ use crate::problem::Problem;
 use crate::switching::{switching, Switching};
 use crate::template::{NicholsPoint, Template, TemplateView};
 use crate::validate::{validate, Validation};
+use beam::Interval;
 use lti::Factored;
 use serde::Serialize;
 use std::time::Instant;

@@ -9,7 +9,7 @@
 
 use crate::spec::{Spec, SpecKind};
 use crate::template::Template;
-use lti::Complex64;
+use lti::{db, Complex64};
 use serde::ser::SerializeSeq;
 use serde::{Deserialize, Serialize, Serializer};
 
@@ -65,11 +65,10 @@ impl MagSet {
     /// `m` may move before entering), negative inside (how deep it is).
     /// `inf` when the set is empty.
     pub fn margin_db(&self, m: f64) -> f64 {
-        let x = 20.0 * m.log10();
-        let to_db = |v: f64| 20.0 * v.log10();
+        let x = db(m);
         let mut best = f64::INFINITY;
         for &(lo, hi) in &self.0 {
-            let (l, h) = (to_db(lo), to_db(hi));
+            let (l, h) = (db(lo), db(hi));
             if l < x && x < h {
                 return -(x - l).min(h - x);
             }
@@ -122,8 +121,8 @@ impl Serialize for MagSet {
     fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
         let mut seq = ser.serialize_seq(Some(self.0.len()))?;
         for &(lo, hi) in &self.0 {
-            let l = (lo > 0.0).then(|| 20.0 * lo.log10());
-            let h = (hi < f64::INFINITY).then(|| 20.0 * hi.log10());
+            let l = (lo > 0.0).then(|| db(lo));
+            let h = (hi < f64::INFINITY).then(|| db(hi));
             seq.serialize_element(&[l, h])?;
         }
         seq.end()
@@ -683,7 +682,7 @@ pub fn check_loop(
             }
             LoopPoint {
                 w: t.w,
-                l0_db: 20.0 * m.log10(),
+                l0_db: db(m),
                 l0_phase_deg: crate::template::phase_deg(l),
                 margin_db: best,
                 binding_spec: binding,
@@ -709,7 +708,8 @@ pub fn check_loop(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::beam::Interval;
+    use beam::Interval;
+    use lti::from_db;
 
     fn single_point(w: f64) -> Template {
         Template {
@@ -725,7 +725,7 @@ mod tests {
     fn m_circle_closed_form_at_minus_180() {
         // A single-point template with M = 1.6 dB forbids |L0| from -5.26 dB to +15.48 dB
         // at -180 degrees: M/(M+1) and M/(M-1).
-        let m = 10f64.powf(1.6 / 20.0);
+        let m = from_db(1.6);
         let prep = Prepared::new(&single_point(1.0), &[]);
         let mut buf = Vec::new();
         let f = prep.forbidden(SpecKind::RobustStability, m, std::f64::consts::PI, &mut buf);
@@ -733,8 +733,8 @@ mod tests {
         let (lo, hi) = f.0[0];
         assert!((lo - m / (m + 1.0)).abs() < 1e-14);
         assert!((hi - m / (m - 1.0)).abs() < 1e-12);
-        assert!((20.0 * lo.log10() - (-5.26)).abs() < 0.005);
-        assert!((20.0 * hi.log10() - 15.48).abs() < 0.005);
+        assert!((db(lo) - (-5.26)).abs() < 0.005);
+        assert!((db(hi) - 15.48).abs() < 0.005);
         // The bound spans |phase + 180| < acos(sqrt(1 - 1/M²)) = 56.28 degrees.
         let half = (1.0 - 1.0 / (m * m)).sqrt().acos().to_degrees();
         assert!((half - 56.28).abs() < 0.005, "{half}");
@@ -794,8 +794,8 @@ mod tests {
         assert!(s.contains(2.0) && !s.contains(2.7) && s.contains(1e9));
         assert_eq!(s.complement(), vec![(0.0, 1.0), (2.5, 3.0), (4.0, 10.0)]);
         // 2 is inside (1, 2.5): depth min(20log2, 20log1.25) = 1.938 dB
-        assert!((s.margin_db(2.0) + 20.0 * 1.25f64.log10()).abs() < 1e-12);
-        assert!((s.margin_db(0.5) - 20.0 * 2f64.log10()).abs() < 1e-12);
+        assert!((s.margin_db(2.0) + db(1.25f64)).abs() < 1e-12);
+        assert!((s.margin_db(0.5) - db(2f64)).abs() < 1e-12);
         let j = serde_json::to_string(&MagSet(vec![(0.0, 1.0), (10.0, f64::INFINITY)])).unwrap();
         assert_eq!(j, "[[null,0.0],[20.0,null]]");
     }

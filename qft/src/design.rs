@@ -6,8 +6,7 @@
 //! `|kappa0 P0 C1|`, is exactly the set of forbidden gains.
 
 use crate::bounds::{specs_at, MagSet, Prepared};
-use crate::expr::Rational;
-use crate::family::{closed_loop_stable, PlantFamily, PlantSet};
+use crate::family::{PlantFamily, PlantSet};
 use crate::spec::{Spec, SpecKind};
 use crate::template::Template;
 use lti::Factored;
@@ -152,12 +151,8 @@ pub fn nominal_stability(
     g: f64,
 ) -> Option<bool> {
     let plant = family.rational(&set.nominal).ok()?;
-    let c = structure.scaled(g);
-    let ctrl = Rational {
-        num: c.numerator(),
-        den: c.denominator(),
-    };
-    Some(closed_loop_stable(&plant, &ctrl, set.nominal_loop_gain))
+    let ctrl = structure.scaled(g).rational();
+    Some(plant.closed_loop_stable(&ctrl, set.nominal_loop_gain))
 }
 
 /// Smallest stable gain in `[lo, hi]`, scanning then bisecting the stability boundary.

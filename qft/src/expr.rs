@@ -6,7 +6,7 @@
 //! to a small stack program evaluated in complex arithmetic; rational expressions also
 //! expand to numerator/denominator polynomials for stability checks.
 
-use lti::{Complex64, Poly};
+use lti::{Complex64, Poly, Rational};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -288,15 +288,6 @@ fn const_int(n: &Node) -> Option<i32> {
         _ => return None,
     };
     (v.fract() == 0.0 && v.abs() <= 64.0).then_some(v as i32)
-}
-
-/// A rational function as numerator and denominator polynomials.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Rational {
-    /// Numerator, ascending powers of s.
-    pub num: Poly,
-    /// Denominator, ascending powers of s.
-    pub den: Poly,
 }
 
 impl Expr {

@@ -1,9 +1,9 @@
 //! Plant families: a transfer function whose terms depend on interval parameters,
 //! optionally multiplied by fault gains (actuator ka, sensor ks) with their own intervals.
 
-use crate::beam::{sample_box, BeamParams, BeamSet, Interval};
-use crate::expr::{Expr, Rational};
-use lti::{Complex64, Poly};
+use crate::expr::Expr;
+use beam::{sample_box, BeamParams, BeamSet, Interval};
+use lti::{Complex64, Rational};
 use serde::{Deserialize, Serialize};
 
 /// A named uncertain parameter.
@@ -214,11 +214,7 @@ impl PlantFamily {
                 for (slot, x) in a.iter_mut().zip(p) {
                     *slot = *x;
                 }
-                let tf = BeamParams::from_array(a).transfer_function();
-                Ok(Rational {
-                    num: tf.numerator(),
-                    den: tf.denominator(),
-                })
+                Ok(BeamParams::from_array(a).transfer_function().rational())
             }
             PlantModel::Expr(e) => e.rational(p),
         }
@@ -374,59 +370,6 @@ impl PlantSet {
     }
 }
 
-/// Roots of a real polynomial (ascending coefficients) from the eigenvalues of its
-/// companion matrix, after scaling `s` by the geometric mean root magnitude so the
-/// coefficients are of comparable size.
-pub fn poly_roots(p: &Poly) -> Vec<Complex64> {
-    let c: Vec<f64> = p.0.clone();
-    let deg = p.degree();
-    // leading zeros (roots at the origin)
-    let low = c.iter().position(|&x| x != 0.0).unwrap_or(0);
-    let mut roots = vec![Complex64::new(0.0, 0.0); low.min(deg)];
-    if deg <= low {
-        return roots;
-    }
-    let c = &c[low..=deg];
-    let m = c.len() - 1;
-    let scale = (c[0] / c[m]).abs().powf(1.0 / m as f64);
-    let scale = if scale.is_finite() && scale > 0.0 {
-        scale
-    } else {
-        1.0
-    };
-    // coefficients of p(scale * z), made monic
-    let mut sc: Vec<f64> = c
-        .iter()
-        .enumerate()
-        .map(|(i, x)| x * scale.powi(i as i32))
-        .collect();
-    let lead = sc[m];
-    for x in sc.iter_mut() {
-        *x /= lead;
-    }
-    let mut comp = nalgebra::DMatrix::<f64>::zeros(m, m);
-    for i in 1..m {
-        comp[(i, i - 1)] = 1.0;
-    }
-    for i in 0..m {
-        comp[(i, m - 1)] = -sc[i];
-    }
-    roots.extend(comp.complex_eigenvalues().iter().map(|z| z * scale));
-    roots
-}
-
-/// Whether the closed loop `1 + kappa * P * C = 0` has all roots in the open left
-/// half plane, from the characteristic polynomial `Dp Dc + kappa Np Nc`.
-pub fn closed_loop_stable(plant: &Rational, controller: &Rational, kappa: f64) -> bool {
-    let char_poly = plant
-        .den
-        .mul(&controller.den)
-        .add(&plant.num.mul(&controller.num).scaled(kappa));
-    let roots = poly_roots(&char_poly);
-    let scale = roots.iter().map(|r| r.norm()).fold(1.0f64, f64::max);
-    roots.iter().all(|r| r.re < -1e-10 * scale)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -470,32 +413,6 @@ mod tests {
         // 0.16, 0.24 (vertex ka=0.4, ks=0.6), geometric midpoint 0.24, 0.36
         assert_eq!(samples.len(), 3);
         assert!((samples[1] - 0.24).abs() < 1e-12);
-    }
-
-    #[test]
-    fn polynomial_roots_and_stability() {
-        // (s + 1)(s + 100)(s^2 + 0.2 s + 2500) with spread-out magnitudes
-        let p = Poly(vec![1.0, 1.0])
-            .mul(&Poly(vec![100.0, 1.0]))
-            .mul(&Poly(vec![2500.0, 0.2, 1.0]));
-        let mut roots = poly_roots(&p);
-        roots.sort_by(|a, b| a.norm().total_cmp(&b.norm()).then(a.im.total_cmp(&b.im)));
-        assert!((roots[0] - Complex64::new(-1.0, 0.0)).norm() < 1e-9);
-        let wd = (2500f64 - 0.01).sqrt();
-        assert!((roots[1] - Complex64::new(-0.1, -wd)).norm() < 1e-8);
-        assert!((roots[3] - Complex64::new(-100.0, 0.0)).norm() < 1e-8);
-        // 1/(s-1) with gain 2 feedback: s - 1 + 2 = s + 1 stable; gain 0.5 unstable
-        let plant = Rational {
-            num: Poly(vec![1.0]),
-            den: Poly(vec![-1.0, 1.0]),
-        };
-        let ctrl = Rational {
-            num: Poly(vec![1.0]),
-            den: Poly(vec![1.0]),
-        };
-        assert!(closed_loop_stable(&plant, &ctrl, 2.0));
-        assert!(!closed_loop_stable(&plant, &ctrl, 0.5));
-        assert_eq!(poly_roots(&Poly(vec![0.0, 0.0, 1.0])).len(), 2);
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! QFT: plant families, templates, bounds, loop checks, design, validation.
 //!
 //! Everything the paper does with a QFT toolbox, for its problem by default
-//! ([`paper`], [`problem::Problem::paper`]) and for any problem described in a file:
+//! ([`problem::Problem::paper`], from the numbers in `beam::paper`) and for any
+//! problem described in a file:
 //!
 //! - [`family`]: uncertain plants (the beam of Eq. 5, or an expression in `s`, see
 //!   [`expr`]) with fault gains; vertex, edge and random plant sets;
@@ -16,17 +17,13 @@
 //! - [`problem`]: problem files (TOML); [`analysis`]: the whole study of a problem.
 
 pub mod analysis;
-pub mod beam;
 pub mod bounds;
 pub mod design;
 pub mod expr;
 pub mod family;
-pub mod paper;
 pub mod problem;
 pub mod shaping;
 pub mod spec;
 pub mod switching;
 pub mod template;
 pub mod validate;
-
-pub use beam::{BeamParams, BeamSet, Interval};

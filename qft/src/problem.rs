@@ -2,13 +2,13 @@
 //! specifications, design frequencies, controller structure and validation settings,
 //! built in for the paper or read from a TOML file with line/column errors.
 
-use crate::beam::{BeamParams, BeamSet, Interval};
 use crate::bounds::PhaseGrid;
 use crate::expr::{Expr, ExprError};
 use crate::family::{Param, PlantFamily, PlantModel, TemplateOptions};
-use crate::paper;
 use crate::spec::{Spec, SpecKind, Weight};
 use crate::validate::ValidationOptions;
+use beam::paper;
+use beam::{BeamParams, BeamSet, Interval};
 use lti::{Factored, Quadratic};
 use serde::{Deserialize, Serialize};
 use std::fmt;

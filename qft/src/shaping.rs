@@ -20,7 +20,7 @@ use crate::problem::Problem;
 use crate::spec::{Spec, SpecKind, Weight};
 use crate::template::Template;
 use crate::validate::{validate, Validation};
-use lti::{Factored, Quadratic};
+use lti::{from_db, Factored, Quadratic};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -302,7 +302,7 @@ fn nelder_mead(
 }
 
 fn tightened(specs: &[Spec], margin_db: f64) -> Vec<Spec> {
-    let k = 10f64.powf(-margin_db / 20.0);
+    let k = from_db(-margin_db);
     specs
         .iter()
         .map(|s| {
@@ -504,7 +504,7 @@ impl MinByCost for (Vec<f64>, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::paper;
+    use beam::paper;
 
     #[test]
     fn hf_gain_of_paper_controller() {

@@ -1,8 +1,8 @@
 //! Closed-loop specifications with constant or transfer-function weights.
 
 use crate::expr::Expr;
-use crate::paper;
-use lti::Complex64;
+use beam::paper;
+use lti::{db, from_db, Complex64};
 use serde::{Deserialize, Serialize, Serializer};
 
 /// Which closed-loop function a specification bounds (L = kappa P G).
@@ -92,7 +92,7 @@ pub enum Weight {
 impl Weight {
     /// A constant given in dB.
     pub fn db(db: f64) -> Self {
-        Weight::Constant(10f64.powf(db / 20.0))
+        Weight::Constant(from_db(db))
     }
 
     /// `|W(j w)|`.
@@ -107,7 +107,7 @@ impl Weight {
     /// Human-readable form.
     pub fn describe(&self) -> String {
         match self {
-            Weight::Constant(v) => format!("{:.4} dB", 20.0 * v.log10()),
+            Weight::Constant(v) => format!("{:.4} dB", db(*v)),
             Weight::Tf(e) => format!("|{}|", e.source()),
         }
     }
@@ -124,7 +124,7 @@ impl Serialize for Weight {
         match self {
             Weight::Constant(v) => Repr::Constant {
                 value: *v,
-                db: 20.0 * v.log10(),
+                db: db(*v),
             }
             .serialize(ser),
             Weight::Tf(e) => Repr::TransferFunction(e.source()).serialize(ser),

@@ -1,8 +1,8 @@
 //! Plant templates: the plant set's frequency responses at one frequency.
 
-use crate::beam::Interval;
 use crate::family::{PlantFamily, PlantSet};
-use lti::Complex64;
+use beam::Interval;
+use lti::{db, Complex64};
 use serde::Serialize;
 
 /// The template at one frequency.
@@ -33,11 +33,6 @@ pub fn phase_deg(z: Complex64) -> f64 {
     }
 }
 
-/// Magnitude in dB.
-pub fn db(z: Complex64) -> f64 {
-    20.0 * z.norm().log10()
-}
-
 /// A template point on the Nichols chart.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct NicholsPoint {
@@ -52,7 +47,7 @@ impl NicholsPoint {
     pub fn of(z: Complex64) -> Self {
         NicholsPoint {
             phase_deg: phase_deg(z),
-            db: db(z),
+            db: db(z.norm()),
         }
     }
 }
@@ -140,15 +135,15 @@ impl Template {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::beam::BeamSet;
     use crate::family::TemplateOptions;
+    use beam::BeamSet;
 
     #[test]
     fn phase_wraps_into_minus_360_to_0() {
         assert_eq!(phase_deg(Complex64::new(1.0, 0.0)), 0.0);
         assert!((phase_deg(Complex64::new(0.0, 1.0)) + 270.0).abs() < 1e-12);
         assert!((phase_deg(Complex64::new(-1.0, -1e-12)) + 180.0).abs() < 1e-9);
-        assert!((db(Complex64::new(10.0, 0.0)) - 20.0).abs() < 1e-12);
+        assert!((db(Complex64::new(10.0, 0.0).norm()) - 20.0).abs() < 1e-12);
     }
 
     #[test]

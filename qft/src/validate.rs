@@ -3,10 +3,9 @@
 //! dense grid, reporting the worst ratio to the specification, where, and for which plant.
 
 use crate::design::logspace;
-use crate::expr::Rational;
-use crate::family::{closed_loop_stable, PlantFamily, PlantSet};
+use crate::family::{PlantFamily, PlantSet};
 use crate::spec::Spec;
-use lti::{Complex64, Factored};
+use lti::{db, Complex64, Factored};
 use serde::{Deserialize, Serialize};
 
 /// How densely to validate.
@@ -276,9 +275,9 @@ fn worst_over(
 fn to_worst(a: Acc, set: &PlantSet) -> Worst {
     Worst {
         ratio: a.ratio,
-        ratio_db: 20.0 * a.ratio.log10(),
+        ratio_db: db(a.ratio),
         value: a.value,
-        value_db: 20.0 * a.value.log10(),
+        value_db: db(a.value),
         w: a.w,
         plant: a.plant,
         params: set.describe(a.plant),
@@ -329,17 +328,14 @@ pub fn validate(
             }
         })
         .collect();
-    let ctrl = Rational {
-        num: controller.numerator(),
-        den: controller.denominator(),
-    };
+    let ctrl = controller.rational();
     let mut unstable = Vec::new();
     let mut rational = true;
     for (i, p) in set.plants.iter().enumerate() {
         match family.rational(p) {
             Ok(r) => {
                 for &k in kappas {
-                    if !closed_loop_stable(&r, &ctrl, k) {
+                    if !r.closed_loop_stable(&ctrl, k) {
                         unstable.push((i, k));
                     }
                 }

@@ -1,10 +1,10 @@
 //! The quadratic (Chait–Yaniv) bounds against the brute-force grid oracle.
 
-use lti::Complex64;
+use beam::Interval;
+use lti::{db, from_db, Complex64};
 use qft::bounds::{brute_force, MagSet, Prepared};
 use qft::spec::SpecKind;
 use qft::template::Template;
-use qft::Interval;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -13,7 +13,7 @@ const STEP_DB: f64 = 0.01;
 
 fn grid() -> Vec<f64> {
     (0..=12000)
-        .map(|i| 10f64.powf((-60.0 + STEP_DB * i as f64) / 20.0))
+        .map(|i| from_db(-60.0 + STEP_DB * i as f64))
         .collect()
 }
 
@@ -53,22 +53,22 @@ fn disagreements(set: &MagSet, oracle: &[bool], mags: &[f64], step_db: f64) -> V
         .iter()
         .flat_map(|&(a, b)| [a, b])
         .filter(|x| *x > 0.0 && x.is_finite())
-        .map(|x| 20.0 * x.log10())
+        .map(db)
         .collect();
     mags.iter()
         .zip(oracle)
         .filter(|(m, o)| set.contains(**m) != **o)
-        .map(|(m, _)| 20.0 * m.log10())
+        .map(|(m, _)| db(*m))
         .filter(|db| edges.iter().all(|e| (e - db).abs() > step_db))
         .collect()
 }
 
 fn random_weight(rng: &mut ChaCha8Rng, kind: SpecKind) -> f64 {
     match kind {
-        SpecKind::RobustStability => 10f64.powf(rng.random_range(-3.0..9.0) / 20.0),
-        SpecKind::OutputDisturbance => 10f64.powf(rng.random_range(-20.0..6.0) / 20.0),
+        SpecKind::RobustStability => from_db(rng.random_range(-3.0..9.0)),
+        SpecKind::OutputDisturbance => from_db(rng.random_range(-20.0..6.0)),
         SpecKind::InputDisturbance | SpecKind::ControlEffort => {
-            10f64.powf(rng.random_range(-20.0..20.0) / 20.0)
+            from_db(rng.random_range(-20.0..20.0))
         }
     }
 }

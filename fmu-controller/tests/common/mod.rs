@@ -1,18 +1,18 @@
 //! Shared test fixtures: initializing the model, and an in-test beam simulation
-//! (qft's Eq. (5) realized by lti, exact zero-order hold) to close the loop.
+//! (beam's Eq. (5) realized by lti, exact zero-order hold) to close the loop.
 #![allow(dead_code)]
 
+use beam::{paper, BeamParams};
 use fmu_controller::{SchedulingQft, Vr, VARIABLES};
 use fmu_export::{Context, LogCategory, Model, Values};
 use lti::SisoStepper;
-use qft::beam::BeamParams;
 
 /// The paper's communication step (READING.md section 4).
 pub const H: f64 = 1e-4;
 /// The paper's simulated time.
-pub const T_END: f64 = 10.0;
+pub const T_END: f64 = paper::STOP_TIME;
 /// Settling band: 5% of the disturbance step (READING.md section 6).
-pub const BAND: f64 = 0.005;
+pub const BAND: f64 = paper::SETTLE_BAND;
 
 fn quiet(_: LogCategory, _: &str) {}
 
@@ -120,7 +120,11 @@ pub fn simulate(
     let mut run = Run::default();
     for k in 0..steps {
         let t = k as f64 * h;
-        let d = if t >= 0.5 - 1e-9 { 0.1 } else { 0.0 };
+        let d = if t >= paper::DISTURBANCE_TIME - 1e-9 {
+            paper::DISTURBANCE_AMPLITUDE
+        } else {
+            0.0
+        };
         let y = beam.output() + d;
         let f = fault.gain(t);
         values.set(Vr::Ym as u32, f * y);

@@ -24,7 +24,7 @@ mod runner;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use qft::beam::{BeamParams, BeamSet};
+use beam::{BeamParams, BeamSet};
 use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 

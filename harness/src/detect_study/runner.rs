@@ -1,6 +1,6 @@
 //! One co-simulation of the detection study and what is kept of it.
 
-use qft::beam::BeamParams;
+use beam::{paper, BeamParams};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -13,7 +13,7 @@ use crate::paper::{step_count, PaperFmus};
 /// Largest number of jobs a worker runs on one set of instances.
 const CHUNK_JOBS: usize = 16;
 /// Settle band (m): 5% of the 0.1 disturbance step (READING.md section 6).
-pub const BAND: f64 = 0.005;
+pub const BAND: f64 = paper::SETTLE_BAND;
 /// Width of the bins of the residual / threshold record (s).
 const RATIO_BIN: f64 = 0.5;
 /// Bins covering 0..10 s.
@@ -267,8 +267,8 @@ fn plant_values(job: &Job) -> Vec<(String, Value)> {
     let real = |name: &str, x: f64| (name.to_owned(), Value::Real(x));
     let mut v = crate::paper::beam_start_values(&job.plant);
     v.extend([
-        real("disturbance_amplitude", 0.1),
-        real("disturbance_time", 0.5),
+        real("disturbance_amplitude", paper::DISTURBANCE_AMPLITUDE),
+        real("disturbance_time", paper::DISTURBANCE_TIME),
         real("noise_sigma", job.noise_sigma),
         (
             "noise_seed".to_owned(),

@@ -6,6 +6,7 @@
 
 mod plots;
 
+use lti::db;
 use qft::analysis::{analyze_case, analyze_switching, validation_set, CaseAnalysis};
 use qft::family::PointKind;
 use qft::problem::Problem;
@@ -573,12 +574,12 @@ fn bounds_text(c: &CaseAnalysis) -> String {
                     s.0.iter()
                         .map(|&(lo, hi)| {
                             let l = if lo > 0.0 {
-                                format!("{:.2}", 20.0 * lo.log10())
+                                format!("{:.2}", db(lo))
                             } else {
                                 "-inf".into()
                             };
                             let h = if hi.is_finite() {
-                                format!("{:.2}", 20.0 * hi.log10())
+                                format!("{:.2}", db(hi))
                             } else {
                                 "inf".into()
                             };
@@ -738,7 +739,7 @@ pub(crate) fn closed_loop_db(
         vec![lg.hi]
     } {
         for c in qft::validate::curves(&family, &set, &spec, &ctrl, ws, k) {
-            out.push(c.into_iter().map(|v| 20.0 * v.log10()).collect());
+            out.push(c.into_iter().map(db).collect());
         }
     }
     Ok(out)

@@ -3,6 +3,7 @@
 //! time-domain figures do.
 
 use super::{closed_loop_db, figure_plants};
+use lti::db;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use qft::analysis::CaseAnalysis;
@@ -308,12 +309,7 @@ fn bound_lines(phases: &[f64], sets: &[qft::bounds::MagSet]) -> Vec<Vec<(f64, f6
         let ends: Vec<Option<f64>> = set
             .0
             .iter()
-            .flat_map(|&(lo, hi)| {
-                [
-                    (lo > 0.0).then(|| 20.0 * lo.log10()),
-                    hi.is_finite().then(|| 20.0 * hi.log10()),
-                ]
-            })
+            .flat_map(|&(lo, hi)| [(lo > 0.0).then(|| db(lo)), hi.is_finite().then(|| db(hi))])
             .collect();
         if ends.len() != count {
             out.append(&mut current);
@@ -486,10 +482,7 @@ pub(crate) fn validation_figures(
     {
         let top = spec.w_max.unwrap_or(problem.validation.w_max);
         let ws = logspace(problem.validation.w_min, top, 300);
-        let bd: Vec<(f64, f64)> = ws
-            .iter()
-            .map(|&w| (w, 20.0 * spec.weight.at(w).log10()))
-            .collect();
+        let bd: Vec<(f64, f64)> = ws.iter().map(|&w| (w, db(spec.weight.at(w)))).collect();
         let mut panels = Vec::new();
         for (i, c) in cases.iter().enumerate() {
             let curves = closed_loop_db(problem, i, SpecKind::OutputDisturbance, &ws)?;
@@ -524,10 +517,7 @@ pub(crate) fn validation_figures(
         .find(|s| s.kind == SpecKind::RobustStability)
     {
         let ws = logspace(1.0, 1000.0, 1500);
-        let m: Vec<(f64, f64)> = ws
-            .iter()
-            .map(|&w| (w, 20.0 * spec.weight.at(w).log10()))
-            .collect();
+        let m: Vec<(f64, f64)> = ws.iter().map(|&w| (w, db(spec.weight.at(w)))).collect();
         let mut panels = Vec::new();
         for (i, c) in cases.iter().enumerate() {
             let curves = closed_loop_db(problem, i, SpecKind::RobustStability, &ws)?;
@@ -615,7 +605,7 @@ pub(crate) fn shaping_figure(
     let ws = logspace(problem.validation.w_min, problem.validation.w_max, 800);
     let mag = |c: &lti::Factored| -> Vec<(f64, f64)> {
         ws.iter()
-            .map(|&w| (w, 20.0 * c.freq_response(w).norm().log10()))
+            .map(|&w| (w, db(c.freq_response(w).norm())))
             .collect()
     };
     let (family, set) = figure_plants(problem, case)?;
@@ -637,16 +627,14 @@ pub(crate) fn shaping_figure(
                 .enumerate()
                 .map(|(j, &w)| {
                     let m = curves.iter().map(|cv| cv[j]).fold(0.0f64, f64::max);
-                    (w, 20.0 * m.log10())
+                    (w, db(m))
                 })
                 .collect();
             t_refs.push((format!("max |T|, {label}"), worst, color));
         }
         t_refs.push((
             spec.weight.describe(),
-            ws.iter()
-                .map(|&w| (w, 20.0 * spec.weight.at(w).log10()))
-                .collect(),
+            ws.iter().map(|&w| (w, db(spec.weight.at(w)))).collect(),
             RGBColor(0, 0, 200),
         ));
     }

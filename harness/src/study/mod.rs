@@ -24,6 +24,7 @@ pub use aggregate::{
 };
 pub use output::{write_outputs, FailedJob, OutputFile, RunRecord, Summary};
 
+use beam::paper;
 use serde::{Deserialize, Serialize};
 
 /// Largest number of samples a sampling grid may hold (guards against a tiny interval).
@@ -62,15 +63,15 @@ impl Default for StudyConfig {
     /// The paper's scenario (section 5.3).
     fn default() -> Self {
         Self {
-            disturbance_time: 0.5,
-            disturbance_amplitude: 0.1,
-            fault_time: 5.0,
-            stop_time: 10.0,
-            settle_band: 0.05,
-            settle_within: 2.0,
+            disturbance_time: paper::DISTURBANCE_TIME,
+            disturbance_amplitude: paper::DISTURBANCE_AMPLITUDE,
+            fault_time: paper::FAULT_TIME,
+            stop_time: paper::STOP_TIME,
+            settle_band: paper::SETTLE_BAND_FRACTION,
+            settle_within: paper::SETTLE_WITHIN,
             envelope_interval: 0.01,
             trace_interval: 2e-3,
-            tolerance_pole: 2.5,
+            tolerance_pole: paper::BD_POLE,
             seed: None,
         }
     }

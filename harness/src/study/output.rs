@@ -7,7 +7,7 @@ use super::figures::{self, EnvelopeFigure, EnvelopeLine, Figure, ResponseFigure,
 use super::io::{write_atomic, write_atomic_with};
 use super::report;
 use super::{FaultCase, GroupSummary, JobKey, Mode, RunMetrics, RunResult, StudyConfig, Table1};
-use qft::beam::BeamParams;
+use beam::BeamParams;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;

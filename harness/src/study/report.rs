@@ -3,7 +3,7 @@
 
 use super::figures::short as sig;
 use super::{paper_table1, FaultCase, Mode, Norms, StudyConfig, Summary};
-use qft::beam::BeamParams;
+use beam::BeamParams;
 use std::fmt::Write as _;
 
 /// A figure as listed in the report: its file stem, caption and any write errors.

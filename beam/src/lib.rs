@@ -1,4 +1,8 @@
-//! The piezo-actuated beam of Eq. (5): parameter intervals, vertices and random draws.
+//! The piezo-actuated beam of Eq. (5): parameter intervals, vertices and random draws,
+//! and (in [`paper`]) every number the paper gives. Shared by the FMUs, `qft` and the
+//! studies, so a model crate needs neither `qft` nor its file formats.
+
+pub mod paper;
 
 use lti::{Factored, Quadratic};
 use rand::{RngExt, SeedableRng};
@@ -26,7 +30,7 @@ impl Interval {
     }
 
     /// Midpoint.
-    pub fn mid(&self) -> f64 {
+    pub const fn mid(&self) -> f64 {
         0.5 * (self.lo + self.hi)
     }
 
@@ -168,7 +172,7 @@ pub struct BeamSet {
 
 impl BeamSet {
     /// The intervals printed with Eq. (5).
-    pub fn paper() -> Self {
+    pub const fn paper() -> Self {
         BeamSet {
             k: Interval::new(0.2, 0.8),
             w1: Interval::new(30.0, 36.0),
@@ -185,9 +189,17 @@ impl BeamSet {
         [self.k, self.w1, self.w2, self.w3, self.z1, self.z2, self.z3]
     }
 
-    /// Every interval's midpoint.
-    pub fn nominal(&self) -> BeamParams {
-        BeamParams::from_array(self.intervals().map(|i| i.mid()))
+    /// Every interval's midpoint (a `const fn`, so the FMUs' start values are it).
+    pub const fn nominal(&self) -> BeamParams {
+        BeamParams {
+            k: self.k.mid(),
+            w1: self.w1.mid(),
+            w2: self.w2.mid(),
+            w3: self.w3.mid(),
+            z1: self.z1.mid(),
+            z2: self.z2.mid(),
+            z3: self.z3.mid(),
+        }
     }
 
     /// All 128 vertices; bit i of the index selects `hi` for parameter i in
@@ -262,7 +274,7 @@ pub fn sample_box(intervals: &[Interval], seed: u64, n: usize) -> Vec<Vec<f64>> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use num_complex::Complex64;
+    use lti::Complex64;
 
     #[test]
     fn vertices_follow_bit_order_and_cover_all_corners() {

@@ -1,6 +1,8 @@
-//! The paper's problem, one place for every number (READING.md gives the reading).
+//! The paper's problem, one place for every number (READING.md gives the reading):
+//! the controllers of Eq. (8)/(9), the specifications (6)/(7), the fault set of
+//! section 3.4 and the time-domain scenario and criteria of section 5.3.
 
-use crate::beam::Interval;
+use crate::Interval;
 use lti::{Factored, Quadratic};
 
 /// Gain of the fault-free controller G, Eq. (8).
@@ -46,6 +48,23 @@ pub const FAULT_RANGE: Interval = Interval { lo: 0.4, hi: 0.6 };
 pub const DISTURBANCE_AMPLITUDE: f64 = 0.1;
 /// Time of the disturbance step (s).
 pub const DISTURBANCE_TIME: f64 = 0.5;
+/// Onset of the actuator and sensor faults (s).
+pub const FAULT_TIME: f64 = 5.0;
+/// ka = ks in case (i), and where the ramp of case (ii) ends.
+pub const FAULT_GAIN: f64 = 0.5;
+/// ka = ks where the ramp of case (ii) starts.
+pub const FAULT_RAMP_START_GAIN: f64 = 0.6;
+/// Length of the ramp of case (ii) (s; READING.md section 6).
+pub const FAULT_RAMP_DURATION: f64 = 1.0;
+/// End of every run (s).
+pub const STOP_TIME: f64 = 10.0;
+/// Settle band as a fraction of the disturbance step.
+pub const SETTLE_BAND_FRACTION: f64 = 0.05;
+/// The settle band in displacement units: 5% of the 0.1 step, written as 0.005 (the
+/// product `SETTLE_BAND_FRACTION * DISTURBANCE_AMPLITUDE` rounds one ulp above it).
+pub const SETTLE_BAND: f64 = 0.005;
+/// Settling requirement after each event (s).
+pub const SETTLE_WITHIN: f64 = 2.0;
 
 /// The shared controller structure of Eq. (8)/(9) with gain `gain` and the integrator
 /// 1/s (READING.md section 1).
@@ -67,7 +86,14 @@ pub fn bd(w: f64) -> f64 {
 
 /// The M-circle bound as a linear magnitude.
 pub fn m_linear() -> f64 {
-    10f64.powf(M_DB / 20.0)
+    lti::from_db(M_DB)
+}
+
+/// Step response of `Bd(s) = s/(s + pole)` to a disturbance step `amplitude` at
+/// `onset`, for `t >= onset`: the pointwise tolerance `amplitude exp(-pole (t - onset))`.
+#[inline]
+pub fn tolerance_curve(amplitude: f64, pole: f64, onset: f64, t: f64) -> f64 {
+    amplitude * (-pole * (t - onset)).exp()
 }
 
 #[cfg(test)]
@@ -86,5 +112,13 @@ mod tests {
         assert!((g.freq_response(w).norm() * w - 13.5).abs() < 1e-6);
         assert!((bd(2.5) - 1.0 / 2f64.sqrt()).abs() < 1e-15);
         assert!((m_linear() - 1.2023).abs() < 1e-4);
+        assert_eq!(
+            tolerance_curve(DISTURBANCE_AMPLITUDE, BD_POLE, DISTURBANCE_TIME, 0.5),
+            0.1
+        );
+        assert_eq!(
+            (SETTLE_BAND_FRACTION * DISTURBANCE_AMPLITUDE).to_bits(),
+            SETTLE_BAND.to_bits() + 1
+        );
     }
 }
