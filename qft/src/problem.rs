@@ -278,6 +278,342 @@ fn param(ctx: &Ctx, raw: &Spanned<RawParam>) -> Result<Param, ProblemError> {
     })
 }
 
+/// One reader per section of a problem file; each error points at the offending item.
+impl Ctx<'_> {
+    /// The TOML document, with the parser's own message and position on failure.
+    fn parse(&self) -> Result<RawProblem, ProblemError> {
+        toml::from_str(self.src).map_err(|e| {
+            let span = e.span().unwrap_or(0..0);
+            let (line, column) = if e.span().is_some() {
+                line_col(self.src, span.start)
+            } else {
+                (0, 0)
+            };
+            ProblemError {
+                file: self.file.to_string(),
+                line,
+                column,
+                message: e.message().trim().to_string(),
+            }
+        })
+    }
+
+    /// `[plant]`: the uncertain parameters and the model, checked as a family.
+    fn plant_family(&self, raw: &Spanned<RawPlant>) -> Result<PlantFamily, ProblemError> {
+        let plant = raw.get_ref();
+        let mut params = Vec::new();
+        for p in &plant.parameters {
+            params.push(param(self, p)?);
+        }
+        let names: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
+        let model = self.plant_model(raw, &names)?;
+        let family = PlantFamily {
+            params,
+            model,
+            faults: Vec::new(),
+        };
+        if let Err(e) = family.validate() {
+            return self.err(raw.span(), e);
+        }
+        Ok(family)
+    }
+
+    /// `model = "beam"` (with the parameters of Eq. (5) in order) or `transfer_function`.
+    fn plant_model(
+        &self,
+        raw: &Spanned<RawPlant>,
+        names: &[String],
+    ) -> Result<PlantModel, ProblemError> {
+        let plant = raw.get_ref();
+        match (&plant.model, &plant.transfer_function) {
+            (Some(m), None) => {
+                if m.get_ref() != "beam" {
+                    return self.err(
+                        m.span(),
+                        format!("unknown model '{}': the built-in model is \"beam\" (Eq. 5); otherwise give transfer_function", m.get_ref()),
+                    );
+                }
+                let expected: Vec<String> =
+                    BeamParams::NAMES.iter().map(|s| s.to_string()).collect();
+                if names != expected {
+                    return self.err(
+                        raw.span(),
+                        format!(
+                            "model \"beam\" needs the parameters {:?} in this order, got {:?}",
+                            BeamParams::NAMES,
+                            names
+                        ),
+                    );
+                }
+                Ok(PlantModel::Beam)
+            }
+            (None, Some(tf)) => match Expr::parse(tf.get_ref(), names) {
+                Ok(e) => {
+                    if !e.depends_on_s() {
+                        return self.err(tf.span(), "transfer_function does not depend on s");
+                    }
+                    Ok(PlantModel::Expr(e))
+                }
+                Err(e) => self.expr_err(tf.span(), "transfer_function", e),
+            },
+            (Some(m), Some(_)) => {
+                self.err(m.span(), "give either model or transfer_function, not both")
+            }
+            (None, None) => self.err(
+                raw.span(),
+                "the plant needs a transfer_function (or model = \"beam\")",
+            ),
+        }
+    }
+
+    /// `design_frequencies`: not empty, each positive and finite.
+    fn design_frequencies(&self, raw: &Spanned<Vec<f64>>) -> Result<Vec<f64>, ProblemError> {
+        let freqs = raw.get_ref().clone();
+        if freqs.is_empty() {
+            return self.err(raw.span(), "design_frequencies is empty");
+        }
+        for (i, &w) in freqs.iter().enumerate() {
+            if !(w.is_finite() && w > 0.0) {
+                return self.err(
+                    raw.span(),
+                    format!(
+                        "design frequency {} = {w} must be positive and finite",
+                        i + 1
+                    ),
+                );
+            }
+        }
+        Ok(freqs)
+    }
+
+    /// `phase_step_deg`, or the default grid.
+    fn phase_grid(&self, raw: Option<&Spanned<f64>>) -> Result<PhaseGrid, ProblemError> {
+        match raw {
+            Some(s) => {
+                let g = PhaseGrid::with_step(*s.get_ref());
+                if let Err(e) = g.validate() {
+                    return self.err(s.span(), e);
+                }
+                Ok(g)
+            }
+            None => Ok(PhaseGrid::default()),
+        }
+    }
+
+    /// `[[spec]]`: at least one.
+    fn specs(&self, raw: &Spanned<Vec<Spanned<RawSpec>>>) -> Result<Vec<Spec>, ProblemError> {
+        if raw.get_ref().is_empty() {
+            return self.err(raw.span(), "at least one [[spec]] is needed");
+        }
+        raw.get_ref().iter().map(|rs| self.spec(rs)).collect()
+    }
+
+    /// One `[[spec]]`: a known kind and exactly one weight.
+    fn spec(&self, rs: &Spanned<RawSpec>) -> Result<Spec, ProblemError> {
+        let r = rs.get_ref();
+        let kind = match SpecKind::ALL.iter().find(|k| k.name() == r.kind.get_ref()) {
+            Some(k) => *k,
+            None => {
+                return self.err(
+                    r.kind.span(),
+                    format!(
+                        "unknown spec kind '{}' (one of robust_stability, output_disturbance, input_disturbance, control_effort)",
+                        r.kind.get_ref()
+                    ),
+                )
+            }
+        };
+        let weight = match (r.weight, r.weight_db, &r.weight_tf) {
+            (Some(v), None, None) => Weight::Constant(v),
+            (None, Some(db), None) => Weight::db(db),
+            (None, None, Some(tf)) => match Expr::parse(tf.get_ref(), &[]) {
+                Ok(e) => Weight::Tf(e),
+                Err(e) => return self.expr_err(tf.span(), "weight_tf", e),
+            },
+            _ => {
+                return self.err(
+                    rs.span(),
+                    "give exactly one of weight, weight_db, weight_tf",
+                )
+            }
+        };
+        let spec = Spec {
+            kind,
+            weight,
+            w_min: r.w_min.unwrap_or(0.0),
+            w_max: r.w_max,
+        };
+        if let Err(e) = spec.validate() {
+            return self.err(rs.span(), e);
+        }
+        Ok(spec)
+    }
+
+    /// `[controller]`: a valid, proper structure.
+    fn controller(&self, raw: &Spanned<RawController>) -> Result<Factored, ProblemError> {
+        let rc = raw.get_ref();
+        let quad = |v: &Option<Vec<RawQuad>>| -> Vec<Quadratic> {
+            v.iter()
+                .flatten()
+                .map(|q| Quadratic {
+                    w: q.w,
+                    zeta: q.zeta,
+                })
+                .collect()
+        };
+        let controller = Factored {
+            gain: rc.gain.unwrap_or(1.0),
+            s_power: rc.s_power.unwrap_or(0),
+            real_zeros: rc.real_zeros.clone().unwrap_or_default(),
+            real_poles: rc.real_poles.clone().unwrap_or_default(),
+            complex_zeros: quad(&rc.complex_zeros),
+            complex_poles: quad(&rc.complex_poles),
+        };
+        if let Err(e) = controller.validate() {
+            return self.err(raw.span(), format!("controller: {e}"));
+        }
+        if controller.relative_degree() < 0 {
+            return self.err(
+                raw.span(),
+                format!(
+                    "controller is improper: {} zeros, {} poles",
+                    controller.zero_count(),
+                    controller.pole_count()
+                ),
+            );
+        }
+        Ok(controller)
+    }
+
+    /// `[[case]]`, or the one fault-free case "nominal" when there is none; an empty
+    /// list is reported at the plant (`plant_span`).
+    fn cases(
+        &self,
+        raw: Option<&[Spanned<RawCase>]>,
+        family: &PlantFamily,
+        plant_span: Range<usize>,
+    ) -> Result<Vec<Case>, ProblemError> {
+        let Some(list) = raw else {
+            return Ok(vec![Case {
+                name: "nominal".into(),
+                faults: Vec::new(),
+                gain: None,
+            }]);
+        };
+        let mut cases = Vec::new();
+        for rc in list {
+            let case = self.case(rc, family)?;
+            if cases.iter().any(|k: &Case| k.name == case.name) {
+                return self.err(
+                    rc.span(),
+                    format!("case name '{}' is used twice", case.name),
+                );
+            }
+            cases.push(case);
+        }
+        if cases.is_empty() {
+            return self.err(plant_span, "no [[case]] given");
+        }
+        Ok(cases)
+    }
+
+    /// One `[[case]]`: positive fault gains not named like plant parameters, and a
+    /// positive gain.
+    fn case(&self, rc: &Spanned<RawCase>, family: &PlantFamily) -> Result<Case, ProblemError> {
+        let c = rc.get_ref();
+        let mut faults = Vec::new();
+        for f in c.faults.iter().flatten() {
+            let p = param(self, f)?;
+            if p.range.lo <= 0.0 {
+                return self.err(
+                    f.span(),
+                    format!("fault gain {}: range must be positive", p.name),
+                );
+            }
+            if family.params.iter().any(|q| q.name == p.name) {
+                return self.err(
+                    f.span(),
+                    format!("fault gain {} has the name of a plant parameter", p.name),
+                );
+            }
+            faults.push(p);
+        }
+        if let Some(g) = c.gain {
+            if !(g.is_finite() && g > 0.0) {
+                return self.err(
+                    rc.span(),
+                    format!("case {}: gain {g} must be positive", c.name),
+                );
+            }
+        }
+        Ok(Case {
+            name: c.name.clone(),
+            faults,
+            gain: c.gain,
+        })
+    }
+
+    /// `[switching]`: both ends name cases.
+    fn switching(
+        &self,
+        raw: Option<&Spanned<RawSwitching>>,
+        cases: &[Case],
+    ) -> Result<Option<SwitchingCases>, ProblemError> {
+        let Some(s) = raw else {
+            return Ok(None);
+        };
+        let find = |n: &str| cases.iter().position(|c| c.name == n);
+        let r = s.get_ref();
+        match (find(&r.from), find(&r.to)) {
+            (Some(from), Some(to)) => Ok(Some(SwitchingCases { from, to })),
+            (None, _) => self.err(
+                s.span(),
+                format!("switching.from: no case named '{}'", r.from),
+            ),
+            (_, None) => self.err(s.span(), format!("switching.to: no case named '{}'", r.to)),
+        }
+    }
+
+    /// `[validation]` over the defaults.
+    fn validation_options(
+        &self,
+        raw: Option<&Spanned<RawValidation>>,
+    ) -> Result<ValidationOptions, ProblemError> {
+        let d = ValidationOptions::default();
+        let Some(v) = raw else {
+            return Ok(d);
+        };
+        let r = v.get_ref();
+        let opts = ValidationOptions {
+            points: r.points.unwrap_or(d.points),
+            w_min: r.w_min.unwrap_or(d.w_min),
+            w_max: r.w_max.unwrap_or(d.w_max),
+            random_plants: r.random_plants.unwrap_or(d.random_plants),
+            edge_points: r.edge_points.unwrap_or(d.edge_points),
+            seed: r.seed.unwrap_or(d.seed),
+            loop_gain_samples: r.loop_gain_samples.unwrap_or(d.loop_gain_samples),
+        };
+        if let Err(e) = opts.validate() {
+            return self.err(v.span(), e);
+        }
+        Ok(opts)
+    }
+}
+
+/// `[template]` over the defaults.
+fn template_options(raw: Option<&RawTemplate>) -> TemplateOptions {
+    let d = TemplateOptions::default();
+    match raw {
+        Some(t) => TemplateOptions {
+            edge_points: t.edge_points.unwrap_or(d.edge_points),
+            random_points: t.random_points.unwrap_or(d.random_points),
+            seed: t.seed.unwrap_or(d.seed),
+            loop_gain_samples: t.loop_gain_samples.unwrap_or(d.loop_gain_samples),
+        },
+        None => d,
+    }
+}
+
 impl Problem {
     /// The paper's problem (READING.md): the beam of Eq. (5), specifications (6) and (7),
     /// the 17 design frequencies, the structure of Eq. (8)/(9) with 1/s, the fault-free
@@ -287,15 +623,15 @@ impl Problem {
             Param::new("ka", paper::FAULT_RANGE),
             Param::new("ks", paper::FAULT_RANGE),
         ];
-        let bd = Spec {
-            kind: SpecKind::OutputDisturbance,
-            weight: match Expr::parse("s/(s + 2.5)", &[]) {
-                Ok(e) => Weight::Tf(e),
-                // the literal above always parses; a constant keeps this total
-                Err(_) => Weight::Constant(1.0),
+        let bd = match Spec::paper_disturbance() {
+            Ok(spec) => spec,
+            // its formula always parses; a constant keeps this total
+            Err(_) => Spec {
+                kind: SpecKind::OutputDisturbance,
+                weight: Weight::Constant(1.0),
+                w_min: 0.0,
+                w_max: Some(paper::BD_MAX_FREQUENCY),
             },
-            w_min: 0.0,
-            w_max: Some(paper::BD_MAX_FREQUENCY),
         };
         Problem {
             name: "Piezo-actuated flexible beam (Jeyasenthil, Lee, Choi 2019)".into(),
@@ -325,292 +661,27 @@ impl Problem {
     /// The paper's problem as a TOML file (kept in the crate as `problems/paper.toml`).
     pub const PAPER_TOML: &'static str = include_str!("../problems/paper.toml");
 
-    /// Reads a problem file; `file` names it in error messages.
+    /// Reads a problem file; `file` names it in error messages. Sections are read in
+    /// this order and the first error is reported: plant, design frequencies, phase
+    /// grid, template, specifications, controller, cases, switching, validation.
     pub fn from_toml(src: &str, file: &str) -> Result<Self, ProblemError> {
         let ctx = Ctx { file, src };
-        let raw: RawProblem = match toml::from_str(src) {
-            Ok(r) => r,
-            Err(e) => {
-                let span = e.span().unwrap_or(0..0);
-                let (line, column) = if e.span().is_some() {
-                    line_col(src, span.start)
-                } else {
-                    (0, 0)
-                };
-                return Err(ProblemError {
-                    file: file.to_string(),
-                    line,
-                    column,
-                    message: e.message().trim().to_string(),
-                });
-            }
-        };
-        // plant
-        let plant = raw.plant.get_ref();
-        let mut params = Vec::new();
-        for p in &plant.parameters {
-            params.push(param(&ctx, p)?);
-        }
-        let names: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
-        let model = match (&plant.model, &plant.transfer_function) {
-            (Some(m), None) => {
-                if m.get_ref() != "beam" {
-                    return ctx.err(
-                        m.span(),
-                        format!("unknown model '{}': the built-in model is \"beam\" (Eq. 5); otherwise give transfer_function", m.get_ref()),
-                    );
-                }
-                let expected: Vec<String> =
-                    BeamParams::NAMES.iter().map(|s| s.to_string()).collect();
-                if names != expected {
-                    return ctx.err(
-                        raw.plant.span(),
-                        format!(
-                            "model \"beam\" needs the parameters {:?} in this order, got {:?}",
-                            BeamParams::NAMES,
-                            names
-                        ),
-                    );
-                }
-                PlantModel::Beam
-            }
-            (None, Some(tf)) => match Expr::parse(tf.get_ref(), &names) {
-                Ok(e) => {
-                    if !e.depends_on_s() {
-                        return ctx.err(tf.span(), "transfer_function does not depend on s");
-                    }
-                    PlantModel::Expr(e)
-                }
-                Err(e) => return ctx.expr_err(tf.span(), "transfer_function", e),
-            },
-            (Some(m), Some(_)) => {
-                return ctx.err(m.span(), "give either model or transfer_function, not both")
-            }
-            (None, None) => {
-                return ctx.err(
-                    raw.plant.span(),
-                    "the plant needs a transfer_function (or model = \"beam\")",
-                )
-            }
-        };
-        let family = PlantFamily {
-            params,
-            model,
-            faults: Vec::new(),
-        };
-        if let Err(e) = family.validate() {
-            return ctx.err(raw.plant.span(), e);
-        }
-        // design frequencies
-        let freqs = raw.design_frequencies.get_ref().clone();
-        if freqs.is_empty() {
-            return ctx.err(raw.design_frequencies.span(), "design_frequencies is empty");
-        }
-        for (i, &w) in freqs.iter().enumerate() {
-            if !(w.is_finite() && w > 0.0) {
-                return ctx.err(
-                    raw.design_frequencies.span(),
-                    format!(
-                        "design frequency {} = {w} must be positive and finite",
-                        i + 1
-                    ),
-                );
-            }
-        }
-        let phase_grid = match &raw.phase_step_deg {
-            Some(s) => {
-                let g = PhaseGrid::with_step(*s.get_ref());
-                if let Err(e) = g.validate() {
-                    return ctx.err(s.span(), e);
-                }
-                g
-            }
-            None => PhaseGrid::default(),
-        };
-        // template
-        let d = TemplateOptions::default();
-        let template = match &raw.template {
-            Some(t) => TemplateOptions {
-                edge_points: t.edge_points.unwrap_or(d.edge_points),
-                random_points: t.random_points.unwrap_or(d.random_points),
-                seed: t.seed.unwrap_or(d.seed),
-                loop_gain_samples: t.loop_gain_samples.unwrap_or(d.loop_gain_samples),
-            },
-            None => d,
-        };
-        // specifications
-        if raw.specs.get_ref().is_empty() {
-            return ctx.err(raw.specs.span(), "at least one [[spec]] is needed");
-        }
-        let mut specs = Vec::new();
-        for rs in raw.specs.get_ref() {
-            let r = rs.get_ref();
-            let kind = match SpecKind::ALL.iter().find(|k| k.name() == r.kind.get_ref()) {
-                Some(k) => *k,
-                None => {
-                    return ctx.err(
-                        r.kind.span(),
-                        format!(
-                            "unknown spec kind '{}' (one of robust_stability, output_disturbance, input_disturbance, control_effort)",
-                            r.kind.get_ref()
-                        ),
-                    )
-                }
-            };
-            let weight = match (r.weight, r.weight_db, &r.weight_tf) {
-                (Some(v), None, None) => Weight::Constant(v),
-                (None, Some(db), None) => Weight::db(db),
-                (None, None, Some(tf)) => match Expr::parse(tf.get_ref(), &[]) {
-                    Ok(e) => Weight::Tf(e),
-                    Err(e) => return ctx.expr_err(tf.span(), "weight_tf", e),
-                },
-                _ => {
-                    return ctx.err(
-                        rs.span(),
-                        "give exactly one of weight, weight_db, weight_tf",
-                    )
-                }
-            };
-            let spec = Spec {
-                kind,
-                weight,
-                w_min: r.w_min.unwrap_or(0.0),
-                w_max: r.w_max,
-            };
-            if let Err(e) = spec.validate() {
-                return ctx.err(rs.span(), e);
-            }
-            specs.push(spec);
-        }
-        // controller
-        let rc = raw.controller.get_ref();
-        let quad = |v: &Option<Vec<RawQuad>>| -> Vec<Quadratic> {
-            v.iter()
-                .flatten()
-                .map(|q| Quadratic {
-                    w: q.w,
-                    zeta: q.zeta,
-                })
-                .collect()
-        };
-        let controller = Factored {
-            gain: rc.gain.unwrap_or(1.0),
-            s_power: rc.s_power.unwrap_or(0),
-            real_zeros: rc.real_zeros.clone().unwrap_or_default(),
-            real_poles: rc.real_poles.clone().unwrap_or_default(),
-            complex_zeros: quad(&rc.complex_zeros),
-            complex_poles: quad(&rc.complex_poles),
-        };
-        if let Err(e) = controller.validate() {
-            return ctx.err(raw.controller.span(), format!("controller: {e}"));
-        }
-        if controller.relative_degree() < 0 {
-            return ctx.err(
-                raw.controller.span(),
-                format!(
-                    "controller is improper: {} zeros, {} poles",
-                    controller.zero_count(),
-                    controller.pole_count()
-                ),
-            );
-        }
-        // cases
-        let mut cases = Vec::new();
-        match &raw.cases {
-            None => cases.push(Case {
-                name: "nominal".into(),
-                faults: Vec::new(),
-                gain: None,
-            }),
-            Some(list) => {
-                for rc in list {
-                    let c = rc.get_ref();
-                    let mut faults = Vec::new();
-                    for f in c.faults.iter().flatten() {
-                        let p = param(&ctx, f)?;
-                        if p.range.lo <= 0.0 {
-                            return ctx.err(
-                                f.span(),
-                                format!("fault gain {}: range must be positive", p.name),
-                            );
-                        }
-                        if family.params.iter().any(|q| q.name == p.name) {
-                            return ctx.err(
-                                f.span(),
-                                format!("fault gain {} has the name of a plant parameter", p.name),
-                            );
-                        }
-                        faults.push(p);
-                    }
-                    if let Some(g) = c.gain {
-                        if !(g.is_finite() && g > 0.0) {
-                            return ctx.err(
-                                rc.span(),
-                                format!("case {}: gain {g} must be positive", c.name),
-                            );
-                        }
-                    }
-                    if cases.iter().any(|k: &Case| k.name == c.name) {
-                        return ctx.err(rc.span(), format!("case name '{}' is used twice", c.name));
-                    }
-                    cases.push(Case {
-                        name: c.name.clone(),
-                        faults,
-                        gain: c.gain,
-                    });
-                }
-                if cases.is_empty() {
-                    return ctx.err(raw.plant.span(), "no [[case]] given");
-                }
-            }
-        }
-        // switching
-        let switching = match &raw.switching {
-            None => None,
-            Some(s) => {
-                let find = |n: &str| cases.iter().position(|c| c.name == n);
-                let r = s.get_ref();
-                match (find(&r.from), find(&r.to)) {
-                    (Some(from), Some(to)) => Some(SwitchingCases { from, to }),
-                    (None, _) => {
-                        return ctx.err(
-                            s.span(),
-                            format!("switching.from: no case named '{}'", r.from),
-                        )
-                    }
-                    (_, None) => {
-                        return ctx.err(s.span(), format!("switching.to: no case named '{}'", r.to))
-                    }
-                }
-            }
-        };
-        // validation
-        let d = ValidationOptions::default();
-        let validation = match &raw.validation {
-            Some(v) => {
-                let r = v.get_ref();
-                let opts = ValidationOptions {
-                    points: r.points.unwrap_or(d.points),
-                    w_min: r.w_min.unwrap_or(d.w_min),
-                    w_max: r.w_max.unwrap_or(d.w_max),
-                    random_plants: r.random_plants.unwrap_or(d.random_plants),
-                    edge_points: r.edge_points.unwrap_or(d.edge_points),
-                    seed: r.seed.unwrap_or(d.seed),
-                    loop_gain_samples: r.loop_gain_samples.unwrap_or(d.loop_gain_samples),
-                };
-                if let Err(e) = opts.validate() {
-                    return ctx.err(v.span(), e);
-                }
-                opts
-            }
-            None => d,
-        };
+        let raw = ctx.parse()?;
+        let family = ctx.plant_family(&raw.plant)?;
+        let design_frequencies = ctx.design_frequencies(&raw.design_frequencies)?;
+        let phase_grid = ctx.phase_grid(raw.phase_step_deg.as_ref())?;
+        let template = template_options(raw.template.as_ref());
+        let specs = ctx.specs(&raw.specs)?;
+        let controller = ctx.controller(&raw.controller)?;
+        let cases = ctx.cases(raw.cases.as_deref(), &family, raw.plant.span())?;
+        let switching = ctx.switching(raw.switching.as_ref(), &cases)?;
+        let validation = ctx.validation_options(raw.validation.as_ref())?;
         Ok(Problem {
             name: raw.name.unwrap_or_else(|| file.to_string()),
             family,
             cases,
             specs,
-            design_frequencies: freqs,
+            design_frequencies,
             phase_grid,
             template,
             controller,
