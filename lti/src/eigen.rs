@@ -8,8 +8,7 @@ use crate::{LtiError, Poly};
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
-/// Iteration limit of the Schur decomposition; a 9-state loop converges in a few
-/// dozen, a degree-20 companion matrix in a few hundred.
+/// Iteration limit of the Schur decomposition; a 9-state loop converges in a few dozen.
 pub const SCHUR_ITERATIONS: usize = 10_000;
 
 /// Eigenvalues of a square real matrix from its real Schur form, refusing non-finite

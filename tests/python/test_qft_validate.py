@@ -1,7 +1,8 @@
 """The frequency-domain figures of `harness qft validate --json` against python-control
 evaluations of the same loops.
 
-The JSON carries, per controller, a validation (qft/src/validate.rs): each
+The JSON carries, per case, the controller as data (`controller_factors`: gain, power
+of s, real and quadratic factors) and its validation (qft/src/validate.rs): each
 specification's worst case on the design frequencies and on a dense grid, with the
 plant's parameters, the fault loop gain and the frequency. Each worst case is
 recomputed here from Eq. (5) and Eq. (8)/(9) with 1/s; and the worst |T| is checked
@@ -11,7 +12,6 @@ against an independent dense search over the 128 vertex plants (READING.md secti
 
 import json
 import math
-import re
 
 import numpy as np
 import pytest
@@ -21,28 +21,17 @@ import refs
 
 pytestmark = pytest.mark.needs_qft_validate
 
-NUM = r"([-+0-9.eE]+)"
-QUAD = re.compile(rf"\(s²/{NUM}² \+ 2·{NUM} s/{NUM} \+ 1\)")
-REAL = re.compile(rf"\(s/{NUM} \+ 1\)")
 
+def factors(entry):
+    """The validated controller of one case as (gain, quadratic zeros, quadratic poles,
+    power of s, real zeros, real poles), each quadratic a (w, zeta) pair."""
+    f = entry["controller_factors"]
+    assert f is not None, f"case {entry['case']}: no controller_factors"
 
-def parse_factored(text):
-    """'13.5 (s²/27.89² + 2·0.1992 s/27.89 + 1)... / [s (...)...]' (lti's Display) as
-    (gain, zeros, poles, s power)."""
-    gain_text, _, rest = text.strip().partition(" ")
-    num_text, _, den_text = rest.partition(" / [")
-    den_text = den_text.rstrip("]")
+    def quads(qs):
+        return [(q["w"], q["zeta"]) for q in qs]
 
-    def side(t):
-        quads = [(float(w), float(z)) for w, z, w2 in QUAD.findall(t) if math.isclose(float(w), float(w2))]
-        reals = [float(w) for w in REAL.findall(t)]
-        bare = QUAD.sub("", REAL.sub("", t)).split()
-        power = sum(int(b[2:]) if b.startswith("s^") else 1 for b in bare if b.startswith("s"))
-        return quads, reals, power
-
-    zq, zr, zs = side(num_text)
-    pq, pr, ps = side(den_text)
-    return float(gain_text), zq, pq, zs - ps, zr, pr
+    return f["gain"], quads(f["complex_zeros"]), quads(f["complex_poles"]), f["s_power"], f["real_zeros"], f["real_poles"]
 
 
 def closed_loop_value(kind, params, kappa, gain, w):
@@ -73,24 +62,6 @@ def direct_value(kind, params, kappa, gain, w):
     return float(abs({"|L/(1+L)|": l, "|1/(1+L)|": 1, "|P/(1+L)|": p, "|G/(1+L)|": g}[kind] / (1 + l)))
 
 
-def validations(doc):
-    """Every object with 'controller' and 'specs' in the JSON."""
-    found = []
-
-    def walk(x):
-        if isinstance(x, dict):
-            if "controller" in x and "specs" in x:
-                found.append(x)
-            for v in x.values():
-                walk(v)
-        elif isinstance(x, list):
-            for v in x:
-                walk(v)
-
-    walk(doc)
-    return found
-
-
 @pytest.fixture(scope="module")
 def qft_json(harness, tmp_path_factory):
     harness.require("qft", "validate")
@@ -99,24 +70,23 @@ def qft_json(harness, tmp_path_factory):
         doc = json.loads(out.stdout)
     except json.JSONDecodeError as e:
         pytest.fail(f"`harness qft validate --json` printed no JSON ({e}): {out.stdout[:500]}", pytrace=False)
-    found = validations(doc)
+    found = doc.get("validation") or []
     if not found:
-        pytest.fail("`harness qft validate --json` holds no validation objects (with 'controller' and 'specs')", pytrace=False)
+        pytest.fail("`harness qft validate --json` holds no \"validation\" entries", pytrace=False)
     return found
 
 
 def _by_gain(found):
     out = {}
     for v in found:
-        gain, zq, pq, power, zr, pr = parse_factored(v["controller"])
-        out.setdefault(gain, []).append(v)
+        out.setdefault(factors(v)[0], []).append(v)
     return out
 
 
 def test_controllers_are_eq8_and_eq9_with_integrator(qft_json):
     gains = set()
     for v in qft_json:
-        gain, zq, pq, power, zr, pr = parse_factored(v["controller"])
+        gain, zq, pq, power, zr, pr = factors(v)
         gains.add(gain)
         assert power == -1, f"{v['controller']}: s power {power}, expected -1 (the 1/s of READING.md)"
         assert not zr and not pr, f"{v['controller']}: real factors, expected none"
@@ -130,8 +100,8 @@ def test_controllers_are_eq8_and_eq9_with_integrator(qft_json):
 def test_worst_cases_match_python_control(qft_json):
     checked = 0
     for v in qft_json:
-        gain = parse_factored(v["controller"])[0]
-        for spec in v["specs"]:
+        gain = factors(v)[0]
+        for spec in v["validation"]["specs"]:
             kind = spec["label"].split(" <=")[0].strip()
             for where in ("design", "dense"):
                 worst = spec.get(where)
@@ -171,7 +141,8 @@ def test_dense_robust_stability_against_an_independent_search(qft_json, gain, ka
     candidates = [v for v in _by_gain(qft_json).get(gain, [])]
     assert candidates, f"no validation of the controller with gain {gain}"
     spec = next(
-        (s for v in candidates for s in v["specs"] if s["label"].startswith("|L/(1+L)|") and s.get("dense")), None
+        (s for v in candidates for s in v["validation"]["specs"] if s["label"].startswith("|L/(1+L)|") and s.get("dense")),
+        None,
     )
     assert spec is not None, "no robust-stability (|L/(1+L)|) dense result"
     worst = spec["dense"]

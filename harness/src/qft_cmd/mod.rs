@@ -154,7 +154,10 @@ pub fn run(cmd: &QftCommand) -> Result<QftOutput, String> {
             for c in &cases {
                 text.push_str(&validation_text(c));
             }
-            json.insert("validation".into(), to_json(&validation_json(&cases))?);
+            json.insert(
+                "validation".into(),
+                to_json(&validation_json(&problem, &cases))?,
+            );
             if draw {
                 files.extend(plots::validation_figures(&problem, &cases, &args.out)?);
             }
@@ -382,16 +385,20 @@ fn design_json(cases: &[CaseAnalysis]) -> Vec<CaseDesign<'_>> {
 struct CaseValidation<'a> {
     case: &'a str,
     controller: &'a str,
+    /// The same controller as data, so a reader need not parse its text.
+    controller_factors: Option<lti::Factored>,
     loop_check: &'a qft::bounds::LoopCheck,
     validation: &'a qft::validate::Validation,
 }
 
-fn validation_json(cases: &[CaseAnalysis]) -> Vec<CaseValidation<'_>> {
+fn validation_json<'a>(problem: &Problem, cases: &'a [CaseAnalysis]) -> Vec<CaseValidation<'a>> {
     cases
         .iter()
-        .map(|c| CaseValidation {
+        .enumerate()
+        .map(|(i, c)| CaseValidation {
             case: &c.case,
             controller: &c.controller,
+            controller_factors: problem.case_controller(i),
             loop_check: &c.loop_check,
             validation: &c.validation,
         })
