@@ -58,6 +58,8 @@ pub const FAULT_RAMP_START_GAIN: f64 = 0.6;
 pub const FAULT_RAMP_DURATION: f64 = 1.0;
 /// End of every run (s).
 pub const STOP_TIME: f64 = 10.0;
+/// The communication step READING.md section 4 settles on (s).
+pub const COMMUNICATION_STEP: f64 = 1e-4;
 /// Settle band as a fraction of the disturbance step.
 pub const SETTLE_BAND_FRACTION: f64 = 0.05;
 /// The settle band in displacement units: 5% of the 0.1 step, written as 0.005 (the

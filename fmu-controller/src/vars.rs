@@ -145,7 +145,7 @@ variables! {
         "Time constant of the first-order low-pass applied to ym before |.| is compared (0 = none, Eq. (3) as written)";
     EnvelopeStep => "envelope_step", Parameter, Fixed, real(1e-3, S, ZERO),
         "Time grid of the computed y_max envelope (rounded to a multiple of envelope_sampling)";
-    EnvelopeSampling => "envelope_sampling", Parameter, Fixed, real(1e-4, S, ZERO),
+    EnvelopeSampling => "envelope_sampling", Parameter, Fixed, real(paper::COMMUNICATION_STEP, S, ZERO),
         "Communication step the envelope's loop is sampled with (0 = continuous loop)";
     EnvelopeWindow => "envelope_window", Parameter, Fixed, real(0.1, S, ZERO),
         "y_max(t) is the worst case over [t - window, t + window]: covers plants between the samples";
@@ -198,7 +198,7 @@ pub static INFO: ModelInfo = ModelInfo {
         start_time: 0.0,
         stop_time: paper::STOP_TIME,
         tolerance: 1e-6,
-        step_size: 1e-4,
+        step_size: paper::COMMUNICATION_STEP,
     },
     can_handle_variable_communication_step_size: true,
 };

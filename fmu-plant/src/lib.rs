@@ -363,7 +363,7 @@ pub static INFO: ModelInfo = ModelInfo {
         start_time: 0.0,
         stop_time: paper::STOP_TIME,
         tolerance: 1e-6,
-        step_size: 1e-4,
+        step_size: paper::COMMUNICATION_STEP,
     },
     can_handle_variable_communication_step_size: true,
 };

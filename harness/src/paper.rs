@@ -55,7 +55,7 @@ pub const DEFAULT_SEED: u64 = 2019;
 /// The paper draws 128 plants.
 pub const DEFAULT_PLANTS: usize = 128;
 /// The communication step READING.md section 4 settles on.
-pub const DEFAULT_STEP: f64 = 1e-4;
+pub const DEFAULT_STEP: f64 = beam::paper::COMMUNICATION_STEP;
 /// File names the xtask writes into `target/fmu`.
 pub const PLANT_FMU: &str = "PiezoBeam.fmu";
 pub const CONTROLLER_FMU: &str = "SchedulingQFT.fmu";

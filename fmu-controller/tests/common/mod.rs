@@ -8,7 +8,7 @@ use fmu_export::{Context, LogCategory, Model, Values};
 use lti::SisoStepper;
 
 /// The paper's communication step (READING.md section 4).
-pub const H: f64 = 1e-4;
+pub const H: f64 = paper::COMMUNICATION_STEP;
 /// The paper's simulated time.
 pub const T_END: f64 = paper::STOP_TIME;
 /// Settling band: 5% of the disturbance step (READING.md section 6).
