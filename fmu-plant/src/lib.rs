@@ -6,9 +6,9 @@
 //! with its exact zero-order-hold discretization, so a result depends on the
 //! step size only through the hold.
 
+use beam::{paper, BeamParams, BeamSet};
 use fmu_export::{Context, DefaultExperiment, Kind, Model, ModelInfo, Values};
 use lti::ZohCache;
-use qft::beam::BeamParams;
 use rand_chacha::rand_core::{Rng, SeedableRng};
 
 const MM: Option<&str> = Some("mm");
@@ -38,40 +38,43 @@ pub mod fault_mode {
     pub const RAMP: i32 = 3;
 }
 
+/// The centre of the paper's plant set: the beam's start values.
+const NOMINAL: BeamParams = BeamSet::paper().nominal();
+
 // The variable table: the one place a variable of this FMU is declared.
 fmu_export::variables! {
-    K => "k", Parameter, Fixed, Kind::real(0.5, MM_PER_V, ZERO),
+    K => "k", Parameter, Fixed, Kind::real(NOMINAL.k, MM_PER_V, ZERO),
         "Static gain of Eq. (5) (paper: [0.2, 0.8])";
-    W1 => "w1", Parameter, Fixed, Kind::real(33.0, RAD_S, ZERO),
+    W1 => "w1", Parameter, Fixed, Kind::real(NOMINAL.w1, RAD_S, ZERO),
         "First mode frequency (paper: [30, 36])";
-    W2 => "w2", Parameter, Fixed, Kind::real(122.15, RAD_S, ZERO),
+    W2 => "w2", Parameter, Fixed, Kind::real(NOMINAL.w2, RAD_S, ZERO),
         "Second mode frequency (paper: [121.6, 122.7])";
-    W3 => "w3", Parameter, Fixed, Kind::real(75.75, RAD_S, ZERO),
+    W3 => "w3", Parameter, Fixed, Kind::real(NOMINAL.w3, RAD_S, ZERO),
         "Zero pair frequency (paper: [71.5, 80])";
-    Z1 => "z1", Parameter, Fixed, Kind::real(0.037, None, ZERO),
+    Z1 => "z1", Parameter, Fixed, Kind::real(NOMINAL.z1, None, ZERO),
         "First mode damping ratio (paper: [0.03, 0.044])";
-    Z2 => "z2", Parameter, Fixed, Kind::real(0.1, None, ZERO),
+    Z2 => "z2", Parameter, Fixed, Kind::real(NOMINAL.z2, None, ZERO),
         "Second mode damping ratio (paper: [0.09, 0.11])";
-    Z3 => "z3", Parameter, Fixed, Kind::real(0.0545, None, ZERO),
+    Z3 => "z3", Parameter, Fixed, Kind::real(NOMINAL.z3, None, ZERO),
         "Zero pair damping ratio (paper: [0.05, 0.059])";
-    DisturbanceAmplitude => "disturbance_amplitude", Parameter, Fixed, Kind::real(0.1, MM, None),
+    DisturbanceAmplitude => "disturbance_amplitude", Parameter, Fixed, Kind::real(paper::DISTURBANCE_AMPLITUDE, MM, None),
         "Built-in output disturbance step added to y";
-    DisturbanceTime => "disturbance_time", Parameter, Fixed, Kind::real(0.5, S, None),
+    DisturbanceTime => "disturbance_time", Parameter, Fixed, Kind::real(paper::DISTURBANCE_TIME, S, None),
         "Time of the built-in disturbance step";
     FaultMode => "fault_mode", Parameter, Fixed,
         Kind::Enumeration { type_name: "FaultMode", items: FAULT_MODES, start: fault_mode::FIXED },
         "Built-in fault schedule";
-    FaultStart => "fault_start", Parameter, Fixed, Kind::real(5.0, S, None),
+    FaultStart => "fault_start", Parameter, Fixed, Kind::real(paper::FAULT_TIME, S, None),
         "Fault onset";
-    FaultEnd => "fault_end", Parameter, Fixed, Kind::real(6.0, S, None),
+    FaultEnd => "fault_end", Parameter, Fixed, Kind::real(paper::FAULT_TIME + paper::FAULT_RAMP_DURATION, S, None),
         "End of the ramp (ramp mode)";
-    KaStart => "ka_start", Parameter, Fixed, Kind::real(0.5, None, ZERO),
+    KaStart => "ka_start", Parameter, Fixed, Kind::real(paper::FAULT_GAIN, None, ZERO),
         "Actuator fault magnitude at onset";
-    KaEnd => "ka_end", Parameter, Fixed, Kind::real(0.5, None, ZERO),
+    KaEnd => "ka_end", Parameter, Fixed, Kind::real(paper::FAULT_GAIN, None, ZERO),
         "Actuator fault magnitude at the end of the ramp";
-    KsStart => "ks_start", Parameter, Fixed, Kind::real(0.5, None, ZERO),
+    KsStart => "ks_start", Parameter, Fixed, Kind::real(paper::FAULT_GAIN, None, ZERO),
         "Sensor fault magnitude at onset";
-    KsEnd => "ks_end", Parameter, Fixed, Kind::real(0.5, None, ZERO),
+    KsEnd => "ks_end", Parameter, Fixed, Kind::real(paper::FAULT_GAIN, None, ZERO),
         "Sensor fault magnitude at the end of the ramp";
     NoiseSigma => "noise_sigma", Parameter, Fixed, Kind::real(0.0, MM, ZERO),
         "Standard deviation of Gaussian sensor noise on ym";
@@ -107,9 +110,9 @@ pub static INFO: ModelInfo = ModelInfo {
     variables: VARIABLES,
     default_experiment: DefaultExperiment {
         start_time: 0.0,
-        stop_time: 10.0,
+        stop_time: paper::STOP_TIME,
         tolerance: 1e-6,
-        step_size: 1e-4,
+        step_size: paper::COMMUNICATION_STEP,
     },
     can_handle_variable_communication_step_size: true,
 };

@@ -6,6 +6,7 @@
 
 mod plots;
 
+use lti::db;
 use qft::analysis::{analyze_case, analyze_switching, validation_set, CaseAnalysis};
 use qft::family::PointKind;
 use qft::problem::Problem;
@@ -153,7 +154,10 @@ pub fn run(cmd: &QftCommand) -> Result<QftOutput, String> {
             for c in &cases {
                 text.push_str(&validation_text(c));
             }
-            json.insert("validation".into(), to_json(&validation_json(&cases))?);
+            json.insert(
+                "validation".into(),
+                to_json(&validation_json(&problem, &cases))?,
+            );
             if draw {
                 files.extend(plots::validation_figures(&problem, &cases, &args.out)?);
             }
@@ -381,16 +385,20 @@ fn design_json(cases: &[CaseAnalysis]) -> Vec<CaseDesign<'_>> {
 struct CaseValidation<'a> {
     case: &'a str,
     controller: &'a str,
+    /// The same controller as data, so a reader need not parse its text.
+    controller_factors: Option<lti::Factored>,
     loop_check: &'a qft::bounds::LoopCheck,
     validation: &'a qft::validate::Validation,
 }
 
-fn validation_json(cases: &[CaseAnalysis]) -> Vec<CaseValidation<'_>> {
+fn validation_json<'a>(problem: &Problem, cases: &'a [CaseAnalysis]) -> Vec<CaseValidation<'a>> {
     cases
         .iter()
-        .map(|c| CaseValidation {
+        .enumerate()
+        .map(|(i, c)| CaseValidation {
             case: &c.case,
             controller: &c.controller,
+            controller_factors: problem.case_controller(i),
             loop_check: &c.loop_check,
             validation: &c.validation,
         })
@@ -573,12 +581,12 @@ fn bounds_text(c: &CaseAnalysis) -> String {
                     s.0.iter()
                         .map(|&(lo, hi)| {
                             let l = if lo > 0.0 {
-                                format!("{:.2}", 20.0 * lo.log10())
+                                format!("{:.2}", db(lo))
                             } else {
                                 "-inf".into()
                             };
                             let h = if hi.is_finite() {
-                                format!("{:.2}", 20.0 * hi.log10())
+                                format!("{:.2}", db(hi))
                             } else {
                                 "inf".into()
                             };
@@ -738,7 +746,7 @@ pub(crate) fn closed_loop_db(
         vec![lg.hi]
     } {
         for c in qft::validate::curves(&family, &set, &spec, &ctrl, ws, k) {
-            out.push(c.into_iter().map(|v| 20.0 * v.log10()).collect());
+            out.push(c.into_iter().map(db).collect());
         }
     }
     Ok(out)
