@@ -7,10 +7,10 @@ use std::time::Instant;
 
 use qft::beam::BeamSet;
 
-use crate::error::{Error, Result};
-use crate::master::{Ordering, System};
 use crate::paper::{self, JobProbes, PaperFmus, StudyOptions};
 use crate::study::{FaultCase, Mode, RunAccumulator};
+use cosim::error::{Error, Result};
+use cosim::master::{Ordering, System};
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct BenchFigures {
@@ -110,11 +110,11 @@ pub fn fmpy_figures(
     let cfg = &options.config;
     let h = options.step;
     let spec = benchmark_loop(fmus, cfg);
-    let json_value = |v: &crate::master::Value| match v {
-        crate::master::Value::Real(x) => serde_json::json!(x),
-        crate::master::Value::Integer(i) => serde_json::json!(i),
-        crate::master::Value::Boolean(b) => serde_json::json!(i32::from(*b)),
-        crate::master::Value::String(s) => serde_json::json!(s),
+    let json_value = |v: &cosim::master::Value| match v {
+        cosim::master::Value::Real(x) => serde_json::json!(x),
+        cosim::master::Value::Integer(i) => serde_json::json!(i),
+        cosim::master::Value::Boolean(b) => serde_json::json!(i32::from(*b)),
+        cosim::master::Value::String(s) => serde_json::json!(s),
     };
     let instances: Vec<serde_json::Value> = spec
         .instances
@@ -340,7 +340,7 @@ pub fn run_bench(
 
 /// The loop every speed figure is measured on: the centre plant with the
 /// scheduling controller, fixed fault, Gauss-Seidel ordering.
-fn benchmark_loop(fmus: &PaperFmus, cfg: &crate::study::StudyConfig) -> crate::master::SystemSpec {
+fn benchmark_loop(fmus: &PaperFmus, cfg: &crate::study::StudyConfig) -> cosim::master::SystemSpec {
     paper::job_spec(
         fmus,
         &BeamSet::paper().nominal(),

@@ -8,13 +8,13 @@ use std::time::Duration;
 use clap::{Parser, Subcommand};
 
 use crate::bench;
-use crate::error::{Error, Result};
-use crate::fmi::{Causality, Fmu, InstanceOptions, WireType};
-use crate::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
 use crate::paper::{self, StudyOptions};
-use crate::run::{self, CsvRecorder, Experiment};
-use crate::scenario;
 use crate::study::{paper_table1, FaultCase, Mode, StudyConfig};
+use cosim::error::{Error, Result};
+use cosim::fmi::{Causality, Fmu, InstanceOptions, WireType};
+use cosim::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
+use cosim::run::{self, CsvRecorder, Experiment};
+use cosim::scenario;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -390,7 +390,7 @@ fn simulate(a: &SimulateArgs, json: bool) -> std::result::Result<(), Failure> {
 }
 
 fn run_cmd(a: &RunArgs, json: bool) -> std::result::Result<(), Failure> {
-    let scn = crate::ssp::load_any(&a.scenario, a.fmus.as_deref())?;
+    let scn = cosim::ssp::load_any(&a.scenario, a.fmus.as_deref())?;
     let default_output = PathBuf::from(format!(
         "{}.csv",
         a.scenario
@@ -698,7 +698,7 @@ struct InfoReport<'a> {
     guid: &'a str,
     can_handle_variable_communication_step_size: bool,
     default_experiment: [Option<f64>; 4],
-    variables: &'a [crate::fmi::VarInfo],
+    variables: &'a [cosim::fmi::VarInfo],
 }
 
 fn info(a: &InfoArgs, json: bool) -> std::result::Result<(), Failure> {
@@ -748,7 +748,7 @@ fn info(a: &InfoArgs, json: bool) -> std::result::Result<(), Failure> {
 }
 
 fn export_ssp_cmd(a: &ExportSspArgs, json: bool) -> std::result::Result<(), Failure> {
-    let summary = crate::ssp::export_command(
+    let summary = crate::paper_ssp::export_command(
         a.scenario.as_deref(),
         a.fmus.as_deref(),
         &a.mode,

@@ -44,10 +44,10 @@ use std::time::{Duration, Instant};
 use qft::beam::{BeamParams, BeamSet};
 use rayon::prelude::*;
 
-use crate::error::{Error, Result};
-use crate::fmi::{Fmu, InstanceOptions, StepOutcome};
-use crate::master::{InstanceSpec, Ordering, Probe, System, SystemSpec, Value, WarmSystem};
 use crate::study::{self, FaultCase, JobKey, Mode, RunAccumulator, RunResult, StudyConfig};
+use cosim::error::{Error, Result};
+use cosim::fmi::{Fmu, InstanceOptions, StepOutcome};
+use cosim::master::{InstanceSpec, Ordering, Probe, System, SystemSpec, Value, WarmSystem};
 
 /// Seed of the default plant draw. Any seed gives a valid study; this one is
 /// fixed so that the default report is reproducible (it is the paper's year).

@@ -7,8 +7,8 @@ mod support;
 
 use std::path::{Path, PathBuf};
 
-use harness::fmi::Fmu;
-use harness::scenario::Scenario;
+use cosim::fmi::Fmu;
+use cosim::scenario::Scenario;
 use support::*;
 
 /// Opens `path` through the library and the CLI; both must fail with every needle

@@ -4,11 +4,11 @@
 
 mod support;
 
+use cosim::master::WarmSystem;
 use harness::detect_study::{
     self, boundary_plants, plan, run_job, run_jobs, Delays, DetectOptions, FaultSpec, Group, Job,
     Loop, Setting, FLOORS,
 };
-use harness::master::WarmSystem;
 use qft::beam::BeamSet;
 use support::{fmus, fmus_dir};
 

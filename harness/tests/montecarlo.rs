@@ -9,8 +9,8 @@ mod support;
 use std::sync::Arc;
 use std::time::Duration;
 
-use harness::fmi::{Fmu, InstanceOptions};
-use harness::master::{InstanceSpec, Ordering, SystemSpec, Value};
+use cosim::fmi::{Fmu, InstanceOptions};
+use cosim::master::{InstanceSpec, Ordering, SystemSpec, Value};
 use harness::paper::{jobs, run_jobs, ProbeNames, SpecOf, StudyOptions};
 use harness::study::{self, FaultCase, JobKey, Mode, StudyConfig};
 use support::*;

@@ -4,9 +4,9 @@
 
 mod support;
 
-use harness::fmi::{BaseType, Causality};
+use cosim::fmi::{BaseType, Causality};
+use cosim::scenario::{run_scenario, Scenario};
 use harness::paper::{self, StudyOptions};
-use harness::scenario::{run_scenario, Scenario};
 use harness::study::{FaultCase, JobKey, Mode, StudyConfig};
 use support::*;
 
@@ -273,7 +273,7 @@ fn plant_values_follow_the_study_config() {
     let p = qft::beam::BeamSet::paper().nominal();
     let v = paper::plant_values(&p, FaultCase::Varying, &cfg);
     let get = |n: &str| v.iter().find(|(name, _)| name == n).unwrap().1.clone();
-    use harness::master::Value;
+    use cosim::master::Value;
     assert_eq!(get("fault_mode"), Value::Integer(3));
     assert_eq!(get("ka_start"), Value::Real(0.6));
     assert_eq!(get("ks_end"), Value::Real(0.5));
@@ -285,7 +285,7 @@ fn plant_values_follow_the_study_config() {
 /// initialization, whatever ran before it.
 #[test]
 fn warm_runs_equal_cold_runs() {
-    use harness::master::WarmSystem;
+    use cosim::master::WarmSystem;
     let f = fmus();
     let opts = StudyOptions {
         progress: false,

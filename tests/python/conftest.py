@@ -5,7 +5,7 @@ Paths (override with environment variables):
   written by `cargo xtask fmu`);
 - HARNESS: the harness binary (default target/release/harness).
 
-The toy FMU (harness/tests/support/toy.c, a hand-written C model) is built with gcc
+The toy FMU (cosim/tests/support/toy.c, a hand-written C model) is built with gcc
 into a temporary folder once per test run.
 
 A test that needs an artefact that is not there fails with a message saying how to

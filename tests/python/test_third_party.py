@@ -1,4 +1,4 @@
-"""The harness on an FMU built by another tool: the toy FMU of harness/tests/support,
+"""The harness on an FMU built by another tool: the toy FMU of cosim/tests/support,
 a hand-written C model compiled by gcc (toy.py), checked against fmpy.
 
 - fmpy validates it;

@@ -1,4 +1,4 @@
-"""The toy FMU of harness/tests/support built with gcc, packed as another tool would
+"""The toy FMU of cosim/tests/support built with gcc, packed as another tool would
 ship it: modelDescription.xml and binaries/linux64/<modelIdentifier>.so in a zip.
 
 Its sources are the ones of the Rust tests: toy.c (the model), toy.xml (its
@@ -20,7 +20,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-SUPPORT = Path(__file__).resolve().parents[2] / "harness" / "tests" / "support"
+SUPPORT = Path(__file__).resolve().parents[2] / "cosim" / "tests" / "support"
 GUID_PLACEHOLDER = "@GUID@"
 KIND = {"lag": 1, "clock": 2, "integrator": 3}
 
@@ -44,7 +44,7 @@ def build(folder, guid=None):
     xml = (SUPPORT / "toy.xml").read_text().replace(GUID_PLACEHOLDER, guid)
     model_identifier = ET.fromstring(xml.encode()).find("CoSimulation").get("modelIdentifier")
     if shutil.which("gcc") is None:
-        raise RuntimeError("gcc is needed to build the toy FMU from harness/tests/support/toy.c")
+        raise RuntimeError("gcc is needed to build the toy FMU from cosim/tests/support/toy.c")
     binary = folder / f"{model_identifier}.so"
     folder.mkdir(parents=True, exist_ok=True)
     cmd = ["gcc", *build_args("cflags"), "-o", str(binary), str(SUPPORT / "toy.c"), f'-DGUID="{guid}"', *build_args("libs")]

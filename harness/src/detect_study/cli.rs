@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use super::{DetectOptions, DetectSummary};
-use crate::error::Result;
+use cosim::error::Result;
 
 /// Options of `harness detect-study`; sizes default to the full study.
 #[derive(clap::Args, Debug)]
@@ -112,7 +112,7 @@ pub fn command(a: &DetectStudyArgs, json: bool) -> Result<()> {
     let o = a.options();
     let s: DetectSummary = super::reproduce(&a.fmus, &a.out, &o)?;
     if json {
-        let text = serde_json::to_string_pretty(&s.targets).map_err(|e| crate::Error::Output {
+        let text = serde_json::to_string_pretty(&s.targets).map_err(|e| cosim::Error::Output {
             path: a.out.join("detect_study.json"),
             message: e.to_string(),
         })?;

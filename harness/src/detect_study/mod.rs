@@ -28,8 +28,8 @@ use qft::beam::{BeamParams, BeamSet};
 use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 
-use crate::error::{Error, Result};
 use crate::paper::PaperFmus;
+use cosim::error::{Error, Result};
 pub use runner::{
     job_spec, run_job, run_jobs, FaultSpec, Job, JobOutcome, Loop, Outcomes, Setting, BAND,
 };

@@ -5,10 +5,10 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{Group, FLOORS};
-use crate::error::{Error, Result};
-use crate::fmi::{InstanceOptions, StepOutcome};
-use crate::master::{InstanceSpec, Ordering, SystemSpec, Value, WarmSystem};
 use crate::paper::{step_count, PaperFmus};
+use cosim::error::{Error, Result};
+use cosim::fmi::{InstanceOptions, StepOutcome};
+use cosim::master::{InstanceSpec, Ordering, SystemSpec, Value, WarmSystem};
 
 /// Largest number of jobs a worker runs on one set of instances.
 const CHUNK_JOBS: usize = 16;
@@ -353,7 +353,7 @@ pub fn run_job(fmus: &PaperFmus, warm: &mut WarmSystem, job: &Job, h: f64) -> Re
     let res = system.probe("controller.residual")?;
     let thr = system.probe("controller.threshold")?;
     let mut acc = Acc::new(job, h);
-    let read = |acc: &mut Acc, t: f64, s: &crate::master::System| {
+    let read = |acc: &mut Acc, t: f64, s: &cosim::master::System| {
         acc.point(
             t,
             s.real(y),

@@ -5,18 +5,18 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-extern void harness_fmi2_log_message(void *environment, const char *instance_name,
+extern void cosim_fmi2_log_message(void *environment, const char *instance_name,
                                      int status, const char *category,
                                      const char *message);
 
-void harness_fmi2_logger(void *environment, const char *instance_name, int status,
+void cosim_fmi2_logger(void *environment, const char *instance_name, int status,
                          const char *category, const char *message, ...) {
     char local[512];
     va_list args;
     int needed;
 
     if (message == NULL) {
-        harness_fmi2_log_message(environment, instance_name, status, category, "");
+        cosim_fmi2_log_message(environment, instance_name, status, category, "");
         return;
     }
     va_start(args, message);
@@ -24,23 +24,23 @@ void harness_fmi2_logger(void *environment, const char *instance_name, int statu
     va_end(args);
     if (needed < 0) {
         /* Not a valid format: report the raw text rather than nothing. */
-        harness_fmi2_log_message(environment, instance_name, status, category, message);
+        cosim_fmi2_log_message(environment, instance_name, status, category, message);
         return;
     }
     if ((size_t)needed < sizeof local) {
-        harness_fmi2_log_message(environment, instance_name, status, category, local);
+        cosim_fmi2_log_message(environment, instance_name, status, category, local);
         return;
     }
     {
         char *heap = malloc((size_t)needed + 1);
         if (heap == NULL) {
-            harness_fmi2_log_message(environment, instance_name, status, category, local);
+            cosim_fmi2_log_message(environment, instance_name, status, category, local);
             return;
         }
         va_start(args, message);
         vsnprintf(heap, (size_t)needed + 1, message, args);
         va_end(args);
-        harness_fmi2_log_message(environment, instance_name, status, category, heap);
+        cosim_fmi2_log_message(environment, instance_name, status, category, heap);
         free(heap);
     }
 }

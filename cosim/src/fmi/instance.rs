@@ -71,7 +71,7 @@ fn lossy(ptr: *const c_char) -> String {
 /// `environment` is NULL or the `LogSink` of a live instance; the strings are
 /// NULL or NUL-terminated.
 #[no_mangle]
-pub unsafe extern "C" fn harness_fmi2_log_message(
+pub unsafe extern "C" fn cosim_fmi2_log_message(
     environment: *mut c_void,
     instance_name: *const c_char,
     status: c_int,
@@ -95,7 +95,7 @@ pub unsafe extern "C" fn harness_fmi2_log_message(
 }
 
 extern "C" {
-    fn harness_fmi2_logger(
+    fn cosim_fmi2_logger(
         environment: *mut c_void,
         instance_name: *const c_char,
         status: c_int,
@@ -218,7 +218,7 @@ impl Instance {
                     sys::fmi2String,
                     ...
                 ),
-            >(harness_fmi2_logger)
+            >(cosim_fmi2_logger)
         });
         let callbacks = Box::new(sys::fmi2CallbackFunctions {
             logger,

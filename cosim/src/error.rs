@@ -182,11 +182,7 @@ fn suggestion_note(suggestions: &[String]) -> String {
 }
 
 impl Error {
-    pub(crate) fn io(
-        path: impl Into<PathBuf>,
-        action: &'static str,
-        source: std::io::Error,
-    ) -> Self {
+    pub fn io(path: impl Into<PathBuf>, action: &'static str, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
             action,
@@ -194,7 +190,7 @@ impl Error {
         }
     }
 
-    pub(crate) fn config(context: impl Into<String>, message: impl Into<String>) -> Self {
+    pub fn config(context: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Config {
             context: context.into(),
             message: message.into(),

@@ -5,9 +5,9 @@
 
 mod support;
 
-use harness::fmi::{Fmu, InstanceOptions, StepOutcome};
-use harness::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
-use harness::run::{simulate_to, Experiment};
+use cosim::fmi::{Fmu, InstanceOptions, StepOutcome};
+use cosim::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
+use cosim::run::{simulate_to, Experiment};
 use support::*;
 
 fn toy_instance(fmu: &Fmu, name: &str, values: &[(&str, Value)]) -> InstanceSpec {
@@ -72,66 +72,6 @@ fn lag_fmu_matches_the_analytic_solution() {
         );
     }
     assert!((rows[40][0] - 2.0).abs() < 1e-12);
-}
-
-/// The same through `harness simulate`, with fmusim's option names.
-#[test]
-fn simulate_command_runs_a_third_party_fmu() {
-    let dir = tempfile::tempdir().unwrap();
-    let fmu = toy_fmu(dir.path());
-    let csv_path = dir.path().join("out.csv");
-    let (code, stdout, stderr) = run_cli(&[
-        "simulate",
-        fmu.to_str().unwrap(),
-        "--start-time",
-        "0",
-        "--stop-time",
-        "1",
-        "--step-size",
-        "0.001",
-        "--output-interval",
-        "0.1",
-        "--start-value",
-        "T=0.25",
-        "--start-value",
-        "u=-1",
-        "--output-file",
-        csv_path.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "stdout: {stdout}\nstderr: {stderr}");
-    let (header, rows) = read_csv(&csv_path);
-    assert_eq!(header, ["time", "y", "positive", "steps"]);
-    assert_eq!(rows.len(), 11);
-    for row in &rows {
-        let exact = -1.0 + (0.0 + 1.0) * (-row[0] / 0.25).exp();
-        assert!((row[1] - exact).abs() < 1e-12, "{row:?} vs {exact}");
-        assert_eq!(row[2], 0.0, "y < 0 so positive is false");
-        assert!(
-            (row[3] - (row[0] / 0.001).round()).abs() < 0.5,
-            "step counter"
-        );
-    }
-    // --json gives the same final value, machine-readably.
-    let (code, stdout, _) = run_cli(&[
-        "--json",
-        "simulate",
-        fmu.to_str().unwrap(),
-        "--stop-time",
-        "1",
-        "--step-size",
-        "0.001",
-        "--start-value",
-        "T=0.25",
-        "--start-value",
-        "u=-1",
-    ]);
-    assert_eq!(code, 0);
-    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    let finals = report["final_values"].as_array().unwrap();
-    let y = finals.iter().find(|v| v[0] == "y").unwrap()[1]
-        .as_f64()
-        .unwrap();
-    assert!((y - (-1.0 + (-4.0f64).exp())).abs() < 1e-12, "{y}");
 }
 
 /// Clock (y = t) feeding an integrator with held input (x+ = x + u h).
@@ -229,20 +169,6 @@ fn error_at_step_k_is_reported_with_the_fmu_log() {
         "t = 0 .. 0.37 were written before the failure"
     );
     assert!((rows[37][0] - 0.37).abs() < 1e-12);
-
-    // The CLI exits non-zero with the same message.
-    let fmu_path = dir.path().join("Toy.fmu");
-    let (code, _, stderr) = run_cli(&[
-        "simulate",
-        fmu_path.to_str().unwrap(),
-        "--step-size",
-        "0.01",
-        "--start-value",
-        "fail_at_step=5",
-    ]);
-    assert_eq!(code, 1);
-    assert!(stderr.contains("injected failure at step 5"), "{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
 #[test]
@@ -259,7 +185,7 @@ fn fatal_error_is_reported_and_the_instance_left_alone() {
         err.contains("fmi2Fatal") && err.contains("injected fatal error at step 3"),
         "{err}"
     );
-    assert_eq!(system.instances()[0].state(), harness::fmi::State::Fatal);
+    assert_eq!(system.instances()[0].state(), cosim::fmi::State::Fatal);
 }
 
 /// fmi2Discard with fmi2Terminated = true ends the run at the last successful time.

@@ -5,5 +5,5 @@ fn main() {
     cc::Build::new()
         .file("csrc/logger.c")
         .warnings(true)
-        .compile("harness_fmi2_logger");
+        .compile("cosim_fmi2_logger");
 }

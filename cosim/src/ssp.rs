@@ -43,10 +43,8 @@ use quick_xml::{NsReader, XmlVersion};
 use crate::error::{Error, Result};
 use crate::fmi::{BaseType, Causality, Fmu, InstanceOptions, VarInfo, WireType};
 use crate::master::{split_name, InstanceSpec, Ordering, SystemSpec, Value};
-use crate::paper::{self, PaperFmus};
 use crate::run::Experiment;
 use crate::scenario::{line_column, Scenario};
-use crate::study::{FaultCase, Mode, StudyConfig};
 
 /// Namespaces of SSP 1.0.
 pub const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
@@ -60,16 +58,6 @@ pub const NS_HARNESS: &str = "urn:fault-tolerant-vibration-control:harness:1";
 pub const SSD_FILE: &str = "SystemStructure.ssd";
 const FMU_MIME: &str = "application/x-fmu-sharedlibrary";
 const PARAMETER_SET_MIME: &str = "application/x-ssp-parameter-set";
-
-/// Variables recorded by the paper's loop when exported.
-pub const PAPER_RECORD: [&str; 6] = [
-    "plant.y",
-    "plant.ym",
-    "controller.u",
-    "controller.fault_detected",
-    "controller.active_controller",
-    "controller.detection_time",
-];
 
 // ---------------------------------------------------------------------------
 // The description, independent of FMUs
@@ -1289,76 +1277,6 @@ pub fn export_ssp(scenario: &Scenario, output: &Path) -> Result<SspSummary> {
         connections: ssd.connections.len(),
         parameters: ssd.components.iter().map(|c| c.parameters.len()).sum(),
     })
-}
-
-/// The paper's closed loop (section 5.3) on the centre plant of the set: plant and
-/// controller from `fmus_dir`, the given design and fault case, 0..10 s at 1e-4 s,
-/// recording [`PAPER_RECORD`] every 1e-3 s.
-pub fn paper_scenario(fmus_dir: &Path, mode: Mode, case: FaultCase) -> Result<Scenario> {
-    let fmus = PaperFmus::open(fmus_dir)?;
-    let cfg = StudyConfig::default();
-    let params = qft::beam::BeamSet::paper().nominal();
-    let mut spec = paper::job_spec(&fmus, &params, mode, case, &cfg, Ordering::GaussSeidel);
-    spec.context = format!("paper loop ({}, {})", mode.name(), case.name());
-    let record: Vec<String> = PAPER_RECORD.iter().map(|s| (*s).to_owned()).collect();
-    spec.probes = record.clone();
-    Ok(Scenario {
-        path: PathBuf::from(format!("paper-loop-{}-{}", mode.name(), case.name())),
-        description: Some(format!(
-            "Section 5.3 of Jeyasenthil, Lee, Choi (2019): {}, {}, centre plant of Eq. (5), disturbance {} at {} s, fault at {} s",
-            mode.label(),
-            case.label(),
-            cfg.disturbance_amplitude,
-            cfg.disturbance_time,
-            cfg.fault_time
-        )),
-        spec,
-        experiment: Experiment {
-            start: 0.0,
-            stop: cfg.stop_time,
-            step: paper::DEFAULT_STEP,
-            step_schedule: Vec::new(),
-            variable_step: false,
-            output_interval: Some(1e-3),
-            tolerance: None,
-        },
-        record,
-        output_file: None,
-        sweep: Vec::new(),
-    })
-}
-
-/// `harness export-ssp`: the scenario file `scenario` (its FMUs looked up in `fmus`
-/// if given), else the paper's loop with design `mode` (fault_free, passive,
-/// scheduling) and fault case `case` (fixed, varying), FMUs from `fmus` (default
-/// `target/fmu`); written to `output`.
-pub fn export_command(
-    scenario: Option<&Path>,
-    fmus: Option<&Path>,
-    mode: &str,
-    case: &str,
-    output: &Path,
-) -> Result<SspSummary> {
-    let scenario = match scenario {
-        Some(path) => Scenario::load(path, fmus)?,
-        None => {
-            let m = Mode::from_name(mode).ok_or_else(|| {
-                Error::config(
-                    "--mode",
-                    format!("unknown design '{mode}' (expected fault_free, passive or scheduling)"),
-                )
-            })?;
-            let c = FaultCase::from_name(case).ok_or_else(|| {
-                Error::config(
-                    "--case",
-                    format!("unknown fault case '{case}' (expected fixed or varying)"),
-                )
-            })?;
-            let dir = fmus.map_or_else(paper::default_fmus_dir, Path::to_path_buf);
-            paper_scenario(&dir, m, c)?
-        }
-    };
-    export_ssp(&scenario, output)
 }
 
 /// `harness run PATH`: an SSP package (by its extension) or a scenario file.

@@ -1,0 +1,18 @@
+//! FMI 2.0 Co-Simulation importer and co-simulation master.
+//!
+//! - [`fmi`]: open an FMU (`.fmu` or folder), check it, load its binary once and
+//!   create instances;
+//! - [`master`]: couple instances output -> input and step them (Gauss-Seidel or
+//!   Jacobi);
+//! - [`run`]: experiments (time grid, output interval) and CSV recording;
+//! - [`scenario`]: TOML scenario files;
+//! - [`ssp`]: SSP 1.0 packages, written and read.
+
+pub mod error;
+pub mod fmi;
+pub mod master;
+pub mod run;
+pub mod scenario;
+pub mod ssp;
+
+pub use error::{Error, Result};

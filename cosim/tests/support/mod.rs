@@ -1,0 +1,166 @@
+//! Builds small FMUs from C with gcc for the importer's tests, and broken ones.
+#![allow(dead_code)]
+// Test scaffolding: a failed build step should stop the test with its message.
+#![allow(clippy::expect_used, clippy::unwrap_used, clippy::panic)]
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+pub const TOY_GUID: &str = "{toy-guid-0001}";
+const TOY_C: &str = include_str!("toy.c");
+/// The toy's modelDescription.xml with `@GUID@` for its GUID; tests/python builds
+/// its toy FMU from the same file.
+const TOY_XML: &str = include_str!("toy.xml");
+const GUID_PLACEHOLDER: &str = "@GUID@";
+/// The gcc options of toy.c, shared with tests/python.
+const TOY_BUILD: &str = include_str!("toy.build");
+
+/// `text` with its one occurrence of `old` replaced by `new`.
+fn swap(text: &str, old: &str, new: &str) -> String {
+    assert!(text.contains(old), "toy.xml lacks {old:?}");
+    text.replacen(old, new, 1)
+}
+
+/// The variables of the toy FMU (value references as in toy.c): its
+/// `<ModelVariables>` and `<ModelStructure>`.
+pub fn toy_variables() -> String {
+    let from = TOY_XML
+        .find("  <ModelVariables>")
+        .expect("toy.xml has ModelVariables");
+    let to = TOY_XML
+        .find("</fmiModelDescription>")
+        .expect("toy.xml is closed");
+    TOY_XML[from..to].to_owned()
+}
+
+/// A complete modelDescription.xml for the toy FMU.
+pub fn toy_description(guid: &str) -> String {
+    TOY_XML.replace(GUID_PLACEHOLDER, guid)
+}
+
+/// The toy's `<CoSimulation>` element (one line) with another model identifier.
+pub fn cs_element(model_identifier: &str) -> String {
+    let from = TOY_XML
+        .find("  <CoSimulation ")
+        .expect("toy.xml has CoSimulation");
+    let to = from + TOY_XML[from..].find('\n').expect("line end") + 1;
+    swap(
+        &TOY_XML[from..to],
+        r#"modelIdentifier="Toy""#,
+        &format!(r#"modelIdentifier="{model_identifier}""#),
+    )
+}
+
+/// The toy's description with another FMI version, interface element (the
+/// `<CoSimulation>` line) and variables.
+pub fn description(version: &str, guid: &str, interface: &str, variables: &str) -> String {
+    let xml = swap(
+        &toy_description(guid),
+        r#"fmiVersion="2.0""#,
+        &format!(r#"fmiVersion="{version}""#),
+    );
+    let xml = swap(&xml, &cs_element("Toy"), interface);
+    swap(&xml, &toy_variables(), variables)
+}
+
+/// The value of `key = ...` in toy.build, split into arguments.
+fn build_args(key: &str) -> Vec<&'static str> {
+    TOY_BUILD
+        .lines()
+        .filter(|l| !l.trim_start().starts_with('#'))
+        .find_map(|l| {
+            let (k, v) = l.split_once('=')?;
+            (k.trim() == key).then(|| v.split_whitespace().collect())
+        })
+        .unwrap_or_else(|| panic!("toy.build lacks {key}"))
+}
+
+/// Compiles toy.c into `out` with extra gcc flags.
+pub fn compile_toy(out: &Path, flags: &[&str]) -> PathBuf {
+    let dir = out.parent().expect("output has a folder");
+    std::fs::create_dir_all(dir).expect("create binary folder");
+    let src = dir.join("toy.c");
+    std::fs::write(&src, TOY_C).expect("write toy.c");
+    let status = Command::new("gcc")
+        .args(build_args("cflags"))
+        .arg("-o")
+        .arg(out)
+        .arg(&src)
+        .args(flags)
+        .args(build_args("libs"))
+        .status()
+        .expect("gcc must be installed to build the test FMUs");
+    assert!(status.success(), "gcc failed on toy.c");
+    std::fs::remove_file(&src).ok();
+    out.to_path_buf()
+}
+
+/// An unpacked toy FMU in `dir` (created), with the given description and gcc flags.
+pub fn toy_folder(dir: &Path, xml: &str, flags: &[&str]) -> PathBuf {
+    std::fs::create_dir_all(dir.join("resources")).expect("create FMU folder");
+    std::fs::write(dir.join("modelDescription.xml"), xml).expect("write description");
+    compile_toy(&dir.join("binaries/linux64/Toy.so"), flags);
+    dir.to_path_buf()
+}
+
+/// Zips a folder into `fmu` (entries relative to the folder).
+pub fn zip_folder(folder: &Path, fmu: &Path) -> PathBuf {
+    let file = std::fs::File::create(fmu).expect("create .fmu");
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o755);
+    let mut stack = vec![folder.to_path_buf()];
+    let mut files = Vec::new();
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).expect("read folder") {
+            let path = entry.expect("entry").path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    for path in files {
+        let name = path
+            .strip_prefix(folder)
+            .expect("inside folder")
+            .to_string_lossy()
+            .replace('\\', "/");
+        zip.start_file(name, options).expect("start zip entry");
+        zip.write_all(&std::fs::read(&path).expect("read file"))
+            .expect("write zip entry");
+    }
+    zip.finish().expect("finish zip");
+    fmu.to_path_buf()
+}
+
+/// A packed, working toy FMU at `dir/Toy.fmu`.
+pub fn toy_fmu(dir: &Path) -> PathBuf {
+    let folder = toy_folder(&dir.join("toy_unpacked"), &toy_description(TOY_GUID), &[]);
+    zip_folder(&folder, &dir.join("Toy.fmu"))
+}
+
+/// Reads a CSV into its header and rows of numbers.
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut reader = csv::Reader::from_path(path).expect("open CSV");
+    let header = reader
+        .headers()
+        .expect("CSV header")
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let rows = reader
+        .records()
+        .map(|r| {
+            r.expect("CSV row")
+                .iter()
+                .map(|f| f.parse::<f64>().expect("numeric CSV field"))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}

@@ -1,0 +1,86 @@
+//! `harness simulate` on an FMU built from C by gcc (a third-party toolchain).
+// Helpers of these tests stop the test with a message on a failed step.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod support;
+
+use support::*;
+
+/// y(t) = u + (x0 - u) exp(-t / T) through `harness simulate`, with fmusim's option
+/// names.
+#[test]
+fn simulate_command_runs_a_third_party_fmu() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = toy_fmu(dir.path());
+    let csv_path = dir.path().join("out.csv");
+    let (code, stdout, stderr) = run_cli(&[
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--start-time",
+        "0",
+        "--stop-time",
+        "1",
+        "--step-size",
+        "0.001",
+        "--output-interval",
+        "0.1",
+        "--start-value",
+        "T=0.25",
+        "--start-value",
+        "u=-1",
+        "--output-file",
+        csv_path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "stdout: {stdout}\nstderr: {stderr}");
+    let (header, rows) = read_csv(&csv_path);
+    assert_eq!(header, ["time", "y", "positive", "steps"]);
+    assert_eq!(rows.len(), 11);
+    for row in &rows {
+        let exact = -1.0 + (0.0 + 1.0) * (-row[0] / 0.25).exp();
+        assert!((row[1] - exact).abs() < 1e-12, "{row:?} vs {exact}");
+        assert_eq!(row[2], 0.0, "y < 0 so positive is false");
+        assert!(
+            (row[3] - (row[0] / 0.001).round()).abs() < 0.5,
+            "step counter"
+        );
+    }
+    // --json gives the same final value, machine-readably.
+    let (code, stdout, _) = run_cli(&[
+        "--json",
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--stop-time",
+        "1",
+        "--step-size",
+        "0.001",
+        "--start-value",
+        "T=0.25",
+        "--start-value",
+        "u=-1",
+    ]);
+    assert_eq!(code, 0);
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let finals = report["final_values"].as_array().unwrap();
+    let y = finals.iter().find(|v| v[0] == "y").unwrap()[1]
+        .as_f64()
+        .unwrap();
+    assert!((y - (-1.0 + (-4.0f64).exp())).abs() < 1e-12, "{y}");
+}
+
+/// An FMU returning fmi2Error at step k: the CLI exits non-zero with the FMU's message.
+#[test]
+fn simulate_command_reports_an_fmu_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu_path = toy_fmu(dir.path());
+    let (code, _, stderr) = run_cli(&[
+        "simulate",
+        fmu_path.to_str().unwrap(),
+        "--step-size",
+        "0.01",
+        "--start-value",
+        "fail_at_step=5",
+    ]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("injected failure at step 5"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
