@@ -9,10 +9,16 @@
 //! - [`ssp`]: SSP 1.0 packages, written and read.
 
 pub mod error;
+pub mod experiment;
 pub mod fmi;
 pub mod master;
-pub mod run;
 pub mod scenario;
 pub mod ssp;
 
 pub use error::{Error, Result};
+
+/// The former name of [`experiment`], for code that still imports it.
+#[doc(hidden)]
+pub mod run {
+    pub use crate::experiment::*;
+}

@@ -39,9 +39,9 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::error::{Error, Result};
+use crate::experiment::{run_system, CsvRecorder, Experiment, RunSummary};
 use crate::fmi::{Fmu, InstanceOptions};
 use crate::master::{split_name, InstanceSpec, Ordering, SystemSpec, Value};
-use crate::run::{run_system, CsvRecorder, Experiment, RunSummary};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -479,7 +479,7 @@ pub fn run_scenario(scenario: &Scenario, output: Option<&Path>) -> Result<Scenar
         .map(Path::to_path_buf)
         .or_else(|| scenario.output_file.clone());
     if let Some(path) = &output_file {
-        let mut out = crate::run::create_output(path)?;
+        let mut out = crate::experiment::create_output(path)?;
         for (_, bytes) in &runs {
             out.write_all(bytes)
                 .map_err(|e| Error::io(path, "cannot write the output file", e))?;
@@ -508,7 +508,7 @@ fn run_one(
     let mut system =
         crate::master::System::instantiate(&spec, exp.start, Some(exp.stop), exp.tolerance)?;
     system.initialize()?;
-    let header = header.then(|| crate::run::header(prefix_columns, &scenario.record));
+    let header = header.then(|| crate::experiment::header(prefix_columns, &scenario.record));
     let mut recorder = Some(CsvRecorder::new(
         &mut *buffer,
         &system,

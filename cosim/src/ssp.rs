@@ -41,9 +41,9 @@ use quick_xml::name::ResolveResult;
 use quick_xml::{NsReader, XmlVersion};
 
 use crate::error::{Error, Result};
+use crate::experiment::Experiment;
 use crate::fmi::{BaseType, Causality, Fmu, InstanceOptions, VarInfo, WireType};
 use crate::master::{split_name, InstanceSpec, Ordering, SystemSpec, Value};
-use crate::run::Experiment;
 use crate::scenario::{line_column, Scenario};
 
 /// Namespaces of SSP 1.0.

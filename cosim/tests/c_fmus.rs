@@ -5,9 +5,9 @@
 
 mod support;
 
+use cosim::experiment::{simulate_to, Experiment};
 use cosim::fmi::{Fmu, InstanceOptions, StepOutcome};
 use cosim::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
-use cosim::run::{simulate_to, Experiment};
 use support::*;
 
 fn toy_instance(fmu: &Fmu, name: &str, values: &[(&str, Value)]) -> InstanceSpec {

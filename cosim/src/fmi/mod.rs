@@ -1,48 +1,54 @@
-//! FMI 2.0 Co-Simulation importer.
+//! The FMI importer: open an FMU, check it, load its binary once and create
+//! instances.
 //!
 //! [`Fmu::open`] unpacks (if needed), parses and checks modelDescription.xml, and
 //! loads `binaries/linux64/<modelIdentifier>.so` once; [`Fmu::instantiate`]
 //! creates any number of independent [`Instance`]s from that one binary. An `Fmu`
 //! is a cheap handle (`Arc`), shareable between threads.
+//!
+//! This front is the same for every FMI version: the archive ([`archive`]), the
+//! variables ([`variable`]) and the handle. What a version defines, the
+//! description's schema, the C function table and the instance's calls, lives in
+//! its own module: [`v2`] for FMI 2.0 Co-Simulation, the one supported today.
 
-mod api;
 mod archive;
-mod describe;
-mod instance;
+pub mod v2;
+pub mod variable;
 
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-pub use describe::{BaseType, Causality, Description, VarInfo, Variability, WireType};
-pub use instance::{FmuState, Instance, InstanceOptions, State, StepOutcome};
+pub use v2::{FmuState, Instance, State, PLATFORM};
+pub use variable::{BaseType, Causality, Description, VarInfo, Variability, WireType};
 
 use crate::error::{Error, Result};
 
-/// The platform folder this build loads binaries from.
-pub const PLATFORM: &str = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
-    "linux64"
-} else if cfg!(all(target_os = "linux", target_pointer_width = "32")) {
-    "linux32"
-} else if cfg!(all(target_os = "macos")) {
-    "darwin64"
-} else if cfg!(all(target_os = "windows", target_pointer_width = "64")) {
-    "win64"
-} else {
-    "win32"
-};
+/// What a completed step means for the master.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepOutcome {
+    /// The FMU reached the end of the step.
+    Completed,
+    /// `fmi2Discard` with `fmi2Terminated` true: the FMU ended the simulation at
+    /// the given time.
+    Terminated {
+        /// The FMU's last successful time.
+        at: f64,
+    },
+}
 
-const LIBRARY_SUFFIX: &str = if cfg!(target_os = "macos") {
-    "dylib"
-} else if cfg!(target_os = "windows") {
-    "dll"
-} else {
-    "so"
-};
+/// Options for creating an instance.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct InstanceOptions {
+    /// `loggingOn` of `fmi2Instantiate` (all log categories).
+    pub debug_logging: bool,
+    /// Print each log message on stderr as it arrives.
+    pub echo_log: bool,
+}
 
 struct Inner {
     /// First field: dropped (library closed) before the folder is removed.
-    api: api::Api,
+    api: v2::api::Api,
     description: Description,
     source: PathBuf,
     root: PathBuf,
@@ -78,58 +84,9 @@ impl Fmu {
     pub fn open(path: impl AsRef<Path>) -> Result<Fmu> {
         let path = path.as_ref();
         let unpacked = archive::unpack(path)?;
-        let md_path = unpacked.root.join("modelDescription.xml");
-        if !md_path.is_file() {
-            return Err(Error::NoModelDescription {
-                path: path.to_path_buf(),
-            });
-        }
-        let xml = std::fs::read_to_string(&md_path)
-            .map_err(|e| Error::io(path, "cannot read modelDescription.xml", e))?;
-        let description = describe::parse(path, &xml)?;
-
-        let binaries = unpacked.root.join("binaries");
-        let binary = binaries
-            .join(PLATFORM)
-            .join(format!("{}.{LIBRARY_SUFFIX}", description.model_identifier));
-        if !binary.is_file() {
-            let mut available: Vec<String> = Vec::new();
-            if let Ok(entries) = std::fs::read_dir(&binaries) {
-                for entry in entries.flatten() {
-                    let platform = entry.file_name().to_string_lossy().into_owned();
-                    if let Ok(files) = std::fs::read_dir(entry.path()) {
-                        for file in files.flatten() {
-                            available
-                                .push(format!("{platform}/{}", file.file_name().to_string_lossy()));
-                        }
-                    }
-                }
-            }
-            available.sort();
-            return Err(Error::MissingBinary {
-                path: path.to_path_buf(),
-                expected: format!(
-                    "binaries/{PLATFORM}/{}.{LIBRARY_SUFFIX}",
-                    description.model_identifier
-                ),
-                available,
-            });
-        }
-        let api = api::Api::load(&binary).map_err(|e| match e {
-            Error::LoadBinary { message, .. } => Error::LoadBinary {
-                path: path.to_path_buf(),
-                message,
-            },
-            Error::MissingSymbols { symbols, .. } => Error::MissingSymbols {
-                path: path.to_path_buf(),
-                symbols,
-            },
-            Error::IncompatibleBinary { message, .. } => Error::IncompatibleBinary {
-                path: path.to_path_buf(),
-                message,
-            },
-            other => other,
-        })?;
+        let description = read_description(path, &unpacked.root)?;
+        let binary = binary_path(path, &unpacked.root, &description)?;
+        let api = v2::api::Api::load(&binary).map_err(|e| named_after(path, e))?;
         let guid =
             CString::new(description.guid.as_str()).map_err(|_| Error::InvalidDescription {
                 path: path.to_path_buf(),
@@ -153,7 +110,7 @@ impl Fmu {
         })
     }
 
-    pub(crate) fn api(&self) -> &api::Api {
+    pub(crate) fn api(&self) -> &v2::api::Api {
         &self.inner.api
     }
 
@@ -189,22 +146,27 @@ impl Fmu {
         )
     }
 
+    /// What the importer read from modelDescription.xml.
     pub fn description(&self) -> &Description {
         &self.inner.description
     }
 
+    /// The model identifier of the Co-Simulation interface (the binary's name).
     pub fn model_identifier(&self) -> &str {
         &self.inner.description.model_identifier
     }
 
+    /// The description's GUID.
     pub fn guid(&self) -> &str {
         &self.inner.description.guid
     }
 
+    /// Every scalar variable, in file order.
     pub fn variables(&self) -> &[VarInfo] {
         &self.inner.description.variables
     }
 
+    /// The variable named `name`, if there is one.
     pub fn variable(&self, name: &str) -> Option<&VarInfo> {
         self.inner
             .description
@@ -228,6 +190,94 @@ impl Fmu {
     pub fn instantiate(&self, name: &str, options: InstanceOptions) -> Result<Instance> {
         Instance::new(self, name, options)
     }
+}
+
+/// Reads and parses the description at the root of an unpacked FMU. The version
+/// is read first, so that a file of another version gets a version error rather
+/// than a list of what FMI 2.0 misses in it.
+fn read_description(path: &Path, root: &Path) -> Result<Description> {
+    let md_path = root.join("modelDescription.xml");
+    if !md_path.is_file() {
+        return Err(Error::NoModelDescription {
+            path: path.to_path_buf(),
+        });
+    }
+    let xml = std::fs::read_to_string(&md_path)
+        .map_err(|e| Error::io(path, "cannot read modelDescription.xml", e))?;
+    match sniff_fmi_version(&xml) {
+        Some(found) if found != "2.0" => Err(Error::FmiVersion {
+            path: path.to_path_buf(),
+            found,
+        }),
+        _ => v2::describe::parse(path, &xml),
+    }
+}
+
+/// The binary for this platform, or an error listing the binaries the FMU has.
+fn binary_path(path: &Path, root: &Path, description: &Description) -> Result<PathBuf> {
+    let binaries = root.join("binaries");
+    let file = format!("{}.{}", description.model_identifier, v2::LIBRARY_SUFFIX);
+    let binary = binaries.join(PLATFORM).join(&file);
+    if binary.is_file() {
+        return Ok(binary);
+    }
+    let mut available: Vec<String> = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(&binaries) {
+        for entry in entries.flatten() {
+            let platform = entry.file_name().to_string_lossy().into_owned();
+            if let Ok(files) = std::fs::read_dir(entry.path()) {
+                for file in files.flatten() {
+                    available.push(format!("{platform}/{}", file.file_name().to_string_lossy()));
+                }
+            }
+        }
+    }
+    available.sort();
+    Err(Error::MissingBinary {
+        path: path.to_path_buf(),
+        expected: format!("binaries/{PLATFORM}/{file}"),
+        available,
+    })
+}
+
+/// A binary's load error told of the FMU it came from rather than its `.so`.
+fn named_after(path: &Path, e: Error) -> Error {
+    match e {
+        Error::LoadBinary { message, .. } => Error::LoadBinary {
+            path: path.to_path_buf(),
+            message,
+        },
+        Error::MissingSymbols { symbols, .. } => Error::MissingSymbols {
+            path: path.to_path_buf(),
+            symbols,
+        },
+        Error::IncompatibleBinary { message, .. } => Error::IncompatibleBinary {
+            path: path.to_path_buf(),
+            message,
+        },
+        other => other,
+    }
+}
+
+/// Reads `fmiVersion` from the root element without a full parse, so an FMI 1.0
+/// or 3.0 file gets a version error rather than a list of missing attributes.
+fn sniff_fmi_version(xml: &str) -> Option<String> {
+    let start = xml.find("<fmiModelDescription")?;
+    let rest = &xml[start..];
+    let end = rest.find('>')?;
+    let tag = &rest[..end];
+    let at = tag.find("fmiVersion")?;
+    let after = tag[at + "fmiVersion".len()..]
+        .trim_start()
+        .strip_prefix('=')?
+        .trim_start();
+    let quote = after.chars().next()?;
+    if quote != '"' && quote != '\'' {
+        return None;
+    }
+    let value = &after[1..];
+    let close = value.find(quote)?;
+    Some(value[..close].to_owned())
 }
 
 /// Up to three names within a small edit distance of `name`.
@@ -267,6 +317,16 @@ fn edit_distance(a: &str, b: &str) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sniff_reads_the_root_attribute_only() {
+        let xml = r#"<?xml version="1.0"?>
+<fmiModelDescription
+  modelName="x" fmiVersion = '1.0' guid="g">
+<ModelVariables/></fmiModelDescription>"#;
+        assert_eq!(sniff_fmi_version(xml).as_deref(), Some("1.0"));
+        assert_eq!(sniff_fmi_version("<a/>"), None);
+    }
 
     #[test]
     fn suggestions_find_close_names() {

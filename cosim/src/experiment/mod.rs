@@ -1,17 +1,23 @@
-//! Running a system over an experiment and recording chosen variables to CSV.
+//! Experiments: the time grid of a run (start, stop, step, step schedule, output
+//! interval), stepping a system over it, and recording chosen variables to CSV
+//! ([`CsvRecorder`]).
+
+mod output;
 
 use std::io::Write;
-use std::path::Path;
 use std::time::Instant;
 
 use crate::error::{Error, Result};
-use crate::fmi::{StepOutcome, WireType};
-use crate::master::{Probe, System, SystemSpec};
+use crate::fmi::StepOutcome;
+use crate::master::{System, SystemSpec};
+pub use output::{create_output, header, CsvRecorder};
 
 /// Time grid of one run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Experiment {
+    /// Start time (s).
     pub start: f64,
+    /// Stop time (s).
     pub stop: f64,
     /// Communication step.
     pub step: f64,
@@ -22,6 +28,7 @@ pub struct Experiment {
     pub variable_step: bool,
     /// Recording interval; `None` records every step.
     pub output_interval: Option<f64>,
+    /// Tolerance passed to `fmi2SetupExperiment`, if any.
     pub tolerance: Option<f64>,
 }
 
@@ -43,13 +50,18 @@ impl Default for Experiment {
 /// one possibly shorter so that it ends at `end`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Segment {
+    /// First communication point.
     pub start: f64,
+    /// Where the last step ends.
     pub end: f64,
+    /// The step.
     pub step: f64,
+    /// How many steps.
     pub count: u64,
 }
 
 impl Segment {
+    /// Communication point `k` (`end` from `count` on).
     #[inline]
     pub fn point(&self, k: u64) -> f64 {
         if k >= self.count {
@@ -143,94 +155,16 @@ impl Experiment {
 /// What a run did.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct RunSummary {
+    /// Macro steps taken.
     pub steps: u64,
+    /// Time the run ended at.
     pub end_time: f64,
     /// Time at which an FMU asked to end the simulation, if it did.
     pub terminated_by_fmu_at: Option<f64>,
+    /// CSV rows written (the header not counted).
     pub rows_written: u64,
+    /// Wall-clock time of the run.
     pub wall_seconds: f64,
-}
-
-/// Writes `time` and the chosen variables at the output points.
-pub struct CsvRecorder<W: Write> {
-    writer: csv::Writer<W>,
-    prefix: Vec<String>,
-    probes: Vec<Probe>,
-    row: Vec<String>,
-    rows: u64,
-}
-
-impl<W: Write> CsvRecorder<W> {
-    /// Records `variables` (qualified names of probes of `system`). `header`, if
-    /// given, is written first (see [`header`]); `prefix` are fixed leading values
-    /// written on every row (e.g. a sweep's run number and values).
-    pub fn new(
-        inner: W,
-        system: &System,
-        variables: &[String],
-        header: Option<Vec<String>>,
-        prefix: Vec<String>,
-    ) -> Result<Self> {
-        let probes = variables
-            .iter()
-            .map(|v| system.probe(v))
-            .collect::<Result<Vec<_>>>()?;
-        let mut writer = csv::WriterBuilder::new().from_writer(inner);
-        if let Some(columns) = header {
-            writer
-                .write_record(&columns)
-                .map_err(|e| Error::config(system.context(), format!("writing CSV: {e}")))?;
-        }
-        Ok(CsvRecorder {
-            writer,
-            prefix,
-            probes,
-            row: Vec::new(),
-            rows: 0,
-        })
-    }
-
-    pub fn record(&mut self, t: f64, system: &System) -> Result<()> {
-        self.row.clear();
-        self.row.extend(self.prefix.iter().cloned());
-        self.row.push(format!("{t}"));
-        for probe in &self.probes {
-            let x = system.real(*probe);
-            self.row.push(match probe.wire {
-                WireType::Real => format!("{x}"),
-                _ => format!("{}", x as i64),
-            });
-        }
-        self.writer
-            .write_record(&self.row)
-            .map_err(|e| Error::config(system.context(), format!("writing CSV: {e}")))?;
-        self.rows += 1;
-        Ok(())
-    }
-
-    pub fn flush(&mut self) -> Result<()> {
-        self.writer
-            .flush()
-            .map_err(|e| Error::config("CSV output", format!("flushing: {e}")))
-    }
-
-    pub fn rows(&self) -> u64 {
-        self.rows
-    }
-
-    pub fn into_inner(self) -> Result<W> {
-        self.writer
-            .into_inner()
-            .map_err(|e| Error::config("CSV output", format!("flushing: {e}")))
-    }
-}
-
-/// A CSV header: the prefix columns, `time`, then the column names.
-pub fn header(prefix_columns: &[String], names: &[String]) -> Vec<String> {
-    let mut columns: Vec<String> = prefix_columns.to_vec();
-    columns.push("time".to_owned());
-    columns.extend(names.iter().cloned());
-    columns
 }
 
 /// Steps `system` (already initialized) over `experiment`, recording at the
@@ -324,19 +258,6 @@ fn step_all<W: Write>(
         }
     }
     Ok((steps, t_end, None))
-}
-
-/// Opens `path` for a CSV recorder, creating parent folders.
-pub fn create_output(path: &Path) -> Result<std::io::BufWriter<std::fs::File>> {
-    if let Some(parent) = path.parent() {
-        if !parent.as_os_str().is_empty() {
-            std::fs::create_dir_all(parent)
-                .map_err(|e| Error::io(parent, "cannot create the output folder", e))?;
-        }
-    }
-    let file = std::fs::File::create(path)
-        .map_err(|e| Error::io(path, "cannot create the output file", e))?;
-    Ok(std::io::BufWriter::new(file))
 }
 
 /// Instantiates, initializes and runs `spec`, recording `variables` to `out`.

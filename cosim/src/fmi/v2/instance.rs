@@ -4,116 +4,15 @@
 //! pointer call and one comparison on the status; everything else happens on the
 //! cold error path, which gathers the FMU's own log messages into the error.
 
-use std::collections::VecDeque;
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
-use std::sync::Mutex;
+use std::ffi::{c_char, c_int, CStr, CString};
 use std::time::Duration;
 
 use fmi_sys::fmi2 as sys;
 
-use super::api::{c_text, FnType};
-use super::Fmu;
-use crate::error::{Error, FmuLog, LogRecord, Result};
-
-type F<T> = <T as FnType>::Inner;
-
-/// How many log records an instance keeps (the newest); bounds memory when an
-/// FMU logs on every step.
-const MAX_RECORDS: usize = 256;
-
-/// Where the logger callback puts an instance's messages; its address is the
-/// instance's `componentEnvironment`.
-pub(crate) struct LogSink {
-    records: Mutex<VecDeque<LogRecord>>,
-    echo: bool,
-}
-
-impl LogSink {
-    fn push(&self, record: LogRecord) {
-        if self.echo {
-            eprintln!("{record}");
-        }
-        if let Ok(mut records) = self.records.lock() {
-            if records.len() == MAX_RECORDS {
-                records.pop_front();
-            }
-            records.push_back(record);
-        }
-    }
-
-    fn take(&self) -> FmuLog {
-        match self.records.lock() {
-            Ok(mut records) => FmuLog(records.drain(..).collect()),
-            Err(_) => FmuLog::default(),
-        }
-    }
-}
-
-pub(crate) fn status_name(status: sys::fmi2Status) -> &'static str {
-    match status {
-        sys::fmi2Status_fmi2OK => "fmi2OK",
-        sys::fmi2Status_fmi2Warning => "fmi2Warning",
-        sys::fmi2Status_fmi2Discard => "fmi2Discard",
-        sys::fmi2Status_fmi2Error => "fmi2Error",
-        sys::fmi2Status_fmi2Fatal => "fmi2Fatal",
-        sys::fmi2Status_fmi2Pending => "fmi2Pending",
-        _ => "an invalid status",
-    }
-}
-
-fn lossy(ptr: *const c_char) -> String {
-    c_text(ptr).unwrap_or_default()
-}
-
-/// Called by the C shim with the formatted message.
-///
-/// # Safety
-/// `environment` is NULL or the `LogSink` of a live instance; the strings are
-/// NULL or NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn cosim_fmi2_log_message(
-    environment: *mut c_void,
-    instance_name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    let record = LogRecord {
-        instance: lossy(instance_name),
-        status: status_name(status as sys::fmi2Status).to_owned(),
-        category: lossy(category),
-        message: lossy(message),
-    };
-    if environment.is_null() {
-        eprintln!("{record}");
-        return;
-    }
-    // SAFETY: the environment is the sink the instance was created with; the sink
-    // lives in a Box owned by the instance and outlives every call into the FMU.
-    let sink = unsafe { &*(environment as *const LogSink) };
-    sink.push(record);
-}
-
-extern "C" {
-    fn cosim_fmi2_logger(
-        environment: *mut c_void,
-        instance_name: *const c_char,
-        status: c_int,
-        category: *const c_char,
-        message: *const c_char,
-        ...
-    );
-}
-
-unsafe extern "C" fn allocate(count: usize, size: usize) -> *mut c_void {
-    // SAFETY: plain C allocation, as the standard's examples do.
-    unsafe { libc::calloc(count, size) }
-}
-
-unsafe extern "C" fn release(object: *mut c_void) {
-    // SAFETY: `object` came from `allocate` (or is NULL).
-    unsafe { libc::free(object) }
-}
+use super::api::F;
+use super::log::{callbacks, status_name, LogSink};
+use crate::error::{Error, FmuLog, Result};
+use crate::fmi::{Fmu, InstanceOptions, StepOutcome};
 
 /// Where the instance is in the FMI 2.0 Co-Simulation state machine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -128,17 +27,6 @@ pub enum State {
     Fatal,
 }
 
-/// What a completed `fmi2DoStep` means for the master.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum StepOutcome {
-    Completed,
-    /// `fmi2Discard` with `fmi2Terminated` true: the FMU ended the simulation at
-    /// the given time.
-    Terminated {
-        at: f64,
-    },
-}
-
 /// A snapshot of an instance (`fmi2GetFMUstate`), valid for the instance that
 /// took it; free it with [`Instance::free_fmu_state`] (or it is freed with the
 /// instance).
@@ -151,15 +39,6 @@ pub struct FmuState {
 
 // SAFETY: the snapshot is an opaque handle used only through its instance.
 unsafe impl Send for FmuState {}
-
-/// Options for creating an instance.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct InstanceOptions {
-    /// `loggingOn` of `fmi2Instantiate` (all log categories).
-    pub debug_logging: bool,
-    /// Print each log message on stderr as it arrives.
-    pub echo_log: bool,
-}
 
 pub struct Instance {
     component: sys::fmi2Component,
@@ -192,41 +71,8 @@ impl Instance {
                 "contains a NUL character",
             )
         })?;
-        let sink = Box::new(LogSink {
-            records: Mutex::new(VecDeque::new()),
-            echo: options.echo_log,
-        });
-        let environment = (&*sink as *const LogSink).cast_mut().cast::<c_void>();
-        // SAFETY: the shim has the logger's C signature; fmi-sys declares the
-        // parameter as `unsigned int` status, the shim as `int`: same size and
-        // calling convention, and every status value fits both.
-        let logger: sys::fmi2CallbackLogger = Some(unsafe {
-            std::mem::transmute::<
-                unsafe extern "C" fn(
-                    *mut c_void,
-                    *const c_char,
-                    c_int,
-                    *const c_char,
-                    *const c_char,
-                    ...
-                ),
-                unsafe extern "C" fn(
-                    sys::fmi2ComponentEnvironment,
-                    sys::fmi2String,
-                    sys::fmi2Status,
-                    sys::fmi2String,
-                    sys::fmi2String,
-                    ...
-                ),
-            >(cosim_fmi2_logger)
-        });
-        let callbacks = Box::new(sys::fmi2CallbackFunctions {
-            logger,
-            allocateMemory: Some(allocate),
-            freeMemory: Some(release),
-            stepFinished: None,
-            componentEnvironment: environment,
-        });
+        let sink = LogSink::new(options.echo_log);
+        let callbacks = callbacks(&sink);
         let guid = fmu.guid_c();
         let resources = fmu.resources_uri_c();
         // SAFETY: all strings are NUL-terminated and outlive the call; the

@@ -1,5 +1,5 @@
-//! What the importer needs from modelDescription.xml, in a form the master can
-//! index directly. All use of the `model-description` types is in this file.
+//! An FMI 2.0 modelDescription.xml as the importer's [`Description`]; all of
+//! the conversion from the `model-description` types is in this file.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -7,128 +7,10 @@ use std::path::Path;
 use model_description as md;
 
 use crate::error::{Error, Result};
+use crate::fmi::variable::{BaseType, Causality, Description, VarInfo, Variability, WireType};
 
-/// FMI 2.0 base type of a variable; enumerations are integers on the C ABI.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum BaseType {
-    Real,
-    Integer,
-    Boolean,
-    String,
-    Enumeration,
-}
-
-impl BaseType {
-    /// The C type the value travels as (`fmi2Real`, `fmi2Integer`, ...).
-    pub fn wire(self) -> WireType {
-        match self {
-            BaseType::Real => WireType::Real,
-            BaseType::Integer | BaseType::Enumeration => WireType::Integer,
-            BaseType::Boolean => WireType::Boolean,
-            BaseType::String => WireType::String,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            BaseType::Real => "Real",
-            BaseType::Integer => "Integer",
-            BaseType::Boolean => "Boolean",
-            BaseType::String => "String",
-            BaseType::Enumeration => "Enumeration",
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
-pub enum WireType {
-    Real,
-    Integer,
-    Boolean,
-    String,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-/// One scalar variable.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct VarInfo {
-    pub name: String,
-    pub vr: u32,
-    pub base: BaseType,
-    pub causality: Causality,
-    pub variability: Variability,
-    /// The start value's text as the XML gives it, if any.
-    pub start: Option<String>,
-    pub unit: Option<String>,
-    /// Enumeration items `(name, value)`; empty for other types.
-    pub items: Vec<(String, i32)>,
-}
-
-/// What the importer keeps from a parsed modelDescription.xml.
-pub struct Description {
-    pub fmi_version: String,
-    pub model_name: String,
-    pub guid: String,
-    pub model_identifier: String,
-    pub can_handle_variable_step: bool,
-    pub can_get_and_set_state: bool,
-    pub default_start: Option<f64>,
-    pub default_stop: Option<f64>,
-    pub default_tolerance: Option<f64>,
-    pub default_step: Option<f64>,
-    pub variables: Vec<VarInfo>,
-    pub by_name: HashMap<String, usize>,
-    pub raw: md::ModelDescription,
-}
-
-/// Reads `fmiVersion` from the root element without a full parse, so an FMI 1.0
-/// or 3.0 file gets a version error rather than a list of missing attributes.
-pub(crate) fn sniff_fmi_version(xml: &str) -> Option<String> {
-    let start = xml.find("<fmiModelDescription")?;
-    let rest = &xml[start..];
-    let end = rest.find('>')?;
-    let tag = &rest[..end];
-    let at = tag.find("fmiVersion")?;
-    let after = tag[at + "fmiVersion".len()..]
-        .trim_start()
-        .strip_prefix('=')?
-        .trim_start();
-    let quote = after.chars().next()?;
-    if quote != '"' && quote != '\'' {
-        return None;
-    }
-    let value = &after[1..];
-    let close = value.find(quote)?;
-    Some(value[..close].to_owned())
-}
-
+/// Parses and checks an FMI 2.0 Co-Simulation description read from `path`.
 pub(crate) fn parse(path: &Path, xml: &str) -> Result<Description> {
-    if let Some(found) = sniff_fmi_version(xml) {
-        if found != "2.0" {
-            return Err(Error::FmiVersion {
-                path: path.to_path_buf(),
-                found,
-            });
-        }
-    }
     let raw = md::ModelDescription::from_xml(xml).map_err(|e| match e {
         md::Error::Xml {
             line,
@@ -276,20 +158,5 @@ fn convert(raw: &md::ModelDescription, v: &md::ScalarVariable) -> VarInfo {
         start,
         unit,
         items,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sniff_reads_the_root_attribute_only() {
-        let xml = r#"<?xml version="1.0"?>
-<fmiModelDescription
-  modelName="x" fmiVersion = '1.0' guid="g">
-<ModelVariables/></fmiModelDescription>"#;
-        assert_eq!(sniff_fmi_version(xml).as_deref(), Some("1.0"));
-        assert_eq!(sniff_fmi_version("<a/>"), None);
     }
 }

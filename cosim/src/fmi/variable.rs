@@ -1,0 +1,140 @@
+//! The importer's view of a model description: what the master indexes, the same
+//! whatever FMI version the file was written for.
+
+use std::collections::HashMap;
+
+use model_description as md;
+
+/// Base type of a variable; enumerations are integers on the C ABI.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum BaseType {
+    /// A floating-point number (`fmi2Real`).
+    Real,
+    /// A 32-bit integer (`fmi2Integer`).
+    Integer,
+    /// A Boolean (`fmi2Boolean`).
+    Boolean,
+    /// A string (`fmi2String`).
+    String,
+    /// An item of an enumeration type, passed as its integer value.
+    Enumeration,
+}
+
+impl BaseType {
+    /// The C type the value travels as (`fmi2Real`, `fmi2Integer`, ...).
+    pub fn wire(self) -> WireType {
+        match self {
+            BaseType::Real => WireType::Real,
+            BaseType::Integer | BaseType::Enumeration => WireType::Integer,
+            BaseType::Boolean => WireType::Boolean,
+            BaseType::String => WireType::String,
+        }
+    }
+
+    /// The type's name as the model description spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+            BaseType::Enumeration => "Enumeration",
+        }
+    }
+}
+
+/// The C type a value travels as: what decides which get/set call carries it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum WireType {
+    /// `fmi2Real`.
+    Real,
+    /// `fmi2Integer` (also enumerations).
+    Integer,
+    /// `fmi2Boolean`.
+    Boolean,
+    /// `fmi2String`.
+    String,
+}
+
+/// What a variable is for, as the model description declares it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Causality {
+    /// Set before initialization, fixed or tunable afterwards.
+    Parameter,
+    /// Computed from parameters during initialization.
+    CalculatedParameter,
+    /// Set by the master every step.
+    Input,
+    /// Read by the master every step.
+    Output,
+    /// Internal, readable for inspection.
+    Local,
+    /// The independent variable (time).
+    Independent,
+}
+
+/// When a variable's value may change.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Variability {
+    /// Never; it cannot be set.
+    Constant,
+    /// Only before initialization ends.
+    Fixed,
+    /// At event instants, by the master.
+    Tunable,
+    /// At event instants.
+    Discrete,
+    /// At any time.
+    Continuous,
+}
+
+/// One scalar variable.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct VarInfo {
+    /// The variable's name, unique in its FMU.
+    pub name: String,
+    /// Value reference: the variable's handle in get/set calls.
+    pub vr: u32,
+    /// Declared type.
+    pub base: BaseType,
+    /// What the variable is for.
+    pub causality: Causality,
+    /// When it may change.
+    pub variability: Variability,
+    /// The start value's text as the XML gives it, if any.
+    pub start: Option<String>,
+    /// Unit of a Real, if declared.
+    pub unit: Option<String>,
+    /// Enumeration items `(name, value)`; empty for other types.
+    pub items: Vec<(String, i32)>,
+}
+
+/// What the importer keeps from a parsed modelDescription.xml.
+pub struct Description {
+    /// `fmiVersion` of the file.
+    pub fmi_version: String,
+    /// `modelName`.
+    pub model_name: String,
+    /// The GUID the binary checks at instantiation.
+    pub guid: String,
+    /// Name of the binary (without platform suffix) and of its function prefix.
+    pub model_identifier: String,
+    /// The FMU accepts a communication step that changes between steps.
+    pub can_handle_variable_step: bool,
+    /// The FMU can save and restore its state.
+    pub can_get_and_set_state: bool,
+    /// Default experiment: start time.
+    pub default_start: Option<f64>,
+    /// Default experiment: stop time.
+    pub default_stop: Option<f64>,
+    /// Default experiment: tolerance.
+    pub default_tolerance: Option<f64>,
+    /// Default experiment: communication step.
+    pub default_step: Option<f64>,
+    /// Every scalar variable, in file order.
+    pub variables: Vec<VarInfo>,
+    /// Index into `variables` by name.
+    pub by_name: HashMap<String, usize>,
+    /// The description as parsed, for what this view leaves out (units, types).
+    pub raw: md::ModelDescription,
+}
