@@ -8,12 +8,14 @@
 //! - [`scenario`]: TOML scenario files;
 //! - [`ssp`]: SSP 1.0 packages, written and read.
 
+pub mod batch;
 pub mod error;
 pub mod experiment;
 pub mod fmi;
 pub mod master;
 pub mod scenario;
 pub mod ssp;
+mod xml_compat;
 
 pub use error::{Error, Result};
 

@@ -35,14 +35,13 @@
 //! paper's -0.25 (1-norm -20 instead of -14.5). With Jacobi: -0.23 and -14.7.
 //! `--ordering gauss-seidel` runs it that way.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering as AtomicOrdering};
-use std::sync::{mpsc, Arc, Mutex};
+use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use cosim::batch::{self, BatchOptions};
 use qft::beam::{BeamParams, BeamSet};
-use rayon::prelude::*;
 
 use crate::study::{self, FaultCase, JobKey, Mode, RunAccumulator, RunResult, StudyConfig};
 use cosim::error::{Error, Result};
@@ -385,23 +384,10 @@ pub struct StudyRun {
     pub threads: usize,
 }
 
-fn progress_bar(total: usize, show: bool) -> indicatif::ProgressBar {
-    if show && std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(total as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} jobs ({eta} left)",
-        ) {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    }
-}
-
 /// Runs `keys` in parallel (each job with its own instances) and returns the
 /// results in the order of `keys`. With `options.job_timeout`, a job past the
-/// limit is reported as failed and the others go on.
+/// limit is reported as failed and the others go on; after Ctrl-C
+/// ([`INTERRUPTED`]) the jobs not yet finished are reported as interrupted.
 pub fn run_jobs(
     keys: &[JobKey],
     options: &StudyOptions,
@@ -413,56 +399,30 @@ pub fn run_jobs(
         .validate()
         .map_err(|m| Error::config("study configuration", m))?;
     step_count(options.config.stop_time, options.step)?;
-    let threads = thread_count(options);
-    let bar = progress_bar(keys.len(), options.progress);
-    let results = match options.job_timeout {
-        None => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| {
-                    Error::config("--threads", format!("cannot start the worker threads: {e}"))
-                })?;
-            // Contiguous chunks, each with its own warm system: jobs of one design
-            // follow each other, so a chunk initializes the controller about once
-            // per design. Results are collected in job order.
-            let chunk = keys.len().div_ceil(threads * CHUNKS_PER_THREAD).max(1);
-            pool.install(|| {
-                keys.par_chunks(chunk)
-                    .flat_map_iter(|part| {
-                        let mut warm = WarmSystem::new();
-                        part.iter()
-                            .map(|key| {
-                                if !options.reuse_initialized {
-                                    warm.discard();
-                                }
-                                let r = run_spec_warm(
-                                    &mut warm,
-                                    &spec_of(key),
-                                    names,
-                                    &options.config,
-                                    options.step,
-                                )
-                                .map_err(|e| e.to_string());
-                                bar.inc(1);
-                                (*key, r)
-                            })
-                            .collect::<Vec<_>>()
-                    })
-                    .collect::<JobResults>()
-            })
-        }
-        Some(limit) => run_with_watchdog(keys, options, names, spec_of, threads, limit, &bar),
+    let batch = BatchOptions {
+        threads: options.threads,
+        timeout: options.job_timeout,
+        progress: options.progress,
+        // Contiguous chunks, each with its own warm system: jobs of one design
+        // follow each other, so a chunk initializes the controller about once
+        // per design.
+        chunks_per_thread: CHUNKS_PER_THREAD,
+        max_chunk: usize::MAX,
+        cancel: Some(&INTERRUPTED),
     };
-    bar.finish_and_clear();
-    Ok(results)
-}
-
-fn thread_count(options: &StudyOptions) -> usize {
-    options
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
-        .max(1)
+    let (names, cfg, step, reuse) = (
+        names.clone(),
+        options.config.clone(),
+        options.step,
+        options.reuse_initialized,
+    );
+    let results = batch::run(keys.into(), &batch, WarmSystem::new, move |warm, key| {
+        if !reuse {
+            warm.discard();
+        }
+        run_spec_warm(warm, &spec_of(key), &names, &cfg, step)
+    })?;
+    Ok(keys.iter().copied().zip(results).collect())
 }
 
 /// Draws the plants and runs every job of the paper's study.
@@ -501,119 +461,10 @@ pub fn run_study(fmus: &PaperFmus, options: &StudyOptions) -> Result<StudyRun> {
         failed,
         interrupted: INTERRUPTED.load(AtomicOrdering::Relaxed),
         wall_seconds: clock.elapsed().as_secs_f64(),
-        threads: thread_count(options),
+        threads: batch::thread_count(options.threads),
         plants,
         results,
     })
-}
-
-/// Worker threads take jobs in order; the caller's thread watches how long each
-/// job has been running. A job past `limit` is recorded as timed out, its thread
-/// is abandoned (an FMU stuck in `fmi2DoStep` cannot be stopped from outside) and
-/// a fresh worker takes its place.
-fn run_with_watchdog(
-    keys: &[JobKey],
-    options: &StudyOptions,
-    names: &ProbeNames,
-    spec_of: SpecOf,
-    threads: usize,
-    limit: Duration,
-    bar: &indicatif::ProgressBar,
-) -> JobResults {
-    type Slot = Mutex<Option<(usize, Instant)>>;
-    /// Marks a slot whose job was abandoned.
-    const ABANDONED: usize = usize::MAX;
-    let next = Arc::new(AtomicUsize::new(0));
-    let keys_shared: Arc<Vec<JobKey>> = Arc::new(keys.to_vec());
-    let (tx, rx) = mpsc::channel::<(usize, std::result::Result<RunResult, String>)>();
-    let mut slots: Vec<Arc<Slot>> = Vec::new();
-
-    let spawn = |slots: &mut Vec<Arc<Slot>>| {
-        let slot: Arc<Slot> = Arc::new(Mutex::new(None));
-        slots.push(slot.clone());
-        let (next, keys, tx, spec_of) = (
-            next.clone(),
-            keys_shared.clone(),
-            tx.clone(),
-            spec_of.clone(),
-        );
-        let (names, cfg, step, reuse) = (
-            names.clone(),
-            options.config.clone(),
-            options.step,
-            options.reuse_initialized,
-        );
-        std::thread::spawn(move || {
-            let mut warm = WarmSystem::new();
-            loop {
-                let index = next.fetch_add(1, AtomicOrdering::SeqCst);
-                let Some(key) = keys.get(index) else { break };
-                if !reuse {
-                    warm.discard();
-                }
-                if let Ok(mut s) = slot.lock() {
-                    *s = Some((index, Instant::now()));
-                }
-                let result = run_spec_warm(&mut warm, &spec_of(key), &names, &cfg, step)
-                    .map_err(|e| e.to_string());
-                if let Ok(mut s) = slot.lock() {
-                    *s = None;
-                }
-                if tx.send((index, result)).is_err() {
-                    break;
-                }
-            }
-        });
-    };
-    for _ in 0..threads {
-        spawn(&mut slots);
-    }
-    let mut results: Vec<Option<std::result::Result<RunResult, String>>> = vec![None; keys.len()];
-    let mut done = 0usize;
-    while done < keys.len() {
-        match rx.recv_timeout(Duration::from_millis(20)) {
-            Ok((index, result)) => {
-                if results[index].is_none() {
-                    results[index] = Some(result);
-                    done += 1;
-                    bar.inc(1);
-                }
-            }
-            Err(mpsc::RecvTimeoutError::Timeout) => {}
-            Err(mpsc::RecvTimeoutError::Disconnected) => break,
-        }
-        let mut abandoned = 0;
-        for slot in &slots {
-            let Ok(mut s) = slot.lock() else { continue };
-            if let Some((index, started)) = *s {
-                if index != ABANDONED && started.elapsed() > limit && results[index].is_none() {
-                    results[index] = Some(Err(format!(
-                        "{}; the job was abandoned (an FMU did not return from a call)",
-                        Error::Timeout {
-                            seconds: limit.as_secs_f64()
-                        }
-                    )));
-                    done += 1;
-                    bar.inc(1);
-                    *s = Some((ABANDONED, started));
-                    abandoned += 1;
-                }
-            }
-        }
-        for _ in 0..abandoned {
-            spawn(&mut slots);
-        }
-    }
-    drop(tx);
-    keys.iter()
-        .zip(results)
-        .map(|(&key, r)| {
-            (
-                key,
-                r.unwrap_or_else(|| Err("the job never ran".to_owned())),
-            )
-        })
-        .collect()
 }
 
 /// The report section on how the runs were co-simulated.

@@ -61,9 +61,18 @@ fn toy_specs(
     })
 }
 
+/// Communication step of the toy study: 1,001 steps over the study's 10 s, so a
+/// job takes milliseconds even in a debug build on a loaded machine.
+const STEP: f64 = 1e-2;
+
+/// The watchdog's limit: thousands of times what a job that does not hang takes,
+/// so only the hanging one can reach it.
+const JOB_TIMEOUT: Duration = Duration::from_secs(5);
+
 fn options(threads: usize, timeout: Option<Duration>) -> StudyOptions {
     StudyOptions {
         config: StudyConfig::default(),
+        step: STEP,
         threads: Some(threads),
         job_timeout: timeout,
         progress: false,
@@ -94,16 +103,16 @@ fn failing_fatal_and_hanging_jobs_do_not_stop_the_study() {
     let specs = toy_specs(&fmu, move |key| {
         let int = |n: &str, v: i32| vec![(n.to_owned(), Value::Integer(v))];
         if *key == fail {
-            (Vec::new(), int("fail_at_step", 50_000))
+            (Vec::new(), int("fail_at_step", 500))
         } else if *key == fatal {
-            (int("fatal_at_step", 20_000), Vec::new())
+            (int("fatal_at_step", 200), Vec::new())
         } else if *key == hang {
             (int("hang_at_step", 10), Vec::new())
         } else {
             (Vec::new(), Vec::new())
         }
     });
-    let opts = options(2, Some(Duration::from_secs(3)));
+    let opts = options(2, Some(JOB_TIMEOUT));
     let results = run_jobs(&keys, &opts, &toy_names(), specs).unwrap();
     assert_eq!(results.len(), keys.len());
     for ((key, result), expected) in results.iter().zip(&keys) {
@@ -114,11 +123,11 @@ fn failing_fatal_and_hanging_jobs_do_not_stop_the_study() {
                     *key != fail && *key != fatal && *key != hang,
                     "{key:?} should have failed"
                 );
-                assert_eq!(r.steps, 100_001, "every step of {key:?} was seen");
+                assert_eq!(r.steps, 1_001, "every step of {key:?} was seen");
                 assert!(r.complete);
             }
             Err(e) if *key == fail => {
-                assert!(e.contains("injected failure at step 50000 (t = 5)"), "{e}");
+                assert!(e.contains("injected failure at step 500 (t = 5)"), "{e}");
                 assert!(
                     e.contains("fmi2Error") && e.contains("instance 'controller'"),
                     "{e}"
@@ -126,11 +135,11 @@ fn failing_fatal_and_hanging_jobs_do_not_stop_the_study() {
             }
             Err(e) if *key == fatal => {
                 assert!(
-                    e.contains("fmi2Fatal") && e.contains("injected fatal error at step 20000"),
+                    e.contains("fmi2Fatal") && e.contains("injected fatal error at step 200"),
                     "{e}"
                 );
             }
-            Err(e) if *key == hang => assert!(e.contains("timed out after 3 s"), "{e}"),
+            Err(e) if *key == hang => assert!(e.contains("timed out after 5 s"), "{e}"),
             Err(e) => panic!("{key:?} failed: {e}"),
         }
     }

@@ -8,7 +8,7 @@ use std::io::Write;
 use std::time::Instant;
 
 use crate::error::{Error, Result};
-use crate::fmi::StepOutcome;
+use crate::fmi::{Description, StepOutcome};
 use crate::master::{System, SystemSpec};
 pub use output::{create_output, header, CsvRecorder};
 
@@ -84,6 +84,19 @@ fn positive(x: f64, what: &str, context: &str) -> Result<()> {
 }
 
 impl Experiment {
+    /// The default experiment of an FMU's description, with this type's defaults
+    /// (0..1 s at 1e-4 s) for what it leaves out.
+    pub fn defaults_of(description: &Description) -> Experiment {
+        let d = Experiment::default();
+        Experiment {
+            start: description.default_start.unwrap_or(d.start),
+            stop: description.default_stop.unwrap_or(d.stop),
+            step: description.default_step.unwrap_or(d.step),
+            tolerance: description.default_tolerance,
+            ..d
+        }
+    }
+
     /// Checks the numbers and splits the run into segments of equal steps.
     /// `can_vary` tells whether all FMUs accept a changing step.
     pub fn segments(&self, can_vary: bool, context: &str) -> Result<Vec<Segment>> {

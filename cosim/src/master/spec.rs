@@ -112,6 +112,13 @@ impl SystemSpec {
         Ok((index, info))
     }
 
+    /// Do all FMUs accept a communication step that changes between steps?
+    pub fn can_vary_step(&self) -> bool {
+        self.instances
+            .iter()
+            .all(|i| i.fmu.description().can_handle_variable_step)
+    }
+
     /// Checks names, types and causalities without instantiating anything.
     pub fn validate(&self) -> Result<()> {
         let mut seen = std::collections::HashSet::new();

@@ -1,11 +1,11 @@
 //! One co-simulation of the detection study and what is kept of it.
 
+use cosim::batch::{self, BatchOptions};
 use qft::beam::BeamParams;
-use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{Group, FLOORS};
-use crate::paper::{step_count, PaperFmus};
+use crate::paper::{step_count, PaperFmus, INTERRUPTED};
 use cosim::error::{Error, Result};
 use cosim::fmi::{InstanceOptions, StepOutcome};
 use cosim::master::{InstanceSpec, Ordering, SystemSpec, Value, WarmSystem};
@@ -380,28 +380,24 @@ pub fn run_job(fmus: &PaperFmus, warm: &mut WarmSystem, job: &Job, h: f64) -> Re
 /// Results of all jobs, in job order.
 pub type Outcomes = Vec<std::result::Result<JobOutcome, String>>;
 
-/// Runs `jobs` on `threads` workers; results in job order.
+/// Runs `jobs` on `threads` workers; results in job order. A progress bar is
+/// drawn when stderr is a terminal; Ctrl-C ([`INTERRUPTED`]) stops the jobs not
+/// yet started.
 pub fn run_jobs(fmus: &PaperFmus, jobs: &[Job], h: f64, threads: usize) -> Result<Outcomes> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error::config("--threads", format!("cannot start the worker threads: {e}")))?;
-    // Small chunks: jobs range from 0.6 s to 10 s of simulated time and the long
-    // ones are planned together, so large chunks leave one thread working alone at
-    // the end. A chunk reuses its instances (WarmSystem), which costs one
-    // instantiation per chunk.
-    let chunk = jobs.len().div_ceil(threads * 8).clamp(1, CHUNK_JOBS);
-    Ok(pool.install(|| {
-        jobs.par_chunks(chunk)
-            .flat_map_iter(|part| {
-                let mut warm = WarmSystem::new();
-                part.iter()
-                    .map(|job| {
-                        warm.run_or_discard(|warm| run_job(fmus, warm, job, h))
-                            .map_err(|e| e.to_string())
-                    })
-                    .collect::<Vec<_>>()
-            })
-            .collect()
-    }))
+    let batch = BatchOptions {
+        threads: Some(threads),
+        timeout: None,
+        progress: true,
+        // Small chunks: jobs range from 0.6 s to 10 s of simulated time and the long
+        // ones are planned together, so large chunks leave one thread working alone at
+        // the end. A chunk reuses its instances (WarmSystem), which costs one
+        // instantiation per chunk.
+        chunks_per_thread: 8,
+        max_chunk: CHUNK_JOBS,
+        cancel: Some(&INTERRUPTED),
+    };
+    let fmus = fmus.clone();
+    batch::run(jobs.into(), &batch, WarmSystem::new, move |warm, job| {
+        warm.run_or_discard(|warm| run_job(&fmus, warm, job, h))
+    })
 }

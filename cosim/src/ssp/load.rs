@@ -1,0 +1,314 @@
+//! An SSP package as a runnable scenario.
+
+use std::collections::HashMap;
+use std::io::Read;
+use std::path::Path;
+
+use super::model::{
+    unit_text, ComponentDef, ConnectorType, HarnessExperiment, Kind, ParameterDef, SsdDef,
+};
+use super::read::Source;
+use super::{parse_ssd, SSD_FILE};
+use crate::error::{Error, Result};
+use crate::experiment::Experiment;
+use crate::fmi::{Causality, Fmu, InstanceOptions, Variability, WireType};
+use crate::master::{split_name, InstanceSpec, SystemSpec, Value};
+use crate::scenario::Scenario;
+
+fn read_entry(
+    archive: &mut zip::ZipArchive<std::fs::File>,
+    path: &Path,
+    name: &str,
+) -> Result<Vec<u8>> {
+    let clean = name.trim_start_matches("./");
+    if clean.contains("://") || clean.starts_with('/') || clean.split('/').any(|p| p == "..") {
+        return Err(Error::config(
+            path.display().to_string(),
+            format!("'{name}' is not a relative path inside the package"),
+        ));
+    }
+    let mut entry = archive.by_name(clean).map_err(|_| {
+        Error::config(
+            path.display().to_string(),
+            format!("the package has no file '{clean}'"),
+        )
+    })?;
+    let mut data = Vec::new();
+    entry
+        .read_to_end(&mut data)
+        .map_err(|e| Error::io(path, "cannot read a file of the SSP", e))?;
+    Ok(data)
+}
+
+fn utf8(path: &Path, name: &str, data: Vec<u8>) -> Result<String> {
+    String::from_utf8(data)
+        .map_err(|_| Error::config(path.display().to_string(), format!("{name} is not UTF-8")))
+}
+
+/// Reads an SSP package into a runnable scenario.
+pub fn load_ssp(path: &Path) -> Result<Scenario> {
+    let context = path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, "cannot open the SSP", e))?;
+    let mut archive = zip::ZipArchive::new(file).map_err(|e| Error::NotZip {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let ssd_bytes = read_entry(&mut archive, path, SSD_FILE).map_err(|_| {
+        Error::config(
+            &context,
+            format!("not an SSP: no {SSD_FILE} at the root of the archive"),
+        )
+    })?;
+    let text = utf8(path, SSD_FILE, ssd_bytes)?;
+    let label = format!("{context} ({SSD_FILE})");
+    let ssd = {
+        let mut read = |name: &str| -> Result<String> {
+            let data = read_entry(&mut archive, path, name)?;
+            utf8(path, name, data)
+        };
+        parse_ssd(&label, &text, &mut read)?
+    };
+    let src = Source {
+        label: label.clone(),
+        text: &text,
+    };
+
+    // FMUs: each package file opened once.
+    let temp = tempfile::Builder::new()
+        .prefix("harness-ssp-")
+        .tempdir()
+        .map_err(|e| Error::io(path, "cannot create a folder to unpack the SSP into", e))?;
+    let mut package = Package {
+        archive: &mut archive,
+        path,
+        folder: temp.path(),
+        opened: HashMap::new(),
+    };
+    let mut instances: Vec<InstanceSpec> = Vec::new();
+    for c in &ssd.components {
+        let instance = component_instance(&ssd, c, &instances, &mut package, &src)?;
+        instances.push(instance);
+    }
+    for p in &ssd.system_parameters {
+        let known = split_name(&p.name).is_some_and(|(i, _)| instances.iter().any(|x| x.name == i));
+        if !known {
+            return Err(src.err(p.pos, format!("system parameter '{}' does not name a component's variable (component.variable)", p.name)));
+        }
+    }
+
+    let harness = ssd.harness.clone().unwrap_or_default();
+    let mut spec = SystemSpec {
+        context: context.clone(),
+        instances,
+        connections: Vec::new(),
+        probes: Vec::new(),
+        ordering: harness.ordering.unwrap_or_default(),
+        options: InstanceOptions::default(),
+    };
+    add_connections(&mut spec, &ssd, &src)?;
+    let record = recorded(&spec, &ssd, &harness);
+    spec.probes = record.clone();
+    spec.validate()?;
+
+    let first = Experiment::defaults_of(spec.instances[0].fmu.description());
+    let experiment = Experiment {
+        start: ssd.start_time.unwrap_or(first.start),
+        stop: ssd.stop_time.unwrap_or(first.stop),
+        step: harness.step.unwrap_or(first.step),
+        step_schedule: harness.step_schedule.clone(),
+        variable_step: harness.variable_step,
+        output_interval: harness.output_interval,
+        tolerance: harness.tolerance.or(first.tolerance),
+    };
+    experiment.segments(spec.can_vary_step(), &context)?;
+    drop(temp);
+    Ok(Scenario {
+        path: path.to_path_buf(),
+        description: ssd.description.clone().or(Some(ssd.name.clone())),
+        spec,
+        experiment,
+        record,
+        output_file: None,
+        sweep: Vec::new(),
+    })
+}
+
+/// The package's FMUs, each file unpacked and opened once.
+struct Package<'a> {
+    archive: &'a mut zip::ZipArchive<std::fs::File>,
+    path: &'a Path,
+    /// Where the `.fmu` files are written to be opened.
+    folder: &'a Path,
+    opened: HashMap<String, Fmu>,
+}
+
+impl Package<'_> {
+    /// The FMU of component `c`.
+    fn fmu(&mut self, c: &ComponentDef, src: &Source<'_>) -> Result<Fmu> {
+        if let Some(f) = self.opened.get(&c.source) {
+            return Ok(f.clone());
+        }
+        let data = read_entry(self.archive, self.path, &c.source)
+            .map_err(|e| src.err(c.pos, format!("component '{}': {e}", c.name)))?;
+        let file = self.folder.join(format!("{}.fmu", self.opened.len()));
+        std::fs::write(&file, data)
+            .map_err(|e| Error::io(&file, "cannot unpack an FMU of the SSP", e))?;
+        let fmu = Fmu::open(&file)
+            .map_err(|e| src.err(c.pos, format!("component '{}' ({}): {e}", c.name, c.source)))?;
+        self.opened.insert(c.source.clone(), fmu.clone());
+        Ok(fmu)
+    }
+}
+
+/// The instance of component `c`: its FMU, its connectors checked against the
+/// FMU's variables, and its start values (the system's bindings last).
+fn component_instance(
+    ssd: &SsdDef,
+    c: &ComponentDef,
+    earlier: &[InstanceSpec],
+    package: &mut Package<'_>,
+    src: &Source<'_>,
+) -> Result<InstanceSpec> {
+    if earlier.iter().any(|i| i.name == c.name) {
+        return Err(src.err(c.pos, format!("component name '{}' is used twice", c.name)));
+    }
+    if c.name.contains('.') {
+        return Err(src.err(c.pos, format!("component name '{}' contains a '.'", c.name)));
+    }
+    let fmu = package.fmu(c, src)?;
+    check_connectors(c, &fmu, src)?;
+    let start_values = start_values(ssd, c, &fmu, src)?;
+    Ok(InstanceSpec {
+        name: c.name.clone(),
+        fmu,
+        start_values,
+    })
+}
+
+/// Each connector must name a variable of the FMU of its kind, in its unit.
+fn check_connectors(c: &ComponentDef, fmu: &Fmu, src: &Source<'_>) -> Result<()> {
+    for k in &c.connectors {
+        let var = fmu
+            .lookup(&k.name, &format!("component '{}' connector", c.name))
+            .map_err(|e| src.err(k.pos, e.to_string()))?;
+        let expected = match var.causality {
+            Causality::Input => Some(Kind::Input),
+            Causality::Output => Some(Kind::Output),
+            Causality::Parameter => Some(Kind::Parameter),
+            _ => None,
+        };
+        if expected != Some(k.kind) {
+            return Err(src.err(
+                k.pos,
+                format!(
+                    "connector {}.{} is declared {} but the FMU's variable has causality {:?}",
+                    c.name,
+                    k.name,
+                    k.kind.name(),
+                    var.causality
+                ),
+            ));
+        }
+        if let Some(ConnectorType::Real { unit: Some(u) }) = &k.ty {
+            if var.unit.as_deref() != Some(u.as_str()) {
+                return Err(src.err(
+                    k.pos,
+                    format!(
+                        "connector {}.{} is in '{u}' but the FMU's variable in {}",
+                        c.name,
+                        k.name,
+                        unit_text(&var.unit)
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The component's start values: its own parameters, then those bound at the
+/// system level to `component.variable`, a later binding replacing an earlier.
+fn start_values(
+    ssd: &SsdDef,
+    c: &ComponentDef,
+    fmu: &Fmu,
+    src: &Source<'_>,
+) -> Result<Vec<(String, Value)>> {
+    let mut start_values: Vec<(String, Value)> = Vec::new();
+    let system_level = ssd.system_parameters.iter().filter_map(|p| {
+        let (inst, var) = split_name(&p.name)?;
+        (inst == c.name).then(|| ParameterDef {
+            name: var.to_owned(),
+            ..p.clone()
+        })
+    });
+    for p in c.parameters.iter().cloned().chain(system_level) {
+        let what = format!("parameter {}.{}", c.name, p.name);
+        let var = fmu
+            .lookup(&p.name, &what)
+            .map_err(|e| src.err(p.pos, e.to_string()))?;
+        if var.variability == Variability::Constant {
+            return Err(src.err(
+                p.pos,
+                format!("{what}: the variable is a constant and cannot be set"),
+            ));
+        }
+        let value = p
+            .value
+            .clone()
+            .into_value()
+            .coerce(var)
+            .map_err(|m| src.err(p.pos, format!("{what}: {m}")))?;
+        start_values.retain(|(n, _)| *n != var.name);
+        start_values.push((var.name.clone(), value));
+    }
+    Ok(start_values)
+}
+
+/// The SSD's connections, output -> input (the causalities tell which end is which).
+fn add_connections(spec: &mut SystemSpec, ssd: &SsdDef, src: &Source<'_>) -> Result<()> {
+    for c in &ssd.connections {
+        let a = format!("{}.{}", c.start.0, c.start.1);
+        let b = format!("{}.{}", c.end.0, c.end.1);
+        // start and end do not say which way data flows; the causalities do
+        let (_, va) = spec
+            .resolve(&a, "connection")
+            .map_err(|e| src.err(c.pos, e.to_string()))?;
+        let (from, to) = if va.causality == Causality::Output {
+            (a, b)
+        } else {
+            (b, a)
+        };
+        let check = SystemSpec {
+            connections: vec![(from.clone(), to.clone())],
+            ..spec.clone()
+        };
+        check
+            .validate()
+            .map_err(|e| src.err(c.pos, e.to_string()))?;
+        if spec.connections.iter().any(|(_, t)| *t == to) {
+            return Err(src.err(c.pos, format!("input '{to}' is connected twice")));
+        }
+        spec.connections.push((from, to));
+    }
+    Ok(())
+}
+
+/// The annotation's recorded variables, else every output connector that is not
+/// a String.
+fn recorded(spec: &SystemSpec, ssd: &SsdDef, harness: &HarnessExperiment) -> Vec<String> {
+    if harness.record.is_empty() {
+        let mut all = Vec::new();
+        for (inst, c) in spec.instances.iter().zip(&ssd.components) {
+            for k in c.connectors.iter().filter(|k| k.kind == Kind::Output) {
+                let wire = inst.fmu.variable(&k.name).map(|v| v.base.wire());
+                if wire != Some(WireType::String) {
+                    all.push(format!("{}.{}", c.name, k.name));
+                }
+            }
+        }
+        all
+    } else {
+        harness.record.clone()
+    }
+}
