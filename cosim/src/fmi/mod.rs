@@ -6,7 +6,7 @@
 //! creates any number of independent [`Instance`]s from that one binary. An `Fmu`
 //! is a cheap handle (`Arc`), shareable between threads.
 //!
-//! This front is the same for every FMI version: the archive ([`archive`]), the
+//! This front is the same for every FMI version: the archive (zip or folder), the
 //! variables ([`variable`]) and the handle. What a version defines, the
 //! description's schema, the C function table and the instance's calls, lives in
 //! its own module: [`v2`] for FMI 2.0 Co-Simulation, the one supported today.

@@ -5,7 +5,7 @@ use super::value::Value;
 use crate::error::{Error, Result};
 use crate::fmi::{suggestions, Causality, Fmu, InstanceOptions, VarInfo, Variability, WireType};
 
-/// The order of a macro step (see the [module documentation](self)).
+/// The order of a macro step (see the [module documentation](crate::master)).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Ordering {

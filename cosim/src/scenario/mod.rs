@@ -104,11 +104,17 @@ struct FileInstance {
 /// A loaded, checked scenario.
 #[derive(Clone, Debug)]
 pub struct Scenario {
+    /// The file it was read from (or a name for one built in code).
     pub path: PathBuf,
+    /// What the scenario shows.
     pub description: Option<String>,
+    /// The system.
     pub spec: SystemSpec,
+    /// The time grid.
     pub experiment: Experiment,
+    /// Recorded variables, the CSV columns after `time`.
     pub record: Vec<String>,
+    /// Where the CSV goes when the command line does not say.
     pub output_file: Option<PathBuf>,
     /// `(instance.variable, values)` sorted by name; runs are all combinations,
     /// the first variable varying slowest.

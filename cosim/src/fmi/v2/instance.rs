@@ -17,9 +17,13 @@ use crate::fmi::{Fmu, InstanceOptions, StepOutcome};
 /// Where the instance is in the FMI 2.0 Co-Simulation state machine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum State {
+    /// After `fmi2Instantiate` (or `fmi2Reset`).
     Instantiated,
+    /// Between `fmi2EnterInitializationMode` and its exit.
     Initialization,
+    /// After initialization: stepping.
     Stepping,
+    /// After `fmi2Terminate`.
     Terminated,
     /// After `fmi2Error`: only freeing is allowed.
     Error,
@@ -40,6 +44,8 @@ pub struct FmuState {
 // SAFETY: the snapshot is an opaque handle used only through its instance.
 unsafe impl Send for FmuState {}
 
+/// One instance of an FMU, with the calls of the FMI 2.0 Co-Simulation interface
+/// checked against its status.
 pub struct Instance {
     component: sys::fmi2Component,
     set_real_fn: F<sys::fmi2SetRealTYPE>,
@@ -114,14 +120,17 @@ impl Instance {
         })
     }
 
+    /// The instance name given to `fmi2Instantiate`.
     pub fn name(&self) -> &str {
         &self.name
     }
 
+    /// The FMU it is an instance of.
     pub fn fmu(&self) -> &Fmu {
         &self.fmu
     }
 
+    /// Where it is in the state machine.
     pub fn state(&self) -> State {
         self.state
     }
@@ -174,6 +183,7 @@ impl Instance {
         )
     }
 
+    /// `fmi2SetDebugLogging` for the given categories (all when empty).
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
         let owned: Vec<CString> = categories
             .iter()
@@ -193,6 +203,7 @@ impl Instance {
         self.check(status, "fmi2SetDebugLogging")
     }
 
+    /// `fmi2SetupExperiment`; the instance's time becomes `start_time`.
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
@@ -215,6 +226,7 @@ impl Instance {
         self.check(status, "fmi2SetupExperiment")
     }
 
+    /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<()> {
         let f = self.fmu.api().enter_initialization_mode;
         // SAFETY: valid component.
@@ -224,6 +236,7 @@ impl Instance {
         Ok(())
     }
 
+    /// `fmi2ExitInitializationMode`: the instance is ready to step.
     pub fn exit_initialization_mode(&mut self) -> Result<()> {
         let f = self.fmu.api().exit_initialization_mode;
         // SAFETY: valid component.
@@ -233,6 +246,7 @@ impl Instance {
         Ok(())
     }
 
+    /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<()> {
         let f = self.fmu.api().terminate;
         // SAFETY: valid component.
@@ -242,6 +256,7 @@ impl Instance {
         Ok(())
     }
 
+    /// `fmi2Reset`: back to the state after instantiation.
     pub fn reset(&mut self) -> Result<()> {
         let f = self.fmu.api().reset;
         // SAFETY: valid component.
@@ -251,6 +266,7 @@ impl Instance {
         Ok(())
     }
 
+    /// `fmi2SetReal`.
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         if vrs.len() != values.len() {
@@ -262,6 +278,7 @@ impl Instance {
         self.check(status, "fmi2SetReal")
     }
 
+    /// `fmi2GetReal`.
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
         if vrs.len() != values.len() {
@@ -274,6 +291,7 @@ impl Instance {
         self.check(status, "fmi2GetReal")
     }
 
+    /// `fmi2SetInteger`.
     #[inline]
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if vrs.len() != values.len() {
@@ -286,6 +304,7 @@ impl Instance {
         self.check(status, "fmi2SetInteger")
     }
 
+    /// `fmi2GetInteger`.
     #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
@@ -311,6 +330,7 @@ impl Instance {
         self.check(status, "fmi2SetBoolean")
     }
 
+    /// `fmi2GetBoolean` (0 or 1).
     #[inline]
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
@@ -323,6 +343,7 @@ impl Instance {
         self.check(status, "fmi2GetBoolean")
     }
 
+    /// `fmi2SetString`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
         if vrs.len() != values.len() {
             return Err(self.length_mismatch("fmi2SetString", vrs.len(), values.len()));
@@ -343,6 +364,7 @@ impl Instance {
         self.check(status, "fmi2SetString")
     }
 
+    /// `fmi2GetString`: copies of the FMU's strings.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>> {
         let mut pointers: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
         let f = self.fmu.api().get_string;
