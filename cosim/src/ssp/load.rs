@@ -89,12 +89,7 @@ pub fn load_ssp(path: &Path) -> Result<Scenario> {
         let instance = component_instance(&ssd, c, &instances, &mut package, &src)?;
         instances.push(instance);
     }
-    for p in &ssd.system_parameters {
-        let known = split_name(&p.name).is_some_and(|(i, _)| instances.iter().any(|x| x.name == i));
-        if !known {
-            return Err(src.err(p.pos, format!("system parameter '{}' does not name a component's variable (component.variable)", p.name)));
-        }
-    }
+    check_system_parameters(&ssd, &instances, &src)?;
 
     let harness = ssd.harness.clone().unwrap_or_default();
     let mut spec = SystemSpec {
@@ -110,17 +105,7 @@ pub fn load_ssp(path: &Path) -> Result<Scenario> {
     spec.probes = record.clone();
     spec.validate()?;
 
-    let first = Experiment::defaults_of(spec.instances[0].fmu.description());
-    let experiment = Experiment {
-        start: ssd.start_time.unwrap_or(first.start),
-        stop: ssd.stop_time.unwrap_or(first.stop),
-        step: harness.step.unwrap_or(first.step),
-        step_schedule: harness.step_schedule.clone(),
-        variable_step: harness.variable_step,
-        output_interval: harness.output_interval,
-        tolerance: harness.tolerance.or(first.tolerance),
-    };
-    experiment.segments(spec.can_vary_step(), &context)?;
+    let experiment = experiment(&ssd, &harness, &spec)?;
     drop(temp);
     Ok(Scenario {
         path: path.to_path_buf(),
@@ -311,4 +296,36 @@ fn recorded(spec: &SystemSpec, ssd: &SsdDef, harness: &HarnessExperiment) -> Vec
     } else {
         harness.record.clone()
     }
+}
+
+/// A system-level parameter must name a variable of a component.
+fn check_system_parameters(
+    ssd: &SsdDef,
+    instances: &[InstanceSpec],
+    src: &Source<'_>,
+) -> Result<()> {
+    for p in &ssd.system_parameters {
+        let known = split_name(&p.name).is_some_and(|(i, _)| instances.iter().any(|x| x.name == i));
+        if !known {
+            return Err(src.err(p.pos, format!("system parameter '{}' does not name a component's variable (component.variable)", p.name)));
+        }
+    }
+    Ok(())
+}
+
+/// The default experiment and the annotation's, else the first FMU's default
+/// experiment; checked against the FMUs.
+fn experiment(ssd: &SsdDef, harness: &HarnessExperiment, spec: &SystemSpec) -> Result<Experiment> {
+    let first = Experiment::defaults_of(spec.instances[0].fmu.description());
+    let experiment = Experiment {
+        start: ssd.start_time.unwrap_or(first.start),
+        stop: ssd.stop_time.unwrap_or(first.stop),
+        step: harness.step.unwrap_or(first.step),
+        step_schedule: harness.step_schedule.clone(),
+        variable_step: harness.variable_step,
+        output_interval: harness.output_interval,
+        tolerance: harness.tolerance.or(first.tolerance),
+    };
+    experiment.segments(spec.can_vary_step(), &spec.context)?;
+    Ok(experiment)
 }
