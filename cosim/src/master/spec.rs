@@ -57,6 +57,23 @@ pub struct SystemSpec {
     pub options: InstanceOptions,
 }
 
+/// `value` coerced to `var`'s type as start value `name` of `inst`.
+pub(super) fn start_value(
+    context: &str,
+    inst: &InstanceSpec,
+    name: &str,
+    var: &VarInfo,
+    value: &Value,
+) -> Result<Value> {
+    value
+        .clone()
+        .coerce(var)
+        .map_err(|message| Error::Variable {
+            context: format!("{context}: start value {}.{name}", inst.name),
+            message,
+        })
+}
+
 /// Splits `plant.ym` into instance and variable (the variable may contain dots).
 pub fn split_name(name: &str) -> Option<(&str, &str)> {
     let (instance, variable) = name.split_once('.')?;
@@ -149,13 +166,7 @@ impl SystemSpec {
                         message: "the variable is a constant and cannot be set".to_owned(),
                     });
                 }
-                value
-                    .clone()
-                    .coerce(var)
-                    .map_err(|message| Error::Variable {
-                        context: format!("{}: start value {}.{name}", self.context, inst.name),
-                        message,
-                    })?;
+                start_value(&self.context, inst, name, var, value)?;
             }
         }
         let mut connected_inputs = std::collections::HashSet::new();

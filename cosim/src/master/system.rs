@@ -1,6 +1,7 @@
 //! An instantiated system and its macro step.
 
 use super::plan::{Layout, Plan, Probe};
+use super::spec::start_value;
 use super::value::apply_values;
 use super::{InstanceSpec, Ordering, SystemSpec};
 use crate::error::{Error, Result};
@@ -33,13 +34,7 @@ pub(super) fn new_instance(
     let mut values = Vec::with_capacity(inst.start_values.len());
     for (name, value) in &inst.start_values {
         let var = inst.fmu.lookup(name, &spec.context)?;
-        let value = value
-            .clone()
-            .coerce(var)
-            .map_err(|message| Error::Variable {
-                context: format!("{}: start value {}.{name}", spec.context, inst.name),
-                message,
-            })?;
+        let value = start_value(&spec.context, inst, name, var, value)?;
         values.push((var, value));
     }
     apply_values(&mut instance, &values)?;
