@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use cosim::error::{Error, Result};
 use cosim::master::Ordering;
-use cosim::run::Experiment;
+use cosim::experiment::Experiment;
 use cosim::scenario::Scenario;
 use cosim::ssp::{export_ssp, SspSummary};
 

@@ -1,5 +1,5 @@
 """A co-simulation master on fmpy's FMU2Slave that repeats the harness's loop call
-for call (harness/src/master.rs, run.rs):
+for call (cosim/src/master/, cosim/src/experiment/):
 
 - instantiate every instance, fmi2SetupExperiment(tolerance, start, stop), set the
   start values one by one in the order given;

@@ -20,7 +20,7 @@ CONNECTIONS = [("plant.ym", "controller.ym"), ("controller.u", "plant.u")]
 PLANTS = {"nominal": refs.NOMINAL, "low_corner": refs.LOW_CORNER, "high_corner": refs.HIGH_CORNER}
 OUTPUT_INTERVAL = 1e-3
 # The harness reads the tolerance of the first FMU's default experiment into
-# fmi2SetupExperiment (harness/src/scenario.rs).
+# fmi2SetupExperiment (cosim/src/scenario/).
 TOLERANCE = 1e-6
 
 

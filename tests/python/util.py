@@ -49,7 +49,7 @@ def toml_value(v):
 
 
 def scenario_toml(instances, connections, record, start, stop, step, ordering="gauss-seidel", output_interval=None):
-    """A harness scenario file (format of harness/src/scenario.rs)."""
+    """A harness scenario file (format of cosim/src/scenario/mod.rs)."""
     lines = [
         'description = "fmpy cross-check"',
         "connections = [" + ", ".join(f'"{a} -> {b}"' for a, b in connections) + "]",
