@@ -381,8 +381,8 @@ pub fn run_job(fmus: &PaperFmus, warm: &mut WarmSystem, job: &Job, h: f64) -> Re
 pub type Outcomes = Vec<std::result::Result<JobOutcome, String>>;
 
 /// Runs `jobs` on `threads` workers; results in job order. A progress bar is
-/// drawn when stderr is a terminal; Ctrl-C ([`INTERRUPTED`]) stops the jobs not
-/// yet started.
+/// drawn when stderr is a terminal; once [`INTERRUPTED`] is set (by a Ctrl-C
+/// handler), the jobs not yet started are reported as interrupted.
 pub fn run_jobs(fmus: &PaperFmus, jobs: &[Job], h: f64, threads: usize) -> Result<Outcomes> {
     let batch = BatchOptions {
         threads: Some(threads),
