@@ -4,139 +4,31 @@
 //! pointer call and one comparison on the status; everything else happens on the
 //! cold error path, which gathers the FMU's own log messages into the error.
 
-use std::collections::VecDeque;
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
-use std::sync::Mutex;
+use std::ffi::{c_char, c_int, CStr, CString};
 use std::time::Duration;
 
 use fmi_sys::fmi2 as sys;
 
-use super::api::{c_text, FnType};
-use super::Fmu;
-use crate::error::{Error, FmuLog, LogRecord, Result};
-
-type F<T> = <T as FnType>::Inner;
-
-/// How many log records an instance keeps (the newest); bounds memory when an
-/// FMU logs on every step.
-const MAX_RECORDS: usize = 256;
-
-/// Where the logger callback puts an instance's messages; its address is the
-/// instance's `componentEnvironment`.
-pub(crate) struct LogSink {
-    records: Mutex<VecDeque<LogRecord>>,
-    echo: bool,
-}
-
-impl LogSink {
-    fn push(&self, record: LogRecord) {
-        if self.echo {
-            eprintln!("{record}");
-        }
-        if let Ok(mut records) = self.records.lock() {
-            if records.len() == MAX_RECORDS {
-                records.pop_front();
-            }
-            records.push_back(record);
-        }
-    }
-
-    fn take(&self) -> FmuLog {
-        match self.records.lock() {
-            Ok(mut records) => FmuLog(records.drain(..).collect()),
-            Err(_) => FmuLog::default(),
-        }
-    }
-}
-
-pub(crate) fn status_name(status: sys::fmi2Status) -> &'static str {
-    match status {
-        sys::fmi2Status_fmi2OK => "fmi2OK",
-        sys::fmi2Status_fmi2Warning => "fmi2Warning",
-        sys::fmi2Status_fmi2Discard => "fmi2Discard",
-        sys::fmi2Status_fmi2Error => "fmi2Error",
-        sys::fmi2Status_fmi2Fatal => "fmi2Fatal",
-        sys::fmi2Status_fmi2Pending => "fmi2Pending",
-        _ => "an invalid status",
-    }
-}
-
-fn lossy(ptr: *const c_char) -> String {
-    c_text(ptr).unwrap_or_default()
-}
-
-/// Called by the C shim with the formatted message.
-///
-/// # Safety
-/// `environment` is NULL or the `LogSink` of a live instance; the strings are
-/// NULL or NUL-terminated.
-#[no_mangle]
-pub unsafe extern "C" fn harness_fmi2_log_message(
-    environment: *mut c_void,
-    instance_name: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    let record = LogRecord {
-        instance: lossy(instance_name),
-        status: status_name(status as sys::fmi2Status).to_owned(),
-        category: lossy(category),
-        message: lossy(message),
-    };
-    if environment.is_null() {
-        eprintln!("{record}");
-        return;
-    }
-    // SAFETY: the environment is the sink the instance was created with; the sink
-    // lives in a Box owned by the instance and outlives every call into the FMU.
-    let sink = unsafe { &*(environment as *const LogSink) };
-    sink.push(record);
-}
-
-extern "C" {
-    fn harness_fmi2_logger(
-        environment: *mut c_void,
-        instance_name: *const c_char,
-        status: c_int,
-        category: *const c_char,
-        message: *const c_char,
-        ...
-    );
-}
-
-unsafe extern "C" fn allocate(count: usize, size: usize) -> *mut c_void {
-    // SAFETY: plain C allocation, as the standard's examples do.
-    unsafe { libc::calloc(count, size) }
-}
-
-unsafe extern "C" fn release(object: *mut c_void) {
-    // SAFETY: `object` came from `allocate` (or is NULL).
-    unsafe { libc::free(object) }
-}
+use super::api::F;
+use super::log::{callbacks, status_name, LogSink};
+use crate::error::{Error, FmuLog, Result};
+use crate::fmi::{Fmu, InstanceOptions, StepOutcome};
 
 /// Where the instance is in the FMI 2.0 Co-Simulation state machine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum State {
+    /// After `fmi2Instantiate` (or `fmi2Reset`).
     Instantiated,
+    /// Between `fmi2EnterInitializationMode` and its exit.
     Initialization,
+    /// After initialization: stepping.
     Stepping,
+    /// After `fmi2Terminate`.
     Terminated,
     /// After `fmi2Error`: only freeing is allowed.
     Error,
     /// After `fmi2Fatal`: nothing may be called, not even `fmi2FreeInstance`.
     Fatal,
-}
-
-/// What a completed `fmi2DoStep` means for the master.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum StepOutcome {
-    Completed,
-    /// `fmi2Discard` with `fmi2Terminated` true: the FMU ended the simulation at
-    /// the given time.
-    Terminated {
-        at: f64,
-    },
 }
 
 /// A snapshot of an instance (`fmi2GetFMUstate`), valid for the instance that
@@ -152,15 +44,8 @@ pub struct FmuState {
 // SAFETY: the snapshot is an opaque handle used only through its instance.
 unsafe impl Send for FmuState {}
 
-/// Options for creating an instance.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct InstanceOptions {
-    /// `loggingOn` of `fmi2Instantiate` (all log categories).
-    pub debug_logging: bool,
-    /// Print each log message on stderr as it arrives.
-    pub echo_log: bool,
-}
-
+/// One instance of an FMU, with the calls of the FMI 2.0 Co-Simulation interface
+/// checked against its status.
 pub struct Instance {
     component: sys::fmi2Component,
     set_real_fn: F<sys::fmi2SetRealTYPE>,
@@ -192,41 +77,8 @@ impl Instance {
                 "contains a NUL character",
             )
         })?;
-        let sink = Box::new(LogSink {
-            records: Mutex::new(VecDeque::new()),
-            echo: options.echo_log,
-        });
-        let environment = (&*sink as *const LogSink).cast_mut().cast::<c_void>();
-        // SAFETY: the shim has the logger's C signature; fmi-sys declares the
-        // parameter as `unsigned int` status, the shim as `int`: same size and
-        // calling convention, and every status value fits both.
-        let logger: sys::fmi2CallbackLogger = Some(unsafe {
-            std::mem::transmute::<
-                unsafe extern "C" fn(
-                    *mut c_void,
-                    *const c_char,
-                    c_int,
-                    *const c_char,
-                    *const c_char,
-                    ...
-                ),
-                unsafe extern "C" fn(
-                    sys::fmi2ComponentEnvironment,
-                    sys::fmi2String,
-                    sys::fmi2Status,
-                    sys::fmi2String,
-                    sys::fmi2String,
-                    ...
-                ),
-            >(harness_fmi2_logger)
-        });
-        let callbacks = Box::new(sys::fmi2CallbackFunctions {
-            logger,
-            allocateMemory: Some(allocate),
-            freeMemory: Some(release),
-            stepFinished: None,
-            componentEnvironment: environment,
-        });
+        let sink = LogSink::new(options.echo_log);
+        let callbacks = callbacks(&sink);
         let guid = fmu.guid_c();
         let resources = fmu.resources_uri_c();
         // SAFETY: all strings are NUL-terminated and outlive the call; the
@@ -268,14 +120,17 @@ impl Instance {
         })
     }
 
+    /// The instance name given to `fmi2Instantiate`.
     pub fn name(&self) -> &str {
         &self.name
     }
 
+    /// The FMU it is an instance of.
     pub fn fmu(&self) -> &Fmu {
         &self.fmu
     }
 
+    /// Where it is in the state machine.
     pub fn state(&self) -> State {
         self.state
     }
@@ -328,6 +183,7 @@ impl Instance {
         )
     }
 
+    /// `fmi2SetDebugLogging` for the given categories (all when empty).
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
         let owned: Vec<CString> = categories
             .iter()
@@ -347,6 +203,7 @@ impl Instance {
         self.check(status, "fmi2SetDebugLogging")
     }
 
+    /// `fmi2SetupExperiment`; the instance's time becomes `start_time`.
     pub fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
@@ -369,6 +226,7 @@ impl Instance {
         self.check(status, "fmi2SetupExperiment")
     }
 
+    /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<()> {
         let f = self.fmu.api().enter_initialization_mode;
         // SAFETY: valid component.
@@ -378,6 +236,7 @@ impl Instance {
         Ok(())
     }
 
+    /// `fmi2ExitInitializationMode`: the instance is ready to step.
     pub fn exit_initialization_mode(&mut self) -> Result<()> {
         let f = self.fmu.api().exit_initialization_mode;
         // SAFETY: valid component.
@@ -387,6 +246,7 @@ impl Instance {
         Ok(())
     }
 
+    /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<()> {
         let f = self.fmu.api().terminate;
         // SAFETY: valid component.
@@ -396,6 +256,7 @@ impl Instance {
         Ok(())
     }
 
+    /// `fmi2Reset`: back to the state after instantiation.
     pub fn reset(&mut self) -> Result<()> {
         let f = self.fmu.api().reset;
         // SAFETY: valid component.
@@ -405,6 +266,7 @@ impl Instance {
         Ok(())
     }
 
+    /// `fmi2SetReal`.
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         if vrs.len() != values.len() {
@@ -416,6 +278,7 @@ impl Instance {
         self.check(status, "fmi2SetReal")
     }
 
+    /// `fmi2GetReal`.
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
         if vrs.len() != values.len() {
@@ -428,6 +291,7 @@ impl Instance {
         self.check(status, "fmi2GetReal")
     }
 
+    /// `fmi2SetInteger`.
     #[inline]
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if vrs.len() != values.len() {
@@ -440,6 +304,7 @@ impl Instance {
         self.check(status, "fmi2SetInteger")
     }
 
+    /// `fmi2GetInteger`.
     #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
@@ -465,6 +330,7 @@ impl Instance {
         self.check(status, "fmi2SetBoolean")
     }
 
+    /// `fmi2GetBoolean` (0 or 1).
     #[inline]
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
@@ -477,6 +343,7 @@ impl Instance {
         self.check(status, "fmi2GetBoolean")
     }
 
+    /// `fmi2SetString`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
         if vrs.len() != values.len() {
             return Err(self.length_mismatch("fmi2SetString", vrs.len(), values.len()));
@@ -497,6 +364,7 @@ impl Instance {
         self.check(status, "fmi2SetString")
     }
 
+    /// `fmi2GetString`: copies of the FMU's strings.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>> {
         let mut pointers: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
         let f = self.fmu.api().get_string;
