@@ -17,7 +17,6 @@
 //!   (tested against verdict runs at several floors). One run thus answers every
 //!   floor of the trade-off curve.
 
-pub mod cli;
 mod figures;
 mod runner;
 

@@ -16,35 +16,40 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// The `qft` subcommands.
-#[derive(clap::Subcommand, Debug, Clone)]
-pub enum QftCommand {
-    /// Fixed-structure gain design: smallest gains, feasible gain ranges per frequency.
-    Design(QftArgs),
-    /// Closed-loop validation on the design frequencies and a dense grid (chksiso).
-    Validate(QftArgs),
-    /// Templates and bounds with the nominal loop on the Nichols chart (Figs. 3, 4).
-    Bounds(QftArgs),
-    /// The switching stability condition, Eq. (4) (Fig. 6).
-    Switching(QftArgs),
-    /// Automatic loop shaping of the faulty-case controller on the dense grid.
-    Shape(QftArgs),
-    /// Everything above, with every figure.
-    All(QftArgs),
+/// What a `qft` subcommand computes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Task {
+    Design,
+    Validate,
+    Bounds,
+    Switching,
+    Shape,
+    /// Everything, with every figure.
+    All,
 }
 
-/// Options shared by the `qft` subcommands.
-#[derive(clap::Args, Debug, Clone)]
-pub struct QftArgs {
-    /// Problem file (TOML); default: the paper's problem.
-    #[arg(long, value_name = "FILE")]
+impl Task {
+    /// The subcommand's name, also in its JSON file name `qft_<name>.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Task::Design => "design",
+            Task::Validate => "validate",
+            Task::Bounds => "bounds",
+            Task::Switching => "switching",
+            Task::Shape => "shape",
+            Task::All => "all",
+        }
+    }
+}
+
+/// The problem, where to write and whether to draw.
+#[derive(Clone, Debug)]
+pub struct QftOptions {
+    /// Problem file (TOML); `None`: the paper's problem.
     pub problem: Option<PathBuf>,
     /// Directory for the JSON results and the figures.
-    #[arg(long, value_name = "DIR", default_value = "out/qft")]
     pub out: PathBuf,
-    /// Skip drawing figures (JSON and text only).
-    #[arg(long)]
-    pub no_figures: bool,
+    pub figures: bool,
 }
 
 /// What a subcommand produced.
@@ -58,45 +63,6 @@ pub struct QftOutput {
     pub files: Vec<PathBuf>,
 }
 
-impl QftCommand {
-    fn args(&self) -> &QftArgs {
-        match self {
-            QftCommand::Design(a)
-            | QftCommand::Validate(a)
-            | QftCommand::Bounds(a)
-            | QftCommand::Switching(a)
-            | QftCommand::Shape(a)
-            | QftCommand::All(a) => a,
-        }
-    }
-
-    fn name(&self) -> &'static str {
-        match self {
-            QftCommand::Design(_) => "design",
-            QftCommand::Validate(_) => "validate",
-            QftCommand::Bounds(_) => "bounds",
-            QftCommand::Switching(_) => "switching",
-            QftCommand::Shape(_) => "shape",
-            QftCommand::All(_) => "all",
-        }
-    }
-}
-
-/// Runs a subcommand and prints its text (or, with `json`, its JSON) on stdout.
-pub fn execute(cmd: &QftCommand, json: bool) -> Result<(), String> {
-    let out = run(cmd)?;
-    if json {
-        let text = serde_json::to_string_pretty(&out.json).map_err(|e| e.to_string())?;
-        println!("{text}");
-    } else {
-        print!("{}", out.text);
-        for f in &out.files {
-            println!("wrote {}", f.display());
-        }
-    }
-    Ok(())
-}
-
 /// Loads the problem named by `--problem`, or the paper's.
 pub fn load_problem(path: Option<&Path>) -> Result<Problem, String> {
     match path {
@@ -105,135 +71,176 @@ pub fn load_problem(path: Option<&Path>) -> Result<Problem, String> {
     }
 }
 
-/// Runs a subcommand: computes, writes JSON and figures under `--out`, returns the text.
-pub fn run(cmd: &QftCommand) -> Result<QftOutput, String> {
-    let args = cmd.args();
-    let problem = load_problem(args.problem.as_deref())?;
-    std::fs::create_dir_all(&args.out).map_err(|e| {
+/// The analyses a task needs; the others are left empty.
+struct Analyses {
+    cases: Vec<CaseAnalysis>,
+    switching: Option<Switching>,
+    shaped: Option<Shaped>,
+}
+
+impl Analyses {
+    fn of(task: Task, problem: &Problem) -> Result<Analyses, String> {
+        let cases = if matches!(task, Task::Switching | Task::Shape) {
+            Vec::new()
+        } else {
+            (0..problem.cases.len())
+                .map(|i| analyze_case(problem, i))
+                .collect::<Result<_, _>>()?
+        };
+        let switching = if matches!(task, Task::Switching | Task::All) {
+            analyze_switching(problem)?
+        } else {
+            None
+        };
+        let shaped = if matches!(task, Task::Shape | Task::All) {
+            Some(run_shape(problem)?)
+        } else {
+            None
+        };
+        Ok(Analyses {
+            cases,
+            switching,
+            shaped,
+        })
+    }
+}
+
+/// Runs a task: computes, writes JSON and figures under `options.out`, returns the text.
+pub fn run(task: Task, options: &QftOptions) -> Result<QftOutput, String> {
+    let problem = load_problem(options.problem.as_deref())?;
+    std::fs::create_dir_all(&options.out).map_err(|e| {
         format!(
             "{}: cannot create output directory: {e}",
-            args.out.display()
+            options.out.display()
         )
     })?;
-    let mut text = String::new();
-    let mut files = Vec::new();
-    let _ = writeln!(text, "QFT: {}", problem.name);
-    let _ = writeln!(text, "plant: {}", problem.family.describe());
-    let _ = writeln!(text, "controller structure: {}\n", problem.controller);
-    let need_cases = !matches!(cmd, QftCommand::Switching(_) | QftCommand::Shape(_));
-    let cases: Vec<CaseAnalysis> = if need_cases {
-        (0..problem.cases.len())
-            .map(|i| analyze_case(&problem, i))
-            .collect::<Result<_, _>>()?
-    } else {
-        Vec::new()
+    let mut out = QftOutput {
+        text: String::new(),
+        json: serde_json::Value::Null,
+        files: Vec::new(),
     };
-    let need_switching = matches!(cmd, QftCommand::Switching(_) | QftCommand::All(_));
-    let switching = if need_switching {
-        analyze_switching(&problem)?
-    } else {
-        None
-    };
-    let shaped = if matches!(cmd, QftCommand::Shape(_) | QftCommand::All(_)) {
-        Some(run_shape(&problem)?)
-    } else {
-        None
-    };
-    let draw = !args.no_figures;
+    let _ = writeln!(out.text, "QFT: {}", problem.name);
+    let _ = writeln!(out.text, "plant: {}", problem.family.describe());
+    let _ = writeln!(out.text, "controller structure: {}\n", problem.controller);
+    let analyses = Analyses::of(task, &problem)?;
     let mut json = serde_json::Map::new();
     json.insert("problem".into(), problem.name.clone().into());
-    match cmd {
-        QftCommand::Design(_) => {
-            for c in &cases {
+    add_text_and_json(task, &analyses, &mut out.text, &mut json)?;
+    if options.figures {
+        out.files = draw_figures(task, &problem, &analyses, &options.out)?;
+    }
+    out.json = serde_json::Value::Object(json);
+    let path = options.out.join(format!("qft_{}.json", task.name()));
+    let body = serde_json::to_string_pretty(&out.json).map_err(|e| e.to_string())?;
+    std::fs::write(&path, body).map_err(|e| format!("{}: {e}", path.display()))?;
+    out.files.insert(0, path);
+    Ok(out)
+}
+
+/// The task's readable figures and JSON entries.
+fn add_text_and_json(
+    task: Task,
+    a: &Analyses,
+    text: &mut String,
+    json: &mut serde_json::Map<String, serde_json::Value>,
+) -> Result<(), String> {
+    let cases = &a.cases;
+    match task {
+        Task::Design => {
+            for c in cases {
                 text.push_str(&design_text(c));
             }
-            json.insert("design".into(), to_json(&design_json(&cases))?);
+            json.insert("design".into(), to_json(&design_json(cases))?);
         }
-        QftCommand::Validate(_) => {
-            for c in &cases {
+        Task::Validate => {
+            for c in cases {
                 text.push_str(&validation_text(c));
             }
-            json.insert("validation".into(), to_json(&validation_json(&cases))?);
-            if draw {
-                files.extend(plots::validation_figures(&problem, &cases, &args.out)?);
-            }
+            json.insert("validation".into(), to_json(&validation_json(cases))?);
         }
-        QftCommand::Bounds(_) => {
-            for c in &cases {
+        Task::Bounds => {
+            for c in cases {
                 text.push_str(&bounds_text(c));
             }
-            json.insert("bounds".into(), to_json(&bounds_json(&cases))?);
-            if draw {
-                files.extend(plots::bounds_figures(&problem, &cases, &args.out)?);
-            }
+            json.insert("bounds".into(), to_json(&bounds_json(cases))?);
         }
-        QftCommand::Switching(_) => {
-            text.push_str(&switching_text(switching.as_ref()));
-            json.insert("switching".into(), to_json(&switching)?);
-            if draw {
-                if let Some(s) = &switching {
-                    files.extend(plots::switching_figure(s, &args.out)?);
-                }
-            }
+        Task::Switching => {
+            text.push_str(&switching_text(a.switching.as_ref()));
+            json.insert("switching".into(), to_json(&a.switching)?);
         }
-        QftCommand::Shape(_) => {
-            if let Some(s) = &shaped {
+        Task::Shape => {
+            if let Some(s) = &a.shaped {
                 text.push_str(&shape_text(s));
             }
-            json.insert("shape".into(), to_json(&shaped)?);
-            if draw {
-                if let Some(s) = &shaped {
-                    files.extend(plots::shaping_figure(&problem, s, &args.out)?);
-                }
-            }
+            json.insert("shape".into(), to_json(&a.shaped)?);
         }
-        QftCommand::All(_) => {
-            for c in &cases {
+        Task::All => {
+            for c in cases {
                 text.push_str(&bounds_text(c));
                 text.push_str(&design_text(c));
                 text.push_str(&validation_text(c));
             }
-            text.push_str(&switching_text(switching.as_ref()));
-            if let Some(s) = &shaped {
+            text.push_str(&switching_text(a.switching.as_ref()));
+            if let Some(s) = &a.shaped {
                 text.push_str(&shape_text(s));
             }
-            json.insert("cases".into(), to_json(&cases)?);
-            json.insert("switching".into(), to_json(&switching)?);
-            json.insert("shape".into(), to_json(&shaped)?);
-            if draw {
-                files.extend(plots::bounds_figures(&problem, &cases, &args.out)?);
-                files.extend(plots::validation_figures(&problem, &cases, &args.out)?);
-                if let Some(s) = &switching {
-                    files.extend(plots::switching_figure(s, &args.out)?);
-                }
-                if let Some(s) = &shaped {
-                    files.extend(plots::shaping_figure(&problem, s, &args.out)?);
-                }
-            }
+            json.insert("cases".into(), to_json(cases)?);
+            json.insert("switching".into(), to_json(&a.switching)?);
+            json.insert("shape".into(), to_json(&a.shaped)?);
         }
     }
-    let json = serde_json::Value::Object(json);
-    let path = args.out.join(format!("qft_{}.json", cmd.name()));
-    let body = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
-    std::fs::write(&path, body).map_err(|e| format!("{}: {e}", path.display()))?;
-    files.insert(0, path);
-    Ok(QftOutput { text, json, files })
+    Ok(())
+}
+
+/// The task's figures, in the order `qft all` lists them.
+fn draw_figures(
+    task: Task,
+    problem: &Problem,
+    a: &Analyses,
+    out: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    let mut files = Vec::new();
+    if matches!(task, Task::Bounds | Task::All) {
+        files.extend(plots::bounds_figures(problem, &a.cases, out)?);
+    }
+    if matches!(task, Task::Validate | Task::All) {
+        files.extend(plots::validation_figures(problem, &a.cases, out)?);
+    }
+    if let (Task::Switching | Task::All, Some(s)) = (task, &a.switching) {
+        files.extend(plots::switching_figure(s, out)?);
+    }
+    if let (Task::Shape | Task::All, Some(s)) = (task, &a.shaped) {
+        files.extend(plots::shaping_figure(problem, s, out)?);
+    }
+    Ok(files)
 }
 
 /// Runs `qft all` for the paper's problem into `out_dir/qft/` and returns a Markdown
 /// section for the reproduction report; image links are relative to `out_dir`.
 pub fn write_report_section(out_dir: &Path) -> Result<String, String> {
     let dir = out_dir.join("qft");
-    let cmd = QftCommand::All(QftArgs {
+    let options = QftOptions {
         problem: None,
         out: dir.clone(),
-        no_figures: false,
-    });
-    let out = run(&cmd)?;
-    let problem = Problem::paper();
+        figures: true,
+    };
+    let out = run(Task::All, &options)?;
     let mut md = String::new();
     let _ = writeln!(md, "## Frequency-domain design and validation (QFT)\n");
+    let _ = write_method(&mut md, &Problem::paper());
+    let _ = write_cases_table(&mut md, &out.json);
+    let _ = write_switching_and_shape(&mut md, &out.json);
     let _ = writeln!(
+        md,
+        "\nThe 1.6 dB M-circle holds at the design frequencies but the dense grid shows the \
+         first beam mode pushing |T| above it for Gf (READING.md section 1).\n"
+    );
+    let _ = write_figure_links(&mut md, &dir);
+    Ok(md)
+}
+
+fn write_method(md: &mut String, problem: &Problem) -> std::fmt::Result {
+    writeln!(
         md,
         "Computed by the `qft` crate (`harness qft all`): templates of the beam (Eq. 5) at the \
          {} design frequencies, Chait–Yaniv bounds on a {}-degree phase grid for the \
@@ -246,18 +253,21 @@ pub fn write_report_section(out_dir: &Path) -> Result<String, String> {
         problem.validation.points,
         problem.validation.w_min,
         problem.validation.w_max
-    );
-    let json = &out.json;
+    )
+}
+
+/// One row per case of the `qft all` JSON: gains, margins and the |T|, |S| checks.
+fn write_cases_table(md: &mut String, json: &serde_json::Value) -> std::fmt::Result {
     let cases = json
         .get("cases")
         .and_then(|c| c.as_array())
         .cloned()
         .unwrap_or_default();
-    let _ = writeln!(
+    writeln!(
         md,
         "| case | smallest gain | gain used | loop margin at design freqs | max \\|T\\| design freqs | max \\|T\\| dense grid | max \\|S\\|/Bd | all closed loops stable |"
-    );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|")?;
     for c in &cases {
         let f = |p: &[&str]| -> Option<f64> {
             let mut v = c;
@@ -275,7 +285,7 @@ pub fn write_report_section(out_dir: &Path) -> Result<String, String> {
                 .as_f64()
         };
         let num = |x: Option<f64>, d: usize| x.map_or("-".to_string(), |v| format!("{v:.d$}"));
-        let _ = writeln!(
+        writeln!(
             md,
             "| {} | {} | {} | {} dB | {} dB | {} dB (at {} rad/s) | {} | {} |",
             c.get("case").and_then(|v| v.as_str()).unwrap_or("?"),
@@ -290,47 +300,41 @@ pub fn write_report_section(out_dir: &Path) -> Result<String, String> {
                 .and_then(|v| v.get("all_stable"))
                 .and_then(|v| v.as_bool())
                 .map_or("unknown", |b| if b { "yes" } else { "no" }),
-        );
+        )?;
     }
+    Ok(())
+}
+
+fn write_switching_and_shape(md: &mut String, json: &serde_json::Value) -> std::fmt::Result {
+    let number =
+        |v: &serde_json::Value, key: &str| v.get(key).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
     if let Some(s) = json.get("switching").filter(|s| !s.is_null()) {
-        let max = s
-            .get("max_deg")
-            .and_then(|v| v.as_f64())
-            .unwrap_or(f64::NAN);
-        let w = s.get("w").and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-        let _ = writeln!(
+        let max = number(s, "max_deg");
+        let w = number(s, "w");
+        writeln!(
             md,
             "\nSwitching condition (4), loop 1 = P G, loop 2 = ka ks P Gf: the largest \
              |arg(1 + L2) - arg(1 + L1)| over the plants and faults is {max:.2} degrees at \
              {w:.1} rad/s, below 90 degrees, so switching from G to Gf is stable by (4)."
-        );
+        )?;
     }
     if let Some(s) = json.get("shape").filter(|s| !s.is_null()) {
         let ctrl = s.get("controller").and_then(|v| v.as_str()).unwrap_or("?");
-        let t = s
-            .get("max_t_db")
-            .and_then(|v| v.as_f64())
-            .unwrap_or(f64::NAN);
-        let r = s
-            .get("max_s_ratio")
-            .and_then(|v| v.as_f64())
-            .unwrap_or(f64::NAN);
-        let hf = s
-            .get("hf_gain_ratio")
-            .and_then(|v| v.as_f64())
-            .unwrap_or(f64::NAN);
-        let _ = writeln!(
+        let t = number(s, "max_t_db");
+        let r = number(s, "max_s_ratio");
+        let hf = number(s, "hf_gain_ratio");
+        writeln!(
             md,
             "\nBeyond the paper, automatic loop shaping of the faulty-case controller on the \
              dense grid found `{ctrl}`: max |T| {t:.2} dB, max |S|/Bd {r:.3}, high-frequency \
              gain {hf:.2} times Gf's."
-        );
+        )?;
     }
-    let _ = writeln!(
-        md,
-        "\nThe 1.6 dB M-circle holds at the design frequencies but the dense grid shows the \
-         first beam mode pushing |T| above it for Gf (READING.md section 1).\n"
-    );
+    Ok(())
+}
+
+/// Links to the figures that were drawn, relative to the report's folder.
+fn write_figure_links(md: &mut String, dir: &Path) -> std::fmt::Result {
     for (title, stem) in [
         (
             "Fig. 3: bounds and nominal loop, fault-free",
@@ -351,10 +355,10 @@ pub fn write_report_section(out_dir: &Path) -> Result<String, String> {
         ("Automatic loop shaping against Gf", "qft_shaping"),
     ] {
         if dir.join(format!("{stem}.png")).exists() {
-            let _ = writeln!(md, "![{title}](qft/{stem}.png)\n");
+            writeln!(md, "![{title}](qft/{stem}.png)\n")?;
         }
     }
-    Ok(md)
+    Ok(())
 }
 
 fn to_json<T: Serialize>(v: &T) -> Result<serde_json::Value, String> {
@@ -768,12 +772,12 @@ mod tests {
     #[test]
     fn design_command_writes_json_with_the_gain_range() {
         let dir = scratch("design");
-        let cmd = QftCommand::Design(QftArgs {
+        let options = QftOptions {
             problem: Some(small_problem(&dir)),
             out: dir.clone(),
-            no_figures: true,
-        });
-        let out = run(&cmd).unwrap();
+            figures: false,
+        };
+        let out = run(Task::Design, &options).unwrap();
         assert!(out.text.contains("smallest gain meeting all bounds"));
         let d = &out.json["design"];
         assert_eq!(d.as_array().map(|a| a.len()), Some(2));
@@ -792,12 +796,12 @@ mod tests {
     #[test]
     fn all_command_draws_every_figure() {
         let dir = scratch("all");
-        let cmd = QftCommand::All(QftArgs {
+        let options = QftOptions {
             problem: Some(small_problem(&dir)),
             out: dir.clone(),
-            no_figures: false,
-        });
-        let out = run(&cmd).unwrap();
+            figures: true,
+        };
+        let out = run(Task::All, &options).unwrap();
         for stem in [
             "qft_healthy_templates",
             "qft_actuator-fault_bounds",
@@ -824,12 +828,12 @@ mod tests {
         let dir = scratch("bad");
         let path = dir.join("bad.toml");
         std::fs::write(&path, "design_frequencies = [1, 2\n").unwrap();
-        let cmd = QftCommand::Bounds(QftArgs {
+        let options = QftOptions {
             problem: Some(path.clone()),
             out: dir.clone(),
-            no_figures: true,
-        });
-        let e = run(&cmd).err().unwrap();
+            figures: false,
+        };
+        let e = run(Task::Bounds, &options).err().unwrap();
         assert!(e.starts_with(&format!("{}:", path.display())), "{e}");
         std::fs::remove_dir_all(&dir).ok();
     }

@@ -1,9 +1,10 @@
-//! The `harness detect-study` command.
+//! `harness detect-study`: the detection study's sizes and detector settings, its
+//! outputs and its targets.
 
 use std::path::PathBuf;
 
-use super::{DetectOptions, DetectSummary};
-use cosim::error::Result;
+use super::{print_json, Outcome};
+use crate::detect_study::{self, DetectOptions, DetectSummary};
 
 /// Options of `harness detect-study`; sizes default to the full study.
 #[derive(clap::Args, Debug)]
@@ -67,6 +68,7 @@ pub struct DetectStudyArgs {
 }
 
 impl DetectStudyArgs {
+    /// The study's options: the full or quick sizes, with the values given.
     pub fn options(&self) -> DetectOptions {
         let mut o = if self.quick {
             DetectOptions::quick()
@@ -108,32 +110,27 @@ impl DetectStudyArgs {
 }
 
 /// Runs the study, writes its outputs and prints the targets.
-pub fn command(a: &DetectStudyArgs, json: bool) -> Result<()> {
+pub(super) fn execute(a: &DetectStudyArgs, json: bool) -> Outcome {
     let o = a.options();
-    let s: DetectSummary = super::reproduce(&a.fmus, &a.out, &o)?;
+    let s: DetectSummary = detect_study::reproduce(&a.fmus, &a.out, &o)?;
     if json {
-        let text = serde_json::to_string_pretty(&s.targets).map_err(|e| cosim::Error::Output {
-            path: a.out.join("detect_study.json"),
-            message: e.to_string(),
-        })?;
-        println!("{text}");
-    } else {
+        return print_json(&s.targets);
+    }
+    println!(
+        "detect-study: {} runs in {:.1} s on {} threads ({} failed); outputs in {}",
+        s.jobs,
+        s.wall_seconds,
+        s.threads,
+        s.failed.len(),
+        a.out.display()
+    );
+    for t in &s.targets {
         println!(
-            "detect-study: {} runs in {:.1} s on {} threads ({} failed); outputs in {}",
-            s.jobs,
-            s.wall_seconds,
-            s.threads,
-            s.failed.len(),
-            a.out.display()
+            "  [{}] {}: {}",
+            if t.met { "met" } else { "NOT MET" },
+            t.name,
+            t.measured
         );
-        for t in &s.targets {
-            println!(
-                "  [{}] {}: {}",
-                if t.met { "met" } else { "NOT MET" },
-                t.name,
-                t.measured
-            );
-        }
     }
     Ok(())
 }

@@ -1,0 +1,267 @@
+//! `harness reproduce`: the paper's Monte Carlo study, its outputs and Table 1
+//! beside the paper's.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering as AtomicOrdering;
+use std::time::Duration;
+
+use super::{print_json, Failure, Outcome};
+use crate::paper::{self, StudyOptions, StudyRun};
+use crate::study::{paper_table1, FaultCase, Mode, StudyConfig, Summary, Table1};
+use cosim::error::{Error, Result};
+use cosim::master::Ordering;
+use cosim::scenario;
+
+#[derive(clap::Args, Debug)]
+pub struct ReproduceArgs {
+    /// Output folder.
+    #[arg(long, default_value = "target/reproduce")]
+    pub out: PathBuf,
+    /// Folder holding PiezoBeam.fmu and SchedulingQFT.fmu.
+    #[arg(long, default_value = "target/fmu")]
+    pub fmus: PathBuf,
+    /// Number of plants drawn from the plant set.
+    #[arg(long, default_value_t = paper::DEFAULT_PLANTS)]
+    pub plants: usize,
+    /// Seed of the plant draw.
+    #[arg(long, default_value_t = paper::DEFAULT_SEED)]
+    pub seed: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Communication step (s).
+    #[arg(long, default_value_t = paper::DEFAULT_STEP)]
+    pub step: f64,
+    /// Master ordering: jacobi (the sampled-data loop, see `harness::paper`) or
+    /// gauss-seidel (plant first).
+    #[arg(long, default_value = "jacobi")]
+    pub ordering: Ordering,
+    /// Per-job wall-clock limit in seconds; a job past it is reported as failed.
+    #[arg(long)]
+    pub job_timeout: Option<f64>,
+    /// Restore an instance whose parameters did not change since the worker's
+    /// previous job from its snapshot after initialization (fmi2SetFMUstate)
+    /// instead of creating and initializing it again.
+    #[arg(long)]
+    pub reuse_initialized: bool,
+    /// Leave out the frequency-domain section (QFT design and checks, Figures 3-6).
+    #[arg(long)]
+    pub skip_qft: bool,
+    /// Study settings (TOML, fields of the study configuration; missing ones
+    /// take the paper's values).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+}
+
+#[derive(serde::Serialize)]
+struct ReproduceReport {
+    out_dir: PathBuf,
+    plants: usize,
+    seed: u64,
+    jobs: usize,
+    failed: usize,
+    interrupted: bool,
+    threads: usize,
+    wall_seconds: f64,
+    table1: Table1,
+    differences: Vec<Difference>,
+    failures: Vec<String>,
+}
+
+/// Scheduling minus passive, here and in the paper.
+#[derive(serde::Serialize)]
+struct Difference {
+    case: FaultCase,
+    norm1: Option<f64>,
+    norm2: Option<f64>,
+    paper_norm1: f64,
+    paper_norm2: f64,
+}
+
+pub(super) fn execute(a: &ReproduceArgs, json: bool) -> Outcome {
+    install_interrupt_handler();
+    let options = study_options(a, json)?;
+    let (run, summary) = paper::reproduce(&a.fmus, &a.out, &options, !a.skip_qft)?;
+    let report = ReproduceReport {
+        out_dir: a.out.clone(),
+        plants: a.plants,
+        seed: a.seed,
+        jobs: run.jobs,
+        failed: run.failed,
+        interrupted: run.interrupted,
+        threads: run.threads,
+        wall_seconds: run.wall_seconds,
+        table1: summary.table1,
+        differences: differences(&summary.table1),
+        failures: failures(&summary),
+    };
+    if json {
+        print_json(&report)?;
+    } else {
+        print_report(a, &run, &summary, &report);
+    }
+    outcome(a, &run, &report.failures)
+}
+
+fn study_options(a: &ReproduceArgs, json: bool) -> Result<StudyOptions> {
+    let mut config = load_config(a.config.as_deref())?;
+    config.seed = Some(a.seed);
+    if let Some(t) = a.job_timeout {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(Error::config(
+                "--job-timeout",
+                format!("must be a positive number of seconds, got {t}"),
+            ));
+        }
+    }
+    Ok(StudyOptions {
+        config,
+        plants: a.plants,
+        seed: a.seed,
+        step: a.step,
+        ordering: a.ordering,
+        threads: a.threads,
+        job_timeout: a.job_timeout.map(Duration::from_secs_f64),
+        progress: !json,
+        reuse_initialized: a.reuse_initialized,
+    })
+}
+
+fn load_config(path: Option<&Path>) -> Result<StudyConfig> {
+    let Some(path) = path else {
+        return Ok(StudyConfig::default());
+    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::io(path, "cannot read the study configuration", e))?;
+    toml::from_str::<StudyConfig>(&text).map_err(|e| {
+        let (line, column) = scenario::line_column(&text, e.span().map_or(0, |s| s.start));
+        Error::Scenario {
+            path: path.to_path_buf(),
+            line,
+            column,
+            message: e.message().trim_end().to_owned(),
+        }
+    })
+}
+
+fn differences(table1: &Table1) -> Vec<Difference> {
+    FaultCase::ALL
+        .iter()
+        .filter_map(|&case| {
+            let (p, s) = (
+                paper_table1(Mode::Passive, case)?,
+                paper_table1(Mode::Scheduling, case)?,
+            );
+            let (mp, ms) = (
+                table1.get(Mode::Passive, case),
+                table1.get(Mode::Scheduling, case),
+            );
+            Some(Difference {
+                case,
+                norm1: mp.zip(ms).map(|(p, s)| s.norm1 - p.norm1),
+                norm2: mp.zip(ms).map(|(p, s)| s.norm2 - p.norm2),
+                paper_norm1: s.norm1 - p.norm1,
+                paper_norm2: s.norm2 - p.norm2,
+            })
+        })
+        .collect()
+}
+
+fn failures(summary: &Summary) -> Vec<String> {
+    summary
+        .failed_jobs
+        .iter()
+        .map(|f| {
+            format!(
+                "{} {} plant {}: {}",
+                f.key.mode.name(),
+                f.key.case.name(),
+                f.key.plant,
+                f.error
+            )
+        })
+        .collect()
+}
+
+fn print_report(a: &ReproduceArgs, run: &StudyRun, summary: &Summary, report: &ReproduceReport) {
+    println!(
+        "{} jobs ({} plants x 2 cases x 3 designs, seed {}) in {:.2} s on {} thread(s); outputs in {}",
+        run.jobs,
+        a.plants,
+        a.seed,
+        run.wall_seconds,
+        run.threads,
+        a.out.display()
+    );
+    print_table1(&summary.table1);
+    for d in &report.differences {
+        println!(
+            "  scheduling - passive, {}: 1-norm {} (paper {:.1}), 2-norm {} (paper {:.2})",
+            d.case.name(),
+            d.norm1.map_or("-".to_owned(), |x| format!("{x:.2}")),
+            d.paper_norm1,
+            d.norm2.map_or("-".to_owned(), |x| format!("{x:.3}")),
+            d.paper_norm2
+        );
+    }
+    for e in summary.output_errors() {
+        println!("  not written: {e}");
+    }
+}
+
+fn print_table1(table1: &Table1) {
+    println!("Table 1: norms of the control envelope (this run | paper)");
+    println!(
+        "  {:<12} {:<8} {:>10} {:>10} | {:>8} {:>8}",
+        "design", "case", "1-norm", "2-norm", "1-norm", "2-norm"
+    );
+    for mode in [Mode::Passive, Mode::Scheduling, Mode::FaultFree] {
+        for case in FaultCase::ALL {
+            let ours = table1.get(mode, case);
+            let paper = paper_table1(mode, case);
+            let f = |x: Option<f64>, w: usize, p: usize| {
+                x.map_or(format!("{:>w$}", "-"), |v| format!("{v:>w$.p$}"))
+            };
+            println!(
+                "  {:<12} {:<8} {} {} | {} {}",
+                mode.name(),
+                case.name(),
+                f(ours.map(|n| n.norm1), 10, 2),
+                f(ours.map(|n| n.norm2), 10, 3),
+                f(paper.map(|n| n.norm1), 8, 1),
+                f(paper.map(|n| n.norm2), 8, 2),
+            );
+        }
+    }
+}
+
+/// Exit 130 when interrupted, 1 when a job failed.
+fn outcome(a: &ReproduceArgs, run: &StudyRun, failures: &[String]) -> Outcome {
+    if run.interrupted {
+        return Err(Failure {
+            message: format!(
+                "interrupted; the outputs in {} cover the jobs that finished",
+                a.out.display()
+            ),
+            code: 130,
+        });
+    }
+    if !failures.is_empty() {
+        return Err(Failure::new(format!(
+            "{} job(s) failed:\n  {}",
+            failures.len(),
+            failures.join("\n  ")
+        )));
+    }
+    Ok(())
+}
+
+/// First Ctrl-C: let running jobs stop and write what finished; second: exit.
+fn install_interrupt_handler() {
+    let _ = ctrlc::set_handler(|| {
+        if paper::INTERRUPTED.swap(true, AtomicOrdering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("harness: interrupted; finishing the outputs of the completed jobs (Ctrl-C again to quit now)");
+    });
+}

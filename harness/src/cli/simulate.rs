@@ -1,0 +1,212 @@
+//! `harness simulate`: one FMU alone, with fmusim's options.
+
+use std::path::PathBuf;
+
+use super::{print_json, Outcome};
+use cosim::error::{Error, Result};
+use cosim::fmi::{Causality, Fmu, InstanceOptions, WireType};
+use cosim::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
+use cosim::run::{self, CsvRecorder, Experiment};
+
+#[derive(clap::Args, Debug)]
+pub struct SimulateArgs {
+    /// The FMU (.fmu archive or unpacked folder).
+    pub fmu: PathBuf,
+    /// Start time (default: the FMU's default experiment, else 0).
+    #[arg(long)]
+    pub start_time: Option<f64>,
+    /// Stop time (default: the FMU's default experiment, else 1).
+    #[arg(long)]
+    pub stop_time: Option<f64>,
+    /// Output interval (default: the step size).
+    #[arg(long)]
+    pub output_interval: Option<f64>,
+    /// Communication step (default: the FMU's default stepSize, else
+    /// (stop - start) / 500).
+    #[arg(long)]
+    pub step_size: Option<f64>,
+    /// Start value, `name=value`; repeatable.
+    #[arg(long = "start-value", value_name = "NAME=VALUE")]
+    pub start_values: Vec<String>,
+    /// Variables to record (default: all outputs); repeatable.
+    #[arg(long = "record", value_name = "NAME")]
+    pub record: Vec<String>,
+    /// CSV file to write the recorded variables to.
+    #[arg(long)]
+    pub output_file: Option<PathBuf>,
+    /// Tolerance passed to fmi2SetupExperiment.
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// Turn on the FMU's debug logging and print its messages.
+    #[arg(long)]
+    pub log_fmi_calls: bool,
+}
+
+#[derive(serde::Serialize)]
+struct SimulateReport {
+    fmu: PathBuf,
+    model_identifier: String,
+    start_time: f64,
+    stop_time: f64,
+    step_size: f64,
+    output_interval: Option<f64>,
+    output_file: Option<PathBuf>,
+    summary: run::RunSummary,
+    final_values: Vec<(String, f64)>,
+}
+
+pub(super) fn execute(a: &SimulateArgs, json: bool) -> Outcome {
+    let fmu = Fmu::open(&a.fmu)?;
+    let experiment = experiment(a, &fmu);
+    let record = recorded(a, &fmu)?;
+    let report = simulate(a, &fmu, &experiment, &record)?;
+    if json {
+        return print_json(&report);
+    }
+    print_report(&report);
+    Ok(())
+}
+
+/// The run's times: the options given, else the FMU's default experiment.
+fn experiment(a: &SimulateArgs, fmu: &Fmu) -> Experiment {
+    let d = fmu.description();
+    let start = a.start_time.or(d.default_start).unwrap_or(0.0);
+    let stop = a.stop_time.or(d.default_stop).unwrap_or(1.0);
+    let step = a
+        .step_size
+        .or(d.default_step)
+        .or(a.output_interval)
+        .unwrap_or((stop - start) / 500.0);
+    Experiment {
+        start,
+        stop,
+        step,
+        step_schedule: Vec::new(),
+        variable_step: d.can_handle_variable_step,
+        output_interval: a.output_interval,
+        tolerance: a.tolerance.or(d.default_tolerance),
+    }
+}
+
+/// The variables to record: those named (each checked), else every output.
+fn recorded(a: &SimulateArgs, fmu: &Fmu) -> Result<Vec<String>> {
+    if a.record.is_empty() {
+        return Ok(fmu
+            .variables()
+            .iter()
+            .filter(|v| v.causality == Causality::Output && v.base.wire() != WireType::String)
+            .map(|v| v.name.clone())
+            .collect());
+    }
+    for r in &a.record {
+        fmu.lookup(r, "--record")?;
+    }
+    Ok(a.record.clone())
+}
+
+fn parse_start_values(fmu: &Fmu, given: &[String]) -> Result<Vec<(String, Value)>> {
+    let mut values = Vec::new();
+    for item in given {
+        let Some((name, text)) = item.split_once('=') else {
+            return Err(Error::config(
+                "--start-value",
+                format!("'{item}' is not of the form name=value"),
+            ));
+        };
+        let var = fmu.lookup(name.trim(), "--start-value")?;
+        let value = Value::parse(var, text).map_err(|m| Error::Variable {
+            context: format!("--start-value {item}"),
+            message: m,
+        })?;
+        values.push((var.name.clone(), value));
+    }
+    Ok(values)
+}
+
+/// Runs the FMU as the one instance `fmu` of a system and reads the recorded
+/// variables at the end.
+fn simulate(
+    a: &SimulateArgs,
+    fmu: &Fmu,
+    experiment: &Experiment,
+    record: &[String],
+) -> Result<SimulateReport> {
+    let qualified: Vec<String> = record.iter().map(|r| format!("fmu.{r}")).collect();
+    let spec = SystemSpec {
+        context: format!("simulate {}", a.fmu.display()),
+        instances: vec![InstanceSpec {
+            name: "fmu".to_owned(),
+            fmu: fmu.clone(),
+            start_values: parse_start_values(fmu, &a.start_values)?,
+        }],
+        connections: Vec::new(),
+        probes: qualified.clone(),
+        ordering: Ordering::GaussSeidel,
+        options: InstanceOptions {
+            debug_logging: a.log_fmi_calls,
+            echo_log: a.log_fmi_calls,
+        },
+    };
+    let (start, stop) = (experiment.start, experiment.stop);
+    let mut system = System::instantiate(&spec, start, Some(stop), experiment.tolerance)?;
+    system.initialize()?;
+    let summary = match &a.output_file {
+        Some(path) => {
+            let out = run::create_output(path)?;
+            // The header names variables as the FMU does, without the instance prefix.
+            let header = Some(run::header(&[], record));
+            let mut rec = Some(CsvRecorder::new(
+                out,
+                &system,
+                &qualified,
+                header,
+                Vec::new(),
+            )?);
+            run::run_system(&mut system, experiment, &mut rec)?
+        }
+        None => run::run_system::<std::io::Sink>(&mut system, experiment, &mut None)?,
+    };
+    let mut final_values = Vec::new();
+    for (name, q) in record.iter().zip(&qualified) {
+        final_values.push((name.clone(), system.real(system.probe(q)?)));
+    }
+    system.terminate()?;
+    Ok(SimulateReport {
+        fmu: a.fmu.clone(),
+        model_identifier: fmu.model_identifier().to_owned(),
+        start_time: start,
+        stop_time: stop,
+        step_size: experiment.step,
+        output_interval: a.output_interval,
+        output_file: a.output_file.clone(),
+        summary,
+        final_values,
+    })
+}
+
+fn print_report(report: &SimulateReport) {
+    println!(
+        "simulated {} from {} to {} s with step {} s: {} steps in {:.3} s{}",
+        report.model_identifier,
+        report.start_time,
+        report.summary.end_time,
+        report.step_size,
+        report.summary.steps,
+        report.summary.wall_seconds,
+        report
+            .summary
+            .terminated_by_fmu_at
+            .map(|t| format!(" (the FMU ended the simulation at t = {t})"))
+            .unwrap_or_default()
+    );
+    if let Some(path) = &report.output_file {
+        println!(
+            "wrote {} rows to {}",
+            report.summary.rows_written,
+            path.display()
+        );
+    }
+    for (name, value) in &report.final_values {
+        println!("  {name} = {value}");
+    }
+}
