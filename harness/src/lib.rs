@@ -7,12 +7,14 @@
 //! - [`detect_study`]: the detection study;
 //! - [`qft_cmd`]: the QFT design front end;
 //! - [`bench`]: co-simulation speed figures;
-//! - [`cli`]: the `harness` command line.
+//! - [`cli`]: the `harness` command line, one module per command.
 
 pub mod bench;
 pub mod cli;
 pub mod detect_study;
+mod files;
 pub mod paper;
 pub mod paper_ssp;
+mod plot;
 pub mod qft_cmd;
 pub mod study;

@@ -1,6 +1,5 @@
 //! The trade-off figure: false alarms and detection delay against the floor, one
-//! line per noise level. Text is drawn with the family "sans-serif" resolved
-//! through fontconfig, as the study's other figures.
+//! line per noise level, drawn by [`crate::plot`].
 
 use std::path::{Path, PathBuf};
 
@@ -8,8 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{DetectSummary, Setting, FLOORS, NOISE_LEVELS, SETTINGS};
-
-const FONT: &str = "sans-serif";
+use crate::plot::{self, err, Plot, FONT};
 
 /// Title, y label, y range top and the plotted quantity of one panel row.
 type PanelSpec<'a> = (&'a str, &'a str, f64, &'a dyn Fn(&super::TradeOff) -> f64);
@@ -26,29 +24,17 @@ fn color(i: usize) -> RGBColor {
     C[i % C.len()]
 }
 
-fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
-}
-
 /// Writes `<stem>.svg` and `<stem>.png`; each file's outcome separately.
 pub(super) fn trade_off(stem: &Path, s: &DetectSummary) -> Vec<(PathBuf, Result<(), String>)> {
-    let svg = stem.with_extension("svg");
-    let png = stem.with_extension("png");
-    let svg_r = (|| {
-        let mut text = String::new();
-        {
-            let root = SVGBackend::with_string(&mut text, SIZE).into_drawing_area();
-            draw(&root, s)?;
-            root.present().map_err(err)?;
-        }
-        std::fs::write(&svg, text).map_err(err)
-    })();
-    let png_r = (|| {
-        let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
-        draw(&root, s)?;
-        root.present().map_err(err)
-    })();
-    vec![(svg, svg_r), (png, png_r)]
+    plot::render(stem, SIZE, &TradeOffPlot(s))
+}
+
+struct TradeOffPlot<'a>(&'a DetectSummary);
+
+impl Plot for TradeOffPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw(root, self.0)
+    }
 }
 
 fn draw<DB: DrawingBackend>(

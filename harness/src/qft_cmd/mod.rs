@@ -6,6 +6,7 @@
 
 mod plots;
 
+use crate::files::write_atomic;
 use qft::analysis::{analyze_case, analyze_switching, validation_set, CaseAnalysis};
 use qft::family::PointKind;
 use qft::problem::Problem;
@@ -132,7 +133,7 @@ pub fn run(task: Task, options: &QftOptions) -> Result<QftOutput, String> {
     out.json = serde_json::Value::Object(json);
     let path = options.out.join(format!("qft_{}.json", task.name()));
     let body = serde_json::to_string_pretty(&out.json).map_err(|e| e.to_string())?;
-    std::fs::write(&path, body).map_err(|e| format!("{}: {e}", path.display()))?;
+    write_atomic(&path, body.as_bytes())?;
     out.files.insert(0, path);
     Ok(out)
 }

@@ -1,8 +1,7 @@
-//! Figures of the QFT study, drawn with plotters into SVG and PNG. Text uses plotters'
-//! `ttf` feature with the family "sans-serif" (DejaVu Sans through fontconfig), as the
-//! time-domain figures do.
+//! Figures of the QFT study, drawn by [`crate::plot`].
 
 use super::{closed_loop_db, figure_plants};
+use crate::plot::{self, err, finite_extent, Plot, FONT};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use qft::analysis::CaseAnalysis;
@@ -12,8 +11,6 @@ use qft::shaping::Shaped;
 use qft::spec::SpecKind;
 use qft::switching::Switching;
 use std::path::{Path, PathBuf};
-
-const FONT: &str = "sans-serif";
 
 /// A labelled curve drawn thick.
 type Reference = (String, Vec<(f64, f64)>, RGBColor);
@@ -60,64 +57,30 @@ enum Fig {
     Nichols(NicholsFig),
 }
 
-fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
-}
-
-/// Writes `<stem>.svg` and `<stem>.png`.
+/// Writes `<stem>.svg` and `<stem>.png`; the first failure is the error.
 fn render(stem: &Path, size: (u32, u32), fig: &Fig) -> Result<Vec<PathBuf>, String> {
-    let svg = stem.with_extension("svg");
-    let png = stem.with_extension("png");
-    guarded(|| {
-        let mut text = String::new();
-        {
-            let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
-            draw(&root, fig)?;
-            root.present().map_err(|e| format!("SVG: {e}"))?;
-        }
-        std::fs::write(&svg, text).map_err(|e| format!("{}: {e}", svg.display()))
-    })?;
-    guarded(|| {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        draw(&root, fig)?;
-        root.present()
-            .map_err(|e| format!("{}: {e}", png.display()))
-    })?;
-    Ok(vec![svg, png])
-}
-
-/// A failure inside the plotting library, even a panic, becomes an error message.
-fn guarded(f: impl FnOnce() -> Result<(), String>) -> Result<(), String> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(payload) => Err(format!(
-            "plotting panicked: {}",
-            payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into())
-        )),
+    let mut files = Vec::new();
+    for (path, outcome) in plot::render(stem, size, fig) {
+        outcome.map_err(|e| format!("{}: {e}", path.display()))?;
+        files.push(path);
     }
+    Ok(files)
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Fig) -> Result<(), String> {
-    root.fill(&WHITE).map_err(err)?;
-    match fig {
-        Fig::Curves(c) => draw_curves(root, c),
-        Fig::Nichols(n) => draw_nichols(root, n),
+impl Plot for Fig {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        match self {
+            Fig::Curves(c) => draw_curves(root, c),
+            Fig::Nichols(n) => draw_nichols(root, n),
+        }
     }
 }
 
 fn finite_range(values: impl Iterator<Item = f64>, fallback: (f64, f64)) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    if lo > hi {
+    let Some((lo, hi)) = finite_extent(values) else {
         return fallback;
-    }
+    };
     let span = (hi - lo).max(1e-6);
     (lo - 0.05 * span, hi + 0.05 * span)
 }

@@ -1,14 +1,11 @@
 //! Figures 7 to 11 (responses of all plants per design; control envelopes), drawn
-//! with plotters into SVG and PNG. Text uses plotters' `ttf` feature: the family
-//! "sans-serif" is resolved through fontconfig (DejaVu Sans from fonts-dejavu-core).
+//! by [`crate::plot`].
 
-use super::io::{write_atomic, write_atomic_via_path};
 use super::{Mode, StudyConfig};
+use crate::plot::{self, err, finite_extent, Plot, FONT};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
-
-const FONT: &str = "sans-serif";
 /// Points kept per trace and pixel column pair; about the plot width, so lines look
 /// the same as at full resolution (each bucket keeps its minimum and maximum).
 const BUCKETS: usize = 600;
@@ -65,52 +62,22 @@ pub(crate) fn render(
         Figure::Responses(r) => (1100, 330 * r.panels.len().max(1) as u32 + 50),
         Figure::Envelope(_) => (1100, 900),
     };
-    let svg = stem.with_extension("svg");
-    let png = stem.with_extension("png");
-    let svg_outcome = guarded(|| {
-        let mut text = String::new();
-        {
-            let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
-            draw(&root, cfg, fig)?;
-            root.present().map_err(|e| format!("SVG: {e}"))?;
-        }
-        write_atomic(&svg, text.as_bytes())
-    });
-    let png_outcome = guarded(|| {
-        write_atomic_via_path(&png, |tmp| {
-            let root = BitMapBackend::new(tmp, size).into_drawing_area();
-            draw(&root, cfg, fig)?;
-            root.present().map_err(|e| format!("PNG: {e}"))
-        })
-    });
-    vec![(svg, svg_outcome), (png, png_outcome)]
+    plot::render(stem, size, &StudyPlot { cfg, fig })
 }
 
-/// A figure that fails, even by panicking inside the plotting library, must not stop
-/// the other outputs.
-fn guarded(f: impl FnOnce() -> Result<(), String>) -> Result<(), String> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(payload) => {
-            let msg = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(format!("plotting panicked: {msg}"))
-        }
-    }
+/// A figure with the settings it is drawn against.
+struct StudyPlot<'a> {
+    cfg: &'a StudyConfig,
+    fig: &'a Figure<'a>,
 }
 
-fn draw<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    cfg: &StudyConfig,
-    fig: &Figure<'_>,
-) -> Result<(), String> {
-    root.fill(&WHITE).map_err(err)?;
-    match fig {
-        Figure::Responses(r) => draw_responses(root, cfg, r),
-        Figure::Envelope(e) => draw_envelope(root, cfg, e),
+impl Plot for StudyPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        match self.fig {
+            Figure::Responses(r) => draw_responses(root, self.cfg, r),
+            Figure::Envelope(e) => draw_envelope(root, self.cfg, e),
+        }
     }
 }
 
@@ -119,10 +86,6 @@ pub(crate) fn short(x: f64) -> String {
     format!("{x:.5e}")
         .parse::<f64>()
         .map_or_else(|_| x.to_string(), |r| r.to_string())
-}
-
-fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
 }
 
 /// Sample times k * dt of a trace that fall in [x0, x1], decimated to at most
@@ -167,14 +130,9 @@ fn decimate(dt: f64, values: &[f32], x0: f64, x1: f64) -> Vec<(f64, f64)> {
 
 /// Padded [lo, hi] containing every value; a fallback when nothing is finite.
 fn padded_range(values: impl Iterator<Item = f64>, fallback: (f64, f64)) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if lo > hi {
+    let Some((lo, hi)) = finite_extent(values) else {
         return fallback;
-    }
+    };
     let span = (hi - lo).max(1e-9 * hi.abs().max(1.0));
     (lo - 0.06 * span, hi + 0.06 * span)
 }

@@ -13,7 +13,6 @@
 mod accumulator;
 mod aggregate;
 mod figures;
-mod io;
 mod output;
 mod report;
 

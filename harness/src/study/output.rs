@@ -4,9 +4,9 @@
 
 use super::aggregate::summarize_group;
 use super::figures::{self, EnvelopeFigure, EnvelopeLine, Figure, ResponseFigure, ResponsePanel};
-use super::io::{write_atomic, write_atomic_with};
 use super::report;
 use super::{FaultCase, GroupSummary, JobKey, Mode, RunMetrics, RunResult, StudyConfig, Table1};
+use crate::files::{write_atomic, write_atomic_with};
 use qft::beam::BeamParams;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
