@@ -8,6 +8,7 @@ use std::time::Instant;
 use qft::beam::BeamSet;
 
 use crate::paper::{self, JobProbes, PaperFmus, StudyOptions};
+use crate::stats::median;
 use crate::study::{FaultCase, Mode, RunAccumulator};
 use cosim::error::{Error, Result};
 use cosim::master::{Ordering, System};
@@ -186,16 +187,9 @@ pub fn peak_rss_mib() -> Option<f64> {
 /// microseconds per step).
 const FMPY_STEPS: u64 = 20_000;
 
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    if n == 0 {
-        f64::NAN
-    } else if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        0.5 * (values[n / 2 - 1] + values[n / 2])
-    }
+/// The median; NaN (null in the JSON) when nothing was timed (`--repeats 0`).
+fn median_or_nan(values: &[f64]) -> f64 {
+    median(values).unwrap_or(f64::NAN)
 }
 
 /// What a timed loop reads after each step, besides stepping.
@@ -289,16 +283,16 @@ pub fn run_bench(
     fmpy_python: Option<&Path>,
 ) -> Result<BenchFigures> {
     let fmus = PaperFmus::open(fmus_dir)?;
-    let (mut plain, mut init_ms, n) = time_macro_steps(&fmus, repeats, Reads::Connections)?;
-    let (mut probed, _, _) = time_macro_steps(&fmus, repeats, Reads::Probes)?;
-    let (mut with_acc, _, _) = time_macro_steps(&fmus, repeats, Reads::Accumulator)?;
+    let (plain, init_ms, n) = time_macro_steps(&fmus, repeats, Reads::Connections)?;
+    let (probed, _, _) = time_macro_steps(&fmus, repeats, Reads::Probes)?;
+    let (with_acc, _, _) = time_macro_steps(&fmus, repeats, Reads::Accumulator)?;
     let min = plain.iter().copied().fold(f64::INFINITY, f64::min);
     let mut figures = BenchFigures {
-        macro_step_ns_median: median(&mut plain),
+        macro_step_ns_median: median_or_nan(&plain),
         macro_step_ns_min: min,
-        probed_step_ns_median: median(&mut probed),
-        study_step_ns_median: median(&mut with_acc),
-        init_ms_median: median(&mut init_ms),
+        probed_step_ns_median: median_or_nan(&probed),
+        study_step_ns_median: median_or_nan(&with_acc),
+        init_ms_median: median_or_nan(&init_ms),
         repeats: plain.len(),
         steps_per_repeat: n,
         study_wall_seconds: None,
@@ -354,13 +348,6 @@ fn benchmark_loop(fmus: &PaperFmus, cfg: &crate::study::StudyConfig) -> cosim::m
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn median_of_odd_and_even() {
-        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
-        assert!(median(&mut []).is_nan());
-    }
 
     #[test]
     fn peak_rss_is_read_on_linux() {

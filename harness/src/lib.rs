@@ -17,4 +17,5 @@ pub mod paper;
 pub mod paper_ssp;
 mod plot;
 pub mod qft_cmd;
+mod stats;
 pub mod study;

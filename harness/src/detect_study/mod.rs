@@ -28,6 +28,7 @@ use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 
 use crate::paper::PaperFmus;
+use crate::stats::nearest_rank;
 use cosim::error::{Error, Result};
 pub use runner::{
     job_spec, run_job, run_jobs, FaultSpec, Job, JobOutcome, Loop, Outcomes, Setting, BAND,
@@ -451,16 +452,12 @@ pub struct Delays {
 }
 
 impl Delays {
+    /// Nearest-rank quantiles of the finite values (NaN when there is none), so
+    /// `median` is one of the delays: for an even count the upper middle one.
     pub fn of(mut d: Vec<f64>) -> Delays {
         d.retain(|x| x.is_finite());
         d.sort_by(f64::total_cmp);
-        let q = |p: f64| {
-            if d.is_empty() {
-                f64::NAN
-            } else {
-                d[((d.len() - 1) as f64 * p).round() as usize]
-            }
-        };
+        let q = |p: f64| nearest_rank(&d, p).unwrap_or(f64::NAN);
         Delays {
             n: d.len(),
             min: q(0.0),

@@ -2,6 +2,7 @@
 //! worst settling, peaks and detection statistics.
 
 use super::{FaultCase, Mode, RunResult, StudyConfig};
+use crate::stats::median;
 use serde::{Deserialize, Serialize};
 
 /// 1-norm (sum of samples) and 2-norm (root of the sum of squares) of an envelope.
@@ -161,19 +162,6 @@ pub struct GroupSummary {
     pub envelope: Vec<f64>,
 }
 
-fn median(mut v: Vec<f64>) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    Some(if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    })
-}
-
 fn event_summary(
     runs: &[(usize, &RunResult)],
     within: f64,
@@ -202,7 +190,7 @@ fn event_summary(
             s.worst_peak_plant = Some(plant);
         }
     }
-    s.median_settle = median(settled);
+    s.median_settle = median(&settled);
     s.fraction_met = if runs.is_empty() {
         0.0
     } else {
@@ -229,7 +217,7 @@ fn detection_summary(runs: &[(usize, &RunResult)], fault_time: f64) -> Detection
     }
     d.delay_min = delays.iter().copied().reduce(f64::min);
     d.delay_max = delays.iter().copied().reduce(f64::max);
-    d.delay_median = median(delays);
+    d.delay_median = median(&delays);
     d
 }
 
@@ -286,13 +274,6 @@ pub(crate) fn summarize_group(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn median_odd_even() {
-        assert_eq!(median(vec![3.0, 1.0, 2.0]), Some(2.0));
-        assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), Some(2.5));
-        assert_eq!(median(vec![]), None);
-    }
 
     #[test]
     fn envelope_ignores_missing_samples() {
