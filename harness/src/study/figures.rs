@@ -3,6 +3,7 @@
 
 use super::{Mode, StudyConfig};
 use crate::plot::{self, err, finite_extent, Plot, FONT};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -137,6 +138,9 @@ fn padded_range(values: impl Iterator<Item = f64>, fallback: (f64, f64)) -> (f64
     (lo - 0.06 * span, hi + 0.06 * span)
 }
 
+/// A panel's chart: time against a value.
+type TimeChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
 fn draw_responses<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     cfg: &StudyConfig,
@@ -150,17 +154,7 @@ fn draw_responses<DB: DrawingBackend>(
         .map(|p| p.traces.iter().map(|tr| decimate(dt, tr, x0, x1)).collect())
         .collect();
     let band = cfg.band();
-    let mut tol: Vec<(f64, f64)> = Vec::new();
-    let t_start = x0.max(cfg.disturbance_time);
-    // Drawn where it is visible: past a few time constants it lies on the zero line.
-    if t_start < x1 && cfg.tolerance(t_start) > band {
-        tol = (0..=400)
-            .map(|i| {
-                let t = t_start + (x1 - t_start) * f64::from(i) / 400.0;
-                (t, cfg.tolerance(t))
-            })
-            .collect();
-    }
+    let tol = tolerance_curve(cfg, x0, x1);
     // One y scale for all panels so the designs compare at a glance; the pointwise
     // curve only widens the range when it is in view at the start of the window.
     let (y0, y1) = padded_range(
@@ -216,65 +210,7 @@ fn draw_responses<DB: DrawingBackend>(
                     });
             }
         }
-        if !tol.is_empty() {
-            let blue = RGBColor(0, 60, 220);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    tol.iter().copied(),
-                    7,
-                    5,
-                    blue.stroke_width(2),
-                ))
-                .map_err(err)?
-                .label(format!(
-                    "pointwise tolerance {} exp(-{} (t - {}))",
-                    cfg.disturbance_amplitude.abs(),
-                    cfg.tolerance_pole,
-                    cfg.disturbance_time
-                ))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2))
-                });
-        }
-        let grey = RGBColor(90, 90, 90);
-        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
-            let s = chart
-                .draw_series(DashedLineSeries::new(
-                    [(x0, sign * band), (x1, sign * band)],
-                    3,
-                    3,
-                    grey.stroke_width(1),
-                ))
-                .map_err(err)?;
-            if k == 0 {
-                s.label(format!("settle band ±{}", short(band)))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(1))
-                    });
-            }
-        }
-        let deadlines: Vec<f64> = [cfg.disturbance_time, cfg.fault_time]
-            .into_iter()
-            .map(|t| t + cfg.settle_within)
-            .filter(|t| (x0..=x1).contains(t))
-            .collect();
-        for (k, t) in deadlines.iter().enumerate() {
-            let black = BLACK.mix(0.6);
-            let s = chart
-                .draw_series(DashedLineSeries::new(
-                    [(*t, y0), (*t, y1)],
-                    5,
-                    4,
-                    black.stroke_width(1),
-                ))
-                .map_err(err)?;
-            if k == 0 {
-                s.label(format!("{} s after an event", cfg.settle_within))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], black.stroke_width(1))
-                    });
-            }
-        }
+        draw_requirements(&mut chart, cfg, &tol, (x0, x1), (y0, y1))?;
         chart
             .configure_series_labels()
             .label_font((FONT, 12))
@@ -283,6 +219,93 @@ fn draw_responses<DB: DrawingBackend>(
             .position(SeriesLabelPosition::UpperRight)
             .draw()
             .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The pointwise tolerance over the window, where it is visible: past a few time
+/// constants it lies on the zero line (empty then).
+fn tolerance_curve(cfg: &StudyConfig, x0: f64, x1: f64) -> Vec<(f64, f64)> {
+    let t_start = x0.max(cfg.disturbance_time);
+    if !(t_start < x1 && cfg.tolerance(t_start) > cfg.band()) {
+        return Vec::new();
+    }
+    (0..=400)
+        .map(|i| {
+            let t = t_start + (x1 - t_start) * f64::from(i) / 400.0;
+            (t, cfg.tolerance(t))
+        })
+        .collect()
+}
+
+/// What the responses are judged against: the pointwise tolerance, the settle
+/// band and the settling deadlines after each event.
+fn draw_requirements<DB: DrawingBackend>(
+    chart: &mut TimeChart<'_, DB>,
+    cfg: &StudyConfig,
+    tol: &[(f64, f64)],
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<(), String> {
+    let band = cfg.band();
+    if !tol.is_empty() {
+        let blue = RGBColor(0, 60, 220);
+        chart
+            .draw_series(DashedLineSeries::new(
+                tol.iter().copied(),
+                7,
+                5,
+                blue.stroke_width(2),
+            ))
+            .map_err(err)?
+            .label(format!(
+                "pointwise tolerance {} exp(-{} (t - {}))",
+                cfg.disturbance_amplitude.abs(),
+                cfg.tolerance_pole,
+                cfg.disturbance_time
+            ))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2))
+            });
+    }
+    let grey = RGBColor(90, 90, 90);
+    for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+        let s = chart
+            .draw_series(DashedLineSeries::new(
+                [(x0, sign * band), (x1, sign * band)],
+                3,
+                3,
+                grey.stroke_width(1),
+            ))
+            .map_err(err)?;
+        if k == 0 {
+            s.label(format!("settle band ±{}", short(band)))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(1))
+                });
+        }
+    }
+    let deadlines: Vec<f64> = [cfg.disturbance_time, cfg.fault_time]
+        .into_iter()
+        .map(|t| t + cfg.settle_within)
+        .filter(|t| (x0..=x1).contains(t))
+        .collect();
+    for (k, t) in deadlines.iter().enumerate() {
+        let black = BLACK.mix(0.6);
+        let s = chart
+            .draw_series(DashedLineSeries::new(
+                [(*t, y0), (*t, y1)],
+                5,
+                4,
+                black.stroke_width(1),
+            ))
+            .map_err(err)?;
+        if k == 0 {
+            s.label(format!("{} s after an event", cfg.settle_within))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], black.stroke_width(1))
+                });
+        }
     }
     Ok(())
 }

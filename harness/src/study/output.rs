@@ -102,91 +102,13 @@ pub fn write_outputs(
             out_dir.display()
         )
     })?;
-
     let mut summary = aggregate(cfg, plants, results);
     let groups = collect_groups(results, &mut Vec::new());
-
     let mut outputs: Vec<OutputFile> = Vec::new();
-    let record = |outputs: &mut Vec<OutputFile>, file: &str, outcome: Result<(), String>| {
-        outputs.push(OutputFile {
-            file: file.to_string(),
-            error: outcome.err(),
-        });
-    };
-
-    record(
-        &mut outputs,
-        "table1.json",
-        json_bytes(&summary.table1).and_then(|b| write_atomic(&out_dir.join("table1.json"), &b)),
-    );
-    // Written now so the numbers survive whatever happens to the figures; rewritten at
-    // the end with the list of outputs.
-    record(
-        &mut outputs,
-        "summary.json",
-        json_bytes(&summary).and_then(|b| write_atomic(&out_dir.join("summary.json"), &b)),
-    );
-    record(
-        &mut outputs,
-        "envelopes.csv",
-        write_envelopes(&out_dir.join("envelopes.csv"), cfg, &summary.groups),
-    );
-    if cfg.trace_len() == 0 {
-        summary
-            .warnings
-            .push("trace_interval is 0: no traces, so no runs_*.csv and no figures".into());
-    } else {
-        for (&(mode, case), runs) in &groups {
-            let name = format!("runs_{}_{}.csv", mode.name(), case.name());
-            record(
-                &mut outputs,
-                &name,
-                write_runs_csv(&out_dir.join(&name), cfg, runs),
-            );
-        }
-    }
-    let mut figure_list = Vec::new();
-    if cfg.trace_len() > 0 {
-        for (stem, caption, fig) in figure_specs(cfg, &groups) {
-            let outcomes = figures::render(&out_dir.join(stem), cfg, &fig);
-            let mut errors = Vec::new();
-            for (path, outcome) in outcomes {
-                let file = path
-                    .file_name()
-                    .map(|n| n.to_string_lossy().into_owned())
-                    .unwrap_or_default();
-                if let Err(e) = &outcome {
-                    errors.push(format!("{file}: {e}"));
-                }
-                record(&mut outputs, &file, outcome);
-            }
-            figure_list.push(report::FigureEntry {
-                stem: stem.to_string(),
-                caption,
-                errors,
-            });
-        }
-    }
+    write_data(out_dir, cfg, &mut summary, &groups, &mut outputs);
+    let figure_list = write_figures(out_dir, cfg, &groups, &mut outputs);
     summary.outputs = outputs;
-
-    let summary_outcome =
-        json_bytes(&summary).and_then(|b| write_atomic(&out_dir.join("summary.json"), &b));
-    if let Some(o) = summary
-        .outputs
-        .iter_mut()
-        .find(|o| o.file == "summary.json")
-    {
-        if o.error.is_none() {
-            o.error = summary_outcome.err();
-        }
-    }
-    let text = report::render(cfg, &summary, &figure_list, extra_sections);
-    let report_outcome = write_atomic(&out_dir.join("report.md"), text.as_bytes());
-    summary.outputs.push(OutputFile {
-        file: "report.md".into(),
-        error: report_outcome.err(),
-    });
-
+    write_summary_and_report(out_dir, cfg, &mut summary, &figure_list, extra_sections);
     let core: Vec<String> = summary
         .outputs
         .iter()
@@ -207,6 +129,115 @@ pub fn write_outputs(
             core.join("; ")
         ))
     }
+}
+
+/// Lists a file `write_outputs` attempted.
+fn record(outputs: &mut Vec<OutputFile>, file: &str, outcome: Result<(), String>) {
+    outputs.push(OutputFile {
+        file: file.to_string(),
+        error: outcome.err(),
+    });
+}
+
+/// table1.json, a first summary.json, envelopes.csv and the runs_*.csv.
+fn write_data(
+    out_dir: &Path,
+    cfg: &StudyConfig,
+    summary: &mut Summary,
+    groups: &Groups<'_>,
+    outputs: &mut Vec<OutputFile>,
+) {
+    record(
+        outputs,
+        "table1.json",
+        json_bytes(&summary.table1).and_then(|b| write_atomic(&out_dir.join("table1.json"), &b)),
+    );
+    // Written now so the numbers survive whatever happens to the figures; rewritten at
+    // the end with the list of outputs.
+    record(
+        outputs,
+        "summary.json",
+        json_bytes(&*summary).and_then(|b| write_atomic(&out_dir.join("summary.json"), &b)),
+    );
+    record(
+        outputs,
+        "envelopes.csv",
+        write_envelopes(&out_dir.join("envelopes.csv"), cfg, &summary.groups),
+    );
+    if cfg.trace_len() == 0 {
+        summary
+            .warnings
+            .push("trace_interval is 0: no traces, so no runs_*.csv and no figures".into());
+        return;
+    }
+    for (&(mode, case), runs) in groups {
+        let name = format!("runs_{}_{}.csv", mode.name(), case.name());
+        record(
+            outputs,
+            &name,
+            write_runs_csv(&out_dir.join(&name), cfg, runs),
+        );
+    }
+}
+
+/// The figures (none without traces), each as listed in the report.
+fn write_figures(
+    out_dir: &Path,
+    cfg: &StudyConfig,
+    groups: &Groups<'_>,
+    outputs: &mut Vec<OutputFile>,
+) -> Vec<report::FigureEntry> {
+    let mut figure_list = Vec::new();
+    if cfg.trace_len() == 0 {
+        return figure_list;
+    }
+    for (stem, caption, fig) in figure_specs(cfg, groups) {
+        let outcomes = figures::render(&out_dir.join(stem), cfg, &fig);
+        let mut errors = Vec::new();
+        for (path, outcome) in outcomes {
+            let file = path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            if let Err(e) = &outcome {
+                errors.push(format!("{file}: {e}"));
+            }
+            record(outputs, &file, outcome);
+        }
+        figure_list.push(report::FigureEntry {
+            stem: stem.to_string(),
+            caption,
+            errors,
+        });
+    }
+    figure_list
+}
+
+/// summary.json again, now with the list of outputs, then report.md.
+fn write_summary_and_report(
+    out_dir: &Path,
+    cfg: &StudyConfig,
+    summary: &mut Summary,
+    figure_list: &[report::FigureEntry],
+    extra_sections: &[String],
+) {
+    let summary_outcome =
+        json_bytes(&*summary).and_then(|b| write_atomic(&out_dir.join("summary.json"), &b));
+    if let Some(o) = summary
+        .outputs
+        .iter_mut()
+        .find(|o| o.file == "summary.json")
+    {
+        if o.error.is_none() {
+            o.error = summary_outcome.err();
+        }
+    }
+    let text = report::render(cfg, summary, figure_list, extra_sections);
+    let report_outcome = write_atomic(&out_dir.join("report.md"), text.as_bytes());
+    summary.outputs.push(OutputFile {
+        file: "report.md".into(),
+        error: report_outcome.err(),
+    });
 }
 
 fn json_bytes<T: Serialize>(value: &T) -> Result<Vec<u8>, String> {
