@@ -16,6 +16,7 @@ mod files;
 pub mod paper;
 pub mod paper_ssp;
 mod plot;
+pub mod progress;
 pub mod qft_cmd;
 mod stats;
 pub mod study;

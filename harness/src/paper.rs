@@ -35,7 +35,6 @@
 //! paper's -0.25 (1-norm -20 instead of -14.5). With Jacobi: -0.23 and -14.7.
 //! `--ordering gauss-seidel` runs it that way.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering as AtomicOrdering};
 use std::sync::{mpsc, Arc, Mutex};
@@ -44,6 +43,7 @@ use std::time::{Duration, Instant};
 use qft::beam::{BeamParams, BeamSet};
 use rayon::prelude::*;
 
+use crate::progress::JobProgress;
 use crate::study::{self, FaultCase, JobKey, Mode, RunAccumulator, RunResult, StudyConfig};
 use cosim::error::{Error, Result};
 use cosim::fmi::{Fmu, InstanceOptions, StepOutcome};
@@ -385,20 +385,6 @@ pub struct StudyRun {
     pub threads: usize,
 }
 
-fn progress_bar(total: usize, show: bool) -> indicatif::ProgressBar {
-    if show && std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(total as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} jobs ({eta} left)",
-        ) {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    }
-}
-
 /// Runs `keys` in parallel (each job with its own instances) and returns the
 /// results in the order of `keys`. With `options.job_timeout`, a job past the
 /// limit is reported as failed and the others go on.
@@ -414,7 +400,7 @@ pub fn run_jobs(
         .map_err(|m| Error::config("study configuration", m))?;
     step_count(options.config.stop_time, options.step)?;
     let threads = thread_count(options);
-    let bar = progress_bar(keys.len(), options.progress);
+    let bar = JobProgress::new(keys.len(), options.progress);
     let results = match options.job_timeout {
         None => {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -444,7 +430,7 @@ pub fn run_jobs(
                                     options.step,
                                 )
                                 .map_err(|e| e.to_string());
-                                bar.inc(1);
+                                bar.job_finished();
                                 (*key, r)
                             })
                             .collect::<Vec<_>>()
@@ -454,7 +440,7 @@ pub fn run_jobs(
         }
         Some(limit) => run_with_watchdog(keys, options, names, spec_of, threads, limit, &bar),
     };
-    bar.finish_and_clear();
+    bar.finish();
     Ok(results)
 }
 
@@ -518,7 +504,7 @@ fn run_with_watchdog(
     spec_of: SpecOf,
     threads: usize,
     limit: Duration,
-    bar: &indicatif::ProgressBar,
+    bar: &JobProgress,
 ) -> JobResults {
     type Slot = Mutex<Option<(usize, Instant)>>;
     /// Marks a slot whose job was abandoned.
@@ -576,7 +562,7 @@ fn run_with_watchdog(
                 if results[index].is_none() {
                     results[index] = Some(result);
                     done += 1;
-                    bar.inc(1);
+                    bar.job_finished();
                 }
             }
             Err(mpsc::RecvTimeoutError::Timeout) => {}
@@ -594,7 +580,7 @@ fn run_with_watchdog(
                         }
                     )));
                     done += 1;
-                    bar.inc(1);
+                    bar.job_finished();
                     *s = Some((ABANDONED, started));
                     abandoned += 1;
                 }

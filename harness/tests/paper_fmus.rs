@@ -231,39 +231,106 @@ fn reproduce_writes_table1_and_the_report() {
     assert!(out.path().join("report.md").is_file());
 }
 
-/// A study interrupted by SIGINT exits with 130 and leaves readable outputs
-/// covering the jobs that finished.
+/// A study interrupted by SIGINT once its first job has finished exits with 130
+/// and leaves outputs that agree with each other and cover the jobs that finished.
 #[test]
 fn interrupted_study_keeps_what_finished() {
+    use std::io::{BufRead, BufReader};
     let out = tempfile::tempdir().unwrap();
+    let jobs = 3072;
     let mut child = harness()
-        // 512 plants x 6 = 3072 jobs: tens of seconds on one thread, so the
-        // signal lands mid-study however fast the machine is.
-        .args(["reproduce", "--plants", "512", "--threads", "1", "--fmus"])
+        // 512 plants x 6 = 3072 jobs on one thread: far from done at the first
+        // job's end, however fast the machine is.
+        .args([
+            "reproduce",
+            "--plants",
+            "512",
+            "--threads",
+            "1",
+            "--skip-qft",
+        ])
+        .arg("--fmus")
         .arg(fmus_dir())
         .arg("--out")
         .arg(out.path())
+        .env(harness::progress::PROGRESS_ENV, "lines")
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Long enough to unpack the FMUs (slow in a debug build) and finish a few jobs.
-    std::thread::sleep(std::time::Duration::from_secs(6));
+    let stderr = child.stderr.take().unwrap();
+    let (first_job, finished) = std::sync::mpsc::channel();
+    // Reads stderr to its end, so the study never blocks on a full pipe.
+    let reader = std::thread::spawn(move || {
+        let mut lines = Vec::new();
+        for line in BufReader::new(stderr).lines() {
+            let line = line.unwrap();
+            if line.contains("jobs finished") {
+                let _ = first_job.send(());
+            }
+            lines.push(line);
+        }
+        lines
+    });
+    // Only a study that never reports a job runs into this limit.
+    if finished
+        .recv_timeout(std::time::Duration::from_secs(900))
+        .is_err()
+    {
+        let _ = child.kill();
+        panic!("no job-finished line: {:?}", reader.join());
+    }
     // SAFETY: signalling our own child process.
     let rc = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
     assert_eq!(rc, 0);
     let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap())
-            .unwrap();
-    let succeeded = summary["succeeded"].as_u64().unwrap();
-    assert!(succeeded > 0 && succeeded < 3072, "{succeeded}");
-    assert!(summary["failed_jobs"][0]["error"]
-        .as_str()
-        .unwrap()
-        .contains("interrupted"));
-    assert!(out.path().join("table1.json").is_file());
+    let lines = reader.join().unwrap();
+    assert_eq!(status.code(), Some(130), "{}", lines.join("\n"));
+    // Every job ends, the interrupted ones too, each reported once and in order.
+    let reported: Vec<&String> = lines
+        .iter()
+        .filter(|l| l.contains("jobs finished"))
+        .collect();
+    assert_eq!(reported.len(), jobs);
+    assert_eq!(
+        reported[jobs - 1].as_str(),
+        format!("harness: {jobs} of {jobs} jobs finished")
+    );
+
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.path().join(name)).unwrap()).unwrap()
+    };
+    let summary = read("summary.json");
+    let succeeded = summary["succeeded"].as_u64().unwrap() as usize;
+    let failed = summary["failed_jobs"].as_array().unwrap();
+    assert!(succeeded > 0 && succeeded < jobs, "{succeeded}");
+    assert_eq!(summary["jobs"].as_u64(), Some(jobs as u64));
+    assert_eq!(succeeded + failed.len(), jobs);
+    assert!(failed
+        .iter()
+        .all(|f| f["error"].as_str().unwrap().contains("interrupted")));
+    assert_eq!(summary["runs"].as_array().unwrap().len(), succeeded);
+    assert_eq!(read("table1.json"), summary["table1"]);
+    // Each group's time series hold exactly its successful runs (y and u per plant).
+    let groups = summary["groups"].as_array().unwrap();
+    let runs: u64 = groups.iter().map(|g| g["runs"].as_u64().unwrap()).sum();
+    assert_eq!(runs as usize, succeeded);
+    for g in groups {
+        let name = format!(
+            "runs_{}_{}.csv",
+            g["mode"].as_str().unwrap(),
+            g["case"].as_str().unwrap()
+        );
+        let text = std::fs::read_to_string(out.path().join(&name)).unwrap();
+        let columns = text.lines().next().unwrap().split(',').count() as u64;
+        assert_eq!(columns, 1 + 2 * g["runs"].as_u64().unwrap(), "{name}");
+    }
+    let report = std::fs::read_to_string(out.path().join("report.md")).unwrap();
+    let jobs_line = format!(
+        "- Jobs: {jobs} run, {succeeded} succeeded, {} failed.",
+        failed.len()
+    );
+    assert!(report.contains(&jobs_line), "{report}");
 }
 
 /// The default study config is what the plant FMU is told.
