@@ -37,8 +37,10 @@ pub(crate) fn render(
         }
         write_atomic(&svg, text.as_bytes())
     });
-    let png_outcome = guarded(|| {
-        write_atomic_via_path(&png, |tmp| {
+    // Guarded inside: the backend writes its file when dropped during a panic, and
+    // the temporary file is removed only when the rendering returns an error.
+    let png_outcome = write_atomic_via_path(&png, |tmp| {
+        guarded(|| {
             let root = BitMapBackend::new(tmp, size).into_drawing_area();
             plot.draw(&root)?;
             root.present().map_err(|e| format!("PNG: {e}"))
