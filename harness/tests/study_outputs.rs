@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used)]
 
 use harness::study::{
-    write_outputs, FaultCase, JobKey, Mode, RunAccumulator, RunResult, StudyConfig,
+    write_outputs, FaultCase, JobKey, Mode, RunAccumulator, RunResult, StudyConfig, Summary,
 };
 use qft::beam::BeamSet;
 use serde_json::Value;
@@ -114,9 +114,18 @@ fn outputs_from_synthetic_results() {
         "{:?}",
         summary.output_errors()
     );
+    check_table1(dir.path());
+    check_summary(dir.path(), &summary);
+    check_csvs(dir.path());
+    check_figures(dir.path());
+    check_report(dir.path());
+    check_no_temporaries(dir.path());
+}
 
-    // table1.json: exactly three designs, each exactly fixed/varying, each exactly norm1/norm2.
-    let t1 = read_json(&dir.path().join("table1.json"));
+/// table1.json: exactly three designs, each exactly fixed/varying, each exactly
+/// norm1/norm2, equal to the norms computed by brute force.
+fn check_table1(dir: &Path) {
+    let t1 = read_json(&dir.join("table1.json"));
     let obj = t1.as_object().unwrap();
     let mut keys: Vec<_> = obj.keys().cloned().collect();
     keys.sort();
@@ -149,9 +158,11 @@ fn outputs_from_synthetic_results() {
             );
         }
     }
+}
 
-    // summary.json: the failed job with its message, per-run metrics, groups.
-    let s = read_json(&dir.path().join("summary.json"));
+/// summary.json: the failed job with its message, per-run metrics, groups.
+fn check_summary(dir: &Path, summary: &Summary) {
+    let s = read_json(&dir.join("summary.json"));
     assert_eq!(s["jobs"], 24);
     assert_eq!(s["succeeded"], 23);
     let failed = s["failed_jobs"].as_array().unwrap();
@@ -174,14 +185,17 @@ fn outputs_from_synthetic_results() {
     assert_eq!(g.disturbance.met + g.disturbance.not_settled, PLANTS);
     let gp = summary.group(Mode::Passive, FaultCase::Varying).unwrap();
     assert_eq!((gp.runs, gp.failed), (3, 1));
+}
 
-    // envelopes.csv: 1001 rows, one column per design/case.
-    let mut rdr = csv::Reader::from_path(dir.path().join("envelopes.csv")).unwrap();
+/// envelopes.csv (1001 rows, one column per design/case) and the runs CSVs (t, y
+/// per plant, u per plant, at the 0.01 s envelope interval).
+fn check_csvs(dir: &Path) {
+    let mut rdr = csv::Reader::from_path(dir.join("envelopes.csv")).unwrap();
     assert_eq!(rdr.headers().unwrap().len(), 7);
     assert_eq!(rdr.records().count(), 1001);
 
     // runs CSV: t, y per plant, u per plant, at the 0.01 s envelope interval.
-    let mut rdr = csv::Reader::from_path(dir.path().join("runs_scheduling_fixed.csv")).unwrap();
+    let mut rdr = csv::Reader::from_path(dir.join("runs_scheduling_fixed.csv")).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
     assert_eq!(header[0], "t");
     assert_eq!(header[1], "y_p0");
@@ -198,15 +212,17 @@ fn outputs_from_synthetic_results() {
         (y1 - expect).abs() < 1e-7 * expect.abs().max(1e-3),
         "{y1} vs {expect}"
     );
-    let rdr = csv::Reader::from_path(dir.path().join("runs_passive_varying.csv")).unwrap();
+    let rdr = csv::Reader::from_path(dir.join("runs_passive_varying.csv")).unwrap();
     let mut rdr = rdr;
     assert_eq!(
         rdr.headers().unwrap().len(),
         1 + 2 * 3,
         "failed plant left out"
     );
+}
 
-    // Figures: SVG and PNG, non-empty and of the right kind.
+/// Figures: SVG and PNG, non-empty and of the right kind.
+fn check_figures(dir: &Path) {
     for stem in [
         "fig7_responses_fixed",
         "fig8_zoom_fixed",
@@ -215,16 +231,18 @@ fn outputs_from_synthetic_results() {
         "fig10_zoom_varying",
         "fig11_envelope_varying",
     ] {
-        let png = std::fs::read(dir.path().join(format!("{stem}.png"))).unwrap();
+        let png = std::fs::read(dir.join(format!("{stem}.png"))).unwrap();
         assert!(png.len() > 10_000, "{stem}.png: {} bytes", png.len());
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png signature");
-        let svg = std::fs::read_to_string(dir.path().join(format!("{stem}.svg"))).unwrap();
+        let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
         assert!(svg.contains("<svg") && svg.contains("</svg>"), "{stem}.svg");
         assert!(svg.contains("time t (s)"), "{stem}.svg axis label");
     }
+}
 
-    // report.md: Table 1 with the paper's values, the failed job, figures, extra section.
-    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+/// report.md: Table 1 with the paper's values, the failed job, figures, extra section.
+fn check_report(dir: &Path) {
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(md.contains("Table 1"));
     assert!(md.contains("634.50"), "paper value in the report");
     assert!(md.contains(FAILED_MSG));
@@ -236,9 +254,11 @@ fn outputs_from_synthetic_results() {
         md.contains("Communication step: 0.001 s"),
         "step in the report"
     );
+}
 
-    // Nothing temporary left behind.
-    for entry in std::fs::read_dir(dir.path()).unwrap() {
+/// Nothing temporary left behind.
+fn check_no_temporaries(dir: &Path) {
+    for entry in std::fs::read_dir(dir).unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().into_owned();
         assert!(!name.starts_with(".tmp"), "left over {name}");
     }
