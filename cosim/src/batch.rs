@@ -27,8 +27,8 @@ pub struct BatchOptions {
     /// Per-job wall-clock limit: a job past it is reported as failed and the
     /// batch goes on without waiting for it.
     pub timeout: Option<Duration>,
-    /// Draw a progress bar on stderr (only when stderr is a terminal).
-    pub progress: bool,
+    /// How finished jobs are shown on stderr.
+    pub progress: Progress,
     /// Without a limit: about this many chunks of jobs per thread, enough to
     /// balance the load, few enough that a chunk's state serves many jobs.
     pub chunks_per_thread: usize,
@@ -44,7 +44,7 @@ impl Default for BatchOptions {
         BatchOptions {
             threads: None,
             timeout: None,
-            progress: false,
+            progress: Progress::Hidden,
             chunks_per_thread: 4,
             max_chunk: usize::MAX,
             cancel: None,
@@ -78,7 +78,7 @@ where
     E: std::fmt::Display,
 {
     let threads = thread_count(options.threads);
-    let bar = progress_bar(jobs.len(), options.progress);
+    let bar = Tracker::new(jobs.len(), options.progress);
     let worker = Worker {
         state,
         job,
@@ -88,7 +88,7 @@ where
         None => in_chunks(&jobs, options, threads, &worker, &bar)?,
         Some(limit) => with_watchdog(jobs, threads, limit, Arc::new(worker), &bar),
     };
-    bar.finish_and_clear();
+    bar.bar.finish_and_clear();
     Ok(results)
 }
 
@@ -128,17 +128,54 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
         .unwrap_or("(no message)")
 }
 
-fn progress_bar(total: usize, show: bool) -> indicatif::ProgressBar {
-    if show && std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(total as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} jobs ({eta} left)",
-        ) {
-            bar.set_style(style.progress_chars("=> "));
+/// How a batch shows its progress on stderr.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Progress {
+    /// Nothing.
+    #[default]
+    Hidden,
+    /// A bar with the count and the time left, drawn only when stderr is a terminal.
+    Bar,
+    /// One line per finished job (`3 of 768 jobs finished`), which a log keeps and
+    /// a script can wait for.
+    Lines,
+}
+
+/// Counts finished jobs and shows them as [`Progress`] asks.
+struct Tracker {
+    bar: indicatif::ProgressBar,
+    /// With [`Progress::Lines`]: the jobs finished so far (the lock keeps the lines in order).
+    lines: Option<Mutex<usize>>,
+    total: usize,
+}
+
+impl Tracker {
+    fn new(total: usize, progress: Progress) -> Tracker {
+        let bar = if progress == Progress::Bar && std::io::stderr().is_terminal() {
+            let bar = indicatif::ProgressBar::new(total as u64);
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} jobs ({eta} left)",
+            ) {
+                bar.set_style(style.progress_chars("=> "));
+            }
+            bar
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        Tracker {
+            bar,
+            lines: (progress == Progress::Lines).then(|| Mutex::new(0)),
+            total,
         }
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
+    }
+
+    /// One more job has finished, whatever its outcome.
+    fn job_finished(&self) {
+        self.bar.inc(1);
+        if let Some(Ok(mut done)) = self.lines.as_ref().map(Mutex::lock) {
+            *done += 1;
+            eprintln!("{} of {} jobs finished", *done, self.total);
+        }
     }
 }
 
@@ -148,7 +185,7 @@ fn in_chunks<J, S, R, E, F, G>(
     options: &BatchOptions,
     threads: usize,
     worker: &Worker<F, G>,
-    bar: &indicatif::ProgressBar,
+    bar: &Tracker,
 ) -> Result<Vec<JobResult<R>>>
 where
     J: Sync,
@@ -172,7 +209,7 @@ where
                 part.iter()
                     .map(|job| {
                         let r = worker.run(&mut state, job);
-                        bar.inc(1);
+                        bar.job_finished();
                         r
                     })
                     .collect::<Vec<_>>()
@@ -190,7 +227,7 @@ fn with_watchdog<J, S, R, E, F, G>(
     threads: usize,
     limit: Duration,
     worker: Arc<Worker<F, G>>,
-    bar: &indicatif::ProgressBar,
+    bar: &Tracker,
 ) -> Vec<JobResult<R>>
 where
     J: Send + Sync + 'static,
@@ -239,7 +276,7 @@ where
                 if results[index].is_none() {
                     results[index] = Some(result);
                     done += 1;
-                    bar.inc(1);
+                    bar.job_finished();
                 }
             }
             Err(mpsc::RecvTimeoutError::Timeout) => {}
@@ -257,7 +294,7 @@ where
                         }
                     )));
                     done += 1;
-                    bar.inc(1);
+                    bar.job_finished();
                     *s = Some((ABANDONED, started));
                     abandoned += 1;
                 }

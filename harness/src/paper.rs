@@ -409,7 +409,7 @@ pub fn run_jobs(
     let batch = BatchOptions {
         threads: options.threads,
         timeout: options.job_timeout,
-        progress: options.progress,
+        progress: crate::progress::progress(options.progress),
         // Contiguous chunks, each with its own warm system: jobs of one design
         // follow each other, so a chunk initializes the controller about once
         // per design.

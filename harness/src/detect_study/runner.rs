@@ -387,7 +387,7 @@ pub fn run_jobs(fmus: &PaperFmus, jobs: &[Job], h: f64, threads: usize) -> Resul
     let batch = BatchOptions {
         threads: Some(threads),
         timeout: None,
-        progress: true,
+        progress: crate::progress::progress(true),
         // Small chunks: jobs range from 0.6 s to 10 s of simulated time and the long
         // ones are planned together, so large chunks leave one thread working alone at
         // the end. A chunk reuses its instances (WarmSystem), which costs one

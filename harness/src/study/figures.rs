@@ -1,14 +1,12 @@
 //! Figures 7 to 11 (responses of all plants per design; control envelopes), drawn
-//! with plotters into SVG and PNG. Text uses plotters' `ttf` feature: the family
-//! "sans-serif" is resolved through fontconfig (DejaVu Sans from fonts-dejavu-core).
+//! by [`crate::plot`].
 
-use super::io::{write_atomic, write_atomic_via_path};
 use super::{Mode, StudyConfig};
+use crate::plot::{self, err, finite_extent, Plot, FONT};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
-
-const FONT: &str = "sans-serif";
 /// Points kept per trace and pixel column pair; about the plot width, so lines look
 /// the same as at full resolution (each bucket keeps its minimum and maximum).
 const BUCKETS: usize = 600;
@@ -65,52 +63,22 @@ pub(crate) fn render(
         Figure::Responses(r) => (1100, 330 * r.panels.len().max(1) as u32 + 50),
         Figure::Envelope(_) => (1100, 900),
     };
-    let svg = stem.with_extension("svg");
-    let png = stem.with_extension("png");
-    let svg_outcome = guarded(|| {
-        let mut text = String::new();
-        {
-            let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
-            draw(&root, cfg, fig)?;
-            root.present().map_err(|e| format!("SVG: {e}"))?;
-        }
-        write_atomic(&svg, text.as_bytes())
-    });
-    let png_outcome = guarded(|| {
-        write_atomic_via_path(&png, |tmp| {
-            let root = BitMapBackend::new(tmp, size).into_drawing_area();
-            draw(&root, cfg, fig)?;
-            root.present().map_err(|e| format!("PNG: {e}"))
-        })
-    });
-    vec![(svg, svg_outcome), (png, png_outcome)]
+    plot::render(stem, size, &StudyPlot { cfg, fig })
 }
 
-/// A figure that fails, even by panicking inside the plotting library, must not stop
-/// the other outputs.
-fn guarded(f: impl FnOnce() -> Result<(), String>) -> Result<(), String> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(payload) => {
-            let msg = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(format!("plotting panicked: {msg}"))
-        }
-    }
+/// A figure with the settings it is drawn against.
+struct StudyPlot<'a> {
+    cfg: &'a StudyConfig,
+    fig: &'a Figure<'a>,
 }
 
-fn draw<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    cfg: &StudyConfig,
-    fig: &Figure<'_>,
-) -> Result<(), String> {
-    root.fill(&WHITE).map_err(err)?;
-    match fig {
-        Figure::Responses(r) => draw_responses(root, cfg, r),
-        Figure::Envelope(e) => draw_envelope(root, cfg, e),
+impl Plot for StudyPlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        match self.fig {
+            Figure::Responses(r) => draw_responses(root, self.cfg, r),
+            Figure::Envelope(e) => draw_envelope(root, self.cfg, e),
+        }
     }
 }
 
@@ -119,10 +87,6 @@ pub(crate) fn short(x: f64) -> String {
     format!("{x:.5e}")
         .parse::<f64>()
         .map_or_else(|_| x.to_string(), |r| r.to_string())
-}
-
-fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
 }
 
 /// Sample times k * dt of a trace that fall in [x0, x1], decimated to at most
@@ -167,17 +131,15 @@ fn decimate(dt: f64, values: &[f32], x0: f64, x1: f64) -> Vec<(f64, f64)> {
 
 /// Padded [lo, hi] containing every value; a fallback when nothing is finite.
 fn padded_range(values: impl Iterator<Item = f64>, fallback: (f64, f64)) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if lo > hi {
+    let Some((lo, hi)) = finite_extent(values) else {
         return fallback;
-    }
+    };
     let span = (hi - lo).max(1e-9 * hi.abs().max(1.0));
     (lo - 0.06 * span, hi + 0.06 * span)
 }
+
+/// A panel's chart: time against a value.
+type TimeChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 fn draw_responses<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -192,17 +154,7 @@ fn draw_responses<DB: DrawingBackend>(
         .map(|p| p.traces.iter().map(|tr| decimate(dt, tr, x0, x1)).collect())
         .collect();
     let band = cfg.band();
-    let mut tol: Vec<(f64, f64)> = Vec::new();
-    let t_start = x0.max(cfg.disturbance_time);
-    // Drawn where it is visible: past a few time constants it lies on the zero line.
-    if t_start < x1 && cfg.tolerance(t_start) > band {
-        tol = (0..=400)
-            .map(|i| {
-                let t = t_start + (x1 - t_start) * f64::from(i) / 400.0;
-                (t, cfg.tolerance(t))
-            })
-            .collect();
-    }
+    let tol = tolerance_curve(cfg, x0, x1);
     // One y scale for all panels so the designs compare at a glance; the pointwise
     // curve only widens the range when it is in view at the start of the window.
     let (y0, y1) = padded_range(
@@ -258,73 +210,107 @@ fn draw_responses<DB: DrawingBackend>(
                     });
             }
         }
-        if !tol.is_empty() {
-            let blue = RGBColor(0, 60, 220);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    tol.iter().copied(),
-                    7,
-                    5,
-                    blue.stroke_width(2),
-                ))
-                .map_err(err)?
-                .label(format!(
-                    "pointwise tolerance {} exp(-{} (t - {}))",
-                    cfg.disturbance_amplitude.abs(),
-                    cfg.tolerance_pole,
-                    cfg.disturbance_time
-                ))
+        draw_requirements(&mut chart, cfg, &tol, (x0, x1), (y0, y1))?;
+        draw_legend(&mut chart)?;
+    }
+    Ok(())
+}
+
+/// The legend of a panel, in its upper right corner.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(chart: &mut TimeChart<'a, DB>) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 12))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.5))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)
+}
+
+/// The pointwise tolerance over the window, where it is visible: past a few time
+/// constants it lies on the zero line (empty then).
+fn tolerance_curve(cfg: &StudyConfig, x0: f64, x1: f64) -> Vec<(f64, f64)> {
+    let t_start = x0.max(cfg.disturbance_time);
+    if !(t_start < x1 && cfg.tolerance(t_start) > cfg.band()) {
+        return Vec::new();
+    }
+    (0..=400)
+        .map(|i| {
+            let t = t_start + (x1 - t_start) * f64::from(i) / 400.0;
+            (t, cfg.tolerance(t))
+        })
+        .collect()
+}
+
+/// What the responses are judged against: the pointwise tolerance, the settle
+/// band and the settling deadlines after each event.
+fn draw_requirements<DB: DrawingBackend>(
+    chart: &mut TimeChart<'_, DB>,
+    cfg: &StudyConfig,
+    tol: &[(f64, f64)],
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<(), String> {
+    let band = cfg.band();
+    if !tol.is_empty() {
+        let blue = RGBColor(0, 60, 220);
+        chart
+            .draw_series(DashedLineSeries::new(
+                tol.iter().copied(),
+                7,
+                5,
+                blue.stroke_width(2),
+            ))
+            .map_err(err)?
+            .label(format!(
+                "pointwise tolerance {} exp(-{} (t - {}))",
+                cfg.disturbance_amplitude.abs(),
+                cfg.tolerance_pole,
+                cfg.disturbance_time
+            ))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2))
+            });
+    }
+    let grey = RGBColor(90, 90, 90);
+    for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+        let s = chart
+            .draw_series(DashedLineSeries::new(
+                [(x0, sign * band), (x1, sign * band)],
+                3,
+                3,
+                grey.stroke_width(1),
+            ))
+            .map_err(err)?;
+        if k == 0 {
+            s.label(format!("settle band ±{}", short(band)))
                 .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2))
+                    PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(1))
                 });
         }
-        let grey = RGBColor(90, 90, 90);
-        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
-            let s = chart
-                .draw_series(DashedLineSeries::new(
-                    [(x0, sign * band), (x1, sign * band)],
-                    3,
-                    3,
-                    grey.stroke_width(1),
-                ))
-                .map_err(err)?;
-            if k == 0 {
-                s.label(format!("settle band ±{}", short(band)))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(1))
-                    });
-            }
-        }
-        let deadlines: Vec<f64> = [cfg.disturbance_time, cfg.fault_time]
-            .into_iter()
-            .map(|t| t + cfg.settle_within)
-            .filter(|t| (x0..=x1).contains(t))
-            .collect();
-        for (k, t) in deadlines.iter().enumerate() {
-            let black = BLACK.mix(0.6);
-            let s = chart
-                .draw_series(DashedLineSeries::new(
-                    [(*t, y0), (*t, y1)],
-                    5,
-                    4,
-                    black.stroke_width(1),
-                ))
-                .map_err(err)?;
-            if k == 0 {
-                s.label(format!("{} s after an event", cfg.settle_within))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], black.stroke_width(1))
-                    });
-            }
-        }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
+    }
+    let deadlines: Vec<f64> = [cfg.disturbance_time, cfg.fault_time]
+        .into_iter()
+        .map(|t| t + cfg.settle_within)
+        .filter(|t| (x0..=x1).contains(t))
+        .collect();
+    for (k, t) in deadlines.iter().enumerate() {
+        let black = BLACK.mix(0.6);
+        let s = chart
+            .draw_series(DashedLineSeries::new(
+                [(*t, y0), (*t, y1)],
+                5,
+                4,
+                black.stroke_width(1),
+            ))
             .map_err(err)?;
+        if k == 0 {
+            s.label(format!("{} s after an event", cfg.settle_within))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], black.stroke_width(1))
+                });
+        }
     }
     Ok(())
 }
@@ -409,14 +395,7 @@ fn draw_envelope<DB: DrawingBackend>(
                     PathElement::new(vec![(x, y), (x + 8, y)], color.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(err)?;
+        draw_legend(&mut chart)?;
     }
     Ok(())
 }
