@@ -1,4 +1,4 @@
-//! The paper's problem, one place for every number (READING.md gives the reading):
+//! The paper's problem, one place for every number (docs/reading.md gives the reading):
 //! the controllers of Eq. (8)/(9), the specifications (6)/(7), the fault set of
 //! section 3.4 and the time-domain scenario and criteria of section 5.3.
 
@@ -54,11 +54,11 @@ pub const FAULT_TIME: f64 = 5.0;
 pub const FAULT_GAIN: f64 = 0.5;
 /// ka = ks where the ramp of case (ii) starts.
 pub const FAULT_RAMP_START_GAIN: f64 = 0.6;
-/// Length of the ramp of case (ii) (s; READING.md section 6).
+/// Length of the ramp of case (ii) (s; docs/reading.md#scenario).
 pub const FAULT_RAMP_DURATION: f64 = 1.0;
 /// End of every run (s).
 pub const STOP_TIME: f64 = 10.0;
-/// The communication step READING.md section 4 settles on (s).
+/// The communication step docs/reading.md#step settles on (s).
 pub const COMMUNICATION_STEP: f64 = 1e-4;
 /// Settle band as a fraction of the disturbance step.
 pub const SETTLE_BAND_FRACTION: f64 = 0.05;
@@ -69,7 +69,7 @@ pub const SETTLE_BAND: f64 = 0.005;
 pub const SETTLE_WITHIN: f64 = 2.0;
 
 /// The shared controller structure of Eq. (8)/(9) with gain `gain` and the integrator
-/// 1/s (READING.md section 1).
+/// 1/s (docs/reading.md#integrator).
 pub fn controller(gain: f64) -> Factored {
     let mut g = Factored::new(gain).with_s_power(-1);
     for q in CONTROLLER_ZEROS {

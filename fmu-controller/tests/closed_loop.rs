@@ -1,4 +1,4 @@
-//! The paper's scenario (section 5.3, READING.md section 6) with the beam simulated
+//! The paper's scenario (section 5.3, docs/reading.md#scenario) with the beam simulated
 //! here: fault-free G, passive Gf and the scheduling controller on several plants
 //! of the set, for the fixed and the ramp fault.
 // Test helpers outside #[test] functions unwrap too: a failure is a test failure.

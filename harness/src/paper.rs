@@ -53,7 +53,7 @@ use cosim::master::{InstanceSpec, Ordering, Probe, System, SystemSpec, Value, Wa
 pub const DEFAULT_SEED: u64 = 2019;
 /// The paper draws 128 plants.
 pub const DEFAULT_PLANTS: usize = 128;
-/// The communication step READING.md section 4 settles on.
+/// The communication step docs/reading.md#step settles on.
 pub const DEFAULT_STEP: f64 = beam::paper::COMMUNICATION_STEP;
 /// File names the xtask writes into `target/fmu`.
 pub const PLANT_FMU: &str = "PiezoBeam.fmu";
@@ -168,7 +168,7 @@ pub fn plant_values(
         real("disturbance_time", cfg.disturbance_time),
         ("fault_mode".to_owned(), Value::Integer(mode)),
         real("fault_start", cfg.fault_time),
-        // Case (ii): the ramp lasts 1 s (READING.md section 6).
+        // Case (ii): the ramp lasts 1 s (docs/reading.md#scenario).
         real(
             "fault_end",
             cfg.fault_time + beam::paper::FAULT_RAMP_DURATION,

@@ -66,7 +66,7 @@ fn the_fmus_expose_what_the_study_sets_and_reads() {
     );
 }
 
-/// One nominal plant per design, case (i): the figures READING.md section 6 gives
+/// One nominal plant per design, case (i): the figures docs/reading.md#tolerance gives
 /// (32 plants, worst case) bound the nominal plant's: settling within 2 s of the
 /// disturbance for every design, detection right after the fault onset and no
 /// false alarm for the scheduling design, a larger peak after the fault for the

@@ -615,7 +615,7 @@ fn template_options(raw: Option<&RawTemplate>) -> TemplateOptions {
 }
 
 impl Problem {
-    /// The paper's problem (READING.md): the beam of Eq. (5), specifications (6) and (7),
+    /// The paper's problem (docs/reading.md): the beam of Eq. (5), specifications (6) and (7),
     /// the 17 design frequencies, the structure of Eq. (8)/(9) with 1/s, the fault-free
     /// case with G = 13.5 and the faulty case (ka, ks in [0.4, 0.6]) with Gf = 83.
     pub fn paper() -> Self {

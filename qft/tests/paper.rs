@@ -1,4 +1,4 @@
-//! The paper's problem end to end: the numbers READING.md and the acceptance list give.
+//! The paper's problem end to end: the numbers docs/reading.md gives.
 
 use qft::analysis::{analyze_case, analyze_switching};
 use qft::problem::Problem;
@@ -17,7 +17,7 @@ fn fault_free_design_and_validation() {
     // limit 2.5 / k_min, approached from below at w = 0.1)
     assert!(close(g, 12.5, 0.005), "min gain {g}");
     assert_eq!(a.design.nominally_stable, Some(true));
-    // dense-grid robust stability caps the gain at about 16.5 (READING.md section 1)
+    // dense-grid robust stability caps the gain at about 16.5 (docs/reading.md#gains)
     let cap = a.design.dense_max_gain_robust_stability.unwrap();
     assert!(close(cap, 16.5, 0.05), "dense cap {cap}");
     assert!(a.loop_check.passes, "{:?}", a.loop_check.worst_margin_db);

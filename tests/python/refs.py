@@ -2,7 +2,7 @@
 python-control, sharing no code with the Rust crates.
 
 - Eq. (5): the beam P(s) = k q(w3, z3) / (q(w1, z1) q(w2, z2)), q(w, z) = s^2/w^2 + 2 z s/w + 1.
-- Eq. (8), (9) with the factor 1/s (READING.md section 1): G and Gf, gains 13.5 and 83.
+- Eq. (8), (9) with the factor 1/s (docs/reading.md#integrator): G and Gf, gains 13.5 and 83.
 - The closed loop of section 5.3: y = P ka u + d, ym = ks y, u = g C(s) (r - ym), the
   gain g scheduled at the controller input.
 
@@ -73,7 +73,7 @@ def plant_tf(p):
 
 
 def controller_ss(gain, integrator=True):
-    """Eq. (8)/(9): gain * q(z1) q(z2) / (s q(p1) q(p2)) with the 1/s of READING.md."""
+    """Eq. (8)/(9): gain * q(z1) q(z2) / (s q(p1) q(p2)) with the 1/s of docs/reading.md#integrator."""
     (wz1, zz1), (wz2, zz2) = CONTROLLER_ZEROS
     (wp1, zp1), (wp2, zp2) = CONTROLLER_POLES
     sys = control.series(

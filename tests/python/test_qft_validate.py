@@ -6,7 +6,7 @@ of s, real and quadratic factors) and its validation (qft/src/validate.rs): each
 specification's worst case on the design frequencies and on a dense grid, with the
 plant's parameters, the fault loop gain and the frequency. Each worst case is
 recomputed here from Eq. (5) and Eq. (8)/(9) with 1/s; and the worst |T| is checked
-against an independent dense search over the 128 vertex plants (READING.md section 1:
+against an independent dense search over the 128 vertex plants (docs/reading.md#gains:
 1.21 dB for G, 1.96 dB for Gf at ka ks = 0.36).
 """
 
@@ -88,7 +88,7 @@ def test_controllers_are_eq8_and_eq9_with_integrator(qft_json):
     for v in qft_json:
         gain, zq, pq, power, zr, pr = factors(v)
         gains.add(gain)
-        assert power == -1, f"{v['controller']}: s power {power}, expected -1 (the 1/s of READING.md)"
+        assert power == -1, f"{v['controller']}: s power {power}, expected -1 (the 1/s of docs/reading.md#integrator)"
         assert not zr and not pr, f"{v['controller']}: real factors, expected none"
         for got, want in ((sorted(zq), sorted(refs.CONTROLLER_ZEROS)), (sorted(pq), sorted(refs.CONTROLLER_POLES))):
             assert len(got) == len(want) and all(
@@ -137,7 +137,7 @@ def _vertices():
 @pytest.mark.parametrize("gain, kappas, reading_db", [(refs.GAIN_G, [1.0], 1.21), (refs.GAIN_GF, [0.16, 0.25, 0.36], 1.96)])
 def test_dense_robust_stability_against_an_independent_search(qft_json, gain, kappas, reading_db):
     """|T| on a dense grid over the 128 vertices: no vertex exceeds the harness's
-    worst, and its worst plant reproduces its value; both near READING.md's figure."""
+    worst, and its worst plant reproduces its value; both near the figure of docs/reading.md#gains."""
     candidates = [v for v in _by_gain(qft_json).get(gain, [])]
     assert candidates, f"no validation of the controller with gain {gain}"
     spec = next(

@@ -7,11 +7,11 @@ use fmu_controller::{SchedulingQft, Vr, VARIABLES};
 use fmu_export::{Context, LogCategory, Model, Values};
 use lti::SisoStepper;
 
-/// The paper's communication step (READING.md section 4).
+/// The paper's communication step (docs/reading.md#step).
 pub const H: f64 = paper::COMMUNICATION_STEP;
 /// The paper's simulated time.
 pub const T_END: f64 = paper::STOP_TIME;
-/// Settling band: 5% of the disturbance step (READING.md section 6).
+/// Settling band: 5% of the disturbance step (docs/reading.md#tolerance).
 pub const BAND: f64 = paper::SETTLE_BAND;
 
 fn quiet(_: LogCategory, _: &str) {}

@@ -63,7 +63,7 @@ pub const NOISE_LEVELS: [f64; 4] = [0.0, 3e-5, 1e-4, 3e-4];
 /// Onset times of the transient study (s): the disturbance hits at 0.5 s.
 pub const ONSETS: [f64; 7] = [0.6, 0.8, 1.0, 1.5, 2.0, 3.0, 5.0];
 /// Onset of the "after the disturbance has settled" runs (s): the worst fault-free
-/// plant is in the 0.005 band 1.12 s after the disturbance (READING.md section 6).
+/// plant is in the 0.005 band 1.12 s after the disturbance (docs/reading.md#tolerance).
 pub const SETTLED_ONSET: f64 = 3.0;
 
 /// Sizes and seeds of the study.

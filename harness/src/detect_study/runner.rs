@@ -12,7 +12,7 @@ use cosim::master::{InstanceSpec, Ordering, SystemSpec, Value, WarmSystem};
 
 /// Largest number of jobs a worker runs on one set of instances.
 const CHUNK_JOBS: usize = 16;
-/// Settle band (m): 5% of the 0.1 disturbance step (READING.md section 6).
+/// Settle band (m): 5% of the 0.1 disturbance step (docs/reading.md#tolerance).
 pub const BAND: f64 = paper::SETTLE_BAND;
 /// Width of the bins of the residual / threshold record (s).
 const RATIO_BIN: f64 = 0.5;

@@ -239,7 +239,7 @@ pub fn write_report_section(out_dir: &Path) -> Result<String, String> {
     let _ = writeln!(
         md,
         "\nThe 1.6 dB M-circle holds at the design frequencies but the dense grid shows the \
-         first beam mode pushing |T| above it for Gf (READING.md section 1).\n"
+         first beam mode pushing |T| above it for Gf (docs/reading.md#gains).\n"
     );
     let _ = write_figure_links(&mut md, &dir);
     Ok(md)

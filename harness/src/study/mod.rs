@@ -2,7 +2,7 @@
 //! stepping, aggregates per design and fault case, Table 1 (norms of the control
 //! envelope), the figures 7 to 11, time series CSVs and a markdown report.
 //!
-//! Readings followed here (READING.md sections 5 and 6):
+//! Readings followed here (docs/reading.md#table1 and #tolerance):
 //! - settling: |y| stays within `settle_band * |disturbance_amplitude|` (0.005) after
 //!   the event; the requirement is met when that happens within `settle_within` (2 s);
 //! - Table 1: 1-norm and 2-norm of the control envelope, the maximum over plants of
