@@ -4,11 +4,10 @@ use std::path::{Path, PathBuf};
 
 use cosim::error::{Error, Result};
 use cosim::experiment::Experiment;
-use cosim::master::Ordering;
 use cosim::scenario::Scenario;
 use cosim::ssp::{export_ssp, SspSummary};
 
-use crate::paper::{self, PaperFmus};
+use crate::paper::{self, PaperFmus, StudyOptions};
 use crate::study::{FaultCase, Mode, StudyConfig};
 
 /// Variables recorded by the paper's loop when exported.
@@ -22,13 +21,15 @@ pub const PAPER_RECORD: [&str; 6] = [
 ];
 
 /// The paper's closed loop (section 5.3) on the centre plant of the set: plant and
-/// controller from `fmus_dir`, the given design and fault case, 0..10 s at 1e-4 s,
-/// recording [`PAPER_RECORD`] every 1e-3 s.
+/// controller from `fmus_dir`, the given design and fault case, 0..10 s at 1e-4 s in
+/// the study's ordering (so the package detects when the study does), recording
+/// [`PAPER_RECORD`] every 1e-3 s.
 pub fn paper_scenario(fmus_dir: &Path, mode: Mode, case: FaultCase) -> Result<Scenario> {
     let fmus = PaperFmus::open(fmus_dir)?;
     let cfg = StudyConfig::default();
     let params = beam::BeamSet::paper().nominal();
-    let mut spec = paper::job_spec(&fmus, &params, mode, case, &cfg, Ordering::GaussSeidel);
+    let ordering = StudyOptions::default().ordering;
+    let mut spec = paper::job_spec(&fmus, &params, mode, case, &cfg, ordering);
     spec.context = format!("paper loop ({}, {})", mode.name(), case.name());
     let record: Vec<String> = PAPER_RECORD.iter().map(|s| (*s).to_owned()).collect();
     spec.probes = record.clone();
@@ -43,6 +44,7 @@ pub fn paper_scenario(fmus_dir: &Path, mode: Mode, case: FaultCase) -> Result<Sc
             cfg.fault_time
         )),
         spec,
+        ordering_given: true,
         experiment: Experiment {
             start: 0.0,
             stop: cfg.stop_time,

@@ -22,6 +22,7 @@ import pytest
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(ROOT / "python"))  # the helpers the README imports
 
 FMU_DIR = Path(os.environ.get("FMU_DIR", ROOT / "target" / "fmu"))
 HARNESS = Path(os.environ.get("HARNESS", ROOT / "target" / "release" / "harness"))

@@ -3,6 +3,7 @@
 own SSP simulator gives the same result."""
 
 import hashlib
+import re
 import zipfile
 from pathlib import Path
 
@@ -11,7 +12,8 @@ import pytest
 from lxml import etree
 from fmpy import read_model_description
 from fmpy.ssp.simulation import simulate_ssp
-from fmpy.ssp.ssd import ParameterSet, Parameter, find_components, get_connections, read_ssd
+from fmpy.ssp.ssd import find_components, get_connections, read_ssd
+from ssp_bindings import parameter_set
 
 import loops as L
 import refs
@@ -78,40 +80,17 @@ def test_exported_loop_has_the_documented_structure(paper_ssp, plant_fmu, contro
     de = root.find("ssd:DefaultExperiment", NS)
     assert (float(de.get("startTime")), float(de.get("stopTime"))) == (0.0, 10.0)
     exp = de.find("ssd:Annotations/ssc:Annotation/h:Experiment", NS)
-    assert float(exp.get("stepSize")) == 1e-4 and exp.get("ordering") == "gauss-seidel"
+    assert float(exp.get("stepSize")) == 1e-4 and exp.get("ordering") == "jacobi", "the study's ordering"
 
 
 def test_harness_runs_the_ssp_as_it_runs_the_loop(harness, loops, paper_ssp, tmp_path):
     out = tmp_path / "ssp.csv"
     harness.run("run", paper_ssp, "--output-file", out)
     ours = read_csv(out)
-    reference = loops.harness_run("nominal", "fixed", "scheduling")
+    reference = loops.harness_run("nominal", "fixed", "scheduling", ordering="jacobi")
     np.testing.assert_array_equal(ours["time"], reference["time"])
     for name in ("plant.y", "plant.ym", "controller.u", "controller.fault_detected"):
         assert_close(ours[name], reference[name], 1e-12, f"run loop.ssp: {name}")
-
-
-def _parameter_set(ssd_path):
-    """The SSD's bindings as fmpy's simulate_ssp takes them: names prefixed with the
-    component, enumeration items as their values, Booleans as 0/1."""
-    ssd = read_ssd(str(ssd_path))
-    ps = ParameterSet(name="bindings")
-    with zipfile.ZipFile(ssd_path) as z:
-        for c in find_components(ssd.system):
-            z.extract(c.source, ssd_path.parent / "unpacked")
-            md = read_model_description(str(ssd_path.parent / "unpacked" / c.source))
-            variables = {v.name: v for v in md.modelVariables}
-            for b in c.parameterBindings:
-                for s in b.parameterValues:
-                    for p in s.parameters:
-                        value = p.value
-                        if p.type == "Enumeration":
-                            items = {i.name: int(i.value) for i in variables[p.name].declaredType.items}
-                            value = items[value]
-                        elif p.type == "Boolean":
-                            value = 1.0 if value in ("true", "1") else 0.0
-                        ps.parameters.append(Parameter(name=f"{c.name}.{p.name}", type=p.type, value=value))
-    return ps
 
 
 def test_fmpy_simulates_the_ssp_like_the_harness(harness, plant_fmu, controller_fmu, tmp_path):
@@ -143,7 +122,7 @@ def test_fmpy_simulates_the_ssp_like_the_harness(harness, plant_fmu, controller_
     for name in ("plant.y", "controller.u"):
         assert_close(ours[name], scenario[name], 1e-12, f"scenario vs its SSP: {name}")
 
-    res = simulate_ssp(str(ssp), stop_time=stop, step_size=h, parameter_set=_parameter_set(ssp))
+    res = simulate_ssp(str(ssp), stop_time=stop, step_size=h, parameter_set=parameter_set(ssp))
     # fmpy's row at t holds the values after the step from t; its accumulated time
     # may add one step at the end
     n = len(ours["time"]) - 1
@@ -151,3 +130,55 @@ def test_fmpy_simulates_the_ssp_like_the_harness(harness, plant_fmu, controller_
     for name in ("plant.y", "plant.ym", "controller.u"):
         assert_close(res[name][:n], ours[name][1:], 1e-9, f"fmpy simulate_ssp vs harness: {name}")
     assert np.max(np.abs(ours["controller.u"])) > 0.1, "the loop did not react to the disturbance"
+
+
+def test_the_exported_loop_detects_when_the_study_and_fmpy_do(harness, loops, paper_ssp, tmp_path):
+    """`harness run loop.ssp`, the Python loop in the study's (Jacobi) ordering and fmpy
+    on the package with its bindings detect the fault at the same communication point."""
+    out = tmp_path / "ssp.csv"
+    harness.run("run", paper_ssp, "--output-file", out)
+    ours = read_csv(out)["controller.detection_time"][-1]
+    python = loops.python_run("nominal", "fixed", "scheduling", ordering="jacobi")["controller.detection_time"][-1]
+    assert ours == python, f"harness run loop.ssp detects at {ours} s, the Python loop (Jacobi) at {python} s"
+    res = simulate_ssp(str(paper_ssp), stop_time=5.1, step_size=1e-4, parameter_set=parameter_set(paper_ssp))
+    # fmpy accumulates its time (t += h): equal up to that round-off
+    fmpy = res["controller.detection_time"][-1]
+    assert fmpy == pytest.approx(ours, abs=1e-9), f"fmpy detects at {fmpy} s, harness run loop.ssp at {ours} s"
+
+
+def _without_ordering(ssp, out):
+    """A copy of the package whose annotation names no ordering."""
+    with zipfile.ZipFile(ssp) as src, zipfile.ZipFile(out, "w") as dst:
+        for item in src.infolist():
+            data = src.read(item.filename)
+            if item.filename == "SystemStructure.ssd":
+                data = re.sub(rb' ordering="[^"]*"', b"", data)
+            dst.writestr(item, data)
+    return out
+
+
+@pytest.mark.parametrize("ordering", [None, "jacobi", "gauss-seidel"])
+def test_run_says_which_ordering_it_steps_with(harness, plant_fmu, controller_fmu, tmp_path, ordering):
+    toml = tmp_path / "loop.toml"
+    toml.write_text(
+        scenario_toml(
+            [("plant", plant_fmu, {}), ("controller", controller_fmu, {})],
+            L.CONNECTIONS,
+            ["plant.y"],
+            0.0,
+            0.01,
+            1e-3,
+            ordering=ordering,
+        )
+    )
+    ssp = tmp_path / "loop.ssp"
+    harness.run("export-ssp", toml, "--output-file", ssp)
+    runs = {toml: ordering, ssp: ordering or "gauss-seidel"}  # the package states what its scenario ran with
+    if ordering is None:
+        runs[_without_ordering(ssp, tmp_path / "bare.ssp")] = None
+    for path, stated in runs.items():
+        out = harness.run("run", path, "--output-file", tmp_path / "out.csv").stdout
+        if stated is None:
+            assert "ordering: gauss-seidel (the default" in out, f"{path.name}: {out}"
+        else:
+            assert f"ordering: {stated}\n" in out, f"{path.name}: {out}"

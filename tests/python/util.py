@@ -59,8 +59,9 @@ def scenario_toml(instances, connections, record, start, stop, step, ordering="g
         f"start = {toml_value(float(start))}",
         f"stop = {toml_value(float(stop))}",
         f"step = {toml_value(float(step))}",
-        f'ordering = "{ordering}"',
     ]
+    if ordering is not None:
+        lines.append(f'ordering = "{ordering}"')
     if output_interval is not None:
         lines.append(f"output_interval = {toml_value(float(output_interval))}")
     for name, fmu, start_values in instances:

@@ -16,6 +16,16 @@ pub enum Ordering {
     Jacobi,
 }
 
+impl Ordering {
+    /// The name scenario files and SSP annotations use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Ordering::GaussSeidel => "gauss-seidel",
+            Ordering::Jacobi => "jacobi",
+        }
+    }
+}
+
 impl std::str::FromStr for Ordering {
     type Err = String;
     fn from_str(s: &str) -> std::result::Result<Self, String> {

@@ -11,7 +11,7 @@
 //! start = 0.0                                # s
 //! stop = 10.0                                # s
 //! step = 1e-4                                # communication step, s
-//! ordering = "gauss-seidel"                  # or "jacobi"
+//! ordering = "jacobi"                        # or "gauss-seidel" (the default)
 //! output_interval = 1e-3                     # s; omitted: every step
 //! variable_step = false                      # allow a shorter last step
 //! step_schedule = [{ from = 5.0, step = 1e-5 }]
@@ -74,7 +74,7 @@ struct FileExperiment {
     #[serde(default)]
     step: Option<f64>,
     #[serde(default)]
-    ordering: Ordering,
+    ordering: Option<Ordering>,
     #[serde(default)]
     output_interval: Option<f64>,
     #[serde(default)]
@@ -110,6 +110,9 @@ pub struct Scenario {
     pub description: Option<String>,
     /// The system.
     pub spec: SystemSpec,
+    /// The file names the ordering; without, `spec.ordering` is the default
+    /// (Gauss-Seidel), which `harness run` says.
+    pub ordering_given: bool,
     /// The time grid.
     pub experiment: Experiment,
     /// Recorded variables, the CSV columns after `time`.
@@ -382,15 +385,13 @@ impl Scenario {
             return Err(ctx.err(0..0, "the scenario declares no [[instance]]"));
         }
         let instances = ctx.instances(&file.instance, fmus_dir)?;
+        let ordering = file.experiment.as_ref().and_then(|e| e.get_ref().ordering);
         let mut spec = SystemSpec {
             context: path.display().to_string(),
             instances,
             connections: Vec::new(),
             probes: Vec::new(),
-            ordering: file
-                .experiment
-                .as_ref()
-                .map_or(Ordering::default(), |e| e.get_ref().ordering),
+            ordering: ordering.unwrap_or_default(),
             options: InstanceOptions::default(),
         };
         ctx.add_connections(&mut spec, &file.connections)?;
@@ -403,6 +404,7 @@ impl Scenario {
             path: path.to_path_buf(),
             description: file.description,
             spec,
+            ordering_given: ordering.is_some(),
             experiment,
             record,
             output_file: file.output_file.map(PathBuf::from),
@@ -467,6 +469,7 @@ mod tests {
             path: PathBuf::from("t.toml"),
             description: None,
             spec,
+            ordering_given: false,
             experiment: Experiment::default(),
             record: Vec::new(),
             output_file: None,

@@ -111,6 +111,7 @@ pub fn load_ssp(path: &Path) -> Result<Scenario> {
         path: path.to_path_buf(),
         description: ssd.description.clone().or(Some(ssd.name.clone())),
         spec,
+        ordering_given: harness.ordering.is_some(),
         experiment,
         record,
         output_file: None,

@@ -7,18 +7,10 @@ use super::model::{
     SsdDef, UnitDef, BASE_UNITS,
 };
 use super::{ANNOTATION_TYPE, FMU_MIME, NS_HARNESS, NS_SSC, NS_SSD, NS_SSV};
-use crate::master::Ordering;
 use crate::xml_compat::xs_double;
 
 fn esc(text: &str) -> String {
     quick_xml::escape::escape(text).into_owned()
-}
-
-fn ordering_name(o: Ordering) -> &'static str {
-    match o {
-        Ordering::GaussSeidel => "gauss-seidel",
-        Ordering::Jacobi => "jacobi",
-    }
 }
 
 fn write_parameters(out: &mut String, indent: &str, set_name: &str, params: &[ParameterDef]) {
@@ -213,7 +205,7 @@ fn write_harness_experiment(out: &mut String, h: &HarnessExperiment) {
         let _ = write!(a, " stepSize=\"{}\"", xs_double(s));
     }
     if let Some(o) = h.ordering {
-        let _ = write!(a, " ordering=\"{}\"", ordering_name(o));
+        let _ = write!(a, " ordering=\"{}\"", o.name());
     }
     if let Some(i) = h.output_interval {
         let _ = write!(a, " outputInterval=\"{}\"", xs_double(i));

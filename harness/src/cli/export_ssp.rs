@@ -6,7 +6,8 @@ use super::{print_json, Outcome};
 
 #[derive(clap::Args, Debug)]
 pub struct ExportSspArgs {
-    /// Scenario file to export (default: the paper's loop on the centre plant).
+    /// Scenario file to export (default: the paper's loop on the centre plant, in the
+    /// study's Jacobi ordering).
     pub scenario: Option<PathBuf>,
     /// The .ssp file to write.
     #[arg(long, default_value = "loop.ssp")]

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::{print_json, Failure, Outcome};
-use cosim::scenario::{self, ScenarioReport};
+use cosim::scenario::{self, Scenario, ScenarioReport};
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
@@ -24,6 +24,14 @@ pub(super) fn execute(a: &RunArgs, json: bool) -> Outcome {
         .clone()
         .or_else(|| scn.output_file.clone())
         .unwrap_or_else(|| default_output(&a.scenario));
+    let ordering = ordering_note(&scn);
+    if json {
+        if !scn.ordering_given {
+            eprintln!("note: {ordering}");
+        }
+    } else {
+        println!("{ordering}");
+    }
     let report = scenario::run_scenario(&scn, Some(&output))?;
     let failed: Vec<String> = report
         .runs
@@ -39,6 +47,20 @@ pub(super) fn execute(a: &RunArgs, json: bool) -> Outcome {
         Ok(())
     } else {
         Err(Failure::new(failed.join("\n")))
+    }
+}
+
+/// Which ordering the run steps with, and whether the file chose it: a file without
+/// one runs with the default, which changes results, so it is said.
+fn ordering_note(scn: &Scenario) -> String {
+    let name = scn.spec.ordering.name();
+    if scn.ordering_given {
+        format!("ordering: {name}")
+    } else {
+        format!(
+            "ordering: {name} (the default; the file sets none: `ordering` in [experiment], \
+             or the SSP annotation's ordering attribute)"
+        )
     }
 }
 
