@@ -294,7 +294,7 @@ fn interrupted_study_keeps_what_finished() {
     assert_eq!(reported.len(), jobs);
     assert_eq!(
         reported[jobs - 1].as_str(),
-        format!("harness: {jobs} of {jobs} jobs finished")
+        format!("{jobs} of {jobs} jobs finished")
     );
 
     let read = |name: &str| -> serde_json::Value {
