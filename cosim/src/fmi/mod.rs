@@ -280,15 +280,18 @@ fn sniff_fmi_version(xml: &str) -> Option<String> {
     Some(value[..close].to_owned())
 }
 
-/// Up to three names within a small edit distance of `name`.
+/// Up to three names within a small edit distance of `name`, or that `name`
+/// abbreviates (a prefix of three or more characters: `resid` for `residual`).
 pub(crate) fn suggestions<'a>(
     name: &str,
     candidates: impl Iterator<Item = &'a str>,
 ) -> Vec<String> {
     let limit = (name.chars().count() / 3).max(2);
+    let lower = name.to_lowercase();
+    let abbreviates = |c: &str| lower.chars().count() >= 3 && c.to_lowercase().starts_with(&lower);
     let mut scored: Vec<(usize, &str)> = candidates
         .map(|c| (edit_distance(name, c), c))
-        .filter(|(d, _)| *d <= limit)
+        .filter(|(d, c)| *d <= limit || abbreviates(c))
         .collect();
     scored.sort();
     scored

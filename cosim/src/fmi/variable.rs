@@ -95,6 +95,8 @@ pub struct VarInfo {
     pub name: String,
     /// Value reference: the variable's handle in get/set calls.
     pub vr: u32,
+    /// The model description's `description`, if any.
+    pub description: Option<String>,
     /// Declared type.
     pub base: BaseType,
     /// What the variable is for.
@@ -107,6 +109,16 @@ pub struct VarInfo {
     pub unit: Option<String>,
     /// Enumeration items `(name, value)`; empty for other types.
     pub items: Vec<(String, i32)>,
+}
+
+impl VarInfo {
+    /// The name of enumeration item `value`; `None` for other types or no such item.
+    pub fn item_name(&self, value: i32) -> Option<&str> {
+        self.items
+            .iter()
+            .find(|(_, v)| *v == value)
+            .map(|(n, _)| n.as_str())
+    }
 }
 
 /// What the importer keeps from a parsed modelDescription.xml.

@@ -29,6 +29,7 @@ mod value;
 mod warm;
 
 pub use plan::Probe;
+pub(crate) use spec::settable;
 pub use spec::{split_name, InstanceSpec, Ordering, SystemSpec};
 pub use system::System;
 pub use value::{apply_values, Value};

@@ -74,6 +74,24 @@ pub(super) fn start_value(
         })
 }
 
+/// Can `var` be given a start value? Constants never; outputs, calculated
+/// parameters and the independent variable are computed by the FMU, which
+/// refuses `fmi2Set...` on them.
+pub(crate) fn settable(var: &VarInfo) -> std::result::Result<(), String> {
+    if var.variability == Variability::Constant {
+        return Err("the variable is a constant and cannot be set".to_owned());
+    }
+    let computed = match var.causality {
+        Causality::Output => "an output",
+        Causality::CalculatedParameter => "a calculated parameter",
+        Causality::Independent => "the independent variable",
+        Causality::Parameter | Causality::Input | Causality::Local => return Ok(()),
+    };
+    Err(format!(
+        "the variable is {computed}, computed by the FMU, and cannot be given a start value"
+    ))
+}
+
 /// Splits `plant.ym` into instance and variable (the variable may contain dots).
 pub fn split_name(name: &str) -> Option<(&str, &str)> {
     let (instance, variable) = name.split_once('.')?;
@@ -160,10 +178,10 @@ impl SystemSpec {
                     name,
                     &format!("{}: start value of instance '{}'", self.context, inst.name),
                 )?;
-                if var.variability == Variability::Constant {
+                if let Err(message) = settable(var) {
                     return Err(Error::Variable {
                         context: format!("{}: start value {}.{name}", self.context, inst.name),
-                        message: "the variable is a constant and cannot be set".to_owned(),
+                        message,
                     });
                 }
                 start_value(&self.context, inst, name, var, value)?;

@@ -40,8 +40,8 @@ use toml::Spanned;
 
 use crate::error::{Error, Result};
 use crate::experiment::Experiment;
-use crate::fmi::{Fmu, InstanceOptions, Variability};
-use crate::master::{split_name, InstanceSpec, Ordering, SystemSpec, Value};
+use crate::fmi::{Causality, Fmu, InstanceOptions};
+use crate::master::{settable, split_name, InstanceSpec, Ordering, SystemSpec, Value};
 pub use crate::xml_compat::line_column;
 pub use run::{run_scenario, ScenarioReport, ScenarioRun};
 
@@ -189,12 +189,12 @@ impl Ctx<'_> {
         for (key, value) in start {
             let var = fmu.lookup(key.get_ref(), &format!("start value of instance '{name}'"));
             let var = var.map_err(|e| self.err(key.span(), e.to_string()))?;
-            if var.variability == Variability::Constant {
-                return Err(self.err(
+            settable(var).map_err(|m| {
+                self.err(
                     key.span(),
-                    format!("'{name}.{}' is a constant and cannot be set", var.name),
-                ));
-            }
+                    format!("start value of '{name}.{}': {m}", var.name),
+                )
+            })?;
             let v = toml_value(value.get_ref())
                 .and_then(|v| v.coerce(var))
                 .map_err(|m| {
@@ -320,6 +320,7 @@ impl Ctx<'_> {
                 .fmu
                 .lookup(var, "sweep")
                 .map_err(|e| self.err(key.span(), e.to_string()))?;
+            settable(info).map_err(|m| self.err(key.span(), format!("sweep '{name}': {m}")))?;
             if values.get_ref().is_empty() {
                 return Err(self.err(values.span(), format!("sweep '{name}' has no values")));
             }
@@ -425,6 +426,48 @@ impl Scenario {
             rest /= n;
         }
         point
+    }
+
+    /// The swept values of run `index` as `instance.variable = value`, joined by
+    /// commas, enumerations by item name: how messages name the run.
+    pub fn sweep_label(&self, index: usize) -> String {
+        let shown: Vec<String> = self
+            .sweep_point(index)
+            .iter()
+            .map(|(name, value)| {
+                let item = match (value, self.spec.resolve(name, "sweep")) {
+                    (Value::Integer(i), Ok((_, var))) => var.item_name(*i).map(str::to_owned),
+                    _ => None,
+                };
+                format!(
+                    "{name} = {}",
+                    item.unwrap_or_else(|| run::value_text(value))
+                )
+            })
+            .collect();
+        shown.join(", ")
+    }
+
+    /// Inputs neither connected nor given a value by the scenario (start value or
+    /// sweep): they keep the FMU's start value through every run, which is more
+    /// often an oversight than meant.
+    pub fn unconnected_inputs(&self) -> Vec<String> {
+        let mut unset = Vec::new();
+        for inst in &self.spec.instances {
+            for var in inst.fmu.variables() {
+                if var.causality != Causality::Input {
+                    continue;
+                }
+                let qualified = format!("{}.{}", inst.name, var.name);
+                let connected = self.spec.connections.iter().any(|(_, to)| *to == qualified);
+                let started = inst.start_values.iter().any(|(n, _)| *n == var.name);
+                let swept = self.sweep.iter().any(|(n, _)| *n == qualified);
+                if !(connected || started || swept) {
+                    unset.push(qualified);
+                }
+            }
+        }
+        unset
     }
 
     /// The system of run `index`: the spec with the sweep's values as start values.

@@ -10,7 +10,8 @@ use crate::error::{Error, Result};
 use crate::experiment::{self, create_output, run_system, CsvRecorder, RunSummary};
 use crate::master::{System, Value};
 
-fn value_text(v: &Value) -> String {
+/// A value as the CSV writes it (Booleans as 0 or 1).
+pub(super) fn value_text(v: &Value) -> String {
     match v {
         Value::Real(x) => format!("{x}"),
         Value::Integer(i) => format!("{i}"),
@@ -43,11 +44,16 @@ pub struct ScenarioRun {
     pub summary: Option<RunSummary>,
     /// Why it did not.
     pub error: Option<String>,
+    /// Rows a failed run wrote before it failed; they are kept in the CSV.
+    pub rows_before_failure: u64,
 }
 
 /// Runs every sweep point (in parallel, results in run order) and writes one CSV:
 /// with a sweep, its leading columns are `run` and the swept variables. Rows of
-/// the runs that completed are written even when another run fails.
+/// the runs that completed, and those a failed run computed before it failed,
+/// are written even when another run fails; when no run produced a row, no file
+/// is written (the report's `output_file` is `None`), so that a failure does not
+/// leave an empty file that looks like a result.
 pub fn run_scenario(scenario: &Scenario, output: Option<&Path>) -> Result<ScenarioReport> {
     let clock = std::time::Instant::now();
     let shared = Arc::new(scenario.clone());
@@ -68,17 +74,22 @@ pub fn run_scenario(scenario: &Scenario, output: Option<&Path>) -> Result<Scenar
                     sweep: sweep_text(scenario, index),
                     summary: None,
                     error: Some(error),
+                    rows_before_failure: 0,
                 };
                 (run, Vec::new())
             })
         })
         .collect();
 
+    let produced = runs.iter().any(|(_, bytes)| !bytes.is_empty());
     let output_file = output
         .map(Path::to_path_buf)
-        .or_else(|| scenario.output_file.clone());
+        .or_else(|| scenario.output_file.clone())
+        .filter(|_| produced);
     if let Some(path) = &output_file {
         let mut out = create_output(path)?;
+        out.write_all(&header(scenario)?)
+            .map_err(|e| Error::io(path, "cannot write the output file", e))?;
         for (_, bytes) in &runs {
             out.write_all(bytes)
                 .map_err(|e| Error::io(path, "cannot write the output file", e))?;
@@ -103,16 +114,28 @@ fn sweep_text(scenario: &Scenario, index: usize) -> Vec<(String, String)> {
         .collect()
 }
 
-/// Run `index`: its report and its CSV rows (the first run's with the header).
-fn run_point(scenario: &Scenario, index: usize) -> (ScenarioRun, Vec<u8>) {
-    let sweeping = !scenario.sweep.is_empty();
-    let prefix_columns: Vec<String> = if sweeping {
+/// The CSV's header line: with a sweep, `run` and the swept variables first.
+fn header(scenario: &Scenario) -> Result<Vec<u8>> {
+    let prefix_columns: Vec<String> = if scenario.sweep.is_empty() {
+        Vec::new()
+    } else {
         std::iter::once("run".to_owned())
             .chain(scenario.sweep.iter().map(|(n, _)| n.clone()))
             .collect()
-    } else {
-        Vec::new()
     };
+    let mut writer = csv::WriterBuilder::new().from_writer(Vec::new());
+    let context = || scenario.path.display().to_string();
+    writer
+        .write_record(experiment::header(&prefix_columns, &scenario.record))
+        .map_err(|e| Error::config(context(), format!("writing CSV: {e}")))?;
+    writer
+        .into_inner()
+        .map_err(|e| Error::config(context(), format!("writing CSV: {e}")))
+}
+
+/// Run `index`: its report and its CSV rows.
+fn run_point(scenario: &Scenario, index: usize) -> (ScenarioRun, Vec<u8>) {
+    let sweeping = !scenario.sweep.is_empty();
     let sweep = sweep_text(scenario, index);
     let prefix: Vec<String> = if sweeping {
         std::iter::once(index.to_string())
@@ -122,45 +145,41 @@ fn run_point(scenario: &Scenario, index: usize) -> (ScenarioRun, Vec<u8>) {
         Vec::new()
     };
     let mut buffer = Vec::new();
-    let outcome = run_one(
-        scenario,
-        index,
-        &prefix_columns,
-        prefix,
-        index == 0,
-        &mut buffer,
-    );
-    let (summary, error) = match outcome {
-        Ok(s) => (Some(s), None),
-        Err(e) => (None, Some(e.to_string())),
+    let outcome = run_one(scenario, index, prefix, &mut buffer);
+    let (summary, error, rows_before_failure) = match outcome {
+        Ok(s) => (Some(s), None, 0),
+        // One line per row: the rows hold numbers only.
+        Err(e) => (None, Some(e.to_string()), line_count(&buffer)),
     };
     let run = ScenarioRun {
         index,
         sweep,
         summary,
         error,
+        rows_before_failure,
     };
     (run, buffer)
+}
+
+fn line_count(bytes: &[u8]) -> u64 {
+    bytes.iter().filter(|&&b| b == b'\n').count() as u64
 }
 
 fn run_one(
     scenario: &Scenario,
     index: usize,
-    prefix_columns: &[String],
     prefix: Vec<String>,
-    header: bool,
     buffer: &mut Vec<u8>,
 ) -> Result<RunSummary> {
     let spec = scenario.spec_for(index);
     let exp = &scenario.experiment;
     let mut system = System::instantiate(&spec, exp.start, Some(exp.stop), exp.tolerance)?;
     system.initialize()?;
-    let header = header.then(|| experiment::header(prefix_columns, &scenario.record));
     let mut recorder = Some(CsvRecorder::new(
         &mut *buffer,
         &system,
         &scenario.record,
-        header,
+        None,
         prefix,
     )?);
     let summary = run_system(&mut system, exp, &mut recorder);

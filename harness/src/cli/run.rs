@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::{print_json, Failure, Outcome};
-use cosim::scenario::{self, ScenarioReport};
+use cosim::scenario::{self, Scenario, ScenarioReport, ScenarioRun};
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
@@ -24,16 +24,28 @@ pub(super) fn execute(a: &RunArgs, json: bool) -> Outcome {
         .clone()
         .or_else(|| scn.output_file.clone())
         .unwrap_or_else(|| default_output(&a.scenario));
+    let unset = scn.unconnected_inputs();
+    if !unset.is_empty() {
+        eprintln!(
+            "harness: warning: {}: not connected and given no start value, so held at the FMU's start value: {}",
+            a.scenario.display(),
+            unset.join(", ")
+        );
+    }
     let report = scenario::run_scenario(&scn, Some(&output))?;
     let failed: Vec<String> = report
         .runs
         .iter()
-        .filter_map(|r| r.error.as_ref().map(|e| format!("run {}: {e}", r.index)))
+        .filter_map(|r| {
+            r.error
+                .as_ref()
+                .map(|e| format!("{}: failed: {e}", run_name(&scn, r)))
+        })
         .collect();
     if json {
         print_json(&report)?;
     } else {
-        print_report(&a.scenario, &output, &report);
+        print_report(&a.scenario, &scn, &report);
     }
     if failed.is_empty() {
         Ok(())
@@ -53,30 +65,41 @@ fn default_output(scenario: &Path) -> PathBuf {
     ))
 }
 
-fn print_report(scenario: &Path, output: &Path, report: &ScenarioReport) {
+/// `run 1 (controller.mode = passive, plant.k = 0.3)`: the run and its sweep point.
+fn run_name(scn: &Scenario, run: &ScenarioRun) -> String {
+    if scn.sweep.is_empty() {
+        format!("run {}", run.index)
+    } else {
+        format!("run {} ({})", run.index, scn.sweep_label(run.index))
+    }
+}
+
+fn print_report(path: &Path, scn: &Scenario, report: &ScenarioReport) {
     println!(
         "{}: {} run(s) in {:.3} s, output {}",
-        scenario.display(),
+        path.display(),
         report.runs.len(),
         report.wall_seconds,
-        output.display()
+        report.output_file.as_ref().map_or_else(
+            || "none (no run produced a row)".to_owned(),
+            |p| p.display().to_string()
+        )
     );
     for r in &report.runs {
-        let point: Vec<String> = r.sweep.iter().map(|(n, v)| format!("{n} = {v}")).collect();
         match (&r.summary, &r.error) {
             (Some(s), _) => println!(
-                "  run {}{}: {} steps to t = {}, {} rows",
-                r.index,
-                if point.is_empty() {
-                    String::new()
-                } else {
-                    format!(" ({})", point.join(", "))
-                },
+                "  {}: {} steps to t = {}, {} rows",
+                run_name(scn, r),
                 s.steps,
                 s.end_time,
                 s.rows_written
             ),
-            (None, Some(e)) => println!("  run {}: failed: {e}", r.index),
+            (None, Some(e)) if r.rows_before_failure > 0 => println!(
+                "  {}: failed after {} rows (kept in the output): {e}",
+                run_name(scn, r),
+                r.rows_before_failure
+            ),
+            (None, Some(e)) => println!("  {}: failed: {e}", run_name(scn, r)),
             (None, None) => {}
         }
     }

@@ -152,6 +152,7 @@ fn convert(raw: &md::ModelDescription, v: &md::ScalarVariable) -> VarInfo {
     VarInfo {
         name: v.name.clone(),
         vr: v.value_reference,
+        description: v.description.clone(),
         base,
         causality,
         variability,

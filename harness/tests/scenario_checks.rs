@@ -1,0 +1,156 @@
+//! Scenario mistakes caught before running, and what a failed run leaves behind.
+// Helpers of these tests stop the test with a message on a failed step.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod support;
+
+use std::path::{Path, PathBuf};
+
+use cosim::scenario::Scenario;
+use support::*;
+
+/// Clock into integrator; `clock.u` is left unconnected on purpose.
+const LOOP: &str = r#"connections = ["clock.y -> integrator.u"]
+record = ["integrator.y"]
+
+[experiment]
+stop = 0.5
+step = 0.01
+
+[[instance]]
+name = "clock"
+fmu = "Toy.fmu"
+start = { kind = 2 }
+
+[[instance]]
+name = "integrator"
+fmu = "Toy.fmu"
+start = { kind = 3 }
+"#;
+
+/// Writes `text` as `s.toml` next to Toy.fmu.
+fn scenario(text: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    toy_fmu(dir.path());
+    let path = dir.path().join("s.toml");
+    std::fs::write(&path, text).unwrap();
+    (dir, path)
+}
+
+/// `harness run` into `out`: (exit code, stdout, stderr).
+fn run(path: &Path, out: &Path) -> (i32, String, String) {
+    run_cli(&[
+        "run",
+        path.to_str().unwrap(),
+        "--output-file",
+        out.to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn a_start_value_on_an_output_is_refused_when_read() {
+    let text = LOOP.replace("start = { kind = 3 }", "start = { kind = 3, y = 1.0 }");
+    let (dir, path) = scenario(&text);
+    let err = Scenario::load(&path, None).unwrap_err().to_string();
+    assert!(err.contains("s.toml: line 16, column 21"), "{err}");
+    assert!(
+        err.contains("'integrator.y'") && err.contains("is an output"),
+        "{err}"
+    );
+    let out = dir.path().join("o.csv");
+    let (code, _, stderr) = run(&path, &out);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("line 16, column 21"), "{stderr}");
+    assert!(!out.exists(), "no output file after a refused scenario");
+}
+
+#[test]
+fn a_run_failing_before_any_row_leaves_no_file() {
+    // T = 0 is refused by the FMU when initialization ends.
+    let text = LOOP.replace("start = { kind = 3 }", "start = { kind = 3, T = 0.0 }");
+    let (dir, path) = scenario(&text);
+    let out = dir.path().join("o.csv");
+    let (code, stdout, stderr) = run(&path, &out);
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert!(stderr.contains("run 0: failed:"), "{stderr}");
+    assert!(stdout.contains("output none"), "{stdout}");
+    assert!(!out.exists(), "a failed run must not leave an empty CSV");
+}
+
+#[test]
+fn a_failed_sweep_run_is_named_by_its_values_and_keeps_its_rows() {
+    let text = format!("{LOOP}\n[sweep]\n\"integrator.fail_at_step\" = [-1, 10]\n");
+    let (dir, path) = scenario(&text);
+    let out = dir.path().join("o.csv");
+    let (code, stdout, stderr) = run(&path, &out);
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert!(
+        stderr.contains("run 1 (integrator.fail_at_step = 10): failed: "),
+        "{stderr}"
+    );
+    assert!(
+        stdout.contains("failed after 11 rows (kept in the output)"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "run,integrator.fail_at_step,time,integrator.y");
+    assert_eq!(lines.len(), 1 + 51 + 11, "{csv}");
+    assert!(lines[52].starts_with("1,10,"), "{}", lines[52]);
+}
+
+#[test]
+fn an_unconnected_input_is_named_once_per_scenario() {
+    let text = format!("{LOOP}\n[sweep]\n\"integrator.x0\" = [0.0, 1.0, 2.0]\n");
+    let (dir, path) = scenario(&text);
+    let (code, stdout, stderr) = run(&path, &dir.path().join("o.csv"));
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let warning =
+        "not connected and given no start value, so held at the FMU's start value: clock.u\n";
+    assert_eq!(stderr.matches(warning).count(), 1, "{stderr}");
+    // Given a start value, it is no longer reported.
+    let started = LOOP.replace("start = { kind = 2 }", "start = { kind = 2, u = 0.0 }");
+    let scn = Scenario::load(&scenario(&started).1, None).unwrap();
+    assert!(scn.unconnected_inputs().is_empty());
+}
+
+#[test]
+fn an_abbreviated_recorded_variable_gets_a_suggestion() {
+    let text = LOOP.replace("[\"integrator.y\"]", "[\"integrator.pos\"]");
+    let (_dir, path) = scenario(&text);
+    let err = Scenario::load(&path, None).unwrap_err().to_string();
+    assert!(err.contains("line 2, column 11"), "{err}");
+    assert!(err.contains("did you mean 'positive'"), "{err}");
+}
+
+#[test]
+fn sweep_labels_name_enumeration_items() {
+    let dir = fmus_dir();
+    let text = format!(
+        r#"connections = ["plant.ym -> controller.ym", "controller.u -> plant.u"]
+[[instance]]
+name = "plant"
+fmu = "{plant}"
+[[instance]]
+name = "controller"
+fmu = "{controller}"
+[sweep]
+"controller.mode" = ["scheduling", "passive"]
+"plant.k" = [0.3]
+"#,
+        plant = dir.join("PiezoBeam.fmu").display(),
+        controller = dir.join("SchedulingQFT.fmu").display(),
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("sweep.toml");
+    std::fs::write(&path, text).unwrap();
+    let scn = Scenario::load(&path, None).unwrap();
+    assert_eq!(
+        scn.sweep_label(1),
+        "controller.mode = passive, plant.k = 0.3"
+    );
+    assert_eq!(
+        scn.unconnected_inputs(),
+        ["plant.d", "plant.ka_ext", "plant.ks_ext", "controller.r"]
+    );
+}
