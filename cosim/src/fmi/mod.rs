@@ -44,6 +44,10 @@ pub struct InstanceOptions {
     pub debug_logging: bool,
     /// Print each log message on stderr as it arrives.
     pub echo_log: bool,
+    /// Print every FMI call (function, arguments, status) on stderr, as fmusim's
+    /// `--log-fmi-calls` does; chosen at instantiation, so that an instance
+    /// without it runs the plain calls.
+    pub log_calls: bool,
 }
 
 struct Inner {

@@ -1,9 +1,10 @@
-//! `harness info`: an FMU's description and variables.
+//! `harness info`: an FMU's description and variables (the columns of fmpy's
+//! `dump`: value reference, name, type, causality, variability, start, description).
 
 use std::path::{Path, PathBuf};
 
 use super::{print_json, Outcome};
-use cosim::fmi::Fmu;
+use cosim::fmi::{Fmu, VarInfo};
 
 #[derive(clap::Args, Debug)]
 pub struct InfoArgs {
@@ -19,8 +20,17 @@ struct InfoReport<'a> {
     model_identifier: &'a str,
     guid: &'a str,
     can_handle_variable_communication_step_size: bool,
-    default_experiment: [Option<f64>; 4],
+    default_experiment: DefaultExperiment,
     variables: &'a [cosim::fmi::VarInfo],
+}
+
+/// The model description's `DefaultExperiment`, each field `null` when not given.
+#[derive(serde::Serialize)]
+struct DefaultExperiment {
+    start_time: Option<f64>,
+    stop_time: Option<f64>,
+    tolerance: Option<f64>,
+    step_size: Option<f64>,
 }
 
 pub(super) fn execute(a: &InfoArgs, json: bool) -> Outcome {
@@ -34,12 +44,12 @@ pub(super) fn execute(a: &InfoArgs, json: bool) -> Outcome {
             model_identifier: &d.model_identifier,
             guid: &d.guid,
             can_handle_variable_communication_step_size: d.can_handle_variable_step,
-            default_experiment: [
-                d.default_start,
-                d.default_stop,
-                d.default_tolerance,
-                d.default_step,
-            ],
+            default_experiment: DefaultExperiment {
+                start_time: d.default_start,
+                stop_time: d.default_stop,
+                tolerance: d.default_tolerance,
+                step_size: d.default_step,
+            },
             variables: fmu.variables(),
         });
     }
@@ -51,20 +61,40 @@ pub(super) fn execute(a: &InfoArgs, json: bool) -> Outcome {
         "variable communication step: {}",
         d.can_handle_variable_step
     );
+    println!(
+        "  {:>4} {:<24} {:<11} {:<19} {:<10} {:<30}description",
+        "vr", "name", "type", "causality", "variability", "start"
+    );
     for v in fmu.variables() {
         println!(
-            "  {:>4} {:<24} {:<11} {:<19} {:<10} start {}{}",
+            "  {:>4} {:<24} {:<11} {:<19} {:<10} {:<30}{}",
             v.vr,
             v.name,
             v.base.name(),
             format!("{:?}", v.causality),
             format!("{:?}", v.variability),
-            v.start.as_deref().unwrap_or("-"),
-            v.unit
-                .as_deref()
-                .map(|u| format!(" [{u}]"))
-                .unwrap_or_default()
+            start_text(v),
+            v.description.as_deref().unwrap_or("")
         );
     }
     Ok(())
+}
+
+/// The start value with its unit, an enumeration's with its item name:
+/// `0.0 [V]`, `3 (scheduling)`, `-`.
+fn start_text(v: &VarInfo) -> String {
+    let Some(start) = v.start.as_deref() else {
+        return "-".to_owned();
+    };
+    let item = start
+        .parse()
+        .ok()
+        .and_then(|i| v.item_name(i))
+        .map(|name| format!(" ({name})"));
+    let unit = v.unit.as_deref().map(|u| format!(" [{u}]"));
+    format!(
+        "{start}{}{}",
+        item.unwrap_or_default(),
+        unit.unwrap_or_default()
+    )
 }

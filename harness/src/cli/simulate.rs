@@ -28,8 +28,13 @@ pub struct SimulateArgs {
     /// Start value, `name=value`; repeatable.
     #[arg(long = "start-value", value_name = "NAME=VALUE")]
     pub start_values: Vec<String>,
-    /// Variables to record (default: all outputs); repeatable.
-    #[arg(long = "record", value_name = "NAME")]
+    /// Variables to record (default: all outputs); repeatable. `--output-variable`
+    /// is fmusim's name for it.
+    #[arg(
+        long = "record",
+        visible_alias = "output-variable",
+        value_name = "NAME"
+    )]
     pub record: Vec<String>,
     /// CSV file to write the recorded variables to.
     #[arg(long)]
@@ -37,7 +42,8 @@ pub struct SimulateArgs {
     /// Tolerance passed to fmi2SetupExperiment.
     #[arg(long)]
     pub tolerance: Option<f64>,
-    /// Turn on the FMU's debug logging and print its messages.
+    /// Print every FMI call with its arguments and status on stderr, and turn on
+    /// the FMU's debug logging and print its messages (as fmusim does).
     #[arg(long)]
     pub log_fmi_calls: bool,
 }
@@ -145,6 +151,7 @@ fn simulate(
         options: InstanceOptions {
             debug_logging: a.log_fmi_calls,
             echo_log: a.log_fmi_calls,
+            log_calls: a.log_fmi_calls,
         },
     };
     let (start, stop) = (experiment.start, experiment.stop);

@@ -3,13 +3,17 @@
 //! The data calls (`set_real`, `do_step`, `get_real`, ...) are thin: one function
 //! pointer call and one comparison on the status; everything else happens on the
 //! cold error path, which gathers the FMU's own log messages into the error.
+//! With [`InstanceOptions::log_calls`] the data calls go through the logging
+//! wrappers of [`super::calls`] instead, chosen here at creation.
 
 use std::ffi::{c_char, c_int, CStr, CString};
+use std::fmt::Arguments;
 use std::time::Duration;
 
 use fmi_sys::fmi2 as sys;
 
 use super::api::F;
+use super::calls::{boolean, CallLog, DataFunctions};
 use super::log::{callbacks, status_name, LogSink};
 use crate::error::{Error, FmuLog, Result};
 use crate::fmi::{Fmu, InstanceOptions, StepOutcome};
@@ -48,6 +52,8 @@ unsafe impl Send for FmuState {}
 /// checked against its status.
 pub struct Instance {
     component: sys::fmi2Component,
+    /// What the data calls are given: `component`, or the call log wrapping it.
+    data_component: sys::fmi2Component,
     set_real_fn: F<sys::fmi2SetRealTYPE>,
     get_real_fn: F<sys::fmi2GetRealTYPE>,
     set_integer_fn: F<sys::fmi2SetIntegerTYPE>,
@@ -59,6 +65,9 @@ pub struct Instance {
     time: f64,
     name: String,
     sink: Box<LogSink>,
+    /// With [`InstanceOptions::log_calls`]: where the data calls' wrappers find
+    /// the FMU's functions; also logs the other calls.
+    call_log: Option<Box<CallLog>>,
     _callbacks: Box<sys::fmi2CallbackFunctions>,
     /// Last: keeps the binary loaded and the unpacked folder in place.
     fmu: Fmu,
@@ -95,6 +104,15 @@ impl Instance {
                 c_int::from(options.debug_logging),
             )
         };
+        if options.log_calls {
+            eprintln!(
+                "[{name}] fmi2Instantiate(instanceName=\"{name}\", fmuType=fmi2CoSimulation, fmuGUID=\"{}\", fmuResourceLocation=\"{}\", functions={:p}, visible=fmi2False, loggingOn={}) -> {component:p}",
+                guid.to_string_lossy(),
+                resources.to_string_lossy(),
+                &*callbacks,
+                boolean(c_int::from(options.debug_logging)),
+            );
+        }
         if component.is_null() {
             return Err(Error::Instantiate {
                 fmu: fmu.label(),
@@ -102,19 +120,49 @@ impl Instance {
                 log: sink.take(),
             });
         }
+        let call_log = options.log_calls.then(|| {
+            Box::new(CallLog {
+                component,
+                name: name.to_owned(),
+                set_real: api.set_real,
+                get_real: api.get_real,
+                set_integer: api.set_integer,
+                get_integer: api.get_integer,
+                set_boolean: api.set_boolean,
+                get_boolean: api.get_boolean,
+                do_step: api.do_step,
+            })
+        });
+        let (data, data_component) = match &call_log {
+            Some(log) => (CallLog::wrappers(), log.as_component()),
+            None => (
+                DataFunctions {
+                    set_real: api.set_real,
+                    get_real: api.get_real,
+                    set_integer: api.set_integer,
+                    get_integer: api.get_integer,
+                    set_boolean: api.set_boolean,
+                    get_boolean: api.get_boolean,
+                    do_step: api.do_step,
+                },
+                component,
+            ),
+        };
         Ok(Instance {
             component,
-            set_real_fn: api.set_real,
-            get_real_fn: api.get_real,
-            set_integer_fn: api.set_integer,
-            get_integer_fn: api.get_integer,
-            set_boolean_fn: api.set_boolean,
-            get_boolean_fn: api.get_boolean,
-            do_step_fn: api.do_step,
+            data_component,
+            set_real_fn: data.set_real,
+            get_real_fn: data.get_real,
+            set_integer_fn: data.set_integer,
+            get_integer_fn: data.get_integer,
+            set_boolean_fn: data.set_boolean,
+            get_boolean_fn: data.get_boolean,
+            do_step_fn: data.do_step,
             state: State::Instantiated,
             time: 0.0,
             name: name.to_owned(),
             sink,
+            call_log,
             _callbacks: callbacks,
             fmu: fmu.clone(),
         })
@@ -143,6 +191,13 @@ impl Instance {
     /// Takes the log messages collected so far.
     pub fn take_log(&self) -> FmuLog {
         self.sink.take()
+    }
+
+    /// Logs a call other than the data calls (those are logged by their wrappers).
+    fn log_call(&self, call: Arguments<'_>, status: sys::fmi2Status) {
+        if let Some(log) = &self.call_log {
+            log.line(call, status);
+        }
     }
 
     #[inline(always)]
@@ -200,6 +255,14 @@ impl Instance {
                 pointers.as_ptr(),
             )
         };
+        self.log_call(
+            format_args!(
+                "fmi2SetDebugLogging(loggingOn={}, nCategories={}, categories={categories:?})",
+                boolean(c_int::from(on)),
+                categories.len()
+            ),
+            status,
+        );
         self.check(status, "fmi2SetDebugLogging")
     }
 
@@ -223,6 +286,16 @@ impl Instance {
             )
         };
         self.time = start_time;
+        self.log_call(
+            format_args!(
+                "fmi2SetupExperiment(toleranceDefined={}, tolerance={}, startTime={start_time}, stopTimeDefined={}, stopTime={})",
+                boolean(c_int::from(tolerance.is_some())),
+                tolerance.unwrap_or(0.0),
+                boolean(c_int::from(stop_time.is_some())),
+                stop_time.unwrap_or(0.0),
+            ),
+            status,
+        );
         self.check(status, "fmi2SetupExperiment")
     }
 
@@ -231,6 +304,7 @@ impl Instance {
         let f = self.fmu.api().enter_initialization_mode;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
+        self.log_call(format_args!("fmi2EnterInitializationMode()"), status);
         self.check(status, "fmi2EnterInitializationMode")?;
         self.state = State::Initialization;
         Ok(())
@@ -241,6 +315,7 @@ impl Instance {
         let f = self.fmu.api().exit_initialization_mode;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
+        self.log_call(format_args!("fmi2ExitInitializationMode()"), status);
         self.check(status, "fmi2ExitInitializationMode")?;
         self.state = State::Stepping;
         Ok(())
@@ -251,6 +326,7 @@ impl Instance {
         let f = self.fmu.api().terminate;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
+        self.log_call(format_args!("fmi2Terminate()"), status);
         self.check(status, "fmi2Terminate")?;
         self.state = State::Terminated;
         Ok(())
@@ -261,6 +337,7 @@ impl Instance {
         let f = self.fmu.api().reset;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
+        self.log_call(format_args!("fmi2Reset()"), status);
         self.check(status, "fmi2Reset")?;
         self.state = State::Instantiated;
         Ok(())
@@ -273,8 +350,14 @@ impl Instance {
             return Err(self.length_mismatch("fmi2SetReal", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
-        let status =
-            unsafe { (self.set_real_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        let status = unsafe {
+            (self.set_real_fn)(
+                self.data_component,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+            )
+        };
         self.check(status, "fmi2SetReal")
     }
 
@@ -286,7 +369,12 @@ impl Instance {
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.get_real_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+            (self.get_real_fn)(
+                self.data_component,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+            )
         };
         self.check(status, "fmi2GetReal")
     }
@@ -299,7 +387,12 @@ impl Instance {
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.set_integer_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            (self.set_integer_fn)(
+                self.data_component,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+            )
         };
         self.check(status, "fmi2SetInteger")
     }
@@ -312,7 +405,12 @@ impl Instance {
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.get_integer_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+            (self.get_integer_fn)(
+                self.data_component,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+            )
         };
         self.check(status, "fmi2GetInteger")
     }
@@ -325,7 +423,12 @@ impl Instance {
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.set_boolean_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+            (self.set_boolean_fn)(
+                self.data_component,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+            )
         };
         self.check(status, "fmi2SetBoolean")
     }
@@ -338,7 +441,12 @@ impl Instance {
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.get_boolean_fn)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+            (self.get_boolean_fn)(
+                self.data_component,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+            )
         };
         self.check(status, "fmi2GetBoolean")
     }
@@ -361,6 +469,13 @@ impl Instance {
         let f = self.fmu.api().set_string;
         // SAFETY: both arrays hold `vrs.len()` elements; the strings outlive the call.
         let status = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), pointers.as_ptr()) };
+        self.log_call(
+            format_args!(
+                "fmi2SetString(vr={vrs:?}, nvr={}, value={values:?})",
+                vrs.len()
+            ),
+            status,
+        );
         self.check(status, "fmi2SetString")
     }
 
@@ -377,18 +492,26 @@ impl Instance {
                 pointers.as_mut_ptr(),
             )
         };
-        self.check(status, "fmi2GetString")?;
-        Ok(pointers
+        let values: Vec<String> = pointers
             .iter()
             .map(|&p| {
-                if p.is_null() {
+                if p.is_null() || status != sys::fmi2Status_fmi2OK {
                     String::new()
                 } else {
                     // SAFETY: the FMU returns NUL-terminated strings valid until its next call.
                     unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
                 }
             })
-            .collect())
+            .collect();
+        self.log_call(
+            format_args!(
+                "fmi2GetString(vr={vrs:?}, nvr={}, value={values:?})",
+                vrs.len()
+            ),
+            status,
+        );
+        self.check(status, "fmi2GetString")?;
+        Ok(values)
     }
 
     /// Can this instance save and restore its state (canGetAndSetFMUstate and the
@@ -423,6 +546,10 @@ impl Instance {
         let mut pointer: sys::fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: valid component and out-pointer (NULL asks for a new snapshot).
         let status = unsafe { f(self.component, &mut pointer) };
+        self.log_call(
+            format_args!("fmi2GetFMUstate(FMUstate={pointer:p})"),
+            status,
+        );
         self.check(status, "fmi2GetFMUstate")?;
         Ok(FmuState {
             pointer,
@@ -438,6 +565,10 @@ impl Instance {
         };
         // SAFETY: valid component; the snapshot came from this instance.
         let status = unsafe { f(self.component, snapshot.pointer) };
+        self.log_call(
+            format_args!("fmi2SetFMUstate(FMUstate={:p})", snapshot.pointer),
+            status,
+        );
         self.check(status, "fmi2SetFMUstate")?;
         self.time = snapshot.time;
         self.state = snapshot.state;
@@ -452,6 +583,10 @@ impl Instance {
         let mut pointer = snapshot.pointer;
         // SAFETY: valid component; the snapshot came from this instance.
         let status = unsafe { f(self.component, &mut pointer) };
+        self.log_call(
+            format_args!("fmi2FreeFMUstate(FMUstate={:p})", snapshot.pointer),
+            status,
+        );
         self.check(status, "fmi2FreeFMUstate")
     }
 
@@ -460,6 +595,7 @@ impl Instance {
         let f = self.fmu.api().cancel_step;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
+        self.log_call(format_args!("fmi2CancelStep()"), status);
         self.check(status, "fmi2CancelStep")
     }
 
@@ -472,7 +608,7 @@ impl Instance {
     #[inline]
     pub fn do_step(&mut self, step: f64) -> Result<StepOutcome> {
         // SAFETY: valid component; plain values.
-        let status = unsafe { (self.do_step_fn)(self.component, self.time, step, 1) };
+        let status = unsafe { (self.do_step_fn)(self.data_component, self.time, step, 1) };
         if status == sys::fmi2Status_fmi2OK {
             self.time += step;
             return Ok(StepOutcome::Completed);
@@ -504,6 +640,13 @@ impl Instance {
                         &mut step_status,
                     )
                 };
+                self.log_call(
+                    format_args!(
+                        "fmi2GetStatus(s=fmi2DoStepStatus, value={})",
+                        status_name(step_status)
+                    ),
+                    s,
+                );
                 if s != sys::fmi2Status_fmi2OK {
                     self.check(s, "fmi2GetStatus(fmi2DoStepStatus)")?;
                 }
@@ -537,6 +680,17 @@ impl Instance {
                     &mut last,
                 )
             };
+            self.log_call(
+                format_args!(
+                    "fmi2GetBooleanStatus(s=fmi2Terminated, value={})",
+                    boolean(terminated)
+                ),
+                s1,
+            );
+            self.log_call(
+                format_args!("fmi2GetRealStatus(s=fmi2LastSuccessfulTime, value={last})"),
+                s2,
+            );
             if s2 != sys::fmi2Status_fmi2OK {
                 last = self.time;
             }
@@ -564,6 +718,15 @@ impl Instance {
     }
 }
 
+impl Instance {
+    /// `fmi2FreeInstance` returns nothing: logged without a status.
+    fn log_free(&self) {
+        if let Some(log) = &self.call_log {
+            eprintln!("[{}] fmi2FreeInstance()", log.name);
+        }
+    }
+}
+
 impl Drop for Instance {
     fn drop(&mut self) {
         let api = self.fmu.api();
@@ -571,14 +734,16 @@ impl Drop for Instance {
             State::Fatal => {}
             State::Initialization | State::Stepping => {
                 // SAFETY: valid component; terminate before free as the state machine asks.
-                unsafe {
-                    (api.terminate)(self.component);
-                    (api.free_instance)(self.component);
-                }
+                let status = unsafe { (api.terminate)(self.component) };
+                self.log_call(format_args!("fmi2Terminate()"), status);
+                // SAFETY: as above, freed once.
+                unsafe { (api.free_instance)(self.component) };
+                self.log_free();
             }
             State::Instantiated | State::Terminated | State::Error => {
                 // SAFETY: valid component, freed once.
-                unsafe { (api.free_instance)(self.component) }
+                unsafe { (api.free_instance)(self.component) };
+                self.log_free();
             }
         }
     }

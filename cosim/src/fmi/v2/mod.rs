@@ -2,6 +2,7 @@
 //! calls on an instance.
 
 pub(crate) mod api;
+mod calls;
 pub(crate) mod describe;
 mod instance;
 mod log;
