@@ -33,6 +33,33 @@ fn output_variable_is_fmusims_name_for_record() {
 }
 
 #[test]
+fn a_run_failing_midway_keeps_its_rows_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = toy_fmu(dir.path());
+    let csv_path = dir.path().join("out.csv");
+    let (code, stdout, stderr) = run_cli(&[
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--stop-time",
+        "0.1",
+        "--step-size",
+        "0.01",
+        "--start-value",
+        "fail_at_step=5",
+        "--output-file",
+        csv_path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    let note = format!(
+        "the 6 rows computed before the failure are kept in {}",
+        csv_path.display()
+    );
+    assert!(stderr.contains(&note), "{stderr}");
+    let (_, rows) = read_csv(&csv_path);
+    assert_eq!(rows.len(), 6);
+}
+
+#[test]
 fn log_fmi_calls_logs_the_calls_with_arguments_and_status() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = toy_fmu(dir.path());

@@ -169,7 +169,16 @@ fn simulate(
                 header,
                 Vec::new(),
             )?);
-            run::run_system(&mut system, experiment, &mut rec)?
+            let summary = run::run_system(&mut system, experiment, &mut rec);
+            if let (Err(_), Some(rec)) = (&summary, &rec) {
+                // What was computed stays: say so, next to the error.
+                eprintln!(
+                    "harness: the {} rows computed before the failure are kept in {}",
+                    rec.rows(),
+                    path.display()
+                );
+            }
+            summary?
         }
         None => run::run_system::<std::io::Sink>(&mut system, experiment, &mut None)?,
     };
