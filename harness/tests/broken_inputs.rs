@@ -228,24 +228,7 @@ fn scenario_dir() -> (tempfile::TempDir, PathBuf) {
     (dir, fmu)
 }
 
-const GOOD: &str = r#"description = "clock into integrator"
-connections = ["clock.y -> integrator.u"]
-record = ["integrator.y"]
-
-[experiment]
-stop = 0.5
-step = 0.01
-
-[[instance]]
-name = "clock"
-fmu = "Toy.fmu"
-start = { kind = 2 }
-
-[[instance]]
-name = "integrator"
-fmu = "Toy.fmu"
-start = { kind = 3 }
-"#;
+use support::TOY_LOOP as GOOD;
 
 /// Writes `text` as a scenario next to Toy.fmu; loading it must fail with the
 /// needles, at the given line and column, and `harness run` must exit non-zero.

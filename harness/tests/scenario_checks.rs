@@ -9,25 +9,6 @@ use std::path::{Path, PathBuf};
 use cosim::scenario::Scenario;
 use support::*;
 
-/// Clock into integrator; `clock.u` is left unconnected on purpose.
-const LOOP: &str = r#"connections = ["clock.y -> integrator.u"]
-record = ["integrator.y"]
-
-[experiment]
-stop = 0.5
-step = 0.01
-
-[[instance]]
-name = "clock"
-fmu = "Toy.fmu"
-start = { kind = 2 }
-
-[[instance]]
-name = "integrator"
-fmu = "Toy.fmu"
-start = { kind = 3 }
-"#;
-
 /// Writes `text` as `s.toml` next to Toy.fmu.
 fn scenario(text: &str) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
@@ -49,10 +30,10 @@ fn run(path: &Path, out: &Path) -> (i32, String, String) {
 
 #[test]
 fn a_start_value_on_an_output_is_refused_when_read() {
-    let text = LOOP.replace("start = { kind = 3 }", "start = { kind = 3, y = 1.0 }");
+    let text = TOY_LOOP.replace("start = { kind = 3 }", "start = { kind = 3, y = 1.0 }");
     let (dir, path) = scenario(&text);
     let err = Scenario::load(&path, None).unwrap_err().to_string();
-    assert!(err.contains("s.toml: line 16, column 21"), "{err}");
+    assert!(err.contains("s.toml: line 17, column 21"), "{err}");
     assert!(
         err.contains("'integrator.y'") && err.contains("is an output"),
         "{err}"
@@ -60,14 +41,14 @@ fn a_start_value_on_an_output_is_refused_when_read() {
     let out = dir.path().join("o.csv");
     let (code, _, stderr) = run(&path, &out);
     assert_eq!(code, 1, "{stderr}");
-    assert!(stderr.contains("line 16, column 21"), "{stderr}");
+    assert!(stderr.contains("line 17, column 21"), "{stderr}");
     assert!(!out.exists(), "no output file after a refused scenario");
 }
 
 #[test]
 fn a_run_failing_before_any_row_leaves_no_file() {
     // T = 0 is refused by the FMU when initialization ends.
-    let text = LOOP.replace("start = { kind = 3 }", "start = { kind = 3, T = 0.0 }");
+    let text = TOY_LOOP.replace("start = { kind = 3 }", "start = { kind = 3, T = 0.0 }");
     let (dir, path) = scenario(&text);
     let out = dir.path().join("o.csv");
     let (code, stdout, stderr) = run(&path, &out);
@@ -79,7 +60,7 @@ fn a_run_failing_before_any_row_leaves_no_file() {
 
 #[test]
 fn a_failed_sweep_run_is_named_by_its_values_and_keeps_its_rows() {
-    let text = format!("{LOOP}\n[sweep]\n\"integrator.fail_at_step\" = [-1, 10]\n");
+    let text = format!("{TOY_LOOP}\n[sweep]\n\"integrator.fail_at_step\" = [-1, 10]\n");
     let (dir, path) = scenario(&text);
     let out = dir.path().join("o.csv");
     let (code, stdout, stderr) = run(&path, &out);
@@ -101,7 +82,7 @@ fn a_failed_sweep_run_is_named_by_its_values_and_keeps_its_rows() {
 
 #[test]
 fn an_unconnected_input_is_named_once_per_scenario() {
-    let text = format!("{LOOP}\n[sweep]\n\"integrator.x0\" = [0.0, 1.0, 2.0]\n");
+    let text = format!("{TOY_LOOP}\n[sweep]\n\"integrator.x0\" = [0.0, 1.0, 2.0]\n");
     let (dir, path) = scenario(&text);
     let (code, stdout, stderr) = run(&path, &dir.path().join("o.csv"));
     assert_eq!(code, 0, "{stdout}{stderr}");
@@ -109,17 +90,17 @@ fn an_unconnected_input_is_named_once_per_scenario() {
         "not connected and given no start value, so held at the FMU's start value: clock.u\n";
     assert_eq!(stderr.matches(warning).count(), 1, "{stderr}");
     // Given a start value, it is no longer reported.
-    let started = LOOP.replace("start = { kind = 2 }", "start = { kind = 2, u = 0.0 }");
+    let started = TOY_LOOP.replace("start = { kind = 2 }", "start = { kind = 2, u = 0.0 }");
     let scn = Scenario::load(&scenario(&started).1, None).unwrap();
     assert!(scn.unconnected_inputs().is_empty());
 }
 
 #[test]
 fn an_abbreviated_recorded_variable_gets_a_suggestion() {
-    let text = LOOP.replace("[\"integrator.y\"]", "[\"integrator.pos\"]");
+    let text = TOY_LOOP.replace("[\"integrator.y\"]", "[\"integrator.pos\"]");
     let (_dir, path) = scenario(&text);
     let err = Scenario::load(&path, None).unwrap_err().to_string();
-    assert!(err.contains("line 2, column 11"), "{err}");
+    assert!(err.contains("line 3, column 11"), "{err}");
     assert!(err.contains("did you mean 'positive'"), "{err}");
 }
 

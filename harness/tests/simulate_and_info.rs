@@ -5,27 +5,37 @@
 
 mod support;
 
+use std::path::Path;
+
 use support::*;
+
+/// `harness simulate` on the toy FMU, built in `dir`, with 0.01 s steps and `args`.
+fn simulate_toy(dir: &Path, args: &[&str]) -> (i32, String, String) {
+    let fmu = toy_fmu(dir);
+    let all: Vec<&str> = ["simulate", fmu.to_str().unwrap(), "--step-size", "0.01"]
+        .into_iter()
+        .chain(args.iter().copied())
+        .collect();
+    run_cli(&all)
+}
 
 #[test]
 fn output_variable_is_fmusims_name_for_record() {
     let dir = tempfile::tempdir().unwrap();
-    let fmu = toy_fmu(dir.path());
     let csv_path = dir.path().join("out.csv");
-    let (code, stdout, stderr) = run_cli(&[
-        "simulate",
-        fmu.to_str().unwrap(),
-        "--stop-time",
-        "0.1",
-        "--step-size",
-        "0.01",
-        "--output-variable",
-        "steps",
-        "--record",
-        "y",
-        "--output-file",
-        csv_path.to_str().unwrap(),
-    ]);
+    let (code, stdout, stderr) = simulate_toy(
+        dir.path(),
+        &[
+            "--stop-time",
+            "0.1",
+            "--output-variable",
+            "steps",
+            "--record",
+            "y",
+            "--output-file",
+            csv_path.to_str().unwrap(),
+        ],
+    );
     assert_eq!(code, 0, "{stdout}{stderr}");
     let (header, rows) = read_csv(&csv_path);
     assert_eq!(header, ["time", "steps", "y"]);
@@ -35,20 +45,18 @@ fn output_variable_is_fmusims_name_for_record() {
 #[test]
 fn a_run_failing_midway_keeps_its_rows_and_says_so() {
     let dir = tempfile::tempdir().unwrap();
-    let fmu = toy_fmu(dir.path());
     let csv_path = dir.path().join("out.csv");
-    let (code, stdout, stderr) = run_cli(&[
-        "simulate",
-        fmu.to_str().unwrap(),
-        "--stop-time",
-        "0.1",
-        "--step-size",
-        "0.01",
-        "--start-value",
-        "fail_at_step=5",
-        "--output-file",
-        csv_path.to_str().unwrap(),
-    ]);
+    let (code, stdout, stderr) = simulate_toy(
+        dir.path(),
+        &[
+            "--stop-time",
+            "0.1",
+            "--start-value",
+            "fail_at_step=5",
+            "--output-file",
+            csv_path.to_str().unwrap(),
+        ],
+    );
     assert_eq!(code, 1, "{stdout}{stderr}");
     let note = format!(
         "the 6 rows computed before the failure are kept in {}",
@@ -62,18 +70,16 @@ fn a_run_failing_midway_keeps_its_rows_and_says_so() {
 #[test]
 fn log_fmi_calls_logs_the_calls_with_arguments_and_status() {
     let dir = tempfile::tempdir().unwrap();
-    let fmu = toy_fmu(dir.path());
-    let (code, stdout, stderr) = run_cli(&[
-        "simulate",
-        fmu.to_str().unwrap(),
-        "--stop-time",
-        "0.02",
-        "--step-size",
-        "0.01",
-        "--start-value",
-        "u=-1",
-        "--log-fmi-calls",
-    ]);
+    let (code, stdout, stderr) = simulate_toy(
+        dir.path(),
+        &[
+            "--stop-time",
+            "0.02",
+            "--start-value",
+            "u=-1",
+            "--log-fmi-calls",
+        ],
+    );
     assert_eq!(code, 0, "{stdout}{stderr}");
     let lines: Vec<&str> = stderr.lines().collect();
     let expected = [
@@ -96,14 +102,7 @@ fn log_fmi_calls_logs_the_calls_with_arguments_and_status() {
         assert!(lines.contains(&line), "missing {line:?} in:\n{stderr}");
     }
     // Without the flag, nothing is logged.
-    let (code, _, stderr) = run_cli(&[
-        "simulate",
-        fmu.to_str().unwrap(),
-        "--stop-time",
-        "0.02",
-        "--step-size",
-        "0.01",
-    ]);
+    let (code, _, stderr) = simulate_toy(dir.path(), &["--stop-time", "0.02"]);
     assert_eq!(code, 0, "{stderr}");
     assert!(!stderr.contains("fmi2"), "{stderr}");
 }

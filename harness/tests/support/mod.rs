@@ -54,3 +54,24 @@ pub fn fmus_dir() -> PathBuf {
 pub fn fmus() -> harness::paper::PaperFmus {
     harness::paper::PaperFmus::open(&fmus_dir()).unwrap()
 }
+
+/// A scenario of two toy instances next to `Toy.fmu`: a clock into an
+/// integrator; `clock.u` is left unconnected.
+pub const TOY_LOOP: &str = r#"description = "clock into integrator"
+connections = ["clock.y -> integrator.u"]
+record = ["integrator.y"]
+
+[experiment]
+stop = 0.5
+step = 0.01
+
+[[instance]]
+name = "clock"
+fmu = "Toy.fmu"
+start = { kind = 2 }
+
+[[instance]]
+name = "integrator"
+fmu = "Toy.fmu"
+start = { kind = 3 }
+"#;

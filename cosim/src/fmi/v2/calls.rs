@@ -13,7 +13,7 @@ use std::fmt::{Arguments, Display};
 
 use fmi_sys::fmi2 as sys;
 
-use super::api::F;
+use super::api::{Api, F};
 use super::log::status_name;
 
 /// The FMU's data functions and component behind the wrappers, and the name the
@@ -21,13 +21,7 @@ use super::log::status_name;
 pub(crate) struct CallLog {
     pub(crate) component: sys::fmi2Component,
     pub(crate) name: String,
-    pub(crate) set_real: F<sys::fmi2SetRealTYPE>,
-    pub(crate) get_real: F<sys::fmi2GetRealTYPE>,
-    pub(crate) set_integer: F<sys::fmi2SetIntegerTYPE>,
-    pub(crate) get_integer: F<sys::fmi2GetIntegerTYPE>,
-    pub(crate) set_boolean: F<sys::fmi2SetBooleanTYPE>,
-    pub(crate) get_boolean: F<sys::fmi2GetBooleanTYPE>,
-    pub(crate) do_step: F<sys::fmi2DoStepTYPE>,
+    pub(crate) fmu: DataFunctions,
 }
 
 /// The data functions an instance calls: the FMU's own, or the logging wrappers.
@@ -39,6 +33,21 @@ pub(crate) struct DataFunctions {
     pub(crate) set_boolean: F<sys::fmi2SetBooleanTYPE>,
     pub(crate) get_boolean: F<sys::fmi2GetBooleanTYPE>,
     pub(crate) do_step: F<sys::fmi2DoStepTYPE>,
+}
+
+impl DataFunctions {
+    /// The FMU's own.
+    pub(crate) fn of(api: &Api) -> DataFunctions {
+        DataFunctions {
+            set_real: api.set_real,
+            get_real: api.get_real,
+            set_integer: api.set_integer,
+            get_integer: api.get_integer,
+            set_boolean: api.set_boolean,
+            get_boolean: api.get_boolean,
+            do_step: api.do_step,
+        }
+    }
 }
 
 impl CallLog {
@@ -106,7 +115,7 @@ macro_rules! data_wrapper {
             // SAFETY: the instance passes its boxed CallLog as the component.
             let log = unsafe { &*(c as *const CallLog) };
             // SAFETY: the arguments are the caller's, passed on unchanged.
-            let status = unsafe { (log.$field)(log.component, vr, nvr, value) };
+            let status = unsafe { (log.fmu.$field)(log.component, vr, nvr, value) };
             // SAFETY: both arrays hold `nvr` elements.
             let (vrs, values) = unsafe { (list(vr, nvr), list(value as *const _, nvr)) };
             log.line(
@@ -160,7 +169,7 @@ unsafe extern "C" fn do_step(
     let log = unsafe { &*(c as *const CallLog) };
     // SAFETY: plain values, passed on unchanged.
     let status = unsafe {
-        (log.do_step)(
+        (log.fmu.do_step)(
             log.component,
             current_communication_point,
             communication_step_size,

@@ -124,29 +124,12 @@ impl Instance {
             Box::new(CallLog {
                 component,
                 name: name.to_owned(),
-                set_real: api.set_real,
-                get_real: api.get_real,
-                set_integer: api.set_integer,
-                get_integer: api.get_integer,
-                set_boolean: api.set_boolean,
-                get_boolean: api.get_boolean,
-                do_step: api.do_step,
+                fmu: DataFunctions::of(api),
             })
         });
         let (data, data_component) = match &call_log {
             Some(log) => (CallLog::wrappers(), log.as_component()),
-            None => (
-                DataFunctions {
-                    set_real: api.set_real,
-                    get_real: api.get_real,
-                    set_integer: api.set_integer,
-                    get_integer: api.get_integer,
-                    set_boolean: api.set_boolean,
-                    get_boolean: api.get_boolean,
-                    do_step: api.do_step,
-                },
-                component,
-            ),
+            None => (DataFunctions::of(api), component),
         };
         Ok(Instance {
             component,
