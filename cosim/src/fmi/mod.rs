@@ -44,6 +44,10 @@ pub struct InstanceOptions {
     pub debug_logging: bool,
     /// Print each log message on stderr as it arrives.
     pub echo_log: bool,
+    /// Print every FMI call (function, arguments, status) on stderr, as fmusim's
+    /// `--log-fmi-calls` does; chosen at instantiation, so that an instance
+    /// without it runs the plain calls.
+    pub log_calls: bool,
 }
 
 struct Inner {
@@ -280,15 +284,18 @@ fn sniff_fmi_version(xml: &str) -> Option<String> {
     Some(value[..close].to_owned())
 }
 
-/// Up to three names within a small edit distance of `name`.
+/// Up to three names within a small edit distance of `name`, or that `name`
+/// abbreviates (a prefix of three or more characters: `resid` for `residual`).
 pub(crate) fn suggestions<'a>(
     name: &str,
     candidates: impl Iterator<Item = &'a str>,
 ) -> Vec<String> {
     let limit = (name.chars().count() / 3).max(2);
+    let lower = name.to_lowercase();
+    let abbreviates = |c: &str| lower.chars().count() >= 3 && c.to_lowercase().starts_with(&lower);
     let mut scored: Vec<(usize, &str)> = candidates
         .map(|c| (edit_distance(name, c), c))
-        .filter(|(d, _)| *d <= limit)
+        .filter(|(d, c)| *d <= limit || abbreviates(c))
         .collect();
     scored.sort();
     scored
