@@ -81,6 +81,51 @@ impl GainSet {
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
     }
+
+    /// The gains of this set up to `cap`.
+    pub fn below(&self, cap: f64) -> GainSet {
+        self.intersect(&GainSet(vec![(0.0, cap)]))
+    }
+
+    /// The largest gain of the bounded range at or below `g`: the range containing `g`
+    /// when it is bounded, otherwise the highest bounded range below `g`. An unbounded
+    /// top range `[b, inf)` above a forbidden band only holds because `|L|` stays above
+    /// every bound at the frequencies checked, so it caps nothing; infinite only when no
+    /// bounded range lies at or below `g` (the specification forbids no gain there).
+    pub fn cap_at(&self, g: f64) -> Option<f64> {
+        let below = || {
+            self.0
+                .iter()
+                .rev()
+                .find(|&&(_, hi)| hi < g)
+                .map(|&(_, hi)| hi)
+        };
+        match self.component(g) {
+            Some((_, hi)) if hi.is_finite() => Some(hi),
+            Some((_, hi)) => below().or(Some(hi)),
+            None => below(),
+        }
+    }
+}
+
+impl GainDesign {
+    /// The gains allowed at every design frequency that robust stability does not cap
+    /// away; empty when only the high-gain region above the cap is left.
+    pub fn usable(&self) -> GainSet {
+        usable(&self.allowed, self.max_gain_robust_stability)
+    }
+
+    /// The same on the dense grid.
+    pub fn dense_usable(&self) -> GainSet {
+        usable(&self.dense_allowed, self.dense_max_gain_robust_stability)
+    }
+}
+
+fn usable(allowed: &GainSet, cap: Option<f64>) -> GainSet {
+    match cap {
+        Some(c) => allowed.below(c),
+        None => GainSet::default(),
+    }
 }
 
 /// Allowed gains at one frequency.
@@ -106,15 +151,13 @@ pub struct GainDesign {
     pub allowed: GainSet,
     /// Smallest gain meeting all bounds with a nominally stable loop.
     pub min_gain: Option<f64>,
-    /// Largest gain of the same allowed range for robust stability alone, at the design
-    /// frequencies.
+    /// Largest gain allowed by robust stability alone at the design frequencies: the
+    /// top of its bounded range at or below `min_gain` ([`GainSet::cap_at`]).
     pub max_gain_robust_stability: Option<f64>,
     /// Gains meeting every specification on the dense grid too (not only at the design
     /// frequencies).
     pub dense_allowed: GainSet,
-    /// Top of the gain range in which robust stability holds on the whole dense grid:
-    /// the range containing `min_gain`, or when `min_gain` itself fails there, the
-    /// nearest range below it.
+    /// The same cap on the whole dense grid ([`GainSet::cap_at`] of `min_gain`).
     pub dense_max_gain_robust_stability: Option<f64>,
     /// Whether the nominal loop is stable at `min_gain` (None when the plant is not rational).
     pub nominally_stable: Option<bool>,
@@ -239,7 +282,7 @@ pub fn design_gain(
             break;
         }
     }
-    let max_gain_robust_stability = min_gain.and_then(|g| rs.component(g)).map(|(_, hi)| hi);
+    let max_gain_robust_stability = min_gain.and_then(|g| rs.cap_at(g));
     let mut dense_allowed = allowed.clone();
     let mut dense_rs = rs.clone();
     for &w in dense {
@@ -248,13 +291,7 @@ pub fn design_gain(
         dense_allowed = dense_allowed.intersect(&gains_at(&t, &prep, specs, &unit, None, &mut buf));
         dense_rs = dense_rs.intersect(&gains_at(&t, &prep, specs, &unit, rs_only, &mut buf));
     }
-    // The robust-stability range on the dense grid nearest to the design's lower end.
-    let dense_max_gain_robust_stability = min_gain.and_then(|g| {
-        dense_rs
-            .component(g)
-            .or_else(|| dense_rs.0.iter().rev().find(|&&(_, hi)| hi < g).copied())
-            .map(|(_, hi)| hi)
-    });
+    let dense_max_gain_robust_stability = min_gain.and_then(|g| dense_rs.cap_at(g));
     GainDesign {
         structure: unit.to_string(),
         per_frequency,
@@ -279,10 +316,24 @@ mod tests {
         assert_eq!(a.intersect(&b).0, vec![(2.0, 3.0), (5.0, 6.0)]);
         assert!(a.contains(1.0) && !a.contains(4.0));
         assert_eq!(a.component(7.0), Some((5.0, f64::INFINITY)));
+        assert_eq!(a.below(2.0).0, vec![(1.0, 2.0)]);
         let f = MagSet(vec![(0.0, 2.0), (4.0, 8.0)]);
         assert_eq!(
             GainSet::from_forbidden(&f, 2.0).0,
             vec![(1.0, 2.0), (4.0, f64::INFINITY)]
         );
+    }
+
+    /// A gain in the top range `[b, inf)` of a union is capped by the bounded range
+    /// below it, not by infinity; with no forbidden band at all nothing caps it.
+    #[test]
+    fn cap_is_the_bounded_range_at_or_below_the_gain() {
+        let rs = GainSet(vec![(0.0, 5.6277), (138.3, f64::INFINITY)]);
+        assert_eq!(rs.cap_at(1.0), Some(5.6277));
+        assert_eq!(rs.cap_at(1047.8), Some(5.6277));
+        assert_eq!(rs.cap_at(50.0), Some(5.6277));
+        assert_eq!(GainSet::all().cap_at(12.5), Some(f64::INFINITY));
+        assert_eq!(GainSet(vec![(10.0, 20.0)]).cap_at(5.0), None);
+        assert_eq!(GainSet(vec![(0.0, 20.0)]).cap_at(5.0), Some(20.0));
     }
 }

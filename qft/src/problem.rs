@@ -148,8 +148,8 @@ struct RawTemplate {
 #[serde(deny_unknown_fields)]
 struct RawSpec {
     kind: Spanned<String>,
-    weight: Option<f64>,
-    weight_db: Option<f64>,
+    weight: Option<Spanned<f64>>,
+    weight_db: Option<Spanned<f64>>,
     weight_tf: Option<Spanned<String>>,
     w_min: Option<f64>,
     w_max: Option<f64>,
@@ -423,9 +423,9 @@ impl Ctx<'_> {
                 )
             }
         };
-        let weight = match (r.weight, r.weight_db, &r.weight_tf) {
-            (Some(v), None, None) => Weight::Constant(v),
-            (None, Some(db), None) => Weight::db(db),
+        let weight = match (&r.weight, &r.weight_db, &r.weight_tf) {
+            (Some(v), None, None) => Weight::Constant(*v.get_ref()),
+            (None, Some(db), None) => Weight::db(*db.get_ref()),
             (None, None, Some(tf)) => match Expr::parse(tf.get_ref(), &[]) {
                 Ok(e) => Weight::Tf(e),
                 Err(e) => return self.expr_err(tf.span(), "weight_tf", e),
@@ -446,7 +446,34 @@ impl Ctx<'_> {
         if let Err(e) = spec.validate() {
             return self.err(rs.span(), e);
         }
+        self.m_circle(&spec, r)?;
         Ok(spec)
+    }
+
+    /// A constant robust-stability weight below 0 dB: `|L/(1+L)|` tends to 1 wherever
+    /// `|L|` is large, so `M < 1` leaves only loops below about `M/(1-M)` everywhere the
+    /// spec applies; the M-circle of a stability margin has `M >= 1`.
+    fn m_circle(&self, spec: &Spec, r: &RawSpec) -> Result<(), ProblemError> {
+        let Weight::Constant(m) = spec.weight else {
+            return Ok(());
+        };
+        if spec.kind != SpecKind::RobustStability || m >= 1.0 {
+            return Ok(());
+        }
+        let (key, span, given) = match (&r.weight_db, &r.weight) {
+            (Some(d), _) => ("weight_db", d.span(), *d.get_ref()),
+            (None, Some(v)) => ("weight", v.span(), *v.get_ref()),
+            (None, None) => ("weight", 0..0, m),
+        };
+        self.err(
+            span,
+            format!(
+                "robust_stability: {key} = {given} is below 0 dB (M = {m:.4} < 1): \
+                 |L/(1+L)| tends to 1 where |L| is large, so no loop with gain meets it; \
+                 the M-circle of a stability margin needs M >= 1 (weight_db >= 0). \
+                 For a roll-off of |L/(1+L)| at high frequencies give weight_tf"
+            ),
+        )
     }
 
     /// `[controller]`: a valid, proper structure.

@@ -123,6 +123,15 @@ pub struct Validation {
     pub dense_points: usize,
 }
 
+impl Validation {
+    /// Every specification met on the design frequencies and the dense grid, and no
+    /// closed loop found unstable: what `harness qft validate` gates on.
+    pub fn passes(&self) -> bool {
+        self.specs.iter().all(|s| s.passes_design && s.passes_dense)
+            && self.all_stable != Some(false)
+    }
+}
+
 #[derive(Clone, Copy)]
 struct Acc {
     ratio: f64,

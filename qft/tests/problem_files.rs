@@ -173,3 +173,22 @@ fn beam_as_expression_gives_the_same_bounds() {
         }
     }
 }
+
+/// A robust-stability weight below 0 dB cannot be met by any loop with gain: refused
+/// at the value; a negative dB weight on a disturbance spec is an attenuation and stays.
+#[test]
+fn robust_stability_below_0_db_is_refused_at_the_value() {
+    let src = with("weight_db = 1.6", "weight_db = -2");
+    let e = err(&src);
+    let line = line_of(&src, "weight_db = -2");
+    assert!(e.starts_with(&format!("p.toml:{line}:13:")), "{e}");
+    assert!(e.contains("below 0 dB") && e.contains("weight_tf"), "{e}");
+    let src = with("weight_db = 1.6", "weight = 0.5");
+    let e = err(&src);
+    assert!(
+        e.starts_with(&format!("p.toml:{}:10:", line_of(&src, "weight = 0.5"))),
+        "{e}"
+    );
+    let src = with("weight_tf = \"s/(s + 2.5)\"", "weight_db = -6");
+    assert_eq!(err(&src), "parsed");
+}

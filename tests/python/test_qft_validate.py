@@ -65,7 +65,10 @@ def direct_value(kind, params, kappa, gain, w):
 @pytest.fixture(scope="module")
 def qft_json(harness, tmp_path_factory):
     harness.require("qft", "validate")
-    out = harness.run("qft", "validate", "--out", tmp_path_factory.mktemp("qft"), "--no-figures", "--json", timeout=900)
+    out = harness.run("qft", "validate", "--out", tmp_path_factory.mktemp("qft"), "--no-figures", "--json", timeout=900, expect_ok=False)
+    # status 2: a check failed, as Gf does on the dense grid (docs/reading.md#gains)
+    if out.returncode not in (0, 2):
+        pytest.fail(f"`harness qft validate --json` exited with {out.returncode}: {out.stderr.strip()}", pytrace=False)
     try:
         doc = json.loads(out.stdout)
     except json.JSONDecodeError as e:

@@ -3,6 +3,9 @@
 use std::path::PathBuf;
 
 use super::{print_json, Failure, Outcome};
+
+/// Exit status of `qft validate` when a check fails.
+pub const VALIDATION_FAILED: u8 = 2;
 use crate::qft_cmd::{self, QftOptions, Task};
 
 /// The `qft` subcommands.
@@ -11,6 +14,9 @@ pub enum QftCommand {
     /// Fixed-structure gain design: smallest gains, feasible gain ranges per frequency.
     Design(QftArgs),
     /// Closed-loop validation on the design frequencies and a dense grid (chksiso).
+    ///
+    /// Exit status: 0 when every check passes, 2 when a check prints [FAIL] or a closed
+    /// loop is unstable (the results are written all the same), 1 on an error.
     Validate(QftArgs),
     /// Templates and bounds with the nominal loop on the Nichols chart (Figs. 3, 4).
     Bounds(QftArgs),
@@ -61,11 +67,18 @@ pub(super) fn execute(cmd: &QftCommand, json: bool) -> Outcome {
     let (task, options) = cmd.task();
     let out = qft_cmd::run(task, &options).map_err(Failure::new)?;
     if json {
-        return print_json(&out.json);
+        print_json(&out.json)?;
+    } else {
+        print!("{}", out.text);
+        for f in &out.files {
+            println!("wrote {}", f.display());
+        }
     }
-    print!("{}", out.text);
-    for f in &out.files {
-        println!("wrote {}", f.display());
+    if task == Task::Validate && !out.failed_cases.is_empty() {
+        return Err(Failure {
+            message: format!("validation failed for case {}", out.failed_cases.join(", ")),
+            code: VALIDATION_FAILED,
+        });
     }
     Ok(())
 }

@@ -9,6 +9,7 @@ mod plots;
 use crate::files::write_atomic;
 use lti::db;
 use qft::analysis::{analyze_case, analyze_switching, validation_set, CaseAnalysis};
+use qft::design::GainSet;
 use qft::family::PointKind;
 use qft::problem::Problem;
 use qft::shaping::{shape, ShapeOptions, Shaped};
@@ -63,6 +64,8 @@ pub struct QftOutput {
     pub json: serde_json::Value,
     /// Files written.
     pub files: Vec<PathBuf>,
+    /// Cases whose validation failed a check (printed `[FAIL]` or an unstable loop).
+    pub failed_cases: Vec<String>,
 }
 
 /// Loads the problem named by `--problem`, or the paper's.
@@ -120,11 +123,16 @@ pub fn run(task: Task, options: &QftOptions) -> Result<QftOutput, String> {
         text: String::new(),
         json: serde_json::Value::Null,
         files: Vec::new(),
+        failed_cases: Vec::new(),
     };
     let _ = writeln!(out.text, "QFT: {}", problem.name);
     let _ = writeln!(out.text, "plant: {}", problem.family.describe());
     let _ = writeln!(out.text, "controller structure: {}\n", problem.controller);
     let analyses = Analyses::of(task, &problem)?;
+    out.failed_cases = (analyses.cases.iter())
+        .filter(|c| !c.validation.passes())
+        .map(|c| c.case.clone())
+        .collect();
     let mut json = serde_json::Map::new();
     json.insert("problem".into(), problem.name.clone().into());
     add_text_and_json(task, &problem, &analyses, &mut out.text, &mut json)?;
@@ -431,7 +439,7 @@ fn bounds_json(cases: &[CaseAnalysis]) -> Vec<CaseBounds<'_>> {
         .collect()
 }
 
-fn gains_text(set: &qft::design::GainSet) -> String {
+fn gains_text(set: &GainSet) -> String {
     if set.0.is_empty() {
         return "none".into();
     }
@@ -448,13 +456,58 @@ fn gains_text(set: &qft::design::GainSet) -> String {
         .join(" u ")
 }
 
+/// A number with at most six decimals and no trailing zeros (`0.16`, not
+/// `0.16000000000000003`).
+fn short(x: f64) -> String {
+    let t = format!("{x:.6}");
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    t.to_string()
+}
+
+/// The product of a case's fault gains, as the loop sees it.
+fn fault_gain_text(c: &CaseAnalysis) -> String {
+    let (lo, hi) = (c.loop_gain.lo, c.loop_gain.hi);
+    if lo == 1.0 && hi == 1.0 {
+        "no fault gain".into()
+    } else {
+        format!("fault-gain range [{}, {}]", short(lo), short(hi))
+    }
+}
+
+/// A robust-stability cap; infinite when robust stability forbids no gain up to `min_gain`.
+fn cap_text(cap: Option<f64>) -> String {
+    match cap {
+        Some(g) if g.is_finite() => format!("{g:.4}"),
+        Some(_) => "no limit (robust stability forbids no gain up to the smallest gain)".into(),
+        None => "none: robust stability allows no gain up to the smallest gain".into(),
+    }
+}
+
+/// Says plainly when the allowed gains lie only above the robust-stability cap, in the
+/// high-gain region where `|L|` stays above every bound at the frequencies checked.
+fn high_gain_text(t: &mut String, allowed: &GainSet, usable: &GainSet, cap: Option<f64>, on: &str) {
+    if allowed.is_empty() || !usable.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        t,
+        "  no gain in a usable range {on}: only the high-gain region {} is left, above the \
+         largest gain robust stability allows ({}), where |L| stays above every \
+         robust-stability bound at the frequencies checked",
+        gains_text(allowed),
+        cap.map_or("none".into(), |g| format!("{g:.4}"))
+    );
+}
+
 fn design_text(c: &CaseAnalysis) -> String {
     let d = &c.design;
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "== design, case {} ({} template plants, loop gain [{}, {}])",
-        c.case, c.template_plants, c.loop_gain.lo, c.loop_gain.hi
+        "== design, case {} ({} template plants, {})",
+        c.case,
+        c.template_plants,
+        fault_gain_text(c)
     );
     let _ = writeln!(t, "  {:>8}  allowed gains", "w rad/s");
     for f in &d.per_frequency {
@@ -481,20 +534,28 @@ fn design_text(c: &CaseAnalysis) -> String {
             let _ = writeln!(t, "  no gain of this structure meets every bound");
         }
     }
-    if let Some(g) = d.max_gain_robust_stability {
+    if d.min_gain.is_some() {
         let _ = writeln!(
             t,
-            "  largest gain allowed by robust stability (design frequencies): {g:.4}"
+            "  largest gain allowed by robust stability (design frequencies): {}",
+            cap_text(d.max_gain_robust_stability)
         );
+        let (allowed, usable) = (&d.allowed, d.usable());
+        let cap = d.max_gain_robust_stability;
+        high_gain_text(&mut t, allowed, &usable, cap, "at the design frequencies");
     }
     let _ = writeln!(
         t,
         "  on the dense grid ({} frequencies): allowed {}; robust stability caps the gain at {}",
         d.dense_points,
         gains_text(&d.dense_allowed),
-        d.dense_max_gain_robust_stability
-            .map_or("-".into(), |g| format!("{g:.4}"))
+        cap_text(d.dense_max_gain_robust_stability)
     );
+    if d.min_gain.is_some() {
+        let (allowed, usable) = (&d.dense_allowed, d.dense_usable());
+        let cap = d.dense_max_gain_robust_stability;
+        high_gain_text(&mut t, allowed, &usable, cap, "on the dense grid");
+    }
     t.push('\n');
     t
 }
