@@ -101,6 +101,24 @@ struct FileInstance {
     start: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
 }
 
+/// Where an FMU that cannot be opened was looked for, and how to point elsewhere.
+fn where_fmu_was_looked_for(given: &Path, resolved: &Path, fmus_dir: Option<&Path>) -> String {
+    let absolute = std::path::absolute(resolved).unwrap_or_else(|_| resolved.to_path_buf());
+    let absolute = absolute.display();
+    match fmus_dir {
+        Some(dir) => format!(
+            " (looked up by file name in --fmus {}: {absolute})",
+            dir.display()
+        ),
+        None if given.is_absolute() => String::new(),
+        None => format!(
+            " (fmu = \"{}\" is relative to the scenario file's folder: {absolute}; \
+             give an absolute path, or run with --fmus DIR to take each FMU by file name from DIR)",
+            given.display()
+        ),
+    }
+}
+
 /// A loaded, checked scenario.
 #[derive(Clone, Debug)]
 pub struct Scenario {
@@ -161,7 +179,13 @@ impl Ctx<'_> {
                 Some(f) => f.clone(),
                 None => {
                     let f = Fmu::open(&fmu_path).map_err(|e| {
-                        self.err(inst.fmu.span(), format!("instance '{name}': {e}"))
+                        let hint = match e {
+                            Error::Io { .. } => {
+                                where_fmu_was_looked_for(&given, &fmu_path, fmus_dir)
+                            }
+                            _ => String::new(),
+                        };
+                        self.err(inst.fmu.span(), format!("instance '{name}': {e}{hint}"))
                     })?;
                     fmus.insert(fmu_path.clone(), f.clone());
                     f

@@ -46,7 +46,7 @@ use std::path::Path;
 pub use export::{describe, export_ssp, SspSummary};
 pub use load::load_ssp;
 pub use model::*;
-pub use read::parse_ssd;
+pub use read::{parse_ssd, ANNOTATION_ATTRIBUTES};
 pub use write::write_ssd;
 
 use crate::error::Result;

@@ -224,6 +224,47 @@ fn parse_connectors(element: &Node, src: &Source<'_>) -> Result<Vec<ConnectorDef
     Ok(out)
 }
 
+/// The attributes the reader takes on each element of the harness annotation; any
+/// other attribute is refused, so this list is the format.
+pub const ANNOTATION_ATTRIBUTES: &[(&str, &[&str])] = &[
+    (
+        "Experiment",
+        &[
+            "stepSize",
+            "ordering",
+            "outputInterval",
+            "tolerance",
+            "variableStep",
+        ],
+    ),
+    ("StepChange", &["from", "stepSize"]),
+    ("Record", &["variable"]),
+];
+
+/// Refuses an attribute of an annotation element that [`ANNOTATION_ATTRIBUTES`] does
+/// not list for it.
+fn check_annotation_attributes(node: &Node, src: &Source<'_>) -> Result<()> {
+    let known = ANNOTATION_ATTRIBUTES
+        .iter()
+        .find(|(element, _)| *element == node.name)
+        .map_or(&[][..], |(_, attrs)| *attrs);
+    match node
+        .attrs
+        .iter()
+        .find(|(k, _)| !known.contains(&k.as_str()))
+    {
+        None => Ok(()),
+        Some((k, _)) => Err(src.err(
+            node.pos,
+            format!(
+                "unknown attribute {k} of <{}> (known: {})",
+                prefixed(node),
+                known.join(", ")
+            ),
+        )),
+    }
+}
+
 fn parse_harness_annotation(node: &Node, src: &Source<'_>) -> Result<HarnessExperiment> {
     let Some(e) = node
         .children
@@ -237,6 +278,7 @@ fn parse_harness_annotation(node: &Node, src: &Source<'_>) -> Result<HarnessExpe
             ),
         ));
     };
+    check_annotation_attributes(e, src)?;
     let ordering = match e.attr("ordering") {
         None => None,
         Some(o) => Some(o.parse::<Ordering>().map_err(|m| src.err(e.pos, m))?),
@@ -256,6 +298,9 @@ fn parse_harness_annotation(node: &Node, src: &Source<'_>) -> Result<HarnessExpe
         record: Vec::new(),
     };
     for c in &e.children {
+        if c.ns.as_deref() == Some(NS_HARNESS) {
+            check_annotation_attributes(c, src)?;
+        }
         if c.is(NS_HARNESS, "StepChange") {
             let from = src
                 .double(c, "from")?
