@@ -257,8 +257,8 @@ fn check_annotation_attributes(node: &Node, src: &Source<'_>) -> Result<()> {
         Some((k, _)) => Err(src.err(
             node.pos,
             format!(
-                "unknown attribute {k} of <{}> (known: {})",
-                prefixed(node),
+                "unknown attribute {k} of <h:{}> (known: {})",
+                node.name,
                 known.join(", ")
             ),
         )),
@@ -626,6 +626,25 @@ mod tests {
     }
 
     const HEAD: &str = r#"<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="n">"#;
+
+    /// The annotation's attributes are the listed ones; a misspelt one is refused.
+    #[test]
+    fn unknown_annotation_attributes_are_refused() {
+        let xml = write_ssd(&sample());
+        for (good, bad) in [
+            (" outputInterval=", " outputinterval="),
+            ("<h:StepChange from=", "<h:StepChange at="),
+        ] {
+            assert!(xml.contains(good), "{good}");
+            let e = error_of(&xml.replacen(good, bad, 1));
+            let attr = bad.trim_matches(|c: char| c == ' ' || c == '=');
+            let attr = attr.rsplit(' ').next().unwrap_or(attr);
+            assert!(
+                e.contains(&format!("unknown attribute {attr} of <h:")),
+                "{e}"
+            );
+        }
+    }
 
     #[test]
     fn unsupported_features_are_named_with_their_position() {

@@ -1,0 +1,120 @@
+//! docs/formats.md documents every key the scenario reader and the SSP annotation
+//! reader accept, and nothing else; a missing FMU's error says how its path resolves.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use cosim::scenario::Scenario;
+use cosim::ssp::ANNOTATION_ATTRIBUTES;
+
+fn doc() -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/formats.md");
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The lines of the `## ` part whose heading starts with `heading`.
+fn part<'a>(doc: &'a str, heading: &str) -> Vec<&'a str> {
+    let mut lines = doc.lines().skip_while(|l| !l.starts_with(heading));
+    let first = lines.next().unwrap_or_else(|| panic!("no part {heading}"));
+    std::iter::once(first)
+        .chain(lines.take_while(|l| !l.starts_with("## ")))
+        .collect()
+}
+
+/// The keys of the table rows (`` | `key` | ``) between the line starting with
+/// `start` and the next line starting with `end`.
+fn rows(lines: &[&str], start: &str, end: &str) -> BTreeSet<String> {
+    lines
+        .iter()
+        .skip_while(|l| !l.starts_with(start))
+        .skip(1)
+        .take_while(|l| !l.starts_with(end))
+        .filter_map(|l| l.strip_prefix("| `"))
+        .filter_map(|l| l.split('`').next())
+        .map(str::to_owned)
+        .collect()
+}
+
+/// The fields the reader lists when it meets an unknown key in `text`.
+fn accepted(text: &str) -> BTreeSet<String> {
+    let e = Scenario::parse(Path::new("t.toml"), text, None)
+        .err()
+        .expect("an unknown key is an error")
+        .to_string();
+    let (_, expected) = e
+        .split_once("zz_unknown")
+        .and_then(|(_, rest)| rest.split_once("expected"))
+        .unwrap_or_else(|| panic!("no list of fields in: {e}"));
+    expected
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_owned)
+        .collect()
+}
+
+const INSTANCE: &str = "[[instance]]\nname = \"a\"\nfmu = \"a.fmu\"\n";
+
+#[test]
+fn every_scenario_key_is_documented_and_every_documented_key_accepted() {
+    let doc = doc();
+    let scenario = part(&doc, "## Scenario files");
+    let top = accepted(&format!("zz_unknown = 1\n{INSTANCE}"));
+    let experiment = accepted(&format!("[experiment]\nzz_unknown = 1\n{INSTANCE}"));
+    let step_change = accepted(&format!(
+        "[experiment]\nstep_schedule = [{{ from = 1.0, step = 1e-4, zz_unknown = 1 }}]\n{INSTANCE}"
+    ));
+    let instance = accepted(&format!("{INSTANCE}zz_unknown = 1\n"));
+    assert!(top.contains("sweep") && experiment.contains("step_schedule"));
+    let sections = [
+        ("### Top level", top),
+        ("### `[experiment]`", &experiment | &step_change),
+        ("### `[[instance]]`", instance),
+    ];
+    for (heading, keys) in sections {
+        assert_eq!(rows(&scenario, heading, "### "), keys, "{heading}");
+    }
+}
+
+#[test]
+fn every_annotation_attribute_is_documented_and_every_documented_one_read() {
+    let doc = doc();
+    let ssp = part(&doc, "## The harness annotation");
+    for (element, attributes) in ANNOTATION_ATTRIBUTES {
+        let documented = rows(&ssp, &format!("`<h:{element}>`"), "`<h:");
+        let read: BTreeSet<String> = attributes.iter().map(|a| a.to_string()).collect();
+        assert_eq!(documented, read, "<h:{element}>");
+    }
+}
+
+/// A copied scenario whose relative FMU path no longer resolves: the error says the
+/// path is relative to the scenario file, where that led, and how to point elsewhere.
+#[test]
+fn a_missing_fmu_names_the_resolved_path_and_the_ways_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("copy.toml");
+    let text = "[[instance]]\nname = \"plant\"\nfmu = \"../target/fmu/PiezoBeam.fmu\"\n";
+    std::fs::write(&scenario, text).unwrap();
+    let e = Scenario::load(&scenario, None).unwrap_err().to_string();
+    let resolved = std::path::absolute(dir.path().join("../target/fmu/PiezoBeam.fmu")).unwrap();
+    for needle in [
+        "instance 'plant'",
+        "cannot open the FMU",
+        "relative to the scenario file",
+        &resolved.display().to_string(),
+        "absolute path",
+        "--fmus DIR",
+    ] {
+        assert!(e.contains(needle), "missing {needle:?} in: {e}");
+    }
+    let fmus = dir.path().join("fmus");
+    let e = Scenario::load(&scenario, Some(&fmus))
+        .unwrap_err()
+        .to_string();
+    let looked = std::path::absolute(fmus.join("PiezoBeam.fmu")).unwrap();
+    assert!(
+        e.contains("--fmus") && e.contains(&looked.display().to_string()),
+        "{e}"
+    );
+}
