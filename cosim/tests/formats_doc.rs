@@ -39,8 +39,7 @@ fn rows(lines: &[&str], start: &str, end: &str) -> BTreeSet<String> {
 /// The fields the reader lists when it meets an unknown key in `text`.
 fn accepted(text: &str) -> BTreeSet<String> {
     let e = Scenario::parse(Path::new("t.toml"), text, None)
-        .err()
-        .expect("an unknown key is an error")
+        .expect_err("an unknown key is an error")
         .to_string();
     let (_, expected) = e
         .split_once("zz_unknown")
