@@ -96,7 +96,8 @@ fn a_missing_fmu_names_the_resolved_path_and_the_ways_out() {
     let text = "[[instance]]\nname = \"plant\"\nfmu = \"../target/fmu/PiezoBeam.fmu\"\n";
     std::fs::write(&scenario, text).unwrap();
     let e = Scenario::load(&scenario, None).unwrap_err().to_string();
-    let resolved = std::path::absolute(dir.path().join("../target/fmu/PiezoBeam.fmu")).unwrap();
+    let parent = std::path::absolute(dir.path()).unwrap();
+    let resolved = parent.parent().unwrap().join("target/fmu/PiezoBeam.fmu");
     for needle in [
         "instance 'plant'",
         "cannot open the FMU",

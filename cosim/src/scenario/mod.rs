@@ -104,7 +104,17 @@ struct FileInstance {
 /// Where an FMU that cannot be opened was looked for, and how to point elsewhere.
 fn where_fmu_was_looked_for(given: &Path, resolved: &Path, fmus_dir: Option<&Path>) -> String {
     let absolute = std::path::absolute(resolved).unwrap_or_else(|_| resolved.to_path_buf());
-    let absolute = absolute.display();
+    // `a/b/../c` as `a/c`, so the reader sees the folder that was searched
+    let mut lexical = PathBuf::new();
+    for part in absolute.components() {
+        match part {
+            std::path::Component::ParentDir => {
+                lexical.pop();
+            }
+            other => lexical.push(other),
+        }
+    }
+    let absolute = lexical.display();
     match fmus_dir {
         Some(dir) => format!(
             " (looked up by file name in --fmus {}: {absolute})",
