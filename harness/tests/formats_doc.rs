@@ -1,5 +1,6 @@
-//! docs/formats.md documents every key the scenario reader and the SSP annotation
-//! reader accept, and nothing else; a missing FMU's error says how its path resolves.
+//! docs/formats.md documents every key the scenario reader, the QFT problem reader and
+//! the SSP annotation reader accept, and nothing else; a missing FMU's error says how
+//! its path resolves.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::collections::BTreeSet;
@@ -7,6 +8,7 @@ use std::path::Path;
 
 use cosim::scenario::Scenario;
 use cosim::ssp::ANNOTATION_ATTRIBUTES;
+use qft::problem::Problem;
 
 fn doc() -> String {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/formats.md");
@@ -36,11 +38,8 @@ fn rows(lines: &[&str], start: &str, end: &str) -> BTreeSet<String> {
         .collect()
 }
 
-/// The fields the reader lists when it meets an unknown key in `text`.
-fn accepted(text: &str) -> BTreeSet<String> {
-    let e = Scenario::parse(Path::new("t.toml"), text, None)
-        .expect_err("an unknown key is an error")
-        .to_string();
+/// The fields a reader lists in its error `e` about the unknown key `zz_unknown`.
+fn expected_fields(e: &str) -> BTreeSet<String> {
     let (_, expected) = e
         .split_once("zz_unknown")
         .and_then(|(_, rest)| rest.split_once("expected"))
@@ -53,18 +52,26 @@ fn accepted(text: &str) -> BTreeSet<String> {
         .collect()
 }
 
+/// The fields the scenario reader accepts where `text` has `zz_unknown`.
+fn scenario_keys(text: &str) -> BTreeSet<String> {
+    let e = Scenario::parse(Path::new("t.toml"), text, None)
+        .expect_err("an unknown key is an error")
+        .to_string();
+    expected_fields(&e)
+}
+
 const INSTANCE: &str = "[[instance]]\nname = \"a\"\nfmu = \"a.fmu\"\n";
 
 #[test]
 fn every_scenario_key_is_documented_and_every_documented_key_accepted() {
     let doc = doc();
     let scenario = part(&doc, "## Scenario files");
-    let top = accepted(&format!("zz_unknown = 1\n{INSTANCE}"));
-    let experiment = accepted(&format!("[experiment]\nzz_unknown = 1\n{INSTANCE}"));
-    let step_change = accepted(&format!(
+    let top = scenario_keys(&format!("zz_unknown = 1\n{INSTANCE}"));
+    let experiment = scenario_keys(&format!("[experiment]\nzz_unknown = 1\n{INSTANCE}"));
+    let step_change = scenario_keys(&format!(
         "[experiment]\nstep_schedule = [{{ from = 1.0, step = 1e-4, zz_unknown = 1 }}]\n{INSTANCE}"
     ));
-    let instance = accepted(&format!("{INSTANCE}zz_unknown = 1\n"));
+    let instance = scenario_keys(&format!("{INSTANCE}zz_unknown = 1\n"));
     assert!(top.contains("sweep") && experiment.contains("step_schedule"));
     let sections = [
         ("### Top level", top),
@@ -73,6 +80,55 @@ fn every_scenario_key_is_documented_and_every_documented_key_accepted() {
     ];
     for (heading, keys) in sections {
         assert_eq!(rows(&scenario, heading, "### "), keys, "{heading}");
+    }
+}
+
+/// The fields the problem reader accepts when `at` in the paper's file is replaced by
+/// `by`, which holds `zz_unknown`.
+fn problem_keys(at: &str, by: &str) -> BTreeSet<String> {
+    assert!(Problem::PAPER_TOML.contains(at), "{at}");
+    let src = Problem::PAPER_TOML.replacen(at, by, 1);
+    expected_fields(&Problem::from_toml(&src, "p.toml").unwrap_err().to_string())
+}
+
+/// The same for an unknown key right under the table header `name`.
+fn problem_section_keys(name: &str) -> BTreeSet<String> {
+    let header = format!("{name}\n");
+    problem_keys(&header, &format!("{header}zz_unknown = 1\n"))
+}
+
+#[test]
+fn every_problem_key_is_documented_and_every_documented_key_accepted() {
+    let doc = doc();
+    let problem = part(&doc, "## QFT problem files");
+    let top = problem_keys("name = ", "zz_unknown = 1\nname = ");
+    let parameter = problem_keys(
+        "{ name = \"k\",  range = [0.2, 0.8] }",
+        "{ name = \"k\", range = [0.2, 0.8], zz_unknown = 1 }",
+    );
+    let quadratic = problem_keys(
+        "{ w = 27.89, zeta = 0.1992 }",
+        "{ w = 27.89, zeta = 0.1992, zz_unknown = 1 }",
+    );
+    assert!(top.contains("validation") && parameter.contains("nominal"));
+    let sections = [
+        ("### Top level", top),
+        (
+            "### `[plant]`",
+            &problem_section_keys("[plant]") | &parameter,
+        ),
+        ("### `[template]`", problem_section_keys("[template]")),
+        ("### `[[spec]]`", problem_section_keys("[[spec]]")),
+        (
+            "### `[controller]`",
+            &problem_section_keys("[controller]") | &quadratic,
+        ),
+        ("### `[[case]]`", problem_section_keys("[[case]]")),
+        ("### `[switching]`", problem_section_keys("[switching]")),
+        ("### `[validation]`", problem_section_keys("[validation]")),
+    ];
+    for (heading, keys) in sections {
+        assert_eq!(rows(&problem, heading, "#"), keys, "{heading}");
     }
 }
 
