@@ -59,7 +59,6 @@ pub mod fmi;
 pub mod master;
 pub mod scenario;
 pub mod ssp;
-mod xml_compat;
 
 pub use error::{Error, Result};
 

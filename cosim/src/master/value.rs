@@ -1,5 +1,7 @@
 //! Values to set on variables, parsed from text or checked against a variable's type.
 
+use model_description::xml::parse_boolean;
+
 use crate::error::Result;
 use crate::fmi::{BaseType, Instance, VarInfo};
 
@@ -50,14 +52,12 @@ impl Value {
                         )
                     })
             }
-            BaseType::Boolean => match text {
-                "true" | "1" => Ok(Value::Boolean(true)),
-                "false" | "0" => Ok(Value::Boolean(false)),
-                _ => Err(format!(
+            BaseType::Boolean => parse_boolean(text).map(Value::Boolean).ok_or_else(|| {
+                format!(
                     "'{text}' is not a Boolean (variable '{}'; expected true, false, 1 or 0)",
                     var.name
-                )),
-            },
+                )
+            }),
             BaseType::String => Ok(Value::String(text.to_owned())),
         }
     }

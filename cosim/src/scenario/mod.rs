@@ -42,7 +42,7 @@ use crate::error::{Error, Result};
 use crate::experiment::Experiment;
 use crate::fmi::{Fmu, InstanceOptions, Variability};
 use crate::master::{split_name, InstanceSpec, Ordering, SystemSpec, Value};
-pub use crate::xml_compat::line_column;
+pub use model_description::xml::line_column;
 pub use run::{run_scenario, ScenarioReport, ScenarioRun};
 
 #[derive(Deserialize)]

@@ -9,7 +9,7 @@ use super::model::{
 use super::{ANNOTATION_TYPE, FMU_MIME, NS_HARNESS, NS_SSC, NS_SSD, NS_SSV, PARAMETER_SET_MIME};
 use crate::error::{Error, Result};
 use crate::master::Ordering;
-use crate::xml_compat::{line_column, parse_tree, parse_xs_double, xs_boolean, Node};
+use model_description::xml::{self, line_column, parse_boolean, parse_double, Element};
 
 /// Where a text came from, for messages with line and column.
 pub(super) struct Source<'a> {
@@ -30,7 +30,7 @@ impl Source<'_> {
     }
 
     /// The attribute `key` of `node`, which must be there.
-    pub fn required<'n>(&self, node: &'n Node, key: &str) -> Result<&'n str> {
+    pub fn required<'n>(&self, node: &'n Element, key: &str) -> Result<&'n str> {
         node.attr(key).ok_or_else(|| {
             self.err(
                 node.pos,
@@ -40,10 +40,10 @@ impl Source<'_> {
     }
 
     /// The xs:double attribute `key` of `node`, if there is one.
-    pub fn double(&self, node: &Node, key: &str) -> Result<Option<f64>> {
+    pub fn double(&self, node: &Element, key: &str) -> Result<Option<f64>> {
         match node.attr(key) {
             None => Ok(None),
-            Some(text) => parse_xs_double(text).map(Some).ok_or_else(|| {
+            Some(text) => parse_double(text).map(Some).ok_or_else(|| {
                 self.err(
                     node.pos,
                     format!("<{}> {key}=\"{text}\" is not a number", prefixed(node)),
@@ -53,14 +53,14 @@ impl Source<'_> {
     }
 
     /// The text's element tree.
-    pub fn tree(&self) -> Result<Node> {
-        parse_tree(self.text).map_err(|e| self.err(e.pos, e.message))
+    pub fn tree(&self) -> Result<Element> {
+        xml::parse_namespaced(self.text).map_err(|e| self.err(e.pos, e.kind.to_string()))
     }
 }
 
 /// An element's name with the prefix this crate writes for its namespace.
-fn prefixed(node: &Node) -> String {
-    let prefix = match node.ns.as_deref() {
+fn prefixed(node: &Element) -> String {
+    let prefix = match node.namespace.as_deref() {
         Some(NS_SSD) => "ssd:",
         Some(NS_SSC) => "ssc:",
         Some(NS_SSV) => "ssv:",
@@ -69,7 +69,7 @@ fn prefixed(node: &Node) -> String {
     format!("{prefix}{}", node.name)
 }
 
-fn parse_parameter_set(set: &Node, src: &Source<'_>, prefix: &str) -> Result<Vec<ParameterDef>> {
+fn parse_parameter_set(set: &Element, src: &Source<'_>, prefix: &str) -> Result<Vec<ParameterDef>> {
     if !set.is(NS_SSV, "ParameterSet") {
         return Err(src.err(
             set.pos,
@@ -77,10 +77,10 @@ fn parse_parameter_set(set: &Node, src: &Source<'_>, prefix: &str) -> Result<Vec
         ));
     }
     let mut out = Vec::new();
-    let Some(params) = set.child(NS_SSV, "Parameters") else {
+    let Some(params) = set.child_in(NS_SSV, "Parameters") else {
         return Ok(out);
     };
-    for p in params.children(NS_SSV, "Parameter") {
+    for p in params.children_in(NS_SSV, "Parameter") {
         let full = src.required(p, "name")?;
         let Some(name) = full.strip_prefix(prefix) else {
             return Err(src.err(
@@ -88,7 +88,11 @@ fn parse_parameter_set(set: &Node, src: &Source<'_>, prefix: &str) -> Result<Vec
                 format!("parameter '{full}' does not start with the binding's prefix '{prefix}'"),
             ));
         };
-        let Some(v) = p.children.iter().find(|c| c.ns.as_deref() == Some(NS_SSV)) else {
+        let Some(v) = p
+            .children
+            .iter()
+            .find(|c| c.namespace.as_deref() == Some(NS_SSV))
+        else {
             return Err(src.err(p.pos, format!("parameter '{full}' has no value element")));
         };
         let text = src.required(v, "value")?;
@@ -99,12 +103,12 @@ fn parse_parameter_set(set: &Node, src: &Source<'_>, prefix: &str) -> Result<Vec
             )
         };
         let value = match v.name.as_str() {
-            "Real" => ParamValue::Real(parse_xs_double(text).ok_or_else(|| bad("a number"))?),
+            "Real" => ParamValue::Real(parse_double(text).ok_or_else(|| bad("a number"))?),
             "Integer" => {
                 ParamValue::Integer(text.trim().parse().map_err(|_| bad("a 32-bit integer"))?)
             }
             "Boolean" => ParamValue::Boolean(
-                xs_boolean(text.trim()).ok_or_else(|| bad("a Boolean (true, false, 1 or 0)"))?,
+                parse_boolean(text).ok_or_else(|| bad("a Boolean (true, false, 1 or 0)"))?,
             ),
             "String" => ParamValue::String(text.to_owned()),
             "Enumeration" => ParamValue::Enumeration(text.to_owned()),
@@ -127,21 +131,21 @@ fn parse_parameter_set(set: &Node, src: &Source<'_>, prefix: &str) -> Result<Vec
 /// The parameters of an element's `<ssd:ParameterBindings>`; `read` returns a file of
 /// the package (for `source` references).
 fn parse_bindings(
-    element: &Node,
+    element: &Element,
     src: &Source<'_>,
     read: &mut dyn FnMut(&str) -> Result<String>,
 ) -> Result<Vec<ParameterDef>> {
     let mut out = Vec::new();
-    let Some(bindings) = element.child(NS_SSD, "ParameterBindings") else {
+    let Some(bindings) = element.child_in(NS_SSD, "ParameterBindings") else {
         return Ok(out);
     };
-    for b in bindings.children(NS_SSD, "ParameterBinding") {
+    for b in bindings.children_in(NS_SSD, "ParameterBinding") {
         if let Some(t) = b.attr("type") {
             if t != PARAMETER_SET_MIME {
                 return Err(src.err(b.pos, format!("parameter binding of type '{t}' is not supported (only {PARAMETER_SET_MIME})")));
             }
         }
-        if b.child(NS_SSD, "ParameterMapping").is_some() {
+        if b.child_in(NS_SSD, "ParameterMapping").is_some() {
             return Err(src.err(
                 b.pos,
                 "parameter mappings are not supported: name the FMU variables directly",
@@ -166,7 +170,7 @@ fn parse_bindings(
                 );
             }
             None => {
-                if let Some(values) = b.child(NS_SSD, "ParameterValues") {
+                if let Some(values) = b.child_in(NS_SSD, "ParameterValues") {
                     for set in &values.children {
                         out.extend(parse_parameter_set(set, src, prefix)?);
                     }
@@ -177,12 +181,12 @@ fn parse_bindings(
     Ok(out)
 }
 
-fn parse_connectors(element: &Node, src: &Source<'_>) -> Result<Vec<ConnectorDef>> {
+fn parse_connectors(element: &Element, src: &Source<'_>) -> Result<Vec<ConnectorDef>> {
     let mut out = Vec::new();
-    let Some(list) = element.child(NS_SSD, "Connectors") else {
+    let Some(list) = element.child_in(NS_SSD, "Connectors") else {
         return Ok(out);
     };
-    for c in list.children(NS_SSD, "Connector") {
+    for c in list.children_in(NS_SSD, "Connector") {
         let name = src.required(c, "name")?.to_owned();
         let kind = match src.required(c, "kind")? {
             "input" => Kind::Input,
@@ -198,7 +202,7 @@ fn parse_connectors(element: &Node, src: &Source<'_>) -> Result<Vec<ConnectorDef
         let ty = c
             .children
             .iter()
-            .find(|t| t.ns.as_deref() == Some(NS_SSC))
+            .find(|t| t.namespace.as_deref() == Some(NS_SSC))
             .map(|t| match t.name.as_str() {
                 "Real" => Ok(Some(ConnectorType::Real {
                     unit: t.attr("unit").map(str::to_owned),
@@ -224,7 +228,7 @@ fn parse_connectors(element: &Node, src: &Source<'_>) -> Result<Vec<ConnectorDef
     Ok(out)
 }
 
-fn parse_harness_annotation(node: &Node, src: &Source<'_>) -> Result<HarnessExperiment> {
+fn parse_harness_annotation(node: &Element, src: &Source<'_>) -> Result<HarnessExperiment> {
     let Some(e) = node
         .children
         .iter()
@@ -243,7 +247,7 @@ fn parse_harness_annotation(node: &Node, src: &Source<'_>) -> Result<HarnessExpe
     };
     let variable_step = match e.attr("variableStep") {
         None => false,
-        Some(other) => xs_boolean(other)
+        Some(other) => parse_boolean(other)
             .ok_or_else(|| src.err(e.pos, format!("variableStep=\"{other}\" is not a Boolean")))?,
     };
     let mut h = HarnessExperiment {
@@ -293,7 +297,7 @@ pub fn parse_ssd(
             format!(
                 "the root element is <{}>{}, not <ssd:SystemStructureDescription> of namespace {NS_SSD}",
                 root.name,
-                root.ns.as_ref().map(|n| format!(" of namespace {n}")).unwrap_or_default()
+                root.namespace.as_ref().map(|n| format!(" of namespace {n}")).unwrap_or_default()
             ),
         ));
     }
@@ -305,7 +309,7 @@ pub fn parse_ssd(
         ));
     }
     let name = src.required(&root, "name")?.to_owned();
-    let mut systems = root.children(NS_SSD, "System");
+    let mut systems = root.children_in(NS_SSD, "System");
     let system = systems
         .next()
         .ok_or_else(|| src.err(root.pos, "the SSD has no <ssd:System>"))?;
@@ -334,12 +338,12 @@ pub fn parse_ssd(
 
 /// The FMU components of the system's `<ssd:Elements>`; at least one.
 fn parse_components(
-    system: &Node,
+    system: &Element,
     src: &Source<'_>,
     read: &mut dyn FnMut(&str) -> Result<String>,
 ) -> Result<Vec<ComponentDef>> {
     let mut components = Vec::new();
-    if let Some(elements) = system.child(NS_SSD, "Elements") {
+    if let Some(elements) = system.child_in(NS_SSD, "Elements") {
         for e in &elements.children {
             if !e.is(NS_SSD, "Component") {
                 return Err(src.err(
@@ -373,10 +377,10 @@ fn parse_components(
 }
 
 /// The system's `<ssd:Connections>`, between component connectors, untransformed.
-fn parse_connections(system: &Node, src: &Source<'_>) -> Result<Vec<ConnectionDef>> {
+fn parse_connections(system: &Element, src: &Source<'_>) -> Result<Vec<ConnectionDef>> {
     let mut connections = Vec::new();
-    if let Some(list) = system.child(NS_SSD, "Connections") {
-        for c in list.children(NS_SSD, "Connection") {
+    if let Some(list) = system.child_in(NS_SSD, "Connections") {
+        for c in list.children_in(NS_SSD, "Connection") {
             let end_of = |e: &str, k: &str| -> Result<(String, String)> {
                 let connector = src.required(c, k)?.to_owned();
                 let element = c.attr(e).ok_or_else(|| {
@@ -384,7 +388,11 @@ fn parse_connections(system: &Node, src: &Source<'_>) -> Result<Vec<ConnectionDe
                 })?;
                 Ok((element.to_owned(), connector))
             };
-            if let Some(t) = c.children.iter().find(|t| t.ns.as_deref() == Some(NS_SSC)) {
+            if let Some(t) = c
+                .children
+                .iter()
+                .find(|t| t.namespace.as_deref() == Some(NS_SSC))
+            {
                 return Err(src.err(t.pos, format!("connection transformation <ssc:{}> is not supported: the harness passes values unchanged", t.name)));
             }
             connections.push(ConnectionDef {
@@ -398,12 +406,12 @@ fn parse_connections(system: &Node, src: &Source<'_>) -> Result<Vec<ConnectionDe
 }
 
 /// The SSD's `<ssd:Units>`.
-fn parse_units(root: &Node, src: &Source<'_>) -> Result<Vec<UnitDef>> {
+fn parse_units(root: &Element, src: &Source<'_>) -> Result<Vec<UnitDef>> {
     let mut units = Vec::new();
-    if let Some(list) = root.child(NS_SSD, "Units") {
-        for u in list.children(NS_SSC, "Unit") {
+    if let Some(list) = root.child_in(NS_SSD, "Units") {
+        for u in list.children_in(NS_SSC, "Unit") {
             let base = u
-                .child(NS_SSC, "BaseUnit")
+                .child_in(NS_SSC, "BaseUnit")
                 .ok_or_else(|| src.err(u.pos, "<ssc:Unit> has no <ssc:BaseUnit>"))?;
             let mut exponents = [0i32; 8];
             for (slot, key) in exponents.iter_mut().zip(BASE_UNITS) {
@@ -426,15 +434,15 @@ fn parse_units(root: &Node, src: &Source<'_>) -> Result<Vec<UnitDef>> {
 
 /// Start and stop time of `<ssd:DefaultExperiment>`, and its harness annotation.
 fn parse_default_experiment(
-    root: &Node,
+    root: &Element,
     src: &Source<'_>,
 ) -> Result<(Option<f64>, Option<f64>, Option<HarnessExperiment>)> {
     let (mut start_time, mut stop_time, mut harness) = (None, None, None);
-    if let Some(de) = root.child(NS_SSD, "DefaultExperiment") {
+    if let Some(de) = root.child_in(NS_SSD, "DefaultExperiment") {
         start_time = src.double(de, "startTime")?;
         stop_time = src.double(de, "stopTime")?;
-        if let Some(list) = de.child(NS_SSD, "Annotations") {
-            for a in list.children(NS_SSC, "Annotation") {
+        if let Some(list) = de.child_in(NS_SSD, "Annotations") {
+            for a in list.children_in(NS_SSC, "Annotation") {
                 if a.attr("type") == Some(ANNOTATION_TYPE) {
                     harness = Some(parse_harness_annotation(a, src)?);
                 }
@@ -634,6 +642,20 @@ mod tests {
                 .replace("version=\"1.0\"", "version=\"2.0\""),
         );
         assert!(e.contains("version 2.0"), "{e}");
+        let e = error_of(&format!(
+            "{HEAD}</ssd:SystemStructureDescription>\n<extra/>"
+        ));
+        assert!(
+            e.contains("line 2, column 1") && e.contains("after the end of the root element"),
+            "{e}"
+        );
+        let e = error_of(&format!(
+            "{HEAD}\n<ssd:System name=\"s\" q:x=\"1\"/></ssd:SystemStructureDescription>"
+        ));
+        assert!(
+            e.contains("line 2, column 22") && e.contains("prefix 'q' is not declared"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -8,7 +8,7 @@ use super::model::{
 };
 use super::{ANNOTATION_TYPE, FMU_MIME, NS_HARNESS, NS_SSC, NS_SSD, NS_SSV};
 use crate::master::Ordering;
-use crate::xml_compat::xs_double;
+use model_description::xml::format_double;
 
 fn esc(text: &str) -> String {
     quick_xml::escape::escape(text).into_owned()
@@ -33,7 +33,7 @@ fn write_parameters(out: &mut String, indent: &str, set_name: &str, params: &[Pa
     let _ = writeln!(out, "{indent}        <ssv:Parameters>");
     for p in params {
         let value = match &p.value {
-            ParamValue::Real(x) => format!("<ssv:Real value=\"{}\"/>", xs_double(*x)),
+            ParamValue::Real(x) => format!("<ssv:Real value=\"{}\"/>", format_double(*x)),
             ParamValue::Integer(i) => format!("<ssv:Integer value=\"{i}\"/>"),
             ParamValue::Boolean(b) => format!("<ssv:Boolean value=\"{b}\"/>"),
             ParamValue::String(s) => format!("<ssv:String value=\"{}\"/>", esc(s)),
@@ -167,10 +167,10 @@ fn write_units(out: &mut String, units: &[UnitDef]) {
             }
         }
         if u.factor != 1.0 {
-            let _ = write!(attrs, " factor=\"{}\"", xs_double(u.factor));
+            let _ = write!(attrs, " factor=\"{}\"", format_double(u.factor));
         }
         if u.offset != 0.0 {
-            let _ = write!(attrs, " offset=\"{}\"", xs_double(u.offset));
+            let _ = write!(attrs, " offset=\"{}\"", format_double(u.offset));
         }
         let _ = writeln!(
             out,
@@ -185,10 +185,10 @@ fn write_units(out: &mut String, units: &[UnitDef]) {
 fn write_default_experiment(out: &mut String, ssd: &SsdDef) {
     let mut attrs = String::new();
     if let Some(t) = ssd.start_time {
-        let _ = write!(attrs, " startTime=\"{}\"", xs_double(t));
+        let _ = write!(attrs, " startTime=\"{}\"", format_double(t));
     }
     if let Some(t) = ssd.stop_time {
-        let _ = write!(attrs, " stopTime=\"{}\"", xs_double(t));
+        let _ = write!(attrs, " stopTime=\"{}\"", format_double(t));
     }
     match &ssd.harness {
         None => {
@@ -210,16 +210,16 @@ fn write_default_experiment(out: &mut String, ssd: &SsdDef) {
 fn write_harness_experiment(out: &mut String, h: &HarnessExperiment) {
     let mut a = String::new();
     if let Some(s) = h.step {
-        let _ = write!(a, " stepSize=\"{}\"", xs_double(s));
+        let _ = write!(a, " stepSize=\"{}\"", format_double(s));
     }
     if let Some(o) = h.ordering {
         let _ = write!(a, " ordering=\"{}\"", ordering_name(o));
     }
     if let Some(i) = h.output_interval {
-        let _ = write!(a, " outputInterval=\"{}\"", xs_double(i));
+        let _ = write!(a, " outputInterval=\"{}\"", format_double(i));
     }
     if let Some(t) = h.tolerance {
-        let _ = write!(a, " tolerance=\"{}\"", xs_double(t));
+        let _ = write!(a, " tolerance=\"{}\"", format_double(t));
     }
     if h.variable_step {
         let _ = write!(a, " variableStep=\"true\"");
@@ -229,8 +229,8 @@ fn write_harness_experiment(out: &mut String, h: &HarnessExperiment) {
         let _ = writeln!(
             out,
             "          <h:StepChange from=\"{}\" stepSize=\"{}\"/>",
-            xs_double(*from),
-            xs_double(*step)
+            format_double(*from),
+            format_double(*step)
         );
     }
     for r in &h.record {
