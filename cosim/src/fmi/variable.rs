@@ -4,6 +4,7 @@
 use std::collections::HashMap;
 
 use model_description as md;
+pub use model_description::{Causality, Variability};
 
 /// Base type of a variable; enumerations are integers on the C ABI.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -56,38 +57,6 @@ pub enum WireType {
     String,
 }
 
-/// What a variable is for, as the model description declares it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum Causality {
-    /// Set before initialization, fixed or tunable afterwards.
-    Parameter,
-    /// Computed from parameters during initialization.
-    CalculatedParameter,
-    /// Set by the master every step.
-    Input,
-    /// Read by the master every step.
-    Output,
-    /// Internal, readable for inspection.
-    Local,
-    /// The independent variable (time).
-    Independent,
-}
-
-/// When a variable's value may change.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-pub enum Variability {
-    /// Never; it cannot be set.
-    Constant,
-    /// Only before initialization ends.
-    Fixed,
-    /// At event instants, by the master.
-    Tunable,
-    /// At event instants.
-    Discrete,
-    /// At any time.
-    Continuous,
-}
-
 /// One scalar variable.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct VarInfo {
@@ -98,8 +67,10 @@ pub struct VarInfo {
     /// Declared type.
     pub base: BaseType,
     /// What the variable is for.
+    #[serde(serialize_with = "variant_name")]
     pub causality: Causality,
     /// When it may change.
+    #[serde(serialize_with = "variant_name")]
     pub variability: Variability,
     /// The start value's text as the XML gives it, if any.
     pub start: Option<String>,
@@ -137,4 +108,13 @@ pub struct Description {
     pub by_name: HashMap<String, usize>,
     /// The description as parsed, for what this view leaves out (units, types).
     pub raw: md::ModelDescription,
+}
+
+/// Writes an enumeration as its Rust name (`"Parameter"`), not as the XML spells it
+/// (`"parameter"`): the JSON the importer's users read has always carried that name.
+fn variant_name<T: std::fmt::Debug, S: serde::Serializer>(
+    value: &T,
+    serializer: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    serializer.serialize_str(&format!("{value:?}"))
 }

@@ -7,7 +7,7 @@ use std::path::Path;
 use model_description as md;
 
 use crate::error::{Error, Result};
-use crate::fmi::variable::{BaseType, Causality, Description, VarInfo, Variability, WireType};
+use crate::fmi::variable::{BaseType, Causality, Description, VarInfo, WireType};
 
 /// Parses and checks an FMI 2.0 Co-Simulation description read from `path`.
 pub(crate) fn parse(path: &Path, xml: &str) -> Result<Description> {
@@ -101,21 +101,6 @@ fn check_value_references(path: &Path, variables: &[VarInfo]) -> Result<()> {
 }
 
 fn convert(raw: &md::ModelDescription, v: &md::ScalarVariable) -> VarInfo {
-    let causality = match v.causality {
-        md::Causality::Parameter => Causality::Parameter,
-        md::Causality::CalculatedParameter => Causality::CalculatedParameter,
-        md::Causality::Input => Causality::Input,
-        md::Causality::Output => Causality::Output,
-        md::Causality::Local => Causality::Local,
-        md::Causality::Independent => Causality::Independent,
-    };
-    let variability = match v.variability {
-        md::Variability::Constant => Variability::Constant,
-        md::Variability::Fixed => Variability::Fixed,
-        md::Variability::Tunable => Variability::Tunable,
-        md::Variability::Discrete => Variability::Discrete,
-        md::Variability::Continuous => Variability::Continuous,
-    };
     let (base, start, unit, items) = match &v.kind {
         md::VariableKind::Real(r) => (
             BaseType::Real,
@@ -153,8 +138,8 @@ fn convert(raw: &md::ModelDescription, v: &md::ScalarVariable) -> VarInfo {
         name: v.name.clone(),
         vr: v.value_reference,
         base,
-        causality,
-        variability,
+        causality: v.causality,
+        variability: v.variability,
         start,
         unit,
         items,
