@@ -10,6 +10,7 @@ use crate::validate::ValidationOptions;
 use beam::paper;
 use beam::{BeamParams, BeamSet, Interval};
 use lti::{Factored, Quadratic};
+use model_description::xml::line_column;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::ops::Range;
@@ -88,19 +89,6 @@ impl fmt::Display for ProblemError {
 }
 
 impl std::error::Error for ProblemError {}
-
-/// 1-based line and column of byte offset `at` in `src`.
-pub fn line_col(src: &str, at: usize) -> (usize, usize) {
-    let at = at.min(src.len());
-    let before = src.get(..at).unwrap_or(src);
-    let line = before.matches('\n').count() + 1;
-    let col = before
-        .rsplit('\n')
-        .next()
-        .map(|l| l.chars().count() + 1)
-        .unwrap_or(1);
-    (line, col)
-}
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -207,7 +195,7 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     fn err<T>(&self, span: Range<usize>, message: impl Into<String>) -> Result<T, ProblemError> {
-        let (line, column) = line_col(self.src, span.start);
+        let (line, column) = line_column(self.src, span.start);
         Err(ProblemError {
             file: self.file.to_string(),
             line,
@@ -285,7 +273,7 @@ impl Ctx<'_> {
         toml::from_str(self.src).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
             let (line, column) = if e.span().is_some() {
-                line_col(self.src, span.start)
+                line_column(self.src, span.start)
             } else {
                 (0, 0)
             };
@@ -728,13 +716,5 @@ mod tests {
     fn paper_file_is_the_built_in_problem() {
         let p = Problem::from_toml(Problem::PAPER_TOML, "paper.toml").unwrap();
         assert_eq!(p, Problem::paper());
-    }
-
-    #[test]
-    fn line_col_counts_from_one() {
-        let src = "a = 1\nbb = 2\n";
-        assert_eq!(line_col(src, 0), (1, 1));
-        assert_eq!(line_col(src, 6), (2, 1));
-        assert_eq!(line_col(src, 9), (2, 4));
     }
 }
