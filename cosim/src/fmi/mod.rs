@@ -48,7 +48,7 @@ pub struct InstanceOptions {
 
 struct Inner {
     /// First field: dropped (library closed) before the folder is removed.
-    api: v2::api::Api,
+    api: v2::Functions,
     description: Description,
     source: PathBuf,
     root: PathBuf,
@@ -86,7 +86,7 @@ impl Fmu {
         let unpacked = archive::unpack(path)?;
         let description = read_description(path, &unpacked.root)?;
         let binary = binary_path(path, &unpacked.root, &description)?;
-        let api = v2::api::Api::load(&binary).map_err(|e| named_after(path, e))?;
+        let api = v2::Functions::load(&binary).map_err(|e| named_after(path, e))?;
         let guid =
             CString::new(description.guid.as_str()).map_err(|_| Error::InvalidDescription {
                 path: path.to_path_buf(),
@@ -110,7 +110,7 @@ impl Fmu {
         })
     }
 
-    pub(crate) fn api(&self) -> &v2::api::Api {
+    pub(crate) fn api(&self) -> &v2::Functions {
         &self.inner.api
     }
 

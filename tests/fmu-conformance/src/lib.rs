@@ -6,6 +6,7 @@ use std::ffi::{c_char, c_void, CStr};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use cosim::fmi::v2::{Functions, Strict};
 pub use fmi_sys::fmi2 as sys;
 use model_description::ModelDescription;
 
@@ -16,78 +17,12 @@ pub fn fmu_path(model_identifier: &str) -> PathBuf {
         .join(format!("{model_identifier}.fmu"))
 }
 
-macro_rules! functions {
-    ($($field:ident: $ty:ident = $name:literal,)*) => {
-        /// Every FMI 2.0 Co-Simulation function of one binary.
-        #[allow(non_snake_case)]
-        pub struct Functions { $(pub $field: <sys::$ty as Inner>::F,)* }
-
-        impl Functions {
-            fn load(lib: &libloading::Library) -> Result<Self, String> {
-                Ok(Functions {
-                    $($field: {
-                        // SAFETY: the symbol's type is the standard's typedef.
-                        let f = unsafe { lib.get::<sys::$ty>(concat!($name, "\0").as_bytes()) }
-                            .map_err(|e| format!("{}: {e}", $name))?;
-                        (*f).ok_or_else(|| format!("{} is null", $name))?
-                    },)*
-                })
-            }
-        }
-    };
-}
-
-/// The function type inside a header typedef `Option<unsafe extern "C" fn ...>`.
-pub trait Inner {
-    type F: Copy;
-}
-impl<T: Copy> Inner for Option<T> {
-    type F = T;
-}
-
-functions! {
-    get_types_platform: fmi2GetTypesPlatformTYPE = "fmi2GetTypesPlatform",
-    get_version: fmi2GetVersionTYPE = "fmi2GetVersion",
-    set_debug_logging: fmi2SetDebugLoggingTYPE = "fmi2SetDebugLogging",
-    instantiate: fmi2InstantiateTYPE = "fmi2Instantiate",
-    free_instance: fmi2FreeInstanceTYPE = "fmi2FreeInstance",
-    setup_experiment: fmi2SetupExperimentTYPE = "fmi2SetupExperiment",
-    enter_initialization_mode: fmi2EnterInitializationModeTYPE = "fmi2EnterInitializationMode",
-    exit_initialization_mode: fmi2ExitInitializationModeTYPE = "fmi2ExitInitializationMode",
-    terminate: fmi2TerminateTYPE = "fmi2Terminate",
-    reset: fmi2ResetTYPE = "fmi2Reset",
-    get_real: fmi2GetRealTYPE = "fmi2GetReal",
-    get_integer: fmi2GetIntegerTYPE = "fmi2GetInteger",
-    get_boolean: fmi2GetBooleanTYPE = "fmi2GetBoolean",
-    get_string: fmi2GetStringTYPE = "fmi2GetString",
-    set_real: fmi2SetRealTYPE = "fmi2SetReal",
-    set_integer: fmi2SetIntegerTYPE = "fmi2SetInteger",
-    set_boolean: fmi2SetBooleanTYPE = "fmi2SetBoolean",
-    set_string: fmi2SetStringTYPE = "fmi2SetString",
-    get_fmu_state: fmi2GetFMUstateTYPE = "fmi2GetFMUstate",
-    set_fmu_state: fmi2SetFMUstateTYPE = "fmi2SetFMUstate",
-    free_fmu_state: fmi2FreeFMUstateTYPE = "fmi2FreeFMUstate",
-    serialized_fmu_state_size: fmi2SerializedFMUstateSizeTYPE = "fmi2SerializedFMUstateSize",
-    serialize_fmu_state: fmi2SerializeFMUstateTYPE = "fmi2SerializeFMUstate",
-    deserialize_fmu_state: fmi2DeSerializeFMUstateTYPE = "fmi2DeSerializeFMUstate",
-    get_directional_derivative: fmi2GetDirectionalDerivativeTYPE = "fmi2GetDirectionalDerivative",
-    set_real_input_derivatives: fmi2SetRealInputDerivativesTYPE = "fmi2SetRealInputDerivatives",
-    get_real_output_derivatives: fmi2GetRealOutputDerivativesTYPE = "fmi2GetRealOutputDerivatives",
-    do_step: fmi2DoStepTYPE = "fmi2DoStep",
-    cancel_step: fmi2CancelStepTYPE = "fmi2CancelStep",
-    get_status: fmi2GetStatusTYPE = "fmi2GetStatus",
-    get_real_status: fmi2GetRealStatusTYPE = "fmi2GetRealStatus",
-    get_integer_status: fmi2GetIntegerStatusTYPE = "fmi2GetIntegerStatus",
-    get_boolean_status: fmi2GetBooleanStatusTYPE = "fmi2GetBooleanStatus",
-    get_string_status: fmi2GetStringStatusTYPE = "fmi2GetStringStatus",
-}
-
 /// An unpacked FMU with its binary loaded.
 pub struct LoadedFmu {
     pub description: ModelDescription,
     pub resources_uri: String,
-    pub f: Functions,
-    _lib: libloading::Library,
+    /// Every FMI 2.0 Co-Simulation function of the binary.
+    pub f: Functions<Strict>,
     _dir: tempfile::TempDir,
 }
 
@@ -110,15 +45,12 @@ impl LoadedFmu {
             .map(|c| c.model_identifier.clone())
             .ok_or("not a Co-Simulation FMU")?;
         let binary = dir.path().join(format!("binaries/linux64/{id}.so"));
-        // SAFETY: the project's own FMU binary.
-        let lib = unsafe { libloading::Library::new(&binary) }.map_err(|e| e.to_string())?;
-        let f = Functions::load(&lib)?;
+        let f = Functions::load(&binary).map_err(|e| e.to_string())?;
         let resources_uri = format!("file://{}", dir.path().join("resources").display());
         Ok(LoadedFmu {
             description,
             resources_uri,
             f,
-            _lib: lib,
             _dir: dir,
         })
     }

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use fmi_sys::fmi2 as sys;
 
-use super::api::F;
+use super::functions::F;
 use super::log::{callbacks, status_name, LogSink};
 use crate::error::{Error, FmuLog, Result};
 use crate::fmi::{Fmu, InstanceOptions, StepOutcome};

@@ -7,7 +7,7 @@ use std::sync::Mutex;
 
 use fmi_sys::fmi2 as sys;
 
-use super::api::c_text;
+use super::functions::c_text;
 use crate::error::{FmuLog, LogRecord};
 
 /// How many log records an instance keeps (the newest); bounds memory when an

@@ -1,11 +1,12 @@
 //! FMI 2.0 Co-Simulation: the description's schema, the C function table and the
 //! calls on an instance.
 
-pub(crate) mod api;
 pub(crate) mod describe;
+pub mod functions;
 mod instance;
 mod log;
 
+pub use functions::{Functions, Lenient, Requirement, Strict};
 pub use instance::{FmuState, Instance, State};
 
 /// The platform folder this build loads binaries from (FMI 2.0 names).
