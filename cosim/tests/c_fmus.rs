@@ -6,6 +6,7 @@
 mod support;
 
 use cosim::experiment::{simulate_to, Experiment};
+use cosim::fmi::v2::{Functions, Lenient, Strict};
 use cosim::fmi::{Fmu, InstanceOptions, StepOutcome};
 use cosim::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
 use support::*;
@@ -291,4 +292,37 @@ fn variable_step_schedule_hits_the_output_points() {
         let exact = 1.0 - (-row[0] / 0.3).exp();
         assert!((row[1] - exact).abs() < 1e-12, "{row:?}");
     }
+}
+
+/// A lenient table needs the functions the importer calls and keeps the others
+/// optional; a strict one needs all of them. Either names every one missing.
+#[test]
+fn function_table_requires_what_its_requirement_says() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = |e: cosim::Error| match e {
+        cosim::Error::MissingSymbols { symbols, .. } => symbols,
+        other => panic!("{other}"),
+    };
+    let full = compile_toy(&dir.path().join("full/Toy.so"), &[]);
+    assert!(Functions::<Strict>::load(&full).is_ok());
+    let lenient = Functions::<Lenient>::load(&full).unwrap();
+    assert!(lenient.get_string_status.is_some());
+
+    let no_string_status = compile_toy(
+        &dir.path().join("no_string_status/Toy.so"),
+        &["-DOMIT_STRING_STATUS"],
+    );
+    let lenient = Functions::<Lenient>::load(&no_string_status).unwrap();
+    assert!(lenient.get_string_status.is_none());
+    let strict = Functions::<Strict>::load(&no_string_status).err().unwrap();
+    assert_eq!(missing(strict), ["fmi2GetStringStatus"]);
+
+    let neither = compile_toy(
+        &dir.path().join("neither/Toy.so"),
+        &["-DOMIT_STRING_STATUS", "-DOMIT_DOSTEP"],
+    );
+    let lenient = Functions::<Lenient>::load(&neither).err().unwrap();
+    assert_eq!(missing(lenient), ["fmi2DoStep"]);
+    let strict = Functions::<Strict>::load(&neither).err().unwrap();
+    assert_eq!(missing(strict), ["fmi2DoStep", "fmi2GetStringStatus"]);
 }

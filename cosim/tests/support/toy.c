@@ -269,10 +269,12 @@ EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, 
     return fmi2OK;
 }
 
+#ifndef OMIT_STRING_STATUS
 EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *v) {
     (void)c; (void)s; (void)v;
     return fmi2Discard;
 }
+#endif
 
 
 /* Capabilities the description does not claim: present, refusing. */
