@@ -7,11 +7,11 @@
 //! - `bench`: packs the FMUs and prints the speed figures.
 
 use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 use clap::{Parser, Subcommand};
+use cosim::fmi::archive::Packer;
 
 #[derive(Parser)]
 #[command(about = "Build, package and test the project")]
@@ -161,35 +161,19 @@ fn ensure_system_packages() -> Result<()> {
         .env("DEBIAN_FRONTEND", "noninteractive"))
 }
 
-fn add_file(zip: &mut zip::ZipWriter<fs::File>, name: &str, data: &[u8]) -> Result<()> {
-    let options = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
-        .unix_permissions(0o644);
-    zip.start_file(name, options)
-        .map_err(|e| format!("zip {name}: {e}"))?;
-    zip.write_all(data).map_err(|e| format!("zip {name}: {e}"))
-}
-
-/// Adds every file under `dir` as `prefix/<relative path>`.
-fn add_tree(zip: &mut zip::ZipWriter<fs::File>, dir: &Path, prefix: &str) -> Result<()> {
-    if !dir.is_dir() {
-        return Ok(());
-    }
-    let mut entries: Vec<_> = fs::read_dir(dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
-        .filter_map(|e| e.ok())
-        .collect();
-    entries.sort_by_key(|e| e.file_name());
-    for e in entries {
-        let path = e.path();
-        let name = format!("{prefix}/{}", e.file_name().to_string_lossy());
-        if path.is_dir() {
-            add_tree(zip, &path, &name)?;
-        } else {
-            let data = fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            add_file(zip, &name, &data)?;
-        }
-    }
+/// Writes the `.fmu` of `f` to `file`: its description, its binary, and the crate's
+/// `documentation/` and `resources/` folders.
+fn pack(file: fs::File, f: &FmuCrate, xml: &[u8], binary: &[u8]) -> cosim::Result<()> {
+    let mut fmu = Packer::new(file);
+    fmu.add_file("modelDescription.xml", xml)?;
+    fmu.add_file(
+        &format!("binaries/linux64/{}.so", f.model_identifier),
+        binary,
+    )?;
+    let crate_dir = root().join(f.package);
+    fmu.add_tree(&crate_dir.join("documentation"), "documentation")?;
+    fmu.add_tree(&crate_dir.join("resources"), "resources")?;
+    fmu.finish()?;
     Ok(())
 }
 
@@ -212,21 +196,7 @@ fn build_fmus() -> Result<Vec<PathBuf>> {
         let path = out_dir.join(format!("{}.fmu", f.model_identifier));
         let tmp = path.with_extension("fmu.partial");
         let file = fs::File::create(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
-        let mut zip = zip::ZipWriter::new(file);
-        add_file(&mut zip, "modelDescription.xml", &xml)?;
-        let bin_name = format!("binaries/linux64/{}.so", f.model_identifier);
-        let options = zip::write::SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Deflated)
-            .unix_permissions(0o755);
-        zip.start_file(&bin_name, options)
-            .map_err(|e| format!("zip {bin_name}: {e}"))?;
-        zip.write_all(&binary)
-            .map_err(|e| format!("zip {bin_name}: {e}"))?;
-        let crate_dir = root().join(f.package);
-        add_tree(&mut zip, &crate_dir.join("documentation"), "documentation")?;
-        add_tree(&mut zip, &crate_dir.join("resources"), "resources")?;
-        zip.finish()
-            .map_err(|e| format!("{}: {e}", tmp.display()))?;
+        pack(file, f, &xml, &binary).map_err(|e| format!("{}: {e}", tmp.display()))?;
         fs::rename(&tmp, &path).map_err(|e| format!("{}: {e}", path.display()))?;
         eprintln!("wrote {}", path.display());
         written.push(path);

@@ -11,7 +11,7 @@
 //! description's schema, the C function table and the instance's calls, lives in
 //! its own module: [`v2`] for FMI 2.0 Co-Simulation, the one supported today.
 
-mod archive;
+pub mod archive;
 pub mod v2;
 pub mod variable;
 

@@ -9,6 +9,7 @@ use super::model::{
 };
 use super::{write_ssd, SSD_FILE};
 use crate::error::{Error, Result};
+use crate::fmi::archive::pack_folder;
 use crate::fmi::{BaseType, Causality, Fmu, VarInfo};
 use crate::master::{SystemSpec, Value};
 use crate::scenario::Scenario;
@@ -97,53 +98,7 @@ fn fmu_bytes(fmu: &Fmu) -> Result<Vec<u8>> {
         return std::fs::read(fmu.source())
             .map_err(|e| Error::io(fmu.source(), "cannot read the FMU", e));
     }
-    let source = fmu.root();
-    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
-    let mut stack = vec![source.to_path_buf()];
-    let mut files = Vec::new();
-    while let Some(dir) = stack.pop() {
-        let entries = std::fs::read_dir(&dir)
-            .map_err(|e| Error::io(&dir, "cannot list the FMU folder", e))?;
-        for entry in entries {
-            let entry = entry.map_err(|e| Error::io(&dir, "cannot list the FMU folder", e))?;
-            let path = entry.path();
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                files.push(path);
-            }
-        }
-    }
-    files.sort();
-    for path in files {
-        let rel = path.strip_prefix(source).map_err(|_| {
-            Error::config(
-                source.display().to_string(),
-                "a file outside the FMU folder",
-            )
-        })?;
-        let name = rel
-            .components()
-            .map(|c| c.as_os_str().to_string_lossy().into_owned())
-            .collect::<Vec<_>>()
-            .join("/");
-        let data = std::fs::read(&path)
-            .map_err(|e| Error::io(&path, "cannot read a file of the FMU", e))?;
-        let options = zip::write::SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Deflated);
-        zip.start_file(name.as_str(), options)
-            .and_then(|()| zip.write_all(&data).map_err(zip::result::ZipError::from))
-            .map_err(|e| {
-                Error::config(source.display().to_string(), format!("zipping {name}: {e}"))
-            })?;
-    }
-    let cursor = zip.finish().map_err(|e| {
-        Error::config(
-            source.display().to_string(),
-            format!("zipping the FMU folder: {e}"),
-        )
-    })?;
-    Ok(cursor.into_inner())
+    pack_folder(fmu.root())
 }
 
 /// The SSD of `scenario` and the FMUs to pack, `(file in the package, FMU)`.

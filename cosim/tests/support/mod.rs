@@ -3,7 +3,6 @@
 // Test scaffolding: a failed build step should stop the test with its message.
 #![allow(clippy::expect_used, clippy::unwrap_used, clippy::panic)]
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -106,35 +105,8 @@ pub fn toy_folder(dir: &Path, xml: &str, flags: &[&str]) -> PathBuf {
 
 /// Zips a folder into `fmu` (entries relative to the folder).
 pub fn zip_folder(folder: &Path, fmu: &Path) -> PathBuf {
-    let file = std::fs::File::create(fmu).expect("create .fmu");
-    let mut zip = zip::ZipWriter::new(file);
-    let options = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
-        .unix_permissions(0o755);
-    let mut stack = vec![folder.to_path_buf()];
-    let mut files = Vec::new();
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).expect("read folder") {
-            let path = entry.expect("entry").path();
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                files.push(path);
-            }
-        }
-    }
-    files.sort();
-    for path in files {
-        let name = path
-            .strip_prefix(folder)
-            .expect("inside folder")
-            .to_string_lossy()
-            .replace('\\', "/");
-        zip.start_file(name, options).expect("start zip entry");
-        zip.write_all(&std::fs::read(&path).expect("read file"))
-            .expect("write zip entry");
-    }
-    zip.finish().expect("finish zip");
+    let bytes = cosim::fmi::archive::pack_folder(folder).expect("pack the folder");
+    std::fs::write(fmu, bytes).expect("write .fmu");
     fmu.to_path_buf()
 }
 
