@@ -333,7 +333,68 @@ fn factored_strategy() -> impl Strategy<Value = Factored> {
         .prop_filter("proper", |f| f.relative_degree() >= 0)
 }
 
+/// How much rounding in the evaluations of `ss` and `f` at `jw` can be magnified:
+/// the relative error of `G = c^T x + d` with `(jwI - A) x = b` under relative
+/// perturbations of `A` (through `M = jwI - A`), `b`, `c` and `d` is, to first order,
+/// `(|c||x| + |y||b| + |y||M||x| + |d|) / |G|` with `y = M^-T c` (norms; LU's
+/// backward error is normwise), plus for the factored form the condition of each
+/// factor, `(sum of its terms' magnitudes) / |factor|`. Near a lightly damped zero,
+/// or at low frequency with a zero at the origin and fast poles, `G` is the small
+/// difference of much larger terms and this is large: no double-precision
+/// evaluation of these matrices can be accurate there.
+fn response_condition(ss: &StateSpace, f: &Factored, w: f64, g: Complex64) -> f64 {
+    let r = |corner: f64| w / corner;
+    let quadratic = |q: &Quadratic| {
+        let x = r(q.w);
+        (1.0 + x * x + 2.0 * q.zeta * x) / Complex64::new(1.0 - x * x, 2.0 * q.zeta * x).norm()
+    };
+    let first_order = |corner: &f64| (1.0 + r(*corner)) / (1.0 + r(*corner).powi(2)).sqrt();
+    let factors: f64 = f
+        .complex_zeros
+        .iter()
+        .chain(&f.complex_poles)
+        .map(quadratic)
+        .chain(f.real_zeros.iter().chain(&f.real_poles).map(first_order))
+        .sum();
+    let n = ss.order();
+    let d = ss.d[(0, 0)].abs();
+    if n == 0 {
+        return factors + d / g.norm();
+    }
+    let complex = |m: &DMatrix<f64>| m.map(|v| Complex64::new(v, 0.0));
+    let m = DMatrix::<Complex64>::identity(n, n) * Complex64::new(0.0, w) - complex(&ss.a);
+    let (Some(x), Some(y)) = (
+        m.clone().lu().solve(&complex(&ss.b)),
+        m.transpose().lu().solve(&complex(&ss.c).transpose()),
+    ) else {
+        return f64::INFINITY;
+    };
+    let realization =
+        ss.c.norm() * x.norm() + y.norm() * ss.b.norm() + y.norm() * m.norm() * x.norm() + d;
+    factors + realization / g.norm()
+}
+
+/// Close to an undamped zero the response is the small difference of terms near 1
+/// (the kind of point where a fixed 1e-8 bound failed): the realization's error
+/// there is what the condition predicts.
+#[test]
+fn realization_error_near_an_undamped_zero_is_within_its_condition() {
+    let f = Factored::new(1.0)
+        .with_complex_zero(q(0.5, 0.0))
+        .with_complex_pole(q(1300.0, 0.0));
+    let ss = f.realize().unwrap();
+    let w = 0.500_01;
+    let (a, b) = (ss.freq_response_siso(w), f.freq_response(w));
+    let condition = response_condition(&ss, &f, w, b);
+    assert!(condition > 1e11, "condition {condition:e}");
+    assert!(rel_err(a, b) <= 64.0 * f64::EPSILON * condition);
+}
+
 proptest! {
+    /// The error bound is the condition above times a constant for the few roundings
+    /// per matrix entry and LU's backward error (order <= 12): over 2 million sampled
+    /// cases the error stayed below eps times the condition; 64 leaves room. A
+    /// fixed bound (1e-8 before) fails wherever the generator lands close to a zero.
     #[test]
     fn realization_matches_factored_form(f in factored_strategy(), lw in -1.5f64..3.5) {
         let ss = f.realize().unwrap();
@@ -342,7 +403,13 @@ proptest! {
         let a = ss.freq_response_siso(w);
         let b = f.freq_response(w);
         if b.norm() > 0.0 && b.norm().is_finite() {
-            prop_assert!(rel_err(a, b) < 1e-8, "{} at w={}: {} vs {}", f, w, a, b);
+            let condition = response_condition(&ss, &f, w, b);
+            let bound = 64.0 * f64::EPSILON * condition;
+            prop_assert!(
+                rel_err(a, b) <= bound,
+                "{} at w={}: {} vs {} (relative error {:e}, bound {:e})",
+                f, w, a, b, rel_err(a, b), bound
+            );
         }
     }
 
