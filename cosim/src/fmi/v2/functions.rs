@@ -187,25 +187,28 @@ impl<R: Requirement> Functions<R> {
     /// The binary must report FMI version "2.0" and the "default" types platform.
     fn check_platform(&self, binary: &Path) -> Result<()> {
         // SAFETY: both functions take no argument and return a static C string.
-        let version = c_text(unsafe { (self.get_version)() });
-        let platform = c_text(unsafe { (self.get_types_platform)() });
-        if version.as_deref() != Some("2.0") {
-            return Err(Error::IncompatibleBinary {
-                path: binary.to_path_buf(),
-                message: format!(
-                    "fmi2GetVersion returned {}, expected \"2.0\"",
-                    describe(version.as_deref())
-                ),
-            });
-        }
-        if platform.as_deref() != Some("default") {
-            return Err(Error::IncompatibleBinary {
-                path: binary.to_path_buf(),
-                message: format!(
-                    "fmi2GetTypesPlatform returned {}, expected \"default\"",
-                    describe(platform.as_deref())
-                ),
-            });
+        let reported = [
+            (
+                "fmi2GetVersion",
+                c_text(unsafe { (self.get_version)() }),
+                "2.0",
+            ),
+            (
+                "fmi2GetTypesPlatform",
+                c_text(unsafe { (self.get_types_platform)() }),
+                "default",
+            ),
+        ];
+        for (function, text, expected) in reported {
+            if text.as_deref() != Some(expected) {
+                return Err(Error::IncompatibleBinary {
+                    path: binary.to_path_buf(),
+                    message: format!(
+                        "{function} returned {}, expected \"{expected}\"",
+                        describe(text.as_deref())
+                    ),
+                });
+            }
         }
         Ok(())
     }
