@@ -11,7 +11,7 @@
 //! description's schema, the C function table and the instance's calls, lives in
 //! its own module: [`v2`] for FMI 2.0 Co-Simulation, the one supported today.
 
-mod archive;
+pub mod archive;
 pub mod v2;
 pub mod variable;
 
@@ -52,7 +52,7 @@ pub struct InstanceOptions {
 
 struct Inner {
     /// First field: dropped (library closed) before the folder is removed.
-    api: v2::api::Api,
+    api: v2::Functions,
     description: Description,
     source: PathBuf,
     root: PathBuf,
@@ -90,7 +90,7 @@ impl Fmu {
         let unpacked = archive::unpack(path)?;
         let description = read_description(path, &unpacked.root)?;
         let binary = binary_path(path, &unpacked.root, &description)?;
-        let api = v2::api::Api::load(&binary).map_err(|e| named_after(path, e))?;
+        let api = v2::Functions::load(&binary).map_err(|e| named_after(path, e))?;
         let guid =
             CString::new(description.guid.as_str()).map_err(|_| Error::InvalidDescription {
                 path: path.to_path_buf(),
@@ -114,7 +114,7 @@ impl Fmu {
         })
     }
 
-    pub(crate) fn api(&self) -> &v2::api::Api {
+    pub(crate) fn api(&self) -> &v2::Functions {
         &self.inner.api
     }
 

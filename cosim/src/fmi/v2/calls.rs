@@ -13,7 +13,7 @@ use std::fmt::{Arguments, Display};
 
 use fmi_sys::fmi2 as sys;
 
-use super::api::{Api, F};
+use super::functions::{Functions as Api, F};
 use super::log::status_name;
 
 /// The FMU's data functions and component behind the wrappers, and the name the

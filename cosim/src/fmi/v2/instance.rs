@@ -12,8 +12,8 @@ use std::time::Duration;
 
 use fmi_sys::fmi2 as sys;
 
-use super::api::F;
 use super::calls::{boolean, CallLog, DataFunctions};
+use super::functions::F;
 use super::log::{callbacks, status_name, LogSink};
 use crate::error::{Error, FmuLog, Result};
 use crate::fmi::{Fmu, InstanceOptions, StepOutcome};
