@@ -67,6 +67,13 @@ impl Interval {
     }
 }
 
+/// Ranges the FMUs declare and enforce for gains, frequencies (rad/s) and damping
+/// ratios: wide enough for any physical beam or design, narrow enough that
+/// realizations and matrix exponentials stay finite.
+pub const GAIN_RANGE: (f64, f64) = (1e-9, 1e9);
+pub const FREQUENCY_RANGE: (f64, f64) = (1e-3, 1e7);
+pub const DAMPING_RANGE: (f64, f64) = (0.0, 1e3);
+
 /// One plant of Eq. (5):
 /// `k (s²/w3² + 2 z3 s/w3 + 1) / ((s²/w1² + 2 z1 s/w1 + 1)(s²/w2² + 2 z2 s/w2 + 1))`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

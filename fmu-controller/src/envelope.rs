@@ -58,6 +58,31 @@ pub const MAX_POINTS: usize = 10_000_000;
 /// Largest plants × grid points accepted (a few seconds of computation).
 pub const MAX_WORK: u64 = 2_000_000_000;
 
+/// Weights of [`estimated_work`], in stepping operations (one multiply-add of the
+/// vectorized grid loop): the fixed part per plant (realization, stability check,
+/// matrix exponentials) and one substep of a sampled grid step, both per `n³`
+/// (measured by `cargo bench -p fmu-controller`).
+const FIXED_WEIGHT: f64 = 220.0;
+const SUBSTEP_WEIGHT: f64 = 2.0;
+
+/// Largest [`estimated_work`] an FMU initialization accepts: 0.8-1 s on an idle
+/// machine of the kind the weights were measured on (0.35-0.55 ns per
+/// operation), and just above the detection study's dense envelope (2128 plants
+/// at the default grid), which must stay possible.
+pub const WORK_BUDGET: f64 = 2.4e9;
+
+/// The work of [`Envelope::compute`] for `plants` loops of closed-loop order
+/// `order`, `substeps` communication steps per grid step (0 for the continuous
+/// loop) and `points` grid points, estimated before computing: the cost is
+/// plants × (fixed + substeps + points), each term a power of the order.
+pub fn estimated_work(plants: usize, order: usize, substeps: f64, points: f64) -> f64 {
+    let n = order as f64;
+    let per_plant = FIXED_WEIGHT * n * n * n
+        + SUBSTEP_WEIGHT * substeps * (n * n * n + n * n)
+        + points * (n * n + 2.0 * n);
+    plants as f64 * per_plant
+}
+
 fn describe(p: &BeamParams) -> String {
     format!(
         "k = {}, w1 = {}, w2 = {}, w3 = {}, zeta1 = {}, zeta2 = {}, zeta3 = {}",
@@ -408,6 +433,13 @@ impl Envelope {
             }
         };
         let m = m.max(1);
+        let reach = (window / step).ceil().max(1.0);
+        if reach > MAX_POINTS as f64 {
+            return Err(format!(
+                "parameters envelope_window = {window} and envelope_step = {step}: the bound \
+                 would be widened by {reach} grid intervals each side, more than {MAX_POINTS}"
+            ));
+        }
         if m + 1 > MAX_POINTS || (m as u64 + 1) * (plants.len() as u64) > MAX_WORK {
             return Err(format!(
                 "parameter envelope_step = {step}: {} grid points for {} plants is more than \

@@ -9,7 +9,7 @@ use lti::{Complex64, StateSpace, ZohCache};
 use nalgebra::DMatrix;
 
 use crate::detector::Detector;
-use crate::envelope::{Envelope, Sampling};
+use crate::envelope::{estimated_work, Envelope, Sampling, WORK_BUDGET};
 use crate::filter::{Clock, LowPass};
 use crate::params::{Mode, Params, ThresholdSource};
 use crate::threshold::{Table, Threshold, YMax, TABLE_FILE};
@@ -224,6 +224,54 @@ fn grid_intervals(horizon: f64, step: f64) -> Result<usize, String> {
     }
 }
 
+/// Refuses an envelope whose [`estimated_work`] exceeds [`WORK_BUDGET`], naming
+/// the parameters that set its size.
+fn check_budget(
+    params: &Params,
+    ctx: &Context,
+    controller: &StateSpace,
+    sampling: Sampling,
+    points: f64,
+) -> Result<(), String> {
+    let plants = params.plant_set.vertices().len() + params.n_random;
+    let plant_order = params
+        .plant_set
+        .nominal()
+        .transfer_function()
+        .realize()
+        .map_or(0, |p| p.order());
+    let order = plant_order + controller.order();
+    let substeps = match sampling {
+        Sampling::Sampled { period } => (params.envelope_step / period).round().max(1.0),
+        Sampling::Continuous => 0.0,
+    };
+    let work = estimated_work(plants, order, substeps, points);
+    if work <= WORK_BUDGET {
+        return Ok(());
+    }
+    let horizon = match ctx.stop_time {
+        Some(stop) => format!(
+            "the stop time {stop} - disturbance_time = {}",
+            params.disturbance_time
+        ),
+        None => format!("envelope_horizon = {}", params.envelope_horizon),
+    };
+    Err(format!(
+        "parameters n_random = {}, envelope_step = {}, envelope_sampling = {} and {horizon}: \
+         the y_max envelope over {} plants ({} vertices + n_random) of closed-loop order \
+         {order}, {points} grid points and {substeps} communication steps per grid step \
+         would cost an estimated {work:.3e} operations, over the initialization budget of \
+         {WORK_BUDGET:.3e} (about 1 s): use fewer random plants, a larger envelope_step \
+         (fewer points), a shorter horizon, or an envelope_step closer to envelope_sampling \
+         (fewer steps per grid step)",
+        params.n_random,
+        params.envelope_step,
+        params.envelope_sampling,
+        plants,
+        plants - params.n_random,
+    ))
+}
+
 fn build_threshold(params: &Params, ctx: &Context) -> Result<Threshold, String> {
     let y_max = match params.threshold_source {
         ThresholdSource::Tabulated => {
@@ -255,10 +303,12 @@ fn build_threshold(params: &Params, ctx: &Context) -> Result<Threshold, String> 
                 Sampling::Sampled { period } => Envelope::grid_step(params.envelope_step, period),
                 Sampling::Continuous => params.envelope_step,
             };
+            let controller = nominal_controller(params)?;
+            let points = (horizon.max(0.0) / grid).ceil() + 2.0;
+            check_budget(params, ctx, &controller, sampling, points)?;
             let m = grid_intervals(horizon, grid)?;
             let mut plants = params.plant_set.vertices();
             plants.extend(params.plant_set.sample(params.seed, params.n_random));
-            let controller = nominal_controller(params)?;
             let env = Envelope::compute_shared(
                 &plants,
                 &controller,

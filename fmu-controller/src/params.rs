@@ -76,36 +76,14 @@ fn name(vr: Vr) -> &'static str {
     VARIABLES.get(vr as usize).map(|v| v.name).unwrap_or("?")
 }
 
-fn finite(values: &Values, vr: Vr) -> Result<f64, String> {
-    let v = values.real(vr as u32);
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(format!(
-            "parameter {} = {v}: must be a finite number",
+/// A Real parameter, checked against the range the variable table declares.
+fn real(values: &Values, vr: Vr) -> Result<f64, String> {
+    match VARIABLES.get(vr as usize) {
+        Some(var) => var.check_real(values.real(vr as u32)),
+        None => Err(format!(
+            "parameter {} is not in the variable table",
             name(vr)
-        ))
-    }
-}
-
-fn positive(values: &Values, vr: Vr) -> Result<f64, String> {
-    let v = finite(values, vr)?;
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("parameter {} = {v}: must be positive", name(vr)))
-    }
-}
-
-fn non_negative(values: &Values, vr: Vr) -> Result<f64, String> {
-    let v = finite(values, vr)?;
-    if v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(format!(
-            "parameter {} = {v}: must not be negative",
-            name(vr)
-        ))
+        )),
     }
 }
 
@@ -143,19 +121,15 @@ fn item(values: &Values, vr: Vr) -> Result<usize, String> {
 
 fn quadratic(values: &Values, w: Vr, zeta: Vr) -> Result<Quadratic, String> {
     Ok(Quadratic {
-        w: positive(values, w)?,
-        zeta: non_negative(values, zeta)?,
+        w: real(values, w)?,
+        zeta: real(values, zeta)?,
     })
 }
 
-/// A closed interval `[lo, hi]`; `positive` asks for `lo > 0` (else `lo >= 0`).
-fn interval(values: &Values, lo: Vr, hi: Vr, positive_lo: bool) -> Result<Interval, String> {
-    let a = if positive_lo {
-        positive(values, lo)?
-    } else {
-        non_negative(values, lo)?
-    };
-    let b = finite(values, hi)?;
+/// A closed interval `[lo, hi]`, each end in its declared range.
+fn interval(values: &Values, lo: Vr, hi: Vr) -> Result<Interval, String> {
+    let a = real(values, lo)?;
+    let b = real(values, hi)?;
     if a > b {
         return Err(format!(
             "parameters {} = {a} > {} = {b}: the interval is empty",
@@ -197,18 +171,18 @@ impl Params {
             return Err(format!("parameter seed = {seed}: must not be negative"));
         }
         let plant_set = BeamSet {
-            k: interval(values, Vr::PlantKMin, Vr::PlantKMax, true)?,
-            w1: interval(values, Vr::PlantW1Min, Vr::PlantW1Max, true)?,
-            w2: interval(values, Vr::PlantW2Min, Vr::PlantW2Max, true)?,
-            w3: interval(values, Vr::PlantW3Min, Vr::PlantW3Max, true)?,
-            z1: interval(values, Vr::PlantZeta1Min, Vr::PlantZeta1Max, false)?,
-            z2: interval(values, Vr::PlantZeta2Min, Vr::PlantZeta2Max, false)?,
-            z3: interval(values, Vr::PlantZeta3Min, Vr::PlantZeta3Max, false)?,
+            k: interval(values, Vr::PlantKMin, Vr::PlantKMax)?,
+            w1: interval(values, Vr::PlantW1Min, Vr::PlantW1Max)?,
+            w2: interval(values, Vr::PlantW2Min, Vr::PlantW2Max)?,
+            w3: interval(values, Vr::PlantW3Min, Vr::PlantW3Max)?,
+            z1: interval(values, Vr::PlantZeta1Min, Vr::PlantZeta1Max)?,
+            z2: interval(values, Vr::PlantZeta2Min, Vr::PlantZeta2Max)?,
+            z3: interval(values, Vr::PlantZeta3Min, Vr::PlantZeta3Max)?,
         };
         Ok(Params {
             mode,
-            gain_nominal: positive(values, Vr::GainNominal)?,
-            gain_faulty: positive(values, Vr::GainFaulty)?,
+            gain_nominal: real(values, Vr::GainNominal)?,
+            gain_faulty: real(values, Vr::GainFaulty)?,
             zeros: [
                 quadratic(values, Vr::Zero1W, Vr::Zero1Zeta)?,
                 quadratic(values, Vr::Zero2W, Vr::Zero2Zeta)?,
@@ -220,18 +194,18 @@ impl Params {
             integrator: values.boolean(Vr::Integrator as u32),
             u_max,
             latch_mode,
-            dwell_time: non_negative(values, Vr::DwellTime)?,
+            dwell_time: real(values, Vr::DwellTime)?,
             threshold_source,
-            bd_pole: positive(values, Vr::BdPole)?,
-            disturbance_amplitude: finite(values, Vr::DisturbanceAmplitude)?,
-            disturbance_time: finite(values, Vr::DisturbanceTime)?,
-            margin: non_negative(values, Vr::Margin)?,
-            floor: non_negative(values, Vr::ThresholdFloor)?,
-            residual_filter: non_negative(values, Vr::ResidualFilter)?,
-            envelope_step: positive(values, Vr::EnvelopeStep)?,
-            envelope_sampling: non_negative(values, Vr::EnvelopeSampling)?,
-            envelope_window: non_negative(values, Vr::EnvelopeWindow)?,
-            envelope_horizon: non_negative(values, Vr::EnvelopeHorizon)?,
+            bd_pole: real(values, Vr::BdPole)?,
+            disturbance_amplitude: real(values, Vr::DisturbanceAmplitude)?,
+            disturbance_time: real(values, Vr::DisturbanceTime)?,
+            margin: real(values, Vr::Margin)?,
+            floor: real(values, Vr::ThresholdFloor)?,
+            residual_filter: real(values, Vr::ResidualFilter)?,
+            envelope_step: real(values, Vr::EnvelopeStep)?,
+            envelope_sampling: real(values, Vr::EnvelopeSampling)?,
+            envelope_window: real(values, Vr::EnvelopeWindow)?,
+            envelope_horizon: real(values, Vr::EnvelopeHorizon)?,
             n_random: n_random as usize,
             seed: seed as u64,
             plant_set,

@@ -12,6 +12,12 @@ const M: Option<&str> = Some("mm");
 const S: Option<&str> = Some("s");
 const RAD_S: Option<&str> = Some("rad/s");
 const ZERO: Option<f64> = Some(0.0);
+/// Declared ranges, the ones [`crate::params`] enforces.
+const GAIN: (f64, f64) = beam::GAIN_RANGE;
+const FREQUENCY: (f64, f64) = beam::FREQUENCY_RANGE;
+const DAMPING: (f64, f64) = beam::DAMPING_RANGE;
+/// The smallest positive Real: "positive" as a declarable min.
+const POSITIVE: f64 = f64::MIN_POSITIVE;
 /// The plant set of Eq. (5), the default of the `plant_*` parameters.
 const BOX: BeamSet = BeamSet::paper();
 
@@ -71,28 +77,28 @@ fmu_export::variables! {
     Mode => "mode", Parameter, Fixed,
         Kind::Enumeration { type_name: "Mode", items: MODE_ITEMS, start: 3 },
         "Which controller runs: fault_free (G), passive (Gf) or scheduling (G, then Gf on detection)";
-    GainNominal => "gain_nominal", Parameter, Fixed, Kind::real(paper::NOMINAL_GAIN, None, ZERO),
-        "Gain of G, Eq. (8)";
-    GainFaulty => "gain_faulty", Parameter, Fixed, Kind::real(paper::FAULTY_GAIN, None, ZERO),
+    GainNominal => "gain_nominal", Parameter, Fixed, Kind::real_in(paper::NOMINAL_GAIN, None, GAIN.0, GAIN.1),
+        "Gain of G, Eq. (8); jointly limited: the fault-free closed loop must be stable";
+    GainFaulty => "gain_faulty", Parameter, Fixed, Kind::real_in(paper::FAULTY_GAIN, None, GAIN.0, GAIN.1),
         "Gain of Gf, Eq. (9)";
-    Zero1W => "zero1_w", Parameter, Fixed, Kind::real(paper::CONTROLLER_ZEROS[0].w, RAD_S, ZERO),
-        "Natural frequency of the first complex zero pair";
-    Zero1Zeta => "zero1_zeta", Parameter, Fixed, Kind::real(paper::CONTROLLER_ZEROS[0].zeta, None, ZERO),
-        "Damping of the first complex zero pair";
-    Zero2W => "zero2_w", Parameter, Fixed, Kind::real(paper::CONTROLLER_ZEROS[1].w, RAD_S, ZERO),
-        "Natural frequency of the second complex zero pair";
-    Zero2Zeta => "zero2_zeta", Parameter, Fixed, Kind::real(paper::CONTROLLER_ZEROS[1].zeta, None, ZERO),
-        "Damping of the second complex zero pair";
-    Pole1W => "pole1_w", Parameter, Fixed, Kind::real(paper::CONTROLLER_POLES[0].w, RAD_S, ZERO),
-        "Natural frequency of the first complex pole pair";
-    Pole1Zeta => "pole1_zeta", Parameter, Fixed, Kind::real(paper::CONTROLLER_POLES[0].zeta, None, ZERO),
-        "Damping of the first complex pole pair";
-    Pole2W => "pole2_w", Parameter, Fixed, Kind::real(paper::CONTROLLER_POLES[1].w, RAD_S, ZERO),
-        "Natural frequency of the second complex pole pair";
-    Pole2Zeta => "pole2_zeta", Parameter, Fixed, Kind::real(paper::CONTROLLER_POLES[1].zeta, None, ZERO),
-        "Damping of the second complex pole pair";
+    Zero1W => "zero1_w", Parameter, Fixed, Kind::real_in(paper::CONTROLLER_ZEROS[0].w, RAD_S, FREQUENCY.0, FREQUENCY.1),
+        "Natural frequency of the first complex zero pair; jointly limited: the fault-free closed loop must be stable";
+    Zero1Zeta => "zero1_zeta", Parameter, Fixed, Kind::real_in(paper::CONTROLLER_ZEROS[0].zeta, None, DAMPING.0, DAMPING.1),
+        "Damping of the first complex zero pair; jointly limited: the fault-free closed loop must be stable";
+    Zero2W => "zero2_w", Parameter, Fixed, Kind::real_in(paper::CONTROLLER_ZEROS[1].w, RAD_S, FREQUENCY.0, FREQUENCY.1),
+        "Natural frequency of the second complex zero pair; jointly limited: the fault-free closed loop must be stable";
+    Zero2Zeta => "zero2_zeta", Parameter, Fixed, Kind::real_in(paper::CONTROLLER_ZEROS[1].zeta, None, DAMPING.0, DAMPING.1),
+        "Damping of the second complex zero pair; jointly limited: the fault-free closed loop must be stable";
+    Pole1W => "pole1_w", Parameter, Fixed, Kind::real_in(paper::CONTROLLER_POLES[0].w, RAD_S, FREQUENCY.0, FREQUENCY.1),
+        "Natural frequency of the first complex pole pair; jointly limited: the fault-free closed loop must be stable";
+    Pole1Zeta => "pole1_zeta", Parameter, Fixed, Kind::real_in(paper::CONTROLLER_POLES[0].zeta, None, DAMPING.0, DAMPING.1),
+        "Damping of the first complex pole pair; jointly limited: the fault-free closed loop must be stable";
+    Pole2W => "pole2_w", Parameter, Fixed, Kind::real_in(paper::CONTROLLER_POLES[1].w, RAD_S, FREQUENCY.0, FREQUENCY.1),
+        "Natural frequency of the second complex pole pair; jointly limited: the fault-free closed loop must be stable";
+    Pole2Zeta => "pole2_zeta", Parameter, Fixed, Kind::real_in(paper::CONTROLLER_POLES[1].zeta, None, DAMPING.0, DAMPING.1),
+        "Damping of the second complex pole pair; jointly limited: the fault-free closed loop must be stable";
     Integrator => "integrator", Parameter, Fixed, Kind::Boolean { start: true },
-        "Include the factor 1/s in G and Gf (the reading of Eq. (8)/(9) that meets spec (7))";
+        "Include the factor 1/s in G and Gf (the reading of Eq. (8)/(9) that meets spec (7)); jointly limited: the fault-free closed loop must be stable and the work budget";
     UMax => "u_max", Parameter, Fixed, Kind::real(0.0, V, ZERO),
         "Actuator voltage limit with anti-windup; 0 = no limit (the paper)";
     LatchMode => "latch_mode", Parameter, Fixed,
@@ -102,59 +108,59 @@ fmu_export::variables! {
         "Hysteresis: time the residual must stay at or below the threshold before release";
     ThresholdSource => "threshold_source", Parameter, Fixed,
         Kind::Enumeration { type_name: "ThresholdSource", items: SOURCE_ITEMS, start: 1 },
-        "Where y_max(t) comes from";
-    BdPole => "bd_pole", Parameter, Fixed, Kind::real(paper::BD_POLE, RAD_S, ZERO),
+        "Where y_max(t) comes from; jointly limited: tabulated needs the importer's resources folder";
+    BdPole => "bd_pole", Parameter, Fixed, Kind::real_in(paper::BD_POLE, RAD_S, FREQUENCY.0, FREQUENCY.1),
         "Pole a of the disturbance tolerance Bd(s) = s/(s + a), Eq. (7)";
     DisturbanceAmplitude => "disturbance_amplitude", Parameter, Fixed, Kind::real(paper::DISTURBANCE_AMPLITUDE, M, None),
         "Expected output-disturbance step amplitude";
     DisturbanceTime => "disturbance_time", Parameter, Fixed, Kind::real(paper::DISTURBANCE_TIME, S, None),
-        "Expected output-disturbance step time";
+        "Expected output-disturbance step time; jointly limited, with a stop time: the initialization work budget (the envelope covers stop time - disturbance_time)";
     Margin => "margin", Parameter, Fixed, Kind::real(1.2, None, ZERO),
         "Safety factor on the worst-case fault-free output y_max";
     ThresholdFloor => "threshold_floor", Parameter, Fixed, Kind::real(5e-4, M, ZERO),
         "Lowest threshold: guards against noise, round-off and plants between the samples";
     ResidualFilter => "residual_filter", Parameter, Fixed, Kind::real(5e-4, S, ZERO),
         "Time constant of the first-order low-pass applied to ym before |.| is compared (0 = none, Eq. (3) as written)";
-    EnvelopeStep => "envelope_step", Parameter, Fixed, Kind::real(1e-3, S, ZERO),
-        "Time grid of the computed y_max envelope (rounded to a multiple of envelope_sampling)";
-    EnvelopeSampling => "envelope_sampling", Parameter, Fixed, Kind::real(paper::COMMUNICATION_STEP, S, ZERO),
-        "Communication step the envelope's loop is sampled with (0 = continuous loop)";
-    EnvelopeWindow => "envelope_window", Parameter, Fixed, Kind::real(0.1, S, ZERO),
-        "y_max(t) is the worst case over [t - window, t + window]: covers plants between the samples";
+    EnvelopeStep => "envelope_step", Parameter, Fixed, Kind::real_in(1e-3, S, POSITIVE, 100.0),
+        "Time grid of the computed y_max envelope (rounded to a multiple of envelope_sampling); jointly limited: the initialization work budget (plants x grid points x steps)";
+    EnvelopeSampling => "envelope_sampling", Parameter, Fixed, Kind::real_in(paper::COMMUNICATION_STEP, S, 0.0, 1.0),
+        "Communication step the envelope's loop is sampled with (0 = continuous loop); jointly limited: the sampled loop must be stable and within the initialization work budget";
+    EnvelopeWindow => "envelope_window", Parameter, Fixed, Kind::real_in(0.1, S, 0.0, 100.0),
+        "y_max(t) is the worst case over [t - window, t + window]: covers plants between the samples; jointly limited: at most 1e7 envelope_step (widened by that many grid steps each side)";
     EnvelopeHorizon => "envelope_horizon", Parameter, Fixed, Kind::real(10.0, S, ZERO),
-        "Envelope length after the disturbance when the experiment has no stop time";
-    NRandom => "n_random", Parameter, Fixed, Kind::Integer { start: 128, min: Some(0), max: None },
-        "Seeded random plants added to the 128 vertex plants of the envelope";
+        "Envelope length after the disturbance when the experiment has no stop time; jointly limited: the initialization work budget (plants x grid points x steps)";
+    NRandom => "n_random", Parameter, Fixed, Kind::Integer { start: 128, min: Some(0), max: Some(crate::params::MAX_RANDOM_PLANTS as i32) },
+        "Seeded random plants added to the 128 vertex plants of the envelope; jointly limited: the initialization work budget (plants x grid points x steps)";
     Seed => "seed", Parameter, Fixed, Kind::Integer { start: 1, min: Some(0), max: None },
         "Seed of the random plants";
-    PlantKMin => "plant_k_min", Parameter, Fixed, Kind::real(BOX.k.lo, None, ZERO),
-        "Plant set, Eq. (5): lower bound of the gain k";
-    PlantKMax => "plant_k_max", Parameter, Fixed, Kind::real(BOX.k.hi, None, ZERO),
-        "Plant set: upper bound of k";
-    PlantW1Min => "plant_w1_min", Parameter, Fixed, Kind::real(BOX.w1.lo, RAD_S, ZERO),
-        "Plant set: lower bound of the first mode's frequency w1";
-    PlantW1Max => "plant_w1_max", Parameter, Fixed, Kind::real(BOX.w1.hi, RAD_S, ZERO),
-        "Plant set: upper bound of w1";
-    PlantW2Min => "plant_w2_min", Parameter, Fixed, Kind::real(BOX.w2.lo, RAD_S, ZERO),
-        "Plant set: lower bound of the second mode's frequency w2";
-    PlantW2Max => "plant_w2_max", Parameter, Fixed, Kind::real(BOX.w2.hi, RAD_S, ZERO),
-        "Plant set: upper bound of w2";
-    PlantW3Min => "plant_w3_min", Parameter, Fixed, Kind::real(BOX.w3.lo, RAD_S, ZERO),
-        "Plant set: lower bound of the zero frequency w3";
-    PlantW3Max => "plant_w3_max", Parameter, Fixed, Kind::real(BOX.w3.hi, RAD_S, ZERO),
-        "Plant set: upper bound of w3";
-    PlantZeta1Min => "plant_zeta1_min", Parameter, Fixed, Kind::real(BOX.z1.lo, None, ZERO),
-        "Plant set: lower bound of the first mode's damping";
-    PlantZeta1Max => "plant_zeta1_max", Parameter, Fixed, Kind::real(BOX.z1.hi, None, ZERO),
-        "Plant set: upper bound of the first mode's damping";
-    PlantZeta2Min => "plant_zeta2_min", Parameter, Fixed, Kind::real(BOX.z2.lo, None, ZERO),
-        "Plant set: lower bound of the second mode's damping";
-    PlantZeta2Max => "plant_zeta2_max", Parameter, Fixed, Kind::real(BOX.z2.hi, None, ZERO),
-        "Plant set: upper bound of the second mode's damping";
-    PlantZeta3Min => "plant_zeta3_min", Parameter, Fixed, Kind::real(BOX.z3.lo, None, ZERO),
-        "Plant set: lower bound of the zero damping";
-    PlantZeta3Max => "plant_zeta3_max", Parameter, Fixed, Kind::real(BOX.z3.hi, None, ZERO),
-        "Plant set: upper bound of the zero damping";
+    PlantKMin => "plant_k_min", Parameter, Fixed, Kind::real_in(BOX.k.lo, None, GAIN.0, GAIN.1),
+        "Plant set, Eq. (5): lower bound of the gain k; jointly limited: at most plant_k_max, and the closed loop must be stable";
+    PlantKMax => "plant_k_max", Parameter, Fixed, Kind::real_in(BOX.k.hi, None, GAIN.0, GAIN.1),
+        "Plant set: upper bound of k; jointly limited: at least plant_k_min, and the closed loop must be stable";
+    PlantW1Min => "plant_w1_min", Parameter, Fixed, Kind::real_in(BOX.w1.lo, RAD_S, FREQUENCY.0, FREQUENCY.1),
+        "Plant set: lower bound of the first mode's frequency w1; jointly limited: at most plant_w1_max, and the closed loop must be stable";
+    PlantW1Max => "plant_w1_max", Parameter, Fixed, Kind::real_in(BOX.w1.hi, RAD_S, FREQUENCY.0, FREQUENCY.1),
+        "Plant set: upper bound of w1; jointly limited: at least plant_w1_min, and the closed loop must be stable";
+    PlantW2Min => "plant_w2_min", Parameter, Fixed, Kind::real_in(BOX.w2.lo, RAD_S, FREQUENCY.0, FREQUENCY.1),
+        "Plant set: lower bound of the second mode's frequency w2; jointly limited: at most plant_w2_max, and the closed loop must be stable";
+    PlantW2Max => "plant_w2_max", Parameter, Fixed, Kind::real_in(BOX.w2.hi, RAD_S, FREQUENCY.0, FREQUENCY.1),
+        "Plant set: upper bound of w2; jointly limited: at least plant_w2_min, and the closed loop must be stable";
+    PlantW3Min => "plant_w3_min", Parameter, Fixed, Kind::real_in(BOX.w3.lo, RAD_S, FREQUENCY.0, FREQUENCY.1),
+        "Plant set: lower bound of the zero frequency w3; jointly limited: at most plant_w3_max, and the closed loop must be stable";
+    PlantW3Max => "plant_w3_max", Parameter, Fixed, Kind::real_in(BOX.w3.hi, RAD_S, FREQUENCY.0, FREQUENCY.1),
+        "Plant set: upper bound of w3; jointly limited: at least plant_w3_min, and the closed loop must be stable";
+    PlantZeta1Min => "plant_zeta1_min", Parameter, Fixed, Kind::real_in(BOX.z1.lo, None, DAMPING.0, DAMPING.1),
+        "Plant set: lower bound of the first mode's damping; jointly limited: at most plant_zeta1_max, and the closed loop must be stable";
+    PlantZeta1Max => "plant_zeta1_max", Parameter, Fixed, Kind::real_in(BOX.z1.hi, None, DAMPING.0, DAMPING.1),
+        "Plant set: upper bound of the first mode's damping; jointly limited: at least plant_zeta1_min, and the closed loop must be stable";
+    PlantZeta2Min => "plant_zeta2_min", Parameter, Fixed, Kind::real_in(BOX.z2.lo, None, DAMPING.0, DAMPING.1),
+        "Plant set: lower bound of the second mode's damping; jointly limited: at most plant_zeta2_max, and the closed loop must be stable";
+    PlantZeta2Max => "plant_zeta2_max", Parameter, Fixed, Kind::real_in(BOX.z2.hi, None, DAMPING.0, DAMPING.1),
+        "Plant set: upper bound of the second mode's damping; jointly limited: at least plant_zeta2_min, and the closed loop must be stable";
+    PlantZeta3Min => "plant_zeta3_min", Parameter, Fixed, Kind::real_in(BOX.z3.lo, None, DAMPING.0, DAMPING.1),
+        "Plant set: lower bound of the zero damping; jointly limited: at most plant_zeta3_max, and the closed loop must be stable";
+    PlantZeta3Max => "plant_zeta3_max", Parameter, Fixed, Kind::real_in(BOX.z3.hi, None, DAMPING.0, DAMPING.1),
+        "Plant set: upper bound of the zero damping; jointly limited: at least plant_zeta3_min, and the closed loop must be stable";
 }
 
 /// Identity and variables of the SchedulingQFT FMU.

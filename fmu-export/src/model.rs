@@ -48,6 +48,17 @@ impl Kind {
             nominal: None,
         }
     }
+
+    /// A Real with both bounds declared.
+    pub const fn real_in(start: f64, unit: Option<&'static str>, min: f64, max: f64) -> Kind {
+        Kind::Real {
+            start,
+            unit,
+            min: Some(min),
+            max: Some(max),
+            nominal: None,
+        }
+    }
 }
 
 /// One variable of a model. `vr` must equal the variable's position in the table,
@@ -70,6 +81,33 @@ impl Var {
             Kind::Integer { start, .. } | Kind::Enumeration { start, .. } => f64::from(start),
             Kind::Boolean { start } => f64::from(u8::from(start)),
         }
+    }
+}
+
+impl Var {
+    /// `v` if it is a finite number inside the declared `min`/`max` of this Real;
+    /// else an error naming the parameter, the value and the range. The declared
+    /// range is the one a model enforces, so the modelDescription tells the truth.
+    pub fn check_real(&self, v: f64) -> Result<f64, String> {
+        let (min, max) = match self.kind {
+            Kind::Real { min, max, .. } => (min, max),
+            _ => (None, None),
+        };
+        let lo = min.unwrap_or(f64::NEG_INFINITY);
+        let hi = max.unwrap_or(f64::INFINITY);
+        if v.is_finite() && v >= lo && v <= hi {
+            return Ok(v);
+        }
+        let range = match (min, max) {
+            (None, None) => String::new(),
+            (Some(lo), None) => format!(" at least {lo}"),
+            (None, Some(hi)) => format!(" at most {hi}"),
+            (Some(lo), Some(hi)) => format!(" in [{lo}, {hi}]"),
+        };
+        Err(format!(
+            "parameter {} = {v}: must be a finite number{range}",
+            self.name
+        ))
     }
 }
 

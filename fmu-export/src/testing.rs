@@ -6,7 +6,7 @@ use std::ffi::{c_char, c_void, CStr, CString};
 use std::sync::{Arc, Mutex};
 
 use crate::abi::{self, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status};
-use crate::model::Model;
+use crate::model::{Kind, Model, Var};
 use crate::sys;
 
 /// Messages logged by one instance, as `(status, category, message)`.
@@ -284,5 +284,50 @@ impl<M: Model> Drop for Driver<M> {
     fn drop(&mut self) {
         // SAFETY: `self.c` is live and freed exactly once.
         unsafe { abi::free_instance::<M>(self.c) }
+    }
+}
+
+/// The next `f64` below `x`.
+pub fn next_down(x: f64) -> f64 {
+    if x == 0.0 {
+        -f64::from_bits(1)
+    } else if x > 0.0 {
+        f64::from_bits(x.to_bits() - 1)
+    } else {
+        f64::from_bits(x.to_bits() + 1)
+    }
+}
+
+/// The next `f64` above `x`.
+pub fn next_up(x: f64) -> f64 {
+    -next_down(-x)
+}
+
+/// Values at the edges of `var`'s declared range (the extreme finite values where
+/// it declares none), and the values just outside a declared bound.
+pub fn range_probes(var: &Var) -> (Vec<f64>, Vec<f64>) {
+    match var.kind {
+        Kind::Real { min, max, .. } => (
+            vec![min.unwrap_or(-f64::MAX), max.unwrap_or(f64::MAX)],
+            min.map(next_down)
+                .into_iter()
+                .chain(max.map(next_up))
+                .collect(),
+        ),
+        Kind::Integer { min, max, .. } => (
+            vec![
+                f64::from(min.unwrap_or(i32::MIN)),
+                f64::from(max.unwrap_or(i32::MAX)),
+            ],
+            min.map(|m| f64::from(m) - 1.0)
+                .into_iter()
+                .chain(max.map(|m| f64::from(m) + 1.0))
+                .collect(),
+        ),
+        Kind::Enumeration { items, .. } => (
+            vec![1.0, items.len() as f64],
+            vec![0.0, items.len() as f64 + 1.0],
+        ),
+        Kind::Boolean { .. } => (vec![0.0, 1.0], vec![]),
     }
 }

@@ -43,19 +43,19 @@ const NOMINAL: BeamParams = BeamSet::paper().nominal();
 
 // The variable table: the one place a variable of this FMU is declared.
 fmu_export::variables! {
-    K => "k", Parameter, Fixed, Kind::real(NOMINAL.k, MM_PER_V, ZERO),
+    K => "k", Parameter, Fixed, Kind::real_in(NOMINAL.k, MM_PER_V, beam::GAIN_RANGE.0, beam::GAIN_RANGE.1),
         "Static gain of Eq. (5) (paper: [0.2, 0.8])";
-    W1 => "w1", Parameter, Fixed, Kind::real(NOMINAL.w1, RAD_S, ZERO),
+    W1 => "w1", Parameter, Fixed, Kind::real_in(NOMINAL.w1, RAD_S, beam::FREQUENCY_RANGE.0, beam::FREQUENCY_RANGE.1),
         "First mode frequency (paper: [30, 36])";
-    W2 => "w2", Parameter, Fixed, Kind::real(NOMINAL.w2, RAD_S, ZERO),
+    W2 => "w2", Parameter, Fixed, Kind::real_in(NOMINAL.w2, RAD_S, beam::FREQUENCY_RANGE.0, beam::FREQUENCY_RANGE.1),
         "Second mode frequency (paper: [121.6, 122.7])";
-    W3 => "w3", Parameter, Fixed, Kind::real(NOMINAL.w3, RAD_S, ZERO),
+    W3 => "w3", Parameter, Fixed, Kind::real_in(NOMINAL.w3, RAD_S, beam::FREQUENCY_RANGE.0, beam::FREQUENCY_RANGE.1),
         "Zero pair frequency (paper: [71.5, 80])";
-    Z1 => "z1", Parameter, Fixed, Kind::real(NOMINAL.z1, None, ZERO),
+    Z1 => "z1", Parameter, Fixed, Kind::real_in(NOMINAL.z1, None, beam::DAMPING_RANGE.0, beam::DAMPING_RANGE.1),
         "First mode damping ratio (paper: [0.03, 0.044])";
-    Z2 => "z2", Parameter, Fixed, Kind::real(NOMINAL.z2, None, ZERO),
+    Z2 => "z2", Parameter, Fixed, Kind::real_in(NOMINAL.z2, None, beam::DAMPING_RANGE.0, beam::DAMPING_RANGE.1),
         "Second mode damping ratio (paper: [0.09, 0.11])";
-    Z3 => "z3", Parameter, Fixed, Kind::real(NOMINAL.z3, None, ZERO),
+    Z3 => "z3", Parameter, Fixed, Kind::real_in(NOMINAL.z3, None, beam::DAMPING_RANGE.0, beam::DAMPING_RANGE.1),
         "Zero pair damping ratio (paper: [0.05, 0.059])";
     DisturbanceAmplitude => "disturbance_amplitude", Parameter, Fixed, Kind::real(paper::DISTURBANCE_AMPLITUDE, MM, None),
         "Built-in output disturbance step added to y";
@@ -65,9 +65,9 @@ fmu_export::variables! {
         Kind::Enumeration { type_name: "FaultMode", items: FAULT_MODES, start: fault_mode::FIXED },
         "Built-in fault schedule";
     FaultStart => "fault_start", Parameter, Fixed, Kind::real(paper::FAULT_TIME, S, None),
-        "Fault onset";
+        "Fault onset; jointly limited: before fault_end in ramp mode";
     FaultEnd => "fault_end", Parameter, Fixed, Kind::real(paper::FAULT_TIME + paper::FAULT_RAMP_DURATION, S, None),
-        "End of the ramp (ramp mode)";
+        "End of the ramp (ramp mode); jointly limited: after fault_start in ramp mode";
     KaStart => "ka_start", Parameter, Fixed, Kind::real(paper::FAULT_GAIN, None, ZERO),
         "Actuator fault magnitude at onset";
     KaEnd => "ka_end", Parameter, Fixed, Kind::real(paper::FAULT_GAIN, None, ZERO),
@@ -198,28 +198,9 @@ impl Schedule {
     }
 }
 
-fn finite(values: &Values, vr: Vr) -> Result<f64, String> {
-    let v = values.real(vr as u32);
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(format!(
-            "parameter {} = {v} is not finite",
-            VARIABLES[vr as usize].name
-        ))
-    }
-}
-
-fn non_negative(values: &Values, vr: Vr) -> Result<f64, String> {
-    let v = finite(values, vr)?;
-    if v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(format!(
-            "parameter {} = {v} must be >= 0",
-            VARIABLES[vr as usize].name
-        ))
-    }
+/// A Real parameter, checked against the range the variable table declares.
+fn real(values: &Values, vr: Vr) -> Result<f64, String> {
+    VARIABLES[vr as usize].check_real(values.real(vr as u32))
 }
 
 /// The beam with its fault and disturbance schedule.
@@ -269,49 +250,32 @@ impl PiezoBeam {
     /// The beam parameters from `values`, checked for physical validity.
     pub fn beam_params(values: &Values) -> Result<BeamParams, String> {
         let p = BeamParams {
-            k: finite(values, Vr::K)?,
-            w1: finite(values, Vr::W1)?,
-            w2: finite(values, Vr::W2)?,
-            w3: finite(values, Vr::W3)?,
-            z1: finite(values, Vr::Z1)?,
-            z2: finite(values, Vr::Z2)?,
-            z3: finite(values, Vr::Z3)?,
+            k: real(values, Vr::K)?,
+            w1: real(values, Vr::W1)?,
+            w2: real(values, Vr::W2)?,
+            w3: real(values, Vr::W3)?,
+            z1: real(values, Vr::Z1)?,
+            z2: real(values, Vr::Z2)?,
+            z3: real(values, Vr::Z3)?,
         };
-        for (vr, v) in [(Vr::K, p.k), (Vr::W1, p.w1), (Vr::W2, p.w2), (Vr::W3, p.w3)] {
-            if v <= 0.0 {
-                return Err(format!(
-                    "parameter {} = {v} must be > 0",
-                    VARIABLES[vr as usize].name
-                ));
-            }
-        }
-        for vr in [Vr::Z1, Vr::Z2, Vr::Z3] {
-            non_negative(values, vr)?;
-        }
         Ok(p)
     }
 
     fn schedule(values: &Values) -> Result<Schedule, String> {
         let fault_mode = values.integer(Vr::FaultMode as u32);
-        let fault_start = finite(values, Vr::FaultStart)?;
-        let fault_end = finite(values, Vr::FaultEnd)?;
+        let fault_start = real(values, Vr::FaultStart)?;
+        let fault_end = real(values, Vr::FaultEnd)?;
         let s = Schedule {
-            disturbance_amplitude: finite(values, Vr::DisturbanceAmplitude)?,
-            disturbance_from: reached_from(finite(values, Vr::DisturbanceTime)?),
+            disturbance_amplitude: real(values, Vr::DisturbanceAmplitude)?,
+            disturbance_from: reached_from(real(values, Vr::DisturbanceTime)?),
             fault_mode,
             fault_start,
             fault_span: fault_end - fault_start,
             fault_start_from: reached_from(fault_start),
             fault_end_from: reached_from(fault_end),
-            ka: (
-                non_negative(values, Vr::KaStart)?,
-                non_negative(values, Vr::KaEnd)?,
-            ),
-            ks: (
-                non_negative(values, Vr::KsStart)?,
-                non_negative(values, Vr::KsEnd)?,
-            ),
-            noise_sigma: non_negative(values, Vr::NoiseSigma)?,
+            ka: (real(values, Vr::KaStart)?, real(values, Vr::KaEnd)?),
+            ks: (real(values, Vr::KsStart)?, real(values, Vr::KsEnd)?),
+            noise_sigma: real(values, Vr::NoiseSigma)?,
             noise_seed: values.integer(Vr::NoiseSeed as u32) as u32 as u64,
         };
         if !(fault_mode::NONE..=fault_mode::RAMP).contains(&fault_mode) {
