@@ -55,33 +55,33 @@ fn main() {
             points(1e-3),
         ),
         (
-            "fixed work: continuous, envelope_step 10 s, n_random 14800",
+            "fixed work: continuous, envelope_step 10 s, n_random 16000",
             vec![
                 (Vr::EnvelopeSampling, 0.0),
                 (Vr::EnvelopeStep, 10.0),
-                (Vr::NRandom, 14800.0),
+                (Vr::NRandom, 16000.0),
             ],
-            14928,
+            16128,
             0.0,
             points(10.0),
         ),
         (
-            "substeps: envelope_step 0.56 s over 1e-4 s",
-            vec![(Vr::EnvelopeStep, 0.56)],
+            "substeps: envelope_step 0.6 s over 1e-4 s",
+            vec![(Vr::EnvelopeStep, 0.6)],
             256,
-            5600.0,
-            points(0.56),
+            6000.0,
+            points(0.6),
         ),
         (
-            "points: continuous, envelope_step 5.1e-5 s, n_random 0",
+            "points: continuous, envelope_step 4.7e-5 s, n_random 0",
             vec![
                 (Vr::EnvelopeSampling, 0.0),
-                (Vr::EnvelopeStep, 5.1e-5),
+                (Vr::EnvelopeStep, 4.7e-5),
                 (Vr::NRandom, 0.0),
             ],
             128,
             0.0,
-            points(5.1e-5),
+            points(4.7e-5),
         ),
     ];
     let reps: usize = std::env::var("BENCH_REPS")

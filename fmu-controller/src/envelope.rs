@@ -68,8 +68,8 @@ const SUBSTEP_WEIGHT: f64 = 2.0;
 /// Largest [`estimated_work`] an FMU initialization accepts: 0.8-1 s on an idle
 /// machine of the kind the weights were measured on (0.35-0.55 ns per
 /// operation), and just above the detection study's dense envelope (2128 plants
-/// at the default grid), which must stay possible.
-pub const WORK_BUDGET: f64 = 2.4e9;
+/// at the default grid and horizon, 2.48e9), which must stay possible.
+pub const WORK_BUDGET: f64 = 2.6e9;
 
 /// The work of [`Envelope::compute`] for `plants` loops of closed-loop order
 /// `order`, `substeps` communication steps per grid step (0 for the continuous

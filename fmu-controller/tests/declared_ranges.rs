@@ -82,3 +82,42 @@ fn every_parameter_range_is_declared_and_enforced() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     assert!(checked > 100, "{checked}");
 }
+
+/// The parameter sets a third-party importer hung on: each returns promptly, the
+/// expensive ones refused by the budget naming their parameters, and the loop
+/// whose Schur iteration did not converge refused or computed within its bound.
+#[test]
+fn parameter_sets_that_hung_an_importer_return_promptly() {
+    use fmu_controller::Vr;
+    let step = (Vr::EnvelopeStep, 9.743405453683465);
+    let zeta = (Vr::Pole2Zeta, 4.48891331780734);
+    let zero = (Vr::Zero1W, 1.2046491319784085);
+    let cases: &[(&[(Vr, f64)], Option<&str>)] = &[
+        (&[step, zeta, zero], Some("")),
+        (&[step], Some("budget")),
+        (&[(Vr::NRandom, 100_000.0)], Some("n_random = 100000")),
+        (&[zero], Some("")),
+        (&[zeta, zero], None),
+    ];
+    for &(overrides, refusal) in cases {
+        let mut values = Values::start(VARIABLES);
+        for &(vr, x) in overrides {
+            values.set(vr as u32, x);
+        }
+        let ctx = Context {
+            resource_dir: None,
+            start_time: 0.0,
+            stop_time: Some(10.0),
+            log: &quiet,
+        };
+        let started = std::time::Instant::now();
+        let outcome = SchedulingQft::new().initialize(&mut values, &ctx);
+        // Unoptimized builds are ten times slower than the 1 s of a release build.
+        assert!(started.elapsed().as_secs_f64() < 20.0, "{overrides:?}");
+        match (refusal, outcome) {
+            (Some(needle), Err(msg)) => assert!(msg.contains(needle), "{overrides:?}: {msg}"),
+            (Some(_), Ok(())) => panic!("{overrides:?} accepted"),
+            (None, _) => {}
+        }
+    }
+}

@@ -394,7 +394,26 @@ fn real_const(c: Complex64, what: &str) -> Result<f64, String> {
     Ok(c.re)
 }
 
+/// Highest degree of a numerator or denominator: far above any loop the
+/// workspace handles (order [`lti::MAX_ORDER`]), low enough that the products and
+/// the root finding of a hostile expression (`((s^64)^64)^64`, or `s*s*...` over
+/// megabytes) stay cheap.
+pub const MAX_DEGREE: usize = 64;
+
+/// [`rational_of`], refusing a result above [`MAX_DEGREE`]: every intermediate
+/// result goes through here, so the work of each product stays bounded.
 fn rational(node: &Node, p: &[f64]) -> Result<Rational, String> {
+    let r = rational_of(node, p)?;
+    let degree = r.num.degree().max(r.den.degree());
+    if degree > MAX_DEGREE {
+        return Err(format!(
+            "the expression has degree {degree} in s, more than {MAX_DEGREE}"
+        ));
+    }
+    Ok(r)
+}
+
+fn rational_of(node: &Node, p: &[f64]) -> Result<Rational, String> {
     let one = || Poly(vec![1.0]);
     Ok(match node {
         Node::Const(c) => Rational {
@@ -500,6 +519,19 @@ mod tests {
 
     fn names(v: &[&str]) -> Vec<String> {
         v.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn degree_is_bounded_so_hostile_expressions_stay_cheap() {
+        let started = std::time::Instant::now();
+        let long = vec!["s"; 20_000].join("*");
+        for source in ["((s^64)^64)^64", "(s+1)^64*(s+1)^64", long.as_str()] {
+            let e = Expr::parse(source, &[]).unwrap();
+            let err = e.rational(&[]).unwrap_err();
+            assert!(err.contains("degree"), "{source}: {err}");
+        }
+        assert!(Expr::parse("(s+1)^64", &[]).unwrap().rational(&[]).is_ok());
+        assert!(started.elapsed().as_secs_f64() < 5.0);
     }
 
     #[test]

@@ -1,10 +1,12 @@
 //! Random FMI call sequences against the built binaries: any order, null
 //! pointers, unknown and duplicated value references, wrong types, NaN/Inf/huge
 //! values, bad step sizes and communication points, foreign and freed FMU
-//! states, truncated and random serialized states. Every call must return a
-//! status the standard allows; none may crash, abort or hang.
+//! states, truncated and random serialized states, and parameter values drawn
+//! inside the ranges the modelDescription declares (so random parameter sets
+//! really initialize). Every call must return a status the standard allows; none
+//! may crash, abort or take longer than `FUZZ_CALL_LIMIT_MS` (default 2000 ms).
 //!
-//! `FUZZ_CASES` sets the number of sequences per FMU (default 100000). Each
+//! `FUZZ_CASES` sets the number of sequences per FMU (default [`DEFAULT_CASES`]). Each
 //! campaign prints its seed at the start (to stderr, uncaptured), and sequence `k`
 //! is generated from the seed and `k` alone, so one failing sequence replays on its
 //! own: a failure names both, as in
@@ -23,6 +25,7 @@ use std::ffi::CString;
 use std::hash::{BuildHasher, RandomState};
 use std::io::Write;
 use std::ptr::{null, null_mut};
+use std::time::{Duration, Instant};
 
 use fmu_conformance::{callbacks, fmu_path, sys, LoadedFmu};
 use proptest::prelude::*;
@@ -132,10 +135,11 @@ fn op(known: Vec<u32>, integer_values: Vec<i32>) -> impl Strategy<Value = Op> {
     ]
 }
 
-/// Parameter values the fuzzer passes: an ordinary value becomes the start
-/// value, so a valid initialization reuses what the FMU computed before (the
-/// controller's envelope is memoized on its parameters) and only the invalid
-/// edges are explored; inputs get every value.
+/// Parameter values the fuzzer passes: the edges (NaN, infinities, huge, 0, -1)
+/// as drawn, and every ordinary draw (`v` in -10..10, uniform) mapped into the
+/// parameter's declared range as the modelDescription states it
+/// ([`in_range`]), so valid initializations run on random parameter sets, each
+/// a miss of the controller's envelope memo; inputs get every value.
 fn parameter_value(fmu: &LoadedFmu, vr: u32, v: f64) -> f64 {
     let Some(var) = fmu.description.model_variables.iter().find(|x| {
         x.value_reference == vr && x.causality == model_description::Causality::Parameter
@@ -146,12 +150,62 @@ fn parameter_value(fmu: &LoadedFmu, vr: u32, v: f64) -> f64 {
     if edge {
         return v;
     }
+    // Uniform in [0, 1).
+    let u = ((v + 10.0) / 20.0).clamp(0.0, 1.0 - f64::EPSILON);
     match &var.kind {
-        model_description::VariableKind::Real(r) => r.start.unwrap_or(v),
-        model_description::VariableKind::Integer(i) => i.start.map(f64::from).unwrap_or(v),
-        model_description::VariableKind::Enumeration(e) => e.start.map(f64::from).unwrap_or(v),
+        model_description::VariableKind::Real(r) => {
+            in_range(u, r.min, r.max, r.start.unwrap_or(1.0))
+        }
+        model_description::VariableKind::Integer(i) => in_range(
+            u,
+            i.min.map(f64::from),
+            i.max.map(f64::from),
+            i.start.map_or(1.0, f64::from),
+        )
+        .round(),
+        model_description::VariableKind::Enumeration(e) => {
+            let items = fmu
+                .description
+                .type_definitions
+                .iter()
+                .find(|t| t.name == e.declared_type)
+                .map_or(1, |t| match &t.kind {
+                    model_description::SimpleTypeKind::Enumeration { items, .. } => items.len(),
+                    _ => 1,
+                });
+            1.0 + (u * items as f64).floor()
+        }
         _ => v,
     }
+}
+
+/// A value of `[min, max]` for `u` in `[0, 1)`: a tenth of the draws at each edge
+/// (the extreme finite values where no bound is declared) and one in twenty at
+/// the start value; the rest log-uniform over `start · 1e±4` (1 for a start of
+/// 0) clipped to the range for a non-negative scale parameter, uniform over
+/// `start ± 10 (|start| + 1)` clipped to the range for a signed one.
+fn in_range(u: f64, min: Option<f64>, max: Option<f64>, start: f64) -> f64 {
+    let lo = min.unwrap_or(-f64::MAX);
+    let hi = max.unwrap_or(f64::MAX);
+    if u < 0.1 {
+        return lo;
+    }
+    if u < 0.2 {
+        return hi;
+    }
+    if u < 0.25 {
+        return start;
+    }
+    let w = (u - 0.25) / 0.75;
+    let x = if lo >= 0.0 {
+        let scale = if start > 0.0 { start } else { 1.0 };
+        let (a, b) = ((scale * 1e-4).ln(), (scale * 1e4).ln());
+        (a + w * (b - a)).exp()
+    } else {
+        let span = 10.0 * (start.abs() + 1.0);
+        start - span + 2.0 * span * w
+    };
+    x.clamp(lo, hi)
 }
 
 /// Instances and states alive during one sequence, with each instance's time.
@@ -538,6 +592,12 @@ impl Drop for World<'_> {
 /// The shrinking budget of a failing sequence: what one runner over the default
 /// 100000 sequences had, and the same for a replay, which then shrinks alike.
 const SHRINK_ITERATIONS: u32 = 400_000;
+/// The shrinking time of a failing sequence (ms).
+const SHRINK_MILLISECONDS: u32 = 120_000;
+
+/// Sequences per FMU unless `FUZZ_CASES` says otherwise: what fits the CI's time
+/// now that parameter draws really initialize.
+const DEFAULT_CASES: u64 = 20_000;
 
 /// A `u64` from the environment variable `name`, if set; a malformed value fails
 /// the test rather than silently fuzzing something else.
@@ -574,27 +634,41 @@ fn fuzz(model_identifier: &str, test_name: &str) {
     let seed = env_u64("FUZZ_SEED").unwrap_or_else(|| RandomState::new().hash_one(test_name));
     let cases = match env_u64("FUZZ_CASE") {
         Some(case) => case..case + 1,
-        None => 0..env_u64("FUZZ_CASES").unwrap_or(100_000),
+        None => 0..env_u64("FUZZ_CASES").unwrap_or(DEFAULT_CASES),
     };
     // Straight to stderr: the test harness captures `eprintln!` until a failure.
     let _ = writeln!(
         std::io::stderr(),
         "{model_identifier}: FUZZ_SEED={seed}, sequences {cases:?}"
     );
+    let limit = Duration::from_millis(env_u64("FUZZ_CALL_LIMIT_MS").unwrap_or(2000));
     let strategy = proptest::collection::vec(op(known, integer_values), 1..40);
     let count = cases.end - cases.start;
+    let campaign = Instant::now();
+    let slowest = std::cell::Cell::new(Duration::ZERO);
     for case in cases {
         let config = Config {
             cases: 1,
             failure_persistence: None,
             max_shrink_iters: SHRINK_ITERATIONS,
+            // Shrinking a slow sequence repeats its slow calls.
+            max_shrink_time: SHRINK_MILLISECONDS,
             ..Config::default()
         };
         let mut runner = TestRunner::new_with_rng(config, case_rng(seed, case));
         let result = runner.run(&strategy, |ops| {
             let mut world = World::new(&fmu);
             for op in &ops {
+                let started = Instant::now();
                 world.apply(op)?;
+                let took = started.elapsed();
+                slowest.set(slowest.get().max(took));
+                prop_assert!(
+                    took <= limit,
+                    "{op:?} took {:.3} s, over the per-call limit of {:.3} s",
+                    took.as_secs_f64(),
+                    limit.as_secs_f64()
+                );
             }
             Ok(())
         });
@@ -606,8 +680,12 @@ fn fuzz(model_identifier: &str, test_name: &str) {
             );
         }
     }
+    let took = campaign.elapsed().as_secs_f64();
     eprintln!(
-        "{model_identifier}: {count} random call sequences, {} log messages checked",
+        "{model_identifier}: {count} random call sequences in {took:.1} s ({:.0} per second, \
+         slowest call {:.3} s), {} log messages checked",
+        count as f64 / took,
+        slowest.get().as_secs_f64(),
         fmu_conformance::MESSAGES.load(std::sync::atomic::Ordering::Relaxed)
     );
 }
