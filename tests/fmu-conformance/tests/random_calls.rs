@@ -4,7 +4,9 @@
 //! states, truncated and random serialized states, and parameter values drawn
 //! inside the ranges the modelDescription declares (so random parameter sets
 //! really initialize). Every call must return a status the standard allows; none
-//! may crash, abort or take longer than `FUZZ_CALL_LIMIT_MS` (default 2000 ms).
+//! may crash, abort or take longer than `FUZZ_CALL_LIMIT_MS` (default 2000 ms of
+//! the calling thread's CPU time; a failure names the call, the sequence and its
+//! replay seed).
 //!
 //! `FUZZ_CASES` sets the number of sequences per FMU (default [`DEFAULT_CASES`]). Each
 //! campaign prints its seed at the start (to stderr, uncaptured), and sequence `k`
@@ -597,7 +599,7 @@ const SHRINK_MILLISECONDS: u32 = 120_000;
 
 /// Sequences per FMU unless `FUZZ_CASES` says otherwise: what fits the CI's time
 /// now that parameter draws really initialize.
-const DEFAULT_CASES: u64 = 20_000;
+const DEFAULT_CASES: u64 = 100_000;
 
 /// A `u64` from the environment variable `name`, if set; a malformed value fails
 /// the test rather than silently fuzzing something else.
@@ -607,6 +609,24 @@ fn env_u64(name: &str) -> Option<u64> {
         Ok(v) => Some(v),
         Err(e) => panic!("{name}={text}: {e}"),
     }
+}
+
+/// A call's limit holds for the CPU time of the calling thread (the FMU computes
+/// on it), which does not grow when other processes share the cores; a call
+/// blocked without computing fails at this multiple of the limit in wall time.
+const WALL_FACTOR: u32 = 5;
+
+/// CPU time consumed by the calling thread.
+fn thread_cpu_time() -> Duration {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: a valid pointer to a timespec the call fills.
+    if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) } != 0 {
+        return Duration::ZERO;
+    }
+    Duration::new(t.tv_sec as u64, t.tv_nsec as u32)
 }
 
 /// The generator of sequence `case` of the campaign `seed`: independent of every
@@ -659,14 +679,16 @@ fn fuzz(model_identifier: &str, test_name: &str) {
         let result = runner.run(&strategy, |ops| {
             let mut world = World::new(&fmu);
             for op in &ops {
-                let started = Instant::now();
+                let (started, cpu) = (Instant::now(), thread_cpu_time());
                 world.apply(op)?;
-                let took = started.elapsed();
+                let (wall, took) = (started.elapsed(), thread_cpu_time().saturating_sub(cpu));
                 slowest.set(slowest.get().max(took));
                 prop_assert!(
-                    took <= limit,
-                    "{op:?} took {:.3} s, over the per-call limit of {:.3} s",
+                    took <= limit && wall <= WALL_FACTOR * limit,
+                    "{op:?} took {:.3} s of CPU time ({:.3} s of wall-clock time), over the \
+                     per-call limit of {:.3} s",
                     took.as_secs_f64(),
+                    wall.as_secs_f64(),
                     limit.as_secs_f64()
                 );
             }
@@ -683,7 +705,7 @@ fn fuzz(model_identifier: &str, test_name: &str) {
     let took = campaign.elapsed().as_secs_f64();
     eprintln!(
         "{model_identifier}: {count} random call sequences in {took:.1} s ({:.0} per second, \
-         slowest call {:.3} s), {} log messages checked",
+         slowest call {:.3} s of CPU time), {} log messages checked",
         count as f64 / took,
         slowest.get().as_secs_f64(),
         fmu_conformance::MESSAGES.load(std::sync::atomic::Ordering::Relaxed)
