@@ -45,7 +45,8 @@ fn main() {
     let horizon = paper::STOP_TIME - paper::DISTURBANCE_TIME;
     let points = |step: f64| (horizon / step).ceil() + 2.0;
     // (name, overrides, plants, substeps, points); closed-loop order 9.
-    let sets: Vec<(&str, Vec<(Vr, f64)>, usize, f64, f64)> = vec![
+    type Set = (&'static str, Vec<(Vr, f64)>, usize, f64, f64);
+    let sets: Vec<Set> = vec![
         ("default", vec![], 256, 10.0, points(1e-3)),
         (
             "detection study's dense envelope: n_random 2000",

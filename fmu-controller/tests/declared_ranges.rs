@@ -92,7 +92,8 @@ fn parameter_sets_that_hung_an_importer_return_promptly() {
     let step = (Vr::EnvelopeStep, 9.743405453683465);
     let zeta = (Vr::Pole2Zeta, 4.48891331780734);
     let zero = (Vr::Zero1W, 1.2046491319784085);
-    let cases: &[(&[(Vr, f64)], Option<&str>)] = &[
+    type Case<'a> = (&'a [(Vr, f64)], Option<&'a str>);
+    let cases: &[Case] = &[
         (&[step, zeta, zero], Some("")),
         (&[step], Some("budget")),
         (&[(Vr::NRandom, 100_000.0)], Some("n_random = 100000")),
