@@ -294,6 +294,17 @@ impl Expr {
     /// Parses `source` with the given parameter names (in the order values will be passed).
     pub fn parse(source: &str, params: &[String]) -> Result<Self, ExprError> {
         let toks = lex(source)?;
+        // Parsing, compiling and expanding recurse over the tree; a bounded token
+        // count bounds its depth, so no input can overflow the stack.
+        if toks.len() > MAX_TOKENS {
+            return Err(ExprError {
+                offset: 0,
+                message: format!(
+                    "the expression has {} tokens, more than {MAX_TOKENS}",
+                    toks.len()
+                ),
+            });
+        }
         let mut p = Parser {
             toks,
             pos: 0,
@@ -393,6 +404,10 @@ fn real_const(c: Complex64, what: &str) -> Result<f64, String> {
     }
     Ok(c.re)
 }
+
+/// Most tokens an expression may have: far above any transfer function written by
+/// hand, low enough that the recursion over its tree stays shallow.
+pub const MAX_TOKENS: usize = 400;
 
 /// Highest degree of a numerator or denominator: far above any loop the
 /// workspace handles (order [`lti::MAX_ORDER`]), low enough that the products and
@@ -524,11 +539,17 @@ mod tests {
     #[test]
     fn degree_is_bounded_so_hostile_expressions_stay_cheap() {
         let started = std::time::Instant::now();
-        let long = vec!["s"; 20_000].join("*");
+        let long = vec!["s"; 150].join("*");
         for source in ["((s^64)^64)^64", "(s+1)^64*(s+1)^64", long.as_str()] {
             let e = Expr::parse(source, &[]).unwrap();
             let err = e.rational(&[]).unwrap_err();
             assert!(err.contains("degree"), "{source}: {err}");
+        }
+        // Deep trees are refused before anything recurses over them.
+        let nested = format!("{}s{}", "(".repeat(100_000), ")".repeat(100_000));
+        for source in [vec!["s"; 100_000].join("*"), nested] {
+            let err = Expr::parse(&source, &[]).unwrap_err();
+            assert!(err.message.contains("tokens"), "{}", err.message);
         }
         assert!(Expr::parse("(s+1)^64", &[]).unwrap().rational(&[]).is_ok());
         assert!(started.elapsed().as_secs_f64() < 5.0);
