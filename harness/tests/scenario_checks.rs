@@ -135,3 +135,45 @@ fmu = "{controller}"
         ["plant.d", "plant.ka_ext", "plant.ks_ext", "controller.r"]
     );
 }
+
+#[test]
+fn an_ssp_binding_on_an_output_is_refused_when_read() {
+    use std::io::{Read, Write};
+    let (dir, path) = scenario(TOY_LOOP);
+    let ssp = dir.path().join("loop.ssp");
+    let (code, _, stderr) = run_cli(&[
+        "export-ssp",
+        path.to_str().unwrap(),
+        "--output-file",
+        ssp.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    // The same package with the integrator's binding of `kind` moved to its output y.
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(&ssp).unwrap()).unwrap();
+    let edited = dir.path().join("edited.ssp");
+    let mut out = zip::ZipWriter::new(std::fs::File::create(&edited).unwrap());
+    let mut moved = 0;
+    for i in 0..archive.len() {
+        let mut entry = archive.by_index(i).unwrap();
+        let name = entry.name().unwrap().to_string();
+        let mut data = Vec::new();
+        entry.read_to_end(&mut data).unwrap();
+        if name == "SystemStructure.ssd" {
+            let text = String::from_utf8(data).unwrap();
+            moved = text.matches(r#"name="kind""#).count();
+            data = text.replace(r#"name="kind""#, r#"name="y""#).into_bytes();
+        }
+        out.start_file(name, zip::write::SimpleFileOptions::default())
+            .unwrap();
+        out.write_all(&data).unwrap();
+    }
+    out.finish().unwrap();
+    assert!(moved > 0, "the exported SSD binds kind");
+    let err = cosim::ssp::load_any(&edited, None).unwrap_err().to_string();
+    assert!(
+        err.contains("edited.ssp")
+            && err.contains(".y: the variable is an output")
+            && err.contains("line "),
+        "{err}"
+    );
+}

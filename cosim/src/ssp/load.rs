@@ -11,8 +11,8 @@ use super::read::Source;
 use super::{parse_ssd, SSD_FILE};
 use crate::error::{Error, Result};
 use crate::experiment::Experiment;
-use crate::fmi::{Causality, Fmu, InstanceOptions, Variability, WireType};
-use crate::master::{split_name, InstanceSpec, SystemSpec, Value};
+use crate::fmi::{Causality, Fmu, InstanceOptions, WireType};
+use crate::master::{settable, split_name, InstanceSpec, SystemSpec, Value};
 use crate::scenario::Scenario;
 
 fn read_entry(
@@ -233,12 +233,7 @@ fn start_values(
         let var = fmu
             .lookup(&p.name, &what)
             .map_err(|e| src.err(p.pos, e.to_string()))?;
-        if var.variability == Variability::Constant {
-            return Err(src.err(
-                p.pos,
-                format!("{what}: the variable is a constant and cannot be set"),
-            ));
-        }
+        settable(var).map_err(|m| src.err(p.pos, format!("{what}: {m}")))?;
         let value = p
             .value
             .clone()
