@@ -15,6 +15,47 @@ pub(crate) struct Unpacked {
     pub temp: Option<TempDir>,
 }
 
+/// The most files an archive (FMU or SSP) may hold.
+pub const MAX_ENTRIES: usize = 100_000;
+
+/// The most bytes an archive's files may hold once unpacked (4 GiB), so that a
+/// malformed or hostile archive cannot fill the disk or the memory.
+pub const MAX_UNPACKED_BYTES: u64 = 4 << 30;
+
+/// Opens a zip archive and checks it against [`MAX_ENTRIES`] and
+/// [`MAX_UNPACKED_BYTES`]; `action` says what failed if it cannot be read
+/// ("cannot open the FMU").
+pub(crate) fn open_zip(path: &Path, action: &'static str) -> Result<zip::ZipArchive<File>> {
+    let file = File::open(path).map_err(|e| Error::io(path, action, e))?;
+    let mut archive = zip::ZipArchive::new(file).map_err(|e| Error::NotZip {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let too_big = |message: String| Error::NotZip {
+        path: path.to_path_buf(),
+        message,
+    };
+    if archive.len() > MAX_ENTRIES {
+        return Err(too_big(format!(
+            "{} files, more than the {MAX_ENTRIES} an archive may hold",
+            archive.len()
+        )));
+    }
+    let mut total: u64 = 0;
+    for i in 0..archive.len() {
+        let entry = archive
+            .by_index_raw(i)
+            .map_err(|e| too_big(e.to_string()))?;
+        total = total.saturating_add(entry.size());
+    }
+    if total > MAX_UNPACKED_BYTES {
+        return Err(too_big(format!(
+            "its files unpack to {total} bytes, more than the {MAX_UNPACKED_BYTES} allowed"
+        )));
+    }
+    Ok(archive)
+}
+
 pub(crate) fn unpack(path: &Path) -> Result<Unpacked> {
     let meta = std::fs::metadata(path).map_err(|e| Error::io(path, "cannot open the FMU", e))?;
     if meta.is_dir() {
@@ -23,11 +64,7 @@ pub(crate) fn unpack(path: &Path) -> Result<Unpacked> {
             temp: None,
         });
     }
-    let file = File::open(path).map_err(|e| Error::io(path, "cannot open the FMU", e))?;
-    let mut archive = zip::ZipArchive::new(file).map_err(|e| Error::NotZip {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    let mut archive = open_zip(path, "cannot open the FMU")?;
     let temp = tempfile::Builder::new()
         .prefix("harness-fmu-")
         .tempdir()

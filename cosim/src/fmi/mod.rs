@@ -208,13 +208,26 @@ fn read_description(path: &Path, root: &Path) -> Result<Description> {
     }
     let xml = std::fs::read_to_string(&md_path)
         .map_err(|e| Error::io(path, "cannot read modelDescription.xml", e))?;
-    match sniff_fmi_version(&xml) {
+    parse_description(path, &xml)
+}
+
+/// Parses the text of a modelDescription.xml; `path` names the FMU in errors.
+pub fn parse_description(path: &Path, xml: &str) -> Result<Description> {
+    match sniff_fmi_version(xml) {
         Some(found) if found != "2.0" => Err(Error::FmiVersion {
             path: path.to_path_buf(),
             found,
         }),
-        _ => v2::describe::parse(path, &xml),
+        _ => v2::describe::parse(path, xml),
     }
+}
+
+/// Reads the description of a `.fmu` archive or an unpacked FMU folder without
+/// loading its binary, so that an FMU built for another platform can be read.
+pub fn describe(path: impl AsRef<Path>) -> Result<Description> {
+    let path = path.as_ref();
+    let unpacked = archive::unpack(path)?;
+    read_description(path, &unpacked.root)
 }
 
 /// The binary for this platform, or an error listing the binaries the FMU has.

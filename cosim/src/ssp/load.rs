@@ -11,6 +11,7 @@ use super::read::Source;
 use super::{parse_ssd, SSD_FILE};
 use crate::error::{Error, Result};
 use crate::experiment::Experiment;
+use crate::fmi::archive::open_zip;
 use crate::fmi::{Causality, Fmu, InstanceOptions, WireType};
 use crate::master::{settable, split_name, InstanceSpec, SystemSpec, Value};
 use crate::scenario::Scenario;
@@ -33,10 +34,21 @@ fn read_entry(
             format!("the package has no file '{clean}'"),
         )
     })?;
+    // The declared sizes were checked when the archive was opened; the take
+    // holds an entry to its declared size whatever its compressed data says.
+    let declared = entry.size();
     let mut data = Vec::new();
     entry
+        .by_ref()
+        .take(declared.saturating_add(1))
         .read_to_end(&mut data)
         .map_err(|e| Error::io(path, "cannot read a file of the SSP", e))?;
+    if data.len() as u64 > declared {
+        return Err(Error::NotZip {
+            path: path.to_path_buf(),
+            message: format!("'{clean}' holds more than its declared {declared} bytes"),
+        });
+    }
     Ok(data)
 }
 
@@ -48,11 +60,7 @@ fn utf8(path: &Path, name: &str, data: Vec<u8>) -> Result<String> {
 /// Reads an SSP package into a runnable scenario.
 pub fn load_ssp(path: &Path) -> Result<Scenario> {
     let context = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, "cannot open the SSP", e))?;
-    let mut archive = zip::ZipArchive::new(file).map_err(|e| Error::NotZip {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    let mut archive = open_zip(path, "cannot open the SSP")?;
     let ssd_bytes = read_entry(&mut archive, path, SSD_FILE).map_err(|_| {
         Error::config(
             &context,
