@@ -93,6 +93,29 @@ impl Default for TemplateOptions {
 /// Largest number of plants a set may hold (vertices and edges grow as 2^n).
 pub const MAX_PLANTS: usize = 1_000_000;
 
+/// Largest number of loop-gain samples a template or a validation may take.
+pub const MAX_LOOP_GAIN_SAMPLES: usize = 1_000;
+
+impl TemplateOptions {
+    /// Each count within what a plant set can hold (their sum is checked when
+    /// the set is drawn, against [`MAX_PLANTS`]).
+    pub fn validate(&self) -> Result<(), String> {
+        if self.edge_points > MAX_PLANTS || self.random_points > MAX_PLANTS {
+            return Err(format!(
+                "edge_points {} and random_points {} must each be at most {MAX_PLANTS}",
+                self.edge_points, self.random_points
+            ));
+        }
+        if self.loop_gain_samples > MAX_LOOP_GAIN_SAMPLES {
+            return Err(format!(
+                "loop_gain_samples {} must be at most {MAX_LOOP_GAIN_SAMPLES}",
+                self.loop_gain_samples
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// A finite set of plants of a family.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlantSet {
@@ -260,7 +283,10 @@ impl PlantFamily {
         }
         let vertices = 1usize << n;
         let edges = if n == 0 { 0 } else { n << (n - 1) };
-        let total = 1 + vertices + edges * opts.edge_points + opts.random_points;
+        // Saturating: the counts come from problem files and may be any usize.
+        let total = (1 + vertices)
+            .saturating_add(edges.saturating_mul(opts.edge_points))
+            .saturating_add(opts.random_points);
         if total > MAX_PLANTS {
             return Err(format!(
                 "the template would hold {total} plants (vertices {vertices}, edges {edges} x {} points, random {}), more than {MAX_PLANTS}",

@@ -12,6 +12,9 @@ use beam::{BeamParams, BeamSet, Interval};
 use lti::{Factored, Quadratic};
 use model_description::xml::line_column;
 use serde::{Deserialize, Serialize};
+
+/// Most design frequencies a problem may list (bounds are computed at each).
+pub const MAX_DESIGN_FREQUENCIES: usize = 10_000;
 use std::fmt;
 use std::ops::Range;
 use toml::Spanned;
@@ -97,7 +100,7 @@ struct RawProblem {
     design_frequencies: Spanned<Vec<f64>>,
     phase_step_deg: Option<Spanned<f64>>,
     plant: Spanned<RawPlant>,
-    template: Option<RawTemplate>,
+    template: Option<Spanned<RawTemplate>>,
     #[serde(rename = "spec")]
     specs: Spanned<Vec<Spanned<RawSpec>>>,
     controller: Spanned<RawController>,
@@ -360,6 +363,15 @@ impl Ctx<'_> {
         if freqs.is_empty() {
             return self.err(raw.span(), "design_frequencies is empty");
         }
+        if freqs.len() > MAX_DESIGN_FREQUENCIES {
+            return self.err(
+                raw.span(),
+                format!(
+                    "design_frequencies has {} entries, more than {MAX_DESIGN_FREQUENCIES}",
+                    freqs.len()
+                ),
+            );
+        }
         for (i, &w) in freqs.iter().enumerate() {
             if !(w.is_finite() && w > 0.0) {
                 return self.err(
@@ -589,6 +601,28 @@ impl Ctx<'_> {
         }
     }
 
+    /// `[template]` over the defaults.
+    fn template_options(
+        &self,
+        raw: Option<&Spanned<RawTemplate>>,
+    ) -> Result<TemplateOptions, ProblemError> {
+        let d = TemplateOptions::default();
+        let Some(spanned) = raw else {
+            return Ok(d);
+        };
+        let t = spanned.get_ref();
+        let opts = TemplateOptions {
+            edge_points: t.edge_points.unwrap_or(d.edge_points),
+            random_points: t.random_points.unwrap_or(d.random_points),
+            seed: t.seed.unwrap_or(d.seed),
+            loop_gain_samples: t.loop_gain_samples.unwrap_or(d.loop_gain_samples),
+        };
+        if let Err(e) = opts.validate() {
+            return self.err(spanned.span(), e);
+        }
+        Ok(opts)
+    }
+
     /// `[validation]` over the defaults.
     fn validation_options(
         &self,
@@ -616,18 +650,6 @@ impl Ctx<'_> {
 }
 
 /// `[template]` over the defaults.
-fn template_options(raw: Option<&RawTemplate>) -> TemplateOptions {
-    let d = TemplateOptions::default();
-    match raw {
-        Some(t) => TemplateOptions {
-            edge_points: t.edge_points.unwrap_or(d.edge_points),
-            random_points: t.random_points.unwrap_or(d.random_points),
-            seed: t.seed.unwrap_or(d.seed),
-            loop_gain_samples: t.loop_gain_samples.unwrap_or(d.loop_gain_samples),
-        },
-        None => d,
-    }
-}
 
 impl Problem {
     /// The paper's problem (docs/reading.md): the beam of Eq. (5), specifications (6) and (7),
@@ -685,7 +707,7 @@ impl Problem {
         let family = ctx.plant_family(&raw.plant)?;
         let design_frequencies = ctx.design_frequencies(&raw.design_frequencies)?;
         let phase_grid = ctx.phase_grid(raw.phase_step_deg.as_ref())?;
-        let template = template_options(raw.template.as_ref());
+        let template = ctx.template_options(raw.template.as_ref())?;
         let specs = ctx.specs(&raw.specs)?;
         let controller = ctx.controller(&raw.controller)?;
         let cases = ctx.cases(raw.cases.as_deref(), &family, raw.plant.span())?;

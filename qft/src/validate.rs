@@ -41,8 +41,12 @@ impl Default for ValidationOptions {
     }
 }
 
+/// Most frequencies of the dense validation grid.
+pub const MAX_VALIDATION_POINTS: usize = 1_000_000;
+
 impl ValidationOptions {
-    /// Positive, ordered range and at least two points.
+    /// Positive, ordered range, 2 to [`MAX_VALIDATION_POINTS`] points, plant
+    /// and loop-gain counts within their limits.
     pub fn validate(&self) -> Result<(), String> {
         if !(self.w_min > 0.0 && self.w_max > self.w_min && self.w_max.is_finite()) {
             return Err(format!(
@@ -50,13 +54,19 @@ impl ValidationOptions {
                 self.w_min, self.w_max
             ));
         }
-        if self.points < 2 {
+        if !(2..=MAX_VALIDATION_POINTS).contains(&self.points) {
             return Err(format!(
-                "validation needs at least 2 points, got {}",
+                "validation needs 2 to {MAX_VALIDATION_POINTS} points, got {}",
                 self.points
             ));
         }
-        Ok(())
+        let template = crate::family::TemplateOptions {
+            edge_points: self.edge_points,
+            random_points: self.random_plants,
+            seed: self.seed,
+            loop_gain_samples: self.loop_gain_samples,
+        };
+        template.validate()
     }
 
     /// The dense grid.

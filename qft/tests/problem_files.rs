@@ -192,3 +192,54 @@ fn robust_stability_below_0_db_is_refused_at_the_value() {
     let src = with("weight_tf = \"s/(s + 2.5)\"", "weight_db = -6");
     assert_eq!(err(&src), "parsed");
 }
+
+#[test]
+fn sizes_beyond_their_limits_are_refused_at_their_table() {
+    // Counts that would overflow the plant count, or allocate without bound.
+    let huge = usize::MAX.to_string();
+    let src = with("edge_points = 1 ", &format!("edge_points = {huge} "));
+    let e = err(&src);
+    assert!(e.contains("edge_points") && e.contains("at most"), "{e}");
+    assert!(
+        e.starts_with(&format!("p.toml:{}:", line_of(&src, "[template]"))),
+        "{e}"
+    );
+
+    let src = with("points = 2000", "points = 1000000000000");
+    let e = err(&src);
+    assert!(e.contains("2 to 1000000 points"), "{e}");
+    assert!(
+        e.starts_with(&format!("p.toml:{}:", line_of(&src, "[validation]"))),
+        "{e}"
+    );
+
+    let src = with("random_plants = 2000", "random_plants = 1000001");
+    assert!(err(&src).contains("at most 1000000"), "{}", err(&src));
+
+    let src = with("loop_gain_samples = 5", "loop_gain_samples = 100000");
+    assert!(
+        err(&src).contains("loop_gain_samples 100000"),
+        "{}",
+        err(&src)
+    );
+
+    // Within each limit but not together: refused when the set is drawn.
+    let src = with("random_points = 500 ", "random_points = 1000000 ");
+    let p = Problem::from_toml(&src, "p.toml").unwrap();
+    let e = p.family.plant_set(&p.template).unwrap_err();
+    assert!(e.contains("more than 1000000"), "{e}");
+}
+
+#[test]
+fn design_frequencies_are_limited() {
+    let many = vec!["1.0"; qft::problem::MAX_DESIGN_FREQUENCIES + 1].join(", ");
+    let start = Problem::PAPER_TOML.find("design_frequencies = [").unwrap();
+    let end = start + Problem::PAPER_TOML[start..].find(']').unwrap() + 1;
+    let src = format!(
+        "{}design_frequencies = [{many}]{}",
+        &Problem::PAPER_TOML[..start],
+        &Problem::PAPER_TOML[end..]
+    );
+    let e = err(&src);
+    assert!(e.contains("10001 entries, more than 10000"), "{e}");
+}
