@@ -649,8 +649,6 @@ impl Ctx<'_> {
     }
 }
 
-/// `[template]` over the defaults.
-
 impl Problem {
     /// The paper's problem (docs/reading.md): the beam of Eq. (5), specifications (6) and (7),
     /// the 17 design frequencies, the structure of Eq. (8)/(9) with 1/s, the fault-free
