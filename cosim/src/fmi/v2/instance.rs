@@ -18,6 +18,10 @@ use super::log::{callbacks, status_name, LogSink};
 use crate::error::{Error, FmuLog, Result};
 use crate::fmi::{Fmu, InstanceOptions, StepOutcome};
 
+/// How long an asynchronous `fmi2DoStep` may stay pending before the importer
+/// cancels it: a host must not wait without end on an FMU that never finishes.
+pub const PENDING_LIMIT: Duration = Duration::from_secs(60);
+
 /// Where the instance is in the FMI 2.0 Co-Simulation state machine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum State {
@@ -607,12 +611,35 @@ impl Instance {
         self.do_step(step)
     }
 
+    /// A step still pending after [`PENDING_LIMIT`]: `fmi2CancelStep`, then an
+    /// error that says so (the instance is unusable after a cancel).
+    #[cold]
+    fn cancel_pending_step(&mut self) -> Result<StepOutcome> {
+        let cancel = self.fmu.api().cancel_step;
+        // SAFETY: valid component.
+        let s = unsafe { cancel(self.component) };
+        self.log_call(format_args!("fmi2CancelStep()"), s);
+        self.state = State::Error;
+        Err(Error::config(
+            format!("instance '{}' ({})", self.name, self.fmu.label()),
+            format!(
+                "fmi2DoStep at t = {} still pending after {} s; the step was cancelled",
+                self.time,
+                PENDING_LIMIT.as_secs()
+            ),
+        ))
+    }
+
     #[cold]
     #[inline(never)]
     fn do_step_slow(&mut self, mut status: sys::fmi2Status, step: f64) -> Result<StepOutcome> {
         if status == sys::fmi2Status_fmi2Pending {
             let get_status = self.fmu.api().get_status;
+            let started = std::time::Instant::now();
             loop {
+                if started.elapsed() > PENDING_LIMIT {
+                    return self.cancel_pending_step();
+                }
                 std::thread::sleep(Duration::from_micros(100));
                 let mut step_status: sys::fmi2Status = sys::fmi2Status_fmi2Pending;
                 // SAFETY: valid component and out-pointer.
