@@ -43,6 +43,21 @@ unsafe extern "C" fn collect(
     }
 }
 
+/// The GUID of model `M` for the whole process, as the exported symbols hold
+/// it (an instance borrows it for its lifetime): made once per model, so that
+/// a driver instantiated a million times under a fuzzer does not leak.
+fn model_guid<M: Model>() -> &'static str {
+    static INTERNED: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
+    let guid = crate::guid::<M>();
+    let mut interned = INTERNED.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(known) = interned.iter().find(|g| **g == guid) {
+        return known;
+    }
+    let leaked: &'static str = Box::leak(guid.into_boxed_str());
+    interned.push(leaked);
+    leaked
+}
+
 /// Calls the C ABI of model `M` as an importer would. Methods taking an
 /// `fmi2FMUstate` are safe: the instance checks the pointer against the states
 /// it handed out before touching it, which is the behaviour under test.
@@ -56,7 +71,7 @@ pub struct Driver<M: Model> {
 impl<M: Model> Driver<M> {
     /// `fmi2Instantiate` with the model's own GUID; `None` if it refused.
     pub fn instantiate(name: &str, logging_on: bool) -> Option<Self> {
-        let guid: &'static str = Box::leak(crate::guid::<M>().into_boxed_str());
+        let guid = model_guid::<M>();
         Self::instantiate_with(name, guid, guid, logging_on)
     }
 
