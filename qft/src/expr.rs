@@ -419,13 +419,19 @@ pub const MAX_DEGREE: usize = 64;
 /// result goes through here, so the work of each product stays bounded.
 fn rational(node: &Node, p: &[f64]) -> Result<Rational, String> {
     let r = rational_of(node, p)?;
-    let degree = r.num.degree().max(r.den.degree());
+    let degree = stored_degree(&r);
     if degree > MAX_DEGREE {
         return Err(format!(
             "the expression has degree {degree} in s, more than {MAX_DEGREE}"
         ));
     }
     Ok(r)
+}
+
+/// The degree the coefficient vectors are stored with, zero leading
+/// coefficients included (`0*s^60` keeps 61): what the products cost.
+fn stored_degree(r: &Rational) -> usize {
+    r.num.0.len().max(r.den.0.len()).saturating_sub(1)
 }
 
 fn rational_of(node: &Node, p: &[f64]) -> Result<Rational, String> {
@@ -486,6 +492,14 @@ fn rational_of(node: &Node, p: &[f64]) -> Result<Rational, String> {
                         return Err("only integer constant powers of s are rational".into());
                     }
                 };
+                // Refused before multiplying: the power's degree is known, and the
+                // products of a high power are what would cost.
+                let degree = stored_degree(&ra).saturating_mul(n.unsigned_abs() as usize);
+                if degree > MAX_DEGREE {
+                    return Err(format!(
+                        "the expression has degree {degree} in s, more than {MAX_DEGREE}"
+                    ));
+                }
                 let (base_n, base_d) = if n >= 0 {
                     (ra.num, ra.den)
                 } else {
@@ -540,9 +554,19 @@ mod tests {
     fn degree_is_bounded_so_hostile_expressions_stay_cheap() {
         let started = std::time::Instant::now();
         let long = vec!["s"; 150].join("*");
-        for source in ["((s^64)^64)^64", "(s+1)^64*(s+1)^64", long.as_str()] {
-            let e = Expr::parse(source, &[]).unwrap();
-            let err = e.rational(&[]).unwrap_err();
+        // Zero leading coefficients count: `(0*s^60)^61` is degree 0 but its
+        // products are long; and a power is refused before it multiplies.
+        let zeros = "(0*s^60)^61";
+        let nested_powers = "(s+(s+0*s^22+k)^61+k)^61";
+        for source in [
+            "((s^64)^64)^64",
+            "(s+1)^64*(s+1)^64",
+            long.as_str(),
+            zeros,
+            nested_powers,
+        ] {
+            let e = Expr::parse(source, &["k".to_string()]).unwrap();
+            let err = e.rational(&[1.0]).unwrap_err();
             assert!(err.contains("degree"), "{source}: {err}");
         }
         // Deep trees are refused before anything recurses over them.
