@@ -17,7 +17,7 @@ pub mod threshold;
 pub mod vars;
 
 pub use envelope::{Envelope, Sampling};
-pub use model::{SchedulingQft, STATE_EXTRA};
+pub use model::{SchedulingQft, DECISION_OUTPUTS, STATE_EXTRA};
 pub use params::{LatchMode, Mode, Params, ThresholdSource};
 pub use vars::{Vr, INFO, VARIABLES};
 

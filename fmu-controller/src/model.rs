@@ -106,15 +106,22 @@ impl Dynamics {
     }
 }
 
+/// A decision of the detector: what its outputs report.
+#[derive(Clone, Copy, Debug)]
+struct Decision {
+    residual: f64,
+    threshold: f64,
+    detector: Detector,
+    /// Whether Gf runs.
+    faulty: bool,
+}
+
 /// One evaluation of the detector and the scheduled gain at a communication point.
 #[derive(Clone, Copy, Debug)]
 struct Evaluation {
     /// `ym` through the residual filter, committed at `fmi2DoStep`.
     filtered: f64,
-    residual: f64,
-    threshold: f64,
-    detector: Detector,
-    faulty: bool,
+    decision: Decision,
     /// Controller input `g e`.
     w: f64,
 }
@@ -149,11 +156,7 @@ impl Ready {
         let detector = self
             .detector
             .next(p.latch_mode, p.dwell_time, t, residual > threshold);
-        let faulty = match p.mode {
-            Mode::FaultFree => false,
-            Mode::Passive => true,
-            Mode::Scheduling => detector.detected,
-        };
+        let faulty = self.faulty(&detector);
         let g = if faulty {
             p.gain_faulty
         } else {
@@ -161,11 +164,33 @@ impl Ready {
         };
         Evaluation {
             filtered,
-            residual,
-            threshold,
-            detector,
-            faulty,
+            decision: Decision {
+                residual,
+                threshold,
+                detector,
+                faulty,
+            },
             w: g * (r - ym),
+        }
+    }
+
+    /// Whether Gf runs with the detector in state `detector`.
+    fn faulty(&self, detector: &Detector) -> bool {
+        match self.params.mode {
+            Mode::FaultFree => false,
+            Mode::Passive => true,
+            Mode::Scheduling => detector.detected,
+        }
+    }
+
+    /// What the outputs report before the first step: no decision yet, the
+    /// filter at rest and the threshold at the start time.
+    fn at_rest(&self, start: f64) -> Decision {
+        Decision {
+            residual: self.filter.saved().abs(),
+            threshold: self.threshold.at(start),
+            detector: self.detector,
+            faulty: self.faulty(&self.detector),
         }
     }
 
@@ -183,26 +208,37 @@ impl Ready {
         values.set(Vr::U as u32, self.limit(self.dynamics.output(w)));
     }
 
-    /// Writes the detector's outputs of `ev`, and `u` unless it depends on the
-    /// state alone (then the step wrote it).
-    fn write(&self, values: &mut Values, ev: &Evaluation) {
+    /// Writes the detector's outputs: the decision `d` the controller committed
+    /// and acts on ([`DECISION_OUTPUTS`]).
+    #[inline]
+    fn write_decision(values: &mut Values, d: &Decision) {
         // One length check up front lets the compiler drop the one per access.
         if values.0.len() != crate::vars::VARIABLES.len() {
             return;
         }
-        if !self.dynamics.state_only_output() {
-            self.write_control(values, ev.w);
-        }
-        values.set_boolean(Vr::FaultDetected as u32, ev.detector.detected);
-        values.set_integer(Vr::ActiveController as u32, i32::from(ev.faulty));
-        values.set(Vr::Threshold as u32, ev.threshold);
-        values.set(Vr::Residual as u32, ev.residual);
+        values.set_boolean(Vr::FaultDetected as u32, d.detector.detected);
+        values.set_integer(Vr::ActiveController as u32, i32::from(d.faulty));
+        values.set(Vr::Threshold as u32, d.threshold);
+        values.set(Vr::Residual as u32, d.residual);
         values.set(
             Vr::DetectionTime as u32,
-            ev.detector.first_detection.unwrap_or(-1.0),
+            d.detector.first_detection.unwrap_or(-1.0),
         );
     }
 }
+
+/// The detector's outputs. Each reports the decision of the last `fmi2DoStep`
+/// (the one the controller acted on over that step), never an evaluation of
+/// the inputs set since: between a step and the next `ym` an importer would
+/// otherwise read the previous `ym` judged at the new time, a detection the
+/// controller never makes. So none depends on an input.
+pub const DECISION_OUTPUTS: [u32; 5] = [
+    Vr::FaultDetected as u32,
+    Vr::ActiveController as u32,
+    Vr::Threshold as u32,
+    Vr::Residual as u32,
+    Vr::DetectionTime as u32,
+];
 
 /// The SchedulingQFT FMU model.
 #[derive(Clone, Debug, Default)]
@@ -432,7 +468,7 @@ impl Model for SchedulingQft {
         };
         let ev = ready.evaluate_at(values, ctx.start_time);
         ready.write_control(values, ev.w);
-        ready.write(values, &ev);
+        Ready::write_decision(values, &ready.at_rest(ctx.start_time));
         self.ready = Some(ready);
         Ok(())
     }
@@ -440,16 +476,15 @@ impl Model for SchedulingQft {
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String> {
         let ready = self.ready.as_mut().ok_or(NOT_INITIALIZED)?;
         let ev = ready.evaluate_at(values, time);
-        ready.detector = ev.detector;
+        ready.detector = ev.decision.detector;
         ready.filter.commit(ev.filtered);
         // The importer's time, not the snapped one: snapped points would drift
         // from the importer's by a rounding error per step.
         ready.clock.commit(time, step);
-        // The outputs at time + step are left to `update_outputs`
-        // (DEFERS_STEP_OUTPUTS): the importer sets the new ym before reading them.
-        // All but u, when u depends on the state alone (`output_is_current`):
-        // written here, an importer that reads only u never evaluates the
-        // detector's outputs at the new point.
+        Ready::write_decision(values, &ev.decision);
+        // u is left to `update_outputs` (DEFERS_STEP_OUTPUTS) when it has
+        // feedthrough: the importer sets the new ym before reading it. Otherwise
+        // it is written here and every output is current (`output_is_current`).
         let state_output = ready.dynamics.step(step, ev.w, ready.params.u_max)?;
         if ready.dynamics.state_only_output() {
             values.set(Vr::U as u32, ready.limit(state_output));
@@ -457,19 +492,28 @@ impl Model for SchedulingQft {
         Ok(())
     }
 
+    /// The decision outputs; u has feedthrough when `integrator = false`, so it
+    /// is declared as depending on the inputs.
+    const OUTPUTS_WITHOUT_FEEDTHROUGH: &'static [u32] = &DECISION_OUTPUTS;
+
+    /// The decision outputs ([`DECISION_OUTPUTS`]: every output but u), and u
+    /// when it depends on the state alone.
     #[inline(always)]
     fn output_is_current(&self, vr: u32) -> bool {
-        vr == Vr::U as u32
-            && self
+        vr != Vr::U as u32
+            || self
                 .ready
                 .as_ref()
                 .is_some_and(|r| r.dynamics.state_only_output())
     }
 
+    /// u, when it has feedthrough (the other outputs are written at the step).
     fn update_outputs(&mut self, values: &mut Values, time: f64) {
         if let Some(ready) = &self.ready {
-            let ev = ready.evaluate_at(values, time);
-            ready.write(values, &ev);
+            if !ready.dynamics.state_only_output() {
+                let ev = ready.evaluate_at(values, time);
+                ready.write_control(values, ev.w);
+            }
         }
     }
 

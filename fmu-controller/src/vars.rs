@@ -60,16 +60,16 @@ fmu_export::variables! {
     U => "u", Output, Continuous, Kind::real(0.0, V, None),
         "Control voltage to the piezo actuator (limited to u_max when u_max > 0)";
     FaultDetected => "fault_detected", Output, Discrete, Kind::Boolean { start: false },
-        "Detector state at the current communication point";
+        "Whether a fault is declared, as decided at the start of the last communication step (from the ym of that step, not the one set since)";
     ActiveController => "active_controller", Output, Discrete,
         Kind::Integer { start: 0, min: Some(0), max: Some(1) },
-        "Controller in use: 0 = G (fault-free design), 1 = Gf (fault-tolerant design)";
+        "Controller the last communication step ran: 0 = G (fault-free design), 1 = Gf (fault-tolerant design)";
     Threshold => "threshold", Output, Continuous, Kind::real(0.0, M, None),
-        "Detection threshold max(tolerance, margin * y_max, floor) at the current time";
+        "Detection threshold max(tolerance, margin * y_max, floor) of the last decision (at the start of the last communication step)";
     Residual => "residual", Output, Continuous, Kind::real(0.0, M, None),
-        "|ym|, low-pass filtered when residual_filter > 0; compared with the threshold";
+        "|ym|, low-pass filtered when residual_filter > 0, that the last decision compared with the threshold";
     DetectionTime => "detection_time", Output, Discrete, Kind::real(-1.0, S, None),
-        "Communication point of the first detection; -1 until then";
+        "Communication point of the first detection (the start of the step that first ran on it); -1 until then";
     Ym => "ym", Input, Continuous, Kind::real(0.0, M, None),
         "Measured tip displacement (connect to the plant's ym)";
     R => "r", Input, Continuous, Kind::real(0.0, M, None),

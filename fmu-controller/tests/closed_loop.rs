@@ -84,9 +84,11 @@ fn scenario(fault: Fault) {
         );
         // Switches within a few milliseconds after the fault, never before.
         assert!((5.0..5.005).contains(&switch), "switch at {switch}");
-        // The FMU reports the point as it reached it (t_k + h), the driver as k h.
+        // The outputs at a point report the decision of the step that ended
+        // there: the first row with Gf is one step after the detection time
+        // (the step's start, as the FMU reached it: t_k + h; the driver: k h).
         assert!(
-            (sc.detection_time - switch).abs() < 1e-12 * switch,
+            (sc.detection_time + H - switch).abs() < 1e-12 * switch,
             "{} vs {switch}",
             sc.detection_time
         );
@@ -98,9 +100,10 @@ fn scenario(fault: Fault) {
             .zip(&sc.active)
             .all(|(&t, &a)| (a == 1) == (t >= switch)));
         // Before the switch the scheduling controller is the fault-free design,
-        // to the bit (the switching step's own u is still G's).
+        // to the bit (u at the first row with Gf is Gf's first step).
         let i = sc.t.iter().position(|&t| t == switch).unwrap();
-        assert_eq!(sc.u[..=i], ff.u[..=i]);
+        assert_eq!(sc.u[..i], ff.u[..i]);
+        assert_ne!(sc.u[i], ff.u[i]);
         assert!(ff.active.iter().all(|&a| a == 0));
         assert!(pa.active.iter().all(|&a| a == 1));
         // After the fault, Gf and scheduling hold the tip closer than G.

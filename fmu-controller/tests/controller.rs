@@ -221,13 +221,14 @@ fn switch_step(h: f64) -> (f64, f64, f64) {
     let (mut model, mut values) = init_with(&[], Some(T_END), None).unwrap();
     let plant = BeamSet::paper().vertices()[0];
     let run = simulate(&mut model, &mut values, &plant, Fault::Fixed, h, 5.05);
+    // The first row on Gf ends the switching step: u there is Gf's first.
     let i = run.active.iter().position(|&a| a == 1).unwrap();
     assert!(run.t[i] > 5.0 && run.t[i] < 5.01, "switch at {}", run.t[i]);
-    let normal = run.u[..=i]
+    let normal = run.u[..i]
         .windows(2)
         .map(|w| (w[1] - w[0]).abs())
         .fold(0.0f64, f64::max);
-    ((run.u[i + 1] - run.u[i]).abs(), normal, run.u[i])
+    ((run.u[i] - run.u[i - 1]).abs(), normal, run.u[i - 1])
 }
 
 #[test]
@@ -251,25 +252,50 @@ fn switching_is_bumpless() {
 }
 
 #[test]
-fn outputs_evaluate_without_committing_the_decision() {
+fn outputs_report_only_the_committed_decision() {
     let (mut model, mut values) = init_with(&[], Some(1.0), None).unwrap();
+    // A large ym set after initialization is no decision yet.
     values.set(Vr::Ym as u32, 0.05);
     model.update_outputs(&mut values, 0.1);
-    assert!(values.boolean(Vr::FaultDetected as u32));
-    assert_eq!(values.integer(Vr::ActiveController as u32), 1);
-    assert_eq!(values.real(Vr::Residual as u32), 0.05);
-    // The importer changes its mind before stepping: nothing was latched.
-    values.set(Vr::Ym as u32, 0.0);
-    model.update_outputs(&mut values, 0.1);
     assert!(!values.boolean(Vr::FaultDetected as u32));
+    assert_eq!(values.integer(Vr::ActiveController as u32), 0);
+    assert_eq!(values.real(Vr::Residual as u32), 0.0);
     assert_eq!(values.real(Vr::DetectionTime as u32), -1.0);
-    // A step commits it, and the latch holds.
+    // A step decides on the ym it was given, and the outputs say so.
     values.set(Vr::Ym as u32, -0.05);
     model.do_step(&mut values, 0.1, H).unwrap();
-    values.set(Vr::Ym as u32, 0.0);
-    model.update_outputs(&mut values, 0.1 + H);
+    let decided = values.clone();
     assert!(values.boolean(Vr::FaultDetected as u32));
+    assert_eq!(values.integer(Vr::ActiveController as u32), 1);
     assert_eq!(values.real(Vr::DetectionTime as u32), 0.1);
+    assert!((values.real(Vr::Residual as u32) - 0.05).abs() < 1e-12);
+    // Whatever ym is set before the next step, they keep reporting that decision.
+    for ym in [0.0, 0.2] {
+        values.set(Vr::Ym as u32, ym);
+        model.update_outputs(&mut values, 0.1 + H);
+        for vr in fmu_controller::DECISION_OUTPUTS {
+            assert_eq!(values.0[vr as usize], decided.0[vr as usize], "vr {vr}");
+        }
+    }
+}
+
+#[test]
+fn decision_outputs_are_declared_without_feedthrough() {
+    use model_description::Causality;
+    let md = fmu_export::model_description::<SchedulingQft>();
+    let outputs = &md.model_structure.outputs;
+    assert_eq!(outputs.len(), 6);
+    for o in outputs {
+        let v = &md.model_variables[o.index as usize - 1];
+        assert_eq!(v.causality, Causality::Output);
+        if v.name == "u" {
+            // u has feedthrough when integrator = false.
+            assert_eq!(o.dependencies, None);
+        } else {
+            assert!(fmu_controller::DECISION_OUTPUTS.contains(&v.value_reference));
+            assert_eq!(o.dependencies, Some(vec![]), "{}", v.name);
+        }
+    }
 }
 
 /// Open-loop drive: constant ym for `steps` steps from `t0`, returns the u values.

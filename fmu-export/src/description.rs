@@ -117,7 +117,9 @@ fn description_body<M: Model>() -> md::ModelDescription {
         .filter(|v| v.causality == Causality::Output)
         .map(|v| md::Unknown {
             index: index(v),
-            dependencies: None,
+            dependencies: M::OUTPUTS_WITHOUT_FEEDTHROUGH
+                .contains(&v.vr)
+                .then(Vec::new),
             dependencies_kind: None,
         })
         .collect();

@@ -211,6 +211,13 @@ pub trait Model: Clone + Send + 'static {
     /// importer sets the next inputs; deferring saves computing them twice.
     const DEFERS_STEP_OUTPUTS: bool = false;
 
+    /// Value references of the outputs that depend on no input at any
+    /// communication point (no direct feedthrough), declared with
+    /// `dependencies=""` in the ModelStructure's Outputs so that an importer may
+    /// read them before it sets the inputs. Every other output is declared as
+    /// depending on all inputs.
+    const OUTPUTS_WITHOUT_FEEDTHROUGH: &'static [u32] = &[];
+
     /// Advance from `time` to `time + step` with the inputs in `values` held, then
     /// write the outputs at `time + step` into `values` (unless
     /// [`Model::DEFERS_STEP_OUTPUTS`]; the outputs [`Model::output_is_current`]

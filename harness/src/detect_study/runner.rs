@@ -164,7 +164,6 @@ struct Acc {
     onset: f64,
     sweep: bool,
     out: JobOutcome,
-    prev_threshold: Option<f64>,
 }
 
 impl Acc {
@@ -197,7 +196,6 @@ impl Acc {
                 last_outside_band: None,
                 inside_at_end: false,
             },
-            prev_threshold: None,
         }
     }
 
@@ -209,10 +207,8 @@ impl Acc {
             o.detection_time = Some(t);
         }
         if self.sweep {
-            // The latched flag at this point is the committed comparison at the
-            // previous point's threshold or the current one's, on the same residual
-            // (see the controller's do_step), so either threshold may decide.
-            let base = self.prev_threshold.map_or(threshold, |p| p.min(threshold));
+            // residual and threshold are those of the decision the flag at this
+            // point reports: the comparison at another floor is exact.
             let before = t + 0.5 * self.h < self.onset;
             for ((slot, count), &f) in o
                 .first_by_floor
@@ -220,7 +216,7 @@ impl Acc {
                 .zip(o.exceed_by_floor.iter_mut())
                 .zip(FLOORS.iter())
             {
-                if residual > base.max(f) {
+                if residual > threshold.max(f) {
                     if slot.is_none() {
                         *slot = Some(t);
                     }
@@ -230,7 +226,6 @@ impl Acc {
                 }
             }
         }
-        self.prev_threshold = Some(threshold);
         if t + 0.5 * self.h < self.onset {
             o.points_before_onset += 1;
             let ratio = if threshold > 0.0 {
