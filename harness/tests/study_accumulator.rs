@@ -250,29 +250,29 @@ fn norms_match_brute_force() {
 fn detection_time_and_false_detection() {
     let cfg = StudyConfig::default();
     let h = 1e-4;
+    // The flag at a point reports the decision taken at the previous point.
+    let decided = |at: fn(f64) -> bool| move |t: f64| (0.0, 0.0, t > 0.0 && at(t - h));
     // Detected 12.3 ms after the onset, latched.
-    let r = drive(&cfg, h, |t| (0.0, 0.0, t >= 5.0123 - 1e-9));
+    let r = drive(&cfg, h, decided(|t| t >= 5.0123 - 1e-9));
     let d = r.detection_time.unwrap();
     assert!((d - 5.0123).abs() < 1e-9, "{d}");
     assert!(!r.false_detection);
     assert_eq!(r.detection_count, 1);
     assert!(r.detected_at_end);
     // Detected at the onset itself: not false.
-    let r = drive(&cfg, h, |t| (0.0, 0.0, t >= 5.0 - 1e-9));
+    let r = drive(&cfg, h, decided(|t| t >= 5.0 - 1e-9));
     assert!((r.detection_time.unwrap() - 5.0).abs() < 1e-9);
     assert!(!r.false_detection);
     // One step before the onset: false.
-    let r = drive(&cfg, h, |t| (0.0, 0.0, t >= 5.0 - h - 1e-9));
+    let r = drive(&cfg, h, decided(|t| t >= 5.0 - 1e-4 - 1e-9));
     assert!(r.false_detection);
     // A blip at 3 s, then the real detection: the first counts, two rising edges.
-    let r = drive(&cfg, h, |t| {
-        (0.0, 0.0, (3.0..3.001).contains(&t) || t >= 5.2)
-    });
+    let r = drive(&cfg, h, decided(|t| (3.0..3.001).contains(&t) || t >= 5.2));
     assert!((r.detection_time.unwrap() - 3.0).abs() < 1e-9);
     assert!(r.false_detection);
     assert_eq!(r.detection_count, 2);
     // Memoryless flag dropping at the end.
-    let r = drive(&cfg, h, |t| (0.0, 0.0, (5.1..6.0).contains(&t)));
+    let r = drive(&cfg, h, decided(|t| (5.1..6.0).contains(&t)));
     assert!(!r.detected_at_end);
     assert!(!r.false_detection);
     // Never detected.

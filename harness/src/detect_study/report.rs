@@ -228,9 +228,10 @@ fn write_trade_off(m: &mut String, s: &DetectSummary) -> FmtResult {
         "\n## Trade-off: floor against noise\n\n\
          False alarms: fault-free runs over 0..10 s. Delay and misses: fault at {SETTLED_ONSET} s, \
          ka, ks in [0.4, 0.6], detection within 1 s; early alarms are detections before the onset \
-         (3 s of exposure instead of 10 s). Per-run estimate: 1 - (1 - p)^100001 with p the \
-         fraction of points of the fault-free runs where the comparison held (3 / points when none \
-         did: an upper bound), i.e. as if exceedances were independent from point to point.\n\n\
+         (3 s of exposure instead of 10 s). Per-run estimate: 1 - (1 - p)^100000 (the decisions of a \
+         10 s run) with p the fraction of decisions of the fault-free runs where the comparison \
+         held (3 / decisions when none did: an upper bound), i.e. as if exceedances were \
+         independent from point to point.\n\n\
          | setting | noise sigma | floor | false alarms | first alarm min / median (s) | per-run estimate | early alarms | missed | delay median / max (s) |\n|---|---|---|---|---|---|---|---|---|"
     )?;
     for t in &s.trade_off {

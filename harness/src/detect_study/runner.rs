@@ -111,13 +111,16 @@ pub struct Job {
 pub struct JobOutcome {
     #[serde(skip)]
     pub job: Job,
-    /// First point where the FMU's `fault_detected` was true.
+    /// The point whose decision first raised the FMU's `fault_detected`.
+    /// Decision times below are the points the decisions were taken at: the
+    /// detector outputs read at a point report the decision taken at the start
+    /// of the step that ended there.
     pub detection_time: Option<f64>,
     /// Sweep runs: first detection for each floor of [`FLOORS`].
     pub first_by_floor: Vec<Option<f64>>,
-    /// Sweep runs: points before the onset where the comparison held, per floor.
+    /// Sweep runs: decisions before the onset where the comparison held, per floor.
     pub exceed_by_floor: Vec<u64>,
-    /// Points before the onset.
+    /// Decisions before the onset.
     pub points_before_onset: u64,
     /// Largest residual / threshold before the onset (whole run without a fault).
     pub max_ratio: f64,
@@ -164,6 +167,9 @@ struct Acc {
     onset: f64,
     sweep: bool,
     out: JobOutcome,
+    /// The previous point: where the decision the outputs report was taken
+    /// (none at the first point, which reports no decision).
+    prev_t: Option<f64>,
 }
 
 impl Acc {
@@ -196,20 +202,33 @@ impl Acc {
                 last_outside_band: None,
                 inside_at_end: false,
             },
+            prev_t: None,
         }
     }
 
     /// A point `t` with the plant's y, the control u, the detector's flag,
-    /// residual and threshold outputs.
+    /// residual and threshold outputs (the decision of the previous point).
     fn point(&mut self, t: f64, y: f64, u: f64, detected: bool, residual: f64, threshold: f64) {
+        if let Some(d) = self.prev_t.replace(t) {
+            self.decision(d, detected, residual, threshold);
+        }
+        let o = &mut self.out;
+        if t + 0.5 * self.h >= self.onset && y.abs() > BAND {
+            o.last_outside_band = Some(t);
+        }
+        o.inside_at_end = y.abs() <= BAND;
+        o.u_norm2 += u * u * self.h;
+    }
+
+    /// The decision taken at `t`: the flag, and the residual and threshold it
+    /// compared (so the comparison at another floor is exact).
+    fn decision(&mut self, t: f64, detected: bool, residual: f64, threshold: f64) {
         let o = &mut self.out;
         if detected && o.detection_time.is_none() {
             o.detection_time = Some(t);
         }
+        let before = t + 0.5 * self.h < self.onset;
         if self.sweep {
-            // residual and threshold are those of the decision the flag at this
-            // point reports: the comparison at another floor is exact.
-            let before = t + 0.5 * self.h < self.onset;
             for ((slot, count), &f) in o
                 .first_by_floor
                 .iter_mut()
@@ -226,7 +245,7 @@ impl Acc {
                 }
             }
         }
-        if t + 0.5 * self.h < self.onset {
+        if before {
             o.points_before_onset += 1;
             let ratio = if threshold > 0.0 {
                 residual / threshold
@@ -245,11 +264,7 @@ impl Acc {
             }
             let bin = ((t / RATIO_BIN) as usize).min(RATIO_BINS - 1);
             o.ratio_bins[bin] = o.ratio_bins[bin].max(ratio);
-        } else if y.abs() > BAND {
-            o.last_outside_band = Some(t);
         }
-        o.inside_at_end = y.abs() <= BAND;
-        o.u_norm2 += u * u * self.h;
     }
 
     fn finish(mut self) -> JobOutcome {

@@ -68,10 +68,10 @@ pub struct TradeOff {
     pub false_alarms: Rate,
     /// When the first false alarm of those runs came (s).
     pub alarm_time: Delays,
-    /// Points of those runs where the comparison held, over all their points.
+    /// Decisions of those runs where the comparison held, over all their decisions.
     pub exceeding_points: u64,
     pub points: u64,
-    /// 1 - (1 - p)^100001 with p = exceeding_points / points: the alarm rate per
+    /// 1 - (1 - p)^100000 with p = exceeding_points / points: the alarm rate per
     /// 10 s run if exceedances were independent from point to point (white noise
     /// on a settled loop); with 0 exceeding points, p is taken as 3 / points (the
     /// 95% upper bound), so the figure is an upper bound.
@@ -499,7 +499,7 @@ fn trade_off(outcomes: &[JobOutcome]) -> Vec<TradeOff> {
                 setting,
                 exceeding_points: exceeding,
                 points,
-                per_run_estimate: 1.0 - (1.0 - p.min(1.0)).powf(100_001.0),
+                per_run_estimate: 1.0 - (1.0 - p.min(1.0)).powf(100_000.0),
                 noise_sigma: sigma,
                 floor,
                 false_alarms: a.false_alarms,

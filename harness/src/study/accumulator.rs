@@ -29,7 +29,8 @@ pub struct RunResult {
     pub peak_y_after_fault: f64,
     /// Time after the fault onset from which |y| stays within the band until the end.
     pub settle_after_fault: Option<f64>,
-    /// First time `fault_detected` was true.
+    /// The point whose decision first raised `fault_detected` (the point before
+    /// the flag first shows it: the controller decides at the start of a step).
     pub detection_time: Option<f64>,
     /// The first detection came before the fault onset.
     pub false_detection: bool,
@@ -275,13 +276,16 @@ impl RunAccumulator {
     }
 
     /// Records the point (t, y, u, fault_detected): t after the step, y the plant's true
-    /// tip displacement, u the controller output.
+    /// tip displacement, u the controller output, and the controller's flag, which
+    /// reports the decision taken at the previous point (the start of the step
+    /// that ended at t, from the ym of that point): the detection time is that point.
     #[inline]
     pub fn on_step(&mut self, t: f64, y: f64, u: f64, fault_detected: bool) {
         let dt = t - self.prev_t;
         let half = 0.5 * dt;
         let guarded_t = t + half;
         let mid_t = t - half;
+        let decided_at = self.prev_t;
         self.prev_t = t;
         if self.steps > 0 {
             self.min_step = self.min_step.min(dt);
@@ -309,8 +313,8 @@ impl RunAccumulator {
             if fault_detected {
                 self.detection_count += 1;
                 if self.detection_time.is_none() {
-                    self.detection_time = Some(t);
-                    self.detection_guarded_t = guarded_t;
+                    self.detection_time = Some(decided_at);
+                    self.detection_guarded_t = decided_at + half;
                 }
             }
         }

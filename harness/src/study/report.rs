@@ -279,7 +279,7 @@ fn write_detection(md: &mut String, cfg: &StudyConfig, s: &Summary) -> std::fmt:
     writeln!(md, "## Fault detection\n")?;
     writeln!(
         md,
-        "First time the controller's `fault_detected` was true; a detection before {} s is false. Delay counted from the fault onset. Chattering: the flag rose more than once.\n",
+        "The communication point whose decision first raised the controller's `fault_detected`; a detection before {} s is false. Delay counted from the fault onset. Chattering: the flag rose more than once.\n",
         cfg.fault_time
     )?;
     writeln!(
