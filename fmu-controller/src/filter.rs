@@ -58,6 +58,11 @@ impl Clock {
         *self = Clock { t, step: Some(h) };
     }
 
+    /// The step taken from the committed point (none before the first step).
+    pub fn step(&self) -> Option<f64> {
+        self.step
+    }
+
     /// As two numbers (the step NaN before the first step).
     pub fn saved(&self) -> [f64; 2] {
         [self.t, self.step.unwrap_or(f64::NAN)]

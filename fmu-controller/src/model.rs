@@ -134,9 +134,34 @@ struct Ready {
     detector: Detector,
     filter: LowPass,
     clock: Clock,
+    /// The longest communication step the threshold holds for: the period of
+    /// the sampled loop a computed y_max envelope describes.
+    longest_step: Option<f64>,
 }
 
+/// Relative slack on [`Ready::longest_step`]: rounding of the importer's step.
+const STEP_SLACK: f64 = 1e-9;
+
 impl Ready {
+    /// Refuses a decision at `time` after a step longer than the envelope's
+    /// sampling period: the loop sampled that coarsely is not the one y_max
+    /// bounds (at 1e-3 s against an envelope of 1e-4 s: a false detection and a
+    /// sustained oscillation). Shorter steps come closer to the continuous loop,
+    /// which the sampled envelope bounds; a last long step decides nothing.
+    #[inline]
+    fn check_step(&self, time: f64) -> Result<(), String> {
+        match (self.longest_step, self.clock.step()) {
+            (Some(period), Some(h)) if h > period * (1.0 + STEP_SLACK) => Err(format!(
+                "communication step {h} s (the step to {time} s) is longer than \
+                 envelope_sampling = {period} s: the y_max envelope bounds the fault-free \
+                 loop sampled every {period} s, and a loop sampled more coarsely can exceed \
+                 it without a fault; step the loop at most every envelope_sampling, or set \
+                 envelope_sampling to the communication step"
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// [`Ready::evaluate`] at the point `t` names (see [`Clock::point`]).
     fn evaluate_at(&self, values: &Values, t: f64) -> Evaluation {
         let ym = values.real(Vr::Ym as u32);
@@ -458,7 +483,12 @@ impl Model for SchedulingQft {
         let dynamics = Dynamics::new(&params)?;
         let threshold = build_threshold(&params, ctx)?;
         let filter = LowPass::new(params.residual_filter);
+        let longest_step = match threshold.y_max {
+            YMax::Computed(_) if params.envelope_sampling > 0.0 => Some(params.envelope_sampling),
+            _ => None,
+        };
         let ready = Ready {
+            longest_step,
             params,
             dynamics,
             threshold,
@@ -475,6 +505,7 @@ impl Model for SchedulingQft {
 
     fn do_step(&mut self, values: &mut Values, time: f64, step: f64) -> Result<(), String> {
         let ready = self.ready.as_mut().ok_or(NOT_INITIALIZED)?;
+        ready.check_step(time)?;
         let ev = ready.evaluate_at(values, time);
         ready.detector = ev.decision.detector;
         ready.filter.commit(ev.filtered);

@@ -124,7 +124,7 @@ fmu_export::variables! {
     EnvelopeStep => "envelope_step", Parameter, Fixed, Kind::real_in(1e-3, S, POSITIVE, 100.0),
         "Time grid of the computed y_max envelope (rounded to a multiple of envelope_sampling); jointly limited: the initialization work budget (plants x grid points x steps)";
     EnvelopeSampling => "envelope_sampling", Parameter, Fixed, Kind::real_in(paper::COMMUNICATION_STEP, S, 0.0, 1.0),
-        "Communication step the envelope's loop is sampled with (0 = continuous loop); jointly limited: the sampled loop must be stable and within the initialization work budget";
+        "Communication step the envelope's loop is sampled with (0 = continuous loop); a decision after a longer step is refused (the envelope does not bound that loop); jointly limited: the sampled loop must be stable and within the initialization work budget";
     EnvelopeWindow => "envelope_window", Parameter, Fixed, Kind::real_in(0.1, S, 0.0, 100.0),
         "y_max(t) is the worst case over [t - window, t + window]: covers plants between the samples; jointly limited: at most 1e7 envelope_step (widened by that many grid steps each side)";
     EnvelopeHorizon => "envelope_horizon", Parameter, Fixed, Kind::real(10.0, S, ZERO),

@@ -488,3 +488,75 @@ fn u_read_alone_is_the_u_of_a_full_update() {
         );
     }
 }
+
+#[test]
+fn a_step_longer_than_the_envelopes_sampling_is_refused_at_the_next_decision() {
+    let (mut model, mut values) = init_with(&[], Some(1.0), None).unwrap();
+    // Steps up to envelope_sampling (1e-4 s) are the loop the envelope bounds or
+    // finer; the decision after a longer step is refused, naming both.
+    model.do_step(&mut values, 0.0, H).unwrap();
+    model.do_step(&mut values, H, H / 2.0).unwrap();
+    model.do_step(&mut values, 1.5 * H, 1e-3).unwrap();
+    let err = model.do_step(&mut values, 1.5 * H + 1e-3, H).unwrap_err();
+    assert!(
+        err.contains("communication step 0.001 s") && err.contains("envelope_sampling = 0.0001"),
+        "{err}"
+    );
+    // A last long step decides nothing, so it is not refused.
+    let (mut model, mut values) = init_with(&[], Some(1.0), None).unwrap();
+    model.do_step(&mut values, 0.0, H).unwrap();
+    model.do_step(&mut values, H, 0.5).unwrap();
+    // Without a sampled envelope nothing says which step is right.
+    for overrides in [[(Vr::EnvelopeSampling, 0.0)], [(Vr::Margin, 0.0)]] {
+        let (mut model, mut values) = init_with(&overrides, Some(1.0), None).unwrap();
+        for k in 0..3 {
+            model.do_step(&mut values, k as f64 * 1e-3, 1e-3).unwrap();
+        }
+    }
+    // Through the C ABI the importer's logger gets the reason.
+    use fmu_export::abi::{STATUS_ERROR, STATUS_OK};
+    let mut d = fmu_export::testing::Driver::<SchedulingQft>::instantiate("coarse", true).unwrap();
+    assert_eq!(d.initialize(), STATUS_OK);
+    assert_eq!(d.do_step(0.0, 1e-3), STATUS_OK);
+    assert_eq!(d.do_step(1e-3, 1e-3), STATUS_ERROR);
+    assert!(
+        d.logged("is longer than envelope_sampling"),
+        "{:?}",
+        d.messages()
+    );
+}
+
+/// Without the integrator G and Gf are biproper: their high-frequency gain acts
+/// through the loop's one step of delay, and the sampled fault-free loop is
+/// unstable at the default gain. What it needs, as the documentation says.
+#[test]
+fn integrator_off_needs_a_small_gain_or_a_short_step() {
+    // The 128 vertex plants decide stability (no random ones: a short step
+    // costs many substeps).
+    let off = |extra: &[(Vr, f64)]| {
+        let mut o = vec![(Vr::Integrator, 0.0), (Vr::NRandom, 0.0)];
+        o.extend_from_slice(extra);
+        init_with(&o, Some(1.0), None)
+    };
+    let unstable = |r: Result<_, String>| match r {
+        Ok(_) => false,
+        Err(e) => {
+            assert!(e.contains("is unstable (spectral radius"), "{e}");
+            true
+        }
+    };
+    let err = off(&[]).map(|_| ()).unwrap_err();
+    assert!(err.contains("sampled every 0.0001 s is unstable"), "{err}");
+    // At 1e-4 s: gain_nominal up to 2.24.
+    assert!(!unstable(off(&[(Vr::GainNominal, 2.2)])));
+    assert!(unstable(off(&[(Vr::GainNominal, 2.3)])));
+    // The default gain with steps of 2e-5 s.
+    assert!(!unstable(off(&[(Vr::EnvelopeSampling, 2e-5)])));
+    assert!(unstable(off(&[(Vr::EnvelopeSampling, 5e-5)])));
+    // Gf's gain 83 is unstable even at 1e-5 s: only the fault_free mode runs
+    // a stable loop without the integrator.
+    assert!(unstable(off(&[
+        (Vr::GainNominal, 83.0),
+        (Vr::EnvelopeSampling, 1e-5)
+    ])));
+}

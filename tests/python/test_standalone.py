@@ -152,8 +152,10 @@ def test_plant_open_loop_is_the_exact_zoh_of_eq5(plant_fmu):
 )
 def test_controller_step_response_is_eq8_eq9_with_integrator(controller_fmu, mode, ym, gain):
     h, stop = 1e-3, 2.0
+    # margin 0: no y_max envelope, which bounds the closed loop sampled every
+    # envelope_sampling (the controller refuses to decide after a longer step)
     res = simulate_fmu(
-        controller_fmu, start_values={"mode": mode, "ym": ym, "residual_filter": 0.0},
+        controller_fmu, start_values={"mode": mode, "ym": ym, "residual_filter": 0.0, "margin": 0.0},
         stop_time=stop, output_interval=h,
         output=["u", "fault_detected", "active_controller"], fmi_type="CoSimulation",
     )
