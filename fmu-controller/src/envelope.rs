@@ -183,6 +183,8 @@ impl Loop {
             Sampling::Sampled { period } => sampled_loop(&ps, controller, period, grid)
                 .map_err(|e| format!("sampled loop with plant ({}): {e}", who()))?,
         };
+        // The sampled loop of a biproper controller carries one more state.
+        let n = phi.nrows();
         let every = match sampling {
             Sampling::Sampled { period } => period,
             Sampling::Continuous => grid,
@@ -228,6 +230,11 @@ type LoopMatrices = (
 /// `y = Cp xp + 1`, `e = -y`, `u = Cc xc + Dc e`, `xp <- Fp xp + Gp u`,
 /// `xc <- Fc xc + Gc e`. Between points the plant runs continuously with u held, so
 /// `y'' = Cp Ap (Ap xp + Bp u)`.
+///
+/// With `Dc != 0` (no integrator) the `u` a master passes to the plant at a point
+/// was computed before it set that point's `ym` (Jacobi: every output is read, then
+/// every input set), so it carries the previous point's error: `u = Cc xc - Dc w`
+/// with the state `w`, the previous `y` (0 before the disturbance), `w <- y`.
 fn sampled_loop(
     ps: &StateSpace,
     cs: &StateSpace,
@@ -252,8 +259,11 @@ fn sampled_loop(
         .discretize(period)
         .map_err(|e| format!("parameter envelope_sampling = {period}: {e}"))?;
     let (np, nc) = (ps.order(), cs.order());
-    let n = np + nc;
     let dc = cs.d[(0, 0)];
+    if dc != 0.0 {
+        return delayed_feedthrough_loop(ps, cs, &pd, &cd, q);
+    }
+    let n = np + nc;
     let mut m = DMatrix::zeros(n, n);
     m.view_mut((0, 0), (np, np))
         .copy_from(&(&pd.ad - &pd.bd * dc * &ps.c));
@@ -281,6 +291,47 @@ fn sampled_loop(
     c2.view_mut((0, np), (1, nc)).copy_from(&(&cs.c * cab));
     let off2 = -cab * dc;
     Ok((phi, gamma, c, 1.0, c2, off2))
+}
+
+/// [`sampled_loop`] for `Dc != 0`: the states `z = [xp; xc; w]`.
+fn delayed_feedthrough_loop(
+    ps: &StateSpace,
+    cs: &StateSpace,
+    pd: &lti::Discrete,
+    cd: &lti::Discrete,
+    q: usize,
+) -> Result<LoopMatrices, String> {
+    let (np, nc) = (ps.order(), cs.order());
+    let n = np + nc + 1;
+    let dc = cs.d[(0, 0)];
+    let mut m = DMatrix::zeros(n, n);
+    m.view_mut((0, 0), (np, np)).copy_from(&pd.ad);
+    m.view_mut((0, np), (np, nc)).copy_from(&(&pd.bd * &cs.c));
+    m.view_mut((0, np + nc), (np, 1))
+        .copy_from(&(-(&pd.bd * dc)));
+    m.view_mut((np, 0), (nc, np))
+        .copy_from(&(-(&cd.bd * &ps.c)));
+    m.view_mut((np, np), (nc, nc)).copy_from(&cd.ad);
+    m.view_mut((np + nc, 0), (1, np)).copy_from(&ps.c);
+    let mut g = DMatrix::zeros(n, 1);
+    g.view_mut((np, 0), (nc, 1)).copy_from(&(-&cd.bd));
+    g[(np + nc, 0)] = 1.0;
+    let mut phi = DMatrix::identity(n, n);
+    let mut gamma = DMatrix::zeros(n, 1);
+    for _ in 0..q {
+        gamma = &m * &gamma + &g;
+        phi = &m * &phi;
+    }
+    let mut c = DMatrix::zeros(1, n);
+    c.view_mut((0, 0), (1, np)).copy_from(&ps.c);
+    // y'' = Cp Ap² xp + Cp Ap Bp u, u = Cc xc - Dc w.
+    let cab = (&ps.c * &ps.a * &ps.b)[(0, 0)];
+    let mut c2 = DMatrix::zeros(1, n);
+    c2.view_mut((0, 0), (1, np))
+        .copy_from(&(&ps.c * &ps.a * &ps.a));
+    c2.view_mut((0, np), (1, nc)).copy_from(&(&cs.c * cab));
+    c2[(0, np + nc)] = -cab * dc;
+    Ok((phi, gamma, c, 1.0, c2, 0.0))
 }
 
 /// Plants stepped together, one per lane, so the arithmetic vectorizes.

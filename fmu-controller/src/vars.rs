@@ -98,7 +98,7 @@ fmu_export::variables! {
     Pole2Zeta => "pole2_zeta", Parameter, Fixed, Kind::real_in(paper::CONTROLLER_POLES[1].zeta, None, DAMPING.0, DAMPING.1),
         "Damping of the second complex pole pair; jointly limited: the fault-free closed loop must be stable";
     Integrator => "integrator", Parameter, Fixed, Kind::Boolean { start: true },
-        "Include the factor 1/s in G and Gf (the reading of Eq. (8)/(9) that meets spec (7)); jointly limited: the fault-free closed loop must be stable and the work budget";
+        "Include the factor 1/s in G and Gf (the reading of Eq. (8)/(9) that meets spec (7)); without it the co-simulated loop is unstable at every useful gain, which the envelope's check refuses; jointly limited: the fault-free closed loop must be stable and the work budget";
     UMax => "u_max", Parameter, Fixed, Kind::real(0.0, V, ZERO),
         "Actuator voltage limit with anti-windup; 0 = no limit (the paper)";
     LatchMode => "latch_mode", Parameter, Fixed,

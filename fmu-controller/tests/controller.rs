@@ -527,36 +527,41 @@ fn a_step_longer_than_the_envelopes_sampling_is_refused_at_the_next_decision() {
 }
 
 /// Without the integrator G and Gf are biproper: their high-frequency gain acts
-/// through the loop's one step of delay, and the sampled fault-free loop is
-/// unstable at the default gain. What it needs, as the documentation says.
+/// through the loop's one step of delay on the feedthrough path (a master reads
+/// u before it sets that point's ym), and the sampled fault-free loop is unstable
+/// at every useful gain and step: initialization says so.
 #[test]
-fn integrator_off_needs_a_small_gain_or_a_short_step() {
+fn integrator_off_is_refused_at_every_useful_gain_and_step() {
     // The 128 vertex plants decide stability (no random ones: a short step
     // costs many substeps).
     let off = |extra: &[(Vr, f64)]| {
         let mut o = vec![(Vr::Integrator, 0.0), (Vr::NRandom, 0.0)];
         o.extend_from_slice(extra);
-        init_with(&o, Some(1.0), None)
-    };
-    let unstable = |r: Result<_, String>| match r {
-        Ok(_) => false,
-        Err(e) => {
-            assert!(e.contains("is unstable (spectral radius"), "{e}");
-            true
+        match init_with(&o, Some(1.0), None) {
+            Ok(_) => panic!("{extra:?} accepted"),
+            Err(e) => e,
         }
     };
-    let err = off(&[]).map(|_| ()).unwrap_err();
+    let err = off(&[]);
     assert!(err.contains("sampled every 0.0001 s is unstable"), "{err}");
-    // At 1e-4 s: gain_nominal up to 2.24.
-    assert!(!unstable(off(&[(Vr::GainNominal, 2.2)])));
-    assert!(unstable(off(&[(Vr::GainNominal, 2.3)])));
-    // The default gain with steps of 2e-5 s.
-    assert!(!unstable(off(&[(Vr::EnvelopeSampling, 2e-5)])));
-    assert!(unstable(off(&[(Vr::EnvelopeSampling, 5e-5)])));
-    // Gf's gain 83 is unstable even at 1e-5 s: only the fault_free mode runs
-    // a stable loop without the integrator.
-    assert!(unstable(off(&[
-        (Vr::GainNominal, 83.0),
-        (Vr::EnvelopeSampling, 1e-5)
-    ])));
+    // gain 2 passed a check without the delay, and the loop then diverged
+    // (docs/reading.md#integrator); gain 0.01 barely controls at all.
+    for g in [2.0, 0.1, 0.01] {
+        let err = off(&[(Vr::GainNominal, g)]);
+        assert!(err.contains("is unstable (spectral radius"), "{g}: {err}");
+    }
+    for h in [2e-5, 1e-5] {
+        let err = off(&[(Vr::EnvelopeSampling, h)]);
+        assert!(
+            err.contains(&format!("sampled every {h} s is unstable")),
+            "{err}"
+        );
+    }
+    // Without an envelope (margin 0) nothing is checked: the continuous loop is
+    // stable, the co-simulated one is not.
+    let mut o = vec![(Vr::Integrator, 0.0), (Vr::Margin, 0.0)];
+    assert!(init_with(&o, Some(1.0), None).is_ok());
+    o.push((Vr::EnvelopeSampling, 0.0));
+    o[1] = (Vr::Margin, 1.2);
+    assert!(init_with(&o, Some(1.0), None).is_ok());
 }
