@@ -167,7 +167,7 @@ def test_run_says_which_ordering_it_steps_with(harness, plant_fmu, controller_fm
             ["plant.y"],
             0.0,
             0.01,
-            1e-3,
+            1e-4,  # the step the controller's envelope describes
             ordering=ordering,
         )
     )

@@ -32,7 +32,9 @@ PLANT_CUSTOM = dict(
     fault_mode=3, fault_start=2.0, fault_end=3.5, ka_start=0.7, ka_end=0.45, ks_start=0.8, ks_end=0.55,
     noise_sigma=1e-3, noise_seed=7, u=0.2,
 )
-CONTROLLER_CUSTOM = dict(mode=2, ym=0.002, r=0.0005)
+# envelope_sampling 0: the continuous loop's envelope; the default (the loop sampled
+# every 1e-4 s) makes the controller refuse to decide after a 1e-3 s step
+CONTROLLER_CUSTOM = dict(mode=2, ym=0.002, r=0.0005, envelope_sampling=0.0)
 
 
 def _harness_simulate(harness, fmu, tmp_path, start_values, stop=None, step=None):
