@@ -60,7 +60,7 @@ fmu_export::variables! {
     U => "u", Output, Continuous, Kind::real(0.0, V, None),
         "Control voltage to the piezo actuator (limited to u_max when u_max > 0)";
     FaultDetected => "fault_detected", Output, Discrete, Kind::Boolean { start: false },
-        "Whether a fault is declared, as decided at the start of the last communication step (from the ym of that step, not the one set since)";
+        "Whether a fault is declared, as decided at the start of the last communication step (on the measurement of that step, not one set since)";
     ActiveController => "active_controller", Output, Discrete,
         Kind::Integer { start: 0, min: Some(0), max: Some(1) },
         "Controller the last communication step ran: 0 = G (fault-free design), 1 = Gf (fault-tolerant design)";

@@ -39,9 +39,11 @@ fn signal(mode: Mode, case: FaultCase, plant: usize, t: f64) -> (f64, f64, bool)
         y += 0.06 * fault_gain * e / gain;
         u -= fault_gain * (0.2 + 0.04 * p) * (1.0 - e);
     }
+    // The flag at t reports the decision taken at the previous point.
+    let decided = t - H + 1e-9;
     let fd = match mode {
-        Mode::Scheduling => t >= 5.0 + 0.001 * (p + 1.0),
-        _ => t >= 5.002,
+        Mode::Scheduling => decided >= 5.0 + 0.001 * (p + 1.0),
+        _ => decided >= 5.002,
     };
     (y, u, fd)
 }
