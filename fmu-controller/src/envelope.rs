@@ -274,15 +274,7 @@ fn sampled_loop(
     let mut g = DMatrix::zeros(n, 1);
     g.view_mut((0, 0), (np, 1)).copy_from(&(-(&pd.bd * dc)));
     g.view_mut((np, 0), (nc, 1)).copy_from(&(-&cd.bd));
-    // q steps: phi = M^q, gamma = (I + M + ... + M^(q-1)) g.
-    let mut phi = DMatrix::identity(n, n);
-    let mut gamma = DMatrix::zeros(n, 1);
-    for _ in 0..q {
-        gamma = &m * &gamma + &g;
-        phi = &m * &phi;
-    }
-    let mut c = DMatrix::zeros(1, n);
-    c.view_mut((0, 0), (1, np)).copy_from(&ps.c);
+    let (phi, gamma, c) = over_grid_step(&m, &g, q, ps);
     // y'' = Cp Ap² xp + Cp Ap Bp u, u = Cc xc - Dc (Cp xp + 1).
     let cab = (&ps.c * &ps.a * &ps.b)[(0, 0)];
     let mut c2 = DMatrix::zeros(1, n);
@@ -291,6 +283,27 @@ fn sampled_loop(
     c2.view_mut((0, np), (1, nc)).copy_from(&(&cs.c * cab));
     let off2 = -cab * dc;
     Ok((phi, gamma, c, 1.0, c2, off2))
+}
+
+/// One communication step `z <- M z + g` taken `q` times: `phi = M^q`,
+/// `gamma = (I + M + ... + M^(q-1)) g`, and `y = c z + 1` with the plant's states
+/// first.
+fn over_grid_step(
+    m: &DMatrix<f64>,
+    g: &DMatrix<f64>,
+    q: usize,
+    ps: &StateSpace,
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let n = m.nrows();
+    let mut phi = DMatrix::identity(n, n);
+    let mut gamma = DMatrix::zeros(n, 1);
+    for _ in 0..q {
+        gamma = m * &gamma + g;
+        phi = m * &phi;
+    }
+    let mut c = DMatrix::zeros(1, n);
+    c.view_mut((0, 0), (1, ps.order())).copy_from(&ps.c);
+    (phi, gamma, c)
 }
 
 /// [`sampled_loop`] for `Dc != 0`: the states `z = [xp; xc; w]`.
@@ -316,14 +329,7 @@ fn delayed_feedthrough_loop(
     let mut g = DMatrix::zeros(n, 1);
     g.view_mut((np, 0), (nc, 1)).copy_from(&(-&cd.bd));
     g[(np + nc, 0)] = 1.0;
-    let mut phi = DMatrix::identity(n, n);
-    let mut gamma = DMatrix::zeros(n, 1);
-    for _ in 0..q {
-        gamma = &m * &gamma + &g;
-        phi = &m * &phi;
-    }
-    let mut c = DMatrix::zeros(1, n);
-    c.view_mut((0, 0), (1, np)).copy_from(&ps.c);
+    let (phi, gamma, c) = over_grid_step(&m, &g, q, ps);
     // y'' = Cp Ap² xp + Cp Ap Bp u, u = Cc xc - Dc w.
     let cab = (&ps.c * &ps.a * &ps.b)[(0, 0)];
     let mut c2 = DMatrix::zeros(1, n);
