@@ -60,16 +60,16 @@ fmu_export::variables! {
     U => "u", Output, Continuous, Kind::real(0.0, V, None),
         "Control voltage to the piezo actuator (limited to u_max when u_max > 0)";
     FaultDetected => "fault_detected", Output, Discrete, Kind::Boolean { start: false },
-        "Detector state at the current communication point";
+        "Whether a fault is declared, as decided at the start of the last communication step (on the measurement of that step, not one set since)";
     ActiveController => "active_controller", Output, Discrete,
         Kind::Integer { start: 0, min: Some(0), max: Some(1) },
-        "Controller in use: 0 = G (fault-free design), 1 = Gf (fault-tolerant design)";
+        "Controller the last communication step ran: 0 = G (fault-free design), 1 = Gf (fault-tolerant design)";
     Threshold => "threshold", Output, Continuous, Kind::real(0.0, M, None),
-        "Detection threshold max(tolerance, margin * y_max, floor) at the current time";
+        "Detection threshold max(tolerance, margin * y_max, floor) of the last decision (at the start of the last communication step)";
     Residual => "residual", Output, Continuous, Kind::real(0.0, M, None),
-        "|ym|, low-pass filtered when residual_filter > 0; compared with the threshold";
+        "|ym|, low-pass filtered when residual_filter > 0, that the last decision compared with the threshold";
     DetectionTime => "detection_time", Output, Discrete, Kind::real(-1.0, S, None),
-        "Communication point of the first detection; -1 until then";
+        "Communication point of the first detection (the start of the step that first ran on it); -1 until then";
     Ym => "ym", Input, Continuous, Kind::real(0.0, M, None),
         "Measured tip displacement (connect to the plant's ym)";
     R => "r", Input, Continuous, Kind::real(0.0, M, None),
@@ -98,7 +98,7 @@ fmu_export::variables! {
     Pole2Zeta => "pole2_zeta", Parameter, Fixed, Kind::real_in(paper::CONTROLLER_POLES[1].zeta, None, DAMPING.0, DAMPING.1),
         "Damping of the second complex pole pair; jointly limited: the fault-free closed loop must be stable";
     Integrator => "integrator", Parameter, Fixed, Kind::Boolean { start: true },
-        "Include the factor 1/s in G and Gf (the reading of Eq. (8)/(9) that meets spec (7)); jointly limited: the fault-free closed loop must be stable and the work budget";
+        "Include the factor 1/s in G and Gf (the reading of Eq. (8)/(9) that meets spec (7)); without it the co-simulated loop is unstable at every useful gain, which the envelope's check refuses; jointly limited: the fault-free closed loop must be stable and the work budget";
     UMax => "u_max", Parameter, Fixed, Kind::real(0.0, V, ZERO),
         "Actuator voltage limit with anti-windup; 0 = no limit (the paper)";
     LatchMode => "latch_mode", Parameter, Fixed,
@@ -124,7 +124,7 @@ fmu_export::variables! {
     EnvelopeStep => "envelope_step", Parameter, Fixed, Kind::real_in(1e-3, S, POSITIVE, 100.0),
         "Time grid of the computed y_max envelope (rounded to a multiple of envelope_sampling); jointly limited: the initialization work budget (plants x grid points x steps)";
     EnvelopeSampling => "envelope_sampling", Parameter, Fixed, Kind::real_in(paper::COMMUNICATION_STEP, S, 0.0, 1.0),
-        "Communication step the envelope's loop is sampled with (0 = continuous loop); jointly limited: the sampled loop must be stable and within the initialization work budget";
+        "Communication step the envelope's loop is sampled with (0 = continuous loop); a decision after a longer step is refused (the envelope does not bound that loop); jointly limited: the sampled loop must be stable and within the initialization work budget";
     EnvelopeWindow => "envelope_window", Parameter, Fixed, Kind::real_in(0.1, S, 0.0, 100.0),
         "y_max(t) is the worst case over [t - window, t + window]: covers plants between the samples; jointly limited: at most 1e7 envelope_step (widened by that many grid steps each side)";
     EnvelopeHorizon => "envelope_horizon", Parameter, Fixed, Kind::real(10.0, S, ZERO),

@@ -221,13 +221,14 @@ fn switch_step(h: f64) -> (f64, f64, f64) {
     let (mut model, mut values) = init_with(&[], Some(T_END), None).unwrap();
     let plant = BeamSet::paper().vertices()[0];
     let run = simulate(&mut model, &mut values, &plant, Fault::Fixed, h, 5.05);
+    // The first row on Gf ends the switching step: u there is Gf's first.
     let i = run.active.iter().position(|&a| a == 1).unwrap();
     assert!(run.t[i] > 5.0 && run.t[i] < 5.01, "switch at {}", run.t[i]);
-    let normal = run.u[..=i]
+    let normal = run.u[..i]
         .windows(2)
         .map(|w| (w[1] - w[0]).abs())
         .fold(0.0f64, f64::max);
-    ((run.u[i + 1] - run.u[i]).abs(), normal, run.u[i])
+    ((run.u[i] - run.u[i - 1]).abs(), normal, run.u[i - 1])
 }
 
 #[test]
@@ -251,25 +252,50 @@ fn switching_is_bumpless() {
 }
 
 #[test]
-fn outputs_evaluate_without_committing_the_decision() {
+fn outputs_report_only_the_committed_decision() {
     let (mut model, mut values) = init_with(&[], Some(1.0), None).unwrap();
+    // A large ym set after initialization is no decision yet.
     values.set(Vr::Ym as u32, 0.05);
     model.update_outputs(&mut values, 0.1);
-    assert!(values.boolean(Vr::FaultDetected as u32));
-    assert_eq!(values.integer(Vr::ActiveController as u32), 1);
-    assert_eq!(values.real(Vr::Residual as u32), 0.05);
-    // The importer changes its mind before stepping: nothing was latched.
-    values.set(Vr::Ym as u32, 0.0);
-    model.update_outputs(&mut values, 0.1);
     assert!(!values.boolean(Vr::FaultDetected as u32));
+    assert_eq!(values.integer(Vr::ActiveController as u32), 0);
+    assert_eq!(values.real(Vr::Residual as u32), 0.0);
     assert_eq!(values.real(Vr::DetectionTime as u32), -1.0);
-    // A step commits it, and the latch holds.
+    // A step decides on the ym it was given, and the outputs say so.
     values.set(Vr::Ym as u32, -0.05);
     model.do_step(&mut values, 0.1, H).unwrap();
-    values.set(Vr::Ym as u32, 0.0);
-    model.update_outputs(&mut values, 0.1 + H);
+    let decided = values.clone();
     assert!(values.boolean(Vr::FaultDetected as u32));
+    assert_eq!(values.integer(Vr::ActiveController as u32), 1);
     assert_eq!(values.real(Vr::DetectionTime as u32), 0.1);
+    assert!((values.real(Vr::Residual as u32) - 0.05).abs() < 1e-12);
+    // Whatever ym is set before the next step, they keep reporting that decision.
+    for ym in [0.0, 0.2] {
+        values.set(Vr::Ym as u32, ym);
+        model.update_outputs(&mut values, 0.1 + H);
+        for vr in fmu_controller::DECISION_OUTPUTS {
+            assert_eq!(values.0[vr as usize], decided.0[vr as usize], "vr {vr}");
+        }
+    }
+}
+
+#[test]
+fn decision_outputs_are_declared_without_feedthrough() {
+    use model_description::Causality;
+    let md = fmu_export::model_description::<SchedulingQft>();
+    let outputs = &md.model_structure.outputs;
+    assert_eq!(outputs.len(), 6);
+    for o in outputs {
+        let v = &md.model_variables[o.index as usize - 1];
+        assert_eq!(v.causality, Causality::Output);
+        if v.name == "u" {
+            // u has feedthrough when integrator = false.
+            assert_eq!(o.dependencies, None);
+        } else {
+            assert!(fmu_controller::DECISION_OUTPUTS.contains(&v.value_reference));
+            assert_eq!(o.dependencies, Some(vec![]), "{}", v.name);
+        }
+    }
 }
 
 /// Open-loop drive: constant ym for `steps` steps from `t0`, returns the u values.
@@ -461,4 +487,81 @@ fn u_read_alone_is_the_u_of_a_full_update() {
             "the loop did act"
         );
     }
+}
+
+#[test]
+fn a_step_longer_than_the_envelopes_sampling_is_refused_at_the_next_decision() {
+    let (mut model, mut values) = init_with(&[], Some(1.0), None).unwrap();
+    // Steps up to envelope_sampling (1e-4 s) are the loop the envelope bounds or
+    // finer; the decision after a longer step is refused, naming both.
+    model.do_step(&mut values, 0.0, H).unwrap();
+    model.do_step(&mut values, H, H / 2.0).unwrap();
+    model.do_step(&mut values, 1.5 * H, 1e-3).unwrap();
+    let err = model.do_step(&mut values, 1.5 * H + 1e-3, H).unwrap_err();
+    assert!(
+        err.contains("communication step 0.001 s") && err.contains("envelope_sampling = 0.0001"),
+        "{err}"
+    );
+    // A last long step decides nothing, so it is not refused.
+    let (mut model, mut values) = init_with(&[], Some(1.0), None).unwrap();
+    model.do_step(&mut values, 0.0, H).unwrap();
+    model.do_step(&mut values, H, 0.5).unwrap();
+    // Without a sampled envelope nothing says which step is right.
+    for overrides in [[(Vr::EnvelopeSampling, 0.0)], [(Vr::Margin, 0.0)]] {
+        let (mut model, mut values) = init_with(&overrides, Some(1.0), None).unwrap();
+        for k in 0..3 {
+            model.do_step(&mut values, k as f64 * 1e-3, 1e-3).unwrap();
+        }
+    }
+    // Through the C ABI the importer's logger gets the reason.
+    use fmu_export::abi::{STATUS_ERROR, STATUS_OK};
+    let mut d = fmu_export::testing::Driver::<SchedulingQft>::instantiate("coarse", true).unwrap();
+    assert_eq!(d.initialize(), STATUS_OK);
+    assert_eq!(d.do_step(0.0, 1e-3), STATUS_OK);
+    assert_eq!(d.do_step(1e-3, 1e-3), STATUS_ERROR);
+    assert!(
+        d.logged("is longer than envelope_sampling"),
+        "{:?}",
+        d.messages()
+    );
+}
+
+/// Without the integrator G and Gf are biproper: their high-frequency gain acts
+/// through the loop's one step of delay on the feedthrough path (a master reads
+/// u before it sets that point's ym), and the sampled fault-free loop is unstable
+/// at every useful gain and step: initialization says so.
+#[test]
+fn integrator_off_is_refused_at_every_useful_gain_and_step() {
+    // The 128 vertex plants decide stability (no random ones: a short step
+    // costs many substeps).
+    let off = |extra: &[(Vr, f64)]| {
+        let mut o = vec![(Vr::Integrator, 0.0), (Vr::NRandom, 0.0)];
+        o.extend_from_slice(extra);
+        match init_with(&o, Some(1.0), None) {
+            Ok(_) => panic!("{extra:?} accepted"),
+            Err(e) => e,
+        }
+    };
+    let err = off(&[]);
+    assert!(err.contains("sampled every 0.0001 s is unstable"), "{err}");
+    // gain 2 passed a check without the delay, and the loop then diverged
+    // (docs/reading.md#integrator); gain 0.01 barely controls at all.
+    for g in [2.0, 0.1, 0.01] {
+        let err = off(&[(Vr::GainNominal, g)]);
+        assert!(err.contains("is unstable (spectral radius"), "{g}: {err}");
+    }
+    for h in [2e-5, 1e-5] {
+        let err = off(&[(Vr::EnvelopeSampling, h)]);
+        assert!(
+            err.contains(&format!("sampled every {h} s is unstable")),
+            "{err}"
+        );
+    }
+    // Without an envelope (margin 0) nothing is checked: the continuous loop is
+    // stable, the co-simulated one is not.
+    let mut o = vec![(Vr::Integrator, 0.0), (Vr::Margin, 0.0)];
+    assert!(init_with(&o, Some(1.0), None).is_ok());
+    o.push((Vr::EnvelopeSampling, 0.0));
+    o[1] = (Vr::Margin, 1.2);
+    assert!(init_with(&o, Some(1.0), None).is_ok());
 }

@@ -32,7 +32,9 @@ PLANT_CUSTOM = dict(
     fault_mode=3, fault_start=2.0, fault_end=3.5, ka_start=0.7, ka_end=0.45, ks_start=0.8, ks_end=0.55,
     noise_sigma=1e-3, noise_seed=7, u=0.2,
 )
-CONTROLLER_CUSTOM = dict(mode=2, ym=0.002, r=0.0005)
+# envelope_sampling 0: the continuous loop's envelope; the default (the loop sampled
+# every 1e-4 s) makes the controller refuse to decide after a 1e-3 s step
+CONTROLLER_CUSTOM = dict(mode=2, ym=0.002, r=0.0005, envelope_sampling=0.0)
 
 
 def _harness_simulate(harness, fmu, tmp_path, start_values, stop=None, step=None):
@@ -152,8 +154,10 @@ def test_plant_open_loop_is_the_exact_zoh_of_eq5(plant_fmu):
 )
 def test_controller_step_response_is_eq8_eq9_with_integrator(controller_fmu, mode, ym, gain):
     h, stop = 1e-3, 2.0
+    # margin 0: no y_max envelope, which bounds the closed loop sampled every
+    # envelope_sampling (the controller refuses to decide after a longer step)
     res = simulate_fmu(
-        controller_fmu, start_values={"mode": mode, "ym": ym, "residual_filter": 0.0},
+        controller_fmu, start_values={"mode": mode, "ym": ym, "residual_filter": 0.0, "margin": 0.0},
         stop_time=stop, output_interval=h,
         output=["u", "fault_detected", "active_controller"], fmi_type="CoSimulation",
     )
