@@ -14,7 +14,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use fmi_sys::fmi2 as sys;
 
-use crate::instance::{allowed, c_message, c_str, FsmState, Instance, LogSink, Status, TypeClass};
+use crate::instance::{
+    allowed, c_message, c_str, resource_dir_from_uri, FsmState, Instance, LogSink, Status,
+    TypeClass,
+};
 use crate::model::Model;
 
 pub use sys::{
@@ -23,15 +26,15 @@ pub use sys::{
 };
 
 /// Marks a live instance; cleared on free so a stale pointer is refused.
-const MAGIC: u64 = 0x464d_4932_4353_2131;
+pub(crate) const MAGIC: u64 = 0x464d_4932_4353_2131;
 
-struct Handle<M: Model> {
-    magic: u64,
-    inner: Instance<M>,
+pub(crate) struct Handle<M: Model> {
+    pub(crate) magic: u64,
+    pub(crate) inner: Instance<M>,
 }
 
-const OK: fmi2Status = sys::fmi2Status_fmi2OK;
-const ERROR: fmi2Status = sys::fmi2Status_fmi2Error;
+pub(crate) const OK: fmi2Status = sys::fmi2Status_fmi2OK;
+pub(crate) const ERROR: fmi2Status = sys::fmi2Status_fmi2Error;
 const FATAL: fmi2Status = sys::fmi2Status_fmi2Fatal;
 
 fn status(s: Status) -> fmi2Status {
@@ -55,7 +58,7 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 /// # Safety
 /// `c` must be null or a component returned by [`instantiate`] for the same `M`.
 #[inline]
-unsafe fn with<M: Model>(
+pub(crate) unsafe fn with<M: Model>(
     c: fmi2Component,
     function: &str,
     f: impl FnOnce(&mut Instance<M>) -> Status,
@@ -79,7 +82,7 @@ unsafe fn with<M: Model>(
 
 /// `f` on `inst` with a panic caught, logged, and leaving the instance fatal.
 #[inline]
-fn guarded<M: Model>(
+pub(crate) fn guarded<M: Model>(
     inst: &mut Instance<M>,
     function: &str,
     f: impl FnOnce(&mut Instance<M>) -> Status,
@@ -101,7 +104,7 @@ fn guarded<M: Model>(
 /// # Safety
 /// As for [`with`].
 #[inline(always)]
-unsafe fn live<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
+pub(crate) unsafe fn live<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
     if c.is_null() {
         return None;
     }
@@ -114,7 +117,7 @@ unsafe fn live<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
 ///
 /// # Safety
 /// Non-null pointers must point to `n` valid elements.
-unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
+pub(crate) unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if ptr.is_null() {
@@ -127,7 +130,7 @@ unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
 
 /// # Safety
 /// Non-null pointers must point to `n` valid, writable elements.
-unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
+pub(crate) unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if ptr.is_null() {
@@ -172,6 +175,68 @@ fn log_sink(functions: &fmi2CallbackFunctions, name: &str) -> Option<LogSink> {
     ))
 }
 
+/// What an importer asks for at instantiation, its C arguments read.
+pub(crate) struct Request<'a> {
+    /// `fmi2Instantiate` or `fmi3InstantiateCoSimulation`, for messages.
+    pub function: &'static str,
+    /// The GUID (FMI 2.0) or instantiation token (FMI 3.0) of this binary.
+    pub guid: &'static str,
+    /// `None` when the pointer was null.
+    pub name: Option<&'a str>,
+    pub passed_guid: Option<&'a str>,
+    pub resource_dir: Option<std::path::PathBuf>,
+    pub sink: Option<LogSink>,
+    pub logging_on: bool,
+    /// Why the interface asked for is not offered, if it is not.
+    pub refusal: Option<String>,
+}
+
+/// An instance for `request`, or null after a log message saying why not.
+pub(crate) fn create<M: Model>(request: Request) -> fmi2Component {
+    let Request {
+        function,
+        guid,
+        name,
+        passed_guid,
+        resource_dir,
+        sink,
+        logging_on,
+        refusal,
+    } = request;
+    let refuse = |message: &str| {
+        if let Some(sink) = &sink {
+            sink(
+                Status::Error,
+                "logStatusError",
+                &format!("{function}: {message}"),
+            );
+        }
+        std::ptr::null_mut()
+    };
+    let name = match name {
+        Some(n) if !n.is_empty() => n,
+        _ => return refuse("instanceName is null or empty"),
+    };
+    if let Some(why) = refusal {
+        return refuse(&why);
+    }
+    if passed_guid != Some(guid) {
+        let other = passed_guid.unwrap_or("(null)");
+        return refuse(&format!("GUID {other} does not match this binary's {guid}"));
+    }
+    let instance = Instance::<M>::new(name, guid, resource_dir, sink, logging_on);
+    let handle = Box::new(Handle {
+        magic: MAGIC,
+        inner: instance,
+    });
+    Box::into_raw(handle) as fmi2Component
+}
+
+/// `f` with a panic caught: a null instance then.
+pub(crate) fn catch_null(f: impl FnOnce() -> fmi2Component) -> fmi2Component {
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or(std::ptr::null_mut())
+}
+
 /// # Safety
 /// Arguments as for `fmi2Instantiate`.
 #[allow(clippy::too_many_arguments)]
@@ -185,56 +250,36 @@ pub unsafe fn instantiate<M: Model>(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    catch_null(|| {
         // SAFETY: the importer passes null or a valid callback struct.
-        let functions = unsafe { functions.as_ref() }?;
-        // SAFETY: null or NUL-terminated strings, per the standard.
-        let name = unsafe { c_str(instance_name) }.unwrap_or("");
-        let sink = log_sink(functions, name);
-        let refuse = |message: String| {
-            if let Some(sink) = &sink {
-                sink(
-                    Status::Error,
-                    "logStatusError",
-                    &format!("fmi2Instantiate: {message}"),
-                );
-            }
+        let Some(functions) = (unsafe { functions.as_ref() }) else {
+            return std::ptr::null_mut();
         };
-        if instance_name.is_null() || name.is_empty() {
-            refuse("instanceName is null or empty".into());
-            return None;
-        }
-        if fmu_type != sys::fmi2Type_fmi2CoSimulation {
-            refuse(format!(
+        // SAFETY: null or NUL-terminated strings, per the standard.
+        let (name, passed_guid, resources) = unsafe {
+            (
+                c_str(instance_name),
+                c_str(fmu_guid),
+                c_str(resource_location),
+            )
+        };
+        let refusal = (fmu_type != sys::fmi2Type_fmi2CoSimulation).then(|| {
+            format!(
                 "fmuType {fmu_type}: {} supports Co-Simulation only",
                 M::info().model_identifier
-            ));
-            return None;
-        }
-        // SAFETY: as above.
-        match unsafe { c_str(fmu_guid) } {
-            Some(g) if g == guid => {}
-            other => {
-                refuse(format!(
-                    "GUID {} does not match this binary's {guid}",
-                    other.unwrap_or("(null)")
-                ));
-                return None;
-            }
-        }
-        // SAFETY: as above.
-        let resources = unsafe { c_str(resource_location) };
-        let instance = Instance::<M>::new(name, guid, resources, sink, logging_on != 0);
-        let handle = Box::new(Handle {
-            magic: MAGIC,
-            inner: instance,
+            )
         });
-        Some(Box::into_raw(handle) as fmi2Component)
-    }));
-    match result {
-        Ok(Some(c)) => c,
-        _ => std::ptr::null_mut(),
-    }
+        create::<M>(Request {
+            function: "fmi2Instantiate",
+            guid,
+            sink: log_sink(functions, name.unwrap_or("")),
+            name,
+            passed_guid,
+            resource_dir: resources.and_then(resource_dir_from_uri),
+            logging_on: logging_on != 0,
+            refusal,
+        })
+    })
 }
 
 /// # Safety
@@ -258,28 +303,28 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
 /// # Safety
 /// Arguments as for `fmi2SetDebugLogging`.
 pub unsafe fn set_debug_logging<M: Model>(
+    function: &'static str,
     c: fmi2Component,
-    logging_on: fmi2Boolean,
+    logging_on: bool,
     n: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    const F: &str = "fmi2SetDebugLogging";
     // SAFETY: `n` category pointers per the standard.
     let cats = unsafe { slice(categories, n) };
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, function, |inst| {
             let Some(cats) = cats else {
-                return inst.error(F, "categories is null but nCategories > 0");
+                return inst.error(function, "categories is null but nCategories > 0");
             };
             let mut names = Vec::with_capacity(cats.len());
             for &p in cats {
                 // SAFETY: each category is null or NUL-terminated.
                 match unsafe { c_str(p) } {
                     Some(s) => names.push(s),
-                    None => return inst.error(F, "a category is null or not UTF-8"),
+                    None => return inst.error(function, "a category is null or not UTF-8"),
                 }
             }
-            inst.set_debug_logging(logging_on != 0, &names)
+            inst.set_debug_logging(function, logging_on, &names)
         })
     }
 }
@@ -297,7 +342,7 @@ pub unsafe fn setup_experiment<M: Model>(
     let stop = (stop_time_defined != 0).then_some(stop_time);
     unsafe {
         with::<M>(c, "fmi2SetupExperiment", |i| {
-            i.setup_experiment(start_time, stop)
+            i.setup_experiment("fmi2SetupExperiment", start_time, stop)
         })
     }
 }
@@ -307,31 +352,30 @@ pub unsafe fn setup_experiment<M: Model>(
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2EnterInitializationMode", |i| {
-            i.enter_initialization_mode()
+            i.enter_initialization_mode("fmi2EnterInitializationMode")
         })
     }
 }
 
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe {
-        with::<M>(c, "fmi2ExitInitializationMode", |i| {
-            i.exit_initialization_mode()
-        })
-    }
+pub unsafe fn exit_initialization_mode<M: Model>(
+    function: &'static str,
+    c: fmi2Component,
+) -> fmi2Status {
+    unsafe { with::<M>(c, function, |i| i.exit_initialization_mode(function)) }
 }
 
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2Terminate", |i| i.terminate()) }
+pub unsafe fn terminate<M: Model>(function: &'static str, c: fmi2Component) -> fmi2Status {
+    unsafe { with::<M>(c, function, |i| i.terminate(function)) }
 }
 
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2Reset", |i| i.reset()) }
+pub unsafe fn reset<M: Model>(function: &'static str, c: fmi2Component) -> fmi2Status {
+    unsafe { with::<M>(c, function, |i| i.reset(function)) }
 }
 
 /// Shared body of the typed getters: the common case inline as a leaf that
@@ -342,10 +386,11 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
 /// # Safety
 /// `vr` and `value` must point to `n` elements (or be null with `n == 0`).
 #[inline(always)]
-unsafe fn get_values<M: Model, T>(
+pub(crate) unsafe fn get_values<M: Model, T>(
     c: fmi2Component,
     function: &'static str,
     class: TypeClass,
+    time_vr: Option<u32>,
     vr: *const fmi2ValueReference,
     n: usize,
     value: *mut T,
@@ -363,7 +408,7 @@ unsafe fn get_values<M: Model, T>(
             return OK;
         }
     }
-    unsafe { get_values_checked::<M, T>(c, function, class, vr, n, value, convert) }
+    unsafe { get_values_checked::<M, T>(c, function, class, time_vr, vr, n, value, convert) }
 }
 
 /// The common read when outputs are due: computed first (the outputs a step
@@ -404,10 +449,12 @@ fn read_slots<M: Model, T>(
 /// # Safety
 /// As for [`get_values`].
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 unsafe fn get_values_checked<M: Model, T>(
     c: fmi2Component,
     function: &'static str,
     class: TypeClass,
+    time_vr: Option<u32>,
     vr: *const fmi2ValueReference,
     n: usize,
     value: *mut T,
@@ -417,7 +464,9 @@ unsafe fn get_values_checked<M: Model, T>(
     let (vrs, out) = unsafe { (slice(vr, n), slice_mut(value, n)) };
     unsafe {
         with::<M>(c, function, |inst| match (vrs, out) {
-            (Some(vrs), Some(out)) => inst.get(function, class, vrs, |i, v| out[i] = convert(v)),
+            (Some(vrs), Some(out)) => {
+                inst.get(function, class, vrs, time_vr, |i, v| out[i] = convert(v))
+            }
             _ => inst.error(function, "vr or value is null but nvr > 0"),
         })
     }
@@ -428,7 +477,7 @@ unsafe fn get_values_checked<M: Model, T>(
 /// # Safety
 /// As for [`get_values`].
 #[inline]
-unsafe fn set_values<M: Model, T: Copy>(
+pub(crate) unsafe fn set_values<M: Model, T: Copy>(
     c: fmi2Component,
     function: &'static str,
     class: TypeClass,
@@ -456,7 +505,7 @@ pub unsafe fn get_real<M: Model>(
     n: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    unsafe { get_values::<M, _>(c, "fmi2GetReal", TypeClass::Real, vr, n, value, |v| v) }
+    unsafe { get_values::<M, _>(c, "fmi2GetReal", TypeClass::Real, None, vr, n, value, |v| v) }
 }
 
 /// # Safety
@@ -469,9 +518,16 @@ pub unsafe fn get_integer<M: Model>(
     value: *mut fmi2Integer,
 ) -> fmi2Status {
     unsafe {
-        get_values::<M, _>(c, "fmi2GetInteger", TypeClass::Integer, vr, n, value, |v| {
-            v as fmi2Integer
-        })
+        get_values::<M, _>(
+            c,
+            "fmi2GetInteger",
+            TypeClass::Integer,
+            None,
+            vr,
+            n,
+            value,
+            |v| v as fmi2Integer,
+        )
     }
 }
 
@@ -485,9 +541,16 @@ pub unsafe fn get_boolean<M: Model>(
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
     unsafe {
-        get_values::<M, _>(c, "fmi2GetBoolean", TypeClass::Boolean, vr, n, value, |v| {
-            fmi2Boolean::from(v != 0.0)
-        })
+        get_values::<M, _>(
+            c,
+            "fmi2GetBoolean",
+            TypeClass::Boolean,
+            None,
+            vr,
+            n,
+            value,
+            |v| fmi2Boolean::from(v != 0.0),
+        )
     }
 }
 
@@ -593,16 +656,19 @@ pub unsafe fn no_strings<M: Model>(
 
 /// # Safety
 /// `state` must be null or writable.
-pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    const F: &str = "fmi2GetFMUstate";
+pub unsafe fn get_fmu_state<M: Model>(
+    function: &'static str,
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, function, |inst| {
             if state.is_null() {
-                return inst.error(F, "FMUstate is null");
+                return inst.error(function, "FMUstate is null");
             }
             // SAFETY: checked non-null; the importer owns the slot.
             let slot = unsafe { &mut *state };
-            match inst.get_fmu_state(*slot as usize) {
+            match inst.get_fmu_state(function, *slot as usize) {
                 Ok(p) => {
                     *slot = p as fmi2FMUstate;
                     Status::Ok
@@ -615,22 +681,29 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 
 /// # Safety
 /// `c` as for [`free_instance`]; the state is checked against the instance's own.
-pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2SetFMUstate", |i| i.set_fmu_state(state as usize)) }
+pub unsafe fn set_fmu_state<M: Model>(
+    function: &'static str,
+    c: fmi2Component,
+    state: fmi2FMUstate,
+) -> fmi2Status {
+    unsafe { with::<M>(c, function, |i| i.set_fmu_state(function, state as usize)) }
 }
 
 /// # Safety
 /// `state` must be null or readable and writable.
-pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    const F: &str = "fmi2FreeFMUstate";
+pub unsafe fn free_fmu_state<M: Model>(
+    function: &'static str,
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, function, |inst| {
             if state.is_null() {
                 return Status::Ok;
             }
             // SAFETY: checked non-null.
             let slot = unsafe { &mut *state };
-            let s = inst.free_fmu_state(*slot as usize);
+            let s = inst.free_fmu_state(function, *slot as usize);
             if s == Status::Ok {
                 *slot = std::ptr::null_mut();
             }
@@ -642,17 +715,17 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
 /// # Safety
 /// `size` must be null or writable.
 pub unsafe fn serialized_fmu_state_size<M: Model>(
+    function: &'static str,
     c: fmi2Component,
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    const F: &str = "fmi2SerializedFMUstateSize";
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, function, |inst| {
             if size.is_null() {
-                return inst.error(F, "size is null");
+                return inst.error(function, "size is null");
             }
-            match inst.serialize_fmu_state(F, state as usize) {
+            match inst.serialize_fmu_state(function, state as usize) {
                 Ok(bytes) => {
                     // SAFETY: checked non-null.
                     unsafe { *size = bytes.len() };
@@ -667,28 +740,28 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 /// # Safety
 /// `bytes` must be null or point to `size` writable bytes.
 pub unsafe fn serialize_fmu_state<M: Model>(
+    function: &'static str,
     c: fmi2Component,
     state: fmi2FMUstate,
     bytes: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    const F: &str = "fmi2SerializeFMUstate";
     // SAFETY: per the contract.
     let out = unsafe { slice_mut(bytes as *mut u8, size) };
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, function, |inst| {
             let Some(out) = out else {
-                return inst.error(F, "serializedState is null");
+                return inst.error(function, "serializedState is null");
             };
-            match inst.serialize_fmu_state(F, state as usize) {
+            match inst.serialize_fmu_state(function, state as usize) {
                 Ok(data) if data.len() == out.len() => {
                     out.copy_from_slice(&data);
                     Status::Ok
                 }
                 Ok(data) => inst.error(
-                    F,
+                    function,
                     format_args!(
-                        "size {} differs from fmi2SerializedFMUstateSize's {}",
+                        "size {} differs from the state's serialized size {}",
                         out.len(),
                         data.len()
                     ),
@@ -702,25 +775,25 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 /// # Safety
 /// `bytes` must be null or point to `size` bytes; `state` null or writable.
 pub unsafe fn deserialize_fmu_state<M: Model>(
+    function: &'static str,
     c: fmi2Component,
     bytes: *const fmi2Byte,
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    const F: &str = "fmi2DeSerializeFMUstate";
     // SAFETY: per the contract.
     let data = unsafe { slice(bytes as *const u8, size) };
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, function, |inst| {
             let Some(data) = data else {
-                return inst.error(F, "serializedState is null");
+                return inst.error(function, "serializedState is null");
             };
             if state.is_null() {
-                return inst.error(F, "FMUstate is null");
+                return inst.error(function, "FMUstate is null");
             }
             // SAFETY: checked non-null.
             let slot = unsafe { &mut *state };
-            match inst.deserialize_fmu_state(data, *slot as usize) {
+            match inst.deserialize_fmu_state(function, data, *slot as usize) {
                 Ok(p) => {
                     *slot = p as fmi2FMUstate;
                     Status::Ok
@@ -755,7 +828,8 @@ pub unsafe fn do_step<M: Model>(
     step: fmi2Real,
     _no_set_prior: fmi2Boolean,
 ) -> fmi2Status {
-    unsafe { with::<M>(c, "fmi2DoStep", |i| i.do_step(current, step)) }
+    const F: &str = "fmi2DoStep";
+    unsafe { with::<M>(c, F, |i| i.do_step(F, current, step)) }
 }
 
 /// # Safety

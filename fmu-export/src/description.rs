@@ -187,10 +187,8 @@ fn description_body<M: Model>() -> md::ModelDescription {
     }
 }
 
-/// The GUID: a SHA-256 of the description (without GUID), as `{8-4-4-4-12}` hex.
-/// It changes exactly when the interface changes, and is stable across builds.
-pub fn guid<M: Model>() -> String {
-    let xml = description_body::<M>().to_xml().unwrap_or_default();
+/// A SHA-256 of `xml` as `{8-4-4-4-12}` hex.
+fn hash_id(xml: &str) -> String {
     let hash = Sha256::digest(xml.as_bytes());
     let hex: String = hash.iter().take(16).map(|b| format!("{b:02x}")).collect();
     format!(
@@ -203,11 +201,43 @@ pub fn guid<M: Model>() -> String {
     )
 }
 
+/// The GUID: a SHA-256 of the description (without GUID), as `{8-4-4-4-12}` hex.
+/// It changes exactly when the interface changes, and is stable across builds.
+pub fn guid<M: Model>() -> String {
+    hash_id(&description_body::<M>().to_xml().unwrap_or_default())
+}
+
 /// The full modelDescription of `M`, GUID included.
 pub fn model_description<M: Model>() -> md::ModelDescription {
     let mut d = description_body::<M>();
     d.guid = guid::<M>();
     d
+}
+
+/// The FMI 3.0 description without its token: the same table, with the log
+/// categories in FMI 3.0's words.
+fn fmi3_body<M: Model>() -> md::ModelDescription {
+    let mut d = description_body::<M>();
+    for c in &mut d.log_categories {
+        c.description = c.description.as_ref().map(|t| t.replace("fmi2", "fmi3"));
+    }
+    d
+}
+
+/// The FMI 3.0 `instantiationToken`: a SHA-256 of the FMI 3.0 description
+/// without it, as the GUID is of the FMI 2.0 one.
+pub fn instantiation_token<M: Model>() -> String {
+    let xml = fmi3_body::<M>()
+        .to_fmi3_xml(crate::abi3::time_vr::<M>())
+        .unwrap_or_default();
+    hash_id(&xml)
+}
+
+/// The FMI 3.0 modelDescription.xml of `M`, from the same table as the FMI 2.0 one.
+pub fn fmi3_model_description_xml<M: Model>() -> Result<String, md::Error> {
+    let mut d = fmi3_body::<M>();
+    d.guid = instantiation_token::<M>();
+    d.to_fmi3_xml(crate::abi3::time_vr::<M>())
 }
 
 /// Checks a variable table: value references equal positions, names unique,
@@ -250,11 +280,18 @@ pub fn check_table(vars: &[Var]) -> Result<(), String> {
     Ok(())
 }
 
-/// Writes the modelDescription.xml of `M` to standard output: the body of each
-/// model crate's description binary, which the packager runs.
+/// Writes the modelDescription.xml of `M` to standard output, FMI 2.0's or,
+/// given the argument `--fmi3`, FMI 3.0's: the body of each model crate's
+/// description binary, which the packager runs.
 pub fn print<M: Model>() -> std::process::ExitCode {
     use std::io::Write;
-    match model_description::<M>().to_xml() {
+    let fmi3 = std::env::args().skip(1).any(|a| a == "--fmi3");
+    let xml = if fmi3 {
+        fmi3_model_description_xml::<M>()
+    } else {
+        model_description::<M>().to_xml()
+    };
+    match xml {
         Ok(xml) => match std::io::stdout().write_all(xml.as_bytes()) {
             Ok(()) => std::process::ExitCode::SUCCESS,
             Err(e) => {

@@ -1,8 +1,9 @@
 //! [`export_fmu!`]: the standard's symbol names bound to one model.
 
-/// Exports every FMI 2.0 Co-Simulation function for `$model` (a type
-/// implementing [`Model`](crate::Model)). Invoke once, in the model's cdylib crate.
-/// Each symbol is checked against its `fmi2*TYPE` typedef at compile time.
+/// Exports every FMI 2.0 and every FMI 3.0 function for `$model` (a type
+/// implementing [`Model`](crate::Model)), so one binary serves both archives.
+/// Invoke once, in the model's cdylib crate. Each symbol is checked against its
+/// `fmi2*TYPE` / `fmi3*TYPE` typedef at compile time.
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
@@ -39,7 +40,7 @@ macro_rules! export_fmu {
                 n: usize,
                 cats: *const fmi2String,
             ) -> fmi2Status {
-                unsafe { a::set_debug_logging::<M>(c, on, n, cats) }
+                unsafe { a::set_debug_logging::<M>("fmi2SetDebugLogging", c, on != 0, n, cats) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Instantiate(
@@ -85,15 +86,15 @@ macro_rules! export_fmu {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-                unsafe { a::exit_initialization_mode::<M>(c) }
+                unsafe { a::exit_initialization_mode::<M>("fmi2ExitInitializationMode", c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-                unsafe { a::terminate::<M>(c) }
+                unsafe { a::terminate::<M>("fmi2Terminate", c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-                unsafe { a::reset::<M>(c) }
+                unsafe { a::reset::<M>("fmi2Reset", c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetReal(
@@ -172,21 +173,21 @@ macro_rules! export_fmu {
                 c: fmi2Component,
                 s: *mut fmi2FMUstate,
             ) -> fmi2Status {
-                unsafe { a::get_fmu_state::<M>(c, s) }
+                unsafe { a::get_fmu_state::<M>("fmi2GetFMUstate", c, s) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetFMUstate(
                 c: fmi2Component,
                 s: fmi2FMUstate,
             ) -> fmi2Status {
-                unsafe { a::set_fmu_state::<M>(c, s) }
+                unsafe { a::set_fmu_state::<M>("fmi2SetFMUstate", c, s) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeFMUstate(
                 c: fmi2Component,
                 s: *mut fmi2FMUstate,
             ) -> fmi2Status {
-                unsafe { a::free_fmu_state::<M>(c, s) }
+                unsafe { a::free_fmu_state::<M>("fmi2FreeFMUstate", c, s) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
@@ -194,7 +195,9 @@ macro_rules! export_fmu {
                 s: fmi2FMUstate,
                 size: *mut usize,
             ) -> fmi2Status {
-                unsafe { a::serialized_fmu_state_size::<M>(c, s, size) }
+                unsafe {
+                    a::serialized_fmu_state_size::<M>("fmi2SerializedFMUstateSize", c, s, size)
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializeFMUstate(
@@ -203,7 +206,7 @@ macro_rules! export_fmu {
                 bytes: *mut fmi2Byte,
                 size: usize,
             ) -> fmi2Status {
-                unsafe { a::serialize_fmu_state::<M>(c, s, bytes, size) }
+                unsafe { a::serialize_fmu_state::<M>("fmi2SerializeFMUstate", c, s, bytes, size) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
@@ -212,7 +215,9 @@ macro_rules! export_fmu {
                 size: usize,
                 s: *mut fmi2FMUstate,
             ) -> fmi2Status {
-                unsafe { a::deserialize_fmu_state::<M>(c, bytes, size, s) }
+                unsafe {
+                    a::deserialize_fmu_state::<M>("fmi2DeSerializeFMUstate", c, bytes, size, s)
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
@@ -336,5 +341,7 @@ macro_rules! export_fmu {
             const _: t::fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
             const _: t::fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
         }
+
+        $crate::export_fmi3!($model);
     };
 }

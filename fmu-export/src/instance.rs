@@ -169,10 +169,12 @@ pub struct Instance<M: Model> {
 const TIME_TOLERANCE: f64 = 1e-9;
 
 impl<M: Model> Instance<M> {
+    /// `guid` is the GUID (FMI 2.0) or instantiation token (FMI 3.0) that tags
+    /// serialized states; `resource_dir` the unpacked `resources/` folder.
     pub fn new(
         name: &str,
         guid: &'static str,
-        resource_location: Option<&str>,
+        resource_dir: Option<PathBuf>,
         log_sink: Option<LogSink>,
         logging_on: bool,
     ) -> Self {
@@ -193,7 +195,7 @@ impl<M: Model> Instance<M> {
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
-            resource_dir: resource_location.and_then(resource_dir_from_uri),
+            resource_dir,
             last_successful_time: 0.0,
             initialized: false,
             outputs_stale: false,
@@ -278,8 +280,8 @@ impl<M: Model> Instance<M> {
         );
     }
 
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
-        if let Err(s) = self.check_state("fmi2SetDebugLogging", allowed::SET_DEBUG_LOGGING) {
+    pub fn set_debug_logging(&mut self, function: &str, on: bool, categories: &[&str]) -> Status {
+        if let Err(s) = self.check_state(function, allowed::SET_DEBUG_LOGGING) {
             return s;
         }
         if categories.is_empty() {
@@ -298,28 +300,33 @@ impl<M: Model> Instance<M> {
                 "logStatusError" => self.categories.error = on,
                 "logAll" => self.categories.all = on,
                 other => {
-                    return self.error(
-                        "fmi2SetDebugLogging",
-                        format_args!("unknown log category \"{other}\""),
-                    )
+                    return self.error(function, format_args!("unknown log category \"{other}\""))
                 }
             }
         }
         Status::Ok
     }
 
-    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Status {
-        const F: &str = "fmi2SetupExperiment";
-        if let Err(s) = self.check_state(F, allowed::SETUP_EXPERIMENT) {
+    /// `fmi2SetupExperiment`, and the experiment part of `fmi3EnterInitializationMode`.
+    pub fn setup_experiment(
+        &mut self,
+        function: &str,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Status {
+        if let Err(s) = self.check_state(function, allowed::SETUP_EXPERIMENT) {
             return s;
         }
         if !start_time.is_finite() {
-            return self.error(F, format_args!("startTime {start_time} is not finite"));
+            return self.error(
+                function,
+                format_args!("startTime {start_time} is not finite"),
+            );
         }
         if let Some(stop) = stop_time {
             if !stop.is_finite() || stop < start_time {
                 return self.error(
-                    F,
+                    function,
                     format_args!(
                         "stopTime {stop} is not a finite time after startTime {start_time}"
                     ),
@@ -333,20 +340,16 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    pub fn enter_initialization_mode(&mut self) -> Status {
-        if let Err(s) = self.check_state(
-            "fmi2EnterInitializationMode",
-            allowed::ENTER_INITIALIZATION_MODE,
-        ) {
+    pub fn enter_initialization_mode(&mut self, function: &str) -> Status {
+        if let Err(s) = self.check_state(function, allowed::ENTER_INITIALIZATION_MODE) {
             return s;
         }
         self.state = S::InitializationMode;
         Status::Ok
     }
 
-    pub fn exit_initialization_mode(&mut self) -> Status {
-        const F: &str = "fmi2ExitInitializationMode";
-        if let Err(s) = self.check_state(F, allowed::EXIT_INITIALIZATION_MODE) {
+    pub fn exit_initialization_mode(&mut self, function: &str) -> Status {
+        if let Err(s) = self.check_state(function, allowed::EXIT_INITIALIZATION_MODE) {
             return s;
         }
         match self.run_initialize() {
@@ -361,7 +364,7 @@ impl<M: Model> Instance<M> {
                 );
                 Status::Ok
             }
-            Err(message) => self.error(F, &message),
+            Err(message) => self.error(function, &message),
         }
     }
 
@@ -383,16 +386,16 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    pub fn terminate(&mut self) -> Status {
-        if let Err(s) = self.check_state("fmi2Terminate", allowed::TERMINATE) {
+    pub fn terminate(&mut self, function: &str) -> Status {
+        if let Err(s) = self.check_state(function, allowed::TERMINATE) {
             return s;
         }
         self.state = S::Terminated;
         Status::Ok
     }
 
-    pub fn reset(&mut self) -> Status {
-        if let Err(s) = self.check_state("fmi2Reset", allowed::RESET) {
+    pub fn reset(&mut self, function: &str) -> Status {
+        if let Err(s) = self.check_state(function, allowed::RESET) {
             return s;
         }
         let info = M::info();
@@ -413,7 +416,7 @@ impl<M: Model> Instance<M> {
     #[inline]
     fn var(&self, function: &str, vr: u32, expected: TypeClass) -> Result<&'static Var, Status> {
         match M::info().variables.get(vr as usize) {
-            Some(var) if TypeClass::of(&var.kind) == expected => Ok(var),
+            Some(var) if expected.accepts(&var.kind) => Ok(var),
             found => Err(self.wrong_var(function, vr, found, expected)),
         }
     }
@@ -433,7 +436,7 @@ impl<M: Model> Instance<M> {
                 format_args!(
                     "value reference {vr} is \"{}\", a {} variable, not {}",
                     var.name,
-                    TypeClass::of(&var.kind).name(),
+                    expected.name_of(&var.kind),
                     expected.name()
                 ),
             ),
@@ -442,6 +445,43 @@ impl<M: Model> Instance<M> {
                 format_args!(
                     "unknown value reference {vr} for a {} variable",
                     expected.name()
+                ),
+            ),
+        }
+    }
+
+    /// A get or set of an FMI 3.0 type no variable of this model has: an error
+    /// naming the first value reference and what it is, `Ok` for none.
+    #[cold]
+    pub fn no_variable_of_type(
+        &self,
+        function: &str,
+        type_name: &str,
+        vrs: &[u32],
+        time_vr: u32,
+    ) -> Status {
+        let Some(&vr) = vrs.first() else {
+            return Status::Ok;
+        };
+        match M::info().variables.get(vr as usize) {
+            Some(var) => self.error(
+                function,
+                format_args!(
+                    "value reference {vr} is \"{}\", a {} variable, not {type_name}",
+                    var.name,
+                    TypeClass::Float64.name_of(&var.kind)
+                ),
+            ),
+            None if vr == time_vr => self.error(
+                function,
+                format_args!(
+                    "value reference {vr} is \"time\", a Float64 variable, not {type_name}"
+                ),
+            ),
+            None => self.error(
+                function,
+                format_args!(
+                    "unknown value reference {vr}: the model has no {type_name} variables"
                 ),
             ),
         }
@@ -479,7 +519,7 @@ impl<M: Model> Instance<M> {
         let vars = M::info().variables;
         vrs.iter().all(|&vr| {
             vars.get(vr as usize)
-                .is_some_and(|var| TypeClass::of(&var.kind) == class)
+                .is_some_and(|var| class.accepts(&var.kind))
         })
     }
 
@@ -497,7 +537,7 @@ impl<M: Model> Instance<M> {
         let vars = M::info().variables;
         let real_input = |vr: u32| {
             vars.get(vr as usize).is_some_and(|var| {
-                var.causality == Causality::Input && TypeClass::of(&var.kind) == TypeClass::Real
+                var.causality == Causality::Input && TypeClass::Real.accepts(&var.kind)
             })
         };
         if !vrs
@@ -520,13 +560,15 @@ impl<M: Model> Instance<M> {
         self.values.real(vr)
     }
 
-    /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: reads the slots of `vrs`.
+    /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: reads the slots of `vrs`;
+    /// `time_vr`, the independent variable FMI 3.0 declares, reads the time.
     #[inline(always)]
     pub fn get(
         &mut self,
         function: &str,
         class: TypeClass,
         vrs: &[u32],
+        time_vr: Option<u32>,
         mut write: impl FnMut(usize, f64),
     ) -> Status {
         if let Err(s) = self.check_state(function, allowed::GET) {
@@ -536,6 +578,10 @@ impl<M: Model> Instance<M> {
             self.refresh_outputs();
         }
         for (i, &vr) in vrs.iter().enumerate() {
+            if time_vr == Some(vr) {
+                write(i, self.time);
+                continue;
+            }
             if let Err(s) = self.var(function, vr, class) {
                 return s;
             }
@@ -575,14 +621,14 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    pub fn do_step(&mut self, current: f64, step: f64) -> Status {
-        const F: &str = "fmi2DoStep";
-        if let Err(s) = self.check_state(F, allowed::DO_STEP) {
+    #[inline]
+    pub fn do_step(&mut self, function: &str, current: f64, step: f64) -> Status {
+        if let Err(s) = self.check_state(function, allowed::DO_STEP) {
             return s;
         }
         if !(step > 0.0 && finite(step)) {
             return self.error(
-                F,
+                function,
                 format_args!("communicationStepSize {step} is not a positive finite number"),
             );
         }
@@ -590,7 +636,7 @@ impl<M: Model> Instance<M> {
         let tolerance = || TIME_TOLERANCE * self.time.abs().max(step).max(1.0);
         if !finite(current) || (current != self.time && (current - self.time).abs() > tolerance()) {
             return self.error(
-                F,
+                function,
                 format_args!(
                     "currentCommunicationPoint {current} does not match the FMU's time {}",
                     self.time
@@ -600,7 +646,10 @@ impl<M: Model> Instance<M> {
         if let Some(stop) = self.stop_time {
             let end = current + step;
             if end > stop && end > stop + tolerance() {
-                return self.error(F, format_args!("step to {end} goes beyond stopTime {stop}"));
+                return self.error(
+                    function,
+                    format_args!("step to {end} goes beyond stopTime {stop}"),
+                );
             }
         }
         match self.model.do_step(&mut self.values, current, step) {
@@ -614,7 +663,7 @@ impl<M: Model> Instance<M> {
             }
             Err(message) => {
                 self.state = S::Error;
-                self.error(F, &message)
+                self.error(function, &message)
             }
         }
     }
@@ -649,9 +698,8 @@ impl<M: Model> Instance<M> {
     }
 
     /// `fmi2GetFMUstate`: a new state, or `existing` overwritten.
-    pub fn get_fmu_state(&mut self, existing: usize) -> Result<usize, Status> {
-        const F: &str = "fmi2GetFMUstate";
-        self.check_state(F, allowed::FMU_STATE)?;
+    pub fn get_fmu_state(&mut self, function: &str, existing: usize) -> Result<usize, Status> {
+        self.check_state(function, allowed::FMU_STATE)?;
         let snap = self.snapshot();
         if existing == 0 {
             Ok(self.register(snap))
@@ -661,7 +709,10 @@ impl<M: Model> Instance<M> {
             unsafe { *(existing as *mut Snapshot<M>) = snap };
             Ok(existing)
         } else {
-            Err(self.error(F, "the FMUstate passed in was not created by this instance"))
+            Err(self.error(
+                function,
+                "the FMUstate passed in was not created by this instance",
+            ))
         }
     }
 
@@ -683,12 +734,11 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    pub fn set_fmu_state(&mut self, ptr: usize) -> Status {
-        const F: &str = "fmi2SetFMUstate";
-        if let Err(s) = self.check_state(F, allowed::FMU_STATE) {
+    pub fn set_fmu_state(&mut self, function: &str, ptr: usize) -> Status {
+        if let Err(s) = self.check_state(function, allowed::FMU_STATE) {
             return s;
         }
-        let snap = match self.live_state(F, ptr) {
+        let snap = match self.live_state(function, ptr) {
             Ok(s) => s.clone(),
             Err(s) => return s,
         };
@@ -701,9 +751,8 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    pub fn free_fmu_state(&mut self, ptr: usize) -> Status {
-        const F: &str = "fmi2FreeFMUstate";
-        if let Err(s) = self.check_state(F, allowed::FMU_STATE) {
+    pub fn free_fmu_state(&mut self, function: &str, ptr: usize) -> Status {
+        if let Err(s) = self.check_state(function, allowed::FMU_STATE) {
             return s;
         }
         if ptr == 0 {
@@ -711,7 +760,7 @@ impl<M: Model> Instance<M> {
         }
         if !self.live_states.remove(&ptr) {
             return self.error(
-                F,
+                function,
                 "the FMUstate was freed already or not created by this instance",
             );
         }
@@ -736,26 +785,29 @@ impl<M: Model> Instance<M> {
 
     pub fn deserialize_fmu_state(
         &mut self,
+        function: &str,
         bytes: &[u8],
         existing: usize,
     ) -> Result<usize, Status> {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        self.check_state(F, allowed::FMU_STATE)?;
+        self.check_state(function, allowed::FMU_STATE)?;
         if existing != 0 && !self.live_states.contains(&existing) {
-            return Err(self.error(F, "the FMUstate passed in was not created by this instance"));
+            return Err(self.error(
+                function,
+                "the FMUstate passed in was not created by this instance",
+            ));
         }
         let ser: SerializedSnapshot = postcard::from_bytes(bytes)
-            .map_err(|e| self.error(F, format_args!("not a serialized FMU state: {e}")))?;
+            .map_err(|e| self.error(function, format_args!("not a serialized FMU state: {e}")))?;
         if ser.guid != self.guid {
             return Err(self.error(
-                F,
+                function,
                 format_args!("the state belongs to GUID {}, not {}", ser.guid, self.guid),
             ));
         }
         let n = M::info().variables.len();
         if ser.values.len() != n {
             return Err(self.error(
-                F,
+                function,
                 format_args!("the state has {} values, the model {n}", ser.values.len()),
             ));
         }
@@ -769,16 +821,21 @@ impl<M: Model> Instance<M> {
         ]
         .into_iter()
         .find(|s| *s as u8 == ser.state)
-        .ok_or_else(|| self.error(F, format_args!("invalid machine state {}", ser.state)))?;
+        .ok_or_else(|| {
+            self.error(
+                function,
+                format_args!("invalid machine state {}", ser.state),
+            )
+        })?;
         if !ser.time.is_finite() {
-            return Err(self.error(F, "the state's time is not finite"));
+            return Err(self.error(function, "the state's time is not finite"));
         }
         // The same checks as fmi2SetReal & co.: a model may rely on its inputs
         // being finite whichever way they arrived.
         for (var, &v) in M::info().variables.iter().zip(&ser.values) {
             if let Err(why) = check_value(var, v) {
                 return Err(self.error(
-                    F,
+                    function,
                     format_args!("\"{}\" = {v} in the state: {why}", var.name),
                 ));
             }
@@ -798,10 +855,10 @@ impl<M: Model> Instance<M> {
             let mut scratch = values.clone();
             model
                 .initialize(&mut scratch, &ctx)
-                .map_err(|e| self.error(F, &e))?;
+                .map_err(|e| self.error(function, &e))?;
             model
                 .restore_state(&ser.model_state)
-                .map_err(|e| self.error(F, &e))?;
+                .map_err(|e| self.error(function, &e))?;
         }
         let snap = Snapshot {
             model,
@@ -830,28 +887,63 @@ impl<M: Model> Drop for Instance<M> {
     }
 }
 
-/// The FMI types a value reference can be read or written as.
+/// The FMI types a value reference can be read or written as: FMI 2.0's three
+/// and FMI 3.0's four, each naming variables in its own version's words.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TypeClass {
     Real,
     /// Integer and Enumeration variables (both use `fmi2GetInteger`).
     Integer,
     Boolean,
+    /// FMI 3.0 `Float64`: Real variables.
+    Float64,
+    /// FMI 3.0 `Int32`: Integer variables.
+    Int32,
+    /// FMI 3.0 `Int64`: Enumeration variables, as FMI 3.0 exchanges them.
+    Int64,
+    /// FMI 3.0 `Boolean`.
+    Boolean3,
 }
 
 impl TypeClass {
-    fn of(kind: &Kind) -> Self {
+    /// Whether a variable of `kind` is read and written as this type.
+    #[inline(always)]
+    fn accepts(self, kind: &Kind) -> bool {
         match kind {
-            Kind::Real { .. } => TypeClass::Real,
-            Kind::Integer { .. } | Kind::Enumeration { .. } => TypeClass::Integer,
-            Kind::Boolean { .. } => TypeClass::Boolean,
+            Kind::Real { .. } => matches!(self, TypeClass::Real | TypeClass::Float64),
+            Kind::Integer { .. } => matches!(self, TypeClass::Integer | TypeClass::Int32),
+            Kind::Enumeration { .. } => matches!(self, TypeClass::Integer | TypeClass::Int64),
+            Kind::Boolean { .. } => matches!(self, TypeClass::Boolean | TypeClass::Boolean3),
         }
     }
-    fn name(self) -> &'static str {
+
+    fn is_fmi3(self) -> bool {
+        matches!(
+            self,
+            TypeClass::Float64 | TypeClass::Int32 | TypeClass::Int64 | TypeClass::Boolean3
+        )
+    }
+
+    /// The type of a variable of `kind` in the words of this type's FMI version.
+    fn name_of(self, kind: &Kind) -> &'static str {
+        match (kind, self.is_fmi3()) {
+            (Kind::Real { .. }, false) => "Real",
+            (Kind::Integer { .. } | Kind::Enumeration { .. }, false) => "Integer",
+            (Kind::Boolean { .. }, _) => "Boolean",
+            (Kind::Real { .. }, true) => "Float64",
+            (Kind::Integer { .. }, true) => "Int32",
+            (Kind::Enumeration { .. }, true) => "Int64 (Enumeration)",
+        }
+    }
+
+    pub fn name(self) -> &'static str {
         match self {
             TypeClass::Real => "Real",
             TypeClass::Integer => "Integer",
-            TypeClass::Boolean => "Boolean",
+            TypeClass::Boolean | TypeClass::Boolean3 => "Boolean",
+            TypeClass::Float64 => "Float64",
+            TypeClass::Int32 => "Int32",
+            TypeClass::Int64 => "Int64",
         }
     }
 }

@@ -1,4 +1,4 @@
-//! FMI 2.0 Co-Simulation C ABI over a model trait.
+//! FMI 2.0 and FMI 3.0 Co-Simulation C ABI over a model trait.
 //!
 //! A model crate declares its variables with [`variables!`], implements [`Model`]
 //! and invokes [`export_fmu!`] once; this crate is the only place with `extern "C"`.
@@ -7,16 +7,19 @@
 //! driver of the C ABI for a model's tests (enable it in `[dev-dependencies]`).
 
 pub mod abi;
+pub mod abi3;
 pub mod description;
 mod export;
+mod export3;
 pub mod instance;
 pub mod model;
 mod table;
 #[cfg(feature = "testing")]
 pub mod testing;
 
-pub use description::{guid, model_description};
+pub use description::{fmi3_model_description_xml, guid, instantiation_token, model_description};
 pub use fmi_sys::fmi2 as sys;
+pub use fmi_sys::fmi3 as sys3;
 pub use instance::{FsmState, Instance, Status};
 pub use model::{
     Causality, Context, DefaultExperiment, Kind, LogCategory, Model, ModelInfo, Values, Var,

@@ -136,7 +136,7 @@ impl<M: Model> Driver<M> {
                 return s;
             }
             set(self);
-            abi::exit_initialization_mode::<M>(self.c)
+            abi::exit_initialization_mode::<M>("fmi2ExitInitializationMode", self.c)
         }
     }
 
@@ -210,7 +210,7 @@ impl<M: Model> Driver<M> {
     pub fn get_state(&mut self) -> Result<fmi2FMUstate, fmi2Status> {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: a writable slot.
-        match unsafe { abi::get_fmu_state::<M>(self.c, &mut s) } {
+        match unsafe { abi::get_fmu_state::<M>("fmi2GetFMUstate", self.c, &mut s) } {
             abi::STATUS_OK => Ok(s),
             e => Err(e),
         }
@@ -219,13 +219,13 @@ impl<M: Model> Driver<M> {
     #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn set_state(&mut self, s: fmi2FMUstate) -> fmi2Status {
         // SAFETY: `self.c` is live; the state is checked by the instance.
-        unsafe { abi::set_fmu_state::<M>(self.c, s) }
+        unsafe { abi::set_fmu_state::<M>("fmi2SetFMUstate", self.c, s) }
     }
 
     #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn free_state(&mut self, mut s: fmi2FMUstate) -> fmi2Status {
         // SAFETY: a writable slot.
-        unsafe { abi::free_fmu_state::<M>(self.c, &mut s) }
+        unsafe { abi::free_fmu_state::<M>("fmi2FreeFMUstate", self.c, &mut s) }
     }
 
     #[allow(clippy::not_unsafe_ptr_arg_deref)]
@@ -233,12 +233,23 @@ impl<M: Model> Driver<M> {
         let mut size = 0usize;
         // SAFETY: writable size and buffer of that size.
         unsafe {
-            let st = abi::serialized_fmu_state_size::<M>(self.c, s, &mut size);
+            let st = abi::serialized_fmu_state_size::<M>(
+                "fmi2SerializedFMUstateSize",
+                self.c,
+                s,
+                &mut size,
+            );
             if st != abi::STATUS_OK {
                 return Err(st);
             }
             let mut buf = vec![0u8; size];
-            match abi::serialize_fmu_state::<M>(self.c, s, buf.as_mut_ptr() as *mut _, size) {
+            match abi::serialize_fmu_state::<M>(
+                "fmi2SerializeFMUstate",
+                self.c,
+                s,
+                buf.as_mut_ptr() as *mut _,
+                size,
+            ) {
                 abi::STATUS_OK => Ok(buf),
                 e => Err(e),
             }
@@ -249,7 +260,13 @@ impl<M: Model> Driver<M> {
         let mut s: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: `bytes` is a valid buffer; `s` a writable slot.
         match unsafe {
-            abi::deserialize_fmu_state::<M>(self.c, bytes.as_ptr() as *const _, bytes.len(), &mut s)
+            abi::deserialize_fmu_state::<M>(
+                "fmi2DeSerializeFMUstate",
+                self.c,
+                bytes.as_ptr() as *const _,
+                bytes.len(),
+                &mut s,
+            )
         } {
             abi::STATUS_OK => Ok(s),
             e => Err(e),
@@ -258,12 +275,12 @@ impl<M: Model> Driver<M> {
 
     pub fn terminate(&mut self) -> fmi2Status {
         // SAFETY: `self.c` is live.
-        unsafe { abi::terminate::<M>(self.c) }
+        unsafe { abi::terminate::<M>("fmi2Terminate", self.c) }
     }
 
     pub fn reset(&mut self) -> fmi2Status {
         // SAFETY: `self.c` is live.
-        unsafe { abi::reset::<M>(self.c) }
+        unsafe { abi::reset::<M>("fmi2Reset", self.c) }
     }
 
     /// Messages logged so far.

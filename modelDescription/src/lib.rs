@@ -46,6 +46,7 @@ mod read;
 mod types;
 mod validate;
 mod write;
+mod write3;
 pub mod xml;
 
 pub use types::*;
@@ -109,6 +110,15 @@ impl ModelDescription {
     /// description; call [`ModelDescription::validate`] for that.
     pub fn to_xml(&self) -> Result<String, Error> {
         write::write(self)
+    }
+
+    /// Writes the description as an FMI 3.0 `modelDescription.xml`: the same
+    /// variables, units, types and structure in FMI 3.0's terms (`Float64`,
+    /// `Int32`, `Boolean`, `Enumeration`; value references in the model
+    /// structure), the GUID as `instantiationToken`, and, if the description
+    /// has no independent variable, `time` with `time_value_reference`.
+    pub fn to_fmi3_xml(&self, time_value_reference: u32) -> Result<String, Error> {
+        write3::write(self, time_value_reference)
     }
 
     /// Checks the rules without which an importer cannot use the description or would

@@ -7,7 +7,7 @@ use crate::types::*;
 use crate::xml::format_double;
 use crate::Error;
 
-fn format_list<T>(items: &[T], f: impl Fn(&T) -> String) -> String {
+pub(crate) fn format_list<T>(items: &[T], f: impl Fn(&T) -> String) -> String {
     items.iter().map(f).collect::<Vec<_>>().join(" ")
 }
 
@@ -29,45 +29,49 @@ fn check_text(element: &str, key: &str, value: &str) -> Result<(), Error> {
 }
 
 /// An element being assembled: its name, its attributes, and where errors point.
-struct El {
+pub(crate) struct El {
     start: BytesStart<'static>,
     context: String,
 }
 
 impl El {
-    fn new(name: &'static str, context: impl Into<String>) -> Self {
+    pub(crate) fn new(name: &'static str, context: impl Into<String>) -> Self {
         Self {
             start: BytesStart::new(name),
             context: context.into(),
         }
     }
 
-    fn attr(mut self, key: &str, value: &str) -> Result<Self, Error> {
+    pub(crate) fn attr(mut self, key: &str, value: &str) -> Result<Self, Error> {
         check_text(&self.context, key, value)?;
         self.start.push_attribute((key, value));
         Ok(self)
     }
 
-    fn opt(self, key: &str, value: Option<&str>) -> Result<Self, Error> {
+    pub(crate) fn opt(self, key: &str, value: Option<&str>) -> Result<Self, Error> {
         match value {
             Some(v) => self.attr(key, v),
             None => Ok(self),
         }
     }
 
-    fn opt_display<T: ToString>(self, key: &str, value: Option<T>) -> Result<Self, Error> {
+    pub(crate) fn opt_display<T: ToString>(
+        self,
+        key: &str,
+        value: Option<T>,
+    ) -> Result<Self, Error> {
         match value {
             Some(v) => self.attr(key, &v.to_string()),
             None => Ok(self),
         }
     }
 
-    fn opt_f64(self, key: &str, value: Option<f64>) -> Result<Self, Error> {
+    pub(crate) fn opt_f64(self, key: &str, value: Option<f64>) -> Result<Self, Error> {
         self.opt_display(key, value.map(format_double))
     }
 
     /// A boolean whose XML default is `false`: written only when true.
-    fn flag(self, key: &str, value: bool) -> Result<Self, Error> {
+    pub(crate) fn flag(self, key: &str, value: bool) -> Result<Self, Error> {
         if value {
             self.attr(key, "true")
         } else {
@@ -76,7 +80,7 @@ impl El {
     }
 
     /// A number written only when it differs from the XML default.
-    fn non_default<T: PartialEq + ToString>(
+    pub(crate) fn non_default<T: PartialEq + ToString>(
         self,
         key: &str,
         value: T,
@@ -98,31 +102,31 @@ impl El {
     }
 }
 
-struct Out {
+pub(crate) struct Out {
     w: Writer<Vec<u8>>,
 }
 
-fn io(e: std::io::Error) -> Error {
+pub(crate) fn io(e: std::io::Error) -> Error {
     Error::invalid("fmiModelDescription", format!("writing XML failed: {e}"))
 }
 
 impl Out {
-    fn empty(&mut self, el: El) -> Result<(), Error> {
+    pub(crate) fn empty(&mut self, el: El) -> Result<(), Error> {
         self.w.write_event(Event::Empty(el.start)).map_err(io)
     }
 
-    fn open(&mut self, el: El) -> Result<(), Error> {
+    pub(crate) fn open(&mut self, el: El) -> Result<(), Error> {
         self.w.write_event(Event::Start(el.start)).map_err(io)
     }
 
-    fn close(&mut self, name: &str) -> Result<(), Error> {
+    pub(crate) fn close(&mut self, name: &str) -> Result<(), Error> {
         self.w
             .write_event(Event::End(BytesEnd::new(name.to_owned())))
             .map_err(io)
     }
 
     /// Writes `el` with children, or as an empty element when `children` writes nothing.
-    fn element(
+    pub(crate) fn element(
         &mut self,
         el: El,
         has_children: bool,
@@ -139,13 +143,33 @@ impl Out {
     }
 }
 
+impl Out {
+    /// A document with its XML declaration written.
+    pub(crate) fn document() -> Result<Self, Error> {
+        let mut out = Out {
+            w: Writer::new_with_indent(Vec::new(), b' ', 2),
+        };
+        out.w
+            .write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
+            .map_err(io)?;
+        Ok(out)
+    }
+
+    /// The document's text, ending in a newline.
+    pub(crate) fn finish(self) -> Result<String, Error> {
+        let mut bytes = self.w.into_inner();
+        bytes.push(b'\n');
+        String::from_utf8(bytes).map_err(|e| {
+            Error::invalid(
+                "fmiModelDescription",
+                format!("written XML is not UTF-8: {e}"),
+            )
+        })
+    }
+}
+
 pub(crate) fn write(md: &ModelDescription) -> Result<String, Error> {
-    let mut out = Out {
-        w: Writer::new_with_indent(Vec::new(), b' ', 2),
-    };
-    out.w
-        .write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))
-        .map_err(io)?;
+    let mut out = Out::document()?;
 
     let root = El::new("fmiModelDescription", "fmiModelDescription")
         .attr("fmiVersion", &md.fmi_version)?
@@ -188,27 +212,7 @@ pub(crate) fn write(md: &ModelDescription) -> Result<String, Error> {
         }
         out.close("TypeDefinitions")?;
     }
-    if !md.log_categories.is_empty() {
-        out.open(El::new("LogCategories", "LogCategories"))?;
-        for c in &md.log_categories {
-            let ctx = format!("Category \"{}\"", c.name);
-            out.empty(
-                El::new("Category", ctx)
-                    .attr("name", &c.name)?
-                    .opt("description", c.description.as_deref())?,
-            )?;
-        }
-        out.close("LogCategories")?;
-    }
-    if let Some(d) = &md.default_experiment {
-        out.empty(
-            El::new("DefaultExperiment", "DefaultExperiment")
-                .opt_f64("startTime", d.start_time)?
-                .opt_f64("stopTime", d.stop_time)?
-                .opt_f64("tolerance", d.tolerance)?
-                .opt_f64("stepSize", d.step_size)?,
-        )?;
-    }
+    write_log_categories_and_experiment(&mut out, md)?;
 
     // The schema requires the element even when it would be empty.
     out.element(
@@ -245,14 +249,7 @@ pub(crate) fn write(md: &ModelDescription) -> Result<String, Error> {
     })?;
 
     out.close("fmiModelDescription")?;
-    let mut bytes = out.w.into_inner();
-    bytes.push(b'\n');
-    String::from_utf8(bytes).map_err(|e| {
-        Error::invalid(
-            "fmiModelDescription",
-            format!("written XML is not UTF-8: {e}"),
-        )
-    })
+    out.finish()
 }
 
 fn write_source_files(out: &mut Out, element: &str, files: &[String]) -> Result<(), Error> {
@@ -327,7 +324,7 @@ fn write_co_simulation(out: &mut Out, cs: &CoSimulation) -> Result<(), Error> {
     })
 }
 
-fn write_unit(out: &mut Out, u: &Unit) -> Result<(), Error> {
+pub(crate) fn write_unit(out: &mut Out, u: &Unit) -> Result<(), Error> {
     let ctx = format!("Unit \"{}\"", u.name);
     let el = El::new("Unit", ctx.clone()).attr("name", &u.name)?;
     let has_children = u.base_unit.is_some() || !u.display_units.is_empty();
@@ -485,4 +482,33 @@ fn write_unknown(out: &mut Out, ctx: &str, u: &Unknown) -> Result<(), Error> {
                 .as_deref(),
         )?;
     out.empty(el)
+}
+
+/// `LogCategories` and `DefaultExperiment`, alike in FMI 2.0 and 3.0.
+pub(crate) fn write_log_categories_and_experiment(
+    out: &mut Out,
+    md: &ModelDescription,
+) -> Result<(), Error> {
+    if !md.log_categories.is_empty() {
+        out.open(El::new("LogCategories", "LogCategories"))?;
+        for c in &md.log_categories {
+            let ctx = format!("Category \"{}\"", c.name);
+            out.empty(
+                El::new("Category", ctx)
+                    .attr("name", &c.name)?
+                    .opt("description", c.description.as_deref())?,
+            )?;
+        }
+        out.close("LogCategories")?;
+    }
+    if let Some(d) = &md.default_experiment {
+        out.empty(
+            El::new("DefaultExperiment", "DefaultExperiment")
+                .opt_f64("startTime", d.start_time)?
+                .opt_f64("stopTime", d.stop_time)?
+                .opt_f64("tolerance", d.tolerance)?
+                .opt_f64("stepSize", d.step_size)?,
+        )?;
+    }
+    Ok(())
 }
