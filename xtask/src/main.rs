@@ -1,6 +1,8 @@
 //! `cargo xtask ...`: the project's build, packaging and test entry points.
 //!
-//! - `fmu`: builds the release cdylibs and packs `target/fmu/<Model>.fmu`.
+//! - `fmu`: builds the release cdylibs and packs `target/fmu/<Model>.fmu` (FMI 2.0)
+//!   and `target/fmi3/<Model>.fmu` (FMI 3.0) around the stripped binary, keeping
+//!   the one with debug information as `target/fmu-debug/<Model>.so`.
 //! - `test`: installs what the tests need, packs the FMUs, runs every Rust and
 //!   Python test.
 //! - `reproduce`: packs the FMUs and runs the paper's study (`harness reproduce`).
@@ -24,7 +26,7 @@ struct Cli {
 enum Cmd {
     /// Install the system packages the build and tests need (as root), or name them.
     Setup,
-    /// Build the release cdylibs and write target/fmu/PiezoBeam.fmu and SchedulingQFT.fmu.
+    /// Build the release cdylibs and write the FMI 2.0 FMUs to target/fmu/ and the FMI 3.0 ones to target/fmi3/.
     Fmu,
     /// Run every test of the project, Rust and Python (installs what is missing).
     Test,
@@ -105,8 +107,9 @@ fn output(cmd: &mut Command) -> Result<Vec<u8>> {
 }
 
 /// System packages the build and tests need, with a file that shows each is there.
-const SYSTEM_PACKAGES: [(&str, &str); 4] = [
+const SYSTEM_PACKAGES: [(&str, &str); 5] = [
     ("libclang-dev", "libclang.so, for fmi-sys's bindgen"),
+    ("binutils", "strip, for the FMUs' lean binaries"),
     (
         "python3-venv",
         "the Python virtual environment of the fmpy tests",
@@ -161,13 +164,40 @@ fn ensure_system_packages() -> Result<()> {
         .env("DEBIAN_FRONTEND", "noninteractive"))
 }
 
+/// The two archives of each model, FMI 2.0 and FMI 3.0: folder, binary platform folder
+/// and the description binary's argument.
+struct Flavour {
+    dir: &'static str,
+    platform: &'static str,
+    description_args: &'static [&'static str],
+}
+
+const FLAVOURS: [Flavour; 2] = [
+    Flavour {
+        dir: "target/fmu",
+        platform: "linux64",
+        description_args: &[],
+    },
+    Flavour {
+        dir: "target/fmi3",
+        platform: "x86_64-linux",
+        description_args: &["--fmi3"],
+    },
+];
+
 /// Writes the `.fmu` of `f` to `file`: its description, its binary, and the crate's
 /// `documentation/` and `resources/` folders.
-fn pack(file: fs::File, f: &FmuCrate, xml: &[u8], binary: &[u8]) -> cosim::Result<()> {
+fn pack(
+    file: fs::File,
+    f: &FmuCrate,
+    flavour: &Flavour,
+    xml: &[u8],
+    binary: &[u8],
+) -> cosim::Result<()> {
     let mut fmu = Packer::new(file);
     fmu.add_file("modelDescription.xml", xml)?;
     fmu.add_file(
-        &format!("binaries/linux64/{}.so", f.model_identifier),
+        &format!("binaries/{}/{}.so", flavour.platform, f.model_identifier),
         binary,
     )?;
     let crate_dir = root().join(f.package);
@@ -177,7 +207,27 @@ fn pack(file: fs::File, f: &FmuCrate, xml: &[u8], binary: &[u8]) -> cosim::Resul
     Ok(())
 }
 
-/// Builds the cdylibs and writes each `.fmu`.
+/// The release binary of `f` without its debug information and symbol table
+/// (the dynamic symbols an importer looks up stay); the binary as built, with
+/// its debug information, is kept as `target/fmu-debug/<Model>.so`.
+fn lean_binary(f: &FmuCrate) -> Result<Vec<u8>> {
+    let lib = root().join("target/release").join(f.lib);
+    let debug_dir = root().join("target/fmu-debug");
+    fs::create_dir_all(&debug_dir).map_err(|e| format!("{}: {e}", debug_dir.display()))?;
+    let debug = debug_dir.join(format!("{}.so", f.model_identifier));
+    fs::copy(&lib, &debug).map_err(|e| format!("{} -> {}: {e}", lib.display(), debug.display()))?;
+    let stripped = debug_dir.join(format!("{}.stripped.so", f.model_identifier));
+    run(Command::new("strip")
+        .arg("--strip-all")
+        .arg("-o")
+        .arg(&stripped)
+        .arg(&debug))?;
+    let binary = fs::read(&stripped).map_err(|e| format!("{}: {e}", stripped.display()))?;
+    fs::remove_file(&stripped).map_err(|e| format!("{}: {e}", stripped.display()))?;
+    Ok(binary)
+}
+
+/// Builds the cdylibs and writes each `.fmu`, FMI 2.0 and FMI 3.0.
 fn build_fmus() -> Result<Vec<PathBuf>> {
     let mut build = Command::new(cargo());
     build.args(["build", "--release"]);
@@ -186,20 +236,23 @@ fn build_fmus() -> Result<Vec<PathBuf>> {
     }
     run(&mut build)?;
     let release = root().join("target/release");
-    let out_dir = root().join("target/fmu");
-    fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let mut written = Vec::new();
     for f in &FMUS {
-        let xml = output(&mut Command::new(release.join(f.description_bin)))?;
-        let lib = release.join(f.lib);
-        let binary = fs::read(&lib).map_err(|e| format!("{}: {e}", lib.display()))?;
-        let path = out_dir.join(format!("{}.fmu", f.model_identifier));
-        let tmp = path.with_extension("fmu.partial");
-        let file = fs::File::create(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
-        pack(file, f, &xml, &binary).map_err(|e| format!("{}: {e}", tmp.display()))?;
-        fs::rename(&tmp, &path).map_err(|e| format!("{}: {e}", path.display()))?;
-        eprintln!("wrote {}", path.display());
-        written.push(path);
+        let binary = lean_binary(f)?;
+        for flavour in &FLAVOURS {
+            let out_dir = root().join(flavour.dir);
+            fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+            let xml = output(
+                Command::new(release.join(f.description_bin)).args(flavour.description_args),
+            )?;
+            let path = out_dir.join(format!("{}.fmu", f.model_identifier));
+            let tmp = path.with_extension("fmu.partial");
+            let file = fs::File::create(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
+            pack(file, f, flavour, &xml, &binary).map_err(|e| format!("{}: {e}", tmp.display()))?;
+            fs::rename(&tmp, &path).map_err(|e| format!("{}: {e}", path.display()))?;
+            eprintln!("wrote {}", path.display());
+            written.push(path);
+        }
     }
     Ok(written)
 }
