@@ -3,6 +3,7 @@
 Paths (override with environment variables):
 - FMU_DIR: folder holding PiezoBeam.fmu and SchedulingQFT.fmu (default target/fmu,
   written by `cargo xtask fmu`);
+- FMI3_DIR: the same for the FMI 3.0 FMUs (default target/fmi3, written alongside);
 - HARNESS: the harness binary (default target/release/harness).
 
 The toy FMU (cosim/tests/support/toy.c, a hand-written C model) is built with gcc
@@ -25,15 +26,16 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(ROOT / "python"))  # the helpers the README imports
 
 FMU_DIR = Path(os.environ.get("FMU_DIR", ROOT / "target" / "fmu"))
+FMI3_DIR = Path(os.environ.get("FMI3_DIR", ROOT / "target" / "fmi3"))
 HARNESS = Path(os.environ.get("HARNESS", ROOT / "target" / "release" / "harness"))
 BENCH_DIR = Path(os.environ.get("BENCH_DIR", ROOT / "target" / "bench"))
 
 
-def _require_fmu(name):
-    path = FMU_DIR / name
+def _require_fmu(name, folder=FMU_DIR, variable="FMU_DIR"):
+    path = folder / name
     if not path.is_file():
         pytest.fail(
-            f"{path} not found: run `cargo xtask fmu` first (or point FMU_DIR at a folder holding {name})",
+            f"{path} not found: run `cargo xtask fmu` first (or point {variable} at a folder holding {name})",
             pytrace=False,
         )
     return str(path)
@@ -49,6 +51,18 @@ def plant_fmu():
 def controller_fmu():
     """Path of SchedulingQFT.fmu."""
     return _require_fmu("SchedulingQFT.fmu")
+
+
+@pytest.fixture(scope="session")
+def plant_fmu3():
+    """Path of the FMI 3.0 PiezoBeam.fmu."""
+    return _require_fmu("PiezoBeam.fmu", FMI3_DIR, "FMI3_DIR")
+
+
+@pytest.fixture(scope="session")
+def controller_fmu3():
+    """Path of the FMI 3.0 SchedulingQFT.fmu."""
+    return _require_fmu("SchedulingQFT.fmu", FMI3_DIR, "FMI3_DIR")
 
 
 @pytest.fixture(scope="session")
@@ -139,3 +153,11 @@ def loops(harness, plant_fmu, controller_fmu, tmp_path_factory):
     from loops import Loops
 
     return Loops(harness, plant_fmu, controller_fmu, tmp_path_factory.mktemp("loops"))
+
+
+@pytest.fixture(scope="session")
+def loops3(plant_fmu3, controller_fmu3, tmp_path_factory):
+    """Runs of the paper's loop by the Python master on the FMI 3.0 FMUs, cached."""
+    from loops import Loops
+
+    return Loops(None, plant_fmu3, controller_fmu3, tmp_path_factory.mktemp("loops3"))

@@ -1,5 +1,7 @@
-"""A co-simulation master on fmpy's FMU2Slave that repeats the harness's loop call
-for call (cosim/src/master/, cosim/src/experiment/):
+"""A co-simulation master on fmpy's FMU2Slave and FMU3Slave that repeats the
+harness's loop call for call (cosim/src/master/, cosim/src/experiment/); an FMI 3.0
+FMU gets the same calls in FMI 3.0's names (its experiment arrives with
+fmi3EnterInitializationMode, after the start values):
 
 - instantiate every instance, fmi2SetupExperiment(tolerance, start, stop), set the
   start values one by one in the order given;
@@ -16,10 +18,88 @@ for call (cosim/src/master/, cosim/src/experiment/):
 
 import shutil
 import time as clock
+from ctypes import byref
 
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave, fmi2Boolean, fmi2Integer, fmi2Real, fmi2True, fmi2ValueReference
+from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32, fmi3Int64
+
+
+class Fmi2:
+    """The FMI 2.0 calls of the master."""
+
+    slave = FMU2Slave
+    # variable type -> (C type, getter, setter)
+    wires = {
+        "Real": (fmi2Real, "fmi2GetReal", "fmi2SetReal"),
+        "Integer": (fmi2Integer, "fmi2GetInteger", "fmi2SetInteger"),
+        "Boolean": (fmi2Boolean, "fmi2GetBoolean", "fmi2SetBoolean"),
+    }
+
+    @staticmethod
+    def wire(var_type):
+        """The key of `wires` a variable is exchanged as: Enumerations as Integers."""
+        return "Integer" if var_type == "Enumeration" else var_type
+
+    @staticmethod
+    def before_start_values(fmu, tolerance, start, stop):
+        fmu.setupExperiment(tolerance=tolerance, startTime=start, stopTime=stop)
+
+    @staticmethod
+    def enter_initialization_mode(fmu, tolerance, start, stop):
+        fmu.enterInitializationMode()
+
+    @staticmethod
+    def access(f):
+        """`f(c, vr, n, values)` of a getter or setter."""
+        return f
+
+    @staticmethod
+    def do_step(fmu):
+        """fmi2DoStep and its arguments after (c, t, h)."""
+        return fmu.fmi2DoStep, (fmi2True,)
+
+
+class Fmi3:
+    """The FMI 3.0 calls of the master."""
+
+    slave = FMU3Slave
+    wires = {
+        "Float64": (fmi3Float64, "fmi3GetFloat64", "fmi3SetFloat64"),
+        "Int32": (fmi3Int32, "fmi3GetInt32", "fmi3SetInt32"),
+        "Enumeration": (fmi3Int64, "fmi3GetInt64", "fmi3SetInt64"),
+        "Boolean": (fmi3Boolean, "fmi3GetBoolean", "fmi3SetBoolean"),
+    }
+
+    @staticmethod
+    def wire(var_type):
+        return var_type
+
+    @staticmethod
+    def before_start_values(fmu, tolerance, start, stop):
+        pass
+
+    @staticmethod
+    def enter_initialization_mode(fmu, tolerance, start, stop):
+        fmu.enterInitializationMode(tolerance=tolerance, startTime=start, stopTime=stop)
+
+    @staticmethod
+    def access(f):
+        """`f(c, vr, n, values)` of a getter or setter, nValues = n."""
+        return lambda c, vr, n, values: f(c, vr, n, values, n)
+
+    @staticmethod
+    def do_step(fmu):
+        """fmi3DoStep and its arguments after (c, t, h), the out-arguments
+        preallocated."""
+        outs = (fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64())
+        return fmu.fmi3DoStep, (fmi3Boolean(True), *(byref(o) for o in outs))
+
+
+def api(md):
+    """Fmi2 or Fmi3, as the model description's fmiVersion says."""
+    return Fmi3 if md.fmiVersion.startswith("3.") else Fmi2
 
 
 class Instance:
@@ -27,6 +107,7 @@ class Instance:
         self.name = name
         self.path = str(fmu_path)
         self.md = read_model_description(self.path)
+        self.api = api(self.md)
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.start_values = list(start_values.items()) if isinstance(start_values, dict) else list(start_values)
         for n, _ in self.start_values:
@@ -43,24 +124,27 @@ class Instance:
 
     def open(self, tolerance, start, stop):
         self.unzipdir = extract(self.path)
-        self.fmu = FMU2Slave(
+        self.fmu = self.api.slave(
             guid=self.md.guid,
             unzipDirectory=self.unzipdir,
             modelIdentifier=self.md.coSimulation.modelIdentifier,
             instanceName=self.name,
         )
         self.fmu.instantiate()
-        self.fmu.setupExperiment(tolerance=tolerance, startTime=start, stopTime=stop)
+        self.api.before_start_values(self.fmu, tolerance, start, stop)
         for n, value in self.start_values:
             v = self.var(n)
-            if v.type == "Real":
-                self.fmu.setReal([v.valueReference], [float(value)])
-            elif v.type in ("Integer", "Enumeration"):
-                self.fmu.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self.fmu.setBoolean([v.valueReference], [bool(value)])
+            if self.api.wire(v.type) in self.api.wires:
+                ctype, _, setter = self.api.wires[self.api.wire(v.type)]
+                vr = (fmi2ValueReference * 1)(v.valueReference)
+                convert = float if ctype in (fmi2Real, fmi3Float64) else int
+                values = (ctype * 1)(convert(value))
+                self.api.access(getattr(self.fmu, setter))(self.fmu.component, vr, 1, values)
             else:
                 self.fmu.setString([v.valueReference], [str(value)])
+
+    def enter_initialization_mode(self, tolerance, start, stop):
+        self.api.enter_initialization_mode(self.fmu, tolerance, start, stop)
 
     def close(self):
         if self.fmu is not None:
@@ -72,23 +156,15 @@ class Instance:
             self.unzipdir = None
 
 
-_CTYPE = {"Real": fmi2Real, "Integer": fmi2Integer, "Enumeration": fmi2Integer, "Boolean": fmi2Boolean}
-_GET = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Enumeration": "fmi2GetInteger", "Boolean": "fmi2GetBoolean"}
-_SET = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Enumeration": "fmi2SetInteger", "Boolean": "fmi2SetBoolean"}
-
-
-def _wire(t):
-    return "Integer" if t == "Enumeration" else t
-
-
 class _Block:
-    """One fmi2Get*/fmi2Set* call: preallocated value references and values."""
+    """One typed get or set call: preallocated value references and values."""
 
-    def __init__(self, wire, vrs):
+    def __init__(self, api, wire, vrs):
         self.wire = wire
+        ctype, self.getter, self.setter = api.wires[wire]
         self.n = len(vrs)
         self.vr = (fmi2ValueReference * self.n)(*vrs)
-        self.values = (_CTYPE[wire] * self.n)()
+        self.values = (ctype * self.n)()
 
 
 class System:
@@ -120,7 +196,7 @@ class System:
         return self._resolve(a), self._resolve(b)
 
     def _add_read(self, inst, v):
-        wire = _wire(v.type)
+        wire = self.by_name[inst].api.wire(v.type)
         self.reads[inst].setdefault(wire, [])
         if v.valueReference not in self.reads[inst][wire]:
             self.reads[inst][wire].append(v.valueReference)
@@ -131,7 +207,7 @@ class System:
         for inst in self.instances:
             blocks = []
             for wire, vrs in self.reads[inst.name].items():
-                b = _Block(wire, vrs)
+                b = _Block(inst.api, wire, vrs)
                 blocks.append(b)
                 for j, vr in enumerate(vrs):
                     self.slot[(inst.name, wire, vr)] = (b, j)
@@ -142,11 +218,12 @@ class System:
             for (fi, fv), (ti, tv) in self.connections:
                 if ti != inst.name:
                     continue
-                wire = _wire(tv.type)
-                by_wire.setdefault(wire, []).append((tv.valueReference, self.slot[(fi, _wire(fv.type), fv.valueReference)]))
+                wire = inst.api.wire(tv.type)
+                source_wire = self.by_name[fi].api.wire(fv.type)
+                by_wire.setdefault(wire, []).append((tv.valueReference, self.slot[(fi, source_wire, fv.valueReference)]))
             blocks = []
             for wire, items in by_wire.items():
-                b = _Block(wire, [vr for vr, _ in items])
+                b = _Block(inst.api, wire, [vr for vr, _ in items])
                 b.sources = [src for _, src in items]
                 blocks.append(b)
             self.set_blocks[inst.name] = blocks
@@ -155,16 +232,16 @@ class System:
             f = inst.fmu
             self.calls[inst.name] = (
                 f.component,
-                [(getattr(f, _SET[b.wire]), b) for b in self.set_blocks[inst.name]],
-                f.fmi2DoStep,
-                [(getattr(f, _GET[b.wire]), b) for b in self.get_blocks[inst.name]],
+                [(inst.api.access(getattr(f, b.setter)), b) for b in self.set_blocks[inst.name]],
+                inst.api.do_step(f),
+                [(inst.api.access(getattr(f, b.getter)), b) for b in self.get_blocks[inst.name]],
             )
 
     def initialize(self, start, stop, tolerance=None):
         for inst in self.instances:
             inst.open(tolerance, start, stop)
         for inst in self.instances:
-            inst.fmu.enterInitializationMode()
+            inst.enter_initialization_mode(tolerance, start, stop)
         for inst in self.instances:
             inst.fmu.exitInitializationMode()
         self._prepare()
@@ -188,20 +265,20 @@ class System:
         if self.ordering == "gauss-seidel":
             for n in names:
                 self._set(n)
-                c, _, do_step, _ = self.calls[n]
-                do_step(c, t, h, fmi2True)
+                c, _, (do_step, tail), _ = self.calls[n]
+                do_step(c, t, h, *tail)
                 self._get(n)
         else:
             for n in names:
                 self._set(n)
-                c, _, do_step, _ = self.calls[n]
-                do_step(c, t, h, fmi2True)
+                c, _, (do_step, tail), _ = self.calls[n]
+                do_step(c, t, h, *tail)
             for n in names:
                 self._get(n)
 
     def value(self, qualified):
         inst, v = self._resolve(qualified)
-        b, j = self.slot[(inst, _wire(v.type), v.valueReference)]
+        b, j = self.slot[(inst, self.by_name[inst].api.wire(v.type), v.valueReference)]
         x = b.values[j]
         return float(x)
 
