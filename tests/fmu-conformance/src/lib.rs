@@ -1,6 +1,7 @@
-//! Loads a built `.fmu` (from `target/fmu`) with every FMI 2.0 Co-Simulation
-//! function resolved, so tests can call the binary the way the most careless
-//! importer would: raw pointers, any order, any values.
+//! Loads a built `.fmu` (FMI 2.0 from `target/fmu`, FMI 3.0 from `target/fmi3`)
+//! with every function of its version resolved, so tests can call the binary
+//! the way the most careless importer would: raw pointers, any order, any values.
+//! [`Fmu`] is what the version-independent tests (lifecycle, threads) need.
 
 use std::ffi::{c_char, c_void, CStr};
 use std::path::{Path, PathBuf};
@@ -8,13 +9,68 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use cosim::fmi::v2::{Functions, Strict};
 pub use fmi_sys::fmi2 as sys;
+pub use fmi_sys::fmi3 as sys3;
 use model_description::ModelDescription;
 
 /// The FMU archives the tests run against.
 pub fn fmu_path(model_identifier: &str) -> PathBuf {
+    archive_path("fmu", model_identifier)
+}
+
+/// The FMI 3.0 archives.
+pub fn fmi3_path(model_identifier: &str) -> PathBuf {
+    archive_path("fmi3", model_identifier)
+}
+
+fn archive_path(folder: &str, model_identifier: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../target/fmu")
+        .join("../../target")
+        .join(folder)
         .join(format!("{model_identifier}.fmu"))
+}
+
+/// An archive unpacked into a temporary folder, with its modelDescription.xml.
+struct Unpacked {
+    dir: tempfile::TempDir,
+    xml: String,
+}
+
+fn unpack(path: &Path) -> Result<Unpacked, String> {
+    let file = std::fs::File::open(path)
+        .map_err(|e| format!("{}: {e} (run `cargo xtask fmu` first)", path.display()))?;
+    let mut archive = zip::ZipArchive::new(file).map_err(|e| format!("{}: {e}", path.display()))?;
+    let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    archive
+        .extract(dir.path())
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml"))
+        .map_err(|e| e.to_string())?;
+    Ok(Unpacked { dir, xml })
+}
+
+/// What the version-independent tests do with a loaded FMU: instances that
+/// step with one Real input and read Real outputs.
+pub trait Fmu: Sync {
+    type Instance<'a>: Stepping + Send
+    where
+        Self: 'a;
+    fn open_model(model_identifier: &str) -> Result<Self, String>
+    where
+        Self: Sized;
+    fn vr(&self, name: &str) -> u32;
+    /// Instantiated, with `starts` set (Real, or Integer/Enumeration by value),
+    /// initialized at t = 0.
+    fn instance(&self, starts: &[(&str, f64)]) -> Result<Self::Instance<'_>, String>;
+}
+
+/// One initialized instance, freed on drop.
+pub trait Stepping {
+    /// Sets one Real input and steps from `k h` to `(k + 1) h`; the status.
+    fn step(&mut self, k: usize, h: f64, input: (u32, f64)) -> u32;
+    /// One Real value (NaN if the FMU refuses).
+    fn get(&mut self, vr: u32) -> f64;
+    /// Takes an FMU state and leaves it for the instance's free to release.
+    fn leave_state(&mut self) -> u32;
 }
 
 /// An unpacked FMU with its binary loaded.
@@ -28,16 +84,7 @@ pub struct LoadedFmu {
 
 impl LoadedFmu {
     pub fn open(path: &Path) -> Result<Self, String> {
-        let file = std::fs::File::open(path)
-            .map_err(|e| format!("{}: {e} (run `cargo xtask fmu` first)", path.display()))?;
-        let mut archive =
-            zip::ZipArchive::new(file).map_err(|e| format!("{}: {e}", path.display()))?;
-        let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
-        archive
-            .extract(dir.path())
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml"))
-            .map_err(|e| e.to_string())?;
+        let Unpacked { dir, xml } = unpack(path)?;
         let description = ModelDescription::from_xml(&xml).map_err(|e| e.to_string())?;
         let id = description
             .co_simulation
@@ -238,5 +285,239 @@ impl Drop for Instance<'_> {
     fn drop(&mut self) {
         // SAFETY: freed once.
         unsafe { (self.fmu.f.free_instance)(self.c) };
+    }
+}
+
+impl Fmu for LoadedFmu {
+    type Instance<'a> = Instance<'a>;
+    fn open_model(model_identifier: &str) -> Result<Self, String> {
+        LoadedFmu::open(&fmu_path(model_identifier))
+    }
+    fn vr(&self, name: &str) -> u32 {
+        LoadedFmu::vr(self, name)
+    }
+    fn instance(&self, starts: &[(&str, f64)]) -> Result<Instance<'_>, String> {
+        Instance::new(self, starts)
+    }
+}
+
+impl Stepping for Instance<'_> {
+    fn step(&mut self, k: usize, h: f64, input: (u32, f64)) -> u32 {
+        Instance::step(self, k, h, input)
+    }
+    fn get(&mut self, vr: u32) -> f64 {
+        Instance::get(self, vr)
+    }
+    fn leave_state(&mut self) -> u32 {
+        let mut state = std::ptr::null_mut();
+        // SAFETY: live instance, a writable slot.
+        unsafe { (self.fmu.f.get_fmu_state)(self.c, &mut state) }
+    }
+}
+
+/// An FMI 3.0 archive with its binary loaded. Its variables are those of the
+/// FMI 2.0 twin in `target/fmu` (the fmpy tests check that they are the same);
+/// `token` is its own `instantiationToken`.
+pub struct LoadedFmu3 {
+    pub description: ModelDescription,
+    pub token: String,
+    /// `resources/` as FMI 3.0 passes it: a path ending in a separator.
+    pub resources_path: String,
+    /// Every FMI 3.0 function of the binary.
+    pub f: sys3::Fmi3Binding,
+    _dir: tempfile::TempDir,
+}
+
+impl LoadedFmu3 {
+    pub fn open(model_identifier: &str) -> Result<Self, String> {
+        let twin = LoadedFmu::open(&fmu_path(model_identifier))?;
+        let Unpacked { dir, xml } = unpack(&fmi3_path(model_identifier))?;
+        let token = xml
+            .split("instantiationToken=\"")
+            .nth(1)
+            .and_then(|rest| rest.split('"').next())
+            .ok_or("no instantiationToken in the FMI 3.0 description")?
+            .to_owned();
+        let binary = dir
+            .path()
+            .join(format!("binaries/x86_64-linux/{model_identifier}.so"));
+        // SAFETY: loading this project's FMU binary runs no initializers of note.
+        let f = unsafe { sys3::Fmi3Binding::new(&binary) }
+            .map_err(|e| format!("{}: {e}", binary.display()))?;
+        let resources_path = format!("{}/", dir.path().join("resources").display());
+        Ok(LoadedFmu3 {
+            description: twin.description.clone(),
+            token,
+            resources_path,
+            f,
+            _dir: dir,
+        })
+    }
+
+    pub fn vr(&self, name: &str) -> u32 {
+        self.description
+            .variable(name)
+            .map(|v| v.value_reference)
+            .unwrap_or(u32::MAX)
+    }
+
+    /// `fmi3InstantiateCoSimulation` with the checking logger.
+    ///
+    /// # Safety
+    /// The name and token are NUL-terminated or null.
+    pub unsafe fn instantiate(
+        &self,
+        name: *const c_char,
+        token: *const c_char,
+    ) -> sys3::fmi3Instance {
+        let resources = std::ffi::CString::new(self.resources_path.clone()).unwrap_or_default();
+        // SAFETY: per the function's contract; FMI 3.0 copies what it keeps.
+        unsafe {
+            self.f.fmi3InstantiateCoSimulation(
+                name,
+                token,
+                resources.as_ptr(),
+                false,
+                true,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut(),
+                Some(checking_logger3),
+                None,
+            )
+        }
+    }
+}
+
+/// The FMI 3.0 logger that checks what the FMU passes, as [`checking_logger`].
+pub unsafe extern "C" fn checking_logger3(
+    _env: sys3::fmi3InstanceEnvironment,
+    status: sys3::fmi3Status,
+    category: sys3::fmi3String,
+    message: sys3::fmi3String,
+) {
+    assert!(
+        status <= sys3::fmi3Status_fmi3Fatal,
+        "logger status {status}"
+    );
+    for p in [category, message] {
+        assert!(!p.is_null(), "null string passed to the logger");
+        // SAFETY: checked non-null; the FMU passes NUL-terminated strings.
+        assert!(
+            unsafe { CStr::from_ptr(p) }.to_str().is_ok(),
+            "logger string is not UTF-8"
+        );
+    }
+    MESSAGES.fetch_add(1, Ordering::Relaxed);
+}
+
+/// An initialized FMI 3.0 instance, freed on drop.
+pub struct Instance3<'a> {
+    pub fmu: &'a LoadedFmu3,
+    pub c: sys3::fmi3Instance,
+}
+
+// SAFETY: an FMI 3.0 instance may be used from any thread, one at a time.
+unsafe impl Send for Instance3<'_> {}
+
+impl<'a> Instance3<'a> {
+    pub fn new(fmu: &'a LoadedFmu3, starts: &[(&str, f64)]) -> Result<Self, String> {
+        let token = std::ffi::CString::new(fmu.token.clone()).map_err(|e| e.to_string())?;
+        // SAFETY: valid strings.
+        let c = unsafe { fmu.instantiate(c"i".as_ptr(), token.as_ptr()) };
+        if c.is_null() {
+            return Err("fmi3InstantiateCoSimulation returned null".to_owned());
+        }
+        let me = Instance3 { fmu, c };
+        let check = |s: sys3::fmi3Status, what: &str| {
+            if s == sys3::fmi3Status_fmi3OK {
+                Ok(())
+            } else {
+                Err(format!("{what}: status {s}"))
+            }
+        };
+        // SAFETY: live instance, one-element arrays.
+        unsafe {
+            for (name, v) in starts {
+                let vr = fmu.vr(name);
+                let var = fmu
+                    .description
+                    .variable(name)
+                    .ok_or_else(|| format!("no variable {name}"))?;
+                let status = match var.kind {
+                    model_description::VariableKind::Real(_) => {
+                        fmu.f.fmi3SetFloat64(c, &vr, 1, v, 1)
+                    }
+                    model_description::VariableKind::Enumeration(_) => {
+                        fmu.f.fmi3SetInt64(c, &vr, 1, &(*v as i64), 1)
+                    }
+                    _ => fmu.f.fmi3SetInt32(c, &vr, 1, &(*v as i32), 1),
+                };
+                check(status, name)?;
+            }
+            check(
+                fmu.f
+                    .fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
+                "fmi3EnterInitializationMode",
+            )?;
+            check(
+                fmu.f.fmi3ExitInitializationMode(c),
+                "fmi3ExitInitializationMode",
+            )?;
+        }
+        Ok(me)
+    }
+}
+
+impl Stepping for Instance3<'_> {
+    fn step(&mut self, k: usize, h: f64, input: (u32, f64)) -> u32 {
+        let (mut event, mut terminate, mut early, mut last) = (true, true, true, f64::NAN);
+        // SAFETY: live instance, one-element arrays, writable out-arguments.
+        unsafe {
+            self.fmu.f.fmi3SetFloat64(self.c, &input.0, 1, &input.1, 1);
+            self.fmu.f.fmi3DoStep(
+                self.c,
+                k as f64 * h,
+                h,
+                true,
+                &mut event,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            )
+        }
+    }
+    fn get(&mut self, vr: u32) -> f64 {
+        let mut v = f64::NAN;
+        // SAFETY: live instance, one-element arrays.
+        unsafe { self.fmu.f.fmi3GetFloat64(self.c, &vr, 1, &mut v, 1) };
+        v
+    }
+    fn leave_state(&mut self) -> u32 {
+        let mut state = std::ptr::null_mut();
+        // SAFETY: live instance, a writable slot.
+        unsafe { self.fmu.f.fmi3GetFMUState(self.c, &mut state) }
+    }
+}
+
+impl Drop for Instance3<'_> {
+    fn drop(&mut self) {
+        // SAFETY: freed once.
+        unsafe { self.fmu.f.fmi3FreeInstance(self.c) };
+    }
+}
+
+impl Fmu for LoadedFmu3 {
+    type Instance<'a> = Instance3<'a>;
+    fn open_model(model_identifier: &str) -> Result<Self, String> {
+        LoadedFmu3::open(model_identifier)
+    }
+    fn vr(&self, name: &str) -> u32 {
+        LoadedFmu3::vr(self, name)
+    }
+    fn instance(&self, starts: &[(&str, f64)]) -> Result<Instance3<'_>, String> {
+        Instance3::new(self, starts)
     }
 }

@@ -1,4 +1,5 @@
-//! Random FMI call sequences against the built binaries: any order, null
+//! Random FMI call sequences against the built binaries, FMI 2.0 and FMI 3.0
+//! (one generator of calls, each applied in its version's terms): any order, null
 //! pointers, unknown and duplicated value references, wrong types, NaN/Inf/huge
 //! values, bad step sizes and communication points, foreign and freed FMU
 //! states, truncated and random serialized states, and parameter values drawn
@@ -29,7 +30,8 @@ use std::io::Write;
 use std::ptr::{null, null_mut};
 use std::time::{Duration, Instant};
 
-use fmu_conformance::{callbacks, fmu_path, sys, LoadedFmu};
+use fmu_conformance::{callbacks, fmu_path, sys, sys3, LoadedFmu, LoadedFmu3};
+use model_description::ModelDescription;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
@@ -142,8 +144,8 @@ fn op(known: Vec<u32>, integer_values: Vec<i32>) -> impl Strategy<Value = Op> {
 /// parameter's declared range as the modelDescription states it
 /// ([`in_range`]), so valid initializations run on random parameter sets, each
 /// a miss of the controller's envelope memo; inputs get every value.
-fn parameter_value(fmu: &LoadedFmu, vr: u32, v: f64) -> f64 {
-    let Some(var) = fmu.description.model_variables.iter().find(|x| {
+fn parameter_value(description: &ModelDescription, vr: u32, v: f64) -> f64 {
+    let Some(var) = description.model_variables.iter().find(|x| {
         x.value_reference == vr && x.causality == model_description::Causality::Parameter
     }) else {
         return v;
@@ -166,8 +168,7 @@ fn parameter_value(fmu: &LoadedFmu, vr: u32, v: f64) -> f64 {
         )
         .round(),
         model_description::VariableKind::Enumeration(e) => {
-            let items = fmu
-                .description
+            let items = description
                 .type_definitions
                 .iter()
                 .find(|t| t.name == e.declared_type)
@@ -210,9 +211,17 @@ fn in_range(u: f64, min: Option<f64>, max: Option<f64>, start: f64) -> f64 {
     x.clamp(lo, hi)
 }
 
+/// The binary a sequence calls, in its FMI version.
+#[derive(Clone, Copy)]
+enum Binary<'a> {
+    Fmi2(&'a LoadedFmu),
+    Fmi3(&'a LoadedFmu3),
+}
+
 /// Instances and states alive during one sequence, with each instance's time.
 struct World<'a> {
-    fmu: &'a LoadedFmu,
+    binary: Binary<'a>,
+    description: &'a ModelDescription,
     guid: CString,
     resources: CString,
     callbacks: Box<sys::fmi2CallbackFunctions>,
@@ -232,12 +241,23 @@ fn allowed(status: sys::fmi2Status) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// The FMI 3.0 statuses are FMI 2.0's first five.
+fn allowed3(status: sys3::fmi3Status) -> Result<(), TestCaseError> {
+    prop_assert!(status <= sys3::fmi3Status_fmi3Fatal, "status {status}");
+    Ok(())
+}
+
 impl<'a> World<'a> {
-    fn new(fmu: &'a LoadedFmu) -> Self {
+    fn new(binary: Binary<'a>) -> Self {
+        let (description, guid, resources) = match binary {
+            Binary::Fmi2(fmu) => (&fmu.description, &fmu.description.guid, &fmu.resources_uri),
+            Binary::Fmi3(fmu) => (&fmu.description, &fmu.token, &fmu.resources_path),
+        };
         World {
-            fmu,
-            guid: CString::new(fmu.description.guid.clone()).unwrap_or_default(),
-            resources: CString::new(fmu.resources_uri.clone()).unwrap_or_default(),
+            binary,
+            description,
+            guid: CString::new(guid.clone()).unwrap_or_default(),
+            resources: CString::new(resources.clone()).unwrap_or_default(),
             callbacks: Box::new(callbacks()),
             instances: Vec::new(),
             states: Vec::new(),
@@ -253,10 +273,10 @@ impl<'a> World<'a> {
         self.states.get(s).map(|(_, p)| *p).unwrap_or(null_mut())
     }
 
-    fn apply(&mut self, op: &Op) -> Result<(), TestCaseError> {
-        let f = &self.fmu.f;
-        // Null-instance calls must be refused too.
-        let (c, t) = match op {
+    /// The instance `op` addresses (null when there is none: null-instance
+    /// calls must be refused too) and its time.
+    fn target(&self, op: &Op) -> (*mut std::ffi::c_void, f64) {
+        match op {
             Op::Instantiate { .. } => (null_mut(), 0.0),
             Op::Free(i)
             | Op::Setup(i, ..)
@@ -281,7 +301,52 @@ impl<'a> World<'a> {
             | Op::Logging(i, ..)
             | Op::Status(i, ..)
             | Op::Unsupported(i, ..) => self.inst(*i).unwrap_or((null_mut(), 0.0)),
-        };
+        }
+    }
+
+    fn apply(&mut self, op: &Op) -> Result<(), TestCaseError> {
+        match self.binary {
+            Binary::Fmi2(fmu) => self.apply2(fmu, op),
+            Binary::Fmi3(fmu) => self.apply3(fmu, op),
+        }
+    }
+
+    /// Forgets instance `k`, freed, and the states it owned.
+    fn forget(&mut self, k: usize) {
+        self.instances.remove(k);
+        self.states.retain(|(o, _)| *o != k);
+        for (o, _) in self.states.iter_mut() {
+            if *o > k {
+                *o -= 1;
+            }
+        }
+    }
+
+    /// Records a state `c` handed out, unless known already.
+    fn keep_state(&mut self, c: *mut std::ffi::c_void, s: *mut std::ffi::c_void) {
+        if !s.is_null() && !self.states.iter().any(|(_, p)| *p == s) {
+            let owner = self
+                .instances
+                .iter()
+                .position(|(x, _)| *x == c)
+                .unwrap_or(0);
+            self.states.push((owner, s));
+        }
+    }
+
+    /// The bytes a deserialization is given: the last serialized state, a
+    /// truncation of it, or random bytes.
+    fn state_bytes(&self, random: &[u8], truncate: &Option<usize>) -> Vec<u8> {
+        match (&self.serialized, truncate) {
+            (Some(b), Some(k)) => b[..b.len() * k / 4].to_vec(),
+            (Some(b), None) if random.is_empty() => b.clone(),
+            _ => random.to_vec(),
+        }
+    }
+
+    fn apply2(&mut self, fmu: &LoadedFmu, op: &Op) -> Result<(), TestCaseError> {
+        let f = &fmu.f;
+        let (c, t) = self.target(op);
         // SAFETY (whole match): every pointer passed is valid for the length
         // passed, or null, which the FMU must refuse; instances and states are
         // live ones or states the FMU itself must recognise as not live.
@@ -324,15 +389,8 @@ impl<'a> World<'a> {
                 Op::Free(i) => {
                     if !self.instances.is_empty() {
                         let k = i % self.instances.len();
-                        let (c, _) = self.instances.remove(k);
-                        (f.free_instance)(c);
-                        // States owned by a freed instance are gone with it.
-                        self.states.retain(|(o, _)| *o != k);
-                        for (o, _) in self.states.iter_mut() {
-                            if *o > k {
-                                *o -= 1;
-                            }
-                        }
+                        (f.free_instance)(self.instances[k].0);
+                        self.forget(k);
                     } else {
                         (f.free_instance)(null_mut());
                     }
@@ -366,7 +424,7 @@ impl<'a> World<'a> {
                     let v: Vec<f64> = vr
                         .iter()
                         .zip(v)
-                        .map(|(r, x)| parameter_value(self.fmu, *r, *x))
+                        .map(|(r, x)| parameter_value(self.description, *r, *x))
                         .collect();
                     allowed((f.set_real)(
                         c,
@@ -379,7 +437,7 @@ impl<'a> World<'a> {
                     let v: Vec<i32> = vr
                         .iter()
                         .zip(v)
-                        .map(|(r, x)| parameter_value(self.fmu, *r, f64::from(*x)) as i32)
+                        .map(|(r, x)| parameter_value(self.description, *r, f64::from(*x)) as i32)
                         .collect();
                     allowed((f.set_integer)(
                         c,
@@ -433,16 +491,8 @@ impl<'a> World<'a> {
                     let mut s: sys::fmi2FMUstate = if *reuse { self.state(0) } else { null_mut() };
                     let status = (f.get_fmu_state)(c, &mut s);
                     allowed(status)?;
-                    if status == sys::fmi2Status_fmi2OK
-                        && !s.is_null()
-                        && !self.states.iter().any(|(_, p)| *p == s)
-                    {
-                        let owner = self
-                            .instances
-                            .iter()
-                            .position(|(x, _)| *x == c)
-                            .unwrap_or(0);
-                        self.states.push((owner, s));
+                    if status == sys::fmi2Status_fmi2OK {
+                        self.keep_state(c, s);
                     }
                 }
                 Op::SetState(_, s) => allowed((f.set_fmu_state)(c, self.state(*s)))?,
@@ -476,11 +526,7 @@ impl<'a> World<'a> {
                     }
                 }
                 Op::Deserialize(_, random, truncate) => {
-                    let bytes = match (&self.serialized, truncate) {
-                        (Some(b), Some(k)) => b[..b.len() * k / 4].to_vec(),
-                        (Some(b), None) if random.is_empty() => b.clone(),
-                        _ => random.clone(),
-                    };
+                    let bytes = self.state_bytes(random, truncate);
                     let mut s: sys::fmi2FMUstate = null_mut();
                     let st = (f.deserialize_fmu_state)(
                         c,
@@ -489,26 +535,12 @@ impl<'a> World<'a> {
                         &mut s,
                     );
                     allowed(st)?;
-                    if st == sys::fmi2Status_fmi2OK && !s.is_null() {
-                        let owner = self
-                            .instances
-                            .iter()
-                            .position(|(x, _)| *x == c)
-                            .unwrap_or(0);
-                        self.states.push((owner, s));
+                    if st == sys::fmi2Status_fmi2OK {
+                        self.keep_state(c, s);
                     }
                 }
                 Op::Logging(_, on, cats) => {
-                    const NAMES: [&std::ffi::CStr; 6] = [
-                        c"logEvents",
-                        c"logStatusWarning",
-                        c"logStatusError",
-                        c"logAll",
-                        c"bogus",
-                        c"",
-                    ];
-                    let ptrs: Vec<*const std::ffi::c_char> =
-                        cats.iter().map(|k| NAMES[*k as usize].as_ptr()).collect();
+                    let ptrs = category_pointers(cats);
                     allowed((f.set_debug_logging)(
                         c,
                         i32::from(*on),
@@ -575,7 +607,348 @@ impl<'a> World<'a> {
         Ok(())
     }
 
-    fn set_time(&mut self, c: sys::fmi2Component, t: f64) {
+    /// `op` in FMI 3.0's terms: `Setup` is the experiment of
+    /// `fmi3EnterInitializationMode`, Integer calls go to `Int32` and `Int64`
+    /// (Enumerations), `Strings` to every type these models lack, `Status` to the
+    /// dependency queries, `Unsupported` to the event, clock, configuration,
+    /// derivative and Model Exchange functions.
+    fn apply3(&mut self, fmu: &LoadedFmu3, op: &Op) -> Result<(), TestCaseError> {
+        let f = &fmu.f;
+        let (c, t) = self.target(op);
+        const OK: sys3::fmi3Status = sys3::fmi3Status_fmi3OK;
+        // SAFETY (whole match): as in `apply2`.
+        unsafe {
+            match op {
+                Op::Instantiate {
+                    bad_guid,
+                    model_exchange,
+                    null_name,
+                } => {
+                    if self.instances.len() >= 3 {
+                        return Ok(());
+                    }
+                    let name = if *null_name { null() } else { c"fuzz".as_ptr() };
+                    let token = if *bad_guid {
+                        c"{bad}".as_ptr()
+                    } else {
+                        self.guid.as_ptr()
+                    };
+                    let c = if *model_exchange {
+                        f.fmi3InstantiateModelExchange(
+                            name,
+                            token,
+                            self.resources.as_ptr(),
+                            false,
+                            true,
+                            null_mut(),
+                            Some(fmu_conformance::checking_logger3),
+                        )
+                    } else {
+                        fmu.instantiate(name, token)
+                    };
+                    let should_work = !*bad_guid && !*model_exchange && !*null_name;
+                    prop_assert_eq!(!c.is_null(), should_work);
+                    if !c.is_null() {
+                        self.instances.push((c, 0.0));
+                    }
+                }
+                Op::Free(i) => {
+                    if !self.instances.is_empty() {
+                        let k = i % self.instances.len();
+                        f.fmi3FreeInstance(self.instances[k].0);
+                        self.forget(k);
+                    } else {
+                        f.fmi3FreeInstance(null_mut());
+                    }
+                }
+                Op::Setup(_, start, stop) => {
+                    let s = f.fmi3EnterInitializationMode(
+                        c,
+                        true,
+                        1e-6,
+                        *start,
+                        stop.is_some(),
+                        stop.unwrap_or(0.0),
+                    );
+                    allowed3(s)?;
+                    if s == OK {
+                        self.set_time(c, *start);
+                    }
+                }
+                Op::Enter(_) => {
+                    let s = f.fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0);
+                    allowed3(s)?;
+                    if s == OK {
+                        self.set_time(c, 0.0);
+                    }
+                }
+                Op::Exit(_) => allowed3(f.fmi3ExitInitializationMode(c))?,
+                Op::Terminate(_) => allowed3(f.fmi3Terminate(c))?,
+                Op::Reset(_) => {
+                    let s = f.fmi3Reset(c);
+                    allowed3(s)?;
+                    if s == OK {
+                        self.set_time(c, 0.0);
+                    }
+                }
+                Op::SetReal(_, vr, v, null_values) => {
+                    let n = vr.len().min(v.len());
+                    let v: Vec<f64> = vr
+                        .iter()
+                        .zip(v)
+                        .map(|(r, x)| parameter_value(self.description, *r, *x))
+                        .collect();
+                    let p = if *null_values { null() } else { v.as_ptr() };
+                    allowed3(f.fmi3SetFloat64(c, vr.as_ptr(), n, p, n))?;
+                    // nValues must match.
+                    allowed3(f.fmi3SetFloat64(c, vr.as_ptr(), n, p, n + 1))?;
+                }
+                Op::SetInteger(_, vr, v) => {
+                    let v: Vec<f64> = vr
+                        .iter()
+                        .zip(v)
+                        .map(|(r, x)| parameter_value(self.description, *r, f64::from(*x)))
+                        .collect();
+                    let n = vr.len().min(v.len());
+                    let v32: Vec<i32> = v.iter().map(|x| *x as i32).collect();
+                    let v64: Vec<i64> = v.iter().map(|x| *x as i64).collect();
+                    allowed3(f.fmi3SetInt32(c, vr.as_ptr(), n, v32.as_ptr(), n))?;
+                    allowed3(f.fmi3SetInt64(c, vr.as_ptr(), n, v64.as_ptr(), n))?;
+                }
+                Op::SetBoolean(_, vr, v) => {
+                    let n = vr.len().min(v.len());
+                    // Bytes other than 0 and 1 too, as a C caller may pass them.
+                    let bytes: Vec<u8> = v.iter().map(|x| *x as u8).collect();
+                    allowed3(f.fmi3SetBoolean(
+                        c,
+                        vr.as_ptr(),
+                        n,
+                        bytes.as_ptr() as *const bool,
+                        n,
+                    ))?;
+                }
+                Op::GetReal(_, vr, null_values) => {
+                    let mut out = vec![0.0; vr.len()];
+                    let p = if *null_values {
+                        null_mut()
+                    } else {
+                        out.as_mut_ptr()
+                    };
+                    allowed3(f.fmi3GetFloat64(c, vr.as_ptr(), vr.len(), p, vr.len()))?;
+                }
+                Op::GetInteger(_, vr) => {
+                    let n = vr.len();
+                    let mut a = vec![0i32; n];
+                    let mut b = vec![0i64; n];
+                    allowed3(f.fmi3GetInt32(c, vr.as_ptr(), n, a.as_mut_ptr(), n))?;
+                    allowed3(f.fmi3GetInt64(c, vr.as_ptr(), n, b.as_mut_ptr(), n))?;
+                }
+                Op::GetBoolean(_, vr) => {
+                    let mut out = vec![false; vr.len()];
+                    allowed3(f.fmi3GetBoolean(
+                        c,
+                        vr.as_ptr(),
+                        vr.len(),
+                        out.as_mut_ptr(),
+                        vr.len(),
+                    ))?;
+                }
+                Op::Strings(_, n) => {
+                    let vr = [0u32, u32::MAX];
+                    let n = (*n).min(2);
+                    let mut buf = [0u64; 2];
+                    let out = buf.as_mut_ptr();
+                    let mut sizes = [0usize; 2];
+                    let mut clocks = [false; 2];
+                    let mut strings: [sys3::fmi3String; 2] = [null(); 2];
+                    let mut binaries: [sys3::fmi3Binary; 2] = [null(); 2];
+                    let results = [
+                        f.fmi3GetFloat32(c, vr.as_ptr(), n, out as *mut f32, n),
+                        f.fmi3GetInt8(c, vr.as_ptr(), n, out as *mut i8, n),
+                        f.fmi3GetUInt8(c, vr.as_ptr(), n, out as *mut u8, n),
+                        f.fmi3GetInt16(c, vr.as_ptr(), n, out as *mut i16, n),
+                        f.fmi3GetUInt16(c, vr.as_ptr(), n, out as *mut u16, n),
+                        f.fmi3GetUInt32(c, vr.as_ptr(), n, out as *mut u32, n),
+                        f.fmi3GetUInt64(c, vr.as_ptr(), n, out, n),
+                        f.fmi3GetString(c, vr.as_ptr(), n, strings.as_mut_ptr(), n),
+                        f.fmi3GetBinary(
+                            c,
+                            vr.as_ptr(),
+                            n,
+                            sizes.as_mut_ptr(),
+                            binaries.as_mut_ptr(),
+                            n,
+                        ),
+                        f.fmi3GetClock(c, vr.as_ptr(), n, clocks.as_mut_ptr()),
+                        f.fmi3SetFloat32(c, vr.as_ptr(), n, out as *const f32, n),
+                        f.fmi3SetInt8(c, vr.as_ptr(), n, out as *const i8, n),
+                        f.fmi3SetUInt64(c, vr.as_ptr(), n, out, n),
+                        f.fmi3SetString(c, vr.as_ptr(), n, [c"x".as_ptr(); 2].as_ptr(), n),
+                        f.fmi3SetBinary(c, vr.as_ptr(), n, sizes.as_ptr(), binaries.as_ptr(), n),
+                        f.fmi3SetClock(c, vr.as_ptr(), n, clocks.as_ptr()),
+                    ];
+                    for s in results {
+                        allowed3(s)?;
+                        prop_assert!(n == 0 || s != OK, "a type no variable has was accepted");
+                    }
+                }
+                Op::DoStep(_, t, h) => {
+                    let (mut e, mut term, mut early, mut last) = (true, true, true, f64::NAN);
+                    allowed3(
+                        f.fmi3DoStep(c, *t, *h, true, &mut e, &mut term, &mut early, &mut last),
+                    )?;
+                }
+                Op::DoStepAtTime(_, h) => {
+                    let (mut e, mut term, mut early, mut last) = (true, true, true, f64::NAN);
+                    let s = f.fmi3DoStep(c, t, *h, true, &mut e, &mut term, &mut early, &mut last);
+                    allowed3(s)?;
+                    if s == OK {
+                        prop_assert!(
+                            !e && !term && !early,
+                            "an event, termination or early return"
+                        );
+                        prop_assert_eq!(last, t + h);
+                        self.set_time(c, t + h);
+                    }
+                }
+                Op::GetState(_, reuse) => {
+                    let mut s: sys3::fmi3FMUState = if *reuse { self.state(0) } else { null_mut() };
+                    let status = f.fmi3GetFMUState(c, &mut s);
+                    allowed3(status)?;
+                    if status == OK {
+                        self.keep_state(c, s);
+                    }
+                }
+                Op::SetState(_, s) => allowed3(f.fmi3SetFMUState(c, self.state(*s)))?,
+                Op::FreeState(_, s) => {
+                    let mut p = self.state(*s);
+                    allowed3(f.fmi3FreeFMUState(c, &mut p))?;
+                }
+                Op::Serialize(_, s) => {
+                    let state = self.state(*s);
+                    let mut size = 0usize;
+                    let st = f.fmi3SerializedFMUStateSize(c, state, &mut size);
+                    allowed3(st)?;
+                    if st == OK {
+                        prop_assert!(size < 1 << 20, "serialized state of {size} bytes");
+                        let mut buf = vec![0u8; size];
+                        let st = f.fmi3SerializeFMUState(c, state, buf.as_mut_ptr(), size);
+                        allowed3(st)?;
+                        if st == OK {
+                            self.serialized = Some(buf);
+                        }
+                        let mut small = vec![0u8; size / 2];
+                        allowed3(f.fmi3SerializeFMUState(
+                            c,
+                            state,
+                            small.as_mut_ptr(),
+                            small.len(),
+                        ))?;
+                    }
+                }
+                Op::Deserialize(_, random, truncate) => {
+                    let bytes = self.state_bytes(random, truncate);
+                    let mut s: sys3::fmi3FMUState = null_mut();
+                    let st = f.fmi3DeserializeFMUState(c, bytes.as_ptr(), bytes.len(), &mut s);
+                    allowed3(st)?;
+                    if st == OK {
+                        self.keep_state(c, s);
+                    }
+                }
+                Op::Logging(_, on, cats) => {
+                    let ptrs = category_pointers(cats);
+                    allowed3(f.fmi3SetDebugLogging(c, *on, ptrs.len(), ptrs.as_ptr()))?;
+                    allowed3(f.fmi3SetDebugLogging(c, true, 2, null()))?;
+                }
+                Op::Status(_, which, kind) => {
+                    let mut n = 0usize;
+                    let mut e = [0usize; 2];
+                    let mut i = [0u32; 2];
+                    let mut k = [0 as sys3::fmi3DependencyKind; 2];
+                    let vr = *kind;
+                    let s = match which {
+                        0 => f.fmi3GetNumberOfVariableDependencies(c, vr, &mut n),
+                        1 => f.fmi3GetNumberOfVariableDependencies(c, vr, null_mut()),
+                        _ => f.fmi3GetVariableDependencies(
+                            c,
+                            vr,
+                            e.as_mut_ptr(),
+                            i.as_mut_ptr(),
+                            e.as_mut_ptr(),
+                            k.as_mut_ptr(),
+                            2,
+                        ),
+                    };
+                    allowed3(s)?;
+                    prop_assert!(s != OK || c.is_null());
+                }
+                Op::Unsupported(_, which) => {
+                    let vr = [0u32];
+                    let order = [1i32];
+                    let mut v = [0.0];
+                    let mut b = [false; 6];
+                    let mut n = 0usize;
+                    let [b0, b1, b2, b3, b4, b5] = &mut b;
+                    let status = match which {
+                        0 => f.fmi3GetDirectionalDerivative(
+                            c,
+                            vr.as_ptr(),
+                            1,
+                            vr.as_ptr(),
+                            1,
+                            v.as_ptr(),
+                            1,
+                            v.as_mut_ptr(),
+                            1,
+                        ),
+                        1 => f.fmi3EnterEventMode(c),
+                        2 => f.fmi3EnterConfigurationMode(c),
+                        3 => f.fmi3GetOutputDerivatives(
+                            c,
+                            vr.as_ptr(),
+                            1,
+                            order.as_ptr(),
+                            v.as_mut_ptr(),
+                            1,
+                        ),
+                        _ => [
+                            f.fmi3UpdateDiscreteStates(c, b0, b1, b2, b3, b4, v.as_mut_ptr()),
+                            f.fmi3CompletedIntegratorStep(c, true, b5, b0),
+                            f.fmi3GetNumberOfContinuousStates(c, &mut n),
+                            f.fmi3SetTime(c, 0.0),
+                            f.fmi3EnterStepMode(c),
+                            f.fmi3ActivateModelPartition(c, 0, 0.0),
+                            f.fmi3SetIntervalDecimal(c, vr.as_ptr(), 1, v.as_ptr()),
+                        ]
+                        .into_iter()
+                        .max()
+                        .unwrap_or(OK),
+                    };
+                    prop_assert!(
+                        status == sys3::fmi3Status_fmi3Error
+                            || status == sys3::fmi3Status_fmi3Fatal
+                            || c.is_null()
+                    );
+                    allowed3(status)?;
+                    // The out-arguments of a refused step are not required, but
+                    // a null one must be refused, not written.
+                    allowed3(f.fmi3DoStep(
+                        c,
+                        t,
+                        1e-4,
+                        true,
+                        null_mut(),
+                        null_mut(),
+                        null_mut(),
+                        null_mut(),
+                    ))?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn set_time(&mut self, c: *mut std::ffi::c_void, t: f64) {
         if let Some(entry) = self.instances.iter_mut().find(|(x, _)| *x == c) {
             entry.1 = t;
         }
@@ -586,9 +959,25 @@ impl Drop for World<'_> {
     fn drop(&mut self) {
         for (c, _) in self.instances.drain(..) {
             // SAFETY: live instances, freed once; their states go with them.
-            unsafe { (self.fmu.f.free_instance)(c) };
+            match self.binary {
+                Binary::Fmi2(fmu) => unsafe { (fmu.f.free_instance)(c) },
+                Binary::Fmi3(fmu) => unsafe { fmu.f.fmi3FreeInstance(c) },
+            }
         }
     }
+}
+
+/// Log category names a call passes: the four declared, an unknown and an empty one.
+fn category_pointers(cats: &[u8]) -> Vec<*const std::ffi::c_char> {
+    const NAMES: [&std::ffi::CStr; 6] = [
+        c"logEvents",
+        c"logStatusWarning",
+        c"logStatusError",
+        c"logAll",
+        c"bogus",
+        c"",
+    ];
+    cats.iter().map(|k| NAMES[*k as usize].as_ptr()).collect()
 }
 
 /// The shrinking budget of a failing sequence: what one runner over the default
@@ -638,17 +1027,28 @@ fn case_rng(seed: u64, case: u64) -> TestRng {
     TestRng::from_seed(RngAlgorithm::ChaCha, &key)
 }
 
-fn fuzz(model_identifier: &str, test_name: &str) {
-    let fmu = match LoadedFmu::open(&fmu_path(model_identifier)) {
-        Ok(f) => f,
-        Err(e) => panic!("{e}"),
+fn fuzz(model_identifier: &str, version: u8, test_name: &str) {
+    let (fmu2, fmu3);
+    let binary = if version == 3 {
+        fmu3 = LoadedFmu3::open(model_identifier).unwrap_or_else(|e| panic!("{e}"));
+        Binary::Fmi3(&fmu3)
+    } else {
+        fmu2 = LoadedFmu::open(&fmu_path(model_identifier)).unwrap_or_else(|e| panic!("{e}"));
+        Binary::Fmi2(&fmu2)
     };
-    let known: Vec<u32> = fmu
-        .description
+    let description = match binary {
+        Binary::Fmi2(f) => &f.description,
+        Binary::Fmi3(f) => &f.description,
+    };
+    // FMI 3.0 adds `time`, the first reference after the table's.
+    let mut known: Vec<u32> = description
         .model_variables
         .iter()
         .map(|v| v.value_reference)
         .collect();
+    if version == 3 {
+        known.push(known.len() as u32);
+    }
     // Integer values: enumeration items, edges and garbage.
     let integer_values = vec![-1, 0, 1, 2, 3, 4, i32::MAX, i32::MIN];
     let seed = env_u64("FUZZ_SEED").unwrap_or_else(|| RandomState::new().hash_one(test_name));
@@ -659,7 +1059,7 @@ fn fuzz(model_identifier: &str, test_name: &str) {
     // Straight to stderr: the test harness captures `eprintln!` until a failure.
     let _ = writeln!(
         std::io::stderr(),
-        "{model_identifier}: FUZZ_SEED={seed}, sequences {cases:?}"
+        "{model_identifier} (FMI {version}): FUZZ_SEED={seed}, sequences {cases:?}"
     );
     let limit = Duration::from_millis(env_u64("FUZZ_CALL_LIMIT_MS").unwrap_or(2000));
     let strategy = proptest::collection::vec(op(known, integer_values), 1..40);
@@ -677,7 +1077,7 @@ fn fuzz(model_identifier: &str, test_name: &str) {
         };
         let mut runner = TestRunner::new_with_rng(config, case_rng(seed, case));
         let result = runner.run(&strategy, |ops| {
-            let mut world = World::new(&fmu);
+            let mut world = World::new(binary);
             for op in &ops {
                 let (started, cpu) = (Instant::now(), thread_cpu_time());
                 world.apply(op)?;
@@ -696,7 +1096,7 @@ fn fuzz(model_identifier: &str, test_name: &str) {
         });
         if let Err(e) = result {
             panic!(
-                "{model_identifier}: sequence {case} of seed {seed}: {e}\n\
+                "{model_identifier} (FMI {version}): sequence {case} of seed {seed}: {e}\n\
                  replay it: FUZZ_SEED={seed} FUZZ_CASE={case} cargo test --release \
                  -p fmu-conformance --test random_calls {test_name}"
             );
@@ -704,7 +1104,7 @@ fn fuzz(model_identifier: &str, test_name: &str) {
     }
     let took = campaign.elapsed().as_secs_f64();
     eprintln!(
-        "{model_identifier}: {count} random call sequences in {took:.1} s ({:.0} per second, \
+        "{model_identifier} (FMI {version}): {count} random call sequences in {took:.1} s ({:.0} per second, \
          slowest call {:.3} s of CPU time), {} log messages checked",
         count as f64 / took,
         slowest.get().as_secs_f64(),
@@ -714,13 +1114,32 @@ fn fuzz(model_identifier: &str, test_name: &str) {
 
 #[test]
 fn piezo_beam_survives_random_call_sequences() {
-    fuzz("PiezoBeam", "piezo_beam_survives_random_call_sequences");
+    fuzz("PiezoBeam", 2, "piezo_beam_survives_random_call_sequences");
 }
 
 #[test]
 fn scheduling_qft_survives_random_call_sequences() {
     fuzz(
         "SchedulingQFT",
+        2,
         "scheduling_qft_survives_random_call_sequences",
+    );
+}
+
+#[test]
+fn piezo_beam_fmi3_survives_random_call_sequences() {
+    fuzz(
+        "PiezoBeam",
+        3,
+        "piezo_beam_fmi3_survives_random_call_sequences",
+    );
+}
+
+#[test]
+fn scheduling_qft_fmi3_survives_random_call_sequences() {
+    fuzz(
+        "SchedulingQFT",
+        3,
+        "scheduling_qft_fmi3_survives_random_call_sequences",
     );
 }

@@ -1,16 +1,17 @@
-//! Instances stepped from several threads give the sequential results.
+//! Instances stepped from several threads give the sequential results, through
+//! FMI 2.0 and FMI 3.0; and both versions give the same results.
 
 // Test helpers fail the test by panicking.
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
 
-use fmu_conformance::{fmu_path, Instance, LoadedFmu};
+use fmu_conformance::{Fmu, LoadedFmu, LoadedFmu3, Stepping};
 
-/// Four plants with noise, stepped sequentially and then two per thread.
-#[test]
-fn threads_give_the_sequential_results() {
-    let fmu = LoadedFmu::open(&fmu_path("PiezoBeam")).unwrap_or_else(|e| panic!("{e}"));
+/// Four plants with noise, stepped sequentially and then two per thread; the
+/// sequential trajectories.
+fn threads_give_the_sequential_results<F: Fmu>() -> Vec<Vec<f64>> {
+    let fmu = F::open_model("PiezoBeam").unwrap_or_else(|e| panic!("{e}"));
     let (u, ym) = (fmu.vr("u"), fmu.vr("ym"));
-    let trajectory = |inst: &mut Instance| -> Vec<f64> {
+    let trajectory = |inst: &mut F::Instance<'_>| -> Vec<f64> {
         (0..5000)
             .map(|k| {
                 let x = if k > 100 { -0.3 * k as f64 * 1e-4 } else { 1.0 };
@@ -27,11 +28,10 @@ fn threads_give_the_sequential_results() {
         ]
     };
     let sequential: Vec<Vec<f64>> = (0..4)
-        .map(|i| trajectory(&mut Instance::new(&fmu, &starts(i)).unwrap()))
+        .map(|i| trajectory(&mut fmu.instance(&starts(i)).unwrap()))
         .collect();
-    let mut instances: Vec<Instance> = (0..4)
-        .map(|i| Instance::new(&fmu, &starts(i)).unwrap())
-        .collect();
+    let mut instances: Vec<F::Instance<'_>> =
+        (0..4).map(|i| fmu.instance(&starts(i)).unwrap()).collect();
     let (a, b) = instances.split_at_mut(2);
     let parallel: Vec<Vec<f64>> = std::thread::scope(|s| {
         let ha = s.spawn(|| a.iter_mut().map(trajectory).collect::<Vec<_>>());
@@ -41,4 +41,12 @@ fn threads_give_the_sequential_results() {
         out
     });
     assert_eq!(sequential, parallel);
+    sequential
+}
+
+#[test]
+fn threads_give_the_sequential_results_in_both_versions_and_the_same_numbers() {
+    let v2 = threads_give_the_sequential_results::<LoadedFmu>();
+    let v3 = threads_give_the_sequential_results::<LoadedFmu3>();
+    assert_eq!(v2, v3);
 }
