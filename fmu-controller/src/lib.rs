@@ -1,5 +1,6 @@
 //! The SchedulingQFT model: the scheduling QFT controller with integrated fault
-//! detection of Jeyasenthil, Lee and Choi (2019), as an FMI 2.0 Co-Simulation FMU.
+//! detection of Jeyasenthil, Lee and Choi (2019), as an FMI 2.0 and FMI 3.0
+//! Co-Simulation FMU.
 //!
 //! G (Eq. (8)) and Gf (Eq. (9)) share their dynamics, so one realization runs with
 //! the scheduled gain on its input: `x' = A x + B g e`, `u = C x`. Switching changes

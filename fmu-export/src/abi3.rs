@@ -355,7 +355,7 @@ pub unsafe fn set_boolean<M: Model>(
 
 /// A getter or setter of a type no variable has (`Float32`, the 8-, 16- and
 /// unsigned integers, `String`, `Binary`, `Clock`): an error naming the first
-/// value reference, in a state where the access could be legal at all.
+/// value reference and what it is.
 ///
 /// # Safety
 /// `vr` points to `n` value references (or `n == 0`).

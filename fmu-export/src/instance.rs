@@ -621,7 +621,6 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    #[inline]
     pub fn do_step(&mut self, function: &str, current: f64, step: f64) -> Status {
         if let Err(s) = self.check_state(function, allowed::DO_STEP) {
             return s;

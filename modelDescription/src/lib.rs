@@ -1,4 +1,5 @@
-//! FMI 2.0 modelDescription.xml types: write, read and check.
+//! FMI 2.0 modelDescription.xml types: write, read and check; and the same
+//! description written as FMI 3.0 ([`ModelDescription::to_fmi3_xml`]).
 //!
 //! [`ModelDescription`] holds everything an FMI 2.0 `modelDescription.xml` says that an
 //! importer or exporter acts on. [`ModelDescription::to_xml`] writes it in the schema's

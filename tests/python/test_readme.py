@@ -7,8 +7,8 @@ Every ```sh and ```python block of README.md carries a marker on the line before
   before it, in the same interpreter (it uses what that one defines);
 - `<!-- readme-test: skip (why) -->`: not run; the reason is required.
 A block without a marker fails the test. The blocks run in README order, in a folder
-that mirrors the repository root (every top-level entry linked, `target/fmu` and
-`target/release/harness` being FMU_DIR and HARNESS), so what they write stays out of the
+that mirrors the repository root (every top-level entry linked, `target/fmu`, `target/fmi3` and
+`target/release/harness` being FMU_DIR, FMI3_DIR and HARNESS), so what they write stays out of the
 working tree. `venv/bin/...` is the venv these tests run in: the README's line that
 creates `venv` is not run, but the fmpy it pins must be the one of requirements.txt.
 A comment `# prints: TEXT` in a block says TEXT is in what the block prints.
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import FMU_DIR, HARNESS, ROOT
+from conftest import FMI3_DIR, FMU_DIR, HARNESS, ROOT
 
 README = ROOT / "README.md"
 LANGUAGES = {"sh", "python"}
@@ -100,6 +100,7 @@ def root_copy(tmp_path_factory):
             (top / entry.name).symlink_to(entry)
     (top / "target" / "release").mkdir(parents=True)
     (top / "target" / "fmu").symlink_to(FMU_DIR.resolve())
+    (top / "target" / "fmi3").symlink_to(FMI3_DIR.resolve())
     (top / "target" / "release" / "harness").symlink_to(HARNESS.resolve())
     bin_dir = Path(sys.executable).parent
     (top / "venv" / "bin").mkdir(parents=True)

@@ -413,10 +413,41 @@ pub unsafe extern "C" fn checking_logger3(
     MESSAGES.fetch_add(1, Ordering::Relaxed);
 }
 
+/// The functions an FMI 3.0 step calls, resolved once: called through
+/// `Fmi3Binding`'s methods each would first check that it was found.
+#[derive(Clone, Copy)]
+struct StepFunctions {
+    set_float64: unsafe extern "C" fn(
+        sys3::fmi3Instance,
+        *const sys3::fmi3ValueReference,
+        usize,
+        *const f64,
+        usize,
+    ) -> sys3::fmi3Status,
+    get_float64: unsafe extern "C" fn(
+        sys3::fmi3Instance,
+        *const sys3::fmi3ValueReference,
+        usize,
+        *mut f64,
+        usize,
+    ) -> sys3::fmi3Status,
+    do_step: unsafe extern "C" fn(
+        sys3::fmi3Instance,
+        f64,
+        f64,
+        bool,
+        *mut bool,
+        *mut bool,
+        *mut bool,
+        *mut f64,
+    ) -> sys3::fmi3Status,
+}
+
 /// An initialized FMI 3.0 instance, freed on drop.
 pub struct Instance3<'a> {
     pub fmu: &'a LoadedFmu3,
     pub c: sys3::fmi3Instance,
+    step: StepFunctions,
 }
 
 // SAFETY: an FMI 3.0 instance may be used from any thread, one at a time.
@@ -430,7 +461,13 @@ impl<'a> Instance3<'a> {
         if c.is_null() {
             return Err("fmi3InstantiateCoSimulation returned null".to_owned());
         }
-        let me = Instance3 { fmu, c };
+        let missing = |e: &dyn std::fmt::Display| format!("a step function is missing: {e}");
+        let step = StepFunctions {
+            set_float64: *fmu.f.fmi3SetFloat64.as_ref().map_err(|e| missing(e))?,
+            get_float64: *fmu.f.fmi3GetFloat64.as_ref().map_err(|e| missing(e))?,
+            do_step: *fmu.f.fmi3DoStep.as_ref().map_err(|e| missing(e))?,
+        };
+        let me = Instance3 { fmu, c, step };
         let check = |s: sys3::fmi3Status, what: &str| {
             if s == sys3::fmi3Status_fmi3OK {
                 Ok(())
@@ -476,8 +513,8 @@ impl Stepping for Instance3<'_> {
         let (mut event, mut terminate, mut early, mut last) = (true, true, true, f64::NAN);
         // SAFETY: live instance, one-element arrays, writable out-arguments.
         unsafe {
-            self.fmu.f.fmi3SetFloat64(self.c, &input.0, 1, &input.1, 1);
-            self.fmu.f.fmi3DoStep(
+            (self.step.set_float64)(self.c, &input.0, 1, &input.1, 1);
+            (self.step.do_step)(
                 self.c,
                 k as f64 * h,
                 h,
@@ -492,7 +529,7 @@ impl Stepping for Instance3<'_> {
     fn get(&mut self, vr: u32) -> f64 {
         let mut v = f64::NAN;
         // SAFETY: live instance, one-element arrays.
-        unsafe { self.fmu.f.fmi3GetFloat64(self.c, &vr, 1, &mut v, 1) };
+        unsafe { (self.step.get_float64)(self.c, &vr, 1, &mut v, 1) };
         v
     }
     fn leave_state(&mut self) -> u32 {
