@@ -386,6 +386,7 @@ pub unsafe fn reset<M: Model>(function: &'static str, c: fmi2Component) -> fmi2S
 /// # Safety
 /// `vr` and `value` must point to `n` elements (or be null with `n == 0`).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) unsafe fn get_values<M: Model, T>(
     c: fmi2Component,
     function: &'static str,

@@ -159,7 +159,9 @@ fn debug_logging_categories() {
     let cat = c"logStatusError";
     let cats = [cat.as_ptr()];
     assert_eq!(
-        unsafe { abi::set_debug_logging::<Lag>(d.c, 0, 1, cats.as_ptr()) },
+        unsafe {
+            abi::set_debug_logging::<Lag>("fmi2SetDebugLogging", d.c, false, 1, cats.as_ptr())
+        },
         STATUS_OK
     );
     let before = d.messages().len();
@@ -167,7 +169,7 @@ fn debug_logging_categories() {
     assert_eq!(d.messages().len(), before);
     let bad = [c"logNothing".as_ptr()];
     assert_eq!(
-        unsafe { abi::set_debug_logging::<Lag>(d.c, 1, 1, bad.as_ptr()) },
+        unsafe { abi::set_debug_logging::<Lag>("fmi2SetDebugLogging", d.c, true, 1, bad.as_ptr()) },
         STATUS_ERROR
     );
 }

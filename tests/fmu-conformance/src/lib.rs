@@ -392,6 +392,9 @@ impl LoadedFmu3 {
 }
 
 /// The FMI 3.0 logger that checks what the FMU passes, as [`checking_logger`].
+///
+/// # Safety
+/// The strings null or NUL-terminated, as the FMI 3.0 logger receives them.
 pub unsafe extern "C" fn checking_logger3(
     _env: sys3::fmi3InstanceEnvironment,
     status: sys3::fmi3Status,
