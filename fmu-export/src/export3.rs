@@ -136,15 +136,32 @@ macro_rules! export_fmi3 {
             pub unsafe extern "C" fn fmi3Reset(c: fmi3Instance) -> fmi3Status {
                 unsafe { a2::reset::<M>("fmi3Reset", c) }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetFloat32(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *mut fmi3Float32,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3GetFloat32", "Float32", vr, n) }
+            // Getters and setters of the types no variable has.
+            $crate::__fmi3_no_variable_of_type! {
+                fmi3GetFloat32(_v: *mut fmi3Float32, _nv: usize) => Float32;
+                fmi3GetInt8(_v: *mut fmi3Int8, _nv: usize) => Int8;
+                fmi3GetUInt8(_v: *mut fmi3UInt8, _nv: usize) => UInt8;
+                fmi3GetInt16(_v: *mut fmi3Int16, _nv: usize) => Int16;
+                fmi3GetUInt16(_v: *mut fmi3UInt16, _nv: usize) => UInt16;
+                fmi3GetUInt32(_v: *mut fmi3UInt32, _nv: usize) => UInt32;
+                fmi3GetUInt64(_v: *mut fmi3UInt64, _nv: usize) => UInt64;
+                fmi3GetString(_v: *mut fmi3String, _nv: usize) => String;
+                fmi3SetFloat32(_v: *const fmi3Float32, _nv: usize) => Float32;
+                fmi3SetInt8(_v: *const fmi3Int8, _nv: usize) => Int8;
+                fmi3SetUInt8(_v: *const fmi3UInt8, _nv: usize) => UInt8;
+                fmi3SetInt16(_v: *const fmi3Int16, _nv: usize) => Int16;
+                fmi3SetUInt16(_v: *const fmi3UInt16, _nv: usize) => UInt16;
+                fmi3SetUInt32(_v: *const fmi3UInt32, _nv: usize) => UInt32;
+                fmi3SetUInt64(_v: *const fmi3UInt64, _nv: usize) => UInt64;
+                fmi3SetString(_v: *const fmi3String, _nv: usize) => String;
+                fmi3GetBinary(_sizes: *mut usize, _v: *mut fmi3Binary, _nv: usize) => Binary;
+                fmi3SetBinary(
+                    _sizes: *const usize,
+                    _v: *const fmi3Binary,
+                    _nv: usize,
+                ) => Binary;
+                fmi3GetClock(_v: *mut fmi3Clock) => Clock;
+                fmi3SetClock(_v: *const fmi3Clock) => Clock;
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetFloat64(
@@ -157,46 +174,6 @@ macro_rules! export_fmi3 {
                 unsafe { a::get_float64::<M>(c, vr, n, v, nv) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetInt8(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *mut fmi3Int8,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3GetInt8", "Int8", vr, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetUInt8(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *mut fmi3UInt8,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3GetUInt8", "UInt8", vr, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetInt16(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *mut fmi3Int16,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3GetInt16", "Int16", vr, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetUInt16(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *mut fmi3UInt16,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3GetUInt16", "UInt16", vr, n) }
-            }
-            #[no_mangle]
             pub unsafe extern "C" fn fmi3GetInt32(
                 c: fmi3Instance,
                 vr: *const fmi3ValueReference,
@@ -205,16 +182,6 @@ macro_rules! export_fmi3 {
                 nv: usize,
             ) -> fmi3Status {
                 unsafe { a::get_int32::<M>(c, vr, n, v, nv) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetUInt32(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *mut fmi3UInt32,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3GetUInt32", "UInt32", vr, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetInt64(
@@ -227,16 +194,6 @@ macro_rules! export_fmi3 {
                 unsafe { a::get_int64::<M>(c, vr, n, v, nv) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetUInt64(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *mut fmi3UInt64,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3GetUInt64", "UInt64", vr, n) }
-            }
-            #[no_mangle]
             pub unsafe extern "C" fn fmi3GetBoolean(
                 c: fmi3Instance,
                 vr: *const fmi3ValueReference,
@@ -245,26 +202,6 @@ macro_rules! export_fmi3 {
                 nv: usize,
             ) -> fmi3Status {
                 unsafe { a::get_boolean::<M>(c, vr, n, v, nv) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetString(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *mut fmi3String,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3GetString", "String", vr, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetFloat32(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *const fmi3Float32,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3SetFloat32", "Float32", vr, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetFloat64(
@@ -277,46 +214,6 @@ macro_rules! export_fmi3 {
                 unsafe { a::set_float64::<M>(c, vr, n, v, nv) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetInt8(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *const fmi3Int8,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3SetInt8", "Int8", vr, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetUInt8(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *const fmi3UInt8,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3SetUInt8", "UInt8", vr, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetInt16(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *const fmi3Int16,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3SetInt16", "Int16", vr, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetUInt16(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *const fmi3UInt16,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3SetUInt16", "UInt16", vr, n) }
-            }
-            #[no_mangle]
             pub unsafe extern "C" fn fmi3SetInt32(
                 c: fmi3Instance,
                 vr: *const fmi3ValueReference,
@@ -325,16 +222,6 @@ macro_rules! export_fmi3 {
                 nv: usize,
             ) -> fmi3Status {
                 unsafe { a::set_int32::<M>(c, vr, n, v, nv) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetUInt32(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *const fmi3UInt32,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3SetUInt32", "UInt32", vr, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetInt64(
@@ -347,16 +234,6 @@ macro_rules! export_fmi3 {
                 unsafe { a::set_int64::<M>(c, vr, n, v, nv) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetUInt64(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *const fmi3UInt64,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3SetUInt64", "UInt64", vr, n) }
-            }
-            #[no_mangle]
             pub unsafe extern "C" fn fmi3SetBoolean(
                 c: fmi3Instance,
                 vr: *const fmi3ValueReference,
@@ -365,56 +242,6 @@ macro_rules! export_fmi3 {
                 nv: usize,
             ) -> fmi3Status {
                 unsafe { a::set_boolean::<M>(c, vr, n, v, nv) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetString(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *const fmi3String,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3SetString", "String", vr, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetBinary(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _sizes: *mut usize,
-                _v: *mut fmi3Binary,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3GetBinary", "Binary", vr, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetBinary(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _sizes: *const usize,
-                _v: *const fmi3Binary,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3SetBinary", "Binary", vr, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetClock(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *mut fmi3Clock,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3GetClock", "Clock", vr, n) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetClock(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                n: usize,
-                _v: *const fmi3Clock,
-            ) -> fmi3Status {
-                unsafe { a::no_variable_of_type::<M>(c, "fmi3SetClock", "Clock", vr, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetFMUState(
@@ -494,284 +321,130 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { a::do_step::<M>(c, t, h, event, terminate, early, last) }
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3EnterEventMode", why::EVENT_MODE) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
-                c: fmi3Instance,
-                _vr: fmi3ValueReference,
-                _n: *mut usize,
-            ) -> fmi3Status {
-                unsafe {
-                    a::not_provided::<M>(
-                        c,
-                        "fmi3GetNumberOfVariableDependencies",
-                        why::DEPENDENCIES,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetVariableDependencies(
-                c: fmi3Instance,
-                _dependent: fmi3ValueReference,
-                _element_dependent: *mut usize,
-                _independents: *mut fmi3ValueReference,
-                _element_independents: *mut usize,
-                _kinds: *mut fmi3DependencyKind,
-                _n: usize,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3GetVariableDependencies", why::DEPENDENCIES) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
-                c: fmi3Instance,
-                _unknowns: *const fmi3ValueReference,
-                _n_unknowns: usize,
-                _knowns: *const fmi3ValueReference,
-                _n_knowns: usize,
-                _seed: *const fmi3Float64,
-                _n_seed: usize,
-                _sensitivity: *mut fmi3Float64,
-                _n_sensitivity: usize,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3GetDirectionalDerivative", why::DERIVATIVES) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetAdjointDerivative(
-                c: fmi3Instance,
-                _unknowns: *const fmi3ValueReference,
-                _n_unknowns: usize,
-                _knowns: *const fmi3ValueReference,
-                _n_knowns: usize,
-                _seed: *const fmi3Float64,
-                _n_seed: usize,
-                _sensitivity: *mut fmi3Float64,
-                _n_sensitivity: usize,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3GetAdjointDerivative", why::DERIVATIVES) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3EnterConfigurationMode", why::CONFIGURATION) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3ExitConfigurationMode", why::CONFIGURATION) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetIntervalDecimal(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _n: usize,
-                _intervals: *mut fmi3Float64,
-                _qualifiers: *mut fmi3IntervalQualifier,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3GetIntervalDecimal", why::CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetIntervalFraction(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _n: usize,
-                _counters: *mut fmi3UInt64,
-                _resolutions: *mut fmi3UInt64,
-                _qualifiers: *mut fmi3IntervalQualifier,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3GetIntervalFraction", why::CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetShiftDecimal(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _n: usize,
-                _shifts: *mut fmi3Float64,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3GetShiftDecimal", why::CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetShiftFraction(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _n: usize,
-                _counters: *mut fmi3UInt64,
-                _resolutions: *mut fmi3UInt64,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3GetShiftFraction", why::CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetIntervalDecimal(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _n: usize,
-                _intervals: *const fmi3Float64,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3SetIntervalDecimal", why::CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetIntervalFraction(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _n: usize,
-                _counters: *const fmi3UInt64,
-                _resolutions: *const fmi3UInt64,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3SetIntervalFraction", why::CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetShiftDecimal(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _n: usize,
-                _shifts: *const fmi3Float64,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3SetShiftDecimal", why::CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetShiftFraction(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _n: usize,
-                _counters: *const fmi3UInt64,
-                _resolutions: *const fmi3UInt64,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3SetShiftFraction", why::CLOCKS) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3EvaluateDiscreteStates", why::EVENT_MODE) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
-                c: fmi3Instance,
-                _discrete_states_need_update: *mut fmi3Boolean,
-                _terminate: *mut fmi3Boolean,
-                _nominals_changed: *mut fmi3Boolean,
-                _values_changed: *mut fmi3Boolean,
-                _next_event_time_defined: *mut fmi3Boolean,
-                _next_event_time: *mut fmi3Float64,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3UpdateDiscreteStates", why::EVENT_MODE) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status {
-                unsafe {
-                    a::not_provided::<M>(c, "fmi3EnterContinuousTimeMode", why::MODEL_EXCHANGE)
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
-                c: fmi3Instance,
-                _no_prior: fmi3Boolean,
-                _enter_event_mode: *mut fmi3Boolean,
-                _terminate: *mut fmi3Boolean,
-            ) -> fmi3Status {
-                unsafe {
-                    a::not_provided::<M>(c, "fmi3CompletedIntegratorStep", why::MODEL_EXCHANGE)
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetTime(
-                c: fmi3Instance,
-                _time: fmi3Float64,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3SetTime", why::MODEL_EXCHANGE) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetContinuousStates(
-                c: fmi3Instance,
-                _x: *const fmi3Float64,
-                _n: usize,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3SetContinuousStates", why::MODEL_EXCHANGE) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
-                c: fmi3Instance,
-                _dx: *mut fmi3Float64,
-                _n: usize,
-            ) -> fmi3Status {
-                unsafe {
-                    a::not_provided::<M>(
-                        c,
-                        "fmi3GetContinuousStateDerivatives",
-                        why::MODEL_EXCHANGE,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetEventIndicators(
-                c: fmi3Instance,
-                _z: *mut fmi3Float64,
-                _n: usize,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3GetEventIndicators", why::MODEL_EXCHANGE) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetContinuousStates(
-                c: fmi3Instance,
-                _x: *mut fmi3Float64,
-                _n: usize,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3GetContinuousStates", why::MODEL_EXCHANGE) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
-                c: fmi3Instance,
-                _nominals: *mut fmi3Float64,
-                _n: usize,
-            ) -> fmi3Status {
-                unsafe {
-                    a::not_provided::<M>(
-                        c,
-                        "fmi3GetNominalsOfContinuousStates",
-                        why::MODEL_EXCHANGE,
-                    )
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
-                c: fmi3Instance,
-                _n: *mut usize,
-            ) -> fmi3Status {
-                unsafe {
-                    a::not_provided::<M>(c, "fmi3GetNumberOfEventIndicators", why::MODEL_EXCHANGE)
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
-                c: fmi3Instance,
-                _n: *mut usize,
-            ) -> fmi3Status {
-                unsafe {
-                    a::not_provided::<M>(c, "fmi3GetNumberOfContinuousStates", why::MODEL_EXCHANGE)
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3EnterStepMode", why::EVENT_MODE) }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetOutputDerivatives(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _n: usize,
-                _orders: *const fmi3Int32,
-                _v: *mut fmi3Float64,
-                _nv: usize,
-            ) -> fmi3Status {
-                unsafe {
-                    a::not_provided::<M>(c, "fmi3GetOutputDerivatives", why::OUTPUT_DERIVATIVES)
-                }
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3ActivateModelPartition(
-                c: fmi3Instance,
-                _clock: fmi3ValueReference,
-                _time: fmi3Float64,
-            ) -> fmi3Status {
-                unsafe { a::not_provided::<M>(c, "fmi3ActivateModelPartition", why::SCHEDULED) }
+            // The functions of what these FMUs do not offer.
+            $crate::__fmi3_not_provided! {
+                fmi3GetVariableDependencies(
+                    _dependent: fmi3ValueReference,
+                    _element_dependent: *mut usize,
+                    _independents: *mut fmi3ValueReference,
+                    _element_independents: *mut usize,
+                    _kinds: *mut fmi3DependencyKind,
+                    _n: usize,
+                ) => DEPENDENCIES;
+                fmi3GetDirectionalDerivative(
+                    _unknowns: *const fmi3ValueReference,
+                    _n_unknowns: usize,
+                    _knowns: *const fmi3ValueReference,
+                    _n_knowns: usize,
+                    _seed: *const fmi3Float64,
+                    _n_seed: usize,
+                    _sensitivity: *mut fmi3Float64,
+                    _n_sensitivity: usize,
+                ) => DERIVATIVES;
+                fmi3GetAdjointDerivative(
+                    _unknowns: *const fmi3ValueReference,
+                    _n_unknowns: usize,
+                    _knowns: *const fmi3ValueReference,
+                    _n_knowns: usize,
+                    _seed: *const fmi3Float64,
+                    _n_seed: usize,
+                    _sensitivity: *mut fmi3Float64,
+                    _n_sensitivity: usize,
+                ) => DERIVATIVES;
+                fmi3GetIntervalDecimal(
+                    _vr: *const fmi3ValueReference,
+                    _n: usize,
+                    _intervals: *mut fmi3Float64,
+                    _qualifiers: *mut fmi3IntervalQualifier,
+                ) => CLOCKS;
+                fmi3GetIntervalFraction(
+                    _vr: *const fmi3ValueReference,
+                    _n: usize,
+                    _counters: *mut fmi3UInt64,
+                    _resolutions: *mut fmi3UInt64,
+                    _qualifiers: *mut fmi3IntervalQualifier,
+                ) => CLOCKS;
+                fmi3GetShiftDecimal(
+                    _vr: *const fmi3ValueReference,
+                    _n: usize,
+                    _shifts: *mut fmi3Float64,
+                ) => CLOCKS;
+                fmi3GetShiftFraction(
+                    _vr: *const fmi3ValueReference,
+                    _n: usize,
+                    _counters: *mut fmi3UInt64,
+                    _resolutions: *mut fmi3UInt64,
+                ) => CLOCKS;
+                fmi3SetIntervalDecimal(
+                    _vr: *const fmi3ValueReference,
+                    _n: usize,
+                    _intervals: *const fmi3Float64,
+                ) => CLOCKS;
+                fmi3SetIntervalFraction(
+                    _vr: *const fmi3ValueReference,
+                    _n: usize,
+                    _counters: *const fmi3UInt64,
+                    _resolutions: *const fmi3UInt64,
+                ) => CLOCKS;
+                fmi3SetShiftDecimal(
+                    _vr: *const fmi3ValueReference,
+                    _n: usize,
+                    _shifts: *const fmi3Float64,
+                ) => CLOCKS;
+                fmi3SetShiftFraction(
+                    _vr: *const fmi3ValueReference,
+                    _n: usize,
+                    _counters: *const fmi3UInt64,
+                    _resolutions: *const fmi3UInt64,
+                ) => CLOCKS;
+                fmi3UpdateDiscreteStates(
+                    _discrete_states_need_update: *mut fmi3Boolean,
+                    _terminate: *mut fmi3Boolean,
+                    _nominals_changed: *mut fmi3Boolean,
+                    _values_changed: *mut fmi3Boolean,
+                    _next_event_time_defined: *mut fmi3Boolean,
+                    _next_event_time: *mut fmi3Float64,
+                ) => EVENT_MODE;
+                fmi3SetTime(_time: fmi3Float64) => MODEL_EXCHANGE;
+                fmi3SetContinuousStates(_x: *const fmi3Float64, _n: usize) => MODEL_EXCHANGE;
+                fmi3GetEventIndicators(_z: *mut fmi3Float64, _n: usize) => MODEL_EXCHANGE;
+                fmi3GetContinuousStates(_x: *mut fmi3Float64, _n: usize) => MODEL_EXCHANGE;
+                fmi3ActivateModelPartition(
+                    _clock: fmi3ValueReference,
+                    _time: fmi3Float64,
+                ) => SCHEDULED;
+                fmi3EnterEventMode() => EVENT_MODE;
+                fmi3GetNumberOfVariableDependencies(
+                    _vr: fmi3ValueReference,
+                    _n: *mut usize,
+                ) => DEPENDENCIES;
+                fmi3EnterConfigurationMode() => CONFIGURATION;
+                fmi3ExitConfigurationMode() => CONFIGURATION;
+                fmi3EvaluateDiscreteStates() => EVENT_MODE;
+                fmi3EnterContinuousTimeMode() => MODEL_EXCHANGE;
+                fmi3CompletedIntegratorStep(
+                    _no_prior: fmi3Boolean,
+                    _enter_event_mode: *mut fmi3Boolean,
+                    _terminate: *mut fmi3Boolean,
+                ) => MODEL_EXCHANGE;
+                fmi3GetContinuousStateDerivatives(
+                    _dx: *mut fmi3Float64,
+                    _n: usize,
+                ) => MODEL_EXCHANGE;
+                fmi3GetNominalsOfContinuousStates(
+                    _nominals: *mut fmi3Float64,
+                    _n: usize,
+                ) => MODEL_EXCHANGE;
+                fmi3GetNumberOfEventIndicators(_n: *mut usize) => MODEL_EXCHANGE;
+                fmi3GetNumberOfContinuousStates(_n: *mut usize) => MODEL_EXCHANGE;
+                fmi3EnterStepMode() => EVENT_MODE;
+                fmi3GetOutputDerivatives(
+                    _vr: *const fmi3ValueReference,
+                    _n: usize,
+                    _orders: *const fmi3Int32,
+                    _v: *mut fmi3Float64,
+                    _nv: usize,
+                ) => OUTPUT_DERIVATIVES;
             }
 
             // Each symbol against the standard's typedef.
@@ -855,5 +528,40 @@ macro_rules! export_fmi3 {
             const _: t::fmi3GetOutputDerivativesTYPE = Some(fmi3GetOutputDerivatives);
             const _: t::fmi3ActivateModelPartitionTYPE = Some(fmi3ActivateModelPartition);
         }
+    };
+}
+
+/// `fmi3Error` functions with a log message saying why, one per line:
+/// `name(arguments after the instance) => reason in abi3::why;`.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_not_provided {
+    ($($name:ident($($arg:ident: $ty:ty),* $(,)?) => $why:ident;)*) => {
+        $(
+            #[no_mangle]
+            pub unsafe extern "C" fn $name(c: fmi3Instance, $($arg: $ty),*) -> fmi3Status {
+                unsafe { a::not_provided::<M>(c, stringify!($name), why::$why) }
+            }
+        )*
+    };
+}
+
+/// Getters and setters of a type no variable has, one per line:
+/// `name(arguments after instance, valueReferences, nValueReferences) => Type;`.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_no_variable_of_type {
+    ($($name:ident($($arg:ident: $ty:ty),* $(,)?) => $type:ident;)*) => {
+        $(
+            #[no_mangle]
+            pub unsafe extern "C" fn $name(
+                c: fmi3Instance,
+                vr: *const fmi3ValueReference,
+                n: usize,
+                $($arg: $ty),*
+            ) -> fmi3Status {
+                unsafe { a::no_variable_of_type::<M>(c, stringify!($name), stringify!($type), vr, n) }
+            }
+        )*
     };
 }

@@ -174,22 +174,9 @@ pub(crate) fn write(md: &ModelDescription) -> Result<String, Error> {
     let root = El::new("fmiModelDescription", "fmiModelDescription")
         .attr("fmiVersion", &md.fmi_version)?
         .attr("modelName", &md.model_name)?
-        .attr("guid", &md.guid)?
-        .opt("description", md.description.as_deref())?
-        .opt("author", md.author.as_deref())?
-        .opt("version", md.version.as_deref())?
-        .opt("copyright", md.copyright.as_deref())?
-        .opt("license", md.license.as_deref())?
-        .opt("generationTool", md.generation_tool.as_deref())?
-        .opt(
-            "generationDateAndTime",
-            md.generation_date_and_time.as_deref(),
-        )?
-        .opt(
-            "variableNamingConvention",
-            md.variable_naming_convention.as_deref(),
-        )?
-        .opt_display("numberOfEventIndicators", md.number_of_event_indicators)?;
+        .attr("guid", &md.guid)?;
+    let root =
+        about(root, md)?.opt_display("numberOfEventIndicators", md.number_of_event_indicators)?;
     out.open(root)?;
 
     if let Some(me) = &md.model_exchange {
@@ -198,21 +185,7 @@ pub(crate) fn write(md: &ModelDescription) -> Result<String, Error> {
     if let Some(cs) = &md.co_simulation {
         write_co_simulation(&mut out, cs)?;
     }
-    if !md.unit_definitions.is_empty() {
-        out.open(El::new("UnitDefinitions", "UnitDefinitions"))?;
-        for u in &md.unit_definitions {
-            write_unit(&mut out, u)?;
-        }
-        out.close("UnitDefinitions")?;
-    }
-    if !md.type_definitions.is_empty() {
-        out.open(El::new("TypeDefinitions", "TypeDefinitions"))?;
-        for t in &md.type_definitions {
-            write_simple_type(&mut out, t)?;
-        }
-        out.close("TypeDefinitions")?;
-    }
-    write_log_categories_and_experiment(&mut out, md)?;
+    write_definitions(&mut out, md, write_simple_type)?;
 
     // The schema requires the element even when it would be empty.
     out.element(
@@ -324,7 +297,7 @@ fn write_co_simulation(out: &mut Out, cs: &CoSimulation) -> Result<(), Error> {
     })
 }
 
-pub(crate) fn write_unit(out: &mut Out, u: &Unit) -> Result<(), Error> {
+fn write_unit(out: &mut Out, u: &Unit) -> Result<(), Error> {
     let ctx = format!("Unit \"{}\"", u.name);
     let el = El::new("Unit", ctx.clone()).attr("name", &u.name)?;
     let has_children = u.base_unit.is_some() || !u.display_units.is_empty();
@@ -484,11 +457,27 @@ fn write_unknown(out: &mut Out, ctx: &str, u: &Unknown) -> Result<(), Error> {
     out.empty(el)
 }
 
-/// `LogCategories` and `DefaultExperiment`, alike in FMI 2.0 and 3.0.
-pub(crate) fn write_log_categories_and_experiment(
+/// `UnitDefinitions`, `TypeDefinitions` (each type by `write_type`, in its
+/// version's elements), `LogCategories` and `DefaultExperiment`.
+pub(crate) fn write_definitions(
     out: &mut Out,
     md: &ModelDescription,
+    write_type: fn(&mut Out, &SimpleType) -> Result<(), Error>,
 ) -> Result<(), Error> {
+    if !md.unit_definitions.is_empty() {
+        out.open(El::new("UnitDefinitions", "UnitDefinitions"))?;
+        for u in &md.unit_definitions {
+            write_unit(out, u)?;
+        }
+        out.close("UnitDefinitions")?;
+    }
+    if !md.type_definitions.is_empty() {
+        out.open(El::new("TypeDefinitions", "TypeDefinitions"))?;
+        for t in &md.type_definitions {
+            write_type(out, t)?;
+        }
+        out.close("TypeDefinitions")?;
+    }
     if !md.log_categories.is_empty() {
         out.open(El::new("LogCategories", "LogCategories"))?;
         for c in &md.log_categories {
@@ -511,4 +500,22 @@ pub(crate) fn write_log_categories_and_experiment(
         )?;
     }
     Ok(())
+}
+
+/// The root's attributes about the model, alike in FMI 2.0 and 3.0.
+pub(crate) fn about(root: El, md: &ModelDescription) -> Result<El, Error> {
+    root.opt("description", md.description.as_deref())?
+        .opt("author", md.author.as_deref())?
+        .opt("version", md.version.as_deref())?
+        .opt("copyright", md.copyright.as_deref())?
+        .opt("license", md.license.as_deref())?
+        .opt("generationTool", md.generation_tool.as_deref())?
+        .opt(
+            "generationDateAndTime",
+            md.generation_date_and_time.as_deref(),
+        )?
+        .opt(
+            "variableNamingConvention",
+            md.variable_naming_convention.as_deref(),
+        )
 }

@@ -7,7 +7,7 @@
 //! independent variable FMI 3.0 requires is added when the description has none.
 
 use crate::types::*;
-use crate::write::{format_list, write_log_categories_and_experiment, write_unit, El, Out};
+use crate::write::{about, format_list, write_definitions, El, Out};
 use crate::Error;
 
 /// The independent variable FMI 3.0 requires (FMI 2.0 leaves it implicit).
@@ -32,22 +32,8 @@ pub(crate) fn write(md: &ModelDescription, time_value_reference: u32) -> Result<
     let root = El::new("fmiModelDescription", "fmiModelDescription")
         .attr("fmiVersion", "3.0")?
         .attr("modelName", &md.model_name)?
-        .attr("instantiationToken", &md.guid)?
-        .opt("description", md.description.as_deref())?
-        .opt("author", md.author.as_deref())?
-        .opt("version", md.version.as_deref())?
-        .opt("copyright", md.copyright.as_deref())?
-        .opt("license", md.license.as_deref())?
-        .opt("generationTool", md.generation_tool.as_deref())?
-        .opt(
-            "generationDateAndTime",
-            md.generation_date_and_time.as_deref(),
-        )?
-        .opt(
-            "variableNamingConvention",
-            md.variable_naming_convention.as_deref(),
-        )?;
-    out.open(root)?;
+        .attr("instantiationToken", &md.guid)?;
+    out.open(about(root, md)?)?;
 
     if let Some(me) = &md.model_exchange {
         out.empty(
@@ -96,21 +82,7 @@ pub(crate) fn write(md: &ModelDescription, time_value_reference: u32) -> Result<
                 )?,
         )?;
     }
-    if !md.unit_definitions.is_empty() {
-        out.open(El::new("UnitDefinitions", "UnitDefinitions"))?;
-        for u in &md.unit_definitions {
-            write_unit(&mut out, u)?;
-        }
-        out.close("UnitDefinitions")?;
-    }
-    if !md.type_definitions.is_empty() {
-        out.open(El::new("TypeDefinitions", "TypeDefinitions"))?;
-        for t in &md.type_definitions {
-            write_type_definition(&mut out, t)?;
-        }
-        out.close("TypeDefinitions")?;
-    }
-    write_log_categories_and_experiment(&mut out, md)?;
+    write_definitions(&mut out, md, write_type_definition)?;
 
     let vr_at = |index: u32| -> Result<u32, Error> {
         md.variable_at(index)

@@ -103,11 +103,16 @@ impl LoadedFmu {
     }
 
     pub fn vr(&self, name: &str) -> u32 {
-        self.description
-            .variable(name)
-            .map(|v| v.value_reference)
-            .unwrap_or(u32::MAX)
+        value_reference(&self.description, name)
     }
+}
+
+/// The value reference of `name`, `u32::MAX` (unknown) for none.
+fn value_reference(description: &ModelDescription, name: &str) -> u32 {
+    description
+        .variable(name)
+        .map(|v| v.value_reference)
+        .unwrap_or(u32::MAX)
 }
 
 /// Messages the logger received, over all instances (for sanity counts).
@@ -129,17 +134,26 @@ unsafe extern "C" fn checking_logger(
         status <= sys::fmi2Status_fmi2Fatal,
         "logger status {status}"
     );
-    for p in [name, category, format, message] {
+    // SAFETY: the FMU passes NUL-terminated strings.
+    unsafe { check_strings(&[name, category, format, message]) };
+    // SAFETY: as above.
+    assert_eq!(unsafe { CStr::from_ptr(format) }.to_bytes(), b"%s");
+    MESSAGES.fetch_add(1, Ordering::Relaxed);
+}
+
+/// Fails unless every string a logger received is non-null UTF-8.
+///
+/// # Safety
+/// Each pointer null or NUL-terminated.
+unsafe fn check_strings(strings: &[*const c_char]) {
+    for &p in strings {
         assert!(!p.is_null(), "null string passed to the logger");
-        // SAFETY: checked non-null; the FMU passes NUL-terminated strings.
+        // SAFETY: checked non-null; NUL-terminated per the contract.
         assert!(
             unsafe { CStr::from_ptr(p) }.to_str().is_ok(),
             "logger string is not UTF-8"
         );
     }
-    // SAFETY: as above.
-    assert_eq!(unsafe { CStr::from_ptr(format) }.to_bytes(), b"%s");
-    MESSAGES.fetch_add(1, Ordering::Relaxed);
 }
 
 /// Callback functions with the checking logger.
@@ -355,10 +369,7 @@ impl LoadedFmu3 {
     }
 
     pub fn vr(&self, name: &str) -> u32 {
-        self.description
-            .variable(name)
-            .map(|v| v.value_reference)
-            .unwrap_or(u32::MAX)
+        value_reference(&self.description, name)
     }
 
     /// `fmi3InstantiateCoSimulation` with the checking logger.
@@ -405,14 +416,8 @@ pub unsafe extern "C" fn checking_logger3(
         status <= sys3::fmi3Status_fmi3Fatal,
         "logger status {status}"
     );
-    for p in [category, message] {
-        assert!(!p.is_null(), "null string passed to the logger");
-        // SAFETY: checked non-null; the FMU passes NUL-terminated strings.
-        assert!(
-            unsafe { CStr::from_ptr(p) }.to_str().is_ok(),
-            "logger string is not UTF-8"
-        );
-    }
+    // SAFETY: as in `checking_logger`.
+    unsafe { check_strings(&[category, message]) };
     MESSAGES.fetch_add(1, Ordering::Relaxed);
 }
 
