@@ -294,3 +294,114 @@ fn short_and_checked_paths_agree_in_every_state() {
     assert_eq!(d.set_real(u, 1.0), STATUS_ERROR);
     assert!(d.get_real(y).is_ok());
 }
+
+/// FMI 3.0 on the same model: the description in FMI 3.0's terms, and the
+/// `fmi3*` entry points with the same results, the time as the independent
+/// variable, out-arguments written and types no variable has refused by name.
+#[test]
+fn fmi3_description_and_entry_points() {
+    use fmu_export::abi3;
+    use std::ffi::CString;
+
+    let xml = fmu_export::fmi3_model_description_xml::<Lag>().unwrap();
+    let token = fmu_export::instantiation_token::<Lag>();
+    assert_ne!(token, fmu_export::guid::<Lag>());
+    assert!(xml.contains(&format!("instantiationToken=\"{token}\"")));
+    assert!(xml.contains(r#"<Float64 name="time" valueReference="4" description="Simulation time" causality="independent" variability="continuous"/>"#), "{xml}");
+    assert!(xml.contains(r#"<Float64 name="tau" valueReference="0""#));
+    assert!(xml.contains(r#"<Boolean name="explode" valueReference="3""#));
+    assert!(xml.contains(r#"<Output valueReference="2"/>"#));
+
+    let token: &'static str = Box::leak(token.into_boxed_str());
+    let passed = CString::new(token).unwrap();
+    unsafe {
+        assert!(abi3::instantiate_co_simulation::<Lag>(
+            token,
+            c"lag".as_ptr(),
+            c"{wrong}".as_ptr(),
+            std::ptr::null(),
+            false,
+            std::ptr::null_mut(),
+            None,
+        )
+        .is_null());
+        let c = abi3::instantiate_co_simulation::<Lag>(
+            token,
+            c"lag".as_ptr(),
+            passed.as_ptr(),
+            std::ptr::null(),
+            false,
+            std::ptr::null_mut(),
+            None,
+        );
+        assert!(!c.is_null());
+        assert_eq!(
+            abi3::enter_initialization_mode::<Lag>(c, 0.0, true, 1.0),
+            STATUS_OK
+        );
+        assert_eq!(
+            abi::exit_initialization_mode::<Lag>("fmi3ExitInitializationMode", c),
+            STATUS_OK
+        );
+        let u = [1u32];
+        assert_eq!(
+            abi3::set_float64::<Lag>(c, u.as_ptr(), 1, [2.0].as_ptr(), 1),
+            STATUS_OK
+        );
+        // nValues must equal nValueReferences.
+        assert_eq!(
+            abi3::set_float64::<Lag>(c, u.as_ptr(), 1, [2.0].as_ptr(), 2),
+            STATUS_ERROR
+        );
+        let (mut event, mut terminate, mut early, mut last) = (true, true, true, 0.0);
+        for k in 0..100 {
+            let t = k as f64 * 0.01;
+            let s = abi3::do_step::<Lag>(
+                c,
+                t,
+                0.01,
+                &mut event,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            );
+            assert_eq!(s, STATUS_OK);
+            assert!(!event && !terminate && !early);
+            assert_eq!(last, t + 0.01);
+        }
+        let vrs = [2u32, 4];
+        let mut out = [0.0; 2];
+        assert_eq!(
+            abi3::get_float64::<Lag>(c, vrs.as_ptr(), 2, out.as_mut_ptr(), 2),
+            STATUS_OK
+        );
+        assert!((out[0] - 2.0 * (1.0 - (-1.0f64).exp())).abs() < 1e-12);
+        assert_eq!(out[1], last);
+        let mut b = [true];
+        assert_eq!(
+            abi3::get_boolean::<Lag>(c, [3u32].as_ptr(), 1, b.as_mut_ptr(), 1),
+            STATUS_OK
+        );
+        assert!(!b[0]);
+        assert_eq!(
+            abi3::no_variable_of_type::<Lag>(c, "fmi3GetFloat32", "Float32", vrs.as_ptr(), 1),
+            STATUS_ERROR
+        );
+        assert_eq!(
+            abi3::no_variable_of_type::<Lag>(c, "fmi3GetFloat32", "Float32", vrs.as_ptr(), 0),
+            STATUS_OK
+        );
+        // Null out-arguments are refused, not written.
+        let s = abi3::do_step::<Lag>(
+            c,
+            1.0,
+            0.01,
+            std::ptr::null_mut(),
+            &mut terminate,
+            &mut early,
+            &mut last,
+        );
+        assert_eq!(s, STATUS_ERROR);
+        abi::free_instance::<Lag>(c);
+    }
+}

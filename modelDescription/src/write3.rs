@@ -268,3 +268,63 @@ fn write_variable(
         ),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Indices in `derivative` and the model structure become value references.
+    #[test]
+    fn indices_become_value_references() {
+        let real = |name: &str, vr: u32, causality, derivative| ScalarVariable {
+            name: name.into(),
+            value_reference: vr,
+            causality,
+            kind: VariableKind::Real(RealVar {
+                derivative,
+                ..Default::default()
+            }),
+            ..Default::default()
+        };
+        let md = ModelDescription {
+            model_name: "M".into(),
+            guid: "{t}".into(),
+            model_variables: vec![
+                real("x", 10, Causality::Output, None),
+                real("der(x)", 20, Causality::Local, Some(1)),
+            ],
+            model_structure: ModelStructure {
+                outputs: vec![Unknown {
+                    index: 1,
+                    dependencies: Some(vec![1]),
+                    dependencies_kind: None,
+                }],
+                derivatives: vec![Unknown {
+                    index: 2,
+                    dependencies: Some(vec![]),
+                    dependencies_kind: None,
+                }],
+                initial_unknowns: Vec::new(),
+            },
+            ..Default::default()
+        };
+        let xml = write(&md, 0).unwrap();
+        assert!(xml.contains(r#"fmiVersion="3.0" modelName="M" instantiationToken="{t}""#));
+        assert!(xml.contains(r#"<Float64 name="time" valueReference="0""#));
+        assert!(xml.contains(r#"name="der(x)" valueReference="20" causality="local" variability="continuous" derivative="10""#), "{xml}");
+        assert!(xml.contains(r#"<Output valueReference="10" dependencies="10"/>"#));
+        assert!(xml.contains(r#"<ContinuousStateDerivative valueReference="20" dependencies=""/>"#));
+        let bad = ModelDescription {
+            model_structure: ModelStructure {
+                outputs: vec![Unknown {
+                    index: 7,
+                    dependencies: None,
+                    dependencies_kind: None,
+                }],
+                ..Default::default()
+            },
+            ..md
+        };
+        assert!(write(&bad, 0).is_err());
+    }
+}
