@@ -35,10 +35,10 @@ fn coupled<F: Fmu>(plant: &F, controller: &F) -> (f64, f64) {
     (ns, u)
 }
 
-/// Nanoseconds per call of `get`, of `set` alone (a step with the same input
-/// minus the step) is not separable; so: per get, and per set + step.
-fn per_call<F: Fmu>(plant: &F) -> (f64, f64) {
-    let (p_u, p_ym) = (plant.vr("u"), plant.vr("ym"));
+/// Nanoseconds per read of `output`, and per set of `input` with a step, on a
+/// fresh instance of its default parameters.
+fn per_call<F: Fmu>(plant: &F, input: &str, output: &str) -> (f64, f64) {
+    let (p_u, p_ym) = (plant.vr(input), plant.vr(output));
     let mut p = plant.instance(&[]).unwrap();
     let began = Instant::now();
     let mut acc = 0.0;
@@ -70,13 +70,20 @@ fn main() {
     let (ctrl2, ctrl3) = open("SchedulingQFT");
     let (mut t2, mut t3) = (Vec::new(), Vec::new());
     let (mut g2, mut g3, mut s2, mut s3) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut cg2, mut cg3, mut cs2, mut cs3) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for round in 0..ROUNDS {
-        let (g, s) = per_call(&plant2);
+        let (g, s) = per_call(&plant2, "u", "ym");
         g2.push(g);
         s2.push(s);
-        let (g, s) = per_call(&plant3);
+        let (g, s) = per_call(&plant3, "u", "ym");
         g3.push(g);
         s3.push(s);
+        let (g, s) = per_call(&ctrl2, "ym", "u");
+        cg2.push(g);
+        cs2.push(s);
+        let (g, s) = per_call(&ctrl3, "ym", "u");
+        cg3.push(g);
+        cs3.push(s);
         // Which version runs first alternates too.
         let ((a, u2), (b, u3)) = if round % 2 == 0 {
             let first = coupled(&plant2, &ctrl2);
@@ -94,13 +101,18 @@ fn main() {
         t3.push(b);
     }
     let (m2, m3) = (median(t2), median(t3));
-    println!(
-        "PiezoBeam, one output read: FMI 2.0 {:.1} ns, FMI 3.0 {:.1} ns; one input set and step: FMI 2.0 {:.1} ns, FMI 3.0 {:.1} ns",
-        median(g2),
-        median(g3),
-        median(s2),
-        median(s3)
-    );
+    for (model, g2, g3, s2, s3) in [
+        ("PiezoBeam", g2, g3, s2, s3),
+        ("SchedulingQFT", cg2, cg3, cs2, cs3),
+    ] {
+        println!(
+            "{model}, one output read: FMI 2.0 {:.1} ns, FMI 3.0 {:.1} ns; one input set and step: FMI 2.0 {:.1} ns, FMI 3.0 {:.1} ns",
+            median(g2),
+            median(g3),
+            median(s2),
+            median(s3)
+        );
+    }
     println!(
         "coupled step (plant + controller, {STEPS} steps, median of {ROUNDS} alternated rounds): \
          FMI 2.0 {m2:.1} ns, FMI 3.0 {m3:.1} ns ({:+.1}%)",
