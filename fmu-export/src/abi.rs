@@ -4,6 +4,12 @@
 //! the instance method inside `catch_unwind` (a panic must never cross into the
 //! host simulator) and returns an `fmi2Status`. [`export_fmu!`](crate::export_fmu)
 //! instantiates these for one model under the standard's symbol names.
+//!
+//! FMI 3.0 ([`abi3`](crate::abi3)) runs on the same machinery: the instance
+//! check and panic guard, instantiation, the typed get/set bodies and the FMU
+//! state functions take the name of the function they serve, so one body
+//! answers `fmi2GetFMUstate` and `fmi3GetFMUState` alike (the C types of both
+//! versions are the same: `void*` instances, `unsigned int` statuses).
 
 // Raw dereferences inside the closures passed to `with` keep their own
 // `unsafe` blocks and SAFETY notes, though the enclosing call is unsafe too.
