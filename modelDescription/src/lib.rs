@@ -1,4 +1,5 @@
-//! FMI 2.0 modelDescription.xml types: write, read and check.
+//! FMI 2.0 modelDescription.xml types: write, read and check; and the same
+//! description written as FMI 3.0 ([`ModelDescription::to_fmi3_xml`]).
 //!
 //! [`ModelDescription`] holds everything an FMI 2.0 `modelDescription.xml` says that an
 //! importer or exporter acts on. [`ModelDescription::to_xml`] writes it in the schema's
@@ -46,6 +47,7 @@ mod read;
 mod types;
 mod validate;
 mod write;
+mod write3;
 pub mod xml;
 
 pub use types::*;
@@ -109,6 +111,15 @@ impl ModelDescription {
     /// description; call [`ModelDescription::validate`] for that.
     pub fn to_xml(&self) -> Result<String, Error> {
         write::write(self)
+    }
+
+    /// Writes the description as an FMI 3.0 `modelDescription.xml`: the same
+    /// variables, units, types and structure in FMI 3.0's terms (`Float64`,
+    /// `Int32`, `Boolean`, `Enumeration`; value references in the model
+    /// structure), the GUID as `instantiationToken`, and, if the description
+    /// has no independent variable, `time` with `time_value_reference`.
+    pub fn to_fmi3_xml(&self, time_value_reference: u32) -> Result<String, Error> {
+        write3::write(self, time_value_reference)
     }
 
     /// Checks the rules without which an importer cannot use the description or would
