@@ -7,20 +7,28 @@
 //! is a cheap handle (`Arc`), shareable between threads.
 //!
 //! This front is the same for every FMI version: the archive (zip or folder), the
-//! variables ([`variable`]) and the handle. What a version defines, the
-//! description's schema, the C function table and the instance's calls, lives in
-//! its own module: [`v2`] for FMI 2.0 Co-Simulation, the one supported today.
+//! variables ([`variable`]), the handle and the [`Instance`] the master steps.
+//! What a version defines, the description's schema, the C function table and
+//! the instance's calls, lives in its own module: [`v2`] for FMI 2.0 and [`v3`]
+//! for FMI 3.0 Co-Simulation.
 
 pub mod archive;
+mod instance;
+mod log;
+mod table;
 pub mod v2;
+pub mod v3;
 pub mod variable;
 
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-pub use v2::{FmuState, Instance, State, PLATFORM};
-pub use variable::{BaseType, Causality, Description, VarInfo, Variability, WireType};
+pub use instance::{FmuState, Instance, State};
+pub use v2::PLATFORM;
+pub use variable::{
+    BaseType, Causality, Description, NotExchanged, VarInfo, Variability, WireType,
+};
 
 use crate::error::{Error, Result};
 
@@ -29,8 +37,8 @@ use crate::error::{Error, Result};
 pub enum StepOutcome {
     /// The FMU reached the end of the step.
     Completed,
-    /// `fmi2Discard` with `fmi2Terminated` true: the FMU ended the simulation at
-    /// the given time.
+    /// The FMU ended the simulation at the given time (FMI 2.0: `fmi2Discard`
+    /// with `fmi2Terminated`; FMI 3.0: `terminateSimulation`).
     Terminated {
         /// The FMU's last successful time.
         at: f64,
@@ -50,13 +58,21 @@ pub struct InstanceOptions {
     pub log_calls: bool,
 }
 
+/// The loaded binary's function table, of the description's FMI version.
+enum Binary {
+    V2(Arc<v2::Functions>),
+    V3(Arc<v3::Functions>),
+}
+
 struct Inner {
     /// First field: dropped (library closed) before the folder is removed.
-    api: v2::Functions,
+    binary: Binary,
     description: Description,
     source: PathBuf,
     root: PathBuf,
     guid: CString,
+    /// FMI 2.0: the `file://` URI of `resources/`; FMI 3.0: its path, ending
+    /// with a separator.
     resources_uri: CString,
     _temp: Option<tempfile::TempDir>,
 }
@@ -89,21 +105,37 @@ impl Fmu {
         let path = path.as_ref();
         let unpacked = archive::unpack(path)?;
         let description = read_description(path, &unpacked.root)?;
-        let binary = binary_path(path, &unpacked.root, &description)?;
-        let api = v2::Functions::load(&binary).map_err(|e| named_after(path, e))?;
+        let v3 = description.fmi_version.starts_with("3.");
+        let platform = if v3 { v3::PLATFORM } else { PLATFORM };
+        let library = binary_path(path, &unpacked.root, platform, &description)?;
+        let binary = if v3 {
+            Binary::V3(Arc::new(
+                v3::Functions::load(&library).map_err(|e| named_after(path, e))?,
+            ))
+        } else {
+            Binary::V2(Arc::new(
+                v2::Functions::load(&library).map_err(|e| named_after(path, e))?,
+            ))
+        };
         let guid =
             CString::new(description.guid.as_str()).map_err(|_| Error::InvalidDescription {
                 path: path.to_path_buf(),
                 element: "fmiModelDescription".to_owned(),
                 message: "the guid contains a NUL character".to_owned(),
             })?;
-        let resources_uri = CString::new(archive::file_uri(&unpacked.root.join("resources")))
+        let resources = unpacked.root.join("resources");
+        let resources = if v3 {
+            format!("{}{}", resources.display(), std::path::MAIN_SEPARATOR)
+        } else {
+            archive::file_uri(&resources)
+        };
+        let resources_uri = CString::new(resources)
             .map_err(|_| {
                 Error::config(path.display().to_string(), "path contains a NUL character")
             })?;
         Ok(Fmu {
             inner: Arc::new(Inner {
-                api,
+                binary,
                 description,
                 source: path.to_path_buf(),
                 root: unpacked.root,
@@ -112,10 +144,6 @@ impl Fmu {
                 _temp: unpacked.temp,
             }),
         })
-    }
-
-    pub(crate) fn api(&self) -> &v2::Functions {
-        &self.inner.api
     }
 
     pub(crate) fn guid_c(&self) -> &CString {
@@ -136,7 +164,8 @@ impl Fmu {
         &self.inner.root
     }
 
-    /// The `file://` URI of the `resources/` folder passed to `fmi2Instantiate`.
+    /// The `resources/` folder as instantiation is given it: FMI 2.0 a `file://`
+    /// URI, FMI 3.0 a path ending with a separator.
     pub fn resources_uri(&self) -> &str {
         self.inner.resources_uri.to_str().unwrap_or_default()
     }
@@ -160,7 +189,7 @@ impl Fmu {
         &self.inner.description.model_identifier
     }
 
-    /// The description's GUID.
+    /// The description's GUID (FMI 3.0: its instantiation token).
     pub fn guid(&self) -> &str {
         &self.inner.description.guid
     }
@@ -182,6 +211,16 @@ impl Fmu {
     /// Like [`Fmu::variable`], but an unknown name is an error naming `context`
     /// and suggesting close names.
     pub fn lookup(&self, name: &str, context: &str) -> Result<&VarInfo> {
+        if let Some(n) = self.inner.description.not_exchanged.iter().find(|n| n.name == name) {
+            return Err(Error::Variable {
+                context: context.to_owned(),
+                message: format!(
+                    "variable '{name}' of {} is of type {}, which the importer does not exchange (it exchanges Float64, Int32, Boolean, String and Enumeration)",
+                    self.label(),
+                    n.type_name
+                ),
+            });
+        }
         self.variable(name).ok_or_else(|| Error::UnknownVariable {
             context: context.to_owned(),
             fmu: self.label(),
@@ -190,9 +229,13 @@ impl Fmu {
         })
     }
 
-    /// Creates an instance (`fmi2Instantiate` with this FMU's GUID and resources).
+    /// Creates an instance (`fmi2Instantiate` or `fmi3InstantiateCoSimulation`
+    /// with this FMU's GUID or instantiation token and its resources).
     pub fn instantiate(&self, name: &str, options: InstanceOptions) -> Result<Instance> {
-        Instance::new(self, name, options)
+        match &self.inner.binary {
+            Binary::V2(api) => v2::Instance::new(self, api, name, options).map(Instance::V2),
+            Binary::V3(api) => v3::Instance::new(self, api, name, options).map(Instance::V3),
+        }
     }
 }
 
@@ -209,6 +252,7 @@ fn read_description(path: &Path, root: &Path) -> Result<Description> {
     let xml = std::fs::read_to_string(&md_path)
         .map_err(|e| Error::io(path, "cannot read modelDescription.xml", e))?;
     match sniff_fmi_version(&xml) {
+        Some(found) if found.starts_with("3.") => v3::describe::parse(path, &xml),
         Some(found) if found != "2.0" => Err(Error::FmiVersion {
             path: path.to_path_buf(),
             found,
@@ -218,10 +262,15 @@ fn read_description(path: &Path, root: &Path) -> Result<Description> {
 }
 
 /// The binary for this platform, or an error listing the binaries the FMU has.
-fn binary_path(path: &Path, root: &Path, description: &Description) -> Result<PathBuf> {
+fn binary_path(
+    path: &Path,
+    root: &Path,
+    platform: &str,
+    description: &Description,
+) -> Result<PathBuf> {
     let binaries = root.join("binaries");
     let file = format!("{}.{}", description.model_identifier, v2::LIBRARY_SUFFIX);
-    let binary = binaries.join(PLATFORM).join(&file);
+    let binary = binaries.join(platform).join(&file);
     if binary.is_file() {
         return Ok(binary);
     }
@@ -239,7 +288,7 @@ fn binary_path(path: &Path, root: &Path, description: &Description) -> Result<Pa
     available.sort();
     Err(Error::MissingBinary {
         path: path.to_path_buf(),
-        expected: format!("binaries/{PLATFORM}/{file}"),
+        expected: format!("binaries/{platform}/{file}"),
         available,
     })
 }
@@ -263,8 +312,9 @@ fn named_after(path: &Path, e: Error) -> Error {
     }
 }
 
-/// Reads `fmiVersion` from the root element without a full parse, so an FMI 1.0
-/// or 3.0 file gets a version error rather than a list of missing attributes.
+/// Reads `fmiVersion` from the root element without a full parse, so that the
+/// right version's reader parses the file and an FMI 1.0 file gets a version error
+/// rather than a list of missing attributes.
 fn sniff_fmi_version(xml: &str) -> Option<String> {
     let start = xml.find("<fmiModelDescription")?;
     let rest = &xml[start..];

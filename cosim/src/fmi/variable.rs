@@ -118,8 +118,20 @@ pub struct Description {
     pub variables: Vec<VarInfo>,
     /// Index into `variables` by name.
     pub by_name: HashMap<String, usize>,
-    /// The description as parsed, for what this view leaves out (units, types).
-    pub raw: md::ModelDescription,
+    /// Variables of a type the importer does not exchange (FMI 3.0), in file order.
+    pub not_exchanged: Vec<NotExchanged>,
+    /// The unit definitions.
+    pub units: Vec<md::Unit>,
+}
+
+/// A variable of a type the importer does not exchange: naming it is an error
+/// that says its type.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct NotExchanged {
+    /// The variable's name.
+    pub name: String,
+    /// Its type as the description spells it (`Binary`; `Float64[]` for an array).
+    pub type_name: String,
 }
 
 /// Writes an enumeration as its Rust name (`"Parameter"`), not as the XML spells it

@@ -221,7 +221,7 @@ impl System {
                     self.set_inputs(i)?;
                     let outcome = self.instances[i].do_step_at(t, h)?;
                     if outcome != StepOutcome::Completed {
-                        return Ok(outcome);
+                        return self.ended(i..i + 1, outcome);
                     }
                     self.get_outputs(i)?;
                 }
@@ -231,7 +231,7 @@ impl System {
                     self.set_inputs(i)?;
                     let outcome = self.instances[i].do_step_at(t, h)?;
                     if outcome != StepOutcome::Completed {
-                        return Ok(outcome);
+                        return self.ended(0..i + 1, outcome);
                     }
                 }
                 for i in 0..n {
@@ -240,6 +240,18 @@ impl System {
             }
         }
         Ok(StepOutcome::Completed)
+    }
+
+    /// An FMU ended the simulation: the instances that took the step give their
+    /// outputs after it, so that the last row holds the values the step ended
+    /// with (as fmusim records them).
+    #[cold]
+    #[inline(never)]
+    fn ended(&mut self, stepped: std::ops::Range<usize>, outcome: StepOutcome) -> Result<StepOutcome> {
+        for i in stepped {
+            self.get_outputs(i)?;
+        }
+        Ok(outcome)
     }
 
     /// Terminates every instance (they are freed on drop).

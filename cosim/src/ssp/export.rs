@@ -76,8 +76,7 @@ fn connector_type(var: &VarInfo, with_unit: &dyn Fn(&str) -> bool) -> Option<Con
 /// The unit definitions with base units an FMU declares.
 fn fmu_units(fmu: &Fmu) -> Vec<UnitDef> {
     fmu.description()
-        .raw
-        .unit_definitions
+        .units
         .iter()
         .filter_map(|u| {
             let b = u.base_unit.as_ref()?;

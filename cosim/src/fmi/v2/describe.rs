@@ -67,7 +67,8 @@ pub(crate) fn parse(path: &Path, xml: &str) -> Result<Description> {
         default_step: de.and_then(|d| d.step_size),
         variables,
         by_name,
-        raw,
+        not_exchanged: Vec::new(),
+        units: raw.unit_definitions.clone(),
     })
 }
 

@@ -8,113 +8,15 @@
 //! one is: [`Lenient`] (the importer's) keeps it as an `Option`, [`Strict`] requires
 //! it like the others.
 
-use std::ffi::{c_char, CStr};
 use std::path::Path;
 
 use fmi_sys::fmi2 as sys;
 
 use crate::error::{Error, Result};
 
-/// The function type inside a header typedef `Option<unsafe extern "C" fn ...>`.
-pub trait FnType {
-    /// The bare function pointer type.
-    type Inner: Copy;
-    /// The function, if the typedef holds one.
-    fn get(self) -> Option<Self::Inner>;
-}
-
-impl<T: Copy> FnType for Option<T> {
-    type Inner = T;
-    fn get(self) -> Option<T> {
-        self
-    }
-}
-
-/// The bare function pointer of header typedef `T`.
-pub type F<T> = <T as FnType>::Inner;
-
-/// Whether a table's optional functions must be there.
-pub trait Requirement {
-    /// What the field of an optional function holds.
-    type Slot<T: Copy>: Copy;
-    /// The field for an optional function the binary has (`Some`) or lacks (`None`);
-    /// `None` if the table cannot be made without it.
-    fn slot<T: Copy>(found: Option<T>) -> Option<Self::Slot<T>>;
-}
-
-/// Optional functions may be missing: their fields are `Option`s.
-pub enum Lenient {}
-
-impl Requirement for Lenient {
-    type Slot<T: Copy> = Option<T>;
-    fn slot<T: Copy>(found: Option<T>) -> Option<Option<T>> {
-        Some(found)
-    }
-}
-
-/// Every function must be there: every field is a bare function pointer.
-pub enum Strict {}
-
-impl Requirement for Strict {
-    type Slot<T: Copy> = T;
-    fn slot<T: Copy>(found: Option<T>) -> Option<T> {
-        found
-    }
-}
-
-/// The type of a field of the table.
-macro_rules! field_type {
-    (required, $ty:ident) => { F<sys::$ty> };
-    (optional, $ty:ident) => { <R as Requirement>::Slot<F<sys::$ty>> };
-}
-
-/// A field of the table resolved from `library`, or `None` if the table cannot
-/// have it.
-macro_rules! resolve_field {
-    (required, $ty:ident, $library:expr, $name:literal) => {
-        find::<sys::$ty>($library, $name)
-    };
-    (optional, $ty:ident, $library:expr, $name:literal) => {
-        R::slot(find::<sys::$ty>($library, $name))
-    };
-}
-
-/// Declares [`Functions`] and the resolution of its fields from one list, so a
-/// field, its header typedef and its symbol name cannot disagree.
-macro_rules! function_table {
-    ($($need:ident $field:ident: $ty:ident = $name:literal,)*) => {
-        /// The functions of one binary. The library handle is last so that it is
-        /// closed after nothing can refer to its code any more.
-        pub struct Functions<R: Requirement = Lenient> {
-            $(
-                #[doc = concat!("`", $name, "` (", stringify!($need), ").")]
-                pub $field: field_type!($need, $ty),
-            )*
-            _library: libloading::Library,
-        }
-
-        impl<R: Requirement> Functions<R> {
-            /// Resolves every function of the table; if one it needs is missing, the
-            /// names of all those, in table order.
-            fn resolve(library: libloading::Library) -> std::result::Result<Self, Vec<String>> {
-                let mut missing: Vec<String> = Vec::new();
-                $(
-                    let $field = resolve_field!($need, $ty, &library, $name);
-                    if $field.is_none() {
-                        missing.push($name.to_owned());
-                    }
-                )*
-                let ($(Some($field),)*) = ($($field,)*) else {
-                    return Err(missing);
-                };
-                Ok(Functions {
-                    $($field,)*
-                    _library: library,
-                })
-            }
-        }
-    };
-}
+pub(crate) use crate::fmi::table::c_text;
+use crate::fmi::table::{function_table, quoted};
+pub use crate::fmi::table::{FnType, Lenient, Requirement, Strict, F};
 
 // Required: what the importer calls on every FMU. Optional: the FMU state (only
 // FMUs with canGetAndSetFMUstate must implement it), its serialization, the
@@ -154,14 +56,6 @@ function_table! {
     optional get_integer_status: fmi2GetIntegerStatusTYPE = "fmi2GetIntegerStatus",
     required get_boolean_status: fmi2GetBooleanStatusTYPE = "fmi2GetBooleanStatus",
     optional get_string_status: fmi2GetStringStatusTYPE = "fmi2GetStringStatus",
-}
-
-/// The function `name` of `library`, if it has one.
-fn find<T: FnType + Copy>(library: &libloading::Library, name: &str) -> Option<T::Inner> {
-    // SAFETY: `T` is the header typedef of the function named `name`.
-    unsafe { library.get::<T>(name.as_bytes()) }
-        .ok()
-        .and_then(|s| (*s).get())
 }
 
 impl<R: Requirement> Functions<R> {
@@ -205,7 +99,7 @@ impl<R: Requirement> Functions<R> {
                     path: binary.to_path_buf(),
                     message: format!(
                         "{function} returned {}, expected \"{expected}\"",
-                        describe(text.as_deref())
+                        quoted(text.as_deref())
                     ),
                 });
             }
@@ -214,23 +108,3 @@ impl<R: Requirement> Functions<R> {
     }
 }
 
-fn describe(text: Option<&str>) -> String {
-    match text {
-        Some(t) => format!("\"{t}\""),
-        None => "NULL".to_owned(),
-    }
-}
-
-/// Copies a C string owned by the FMU, or `None` for NULL.
-pub(crate) fn c_text(ptr: *const c_char) -> Option<String> {
-    if ptr.is_null() {
-        None
-    } else {
-        // SAFETY: a non-NULL string from the FMU is NUL-terminated (FMI 2.0, 2.1.3).
-        Some(
-            unsafe { CStr::from_ptr(ptr) }
-                .to_string_lossy()
-                .into_owned(),
-        )
-    }
-}

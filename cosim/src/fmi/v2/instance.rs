@@ -8,32 +8,16 @@
 
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::fmt::Arguments;
+use std::sync::Arc;
 use std::time::Duration;
 
 use fmi_sys::fmi2 as sys;
 
 use super::calls::{boolean, CallLog, DataFunctions};
-use super::functions::F;
+use super::functions::{Functions, F};
 use super::log::{callbacks, status_name, LogSink};
 use crate::error::{Error, FmuLog, Result};
-use crate::fmi::{Fmu, InstanceOptions, StepOutcome};
-
-/// Where the instance is in the FMI 2.0 Co-Simulation state machine.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum State {
-    /// After `fmi2Instantiate` (or `fmi2Reset`).
-    Instantiated,
-    /// Between `fmi2EnterInitializationMode` and its exit.
-    Initialization,
-    /// After initialization: stepping.
-    Stepping,
-    /// After `fmi2Terminate`.
-    Terminated,
-    /// After `fmi2Error`: only freeing is allowed.
-    Error,
-    /// After `fmi2Fatal`: nothing may be called, not even `fmi2FreeInstance`.
-    Fatal,
-}
+use crate::fmi::{Fmu, InstanceOptions, State, StepOutcome};
 
 /// A snapshot of an instance (`fmi2GetFMUstate`), valid for the instance that
 /// took it; free it with [`Instance::free_fmu_state`] (or it is freed with the
@@ -69,6 +53,7 @@ pub struct Instance {
     /// the FMU's functions; also logs the other calls.
     call_log: Option<Box<CallLog>>,
     _callbacks: Box<sys::fmi2CallbackFunctions>,
+    api: Arc<Functions>,
     /// Last: keeps the binary loaded and the unpacked folder in place.
     fmu: Fmu,
 }
@@ -78,8 +63,12 @@ pub struct Instance {
 unsafe impl Send for Instance {}
 
 impl Instance {
-    pub(crate) fn new(fmu: &Fmu, name: &str, options: InstanceOptions) -> Result<Instance> {
-        let api = fmu.api();
+    pub(crate) fn new(
+        fmu: &Fmu,
+        api: &Arc<Functions>,
+        name: &str,
+        options: InstanceOptions,
+    ) -> Result<Instance> {
         let c_name = CString::new(name).map_err(|_| {
             Error::config(
                 format!("instance name {name:?}"),
@@ -147,6 +136,7 @@ impl Instance {
             sink,
             call_log,
             _callbacks: callbacks,
+            api: Arc::clone(api),
             fmu: fmu.clone(),
         })
     }
@@ -228,7 +218,7 @@ impl Instance {
             .map(|c| CString::new(*c).unwrap_or_default())
             .collect();
         let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        let f = self.fmu.api().set_debug_logging;
+        let f = self.api.set_debug_logging;
         // SAFETY: the pointer array and strings outlive the call.
         let status = unsafe {
             f(
@@ -256,7 +246,7 @@ impl Instance {
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Result<()> {
-        let f = self.fmu.api().setup_experiment;
+        let f = self.api.setup_experiment;
         // SAFETY: plain values.
         let status = unsafe {
             f(
@@ -284,7 +274,7 @@ impl Instance {
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<()> {
-        let f = self.fmu.api().enter_initialization_mode;
+        let f = self.api.enter_initialization_mode;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
         self.log_call(format_args!("fmi2EnterInitializationMode()"), status);
@@ -295,7 +285,7 @@ impl Instance {
 
     /// `fmi2ExitInitializationMode`: the instance is ready to step.
     pub fn exit_initialization_mode(&mut self) -> Result<()> {
-        let f = self.fmu.api().exit_initialization_mode;
+        let f = self.api.exit_initialization_mode;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
         self.log_call(format_args!("fmi2ExitInitializationMode()"), status);
@@ -306,7 +296,7 @@ impl Instance {
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<()> {
-        let f = self.fmu.api().terminate;
+        let f = self.api.terminate;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
         self.log_call(format_args!("fmi2Terminate()"), status);
@@ -317,7 +307,7 @@ impl Instance {
 
     /// `fmi2Reset`: back to the state after instantiation.
     pub fn reset(&mut self) -> Result<()> {
-        let f = self.fmu.api().reset;
+        let f = self.api.reset;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
         self.log_call(format_args!("fmi2Reset()"), status);
@@ -449,7 +439,7 @@ impl Instance {
             })?);
         }
         let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        let f = self.fmu.api().set_string;
+        let f = self.api.set_string;
         // SAFETY: both arrays hold `vrs.len()` elements; the strings outlive the call.
         let status = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), pointers.as_ptr()) };
         self.log_call(
@@ -465,7 +455,7 @@ impl Instance {
     /// `fmi2GetString`: copies of the FMU's strings.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>> {
         let mut pointers: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
-        let f = self.fmu.api().get_string;
+        let f = self.api.get_string;
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
             f(
@@ -500,7 +490,7 @@ impl Instance {
     /// Can this instance save and restore its state (canGetAndSetFMUstate and the
     /// three functions present)?
     pub fn can_get_and_set_state(&self) -> bool {
-        let api = self.fmu.api();
+        let api = &self.api;
         self.fmu.description().can_get_and_set_state
             && api.get_fmu_state.is_some()
             && api.set_fmu_state.is_some()
@@ -523,7 +513,7 @@ impl Instance {
         if !self.can_get_and_set_state() {
             return Err(self.state_fn_missing("fmi2GetFMUstate"));
         }
-        let Some(f) = self.fmu.api().get_fmu_state else {
+        let Some(f) = self.api.get_fmu_state else {
             return Err(self.state_fn_missing("fmi2GetFMUstate"));
         };
         let mut pointer: sys::fmi2FMUstate = std::ptr::null_mut();
@@ -543,7 +533,7 @@ impl Instance {
 
     /// `fmi2SetFMUstate`: returns to a snapshot this instance took.
     pub fn set_fmu_state(&mut self, snapshot: &FmuState) -> Result<()> {
-        let Some(f) = self.fmu.api().set_fmu_state else {
+        let Some(f) = self.api.set_fmu_state else {
             return Err(self.state_fn_missing("fmi2SetFMUstate"));
         };
         // SAFETY: valid component; the snapshot came from this instance.
@@ -560,7 +550,7 @@ impl Instance {
 
     /// `fmi2FreeFMUstate`.
     pub fn free_fmu_state(&mut self, snapshot: FmuState) -> Result<()> {
-        let Some(f) = self.fmu.api().free_fmu_state else {
+        let Some(f) = self.api.free_fmu_state else {
             return Err(self.state_fn_missing("fmi2FreeFMUstate"));
         };
         let mut pointer = snapshot.pointer;
@@ -575,7 +565,7 @@ impl Instance {
 
     /// Asks an asynchronously stepping FMU to stop the current step.
     pub fn cancel_step(&mut self) -> Result<()> {
-        let f = self.fmu.api().cancel_step;
+        let f = self.api.cancel_step;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
         self.log_call(format_args!("fmi2CancelStep()"), status);
@@ -611,7 +601,7 @@ impl Instance {
     #[inline(never)]
     fn do_step_slow(&mut self, mut status: sys::fmi2Status, step: f64) -> Result<StepOutcome> {
         if status == sys::fmi2Status_fmi2Pending {
-            let get_status = self.fmu.api().get_status;
+            let get_status = self.api.get_status;
             loop {
                 std::thread::sleep(Duration::from_micros(100));
                 let mut step_status: sys::fmi2Status = sys::fmi2Status_fmi2Pending;
@@ -644,7 +634,7 @@ impl Instance {
             }
         }
         if status == sys::fmi2Status_fmi2Discard {
-            let api = self.fmu.api();
+            let api = &self.api;
             let mut terminated: sys::fmi2Boolean = 0;
             let mut last = f64::NAN;
             // SAFETY: valid component and out-pointers.
@@ -712,7 +702,7 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
-        let api = self.fmu.api();
+        let api = &self.api;
         match self.state {
             State::Fatal => {}
             State::Initialization | State::Stepping => {

@@ -1,55 +1,13 @@
 //! The FMI 2.0 callbacks an instance is created with: the logger, which keeps the
 //! FMU's messages for the errors that follow, and the memory functions.
 
-use std::collections::VecDeque;
 use std::ffi::{c_char, c_int, c_void};
-use std::sync::Mutex;
 
 use fmi_sys::fmi2 as sys;
 
 use super::functions::c_text;
-use crate::error::{FmuLog, LogRecord};
-
-/// How many log records an instance keeps (the newest); bounds memory when an
-/// FMU logs on every step.
-const MAX_RECORDS: usize = 256;
-
-/// Where the logger callback puts an instance's messages; its address is the
-/// instance's `componentEnvironment`.
-pub(crate) struct LogSink {
-    records: Mutex<VecDeque<LogRecord>>,
-    echo: bool,
-}
-
-impl LogSink {
-    /// An empty sink; with `echo`, each message is also printed on stderr.
-    pub(crate) fn new(echo: bool) -> Box<LogSink> {
-        Box::new(LogSink {
-            records: Mutex::new(VecDeque::new()),
-            echo,
-        })
-    }
-
-    fn push(&self, record: LogRecord) {
-        if self.echo {
-            eprintln!("{record}");
-        }
-        if let Ok(mut records) = self.records.lock() {
-            if records.len() == MAX_RECORDS {
-                records.pop_front();
-            }
-            records.push_back(record);
-        }
-    }
-
-    /// The messages kept so far; the sink is empty afterwards.
-    pub(crate) fn take(&self) -> FmuLog {
-        match self.records.lock() {
-            Ok(mut records) => FmuLog(records.drain(..).collect()),
-            Err(_) => FmuLog::default(),
-        }
-    }
-}
+use crate::error::LogRecord;
+pub(crate) use crate::fmi::log::LogSink;
 
 /// The name of an `fmi2Status`, for messages.
 pub(crate) fn status_name(status: sys::fmi2Status) -> &'static str {

@@ -8,7 +8,7 @@ mod instance;
 mod log;
 
 pub use functions::{Functions, Lenient, Requirement, Strict};
-pub use instance::{FmuState, Instance, State};
+pub use instance::{FmuState, Instance};
 
 /// The platform folder this build loads binaries from (FMI 2.0 names).
 pub const PLATFORM: &str = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {

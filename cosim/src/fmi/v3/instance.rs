@@ -1,0 +1,726 @@
+//! One FMI 3.0 Co-Simulation instance: the calls with status checking.
+//!
+//! The importer instantiates without event mode and without early return, so an
+//! instance is in Step Mode from the end of initialization on and the FMU handles
+//! its events inside `fmi3DoStep` (`eventHandlingNeeded` then carries nothing the
+//! importer must act on, as in fmusim without event mode).
+//! Enumerations travel as Int64 in FMI 3.0 and as 32-bit integers in the master;
+//! Booleans as `bool` in FMI 3.0 and as 0 or 1 in the master.
+
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::fmt::Arguments;
+use std::sync::Arc;
+
+use fmi_sys::fmi3 as sys;
+
+use super::functions::Functions;
+use crate::error::{Error, FmuLog, LogRecord, Result};
+use crate::fmi::log::LogSink;
+use crate::fmi::table::c_text;
+use crate::fmi::{Fmu, InstanceOptions, State, StepOutcome};
+
+/// A snapshot of an instance (`fmi3GetFMUState`), valid for the instance that
+/// took it.
+#[derive(Debug)]
+pub struct FmuState {
+    pointer: sys::fmi3FMUState,
+    time: f64,
+    state: State,
+}
+
+// SAFETY: the snapshot is an opaque handle used only through its instance.
+unsafe impl Send for FmuState {}
+
+/// What the log callback is given as `instanceEnvironment`.
+struct Environment {
+    name: String,
+    sink: Box<LogSink>,
+}
+
+/// The name of an `fmi3Status`, for messages.
+fn status_name(status: sys::fmi3Status) -> &'static str {
+    match status {
+        sys::fmi3Status_fmi3OK => "fmi3OK",
+        sys::fmi3Status_fmi3Warning => "fmi3Warning",
+        sys::fmi3Status_fmi3Discard => "fmi3Discard",
+        sys::fmi3Status_fmi3Error => "fmi3Error",
+        sys::fmi3Status_fmi3Fatal => "fmi3Fatal",
+        _ => "an invalid status",
+    }
+}
+
+/// The FMU's log callback.
+///
+/// # Safety
+/// `environment` is NULL or the `Environment` of a live instance; the strings
+/// are NULL or NUL-terminated.
+unsafe extern "C" fn log_message(
+    environment: sys::fmi3InstanceEnvironment,
+    status: sys::fmi3Status,
+    category: sys::fmi3String,
+    message: sys::fmi3String,
+) {
+    let mut record = LogRecord {
+        instance: String::new(),
+        status: status_name(status).to_owned(),
+        category: c_text(category).unwrap_or_default(),
+        message: c_text(message).unwrap_or_default(),
+    };
+    if environment.is_null() {
+        eprintln!("{record}");
+        return;
+    }
+    // SAFETY: the environment is the instance's boxed Environment, which outlives
+    // every call into the FMU.
+    let env = unsafe { &*(environment as *const Environment) };
+    record.instance.clone_from(&env.name);
+    env.sink.push(record);
+}
+
+/// One instance of an FMI 3.0 Co-Simulation FMU.
+pub struct Instance {
+    instance: sys::fmi3Instance,
+    api: Arc<Functions>,
+    state: State,
+    time: f64,
+    /// Tolerance, start and stop, given to `fmi3EnterInitializationMode`.
+    experiment: (Option<f64>, f64, Option<f64>),
+    /// Value references of the Enumeration variables, sorted.
+    enumerations: Vec<u32>,
+    booleans: Vec<bool>,
+    log_calls: bool,
+    environment: Box<Environment>,
+    /// Last: keeps the binary loaded and the unpacked folder in place.
+    fmu: Fmu,
+}
+
+// SAFETY: an FMI 3.0 instance may be used from any thread as long as calls on it
+// are not concurrent; `Instance` is not `Sync` and all calls take `&mut self`.
+unsafe impl Send for Instance {}
+
+impl Instance {
+    pub(crate) fn new(
+        fmu: &Fmu,
+        api: &Arc<Functions>,
+        name: &str,
+        options: InstanceOptions,
+    ) -> Result<Instance> {
+        let c_name = CString::new(name).map_err(|_| {
+            Error::config(
+                format!("instance name {name:?}"),
+                "contains a NUL character",
+            )
+        })?;
+        let environment = Box::new(Environment {
+            name: name.to_owned(),
+            sink: LogSink::new(options.echo_log),
+        });
+        let token = fmu.guid_c();
+        let resources = fmu.resources_uri_c();
+        let env_pointer = (&*environment as *const Environment)
+            .cast_mut()
+            .cast::<c_void>();
+        // SAFETY: all strings are NUL-terminated and outlive the call; the
+        // environment lives as long as the instance.
+        let instance = unsafe {
+            (api.instantiate_co_simulation)(
+                c_name.as_ptr(),
+                token.as_ptr(),
+                resources.as_ptr(),
+                false,
+                options.debug_logging,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                env_pointer,
+                Some(log_message),
+                None,
+            )
+        };
+        if options.log_calls {
+            eprintln!(
+                "[{name}] fmi3InstantiateCoSimulation(instanceName=\"{name}\", instantiationToken=\"{}\", resourcePath=\"{}\", visible=false, loggingOn={}, eventModeUsed=false, earlyReturnAllowed=false, requiredIntermediateVariables=NULL, nRequiredIntermediateVariables=0) -> {instance:p}",
+                token.to_string_lossy(),
+                resources.to_string_lossy(),
+                options.debug_logging,
+            );
+        }
+        if instance.is_null() {
+            return Err(Error::Instantiate {
+                fmu: fmu.label(),
+                instance: name.to_owned(),
+                log: environment.sink.take(),
+            });
+        }
+        let mut enumerations: Vec<u32> = fmu
+            .variables()
+            .iter()
+            .filter(|v| v.base == crate::fmi::BaseType::Enumeration)
+            .map(|v| v.vr)
+            .collect();
+        enumerations.sort_unstable();
+        Ok(Instance {
+            instance,
+            api: Arc::clone(api),
+            state: State::Instantiated,
+            time: 0.0,
+            experiment: (None, 0.0, None),
+            enumerations,
+            booleans: Vec::new(),
+            log_calls: options.log_calls,
+            environment,
+            fmu: fmu.clone(),
+        })
+    }
+
+    /// The instance name given to `fmi3InstantiateCoSimulation`.
+    pub fn name(&self) -> &str {
+        &self.environment.name
+    }
+
+    /// The FMU it is an instance of.
+    pub fn fmu(&self) -> &Fmu {
+        &self.fmu
+    }
+
+    /// Where it is in the state machine.
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// The current communication point.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Takes the log messages collected so far.
+    pub fn take_log(&self) -> FmuLog {
+        self.environment.sink.take()
+    }
+
+    fn log_call(&self, call: Arguments<'_>, status: sys::fmi3Status) {
+        if self.log_calls {
+            eprintln!("[{}] {call} -> {}", self.environment.name, status_name(status));
+        }
+    }
+
+    #[inline(always)]
+    fn check(&mut self, status: sys::fmi3Status, function: &'static str) -> Result<()> {
+        if status == sys::fmi3Status_fmi3OK {
+            Ok(())
+        } else {
+            self.status_error(status, function)
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn status_error(&mut self, status: sys::fmi3Status, function: &'static str) -> Result<()> {
+        match status {
+            sys::fmi3Status_fmi3Warning => return Ok(()),
+            sys::fmi3Status_fmi3Error => self.state = State::Error,
+            sys::fmi3Status_fmi3Fatal => self.state = State::Fatal,
+            _ => {}
+        }
+        let time = matches!(self.state, State::Stepping | State::Error | State::Fatal)
+            .then_some(self.time);
+        Err(Error::Status {
+            fmu: self.fmu.label(),
+            instance: self.environment.name.clone(),
+            function,
+            status: status_name(status),
+            time,
+            log: self.environment.sink.take(),
+        })
+    }
+
+    #[cold]
+    fn length_mismatch(&self, function: &'static str, vrs: usize, values: usize) -> Error {
+        Error::config(
+            format!("instance '{}': {function}", self.environment.name),
+            format!("{vrs} value references but {values} values"),
+        )
+    }
+
+    /// `fmi3SetDebugLogging` for the given categories (all when empty).
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
+        let owned: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).unwrap_or_default())
+            .collect();
+        let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: the pointer array and strings outlive the call.
+        let status = unsafe {
+            (self.api.set_debug_logging)(self.instance, on, pointers.len(), pointers.as_ptr())
+        };
+        self.log_call(
+            format_args!(
+                "fmi3SetDebugLogging(loggingOn={on}, nCategories={}, categories={categories:?})",
+                categories.len()
+            ),
+            status,
+        );
+        self.check(status, "fmi3SetDebugLogging")
+    }
+
+    /// Keeps the experiment for `fmi3EnterInitializationMode` (FMI 3.0 has no
+    /// separate call); the instance's time becomes `start_time`.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<()> {
+        self.experiment = (tolerance, start_time, stop_time);
+        self.time = start_time;
+        Ok(())
+    }
+
+    /// `fmi3EnterInitializationMode` with the experiment.
+    pub fn enter_initialization_mode(&mut self) -> Result<()> {
+        let (tolerance, start, stop) = self.experiment;
+        // SAFETY: plain values.
+        let status = unsafe {
+            (self.api.enter_initialization_mode)(
+                self.instance,
+                tolerance.is_some(),
+                tolerance.unwrap_or(0.0),
+                start,
+                stop.is_some(),
+                stop.unwrap_or(0.0),
+            )
+        };
+        self.log_call(
+            format_args!(
+                "fmi3EnterInitializationMode(toleranceDefined={}, tolerance={}, startTime={start}, stopTimeDefined={}, stopTime={})",
+                tolerance.is_some(),
+                tolerance.unwrap_or(0.0),
+                stop.is_some(),
+                stop.unwrap_or(0.0)
+            ),
+            status,
+        );
+        self.check(status, "fmi3EnterInitializationMode")?;
+        self.state = State::Initialization;
+        Ok(())
+    }
+
+    /// `fmi3ExitInitializationMode`: the instance is in Step Mode.
+    pub fn exit_initialization_mode(&mut self) -> Result<()> {
+        // SAFETY: valid instance.
+        let status = unsafe { (self.api.exit_initialization_mode)(self.instance) };
+        self.log_call(format_args!("fmi3ExitInitializationMode()"), status);
+        self.check(status, "fmi3ExitInitializationMode")?;
+        self.state = State::Stepping;
+        Ok(())
+    }
+
+    /// `fmi3Terminate`.
+    pub fn terminate(&mut self) -> Result<()> {
+        // SAFETY: valid instance.
+        let status = unsafe { (self.api.terminate)(self.instance) };
+        self.log_call(format_args!("fmi3Terminate()"), status);
+        self.check(status, "fmi3Terminate")?;
+        self.state = State::Terminated;
+        Ok(())
+    }
+
+    /// `fmi3Reset`: back to the state after instantiation.
+    pub fn reset(&mut self) -> Result<()> {
+        // SAFETY: valid instance.
+        let status = unsafe { (self.api.reset)(self.instance) };
+        self.log_call(format_args!("fmi3Reset()"), status);
+        self.check(status, "fmi3Reset")?;
+        self.state = State::Instantiated;
+        Ok(())
+    }
+
+    /// `fmi3SetFloat64`.
+    #[inline]
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi3SetFloat64", vrs.len(), values.len()));
+        }
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.api.set_float64)(self.instance, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
+        };
+        if self.log_calls {
+            self.log_call(format_args!("fmi3SetFloat64(valueReferences={vrs:?}, values={values:?})"), status);
+        }
+        self.check(status, "fmi3SetFloat64")
+    }
+
+    /// `fmi3GetFloat64`.
+    #[inline]
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi3GetFloat64", vrs.len(), values.len()));
+        }
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.api.get_float64)(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+                values.len(),
+            )
+        };
+        if self.log_calls {
+            self.log_call(format_args!("fmi3GetFloat64(valueReferences={vrs:?}, values={values:?})"), status);
+        }
+        self.check(status, "fmi3GetFloat64")
+    }
+
+    fn is_enumeration(&self, vr: u32) -> bool {
+        self.enumerations.binary_search(&vr).is_ok()
+    }
+
+    /// `fmi3SetInt32`; Enumerations with `fmi3SetInt64`.
+    #[inline]
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi3SetInt32", vrs.len(), values.len()));
+        }
+        if !self.enumerations.is_empty() && vrs.iter().any(|&vr| self.is_enumeration(vr)) {
+            for (vr, &value) in vrs.iter().zip(values) {
+                if self.is_enumeration(*vr) {
+                    let wide = [i64::from(value)];
+                    // SAFETY: one value reference, one value.
+                    let status = unsafe {
+                        (self.api.set_int64)(self.instance, vr, 1, wide.as_ptr(), 1)
+                    };
+                    self.log_call(format_args!("fmi3SetInt64(valueReferences=[{vr}], values={wide:?})"), status);
+                    self.check(status, "fmi3SetInt64")?;
+                } else {
+                    self.set_integer(std::slice::from_ref(vr), &[value])?;
+                }
+            }
+            return Ok(());
+        }
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.api.set_int32)(self.instance, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
+        };
+        if self.log_calls {
+            self.log_call(format_args!("fmi3SetInt32(valueReferences={vrs:?}, values={values:?})"), status);
+        }
+        self.check(status, "fmi3SetInt32")
+    }
+
+    /// `fmi3GetInt32`; Enumerations with `fmi3GetInt64`.
+    #[inline]
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi3GetInt32", vrs.len(), values.len()));
+        }
+        if !self.enumerations.is_empty() && vrs.iter().any(|&vr| self.is_enumeration(vr)) {
+            for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+                if self.is_enumeration(*vr) {
+                    let mut wide = [0i64];
+                    // SAFETY: one value reference, one value.
+                    let status = unsafe {
+                        (self.api.get_int64)(self.instance, vr, 1, wide.as_mut_ptr(), 1)
+                    };
+                    self.log_call(format_args!("fmi3GetInt64(valueReferences=[{vr}], values={wide:?})"), status);
+                    self.check(status, "fmi3GetInt64")?;
+                    *value = i32::try_from(wide[0]).map_err(|_| {
+                        Error::config(
+                            format!("instance '{}': fmi3GetInt64", self.environment.name),
+                            format!("enumeration value {} of value reference {vr} does not fit 32 bits", wide[0]),
+                        )
+                    })?;
+                } else {
+                    self.get_integer(std::slice::from_ref(vr), std::slice::from_mut(value))?;
+                }
+            }
+            return Ok(());
+        }
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.api.get_int32)(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+                values.len(),
+            )
+        };
+        if self.log_calls {
+            self.log_call(format_args!("fmi3GetInt32(valueReferences={vrs:?}, values={values:?})"), status);
+        }
+        self.check(status, "fmi3GetInt32")
+    }
+
+    /// `fmi3SetBoolean` (non-zero is true).
+    #[inline]
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi3SetBoolean", vrs.len(), values.len()));
+        }
+        self.booleans.clear();
+        self.booleans.extend(values.iter().map(|&v| v != 0));
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.api.set_boolean)(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                self.booleans.as_ptr(),
+                self.booleans.len(),
+            )
+        };
+        if self.log_calls {
+            self.log_call(format_args!("fmi3SetBoolean(valueReferences={vrs:?}, values={:?})", self.booleans), status);
+        }
+        self.check(status, "fmi3SetBoolean")
+    }
+
+    /// `fmi3GetBoolean` (0 or 1).
+    #[inline]
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi3GetBoolean", vrs.len(), values.len()));
+        }
+        self.booleans.clear();
+        self.booleans.resize(vrs.len(), false);
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.api.get_boolean)(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                self.booleans.as_mut_ptr(),
+                self.booleans.len(),
+            )
+        };
+        for (dst, &b) in values.iter_mut().zip(&self.booleans) {
+            *dst = i32::from(b);
+        }
+        if self.log_calls {
+            self.log_call(format_args!("fmi3GetBoolean(valueReferences={vrs:?}, values={:?})", self.booleans), status);
+        }
+        self.check(status, "fmi3GetBoolean")
+    }
+
+    /// `fmi3SetString`.
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch("fmi3SetString", vrs.len(), values.len()));
+        }
+        let mut owned = Vec::with_capacity(values.len());
+        for v in values {
+            owned.push(CString::new(*v).map_err(|_| {
+                Error::config(
+                    format!("instance '{}': fmi3SetString", self.environment.name),
+                    format!("string {v:?} contains a NUL character"),
+                )
+            })?);
+        }
+        let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: both arrays hold `vrs.len()` elements; the strings outlive the call.
+        let status = unsafe {
+            (self.api.set_string)(self.instance, vrs.as_ptr(), vrs.len(), pointers.as_ptr(), pointers.len())
+        };
+        self.log_call(format_args!("fmi3SetString(valueReferences={vrs:?}, values={values:?})"), status);
+        self.check(status, "fmi3SetString")
+    }
+
+    /// `fmi3GetString`: copies of the FMU's strings.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>> {
+        let mut pointers: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
+        // SAFETY: both arrays hold `vrs.len()` elements.
+        let status = unsafe {
+            (self.api.get_string)(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                pointers.as_mut_ptr(),
+                pointers.len(),
+            )
+        };
+        let values: Vec<String> = pointers
+            .iter()
+            .map(|&p| {
+                if p.is_null() || status != sys::fmi3Status_fmi3OK {
+                    String::new()
+                } else {
+                    // SAFETY: the FMU returns NUL-terminated strings valid until its next call.
+                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+                }
+            })
+            .collect();
+        self.log_call(format_args!("fmi3GetString(valueReferences={vrs:?}, values={values:?})"), status);
+        self.check(status, "fmi3GetString")?;
+        Ok(values)
+    }
+
+    /// Can this instance save and restore its state (canGetAndSetFMUState and the
+    /// three functions present)?
+    pub fn can_get_and_set_state(&self) -> bool {
+        self.fmu.description().can_get_and_set_state
+            && self.api.get_fmu_state.is_some()
+            && self.api.set_fmu_state.is_some()
+            && self.api.free_fmu_state.is_some()
+    }
+
+    fn state_fn_missing(&self, function: &'static str) -> Error {
+        Error::Status {
+            fmu: self.fmu.label(),
+            instance: self.environment.name.clone(),
+            function,
+            status: "no result: the FMU does not support FMU states",
+            time: None,
+            log: FmuLog::default(),
+        }
+    }
+
+    /// `fmi3GetFMUState`.
+    pub fn get_fmu_state(&mut self) -> Result<FmuState> {
+        let (true, Some(f)) = (self.can_get_and_set_state(), self.api.get_fmu_state) else {
+            return Err(self.state_fn_missing("fmi3GetFMUState"));
+        };
+        let mut pointer: sys::fmi3FMUState = std::ptr::null_mut();
+        // SAFETY: valid instance and out-pointer (NULL asks for a new snapshot).
+        let status = unsafe { f(self.instance, &mut pointer) };
+        self.log_call(format_args!("fmi3GetFMUState(FMUState={pointer:p})"), status);
+        self.check(status, "fmi3GetFMUState")?;
+        Ok(FmuState {
+            pointer,
+            time: self.time,
+            state: self.state,
+        })
+    }
+
+    /// `fmi3SetFMUState`: returns to a snapshot this instance took.
+    pub fn set_fmu_state(&mut self, snapshot: &FmuState) -> Result<()> {
+        let Some(f) = self.api.set_fmu_state else {
+            return Err(self.state_fn_missing("fmi3SetFMUState"));
+        };
+        // SAFETY: valid instance; the snapshot came from this instance.
+        let status = unsafe { f(self.instance, snapshot.pointer) };
+        self.log_call(format_args!("fmi3SetFMUState(FMUState={:p})", snapshot.pointer), status);
+        self.check(status, "fmi3SetFMUState")?;
+        self.time = snapshot.time;
+        self.state = snapshot.state;
+        Ok(())
+    }
+
+    /// `fmi3FreeFMUState`.
+    pub fn free_fmu_state(&mut self, snapshot: FmuState) -> Result<()> {
+        let Some(f) = self.api.free_fmu_state else {
+            return Err(self.state_fn_missing("fmi3FreeFMUState"));
+        };
+        let mut pointer = snapshot.pointer;
+        // SAFETY: valid instance; the snapshot came from this instance.
+        let status = unsafe { f(self.instance, &mut pointer) };
+        self.log_call(format_args!("fmi3FreeFMUState(FMUState={:p})", snapshot.pointer), status);
+        self.check(status, "fmi3FreeFMUState")
+    }
+
+    /// Advances from the current communication point by `step`. `terminateSimulation`
+    /// is reported as [`StepOutcome::Terminated`] at `lastSuccessfulTime`;
+    /// `fmi3Discard` otherwise is an error that says it.
+    #[inline]
+    pub fn do_step(&mut self, step: f64) -> Result<StepOutcome> {
+        let mut event = false;
+        let mut terminate = false;
+        let mut early = false;
+        let mut last = f64::NAN;
+        // SAFETY: valid instance and out-pointers.
+        let status = unsafe {
+            (self.api.do_step)(
+                self.instance,
+                self.time,
+                step,
+                true,
+                &mut event,
+                &mut terminate,
+                &mut early,
+                &mut last,
+            )
+        };
+        if status == sys::fmi3Status_fmi3OK && !terminate && !early && !self.log_calls {
+            self.time += step;
+            return Ok(StepOutcome::Completed);
+        }
+        self.do_step_slow(status, step, [event, terminate, early], last)
+    }
+
+    /// Like [`Instance::do_step`] but with the communication point given.
+    #[inline]
+    pub fn do_step_at(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
+        self.time = time;
+        self.do_step(step)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn do_step_slow(
+        &mut self,
+        status: sys::fmi3Status,
+        step: f64,
+        [event, terminate, early]: [bool; 3],
+        last: f64,
+    ) -> Result<StepOutcome> {
+        self.log_call(
+            format_args!(
+                "fmi3DoStep(currentCommunicationPoint={}, communicationStepSize={step}, noSetFMUStatePriorToCurrentPoint=true, eventHandlingNeeded={event}, terminateSimulation={terminate}, earlyReturn={early}, lastSuccessfulTime={last})",
+                self.time
+            ),
+            status,
+        );
+        let last = if last.is_finite() { last } else { self.time + step };
+        let ok = matches!(status, sys::fmi3Status_fmi3OK | sys::fmi3Status_fmi3Warning);
+        if terminate && (ok || status == sys::fmi3Status_fmi3Discard) {
+            self.time = last;
+            return Ok(StepOutcome::Terminated { at: last });
+        }
+        if status == sys::fmi3Status_fmi3Discard || (ok && early) {
+            return Err(Error::Discard {
+                fmu: self.fmu.label(),
+                instance: self.environment.name.clone(),
+                function: "fmi3DoStep",
+                time: self.time,
+                last_successful_time: last,
+                terminated: false,
+                log: self.environment.sink.take(),
+            });
+        }
+        self.check(status, "fmi3DoStep")?;
+        self.time += step;
+        Ok(StepOutcome::Completed)
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        match self.state {
+            State::Fatal => {}
+            State::Initialization | State::Stepping => {
+                // SAFETY: valid instance; terminate before free as the state machine asks.
+                let status = unsafe { (self.api.terminate)(self.instance) };
+                self.log_call(format_args!("fmi3Terminate()"), status);
+                // SAFETY: as above, freed once.
+                unsafe { (self.api.free_instance)(self.instance) };
+                self.log_free();
+            }
+            State::Instantiated | State::Terminated | State::Error => {
+                // SAFETY: valid instance, freed once.
+                unsafe { (self.api.free_instance)(self.instance) };
+                self.log_free();
+            }
+        }
+    }
+}
+
+impl Instance {
+    /// `fmi3FreeInstance` returns nothing: logged without a status.
+    fn log_free(&self) {
+        if self.log_calls {
+            eprintln!("[{}] fmi3FreeInstance()", self.environment.name);
+        }
+    }
+}
