@@ -2,6 +2,7 @@
 //! interval), stepping a system over it, and recording chosen variables to CSV
 //! ([`CsvRecorder`]).
 
+mod input;
 mod output;
 
 use std::io::Write;
@@ -10,6 +11,7 @@ use std::time::Instant;
 use crate::error::{Error, Result};
 use crate::fmi::{Description, StepOutcome};
 use crate::master::{System, SystemSpec};
+pub use input::InputSignals;
 pub use output::{create_output, header, CsvRecorder};
 
 /// Time grid of one run.
@@ -189,9 +191,19 @@ pub fn run_system<W: Write>(
     experiment: &Experiment,
     recorder: &mut Option<CsvRecorder<W>>,
 ) -> Result<RunSummary> {
+    run_system_with_input(system, experiment, recorder, None)
+}
+
+/// [`run_system`] with input signals set before every step.
+pub fn run_system_with_input<W: Write>(
+    system: &mut System,
+    experiment: &Experiment,
+    recorder: &mut Option<CsvRecorder<W>>,
+    input: Option<&InputSignals>,
+) -> Result<RunSummary> {
     let clock = Instant::now();
     let segments = experiment.segments(system.can_vary_step(), system.context())?;
-    let result = step_all(system, experiment, &segments, recorder);
+    let result = step_all(system, experiment, &segments, recorder, input);
     if let Some(rec) = recorder.as_mut() {
         rec.flush()?;
     }
@@ -210,6 +222,7 @@ fn step_all<W: Write>(
     experiment: &Experiment,
     segments: &[Segment],
     recorder: &mut Option<CsvRecorder<W>>,
+    input: Option<&InputSignals>,
 ) -> Result<(u64, f64, Option<f64>)> {
     let start = experiment.start;
     let interval = experiment.output_interval;
@@ -233,6 +246,9 @@ fn step_all<W: Write>(
             } else {
                 t1 - t
             };
+            if let Some(input) = input {
+                input.apply(system, t, true)?;
+            }
             match system.step(t, h)? {
                 StepOutcome::Completed => {}
                 StepOutcome::Terminated { at } => {

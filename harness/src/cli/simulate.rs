@@ -6,7 +6,7 @@ use super::{print_json, Outcome};
 use cosim::error::{Error, Result};
 use cosim::fmi::{Causality, Fmu, InstanceOptions, WireType};
 use cosim::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
-use cosim::run::{self, CsvRecorder, Experiment};
+use cosim::run::{self, CsvRecorder, Experiment, InputSignals};
 
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
@@ -18,11 +18,13 @@ pub struct SimulateArgs {
     /// Stop time (default: the FMU's default experiment, else 1).
     #[arg(long)]
     pub stop_time: Option<f64>,
-    /// Output interval (default: the step size).
+    /// Output interval (default: the step size); without --step-size, also the
+    /// communication step, as in fmusim and fmpy.
     #[arg(long)]
     pub output_interval: Option<f64>,
-    /// Communication step (default: the FMU's default stepSize, else
-    /// (stop - start) / 500).
+    /// Communication step (default: the output interval, else the FMU's default
+    /// stepSize, else (stop - start) / 500); the output interval must be a whole
+    /// number of steps.
     #[arg(long)]
     pub step_size: Option<f64>,
     /// Start value, `name=value`; repeatable.
@@ -36,6 +38,10 @@ pub struct SimulateArgs {
         value_name = "NAME"
     )]
     pub record: Vec<String>,
+    /// CSV file of input values over time (`time,<input>,...`; see docs/formats.md):
+    /// continuous Real inputs interpolated, the others held, as fmusim and fmpy.
+    #[arg(long)]
+    pub input_file: Option<PathBuf>,
     /// CSV file to write the recorded variables to.
     #[arg(long)]
     pub output_file: Option<PathBuf>,
@@ -63,7 +69,7 @@ struct SimulateReport {
 
 pub(super) fn execute(a: &SimulateArgs, json: bool) -> Outcome {
     let fmu = Fmu::open(&a.fmu)?;
-    let experiment = experiment(a, &fmu);
+    let experiment = experiment(a, &fmu)?;
     let record = recorded(a, &fmu)?;
     let report = simulate(a, &fmu, &experiment, &record)?;
     if json {
@@ -73,30 +79,54 @@ pub(super) fn execute(a: &SimulateArgs, json: bool) -> Outcome {
     Ok(())
 }
 
-/// The run's times: the options given, else the FMU's default experiment.
-fn experiment(a: &SimulateArgs, fmu: &Fmu) -> Experiment {
+/// The run's times: the options given, else the FMU's default experiment. An
+/// output interval is the step unless a step is given, and then must be a whole
+/// number of steps: the harness records at the times asked for or not at all.
+fn experiment(a: &SimulateArgs, fmu: &Fmu) -> Result<Experiment> {
     let d = fmu.description();
     let start = a.start_time.or(d.default_start).unwrap_or(0.0);
     let stop = a.stop_time.or(d.default_stop).unwrap_or(1.0);
     let step = a
         .step_size
-        .or(d.default_step)
         .or(a.output_interval)
+        .or(d.default_step)
         .unwrap_or((stop - start) / 500.0);
-    Experiment {
+    if let (Some(interval), Some(step)) = (a.output_interval, a.step_size) {
+        let ratio = interval / step;
+        if !(ratio.round() >= 1.0 && (ratio - ratio.round()).abs() <= 1e-9 * ratio) {
+            return Err(Error::config(
+                "--output-interval",
+                format!("{interval} is not a whole number of communication steps of {step} (--step-size)"),
+            ));
+        }
+    }
+    Ok(Experiment {
         start,
         stop,
         step,
         step_schedule: Vec::new(),
         variable_step: d.can_handle_variable_step,
-        output_interval: a.output_interval,
+        output_interval: a.output_interval.filter(|_| a.step_size.is_some()),
         tolerance: a.tolerance.or(d.default_tolerance),
-    }
+    })
 }
 
-/// The variables to record: those named (each checked), else every output.
+/// The variables to record: those named (each checked), else every output the
+/// importer exchanges (the others are named on stderr).
 fn recorded(a: &SimulateArgs, fmu: &Fmu) -> Result<Vec<String>> {
     if a.record.is_empty() {
+        let skipped: Vec<String> = fmu
+            .description()
+            .not_exchanged
+            .iter()
+            .map(|n| format!("{} ({})", n.name, n.type_name))
+            .collect();
+        if !skipped.is_empty() {
+            eprintln!(
+                "harness: not recorded, of a type the importer does not exchange: {}",
+                skipped.join(", ")
+            );
+        }
         return Ok(fmu
             .variables()
             .iter()
@@ -155,7 +185,14 @@ fn simulate(
         },
     };
     let (start, stop) = (experiment.start, experiment.stop);
+    let input = match &a.input_file {
+        Some(path) => Some(InputSignals::read(path, fmu, 0)?),
+        None => None,
+    };
     let mut system = System::instantiate(&spec, start, Some(stop), experiment.tolerance)?;
+    if let Some(input) = &input {
+        input.apply(&mut system, start, false)?;
+    }
     system.initialize()?;
     let summary = match &a.output_file {
         Some(path) => {
@@ -169,7 +206,8 @@ fn simulate(
                 header,
                 Vec::new(),
             )?);
-            let summary = run::run_system(&mut system, experiment, &mut rec);
+            let summary =
+                run::run_system_with_input(&mut system, experiment, &mut rec, input.as_ref());
             if let (Err(_), Some(rec)) = (&summary, &rec) {
                 // What was computed stays: say so, next to the error.
                 eprintln!(
@@ -180,7 +218,12 @@ fn simulate(
             }
             summary?
         }
-        None => run::run_system::<std::io::Sink>(&mut system, experiment, &mut None)?,
+        None => run::run_system_with_input::<std::io::Sink>(
+            &mut system,
+            experiment,
+            &mut None,
+            input.as_ref(),
+        )?,
     };
     let mut final_values = Vec::new();
     for (name, q) in record.iter().zip(&qualified) {
