@@ -32,7 +32,17 @@ impl BaseType {
         }
     }
 
-    /// The type's name as the model description spells it.
+    /// The type's name in a description of `fmi_version` (FMI 3.0 spells Real
+    /// `Float64` and Integer `Int32`).
+    pub fn name_in(self, fmi_version: &str) -> &'static str {
+        match (self, fmi_version.starts_with("3.")) {
+            (BaseType::Real, true) => "Float64",
+            (BaseType::Integer, true) => "Int32",
+            _ => self.name(),
+        }
+    }
+
+    /// The type's name as an FMI 2.0 model description spells it.
     pub fn name(self) -> &'static str {
         match self {
             BaseType::Real => "Real",
@@ -100,6 +110,9 @@ pub struct Description {
     pub model_name: String,
     /// The GUID the binary checks at instantiation.
     pub guid: String,
+    /// The interfaces the FMU offers (`CoSimulation`, `ModelExchange`, ...), in
+    /// file order; the importer uses Co-Simulation.
+    pub interfaces: Vec<String>,
     /// Name of the binary (without platform suffix) and of its function prefix.
     pub model_identifier: String,
     /// The FMU accepts a communication step that changes between steps.

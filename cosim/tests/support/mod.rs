@@ -136,3 +136,63 @@ pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .collect();
     (header, rows)
 }
+
+pub const TOY3_TOKEN: &str = "{toy3-token-0001}";
+const TOY3_C: &str = include_str!("toy3.c");
+/// The FMI 3.0 toy's modelDescription.xml with `@TOKEN@` for its instantiation
+/// token; tests/python builds its FMI 3.0 toy from the same file.
+const TOY3_XML: &str = include_str!("toy3.xml");
+
+/// The FMI 3.0 headers fmi-sys ships (`fmi-standard3/headers`), found through
+/// `cargo metadata`, so the toy is compiled against the headers the importer's
+/// bindings come from.
+pub fn fmi3_headers() -> PathBuf {
+    let out = Command::new(env!("CARGO"))
+        .args(["metadata", "--format-version", "1", "--manifest-path"])
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"))
+        .output()
+        .expect("run cargo metadata");
+    assert!(out.status.success(), "cargo metadata failed");
+    let metadata: serde_json::Value = serde_json::from_slice(&out.stdout).expect("metadata JSON");
+    let manifest = metadata["packages"]
+        .as_array()
+        .expect("packages")
+        .iter()
+        .find(|p| p["name"] == "fmi-sys")
+        .and_then(|p| p["manifest_path"].as_str())
+        .expect("fmi-sys is a dependency");
+    Path::new(manifest)
+        .parent()
+        .expect("manifest folder")
+        .join("fmi-standard3/headers")
+}
+
+/// An unpacked FMI 3.0 toy FMU in `dir` (created) with the given description.
+pub fn toy3_folder(dir: &Path, xml: &str) -> PathBuf {
+    let binaries = dir.join("binaries/x86_64-linux");
+    std::fs::create_dir_all(&binaries).expect("create FMU folder");
+    std::fs::create_dir_all(dir.join("resources")).expect("create FMU folder");
+    std::fs::write(dir.join("modelDescription.xml"), xml).expect("write description");
+    let src = binaries.join("toy3.c");
+    std::fs::write(&src, TOY3_C).expect("write toy3.c");
+    let include = format!("-I{}", fmi3_headers().display());
+    let status = Command::new("gcc")
+        .args(build_args("cflags"))
+        .arg(include)
+        .arg("-o")
+        .arg(binaries.join("Toy3.so"))
+        .arg(&src)
+        .args(build_args("libs"))
+        .status()
+        .expect("gcc must be installed to build the test FMUs");
+    assert!(status.success(), "gcc failed on toy3.c");
+    std::fs::remove_file(&src).ok();
+    dir.to_path_buf()
+}
+
+/// A packed, working FMI 3.0 toy FMU at `dir/Toy3.fmu`.
+pub fn toy3_fmu(dir: &Path) -> PathBuf {
+    let xml = TOY3_XML.replace("@TOKEN@", TOY3_TOKEN);
+    let folder = toy3_folder(&dir.join("toy3_unpacked"), &xml);
+    zip_folder(&folder, &dir.join("Toy3.fmu"))
+}

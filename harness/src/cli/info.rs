@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use super::{print_json, Outcome};
-use cosim::fmi::{Fmu, VarInfo};
+use cosim::fmi::{Fmu, NotExchanged, VarInfo};
 
 #[derive(clap::Args, Debug)]
 pub struct InfoArgs {
@@ -19,9 +19,11 @@ struct InfoReport<'a> {
     model_name: &'a str,
     model_identifier: &'a str,
     guid: &'a str,
+    interfaces: &'a [String],
     can_handle_variable_communication_step_size: bool,
     default_experiment: DefaultExperiment,
     variables: &'a [cosim::fmi::VarInfo],
+    not_exchanged: &'a [NotExchanged],
 }
 
 /// The model description's `DefaultExperiment`, each field `null` when not given.
@@ -43,6 +45,7 @@ pub(super) fn execute(a: &InfoArgs, json: bool) -> Outcome {
             model_name: &d.model_name,
             model_identifier: &d.model_identifier,
             guid: &d.guid,
+            interfaces: &d.interfaces,
             can_handle_variable_communication_step_size: d.can_handle_variable_step,
             default_experiment: DefaultExperiment {
                 start_time: d.default_start,
@@ -51,12 +54,14 @@ pub(super) fn execute(a: &InfoArgs, json: bool) -> Outcome {
                 step_size: d.default_step,
             },
             variables: fmu.variables(),
+            not_exchanged: &d.not_exchanged,
         });
     }
     println!(
         "{} (FMI {}, model {}, GUID {})",
         d.model_identifier, d.fmi_version, d.model_name, d.guid
     );
+    println!("interfaces: {}", d.interfaces.join(", "));
     println!(
         "variable communication step: {}",
         d.can_handle_variable_step
@@ -70,11 +75,17 @@ pub(super) fn execute(a: &InfoArgs, json: bool) -> Outcome {
             "  {:>4} {:<24} {:<11} {:<19} {:<10} {:<30}{}",
             v.vr,
             v.name,
-            v.base.name(),
+            v.base.name_in(&d.fmi_version),
             format!("{:?}", v.causality),
             format!("{:?}", v.variability),
             start_text(v),
             v.description.as_deref().unwrap_or("")
+        );
+    }
+    for n in &d.not_exchanged {
+        println!(
+            "  {:>4} {:<24} {:<11} not exchanged by the importer",
+            "-", n.name, n.type_name
         );
     }
     Ok(())

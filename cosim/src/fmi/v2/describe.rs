@@ -58,6 +58,14 @@ pub(crate) fn parse(path: &Path, xml: &str) -> Result<Description> {
         fmi_version: raw.fmi_version.clone(),
         model_name: raw.model_name.clone(),
         guid: raw.guid.clone(),
+        interfaces: [
+            raw.model_exchange.as_ref().map(|_| "ModelExchange"),
+            Some("CoSimulation"),
+        ]
+        .into_iter()
+        .flatten()
+        .map(str::to_owned)
+        .collect(),
         model_identifier: cs.model_identifier.clone(),
         can_handle_variable_step: cs.can_handle_variable_communication_step_size,
         can_get_and_set_state: cs.can_get_and_set_fmu_state,

@@ -124,6 +124,17 @@ pub(crate) fn parse(path: &Path, src: &str) -> Result<Description> {
         fmi_version,
         model_name: r.required(&root, "modelName")?.to_owned(),
         guid: r.required(&root, "instantiationToken")?.to_owned(),
+        interfaces: root
+            .children
+            .iter()
+            .filter(|c| {
+                matches!(
+                    c.name.as_str(),
+                    "ModelExchange" | "CoSimulation" | "ScheduledExecution"
+                )
+            })
+            .map(|c| c.name.clone())
+            .collect(),
         model_identifier: r.required(cs, "modelIdentifier")?.to_owned(),
         can_handle_variable_step: r.flag(cs, "canHandleVariableCommunicationStepSize")?,
         can_get_and_set_state: r.flag(cs, "canGetAndSetFMUState")?,
