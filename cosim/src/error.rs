@@ -87,7 +87,7 @@ pub enum Error {
     },
 
     /// An FMI version the importer does not read.
-    #[error("{path}: fmiVersion is \"{found}\"; only FMI 2.0 is supported")]
+    #[error("{path}: fmiVersion is \"{found}\"; the importer reads FMI 2.0 and FMI 3.0")]
     FmiVersion { path: PathBuf, found: String },
 
     /// A Model Exchange only FMU.

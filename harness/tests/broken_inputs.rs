@@ -97,15 +97,18 @@ fn xml_syntax_error_names_the_line() {
 #[test]
 fn wrong_fmi_versions() {
     let dir = tempfile::tempdir().unwrap();
-    for version in ["1.0", "3.0"] {
-        let xml = description(version, TOY_GUID, &cs_element("Toy"), &toy_variables());
-        let folder = toy_folder(&dir.path().join(format!("v{version}")), &xml, &[]);
-        let fmu = zip_folder(&folder, &dir.path().join(format!("v{version}.fmu")));
-        assert_open_fails(
-            &fmu,
-            &[&format!("fmiVersion is \"{version}\""), "only FMI 2.0"],
-        );
-    }
+    let xml = description("1.0", TOY_GUID, &cs_element("Toy"), &toy_variables());
+    let folder = toy_folder(&dir.path().join("v1.0"), &xml, &[]);
+    let fmu = zip_folder(&folder, &dir.path().join("v1.0.fmu"));
+    assert_open_fails(
+        &fmu,
+        &["fmiVersion is \"1.0\"", "reads FMI 2.0 and FMI 3.0"],
+    );
+    // An FMI 2.0 description that says 3.0 is read as FMI 3.0, which it is not.
+    let xml = description("3.0", TOY_GUID, &cs_element("Toy"), &toy_variables());
+    let folder = toy_folder(&dir.path().join("v3.0"), &xml, &[]);
+    let fmu = zip_folder(&folder, &dir.path().join("v3.0.fmu"));
+    assert_open_fails(&fmu, &["instantiationToken", "is missing"]);
 }
 
 #[test]

@@ -84,3 +84,85 @@ fn simulate_command_reports_an_fmu_error() {
     assert!(stderr.contains("injected failure at step 5"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+/// As fmusim and fmpy: an output interval without a step is the communication
+/// step; with a step, it must be a whole number of steps.
+#[test]
+fn the_output_interval_is_the_step_unless_a_step_is_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = toy_fmu(dir.path());
+    let csv_path = dir.path().join("out.csv");
+    let (code, _, stderr) = run_cli(&[
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--stop-time",
+        "1",
+        "--output-interval",
+        "0.001",
+        "--output-file",
+        csv_path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let (_, rows) = read_csv(&csv_path);
+    assert_eq!(rows.len(), 1001, "not the description's 0.01 s step");
+    assert_eq!(rows[1000][3], 1000.0, "one doStep per output point");
+    let (code, _, stderr) = run_cli(&[
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--step-size",
+        "0.003",
+        "--output-interval",
+        "0.01",
+    ]);
+    assert_ne!(code, 0);
+    assert!(
+        stderr.contains("--output-interval") && stderr.contains("whole number"),
+        "{stderr}"
+    );
+}
+
+/// `--input-file`: a continuous Real input interpolated at each communication
+/// point, an Int32 input held from the row at or before it (FMI 3.0 toy as an
+/// integrator, y = x + offset).
+#[test]
+fn the_input_file_interpolates_continuous_and_holds_discrete_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = toy3_fmu(dir.path());
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, "time,u,offset\n0,0,0\n0.5,1,5\n1,2,5\n").unwrap();
+    let csv_path = dir.path().join("out.csv");
+    let (code, _, stderr) = run_cli(&[
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--start-value",
+        "mode=integrator",
+        "--input-file",
+        input.to_str().unwrap(),
+        "--record",
+        "y",
+        "--output-file",
+        csv_path.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let (_, rows) = read_csv(&csv_path);
+    assert_eq!(rows.len(), 101);
+    let (h, mut x) = (0.01, 0.0f64);
+    for (k, row) in rows.iter().enumerate().skip(1) {
+        let t = (k - 1) as f64 * h;
+        let (t0, t1, v0, v1) = if t < 0.5 { (0.0, 0.5, 0.0, 1.0) } else { (0.5, 1.0, 1.0, 2.0) };
+        let w0 = (t1 - t) / (t1 - t0);
+        let u = if t == 0.0 || t == 0.5 { v0 } else { w0 * v0 + (1.0 - w0) * v1 };
+        x += u * h;
+        let offset = if t >= 0.5 { 5.0 } else { 0.0 };
+        assert_eq!(row[1], x + offset, "row {k}: {row:?}");
+    }
+    std::fs::write(&input, "time,y32\n0,0\n").unwrap();
+    let (code, _, stderr) = run_cli(&[
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--input-file",
+        input.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(stderr.contains("'y32'") && stderr.contains("Float32"), "{stderr}");
+}

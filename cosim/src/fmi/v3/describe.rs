@@ -68,6 +68,8 @@ pub(crate) fn parse(path: &Path, src: &str) -> Result<Description> {
     })?;
     let r = Reader { path, src };
     let fmi_version = r.required(&root, "fmiVersion")?.to_owned();
+    let model_name = r.required(&root, "modelName")?.to_owned();
+    let guid = r.required(&root, "instantiationToken")?.to_owned();
     let Some(cs) = root.children_named("CoSimulation").next() else {
         return Err(Error::NotCoSimulation {
             path: path.to_path_buf(),
@@ -122,8 +124,8 @@ pub(crate) fn parse(path: &Path, src: &str) -> Result<Description> {
     };
     Ok(Description {
         fmi_version,
-        model_name: r.required(&root, "modelName")?.to_owned(),
-        guid: r.required(&root, "instantiationToken")?.to_owned(),
+        model_name,
+        guid,
         interfaces: root
             .children
             .iter()
