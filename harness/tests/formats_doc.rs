@@ -3,6 +3,8 @@
 //! its path resolves.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+mod support;
+
 use std::collections::BTreeSet;
 use std::path::Path;
 
@@ -173,4 +175,30 @@ fn a_missing_fmu_names_the_resolved_path_and_the_ways_out() {
         e.contains("--fmus") && e.contains(&looked.display().to_string()),
         "{e}"
     );
+}
+
+/// The input file of the doc is read as the doc says, and a column of a type the
+/// importer does not exchange is refused by name.
+#[test]
+fn the_input_file_example_reads() {
+    let doc = doc();
+    let lines = part(&doc, "## Input files");
+    let csv: Vec<&str> = lines
+        .iter()
+        .skip_while(|l| !l.starts_with("```csv"))
+        .skip(1)
+        .take_while(|l| !l.starts_with("```"))
+        .copied()
+        .collect();
+    assert!(csv.len() > 1, "the part has a csv example");
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = cosim::fmi::Fmu::open(support::toy3_fmu(dir.path())).unwrap();
+    let path = dir.path().join("in.csv");
+    std::fs::write(&path, csv.join("\n")).unwrap();
+    cosim::experiment::InputSignals::read(&path, &fmu, 0).unwrap();
+    std::fs::write(&path, "time,y32\n0,1\n").unwrap();
+    let e = cosim::experiment::InputSignals::read(&path, &fmu, 0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("'y32'") && e.contains("Float32"), "{e}");
 }

@@ -5,8 +5,8 @@ Paths (override with environment variables):
   written by `cargo xtask fmu`);
 - HARNESS: the harness binary (default target/release/harness).
 
-The toy FMU (cosim/tests/support/toy.c, a hand-written C model) is built with gcc
-into a temporary folder once per test run.
+The toy FMUs (cosim/tests/support/toy.c, FMI 2.0, and toy3.c, FMI 3.0: hand-written
+C models) are built with gcc into a temporary folder once per test run.
 
 A test that needs an artefact that is not there fails with a message saying how to
 make it; nothing is skipped silently.
@@ -37,6 +37,17 @@ def _require_fmu(name):
             pytrace=False,
         )
     return str(path)
+
+
+@pytest.fixture(scope="session")
+def toy3_fmu(tmp_path_factory):
+    """Path of the FMI 3.0 toy FMU, compiled from C by gcc (tests/python/toy.py)."""
+    import toy
+
+    try:
+        return str(toy.build3(tmp_path_factory.mktemp("toy3")))
+    except RuntimeError as e:
+        pytest.fail(str(e), pytrace=False)
 
 
 @pytest.fixture(scope="session")

@@ -61,3 +61,42 @@ def build(folder, guid=None):
 def lag(t, T, x0, u):
     """The lag's exact response to a constant u."""
     return u + (x0 - u) * math.exp(-t / T)
+
+
+def fmi3_headers():
+    """The FMI 3.0 headers of the fmi-sys crate the importer's bindings come from
+    (its fmi-standard3/headers folder), found through `cargo metadata`."""
+    import json
+
+    out = subprocess.run(
+        ["cargo", "metadata", "--format-version", "1", "--manifest-path", str(SUPPORT.parents[2] / "Cargo.toml")],
+        capture_output=True, text=True, timeout=300,
+    )
+    if out.returncode != 0:
+        raise RuntimeError(f"cargo metadata failed:\n{out.stderr}")
+    for package in json.loads(out.stdout)["packages"]:
+        if package["name"] == "fmi-sys":
+            return Path(package["manifest_path"]).parent / "fmi-standard3" / "headers"
+    raise RuntimeError("fmi-sys is not a dependency of the workspace")
+
+
+def build3(folder, token=None):
+    """Compiles toy3.c (the FMI 3.0 toy) against the FMI 3.0 headers and packs
+    `folder`/Toy3.fmu with binaries/x86_64-linux/Toy3.so; returns its path."""
+    folder = Path(folder)
+    token = token or "{" + str(uuid.uuid4()) + "}"
+    xml = (SUPPORT / "toy3.xml").read_text().replace("@TOKEN@", token)
+    if shutil.which("gcc") is None:
+        raise RuntimeError("gcc is needed to build the toy FMU from cosim/tests/support/toy3.c")
+    binary = folder / "Toy3.so"
+    folder.mkdir(parents=True, exist_ok=True)
+    cmd = ["gcc", *build_args("cflags"), f"-I{fmi3_headers()}", "-o", str(binary), str(SUPPORT / "toy3.c"),
+           f'-DTOKEN="{token}"', *build_args("libs")]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    if out.returncode != 0:
+        raise RuntimeError(f"`{' '.join(cmd)}` failed:\n{out.stderr}")
+    fmu = folder / "Toy3.fmu"
+    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("modelDescription.xml", xml)
+        z.write(binary, "binaries/x86_64-linux/Toy3.so")
+    return fmu

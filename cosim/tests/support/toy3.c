@@ -1,7 +1,8 @@
 /* A small FMI 3.0 Co-Simulation FMU written against the standard's headers, as a
  * third-party tool would ship it. Variables (value references as in toy3.xml):
  *
- *   Float64     T, x0 (parameters), u (continuous input), y (output)
+ *   Float64     time (independent), T, x0 (parameters), u (continuous input),
+ *               y (output)
  *   Int32       offset (discrete input, added to y), stop_after (parameter: the
  *               step with this number, 1-based, ends the simulation; 0 never),
  *               steps (output: fmi3DoStep calls so far), label_length (output)
@@ -27,7 +28,7 @@
 #endif
 
 enum { VR_T = 0, VR_X0, VR_U, VR_Y, VR_OFFSET, VR_STOP_AFTER, VR_STEPS, VR_LABEL_LENGTH,
-       VR_POSITIVE, VR_HOLD, VR_LABEL, VR_MODE, VR_Y32 };
+       VR_POSITIVE, VR_HOLD, VR_LABEL, VR_MODE, VR_Y32, VR_TIME };
 
 typedef struct {
     fmi3InstanceEnvironment env;
@@ -128,6 +129,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance i, const fmi3ValueReference vr[], size_t 
         case VR_X0: v[k] = t->x0; break;
         case VR_U: v[k] = t->u; break;
         case VR_Y: v[k] = output_y(t); break;
+        case VR_TIME: v[k] = t->time; break;
         default: UNKNOWN("fmi3GetFloat64", vr[k]);
         }
     }

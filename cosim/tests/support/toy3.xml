@@ -13,6 +13,7 @@
   </TypeDefinitions>
   <DefaultExperiment startTime="0" stopTime="1" stepSize="0.01"/>
   <ModelVariables>
+    <Float64 name="time" valueReference="13" causality="independent" variability="continuous"/>
     <Float64 name="T" valueReference="0" causality="parameter" variability="fixed" start="1" declaredType="Time"/>
     <Float64 name="x0" valueReference="1" causality="parameter" variability="fixed" start="0"/>
     <Float64 name="u" valueReference="2" causality="input" start="0"/>
