@@ -8,30 +8,8 @@ mod support;
 use cosim::experiment::{simulate_to, Experiment};
 use cosim::fmi::v2::{Functions, Lenient, Strict};
 use cosim::fmi::{Fmu, InstanceOptions, StepOutcome};
-use cosim::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
+use cosim::master::{Ordering, System, SystemSpec, Value};
 use support::*;
-
-fn toy_instance(fmu: &Fmu, name: &str, values: &[(&str, Value)]) -> InstanceSpec {
-    InstanceSpec {
-        name: name.to_owned(),
-        fmu: fmu.clone(),
-        start_values: values
-            .iter()
-            .map(|(n, v)| ((*n).to_owned(), v.clone()))
-            .collect(),
-    }
-}
-
-fn single(fmu: &Fmu, values: &[(&str, Value)], probes: &[&str]) -> SystemSpec {
-    SystemSpec {
-        context: "test".to_owned(),
-        instances: vec![toy_instance(fmu, "toy", values)],
-        connections: Vec::new(),
-        probes: probes.iter().map(|p| (*p).to_owned()).collect(),
-        ordering: Ordering::GaussSeidel,
-        options: InstanceOptions::default(),
-    }
-}
 
 /// y(t) = u + (x0 - u) exp(-t / T) for a constant input: the FMU's exact
 /// zero-order hold makes every sample exact up to rounding (a few ulp per step).

@@ -7,30 +7,8 @@ mod support;
 
 use cosim::experiment::{run_system, simulate_to, CsvRecorder, Experiment};
 use cosim::fmi::{BaseType, Fmu, InstanceOptions};
-use cosim::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
+use cosim::master::{Ordering, System, SystemSpec, Value};
 use support::*;
-
-fn instance(fmu: &Fmu, name: &str, values: &[(&str, Value)]) -> InstanceSpec {
-    InstanceSpec {
-        name: name.to_owned(),
-        fmu: fmu.clone(),
-        start_values: values
-            .iter()
-            .map(|(n, v)| ((*n).to_owned(), v.clone()))
-            .collect(),
-    }
-}
-
-fn single(fmu: &Fmu, values: &[(&str, Value)], probes: &[&str]) -> SystemSpec {
-    SystemSpec {
-        context: "test".to_owned(),
-        instances: vec![instance(fmu, "toy", values)],
-        connections: Vec::new(),
-        probes: probes.iter().map(|p| (*p).to_owned()).collect(),
-        ordering: Ordering::GaussSeidel,
-        options: InstanceOptions::default(),
-    }
-}
 
 #[test]
 fn the_description_gives_each_variable_its_type() {
@@ -47,7 +25,10 @@ fn the_description_gives_each_variable_its_type() {
     assert_eq!(base("label"), BaseType::String);
     assert_eq!(base("mode"), BaseType::Enumeration);
     assert_eq!(fmu.variable("T").unwrap().unit.as_deref(), Some("s"));
-    assert_eq!(fmu.variable("mode").unwrap().item_name(2), Some("integrator"));
+    assert_eq!(
+        fmu.variable("mode").unwrap().item_name(2),
+        Some("integrator")
+    );
     assert_eq!(fmu.variable("label").unwrap().start.as_deref(), Some("toy"));
     assert_eq!(d.units.len(), 1);
 }
@@ -60,7 +41,10 @@ fn a_type_not_exchanged_is_refused_by_name() {
     let err = fmu.lookup("y32", "--record").unwrap_err().to_string();
     assert!(err.contains("'y32'") && err.contains("Float32"), "{err}");
     let spec = single(&fmu, &[], &["toy.y32"]);
-    let err = System::new(&spec, 0.0, Some(1.0)).err().unwrap().to_string();
+    let err = System::new(&spec, 0.0, Some(1.0))
+        .err()
+        .unwrap()
+        .to_string();
     assert!(err.contains("'y32'") && err.contains("Float32"), "{err}");
 }
 
@@ -79,7 +63,13 @@ fn every_exchanged_type_reaches_the_fmu() {
             ("offset", Value::Integer(-3)),
             ("label", Value::String("hello, FMI 3".to_owned())),
         ],
-        &["toy.y", "toy.steps", "toy.positive", "toy.label_length", "toy.mode"],
+        &[
+            "toy.y",
+            "toy.steps",
+            "toy.positive",
+            "toy.label_length",
+            "toy.mode",
+        ],
     );
     let mut system = System::new(&spec, 0.0, Some(1.0)).unwrap();
     let h = 0.01;
@@ -103,7 +93,10 @@ fn every_exchanged_type_reaches_the_fmu() {
     // The enumeration travels as Int64, by item name or number.
     let spec = single(
         &fmu,
-        &[("mode", Value::String("integrator".to_owned())), ("u", Value::Real(2.0))],
+        &[
+            ("mode", Value::String("integrator".to_owned())),
+            ("u", Value::Real(2.0)),
+        ],
         &["toy.y", "toy.mode"],
     );
     let mut system = System::new(&spec, 0.0, Some(1.0)).unwrap();
@@ -113,8 +106,14 @@ fn every_exchanged_type_reaches_the_fmu() {
     assert_eq!(system.real(system.probe("toy.mode").unwrap()), 2.0);
     assert!((system.real(system.probe("toy.y").unwrap()) - 2.0).abs() < 1e-12);
     let spec = single(&fmu, &[("mode", Value::Integer(7))], &[]);
-    let err = System::new(&spec, 0.0, Some(1.0)).err().unwrap().to_string();
-    assert!(err.contains("fmi3SetInt64") && err.contains("mode 7"), "{err}");
+    let err = System::new(&spec, 0.0, Some(1.0))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("fmi3SetInt64") && err.contains("mode 7"),
+        "{err}"
+    );
 }
 
 /// `terminateSimulation` ends the run at the step that asked, and the last row
@@ -132,9 +131,13 @@ fn terminate_simulation_ends_the_run_with_the_values_after_the_step() {
     };
     let mut system = System::new(&spec, exp.start, Some(exp.stop)).unwrap();
     let variables = ["toy.steps".to_owned()];
-    let mut recorder = Some(CsvRecorder::new(Vec::new(), &system, &variables, None, Vec::new()).unwrap());
+    let mut recorder =
+        Some(CsvRecorder::new(Vec::new(), &system, &variables, None, Vec::new()).unwrap());
     let summary = run_system(&mut system, &exp, &mut recorder).unwrap();
-    assert_eq!(summary.steps, 9, "the step that ended the run is not counted");
+    assert_eq!(
+        summary.steps, 9,
+        "the step that ended the run is not counted"
+    );
     let at = summary.terminated_by_fmu_at.unwrap();
     assert!((at - 0.5).abs() < 1e-12, "{at}");
     let csv = String::from_utf8(recorder.unwrap().into_inner().unwrap()).unwrap();
@@ -152,8 +155,16 @@ fn fmi2_and_fmi3_instances_step_in_one_system() {
     let spec = SystemSpec {
         context: "test".to_owned(),
         instances: vec![
-            instance(&fmu2, "lag", &[("T", Value::Real(0.2)), ("u", Value::Real(1.0))]),
-            instance(&fmu3, "sum", &[("mode", Value::String("integrator".to_owned()))]),
+            toy_instance(
+                &fmu2,
+                "lag",
+                &[("T", Value::Real(0.2)), ("u", Value::Real(1.0))],
+            ),
+            toy_instance(
+                &fmu3,
+                "sum",
+                &[("mode", Value::String("integrator".to_owned()))],
+            ),
         ],
         connections: vec![("lag.y".to_owned(), "sum.u".to_owned())],
         probes: vec!["lag.y".to_owned(), "sum.y".to_owned()],

@@ -149,9 +149,17 @@ fn the_input_file_interpolates_continuous_and_holds_discrete_inputs() {
     let (h, mut x) = (0.01, 0.0f64);
     for (k, row) in rows.iter().enumerate().skip(1) {
         let t = (k - 1) as f64 * h;
-        let (t0, t1, v0, v1) = if t < 0.5 { (0.0, 0.5, 0.0, 1.0) } else { (0.5, 1.0, 1.0, 2.0) };
+        let (t0, t1, v0, v1) = if t < 0.5 {
+            (0.0, 0.5, 0.0, 1.0)
+        } else {
+            (0.5, 1.0, 1.0, 2.0)
+        };
         let w0 = (t1 - t) / (t1 - t0);
-        let u = if t == 0.0 || t == 0.5 { v0 } else { w0 * v0 + (1.0 - w0) * v1 };
+        let u = if t == 0.0 || t == 0.5 {
+            v0
+        } else {
+            w0 * v0 + (1.0 - w0) * v1
+        };
         x += u * h;
         let offset = if t >= 0.5 { 5.0 } else { 0.0 };
         assert_eq!(row[1], x + offset, "row {k}: {row:?}");
@@ -164,5 +172,8 @@ fn the_input_file_interpolates_continuous_and_holds_discrete_inputs() {
         input.to_str().unwrap(),
     ]);
     assert_ne!(code, 0);
-    assert!(stderr.contains("'y32'") && stderr.contains("Float32"), "{stderr}");
+    assert!(
+        stderr.contains("'y32'") && stderr.contains("Float32"),
+        "{stderr}"
+    );
 }

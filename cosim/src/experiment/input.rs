@@ -69,40 +69,54 @@ impl InputSignals {
             columns.push(Column {
                 vr: var.vr,
                 wire: var.base.wire(),
-                continuous: var.base == BaseType::Real && var.variability == Variability::Continuous,
+                continuous: var.base == BaseType::Real
+                    && var.variability == Variability::Continuous,
                 values: Vec::new(),
             });
         }
         let mut times: Vec<f64> = Vec::new();
         for (k, record) in reader.records().enumerate() {
             let row = k + 2;
-            let record = record
-                .map_err(|e| Error::config(&context, format!("line {row}: {e}")))?;
+            let record = record.map_err(|e| Error::config(&context, format!("line {row}: {e}")))?;
             let number = |i: usize| -> Result<f64> {
                 let text = record.get(i).unwrap_or_default();
-                let bad = |what: &str| Error::config(&context, format!("line {row}: '{text}' is not {what}"));
+                let bad = |what: &str| {
+                    Error::config(&context, format!("line {row}: '{text}' is not {what}"))
+                };
                 if i == 0 {
-                    return text.parse::<f64>().ok().filter(|t| t.is_finite()).ok_or_else(|| bad("a time"));
+                    return text
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|t| t.is_finite())
+                        .ok_or_else(|| bad("a time"));
                 }
                 match bases.get(i - 1) {
                     Some((_, BaseType::Boolean)) => parse_boolean(text)
                         .map(|b| f64::from(u8::from(b)))
                         .ok_or_else(|| bad("a Boolean")),
-                    Some((_, BaseType::Integer | BaseType::Enumeration)) => {
-                        text.parse::<i32>().map(f64::from).map_err(|_| bad("a 32-bit integer"))
-                    }
+                    Some((_, BaseType::Integer | BaseType::Enumeration)) => text
+                        .parse::<i32>()
+                        .map(f64::from)
+                        .map_err(|_| bad("a 32-bit integer")),
                     _ => text.parse::<f64>().map_err(|_| bad("a number")),
                 }
             };
             if record.len() != header.len() {
                 return Err(Error::config(
                     &context,
-                    format!("line {row}: {} values for {} columns", record.len(), header.len()),
+                    format!(
+                        "line {row}: {} values for {} columns",
+                        record.len(),
+                        header.len()
+                    ),
                 ));
             }
             let t = number(0)?;
             if times.last().is_some_and(|&last| t < last) {
-                return Err(Error::config(&context, format!("line {row}: time {t} goes back")));
+                return Err(Error::config(
+                    &context,
+                    format!("line {row}: time {t} goes back"),
+                ));
             }
             times.push(t);
             for (i, column) in columns.iter_mut().enumerate() {

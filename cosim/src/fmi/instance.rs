@@ -1,8 +1,11 @@
 //! An instance of any FMI version: one type for the master, which calls the
 //! version's own instance through a `match` the branch predictor resolves once.
 
+use std::ffi::CString;
+
+use super::log::LogSink;
 use super::{v2, v3, Fmu, StepOutcome};
-use crate::error::{FmuLog, Result};
+use crate::error::{Error, FmuLog, Result};
 
 /// Where an instance is in the Co-Simulation state machine (the same states in
 /// FMI 2.0 and FMI 3.0 for an importer that uses no event mode).
@@ -201,6 +204,70 @@ impl Instance {
     pub fn do_step_at(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
         each!(self, i => i.do_step_at(time, step))
     }
+}
+
+/// An instance's identity for the errors of its calls, the same in every FMI
+/// version (which number their statuses alike: OK 0, Warning 1, Discard 2,
+/// Error 3, Fatal 4).
+pub(crate) struct Caller<'a> {
+    pub(crate) fmu: &'a Fmu,
+    pub(crate) instance: &'a str,
+    pub(crate) sink: &'a LogSink,
+}
+
+impl Caller<'_> {
+    /// What `status` (not OK) of `function` means for an instance in `state` at
+    /// `time`: its next state, and the call's result (a warning passes; anything
+    /// else is an error with the FMU's messages).
+    #[cold]
+    #[inline(never)]
+    pub(crate) fn status_error(
+        &self,
+        status: u32,
+        status_name: &'static str,
+        function: &'static str,
+        state: State,
+        time: f64,
+    ) -> (State, Result<()>) {
+        let state = match status {
+            1 => return (state, Ok(())),
+            3 => State::Error,
+            4 => State::Fatal,
+            _ => state,
+        };
+        let time = matches!(state, State::Stepping | State::Error | State::Fatal).then_some(time);
+        let error = Error::Status {
+            fmu: self.fmu.label(),
+            instance: self.instance.to_owned(),
+            function,
+            status: status_name,
+            time,
+            log: self.sink.take(),
+        };
+        (state, Err(error))
+    }
+
+    /// Value references and values of different lengths.
+    #[cold]
+    pub(crate) fn length_mismatch(
+        &self,
+        function: &'static str,
+        vrs: usize,
+        values: usize,
+    ) -> Error {
+        Error::config(
+            format!("instance '{}': {function}", self.instance),
+            format!("{vrs} value references but {values} values"),
+        )
+    }
+}
+
+/// Log categories as C strings (a category with a NUL character becomes empty).
+pub(crate) fn c_strings(texts: &[&str]) -> Vec<CString> {
+    texts
+        .iter()
+        .map(|c| CString::new(*c).unwrap_or_default())
+        .collect()
 }
 
 #[cold]

@@ -129,10 +129,9 @@ impl Fmu {
         } else {
             archive::file_uri(&resources)
         };
-        let resources_uri = CString::new(resources)
-            .map_err(|_| {
-                Error::config(path.display().to_string(), "path contains a NUL character")
-            })?;
+        let resources_uri = CString::new(resources).map_err(|_| {
+            Error::config(path.display().to_string(), "path contains a NUL character")
+        })?;
         Ok(Fmu {
             inner: Arc::new(Inner {
                 binary,
@@ -211,7 +210,13 @@ impl Fmu {
     /// Like [`Fmu::variable`], but an unknown name is an error naming `context`
     /// and suggesting close names.
     pub fn lookup(&self, name: &str, context: &str) -> Result<&VarInfo> {
-        if let Some(n) = self.inner.description.not_exchanged.iter().find(|n| n.name == name) {
+        if let Some(n) = self
+            .inner
+            .description
+            .not_exchanged
+            .iter()
+            .find(|n| n.name == name)
+        {
             return Err(Error::Variable {
                 context: context.to_owned(),
                 message: format!(

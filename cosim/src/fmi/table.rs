@@ -106,7 +106,10 @@ macro_rules! function_table {
 }
 
 /// The function `name` of `library`, if it has one.
-pub(crate) fn find<T: FnType + Copy>(library: &libloading::Library, name: &str) -> Option<T::Inner> {
+pub(crate) fn find<T: FnType + Copy>(
+    library: &libloading::Library,
+    name: &str,
+) -> Option<T::Inner> {
     // SAFETY: `T` is the header typedef of the function named `name`.
     unsafe { library.get::<T>(name.as_bytes()) }
         .ok()

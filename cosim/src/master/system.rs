@@ -247,7 +247,11 @@ impl System {
     /// with (as fmusim records them).
     #[cold]
     #[inline(never)]
-    fn ended(&mut self, stepped: std::ops::Range<usize>, outcome: StepOutcome) -> Result<StepOutcome> {
+    fn ended(
+        &mut self,
+        stepped: std::ops::Range<usize>,
+        outcome: StepOutcome,
+    ) -> Result<StepOutcome> {
         for i in stepped {
             self.get_outputs(i)?;
         }

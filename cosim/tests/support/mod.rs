@@ -6,6 +6,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use cosim::fmi::{Fmu, InstanceOptions};
+use cosim::master::{InstanceSpec, Ordering, SystemSpec, Value};
+
 pub const TOY_GUID: &str = "{toy-guid-0001}";
 const TOY_C: &str = include_str!("toy.c");
 /// The toy's modelDescription.xml with `@GUID@` for its GUID; tests/python builds
@@ -195,4 +198,28 @@ pub fn toy3_fmu(dir: &Path) -> PathBuf {
     let xml = TOY3_XML.replace("@TOKEN@", TOY3_TOKEN);
     let folder = toy3_folder(&dir.join("toy3_unpacked"), &xml);
     zip_folder(&folder, &dir.join("Toy3.fmu"))
+}
+
+/// An instance of `fmu` with start values.
+pub fn toy_instance(fmu: &Fmu, name: &str, values: &[(&str, Value)]) -> InstanceSpec {
+    InstanceSpec {
+        name: name.to_owned(),
+        fmu: fmu.clone(),
+        start_values: values
+            .iter()
+            .map(|(n, v)| ((*n).to_owned(), v.clone()))
+            .collect(),
+    }
+}
+
+/// A system of one instance `toy` of `fmu`, reading `probes` every step.
+pub fn single(fmu: &Fmu, values: &[(&str, Value)], probes: &[&str]) -> SystemSpec {
+    SystemSpec {
+        context: "test".to_owned(),
+        instances: vec![toy_instance(fmu, "toy", values)],
+        connections: Vec::new(),
+        probes: probes.iter().map(|p| (*p).to_owned()).collect(),
+        ordering: Ordering::GaussSeidel,
+        options: InstanceOptions::default(),
+    }
 }

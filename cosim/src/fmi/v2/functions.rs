@@ -107,4 +107,3 @@ impl<R: Requirement> Functions<R> {
         Ok(())
     }
 }
-

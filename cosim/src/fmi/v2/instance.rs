@@ -17,6 +17,7 @@ use super::calls::{boolean, CallLog, DataFunctions};
 use super::functions::{Functions, F};
 use super::log::{callbacks, status_name, LogSink};
 use crate::error::{Error, FmuLog, Result};
+use crate::fmi::instance::{c_strings, Caller};
 use crate::fmi::{Fmu, InstanceOptions, State, StepOutcome};
 
 /// A snapshot of an instance (`fmi2GetFMUstate`), valid for the instance that
@@ -185,38 +186,28 @@ impl Instance {
     #[cold]
     #[inline(never)]
     fn status_error(&mut self, status: sys::fmi2Status, function: &'static str) -> Result<()> {
-        match status {
-            sys::fmi2Status_fmi2Warning => return Ok(()),
-            sys::fmi2Status_fmi2Error => self.state = State::Error,
-            sys::fmi2Status_fmi2Fatal => self.state = State::Fatal,
-            _ => {}
-        }
-        let time = matches!(self.state, State::Stepping | State::Error | State::Fatal)
-            .then_some(self.time);
-        Err(Error::Status {
-            fmu: self.fmu.label(),
-            instance: self.name.clone(),
+        let (state, result) = self.caller().status_error(
+            status,
+            status_name(status),
             function,
-            status: status_name(status),
-            time,
-            log: self.sink.take(),
-        })
+            self.state,
+            self.time,
+        );
+        self.state = state;
+        result
     }
 
-    #[cold]
-    fn length_mismatch(&self, function: &'static str, vrs: usize, values: usize) -> Error {
-        Error::config(
-            format!("instance '{}': {function}", self.name),
-            format!("{vrs} value references but {values} values"),
-        )
+    fn caller(&self) -> Caller<'_> {
+        Caller {
+            fmu: &self.fmu,
+            instance: &self.name,
+            sink: &self.sink,
+        }
     }
 
     /// `fmi2SetDebugLogging` for the given categories (all when empty).
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
-        let owned: Vec<CString> = categories
-            .iter()
-            .map(|c| CString::new(*c).unwrap_or_default())
-            .collect();
+        let owned = c_strings(categories);
         let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
         let f = self.api.set_debug_logging;
         // SAFETY: the pointer array and strings outlive the call.
@@ -320,7 +311,9 @@ impl Instance {
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2SetReal", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2SetReal", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -338,7 +331,9 @@ impl Instance {
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2GetReal", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2GetReal", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -356,7 +351,9 @@ impl Instance {
     #[inline]
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2SetInteger", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2SetInteger", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -374,7 +371,9 @@ impl Instance {
     #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2GetInteger", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2GetInteger", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -392,7 +391,9 @@ impl Instance {
     #[inline]
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2SetBoolean", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2SetBoolean", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -410,7 +411,9 @@ impl Instance {
     #[inline]
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2GetBoolean", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2GetBoolean", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -427,7 +430,9 @@ impl Instance {
     /// `fmi2SetString`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2SetString", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2SetString", vrs.len(), values.len()));
         }
         let mut owned = Vec::with_capacity(values.len());
         for v in values {

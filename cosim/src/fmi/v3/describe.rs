@@ -14,8 +14,8 @@ use crate::fmi::variable::{BaseType, Description, NotExchanged, VarInfo};
 
 /// The variable elements of FMI 3.0 the importer does not exchange.
 const NOT_EXCHANGED: [&str; 11] = [
-    "Float32", "Int8", "UInt8", "Int16", "UInt16", "Int64", "UInt32", "UInt64", "Binary",
-    "Clock", "String[]",
+    "Float32", "Int8", "UInt8", "Int16", "UInt16", "Int64", "UInt32", "UInt64", "Binary", "Clock",
+    "String[]",
 ];
 
 struct Reader<'a> {
@@ -42,9 +42,9 @@ impl Reader<'_> {
     fn double(&self, element: &Element, name: &str) -> Result<Option<f64>> {
         match element.attr(name) {
             None => Ok(None),
-            Some(text) => xml::parse_double(text).map(Some).ok_or_else(|| {
-                self.invalid(element, format!("{name}=\"{text}\" is not a number"))
-            }),
+            Some(text) => xml::parse_double(text)
+                .map(Some)
+                .ok_or_else(|| self.invalid(element, format!("{name}=\"{text}\" is not a number"))),
         }
     }
 
@@ -86,17 +86,28 @@ pub(crate) fn parse(path: &Path, src: &str) -> Result<Description> {
         let name = r.required(v, "name")?.to_owned();
         let vr_text = r.required(v, "valueReference")?;
         let vr: u32 = vr_text.parse().map_err(|_| {
-            r.invalid(v, format!("valueReference=\"{vr_text}\" is not an unsigned integer"))
+            r.invalid(
+                v,
+                format!("valueReference=\"{vr_text}\" is not an unsigned integer"),
+            )
         })?;
-        let seen = by_name.contains_key(&name) || not_exchanged.iter().any(|n: &NotExchanged| n.name == name);
+        let seen = by_name.contains_key(&name)
+            || not_exchanged.iter().any(|n: &NotExchanged| n.name == name);
         if seen {
             return Err(r.invalid(v, format!("variable name '{name}' is used twice")));
         }
         let array = v.children_named("Dimension").next().is_some();
         let kind = v.name.as_str();
-        let exchanged = matches!(kind, "Float64" | "Int32" | "Boolean" | "String" | "Enumeration");
+        let exchanged = matches!(
+            kind,
+            "Float64" | "Int32" | "Boolean" | "String" | "Enumeration"
+        );
         if array || !exchanged {
-            let type_name = if array { format!("{kind}[]") } else { kind.to_owned() };
+            let type_name = if array {
+                format!("{kind}[]")
+            } else {
+                kind.to_owned()
+            };
             if !array && !NOT_EXCHANGED.contains(&kind) {
                 return Err(r.invalid(v, format!("'{kind}' is not an FMI 3.0 variable type")));
             }
@@ -109,7 +120,9 @@ pub(crate) fn parse(path: &Path, src: &str) -> Result<Description> {
                 v,
                 format!(
                     "'{}' and '{}' have the same value reference {vr}",
-                    variables.get(first).map_or("", |x: &VarInfo| x.name.as_str()),
+                    variables
+                        .get(first)
+                        .map_or("", |x: &VarInfo| x.name.as_str()),
                     info.name
                 ),
             ));
@@ -119,9 +132,8 @@ pub(crate) fn parse(path: &Path, src: &str) -> Result<Description> {
         variables.push(info);
     }
     let de = root.children_named("DefaultExperiment").next();
-    let default = |name: &str| -> Result<Option<f64>> {
-        de.map_or(Ok(None), |d| r.double(d, name))
-    };
+    let default =
+        |name: &str| -> Result<Option<f64>> { de.map_or(Ok(None), |d| r.double(d, name)) };
     Ok(Description {
         fmi_version,
         model_name,
@@ -160,13 +172,19 @@ struct TypeDef {
 
 fn type_definitions(r: &Reader<'_>, root: &Element) -> Result<HashMap<String, TypeDef>> {
     let mut types = HashMap::new();
-    for t in root.children_named("TypeDefinitions").flat_map(|d| d.children.iter()) {
+    for t in root
+        .children_named("TypeDefinitions")
+        .flat_map(|d| d.children.iter())
+    {
         let mut def = TypeDef {
             unit: t.attr("unit").map(str::to_owned),
             items: Vec::new(),
         };
         for item in t.children_named("Item") {
-            def.items.push((r.required(item, "name")?.to_owned(), enum_value(r, item, "value")?));
+            def.items.push((
+                r.required(item, "name")?.to_owned(),
+                enum_value(r, item, "value")?,
+            ));
         }
         types.insert(r.required(t, "name")?.to_owned(), def);
     }
@@ -186,15 +204,18 @@ fn enum_value(r: &Reader<'_>, element: &Element, name: &str) -> Result<i32> {
 
 fn unit_definitions(r: &Reader<'_>, root: &Element) -> Result<Vec<Unit>> {
     let mut units = Vec::new();
-    for u in root.children_named("UnitDefinitions").flat_map(|d| d.children_named("Unit")) {
+    for u in root
+        .children_named("UnitDefinitions")
+        .flat_map(|d| d.children_named("Unit"))
+    {
         let base_unit = match u.children_named("BaseUnit").next() {
             None => None,
             Some(b) => {
                 let exponent = |name: &str| -> Result<i32> {
                     b.attr(name).map_or(Ok(0), |t| {
-                        t.trim().parse().map_err(|_| {
-                            r.invalid(b, format!("{name}=\"{t}\" is not an integer"))
-                        })
+                        t.trim()
+                            .parse()
+                            .map_err(|_| r.invalid(b, format!("{name}=\"{t}\" is not an integer")))
                     })
                 };
                 Some(BaseUnit {
@@ -228,12 +249,21 @@ fn causality(r: &Reader<'_>, v: &Element) -> Result<Causality> {
         "output" => Causality::Output,
         "local" => Causality::Local,
         "independent" => Causality::Independent,
-        other => return Err(r.invalid(v, format!("causality=\"{other}\" is not an FMI 3.0 causality"))),
+        other => {
+            return Err(r.invalid(
+                v,
+                format!("causality=\"{other}\" is not an FMI 3.0 causality"),
+            ))
+        }
     })
 }
 
 fn variability(r: &Reader<'_>, v: &Element) -> Result<Variability> {
-    let default = if v.name == "Float64" { "continuous" } else { "discrete" };
+    let default = if v.name == "Float64" {
+        "continuous"
+    } else {
+        "discrete"
+    };
     Ok(match v.attr("variability").unwrap_or(default) {
         "constant" => Variability::Constant,
         "fixed" => Variability::Fixed,
@@ -241,7 +271,10 @@ fn variability(r: &Reader<'_>, v: &Element) -> Result<Variability> {
         "discrete" => Variability::Discrete,
         "continuous" => Variability::Continuous,
         other => {
-            return Err(r.invalid(v, format!("variability=\"{other}\" is not an FMI 3.0 variability")))
+            return Err(r.invalid(
+                v,
+                format!("variability=\"{other}\" is not an FMI 3.0 variability"),
+            ))
         }
     })
 }
@@ -256,16 +289,16 @@ fn variable(
     let declared = match v.attr("declaredType") {
         None => None,
         Some(t) => Some(types.get(t).ok_or_else(|| {
-            r.invalid(v, format!("declaredType=\"{t}\" is not defined in TypeDefinitions"))
+            r.invalid(
+                v,
+                format!("declaredType=\"{t}\" is not defined in TypeDefinitions"),
+            )
         })?),
     };
     let start_attr = v.attr("start").map(str::to_owned);
     let (base, start, unit, items) = match v.name.as_str() {
         "Float64" => {
-            let start = match r.double(v, "start")? {
-                Some(x) => Some(format!("{x:?}")),
-                None => None,
-            };
+            let start = r.double(v, "start")?.map(|x| format!("{x:?}"));
             let unit = v
                 .attr("unit")
                 .map(str::to_owned)

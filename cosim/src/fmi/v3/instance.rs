@@ -15,6 +15,7 @@ use fmi_sys::fmi3 as sys;
 
 use super::functions::Functions;
 use crate::error::{Error, FmuLog, LogRecord, Result};
+use crate::fmi::instance::{c_strings, Caller};
 use crate::fmi::log::LogSink;
 use crate::fmi::table::c_text;
 use crate::fmi::{Fmu, InstanceOptions, State, StepOutcome};
@@ -201,7 +202,11 @@ impl Instance {
 
     fn log_call(&self, call: Arguments<'_>, status: sys::fmi3Status) {
         if self.log_calls {
-            eprintln!("[{}] {call} -> {}", self.environment.name, status_name(status));
+            eprintln!(
+                "[{}] {call} -> {}",
+                self.environment.name,
+                status_name(status)
+            );
         }
     }
 
@@ -217,38 +222,28 @@ impl Instance {
     #[cold]
     #[inline(never)]
     fn status_error(&mut self, status: sys::fmi3Status, function: &'static str) -> Result<()> {
-        match status {
-            sys::fmi3Status_fmi3Warning => return Ok(()),
-            sys::fmi3Status_fmi3Error => self.state = State::Error,
-            sys::fmi3Status_fmi3Fatal => self.state = State::Fatal,
-            _ => {}
-        }
-        let time = matches!(self.state, State::Stepping | State::Error | State::Fatal)
-            .then_some(self.time);
-        Err(Error::Status {
-            fmu: self.fmu.label(),
-            instance: self.environment.name.clone(),
+        let (state, result) = self.caller().status_error(
+            status,
+            status_name(status),
             function,
-            status: status_name(status),
-            time,
-            log: self.environment.sink.take(),
-        })
+            self.state,
+            self.time,
+        );
+        self.state = state;
+        result
     }
 
-    #[cold]
-    fn length_mismatch(&self, function: &'static str, vrs: usize, values: usize) -> Error {
-        Error::config(
-            format!("instance '{}': {function}", self.environment.name),
-            format!("{vrs} value references but {values} values"),
-        )
+    fn caller(&self) -> Caller<'_> {
+        Caller {
+            fmu: &self.fmu,
+            instance: &self.environment.name,
+            sink: &self.environment.sink,
+        }
     }
 
     /// `fmi3SetDebugLogging` for the given categories (all when empty).
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
-        let owned: Vec<CString> = categories
-            .iter()
-            .map(|c| CString::new(*c).unwrap_or_default())
-            .collect();
+        let owned = c_strings(categories);
         let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: the pointer array and strings outlive the call.
         let status = unsafe {
@@ -337,26 +332,39 @@ impl Instance {
     }
 
     /// `fmi3SetFloat64`.
-    #[inline]
+    #[inline(never)]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi3SetFloat64", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi3SetFloat64", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.api.set_float64)(self.instance, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
+            (self.api.set_float64)(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
         };
         if self.log_calls {
-            self.log_call(format_args!("fmi3SetFloat64(valueReferences={vrs:?}, values={values:?})"), status);
+            self.log_call(
+                format_args!("fmi3SetFloat64(valueReferences={vrs:?}, values={values:?})"),
+                status,
+            );
         }
         self.check(status, "fmi3SetFloat64")
     }
 
     /// `fmi3GetFloat64`.
-    #[inline]
+    #[inline(never)]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi3GetFloat64", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi3GetFloat64", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -369,7 +377,10 @@ impl Instance {
             )
         };
         if self.log_calls {
-            self.log_call(format_args!("fmi3GetFloat64(valueReferences={vrs:?}, values={values:?})"), status);
+            self.log_call(
+                format_args!("fmi3GetFloat64(valueReferences={vrs:?}, values={values:?})"),
+                status,
+            );
         }
         self.check(status, "fmi3GetFloat64")
     }
@@ -379,20 +390,24 @@ impl Instance {
     }
 
     /// `fmi3SetInt32`; Enumerations with `fmi3SetInt64`.
-    #[inline]
+    #[inline(never)]
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi3SetInt32", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi3SetInt32", vrs.len(), values.len()));
         }
         if !self.enumerations.is_empty() && vrs.iter().any(|&vr| self.is_enumeration(vr)) {
             for (vr, &value) in vrs.iter().zip(values) {
                 if self.is_enumeration(*vr) {
                     let wide = [i64::from(value)];
                     // SAFETY: one value reference, one value.
-                    let status = unsafe {
-                        (self.api.set_int64)(self.instance, vr, 1, wide.as_ptr(), 1)
-                    };
-                    self.log_call(format_args!("fmi3SetInt64(valueReferences=[{vr}], values={wide:?})"), status);
+                    let status =
+                        unsafe { (self.api.set_int64)(self.instance, vr, 1, wide.as_ptr(), 1) };
+                    self.log_call(
+                        format_args!("fmi3SetInt64(valueReferences=[{vr}], values={wide:?})"),
+                        status,
+                    );
                     self.check(status, "fmi3SetInt64")?;
                 } else {
                     self.set_integer(std::slice::from_ref(vr), &[value])?;
@@ -402,34 +417,50 @@ impl Instance {
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.api.set_int32)(self.instance, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
+            (self.api.set_int32)(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
         };
         if self.log_calls {
-            self.log_call(format_args!("fmi3SetInt32(valueReferences={vrs:?}, values={values:?})"), status);
+            self.log_call(
+                format_args!("fmi3SetInt32(valueReferences={vrs:?}, values={values:?})"),
+                status,
+            );
         }
         self.check(status, "fmi3SetInt32")
     }
 
     /// `fmi3GetInt32`; Enumerations with `fmi3GetInt64`.
-    #[inline]
+    #[inline(never)]
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi3GetInt32", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi3GetInt32", vrs.len(), values.len()));
         }
         if !self.enumerations.is_empty() && vrs.iter().any(|&vr| self.is_enumeration(vr)) {
             for (vr, value) in vrs.iter().zip(values.iter_mut()) {
                 if self.is_enumeration(*vr) {
                     let mut wide = [0i64];
                     // SAFETY: one value reference, one value.
-                    let status = unsafe {
-                        (self.api.get_int64)(self.instance, vr, 1, wide.as_mut_ptr(), 1)
-                    };
-                    self.log_call(format_args!("fmi3GetInt64(valueReferences=[{vr}], values={wide:?})"), status);
+                    let status =
+                        unsafe { (self.api.get_int64)(self.instance, vr, 1, wide.as_mut_ptr(), 1) };
+                    self.log_call(
+                        format_args!("fmi3GetInt64(valueReferences=[{vr}], values={wide:?})"),
+                        status,
+                    );
                     self.check(status, "fmi3GetInt64")?;
                     *value = i32::try_from(wide[0]).map_err(|_| {
                         Error::config(
                             format!("instance '{}': fmi3GetInt64", self.environment.name),
-                            format!("enumeration value {} of value reference {vr} does not fit 32 bits", wide[0]),
+                            format!(
+                                "enumeration value {} of value reference {vr} does not fit 32 bits",
+                                wide[0]
+                            ),
                         )
                     })?;
                 } else {
@@ -449,16 +480,21 @@ impl Instance {
             )
         };
         if self.log_calls {
-            self.log_call(format_args!("fmi3GetInt32(valueReferences={vrs:?}, values={values:?})"), status);
+            self.log_call(
+                format_args!("fmi3GetInt32(valueReferences={vrs:?}, values={values:?})"),
+                status,
+            );
         }
         self.check(status, "fmi3GetInt32")
     }
 
     /// `fmi3SetBoolean` (non-zero is true).
-    #[inline]
+    #[inline(never)]
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi3SetBoolean", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi3SetBoolean", vrs.len(), values.len()));
         }
         self.booleans.clear();
         self.booleans.extend(values.iter().map(|&v| v != 0));
@@ -473,16 +509,24 @@ impl Instance {
             )
         };
         if self.log_calls {
-            self.log_call(format_args!("fmi3SetBoolean(valueReferences={vrs:?}, values={:?})", self.booleans), status);
+            self.log_call(
+                format_args!(
+                    "fmi3SetBoolean(valueReferences={vrs:?}, values={:?})",
+                    self.booleans
+                ),
+                status,
+            );
         }
         self.check(status, "fmi3SetBoolean")
     }
 
     /// `fmi3GetBoolean` (0 or 1).
-    #[inline]
+    #[inline(never)]
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi3GetBoolean", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi3GetBoolean", vrs.len(), values.len()));
         }
         self.booleans.clear();
         self.booleans.resize(vrs.len(), false);
@@ -500,7 +544,13 @@ impl Instance {
             *dst = i32::from(b);
         }
         if self.log_calls {
-            self.log_call(format_args!("fmi3GetBoolean(valueReferences={vrs:?}, values={:?})", self.booleans), status);
+            self.log_call(
+                format_args!(
+                    "fmi3GetBoolean(valueReferences={vrs:?}, values={:?})",
+                    self.booleans
+                ),
+                status,
+            );
         }
         self.check(status, "fmi3GetBoolean")
     }
@@ -508,7 +558,9 @@ impl Instance {
     /// `fmi3SetString`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi3SetString", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi3SetString", vrs.len(), values.len()));
         }
         let mut owned = Vec::with_capacity(values.len());
         for v in values {
@@ -522,9 +574,18 @@ impl Instance {
         let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: both arrays hold `vrs.len()` elements; the strings outlive the call.
         let status = unsafe {
-            (self.api.set_string)(self.instance, vrs.as_ptr(), vrs.len(), pointers.as_ptr(), pointers.len())
+            (self.api.set_string)(
+                self.instance,
+                vrs.as_ptr(),
+                vrs.len(),
+                pointers.as_ptr(),
+                pointers.len(),
+            )
         };
-        self.log_call(format_args!("fmi3SetString(valueReferences={vrs:?}, values={values:?})"), status);
+        self.log_call(
+            format_args!("fmi3SetString(valueReferences={vrs:?}, values={values:?})"),
+            status,
+        );
         self.check(status, "fmi3SetString")
     }
 
@@ -552,7 +613,10 @@ impl Instance {
                 }
             })
             .collect();
-        self.log_call(format_args!("fmi3GetString(valueReferences={vrs:?}, values={values:?})"), status);
+        self.log_call(
+            format_args!("fmi3GetString(valueReferences={vrs:?}, values={values:?})"),
+            status,
+        );
         self.check(status, "fmi3GetString")?;
         Ok(values)
     }
@@ -585,7 +649,10 @@ impl Instance {
         let mut pointer: sys::fmi3FMUState = std::ptr::null_mut();
         // SAFETY: valid instance and out-pointer (NULL asks for a new snapshot).
         let status = unsafe { f(self.instance, &mut pointer) };
-        self.log_call(format_args!("fmi3GetFMUState(FMUState={pointer:p})"), status);
+        self.log_call(
+            format_args!("fmi3GetFMUState(FMUState={pointer:p})"),
+            status,
+        );
         self.check(status, "fmi3GetFMUState")?;
         Ok(FmuState {
             pointer,
@@ -601,7 +668,10 @@ impl Instance {
         };
         // SAFETY: valid instance; the snapshot came from this instance.
         let status = unsafe { f(self.instance, snapshot.pointer) };
-        self.log_call(format_args!("fmi3SetFMUState(FMUState={:p})", snapshot.pointer), status);
+        self.log_call(
+            format_args!("fmi3SetFMUState(FMUState={:p})", snapshot.pointer),
+            status,
+        );
         self.check(status, "fmi3SetFMUState")?;
         self.time = snapshot.time;
         self.state = snapshot.state;
@@ -616,14 +686,17 @@ impl Instance {
         let mut pointer = snapshot.pointer;
         // SAFETY: valid instance; the snapshot came from this instance.
         let status = unsafe { f(self.instance, &mut pointer) };
-        self.log_call(format_args!("fmi3FreeFMUState(FMUState={:p})", snapshot.pointer), status);
+        self.log_call(
+            format_args!("fmi3FreeFMUState(FMUState={:p})", snapshot.pointer),
+            status,
+        );
         self.check(status, "fmi3FreeFMUState")
     }
 
     /// Advances from the current communication point by `step`. `terminateSimulation`
     /// is reported as [`StepOutcome::Terminated`] at `lastSuccessfulTime`;
     /// `fmi3Discard` otherwise is an error that says it.
-    #[inline]
+    #[inline(never)]
     pub fn do_step(&mut self, step: f64) -> Result<StepOutcome> {
         let mut event = false;
         let mut terminate = false;
@@ -650,7 +723,7 @@ impl Instance {
     }
 
     /// Like [`Instance::do_step`] but with the communication point given.
-    #[inline]
+    #[inline(never)]
     pub fn do_step_at(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
         self.time = time;
         self.do_step(step)
@@ -672,7 +745,11 @@ impl Instance {
             ),
             status,
         );
-        let last = if last.is_finite() { last } else { self.time + step };
+        let last = if last.is_finite() {
+            last
+        } else {
+            self.time + step
+        };
         let ok = matches!(status, sys::fmi3Status_fmi3OK | sys::fmi3Status_fmi3Warning);
         if terminate && (ok || status == sys::fmi3Status_fmi3Discard) {
             self.time = last;
