@@ -177,3 +177,69 @@ fn the_input_file_interpolates_continuous_and_holds_discrete_inputs() {
         "{stderr}"
     );
 }
+
+/// A scenario coupling an FMI 2.0 and an FMI 3.0 FMU runs, and so does the SSP
+/// package exported from it, with the same rows.
+#[test]
+fn a_scenario_mixing_fmi_versions_runs_directly_and_as_ssp() {
+    let dir = tempfile::tempdir().unwrap();
+    let toy = toy_fmu(dir.path());
+    let toy3 = toy3_fmu(dir.path());
+    let scenario = dir.path().join("mixed.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            r#"connections = ["lag.y -> sum.u"]
+record = ["lag.y", "sum.y", "sum.steps"]
+
+[experiment]
+stop = 1.0
+step = 0.01
+ordering = "jacobi"
+
+[[instance]]
+name = "lag"
+fmu = "{}"
+start = {{ T = 0.2, u = 1.0 }}
+
+[[instance]]
+name = "sum"
+fmu = "{}"
+start = {{ mode = "integrator" }}
+"#,
+            toy.display(),
+            toy3.display()
+        ),
+    )
+    .unwrap();
+    let direct = dir.path().join("direct.csv");
+    let (code, _, stderr) = run_cli(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--output-file",
+        direct.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let ssp = dir.path().join("mixed.ssp");
+    let (code, _, stderr) = run_cli(&[
+        "export-ssp",
+        scenario.to_str().unwrap(),
+        "--output-file",
+        ssp.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let packaged = dir.path().join("ssp.csv");
+    let (code, _, stderr) = run_cli(&[
+        "run",
+        ssp.to_str().unwrap(),
+        "--output-file",
+        packaged.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let (_, a) = read_csv(&direct);
+    let (_, b) = read_csv(&packaged);
+    assert_eq!(a.len(), 101);
+    assert_eq!(a, b);
+    assert_eq!(a[100][3], 100.0);
+    assert!(a[100][2] > 0.5, "the FMI 3.0 integrator sums the FMI 2.0 lag: {:?}", a[100]);
+}
