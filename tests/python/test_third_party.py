@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 import pytest
+from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
 import cosim
@@ -196,3 +197,24 @@ def test_toy_between_our_fmus_python_master_reproduces_harness_run(toy_fmu, plan
     # the disturbance is rejected
     assert np.max(np.abs(ours["plant.y"])) == pytest.approx(refs.DISTURBANCE, rel=1e-9)
     assert abs(ours["plant.y"][-1]) < 0.1 * refs.DISTURBANCE
+
+
+def test_input_file_matches_fmpy_input(toy_fmu, harness, tmp_path):
+    """`harness simulate --input-file` on the FMI 2.0 toy (an integrator of its Real
+    input u, interpolated between rows, with a jump at 0.5 s) gives fmpy's run with
+    the same signals bitwise."""
+    rows = [(0.0, 0.0), (0.25, 1.5), (0.5, -1.0), (0.5, 2.0), (1.0, 0.5)]
+    signals = np.array(rows, dtype=[("time", float), ("u", float)])
+    path = tmp_path / "in.csv"
+    path.write_text("time,u\n" + "".join(f"{t!r},{u!r}\n" for t, u in rows))
+    stop, h = 1.0, 1 / 64
+    out = tmp_path / "harness.csv"
+    harness.run("simulate", toy_fmu, "--stop-time", stop, "--output-interval", h, "--start-value",
+                f"kind={KIND['integrator']}", "--input-file", path, "--output-file", out)
+    ours = read_csv(out)
+    theirs = simulate_fmu(toy_fmu, start_values={"kind": KIND["integrator"]}, stop_time=stop, output_interval=h,
+                          input=signals, output=TOY_OUTPUTS)
+    assert len(ours["time"]) == len(theirs)
+    for name in TOY_OUTPUTS:
+        np.testing.assert_array_equal(ours[name], np.asarray(theirs[name], float), err_msg=name)
+    assert len(set(ours["y"])) > 50, "the input reaches the FMU"
