@@ -241,5 +241,9 @@ start = {{ mode = "integrator" }}
     assert_eq!(a.len(), 101);
     assert_eq!(a, b);
     assert_eq!(a[100][3], 100.0);
-    assert!(a[100][2] > 0.5, "the FMI 3.0 integrator sums the FMI 2.0 lag: {:?}", a[100]);
+    assert!(
+        a[100][2] > 0.5,
+        "the FMI 3.0 integrator sums the FMI 2.0 lag: {:?}",
+        a[100]
+    );
 }

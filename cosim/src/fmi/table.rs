@@ -101,8 +101,28 @@ macro_rules! function_table {
                     _library: library,
                 })
             }
+
+            /// Loads `binary` and resolves the table; a missing function the table
+            /// needs is an error that names all that are missing.
+            fn open(binary: &std::path::Path) -> $crate::error::Result<Self> {
+                let library = $crate::fmi::table::load_library(binary)?;
+                Self::resolve(library).map_err(|symbols| $crate::error::Error::MissingSymbols {
+                    path: binary.to_path_buf(),
+                    symbols,
+                })
+            }
         }
     };
+}
+
+/// Loads a shared library, an error naming it if it cannot be loaded.
+pub(crate) fn load_library(binary: &std::path::Path) -> crate::error::Result<libloading::Library> {
+    // SAFETY: loading a shared library runs its initializers; an FMU binary is
+    // trusted code by the FMI standard's design.
+    unsafe { libloading::Library::new(binary) }.map_err(|e| crate::error::Error::LoadBinary {
+        path: binary.to_path_buf(),
+        message: e.to_string(),
+    })
 }
 
 /// The function `name` of `library`, if it has one.

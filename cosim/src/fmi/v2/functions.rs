@@ -63,17 +63,7 @@ impl<R: Requirement> Functions<R> {
     /// an error that names all that are missing; the binary must report FMI version
     /// "2.0" and the "default" types platform.
     pub fn load(binary: &Path) -> Result<Self> {
-        // SAFETY: loading a shared library runs its initializers; an FMU binary is
-        // trusted code by the FMI standard's design.
-        let library =
-            unsafe { libloading::Library::new(binary) }.map_err(|e| Error::LoadBinary {
-                path: binary.to_path_buf(),
-                message: e.to_string(),
-            })?;
-        let functions = Self::resolve(library).map_err(|symbols| Error::MissingSymbols {
-            path: binary.to_path_buf(),
-            symbols,
-        })?;
+        let functions = Self::open(binary)?;
         functions.check_platform(binary)?;
         Ok(functions)
     }

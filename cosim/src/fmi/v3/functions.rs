@@ -42,17 +42,7 @@ impl<R: Requirement> Functions<R> {
     /// an error that names all that are missing; the binary must report an FMI 3
     /// version.
     pub fn load(binary: &Path) -> Result<Self> {
-        // SAFETY: loading a shared library runs its initializers; an FMU binary is
-        // trusted code by the FMI standard's design.
-        let library =
-            unsafe { libloading::Library::new(binary) }.map_err(|e| Error::LoadBinary {
-                path: binary.to_path_buf(),
-                message: e.to_string(),
-            })?;
-        let functions = Self::resolve(library).map_err(|symbols| Error::MissingSymbols {
-            path: binary.to_path_buf(),
-            symbols,
-        })?;
+        let functions = Self::open(binary)?;
         // SAFETY: takes no argument and returns a static C string.
         let version = c_text(unsafe { (functions.get_version)() });
         if !version.as_deref().is_some_and(|v| v.starts_with("3.")) {
