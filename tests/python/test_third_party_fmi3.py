@@ -59,9 +59,10 @@ def test_fmpy_simulate_matches_harness_simulate(toy3_fmu, harness, tmp_path, sta
 
 
 def test_input_file_matches_fmpy_input(toy3_fmu, harness, tmp_path):
-    """u ramps through rows of its own (interpolated), offset jumps (held): the
-    values each step is given are the same in both importers."""
-    rows = [(0.0, 0.0, 0), (0.3, 1.5, 0), (0.5, -1.0, 4), (1.0, 2.0, -2), (1.5, 2.0, -2)]
+    """u ramps through rows of its own (interpolated) and jumps at 1 s, offset
+    changes (held), once between communication points (0.3 s: both importers step
+    to it, the toy accepts a changing step): the same steps, values and rows."""
+    rows = [(0.0, 0.0, 0), (0.3, 1.5, 2), (0.5, -1.0, 4), (1.0, 2.0, -2), (1.0, 3.0, -2), (1.5, 2.0, -2)]
     signals = np.array(rows, dtype=[("time", float), ("u", float), ("offset", np.int32)])
     path = tmp_path / "in.csv"
     path.write_text("time,u,offset\n" + "".join(f"{t!r},{u!r},{o}\n" for t, u, o in rows))
@@ -73,6 +74,7 @@ def test_input_file_matches_fmpy_input(toy3_fmu, harness, tmp_path):
     )
     _compare(ours, theirs)
     assert len(set(ours["y"])) > 50, "the input reaches the FMU"
+    assert 0.3 in ours["time"], "a communication point at the input event"
 
 
 def test_terminate_gives_the_last_row_as_fmpy(toy3_fmu, harness, tmp_path):

@@ -17,6 +17,9 @@ pub struct InputSignals {
     instance: usize,
     times: Vec<f64>,
     columns: Vec<Column>,
+    /// Where an input jumps, increasing: a time given twice, and where a discrete
+    /// input changes (fmpy's input events).
+    events: Vec<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -126,10 +129,22 @@ impl InputSignals {
         if times.is_empty() {
             return Err(Error::config(&context, "the input file has no rows"));
         }
+        let mut events: Vec<f64> = Vec::new();
+        for i in 1..times.len() {
+            let jump = times[i] == times[i - 1];
+            let change = columns
+                .iter()
+                .any(|c| !c.continuous && c.values[i] != c.values[i - 1]);
+            if jump || change {
+                events.push(times[i]);
+            }
+        }
+        events.dedup();
         Ok(InputSignals {
             instance,
             times,
             columns,
+            events,
         })
     }
 
@@ -172,6 +187,16 @@ impl InputSignals {
         w0 * v[i0 - 1] + w1 * v[i0]
     }
 
+    /// The first input event strictly inside (`t`, `t1`), apart from times equal to
+    /// either end to a relative 1e-9.
+    pub fn event_within(&self, t: f64, t1: f64) -> Option<f64> {
+        self.events
+            .iter()
+            .copied()
+            .find(|&e| e > t && !close(e, t))
+            .filter(|&e| e < t1 && !close(e, t1))
+    }
+
     /// Sets every input to its value at `time`.
     pub fn apply(&self, system: &mut System, time: f64, after_event: bool) -> Result<()> {
         for column in &self.columns {
@@ -206,6 +231,7 @@ mod tests {
             instance: 0,
             times: times.to_vec(),
             columns: vec![column.clone()],
+            events: Vec::new(),
         };
         (s, column)
     }
@@ -228,5 +254,15 @@ mod tests {
         assert_eq!(s.value(&c, 1.0, true), 2.0);
         assert_eq!(s.value(&c, 1.0, false), 1.0);
         assert_eq!(s.value(&c, 1.999, true), 2.0);
+    }
+
+    #[test]
+    fn events_inside_a_step_are_found() {
+        let (mut s, _) = signals(&[0.0, 0.3, 1.0, 1.0], &[0.0, 1.0, 1.0, 2.0], true);
+        s.events = vec![0.3, 1.0];
+        assert_eq!(s.event_within(0.25, 0.35), Some(0.3));
+        assert_eq!(s.event_within(0.3, 0.35), None);
+        assert_eq!(s.event_within(0.2, 0.3), None);
+        assert_eq!(s.event_within(0.35, 1.5), Some(1.0));
     }
 }

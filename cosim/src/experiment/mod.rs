@@ -234,6 +234,7 @@ fn step_all<W: Write>(
     let mut steps = 0u64;
     let mut t_end = start;
     let mut recorded_at = start;
+    let can_vary = input.is_some() && system.can_vary_step();
     for segment in segments {
         for k in 0..segment.count {
             let t = segment.point(k);
@@ -246,33 +247,44 @@ fn step_all<W: Write>(
             } else {
                 t1 - t
             };
-            if let Some(input) = input {
-                input.apply(system, t, true)?;
-            }
-            match system.step(t, h)? {
-                StepOutcome::Completed => {}
-                StepOutcome::Terminated { at } => {
-                    if let Some(rec) = recorder.as_mut() {
-                        rec.record(at, system)?;
-                    }
-                    return Ok((steps, at, Some(at)));
+            // An input event inside the step, for FMUs that accept a changing step:
+            // step to it first, as fmpy and fmusim do.
+            let event = input
+                .filter(|_| can_vary)
+                .and_then(|i| i.event_within(t, t1));
+            let pieces = match event {
+                Some(e) => [(t, e - t, e), (e, t1 - e, t1)],
+                None => [(t, h, t1), (t1, 0.0, t1)],
+            };
+            for &(t, h, t1) in &pieces[..if event.is_some() { 2 } else { 1 }] {
+                if let Some(input) = input {
+                    input.apply(system, t, true)?;
                 }
-            }
-            steps += 1;
-            t_end = t1;
-            if let Some(rec) = recorder.as_mut() {
-                match interval {
-                    None => {
-                        rec.record(t1, system)?;
-                        recorded_at = t1;
+                match system.step(t, h)? {
+                    StepOutcome::Completed => {}
+                    StepOutcome::Terminated { at } => {
+                        if let Some(rec) = recorder.as_mut() {
+                            rec.record(at, system)?;
+                        }
+                        return Ok((steps, at, Some(at)));
                     }
-                    Some(dt) => {
-                        let due = start + next_output_index as f64 * dt;
-                        if t1 + eps >= due {
+                }
+                steps += 1;
+                t_end = t1;
+                if let Some(rec) = recorder.as_mut() {
+                    match interval {
+                        None => {
                             rec.record(t1, system)?;
                             recorded_at = t1;
-                            while start + next_output_index as f64 * dt <= t1 + eps {
-                                next_output_index += 1;
+                        }
+                        Some(dt) => {
+                            let due = start + next_output_index as f64 * dt;
+                            if t1 + eps >= due {
+                                rec.record(t1, system)?;
+                                recorded_at = t1;
+                                while start + next_output_index as f64 * dt <= t1 + eps {
+                                    next_output_index += 1;
+                                }
                             }
                         }
                     }
