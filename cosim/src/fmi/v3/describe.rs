@@ -71,6 +71,12 @@ pub(crate) fn parse(path: &Path, src: &str) -> Result<Description> {
     let model_name = r.required(&root, "modelName")?.to_owned();
     let guid = r.required(&root, "instantiationToken")?.to_owned();
     let Some(cs) = root.children_named("CoSimulation").next() else {
+        if root.children_named("ScheduledExecution").next().is_some() {
+            return Err(r.invalid(
+                &root,
+                "the FMU offers Scheduled Execution but no Co-Simulation, which is what the importer runs",
+            ));
+        }
         return Err(Error::NotCoSimulation {
             path: path.to_path_buf(),
         });
