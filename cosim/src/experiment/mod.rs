@@ -2,6 +2,7 @@
 //! interval), stepping a system over it, and recording chosen variables to CSV
 //! ([`CsvRecorder`]).
 
+mod input;
 mod output;
 
 use std::io::Write;
@@ -10,6 +11,7 @@ use std::time::Instant;
 use crate::error::{Error, Result};
 use crate::fmi::{Description, StepOutcome};
 use crate::master::{System, SystemSpec};
+pub use input::InputSignals;
 pub use output::{create_output, header, CsvRecorder};
 
 /// Time grid of one run.
@@ -189,9 +191,19 @@ pub fn run_system<W: Write>(
     experiment: &Experiment,
     recorder: &mut Option<CsvRecorder<W>>,
 ) -> Result<RunSummary> {
+    run_system_with_input(system, experiment, recorder, None)
+}
+
+/// [`run_system`] with input signals set before every step.
+pub fn run_system_with_input<W: Write>(
+    system: &mut System,
+    experiment: &Experiment,
+    recorder: &mut Option<CsvRecorder<W>>,
+    input: Option<&InputSignals>,
+) -> Result<RunSummary> {
     let clock = Instant::now();
     let segments = experiment.segments(system.can_vary_step(), system.context())?;
-    let result = step_all(system, experiment, &segments, recorder);
+    let result = step_all(system, experiment, &segments, recorder, input);
     if let Some(rec) = recorder.as_mut() {
         rec.flush()?;
     }
@@ -210,6 +222,7 @@ fn step_all<W: Write>(
     experiment: &Experiment,
     segments: &[Segment],
     recorder: &mut Option<CsvRecorder<W>>,
+    input: Option<&InputSignals>,
 ) -> Result<(u64, f64, Option<f64>)> {
     let start = experiment.start;
     let interval = experiment.output_interval;
@@ -221,6 +234,7 @@ fn step_all<W: Write>(
     let mut steps = 0u64;
     let mut t_end = start;
     let mut recorded_at = start;
+    let can_vary = input.is_some() && system.can_vary_step();
     for segment in segments {
         for k in 0..segment.count {
             let t = segment.point(k);
@@ -233,30 +247,44 @@ fn step_all<W: Write>(
             } else {
                 t1 - t
             };
-            match system.step(t, h)? {
-                StepOutcome::Completed => {}
-                StepOutcome::Terminated { at } => {
-                    if let Some(rec) = recorder.as_mut() {
-                        rec.record(at, system)?;
-                    }
-                    return Ok((steps, at, Some(at)));
+            // An input event inside the step, for FMUs that accept a changing step:
+            // step to it first, as fmpy and fmusim do.
+            let event = input
+                .filter(|_| can_vary)
+                .and_then(|i| i.event_within(t, t1));
+            let pieces = match event {
+                Some(e) => [(t, e - t, e), (e, t1 - e, t1)],
+                None => [(t, h, t1), (t1, 0.0, t1)],
+            };
+            for &(t, h, t1) in &pieces[..if event.is_some() { 2 } else { 1 }] {
+                if let Some(input) = input {
+                    input.apply(system, t, true)?;
                 }
-            }
-            steps += 1;
-            t_end = t1;
-            if let Some(rec) = recorder.as_mut() {
-                match interval {
-                    None => {
-                        rec.record(t1, system)?;
-                        recorded_at = t1;
+                match system.step(t, h)? {
+                    StepOutcome::Completed => {}
+                    StepOutcome::Terminated { at } => {
+                        if let Some(rec) = recorder.as_mut() {
+                            rec.record(at, system)?;
+                        }
+                        return Ok((steps, at, Some(at)));
                     }
-                    Some(dt) => {
-                        let due = start + next_output_index as f64 * dt;
-                        if t1 + eps >= due {
+                }
+                steps += 1;
+                t_end = t1;
+                if let Some(rec) = recorder.as_mut() {
+                    match interval {
+                        None => {
                             rec.record(t1, system)?;
                             recorded_at = t1;
-                            while start + next_output_index as f64 * dt <= t1 + eps {
-                                next_output_index += 1;
+                        }
+                        Some(dt) => {
+                            let due = start + next_output_index as f64 * dt;
+                            if t1 + eps >= due {
+                                rec.record(t1, system)?;
+                                recorded_at = t1;
+                                while start + next_output_index as f64 * dt <= t1 + eps {
+                                    next_output_index += 1;
+                                }
                             }
                         }
                     }

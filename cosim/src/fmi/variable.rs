@@ -32,7 +32,17 @@ impl BaseType {
         }
     }
 
-    /// The type's name as the model description spells it.
+    /// The type's name in a description of `fmi_version` (FMI 3.0 spells Real
+    /// `Float64` and Integer `Int32`).
+    pub fn name_in(self, fmi_version: &str) -> &'static str {
+        match (self, fmi_version.starts_with("3.")) {
+            (BaseType::Real, true) => "Float64",
+            (BaseType::Integer, true) => "Int32",
+            _ => self.name(),
+        }
+    }
+
+    /// The type's name as an FMI 2.0 model description spells it.
     pub fn name(self) -> &'static str {
         match self {
             BaseType::Real => "Real",
@@ -100,6 +110,9 @@ pub struct Description {
     pub model_name: String,
     /// The GUID the binary checks at instantiation.
     pub guid: String,
+    /// The interfaces the FMU offers (`CoSimulation`, `ModelExchange`, ...), in
+    /// file order; the importer uses Co-Simulation.
+    pub interfaces: Vec<String>,
     /// Name of the binary (without platform suffix) and of its function prefix.
     pub model_identifier: String,
     /// The FMU accepts a communication step that changes between steps.
@@ -118,8 +131,20 @@ pub struct Description {
     pub variables: Vec<VarInfo>,
     /// Index into `variables` by name.
     pub by_name: HashMap<String, usize>,
-    /// The description as parsed, for what this view leaves out (units, types).
-    pub raw: md::ModelDescription,
+    /// Variables of a type the importer does not exchange (FMI 3.0), in file order.
+    pub not_exchanged: Vec<NotExchanged>,
+    /// The unit definitions.
+    pub units: Vec<md::Unit>,
+}
+
+/// A variable of a type the importer does not exchange: naming it is an error
+/// that says its type.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct NotExchanged {
+    /// The variable's name.
+    pub name: String,
+    /// Its type as the description spells it (`Binary`; `Float64[]` for an array).
+    pub type_name: String,
 }
 
 /// Writes an enumeration as its Rust name (`"Parameter"`), not as the XML spells it

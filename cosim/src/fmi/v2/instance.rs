@@ -8,36 +8,21 @@
 
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::fmt::Arguments;
+use std::sync::Arc;
 use std::time::Duration;
 
 use fmi_sys::fmi2 as sys;
 
 use super::calls::{boolean, CallLog, DataFunctions};
-use super::functions::F;
+use super::functions::{Functions, F};
 use super::log::{callbacks, status_name, LogSink};
 use crate::error::{Error, FmuLog, Result};
-use crate::fmi::{Fmu, InstanceOptions, StepOutcome};
+use crate::fmi::instance::{c_strings, Caller};
+use crate::fmi::{Fmu, InstanceOptions, State, StepOutcome};
 
 /// How long an asynchronous `fmi2DoStep` may stay pending before the importer
 /// cancels it: a host must not wait without end on an FMU that never finishes.
 pub const PENDING_LIMIT: Duration = Duration::from_secs(60);
-
-/// Where the instance is in the FMI 2.0 Co-Simulation state machine.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum State {
-    /// After `fmi2Instantiate` (or `fmi2Reset`).
-    Instantiated,
-    /// Between `fmi2EnterInitializationMode` and its exit.
-    Initialization,
-    /// After initialization: stepping.
-    Stepping,
-    /// After `fmi2Terminate`.
-    Terminated,
-    /// After `fmi2Error`: only freeing is allowed.
-    Error,
-    /// After `fmi2Fatal`: nothing may be called, not even `fmi2FreeInstance`.
-    Fatal,
-}
 
 /// A snapshot of an instance (`fmi2GetFMUstate`), valid for the instance that
 /// took it; free it with [`Instance::free_fmu_state`] (or it is freed with the
@@ -73,6 +58,7 @@ pub struct Instance {
     /// the FMU's functions; also logs the other calls.
     call_log: Option<Box<CallLog>>,
     _callbacks: Box<sys::fmi2CallbackFunctions>,
+    api: Arc<Functions>,
     /// Last: keeps the binary loaded and the unpacked folder in place.
     fmu: Fmu,
 }
@@ -82,8 +68,12 @@ pub struct Instance {
 unsafe impl Send for Instance {}
 
 impl Instance {
-    pub(crate) fn new(fmu: &Fmu, name: &str, options: InstanceOptions) -> Result<Instance> {
-        let api = fmu.api();
+    pub(crate) fn new(
+        fmu: &Fmu,
+        api: &Arc<Functions>,
+        name: &str,
+        options: InstanceOptions,
+    ) -> Result<Instance> {
         let c_name = CString::new(name).map_err(|_| {
             Error::config(
                 format!("instance name {name:?}"),
@@ -151,6 +141,7 @@ impl Instance {
             sink,
             call_log,
             _callbacks: callbacks,
+            api: Arc::clone(api),
             fmu: fmu.clone(),
         })
     }
@@ -199,40 +190,30 @@ impl Instance {
     #[cold]
     #[inline(never)]
     fn status_error(&mut self, status: sys::fmi2Status, function: &'static str) -> Result<()> {
-        match status {
-            sys::fmi2Status_fmi2Warning => return Ok(()),
-            sys::fmi2Status_fmi2Error => self.state = State::Error,
-            sys::fmi2Status_fmi2Fatal => self.state = State::Fatal,
-            _ => {}
-        }
-        let time = matches!(self.state, State::Stepping | State::Error | State::Fatal)
-            .then_some(self.time);
-        Err(Error::Status {
-            fmu: self.fmu.label(),
-            instance: self.name.clone(),
+        let (state, result) = self.caller().status_error(
+            status,
+            status_name(status),
             function,
-            status: status_name(status),
-            time,
-            log: self.sink.take(),
-        })
+            self.state,
+            self.time,
+        );
+        self.state = state;
+        result
     }
 
-    #[cold]
-    fn length_mismatch(&self, function: &'static str, vrs: usize, values: usize) -> Error {
-        Error::config(
-            format!("instance '{}': {function}", self.name),
-            format!("{vrs} value references but {values} values"),
-        )
+    fn caller(&self) -> Caller<'_> {
+        Caller {
+            fmu: &self.fmu,
+            instance: &self.name,
+            sink: &self.sink,
+        }
     }
 
     /// `fmi2SetDebugLogging` for the given categories (all when empty).
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
-        let owned: Vec<CString> = categories
-            .iter()
-            .map(|c| CString::new(*c).unwrap_or_default())
-            .collect();
+        let owned = c_strings(categories);
         let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        let f = self.fmu.api().set_debug_logging;
+        let f = self.api.set_debug_logging;
         // SAFETY: the pointer array and strings outlive the call.
         let status = unsafe {
             f(
@@ -260,7 +241,7 @@ impl Instance {
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Result<()> {
-        let f = self.fmu.api().setup_experiment;
+        let f = self.api.setup_experiment;
         // SAFETY: plain values.
         let status = unsafe {
             f(
@@ -288,7 +269,7 @@ impl Instance {
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<()> {
-        let f = self.fmu.api().enter_initialization_mode;
+        let f = self.api.enter_initialization_mode;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
         self.log_call(format_args!("fmi2EnterInitializationMode()"), status);
@@ -299,7 +280,7 @@ impl Instance {
 
     /// `fmi2ExitInitializationMode`: the instance is ready to step.
     pub fn exit_initialization_mode(&mut self) -> Result<()> {
-        let f = self.fmu.api().exit_initialization_mode;
+        let f = self.api.exit_initialization_mode;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
         self.log_call(format_args!("fmi2ExitInitializationMode()"), status);
@@ -310,7 +291,7 @@ impl Instance {
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<()> {
-        let f = self.fmu.api().terminate;
+        let f = self.api.terminate;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
         self.log_call(format_args!("fmi2Terminate()"), status);
@@ -321,7 +302,7 @@ impl Instance {
 
     /// `fmi2Reset`: back to the state after instantiation.
     pub fn reset(&mut self) -> Result<()> {
-        let f = self.fmu.api().reset;
+        let f = self.api.reset;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
         self.log_call(format_args!("fmi2Reset()"), status);
@@ -334,7 +315,9 @@ impl Instance {
     #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2SetReal", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2SetReal", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -352,7 +335,9 @@ impl Instance {
     #[inline]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2GetReal", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2GetReal", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -370,7 +355,9 @@ impl Instance {
     #[inline]
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2SetInteger", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2SetInteger", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -388,7 +375,9 @@ impl Instance {
     #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2GetInteger", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2GetInteger", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -406,7 +395,9 @@ impl Instance {
     #[inline]
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2SetBoolean", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2SetBoolean", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -424,7 +415,9 @@ impl Instance {
     #[inline]
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2GetBoolean", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2GetBoolean", vrs.len(), values.len()));
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
@@ -441,7 +434,9 @@ impl Instance {
     /// `fmi2SetString`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
         if vrs.len() != values.len() {
-            return Err(self.length_mismatch("fmi2SetString", vrs.len(), values.len()));
+            return Err(self
+                .caller()
+                .length_mismatch("fmi2SetString", vrs.len(), values.len()));
         }
         let mut owned = Vec::with_capacity(values.len());
         for v in values {
@@ -453,7 +448,7 @@ impl Instance {
             })?);
         }
         let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        let f = self.fmu.api().set_string;
+        let f = self.api.set_string;
         // SAFETY: both arrays hold `vrs.len()` elements; the strings outlive the call.
         let status = unsafe { f(self.component, vrs.as_ptr(), vrs.len(), pointers.as_ptr()) };
         self.log_call(
@@ -469,7 +464,7 @@ impl Instance {
     /// `fmi2GetString`: copies of the FMU's strings.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>> {
         let mut pointers: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
-        let f = self.fmu.api().get_string;
+        let f = self.api.get_string;
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
             f(
@@ -504,7 +499,7 @@ impl Instance {
     /// Can this instance save and restore its state (canGetAndSetFMUstate and the
     /// three functions present)?
     pub fn can_get_and_set_state(&self) -> bool {
-        let api = self.fmu.api();
+        let api = &self.api;
         self.fmu.description().can_get_and_set_state
             && api.get_fmu_state.is_some()
             && api.set_fmu_state.is_some()
@@ -527,7 +522,7 @@ impl Instance {
         if !self.can_get_and_set_state() {
             return Err(self.state_fn_missing("fmi2GetFMUstate"));
         }
-        let Some(f) = self.fmu.api().get_fmu_state else {
+        let Some(f) = self.api.get_fmu_state else {
             return Err(self.state_fn_missing("fmi2GetFMUstate"));
         };
         let mut pointer: sys::fmi2FMUstate = std::ptr::null_mut();
@@ -547,7 +542,7 @@ impl Instance {
 
     /// `fmi2SetFMUstate`: returns to a snapshot this instance took.
     pub fn set_fmu_state(&mut self, snapshot: &FmuState) -> Result<()> {
-        let Some(f) = self.fmu.api().set_fmu_state else {
+        let Some(f) = self.api.set_fmu_state else {
             return Err(self.state_fn_missing("fmi2SetFMUstate"));
         };
         // SAFETY: valid component; the snapshot came from this instance.
@@ -564,7 +559,7 @@ impl Instance {
 
     /// `fmi2FreeFMUstate`.
     pub fn free_fmu_state(&mut self, snapshot: FmuState) -> Result<()> {
-        let Some(f) = self.fmu.api().free_fmu_state else {
+        let Some(f) = self.api.free_fmu_state else {
             return Err(self.state_fn_missing("fmi2FreeFMUstate"));
         };
         let mut pointer = snapshot.pointer;
@@ -579,7 +574,7 @@ impl Instance {
 
     /// Asks an asynchronously stepping FMU to stop the current step.
     pub fn cancel_step(&mut self) -> Result<()> {
-        let f = self.fmu.api().cancel_step;
+        let f = self.api.cancel_step;
         // SAFETY: valid component.
         let status = unsafe { f(self.component) };
         self.log_call(format_args!("fmi2CancelStep()"), status);
@@ -615,10 +610,8 @@ impl Instance {
     /// error that says so (the instance is unusable after a cancel).
     #[cold]
     fn cancel_pending_step(&mut self) -> Result<StepOutcome> {
-        let cancel = self.fmu.api().cancel_step;
-        // SAFETY: valid component.
-        let s = unsafe { cancel(self.component) };
-        self.log_call(format_args!("fmi2CancelStep()"), s);
+        // The cancel's own status changes nothing: the step is given up either way.
+        let _ = self.cancel_step();
         self.state = State::Error;
         Err(Error::config(
             format!("instance '{}' ({})", self.name, self.fmu.label()),
@@ -634,7 +627,7 @@ impl Instance {
     #[inline(never)]
     fn do_step_slow(&mut self, mut status: sys::fmi2Status, step: f64) -> Result<StepOutcome> {
         if status == sys::fmi2Status_fmi2Pending {
-            let get_status = self.fmu.api().get_status;
+            let get_status = self.api.get_status;
             let started = std::time::Instant::now();
             loop {
                 if started.elapsed() > PENDING_LIMIT {
@@ -671,7 +664,7 @@ impl Instance {
             }
         }
         if status == sys::fmi2Status_fmi2Discard {
-            let api = self.fmu.api();
+            let api = &self.api;
             let mut terminated: sys::fmi2Boolean = 0;
             let mut last = f64::NAN;
             // SAFETY: valid component and out-pointers.
@@ -739,7 +732,7 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
-        let api = self.fmu.api();
+        let api = &self.api;
         match self.state {
             State::Fatal => {}
             State::Initialization | State::Stepping => {
