@@ -38,6 +38,21 @@ pub struct BenchFigures {
     pub peak_rss_mib: Option<f64>,
     /// fmpy driving the same two FMUs with the same loop in Python, if asked for.
     pub fmpy: Option<FmpyFigures>,
+    /// The coupled macro step through another pair of FMUs (another FMI
+    /// version, another build), alternated run by run with these, if asked for.
+    pub compared: Option<ComparedFigures>,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct ComparedFigures {
+    /// The folder of the other FMUs.
+    pub fmus: PathBuf,
+    /// Median macro step of the other FMUs (ns).
+    pub macro_step_ns_median: f64,
+    /// Median macro step of the bench's own FMUs in the same alternated runs (ns).
+    pub reference_ns_median: f64,
+    /// The first over the second.
+    pub ratio: f64,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -273,14 +288,38 @@ pub fn time_macro_steps(
     Ok((per_step, init_ms, n))
 }
 
+/// The macro step of `other` against `fmus`, one run of each in turn, so that
+/// the machine's load weighs on both alike.
+fn compare_macro_steps(
+    fmus: &PaperFmus,
+    other_dir: &Path,
+    repeats: usize,
+) -> Result<ComparedFigures> {
+    let other = PaperFmus::open(other_dir)?;
+    let (mut own, mut theirs) = (Vec::new(), Vec::new());
+    for _ in 0..repeats.max(1) {
+        own.extend(time_macro_steps(fmus, 1, Reads::Connections)?.0);
+        theirs.extend(time_macro_steps(&other, 1, Reads::Connections)?.0);
+    }
+    let (mine, other_ns) = (median_or_nan(&own), median_or_nan(&theirs));
+    Ok(ComparedFigures {
+        fmus: other_dir.to_path_buf(),
+        macro_step_ns_median: other_ns,
+        reference_ns_median: mine,
+        ratio: other_ns / mine,
+    })
+}
+
 /// All bench figures; `study` runs the whole default study into a temporary
-/// folder.
+/// folder; `compare` times the macro step of another FMU folder alternated with
+/// this one.
 pub fn run_bench(
     fmus_dir: &Path,
     repeats: usize,
     study: bool,
     threads: Option<usize>,
     fmpy_python: Option<&Path>,
+    compare: Option<&Path>,
 ) -> Result<BenchFigures> {
     let fmus = PaperFmus::open(fmus_dir)?;
     let (plain, init_ms, n) = time_macro_steps(&fmus, repeats, Reads::Connections)?;
@@ -301,7 +340,11 @@ pub fn run_bench(
         study_threads: None,
         peak_rss_mib: None,
         fmpy: None,
+        compared: None,
     };
+    if let Some(other) = compare {
+        figures.compared = Some(compare_macro_steps(&fmus, other, repeats)?);
+    }
     if let Some(python) = fmpy_python {
         figures.fmpy = Some(fmpy_figures(
             python,

@@ -376,3 +376,61 @@ fn warm_runs_equal_cold_runs() {
         }
     }
 }
+
+/// The FMI 3.0 build of the same FMUs (`cargo xtask fmu` writes it beside
+/// target/fmu): the study through it writes the same files, byte for byte.
+#[test]
+fn the_fmi3_fmus_give_the_fmi2_study() {
+    let fmi3 = fmus_dir().parent().unwrap().join("fmi3");
+    let mut written = Vec::new();
+    for dir in [fmus_dir(), fmi3] {
+        let out = tempfile::tempdir().unwrap();
+        let (code, stdout, stderr) = run_cli(&[
+            "reproduce",
+            "--plants",
+            "4",
+            "--skip-qft",
+            "--fmus",
+            dir.to_str().unwrap(),
+            "--out",
+            out.path().to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{}: {stdout}\n{stderr}", dir.display());
+        let files: Vec<Vec<u8>> = ["table1.json", "summary.json", "envelopes.csv"]
+            .iter()
+            .map(|f| std::fs::read(out.path().join(f)).unwrap())
+            .collect();
+        written.push(files);
+    }
+    assert!(
+        written[0] == written[1],
+        "FMI 2.0 and FMI 3.0 studies differ"
+    );
+}
+
+/// `harness bench --compare` times another FMU folder alternated with --fmus.
+#[test]
+fn bench_compares_two_fmu_folders() {
+    let fmi3 = fmus_dir().parent().unwrap().join("fmi3");
+    let (code, stdout, stderr) = run_cli(&[
+        "--json",
+        "bench",
+        "--no-study",
+        "--repeats",
+        "1",
+        "--fmus",
+        fmus_dir().to_str().unwrap(),
+        "--compare",
+        fmi3.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    let figures: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let compared = &figures["compared"];
+    let ratio = compared["ratio"].as_f64().unwrap();
+    let (theirs, mine) = (
+        compared["macro_step_ns_median"].as_f64().unwrap(),
+        compared["reference_ns_median"].as_f64().unwrap(),
+    );
+    assert!(theirs > 0.0 && mine > 0.0, "{compared}");
+    assert_eq!(ratio, theirs / mine);
+}

@@ -23,6 +23,10 @@ pub struct BenchArgs {
     /// fmpy installed), and compare its results.
     #[arg(long, value_name = "PYTHON")]
     pub fmpy: Option<PathBuf>,
+    /// Also time the coupled macro step through the FMUs of this folder (for
+    /// example target/fmi3), alternated run by run with --fmus, and print the ratio.
+    #[arg(long, value_name = "FMUS")]
+    pub compare: Option<PathBuf>,
 }
 
 pub(super) fn execute(a: &BenchArgs, json: bool) -> Outcome {
@@ -32,6 +36,7 @@ pub(super) fn execute(a: &BenchArgs, json: bool) -> Outcome {
         !a.no_study,
         a.threads,
         a.fmpy.as_deref(),
+        a.compare.as_deref(),
     )?;
     if json {
         return print_json(&figures);
@@ -67,6 +72,15 @@ fn print_figures(figures: &BenchFigures) {
     }
     if let Some(m) = figures.peak_rss_mib {
         println!("peak resident memory: {m:.1} MiB");
+    }
+    if let Some(c) = &figures.compared {
+        println!(
+            "coupled macro step through {}, alternated with --fmus: median {:.1} ns against {:.1} ns, ratio {:.3}",
+            c.fmus.display(),
+            c.macro_step_ns_median,
+            c.reference_ns_median,
+            c.ratio
+        );
     }
     if let Some(f) = &figures.fmpy {
         println!(
