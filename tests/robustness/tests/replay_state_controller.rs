@@ -36,3 +36,16 @@ fn write_seeds() {
         std::fs::write(dir.join(format!("state-{i}.bin")), s).unwrap();
     }
 }
+
+/// The first finding of the state fuzzer: a state whose envelope parameters
+/// differ from the defaults, accepted within the work budget and stepped (the
+/// replay test holds its time).
+#[test]
+fn a_state_with_other_envelope_parameters_is_accepted_within_the_budget() {
+    let file = workspace_root()
+        .join("fuzz/regressions")
+        .join(NAME)
+        .join("envelope-within-budget");
+    let bytes = std::fs::read(file).unwrap();
+    assert!(fmu_state::<M>(&bytes));
+}
