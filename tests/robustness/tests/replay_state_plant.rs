@@ -1,38 +1,6 @@
 //! Replays the committed seeds and findings of the fuzz target
 //! `fmu_state_plant` (serialized states of fmu_plant::PiezoBeam).
 
-use robustness::{fmu_state, state_seeds, workspace_root};
-
 mod support;
 
-type M = fmu_plant::PiezoBeam;
-const NAME: &str = "fmu_state_plant";
-
-#[test]
-fn committed_states_are_read_within_their_bound() {
-    support::replay(NAME, |data| {
-        fmu_state::<M>(data);
-    });
-}
-
-#[test]
-fn a_fresh_state_is_accepted_and_stepped() {
-    let seeds = state_seeds::<M>();
-    assert_eq!(seeds.len(), 1);
-    assert!(fmu_state::<M>(&seeds[0]));
-    let mut truncated = seeds[0].clone();
-    truncated.pop();
-    assert!(!fmu_state::<M>(&truncated));
-}
-
-/// Rewrites the seeds of the fuzz target (after a change of the state layout):
-/// `cargo test -p robustness --test replay_state_plant -- --ignored`.
-#[test]
-#[ignore]
-fn write_seeds() {
-    let dir = workspace_root().join("fuzz/seeds").join(NAME);
-    std::fs::create_dir_all(&dir).unwrap();
-    for (i, s) in state_seeds::<M>().iter().enumerate() {
-        std::fs::write(dir.join(format!("state-{i}.bin")), s).unwrap();
-    }
-}
+crate::state_target_tests!(fmu_plant::PiezoBeam, "fmu_state_plant");
