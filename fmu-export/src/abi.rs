@@ -1,4 +1,5 @@
-//! The C side: every FMI 2.0 Co-Simulation function, generic over the model.
+//! The C side: every FMI 2.0 Co-Simulation and Model Exchange function,
+//! generic over the model.
 //!
 //! Each entry converts its C arguments, rejects null and inconsistent ones, runs
 //! the instance method inside `catch_unwind` (a panic must never cross into the
@@ -27,8 +28,8 @@ use crate::instance::{
 use crate::model::Model;
 
 pub use sys::{
-    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Integer,
-    fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
+    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2EventInfo, fmi2FMUstate,
+    fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
 };
 
 /// Marks a live instance; cleared on free so a stale pointer is refused.
@@ -193,6 +194,7 @@ pub(crate) struct Request<'a> {
     pub resource_dir: Option<std::path::PathBuf>,
     pub sink: Option<LogSink>,
     pub logging_on: bool,
+    pub model_exchange: bool,
     /// Why the interface asked for is not offered, if it is not.
     pub refusal: Option<String>,
 }
@@ -207,6 +209,7 @@ pub(crate) fn create<M: Model>(request: Request) -> fmi2Component {
         resource_dir,
         sink,
         logging_on,
+        model_exchange,
         refusal,
     } = request;
     let refuse = |message: &str| {
@@ -230,7 +233,8 @@ pub(crate) fn create<M: Model>(request: Request) -> fmi2Component {
         let other = passed_guid.unwrap_or("(null)");
         return refuse(&format!("GUID {other} does not match this binary's {guid}"));
     }
-    let instance = Instance::<M>::new(name, guid, resource_dir, sink, logging_on);
+    let instance =
+        Instance::<M>::new_for(name, guid, resource_dir, sink, logging_on, model_exchange);
     let handle = Box::new(Handle {
         magic: MAGIC,
         inner: instance,
@@ -269,12 +273,19 @@ pub unsafe fn instantiate<M: Model>(
                 c_str(resource_location),
             )
         };
-        let refusal = (fmu_type != sys::fmi2Type_fmi2CoSimulation).then(|| {
-            format!(
+        let offers_me = !M::CONTINUOUS_STATES.is_empty();
+        let model_exchange = fmu_type == sys::fmi2Type_fmi2ModelExchange;
+        let refusal = match fmu_type {
+            sys::fmi2Type_fmi2CoSimulation => None,
+            sys::fmi2Type_fmi2ModelExchange if offers_me => None,
+            _ if offers_me => Some(format!(
+                "fmuType {fmu_type} is neither fmi2ModelExchange nor fmi2CoSimulation"
+            )),
+            _ => Some(format!(
                 "fmuType {fmu_type}: {} supports Co-Simulation only",
                 M::info().model_identifier
-            )
-        });
+            )),
+        };
         create::<M>(Request {
             function: "fmi2Instantiate",
             guid,
@@ -283,6 +294,7 @@ pub unsafe fn instantiate<M: Model>(
             passed_guid,
             resource_dir: resources.and_then(resource_dir_from_uri),
             logging_on: logging_on != 0,
+            model_exchange,
             refusal,
         })
     })
@@ -948,6 +960,167 @@ pub unsafe fn status_not_provided<M: Model>(
                 function,
                 "no status of this type is provided (synchronous FMU)",
             )
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn set_time<M: Model>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    const F: &str = "fmi2SetTime";
+    unsafe { with::<M>(c, F, |i| i.set_time(F, time)) }
+}
+
+/// # Safety
+/// `x` must be null or point to `nx` elements.
+pub unsafe fn set_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    const F: &str = "fmi2SetContinuousStates";
+    // SAFETY: per the contract.
+    let x = unsafe { slice(x, nx) };
+    unsafe {
+        with::<M>(c, F, |inst| match x {
+            Some(x) => inst.set_continuous_states(F, x),
+            None => inst.error(F, "x is null but nx > 0"),
+        })
+    }
+}
+
+/// The body of the Model Exchange functions that fill an array of `n` reals.
+///
+/// # Safety
+/// `out` must be null or point to `n` writable elements.
+unsafe fn fill_reals<M: Model>(
+    c: fmi2Component,
+    function: &'static str,
+    out: *mut fmi2Real,
+    n: usize,
+    fill: impl FnOnce(&mut Instance<M>, &mut [f64]) -> Status,
+) -> fmi2Status {
+    // SAFETY: per the contract.
+    let out = unsafe { slice_mut(out, n) };
+    unsafe {
+        with::<M>(c, function, |inst| match out {
+            Some(out) => fill(inst, out),
+            None => inst.error(function, "the array is null but its length > 0"),
+        })
+    }
+}
+
+/// # Safety
+/// `x` must be null or point to `nx` writable elements.
+pub unsafe fn get_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    const F: &str = "fmi2GetContinuousStates";
+    unsafe { fill_reals::<M>(c, F, x, nx, |i, x| i.continuous_states(F, x)) }
+}
+
+/// # Safety
+/// `dx` must be null or point to `nx` writable elements.
+pub unsafe fn get_derivatives<M: Model>(
+    c: fmi2Component,
+    dx: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    const F: &str = "fmi2GetDerivatives";
+    unsafe { fill_reals::<M>(c, F, dx, nx, |i, dx| i.derivatives(F, dx)) }
+}
+
+/// # Safety
+/// `nominals` must be null or point to `nx` writable elements.
+pub unsafe fn get_nominals<M: Model>(
+    c: fmi2Component,
+    nominals: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    const F: &str = "fmi2GetNominalsOfContinuousStates";
+    unsafe { fill_reals::<M>(c, F, nominals, nx, |i, n| i.nominals(F, n)) }
+}
+
+/// # Safety
+/// `indicators` must be null or point to `ni` writable elements.
+pub unsafe fn get_event_indicators<M: Model>(
+    c: fmi2Component,
+    indicators: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
+    const F: &str = "fmi2GetEventIndicators";
+    unsafe { fill_reals::<M>(c, F, indicators, ni, |i, z| i.event_indicators(F, z.len())) }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    const F: &str = "fmi2EnterEventMode";
+    unsafe { with::<M>(c, F, |i| i.enter_event_mode(F)) }
+}
+
+/// # Safety
+/// `info` must be null or writable.
+pub unsafe fn new_discrete_states<M: Model>(
+    c: fmi2Component,
+    info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    const F: &str = "fmi2NewDiscreteStates";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if info.is_null() {
+                return inst.error(F, "fmi2EventInfo is null");
+            }
+            match inst.new_discrete_states(F) {
+                Ok(next) => {
+                    // SAFETY: checked non-null; the importer owns the struct.
+                    let info = unsafe { &mut *info };
+                    info.newDiscreteStatesNeeded = 0;
+                    info.terminateSimulation = 0;
+                    info.nominalsOfContinuousStatesChanged = 0;
+                    info.valuesOfContinuousStatesChanged = 0;
+                    info.nextEventTimeDefined = fmi2Boolean::from(next.is_some());
+                    info.nextEventTime = next.unwrap_or(0.0);
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// # Safety
+/// `c` as for [`free_instance`].
+pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    const F: &str = "fmi2EnterContinuousTimeMode";
+    unsafe { with::<M>(c, F, |i| i.enter_continuous_time_mode(F)) }
+}
+
+/// # Safety
+/// The out-arguments must be null or writable.
+pub unsafe fn completed_integrator_step<M: Model>(
+    c: fmi2Component,
+    _no_set_prior: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate_simulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    const F: &str = "fmi2CompletedIntegratorStep";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if enter_event_mode.is_null() || terminate_simulation.is_null() {
+                return inst.error(F, "enterEventMode or terminateSimulation is null");
+            }
+            let s = inst.completed_integrator_step(F);
+            if s == Status::Ok {
+                // SAFETY: checked non-null.
+                unsafe {
+                    *enter_event_mode = 0;
+                    *terminate_simulation = 0;
+                }
+            }
+            s
         })
     }
 }

@@ -88,6 +88,7 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
             resource_dir: resources.filter(|p| !p.is_empty()).map(PathBuf::from),
             sink: log_sink(env, logger),
             logging_on,
+            model_exchange: false,
             refusal: None,
         })
     })

@@ -21,7 +21,8 @@ fn has_start(var: &Var) -> bool {
     matches!(var.causality, Causality::Parameter | Causality::Input)
 }
 
-fn scalar_variable(var: &Var) -> md::ScalarVariable {
+/// `derivative` is the 1-based index of the state whose derivative `var` is.
+fn scalar_variable(var: &Var, derivative: Option<u32>) -> md::ScalarVariable {
     let start = has_start(var);
     let kind = match var.kind {
         Kind::Real {
@@ -36,6 +37,7 @@ fn scalar_variable(var: &Var) -> md::ScalarVariable {
             max,
             nominal,
             start: start.then_some(s),
+            derivative,
             ..Default::default()
         }),
         Kind::Integer { start: s, min, max } => md::VariableKind::Integer(md::IntegerVar {
@@ -112,6 +114,28 @@ fn description_body<M: Model>() -> md::ModelDescription {
     }
 
     let index = |v: &Var| v.vr + 1;
+    let states = M::CONTINUOUS_STATES;
+    let is_state_variable = |v: &Var| states.iter().any(|&(x, dx)| v.vr == x || v.vr == dx);
+    let derivative_of = |v: &Var| {
+        states
+            .iter()
+            .find(|&&(_, dx)| dx == v.vr)
+            .map(|&(x, _)| x + 1)
+    };
+    let mut derivative_dependencies: Vec<u32> = states
+        .iter()
+        .map(|&(x, _)| x + 1)
+        .chain(M::DERIVATIVE_INPUTS.iter().map(|&u| u + 1))
+        .collect();
+    derivative_dependencies.sort_unstable();
+    let derivatives: Vec<md::Unknown> = states
+        .iter()
+        .map(|&(_, dx)| md::Unknown {
+            index: dx + 1,
+            dependencies: Some(derivative_dependencies.clone()),
+            dependencies_kind: None,
+        })
+        .collect();
     let outputs: Vec<md::Unknown> = vars
         .iter()
         .filter(|v| v.causality == Causality::Output)
@@ -126,7 +150,9 @@ fn description_body<M: Model>() -> md::ModelDescription {
     let initial_unknowns: Vec<md::Unknown> = vars
         .iter()
         .filter(|v| {
-            v.causality == Causality::Output || v.causality == Causality::CalculatedParameter
+            v.causality == Causality::Output
+                || v.causality == Causality::CalculatedParameter
+                || is_state_variable(v)
         })
         .map(|v| md::Unknown {
             index: index(v),
@@ -149,7 +175,17 @@ fn description_body<M: Model>() -> md::ModelDescription {
         generation_date_and_time: None,
         variable_naming_convention: Some("flat".to_owned()),
         number_of_event_indicators: None,
-        model_exchange: None,
+        model_exchange: (!states.is_empty()).then(|| md::ModelExchange {
+            model_identifier: info.model_identifier.to_owned(),
+            needs_execution_tool: false,
+            completed_integrator_step_not_needed: true,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+            source_files: Vec::new(),
+        }),
         co_simulation: Some(md::CoSimulation {
             model_identifier: info.model_identifier.to_owned(),
             needs_execution_tool: false,
@@ -180,10 +216,13 @@ fn description_body<M: Model>() -> md::ModelDescription {
             tolerance: Some(de.tolerance),
             step_size: Some(de.step_size),
         }),
-        model_variables: vars.iter().map(scalar_variable).collect(),
+        model_variables: vars
+            .iter()
+            .map(|v| scalar_variable(v, derivative_of(v)))
+            .collect(),
         model_structure: md::ModelStructure {
             outputs,
-            derivatives: Vec::new(),
+            derivatives,
             initial_unknowns,
         },
     }
@@ -217,9 +256,11 @@ pub fn model_description<M: Model>() -> md::ModelDescription {
 }
 
 /// The FMI 3.0 description without its token: the same table, with the log
-/// categories in FMI 3.0's words.
+/// categories in FMI 3.0's words; Co-Simulation only (the FMI 3.0 binary
+/// exports no Model Exchange functions).
 fn fmi3_body<M: Model>() -> md::ModelDescription {
     let mut d = description_body::<M>();
+    d.model_exchange = None;
     for c in &mut d.log_categories {
         c.description = c.description.as_ref().map(|t| t.replace("fmi2", "fmi3"));
     }

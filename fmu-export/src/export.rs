@@ -1,6 +1,7 @@
 //! [`export_fmu!`]: the standard's symbol names bound to one model.
 
-/// Exports every FMI 2.0 and every FMI 3.0 function for `$model` (a type
+/// Exports every FMI 2.0 (Co-Simulation and Model Exchange) and every FMI 3.0
+/// Co-Simulation function for `$model` (a type
 /// implementing [`Model`](crate::Model)), so one binary serves both archives.
 /// Invoke once, in the model's cdylib crate. Each symbol is checked against its
 /// `fmi2*TYPE` / `fmi3*TYPE` typedef at compile time.
@@ -13,9 +14,9 @@ macro_rules! export_fmu {
             use super::*;
             use $crate::abi as a;
             use $crate::abi::{
-                fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate,
-                fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type,
-                fmi2ValueReference,
+                fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2EventInfo,
+                fmi2FMUstate, fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2String,
+                fmi2Type, fmi2ValueReference,
             };
             use $crate::sys as t;
             type M = $model;
@@ -305,6 +306,79 @@ macro_rules! export_fmu {
                 unsafe { a::status_not_provided::<M>(c, "fmi2GetStringStatus") }
             }
 
+            // Model Exchange; a Co-Simulation instance is never in the states
+            // these are allowed in.
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+                unsafe { a::set_time::<M>(c, t) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { a::set_continuous_states::<M>(c, x, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { a::get_continuous_states::<M>(c, x, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: fmi2Component,
+                dx: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { a::get_derivatives::<M>(c, dx, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                nominals: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { a::get_nominals::<M>(c, nominals, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                z: *mut fmi2Real,
+                ni: usize,
+            ) -> fmi2Status {
+                unsafe { a::get_event_indicators::<M>(c, z, ni) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                unsafe { a::enter_event_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: fmi2Component,
+                info: *mut fmi2EventInfo,
+            ) -> fmi2Status {
+                unsafe { a::new_discrete_states::<M>(c, info) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                unsafe { a::enter_continuous_time_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                no_prior: fmi2Boolean,
+                enter_event_mode: *mut fmi2Boolean,
+                terminate: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe {
+                    a::completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate)
+                }
+            }
+
             // Each symbol against the standard's typedef.
             const _: t::fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
             const _: t::fmi2GetVersionTYPE = Some(fmi2GetVersion);
@@ -340,6 +414,17 @@ macro_rules! export_fmu {
             const _: t::fmi2GetIntegerStatusTYPE = Some(fmi2GetIntegerStatus);
             const _: t::fmi2GetBooleanStatusTYPE = Some(fmi2GetBooleanStatus);
             const _: t::fmi2GetStringStatusTYPE = Some(fmi2GetStringStatus);
+            const _: t::fmi2SetTimeTYPE = Some(fmi2SetTime);
+            const _: t::fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
+            const _: t::fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
+            const _: t::fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
+            const _: t::fmi2GetNominalsOfContinuousStatesTYPE =
+                Some(fmi2GetNominalsOfContinuousStates);
+            const _: t::fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
+            const _: t::fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
+            const _: t::fmi2NewDiscreteStatesTYPE = Some(fmi2NewDiscreteStates);
+            const _: t::fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
+            const _: t::fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
         }
 
         $crate::export_fmi3!($model);

@@ -1,4 +1,5 @@
-//! One FMU instance: the FMI 2.0 Co-Simulation state machine around a [`Model`].
+//! One FMU instance: the FMI 2.0 Co-Simulation and Model Exchange state
+//! machine around a [`Model`].
 //!
 //! Everything here is safe Rust; `abi.rs` turns C arguments into calls on
 //! [`Instance`] and statuses back into C.
@@ -20,9 +21,12 @@ pub enum Status {
     Fatal = 4,
 }
 
-/// The states of the FMI 2.0 Co-Simulation state machine that a synchronous FMU
-/// can be in (`stepInProgress`/`stepCanceled` never arise: `fmi2DoStep` returns
-/// only once the step is done).
+/// The states of the FMI 2.0 Co-Simulation and Model Exchange state machines
+/// that a synchronous FMU can be in (`stepInProgress`/`stepCanceled` never
+/// arise: `fmi2DoStep` returns only once the step is done). A Co-Simulation
+/// instance steps in `StepComplete`, a Model Exchange one in `EventMode` and
+/// `ContinuousTimeMode`, so the one table below also keeps each interface's
+/// functions to its own instances.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FsmState {
     Instantiated = 1,
@@ -32,37 +36,42 @@ pub enum FsmState {
     Terminated = 16,
     Error = 32,
     Fatal = 64,
+    EventMode = 128,
+    ContinuousTimeMode = 256,
 }
 
 /// A set of [`FsmState`]s, as a bit mask.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct States(u8);
+pub struct States(u16);
 
 impl States {
     pub const fn of(states: &[FsmState]) -> Self {
-        let mut bits = 0u8;
+        let mut bits = 0u16;
         let mut i = 0;
         while i < states.len() {
-            bits |= states[i] as u8;
+            bits |= states[i] as u16;
             i += 1;
         }
         States(bits)
     }
     pub const fn contains(self, s: FsmState) -> bool {
-        self.0 & (s as u8) != 0
+        self.0 & (s as u16) != 0
     }
 }
 
 use FsmState as S;
 
-/// Where each FMI 2.0 CS function may be called (FMI 2.0 standard, section 4.2.4,
-/// state machine of a Co-Simulation slave). One table, checked on every call.
+/// Where each FMI 2.0 function may be called (FMI 2.0 standard, state machines
+/// of a Co-Simulation slave, section 4.2.4, and of Model Exchange, section
+/// 3.2.3). One table, checked on every call.
 pub mod allowed {
     use super::{States, S};
     const AFTER_INIT_START: States = States::of(&[
         S::InitializationMode,
         S::StepComplete,
         S::StepFailed,
+        S::EventMode,
+        S::ContinuousTimeMode,
         S::Terminated,
         S::Error,
     ]);
@@ -71,17 +80,33 @@ pub mod allowed {
         S::InitializationMode,
         S::StepComplete,
         S::StepFailed,
+        S::EventMode,
+        S::ContinuousTimeMode,
         S::Terminated,
         S::Error,
     ]);
+    /// Model Exchange after initialization, where the model can be evaluated.
+    const INITIALIZED_ME: States =
+        States::of(&[S::EventMode, S::ContinuousTimeMode, S::Terminated, S::Error]);
     pub const SET_DEBUG_LOGGING: States = ALL_BUT_FATAL;
     pub const SETUP_EXPERIMENT: States = States::of(&[S::Instantiated]);
     pub const ENTER_INITIALIZATION_MODE: States = States::of(&[S::Instantiated]);
     pub const EXIT_INITIALIZATION_MODE: States = States::of(&[S::InitializationMode]);
-    pub const TERMINATE: States = States::of(&[S::StepComplete, S::StepFailed]);
+    pub const TERMINATE: States = States::of(&[
+        S::StepComplete,
+        S::StepFailed,
+        S::EventMode,
+        S::ContinuousTimeMode,
+    ]);
     pub const RESET: States = ALL_BUT_FATAL;
     pub const GET: States = AFTER_INIT_START;
-    pub const SET: States = States::of(&[S::Instantiated, S::InitializationMode, S::StepComplete]);
+    pub const SET: States = States::of(&[
+        S::Instantiated,
+        S::InitializationMode,
+        S::StepComplete,
+        S::EventMode,
+        S::ContinuousTimeMode,
+    ]);
     pub const FMU_STATE: States = ALL_BUT_FATAL;
     pub const DIRECTIONAL_DERIVATIVE: States = AFTER_INIT_START;
     pub const SET_INPUT_DERIVATIVES: States =
@@ -91,6 +116,23 @@ pub mod allowed {
     pub const DO_STEP: States = States::of(&[S::StepComplete]);
     pub const CANCEL_STEP: States = States::of(&[]);
     pub const GET_STATUS: States = States::of(&[S::StepComplete, S::StepFailed, S::Terminated]);
+    pub const SET_TIME: States = States::of(&[S::EventMode, S::ContinuousTimeMode]);
+    pub const SET_CONTINUOUS_STATES: States = States::of(&[S::ContinuousTimeMode]);
+    pub const GET_CONTINUOUS_STATES: States = INITIALIZED_ME;
+    pub const GET_DERIVATIVES: States = INITIALIZED_ME;
+    pub const GET_EVENT_INDICATORS: States = INITIALIZED_ME;
+    pub const GET_NOMINALS: States = States::of(&[
+        S::Instantiated,
+        S::InitializationMode,
+        S::EventMode,
+        S::ContinuousTimeMode,
+        S::Terminated,
+        S::Error,
+    ]);
+    pub const ENTER_EVENT_MODE: States = States::of(&[S::EventMode, S::ContinuousTimeMode]);
+    pub const NEW_DISCRETE_STATES: States = States::of(&[S::EventMode]);
+    pub const ENTER_CONTINUOUS_TIME_MODE: States = States::of(&[S::EventMode]);
+    pub const COMPLETED_INTEGRATOR_STEP: States = States::of(&[S::ContinuousTimeMode]);
 }
 
 /// The importer's logger and environment pointer, opaque to the model.
@@ -114,7 +156,9 @@ struct SerializedSnapshot {
     guid: String,
     values: Vec<f64>,
     time: f64,
-    state: u8,
+    /// An [`FsmState`] (a u16 since Model Exchange: the same bytes as the u8
+    /// it was for every Co-Simulation state).
+    state: u16,
     initialized: bool,
     model_state: Vec<f64>,
 }
@@ -161,6 +205,8 @@ pub struct Instance<M: Model> {
     last_successful_time: f64,
     initialized: bool,
     outputs_stale: bool,
+    /// Instantiated for Model Exchange, not Co-Simulation.
+    model_exchange: bool,
     /// Addresses of the FMU states this instance handed out and not yet freed.
     live_states: HashSet<usize>,
 }
@@ -177,6 +223,18 @@ impl<M: Model> Instance<M> {
         resource_dir: Option<PathBuf>,
         log_sink: Option<LogSink>,
         logging_on: bool,
+    ) -> Self {
+        Self::new_for(name, guid, resource_dir, log_sink, logging_on, false)
+    }
+
+    /// [`Instance::new`] for Co-Simulation or, with `model_exchange`, Model Exchange.
+    pub fn new_for(
+        name: &str,
+        guid: &'static str,
+        resource_dir: Option<PathBuf>,
+        log_sink: Option<LogSink>,
+        logging_on: bool,
+        model_exchange: bool,
     ) -> Self {
         let info = M::info();
         Instance {
@@ -199,6 +257,7 @@ impl<M: Model> Instance<M> {
             last_successful_time: 0.0,
             initialized: false,
             outputs_stale: false,
+            model_exchange,
             live_states: HashSet::new(),
         }
     }
@@ -354,7 +413,11 @@ impl<M: Model> Instance<M> {
         }
         match self.run_initialize() {
             Ok(()) => {
-                self.state = S::StepComplete;
+                self.state = if self.model_exchange {
+                    S::EventMode
+                } else {
+                    S::StepComplete
+                };
                 self.initialized = true;
                 self.outputs_stale = false;
                 self.log(
@@ -381,6 +444,9 @@ impl<M: Model> Instance<M> {
         let mut model = M::new();
         let mut values = self.values.clone();
         model.initialize(&mut values, &ctx)?;
+        if self.model_exchange {
+            model.check_model_exchange(&values)?;
+        }
         self.model = model;
         self.values = values;
         Ok(())
@@ -506,8 +572,24 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// The slots of the continuous states and their derivatives, brought up to
+    /// date: they are computed when read, so that a step never pays for them.
+    fn refresh_states(&mut self) {
+        let pairs = M::CONTINUOUS_STATES;
+        let mut x = vec![0.0; pairs.len()];
+        let mut dx = vec![0.0; pairs.len()];
+        self.model.continuous_states(&mut x);
+        self.model.derivatives(&self.values, self.time, &mut dx);
+        for (&(state, derivative), (x, dx)) in pairs.iter().zip(x.iter().zip(&dx)) {
+            self.values.set(state, *x);
+            self.values.set(derivative, *dx);
+        }
+    }
+
     /// The common `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: every value
-    /// reference of the type asked for, in a state that allows reading. Then,
+    /// reference of the type asked for, not a local variable (the continuous
+    /// states and derivatives, computed when read), in a state that allows
+    /// reading. Then,
     /// once [`Instance::outputs_due`] is answered, the slots can be read with
     /// [`Instance::value`] and nothing else is needed; otherwise
     /// [`Instance::get`] checks and reports.
@@ -519,7 +601,7 @@ impl<M: Model> Instance<M> {
         let vars = M::info().variables;
         vrs.iter().all(|&vr| {
             vars.get(vr as usize)
-                .is_some_and(|var| class.accepts(&var.kind))
+                .is_some_and(|var| class.accepts(&var.kind) && var.causality != Causality::Local)
         })
     }
 
@@ -576,6 +658,14 @@ impl<M: Model> Instance<M> {
         }
         if self.outputs_due(vrs) {
             self.refresh_outputs();
+        }
+        let reads_state = |vr: u32| {
+            M::CONTINUOUS_STATES
+                .iter()
+                .any(|&(x, dx)| vr == x || vr == dx)
+        };
+        if self.initialized && vrs.iter().any(|&vr| reads_state(vr)) {
+            self.refresh_states();
         }
         for (i, &vr) in vrs.iter().enumerate() {
             if time_vr == Some(vr) {
@@ -665,6 +755,141 @@ impl<M: Model> Instance<M> {
                 self.error(function, &message)
             }
         }
+    }
+
+    /// Whether this instance runs under Model Exchange.
+    pub fn is_model_exchange(&self) -> bool {
+        self.model_exchange
+    }
+
+    /// `fmi2SetTime`.
+    pub fn set_time(&mut self, function: &str, time: f64) -> Status {
+        if let Err(s) = self.check_state(function, allowed::SET_TIME) {
+            return s;
+        }
+        if !finite(time) {
+            return self.error(function, format_args!("time {time} is not finite"));
+        }
+        self.time = time;
+        self.outputs_stale = true;
+        Status::Ok
+    }
+
+    /// Checks that a state vector has the model's length.
+    fn check_state_count(&self, function: &str, n: usize) -> Result<(), Status> {
+        let expected = M::CONTINUOUS_STATES.len();
+        if n == expected {
+            Ok(())
+        } else {
+            Err(self.error(
+                function,
+                format_args!("nx = {n}, the model has {expected} continuous states"),
+            ))
+        }
+    }
+
+    /// `fmi2SetContinuousStates`.
+    pub fn set_continuous_states(&mut self, function: &str, x: &[f64]) -> Status {
+        if let Err(s) = self.check_state(function, allowed::SET_CONTINUOUS_STATES) {
+            return s;
+        }
+        if let Err(s) = self.check_state_count(function, x.len()) {
+            return s;
+        }
+        if let Some(i) = x.iter().position(|v| !finite(*v)) {
+            return self.error(function, format_args!("x[{i}] = {} is not finite", x[i]));
+        }
+        self.model.set_continuous_states(x);
+        self.outputs_stale = true;
+        Status::Ok
+    }
+
+    /// `fmi2GetContinuousStates`.
+    pub fn continuous_states(&self, function: &str, x: &mut [f64]) -> Status {
+        if let Err(s) = self
+            .check_state(function, allowed::GET_CONTINUOUS_STATES)
+            .and_then(|()| self.check_state_count(function, x.len()))
+        {
+            return s;
+        }
+        self.model.continuous_states(x);
+        Status::Ok
+    }
+
+    /// `fmi2GetDerivatives`: at the instance's time, states and inputs.
+    pub fn derivatives(&self, function: &str, dx: &mut [f64]) -> Status {
+        if let Err(s) = self
+            .check_state(function, allowed::GET_DERIVATIVES)
+            .and_then(|()| self.check_state_count(function, dx.len()))
+        {
+            return s;
+        }
+        self.model.derivatives(&self.values, self.time, dx);
+        Status::Ok
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates`: 1, the states being of the order
+    /// of the outputs.
+    pub fn nominals(&self, function: &str, nominals: &mut [f64]) -> Status {
+        if let Err(s) = self
+            .check_state(function, allowed::GET_NOMINALS)
+            .and_then(|()| self.check_state_count(function, nominals.len()))
+        {
+            return s;
+        }
+        nominals.fill(1.0);
+        Status::Ok
+    }
+
+    /// `fmi2GetEventIndicators`: the models have none (their events are time
+    /// events).
+    pub fn event_indicators(&self, function: &str, n: usize) -> Status {
+        if let Err(s) = self.check_state(function, allowed::GET_EVENT_INDICATORS) {
+            return s;
+        }
+        if n == 0 {
+            Status::Ok
+        } else {
+            self.error(
+                function,
+                format_args!("ni = {n}, the model has no event indicators"),
+            )
+        }
+    }
+
+    /// `fmi2EnterEventMode`.
+    pub fn enter_event_mode(&mut self, function: &str) -> Status {
+        if let Err(s) = self.check_state(function, allowed::ENTER_EVENT_MODE) {
+            return s;
+        }
+        self.state = S::EventMode;
+        Status::Ok
+    }
+
+    /// `fmi2NewDiscreteStates`: nothing to iterate (the model's discrete
+    /// changes are functions of time); the next time event, if any.
+    pub fn new_discrete_states(&mut self, function: &str) -> Result<Option<f64>, Status> {
+        self.check_state(function, allowed::NEW_DISCRETE_STATES)?;
+        self.outputs_stale = true;
+        Ok(self.model.next_time_event(self.time))
+    }
+
+    /// `fmi2EnterContinuousTimeMode`.
+    pub fn enter_continuous_time_mode(&mut self, function: &str) -> Status {
+        if let Err(s) = self.check_state(function, allowed::ENTER_CONTINUOUS_TIME_MODE) {
+            return s;
+        }
+        self.state = S::ContinuousTimeMode;
+        Status::Ok
+    }
+
+    /// `fmi2CompletedIntegratorStep`: no step event, no termination.
+    pub fn completed_integrator_step(&mut self, function: &str) -> Status {
+        if let Err(s) = self.check_state(function, allowed::COMPLETED_INTEGRATOR_STEP) {
+            return s;
+        }
+        self.last_successful_time = self.time;
+        Status::Ok
     }
 
     pub fn last_successful_time(&self) -> Result<f64, Status> {
@@ -775,7 +1000,7 @@ impl<M: Model> Instance<M> {
             guid: self.guid.to_owned(),
             values: snap.values.0.clone(),
             time: snap.time,
-            state: snap.state as u8,
+            state: snap.state as u16,
             initialized: snap.initialized,
             model_state: snap.model.save_state(),
         };
@@ -810,20 +1035,25 @@ impl<M: Model> Instance<M> {
                 format_args!("the state has {} values, the model {n}", ser.values.len()),
             ));
         }
+        let interface_states: &[FsmState] = if self.model_exchange {
+            &[S::EventMode, S::ContinuousTimeMode]
+        } else {
+            &[S::StepComplete, S::StepFailed]
+        };
         let state = [
             S::Instantiated,
             S::InitializationMode,
-            S::StepComplete,
-            S::StepFailed,
             S::Terminated,
             S::Error,
         ]
-        .into_iter()
-        .find(|s| *s as u8 == ser.state)
+        .iter()
+        .chain(interface_states)
+        .copied()
+        .find(|s| *s as u16 == ser.state)
         .ok_or_else(|| {
             self.error(
                 function,
-                format_args!("invalid machine state {}", ser.state),
+                format_args!("invalid machine state {} for this interface", ser.state),
             )
         })?;
         if !ser.time.is_finite() {
@@ -952,7 +1182,9 @@ fn settable(var: &Var, state: FsmState) -> Result<(), &'static str> {
     match (var.causality, var.variability) {
         (Causality::Input, _) => Ok(()),
         (Causality::Parameter, Variability::Tunable) => Ok(()),
-        (Causality::Parameter, _) if state != S::StepComplete => Ok(()),
+        (Causality::Parameter, _) if matches!(state, S::Instantiated | S::InitializationMode) => {
+            Ok(())
+        }
         (Causality::Parameter, _) => Err("a fixed parameter cannot change after initialization"),
         (Causality::Output, _) => Err("it is an output"),
         (Causality::Local, _) => Err("it is a local variable"),

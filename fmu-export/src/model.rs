@@ -242,6 +242,45 @@ pub trait Model: Clone + Send + 'static {
         false
     }
 
+    /// The continuous states as `(state, derivative)` value-reference pairs, in
+    /// state-vector order. A model that declares any also offers Model Exchange;
+    /// both variables are `Local`, computed when read.
+    const CONTINUOUS_STATES: &'static [(u32, u32)] = &[];
+
+    /// The inputs the state derivatives depend on (beside the states), for
+    /// `ModelStructure/Derivatives`.
+    const DERIVATIVE_INPUTS: &'static [u32] = &[];
+
+    /// Refuses, at the end of initialization, what the model cannot do under
+    /// Model Exchange. The default accepts everything.
+    fn check_model_exchange(&self, values: &Values) -> Result<(), String> {
+        let _ = values;
+        Ok(())
+    }
+
+    /// Writes the continuous states into `x` (`CONTINUOUS_STATES.len()` long).
+    fn continuous_states(&self, x: &mut [f64]) {
+        let _ = x;
+    }
+
+    /// Sets the continuous states from `x` (`CONTINUOUS_STATES.len()` long,
+    /// finite).
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        let _ = x;
+    }
+
+    /// The state derivatives at `time` with the inputs in `values`, into `dx`.
+    fn derivatives(&self, values: &Values, time: f64, dx: &mut [f64]) {
+        let _ = (values, time);
+        dx.fill(0.0);
+    }
+
+    /// The first time event after `time`, if any (Model Exchange).
+    fn next_time_event(&self, time: f64) -> Option<f64> {
+        let _ = time;
+        None
+    }
+
     /// The dynamic state (beyond `values` and time) for FMU-state serialization.
     fn save_state(&self) -> Vec<f64>;
 

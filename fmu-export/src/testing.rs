@@ -75,8 +75,36 @@ impl<M: Model> Driver<M> {
         Self::instantiate_with(name, guid, guid, logging_on)
     }
 
+    /// `fmi2Instantiate` for Model Exchange; `None` if it refused.
+    pub fn instantiate_model_exchange(name: &str, logging_on: bool) -> Option<Self> {
+        let guid = model_guid::<M>();
+        Self::instantiate_as(
+            sys::fmi2Type_fmi2ModelExchange,
+            name,
+            guid,
+            guid,
+            logging_on,
+        )
+    }
+
     /// `fmi2Instantiate` where the binary's GUID and the one passed may differ.
     pub fn instantiate_with(
+        name: &str,
+        binary_guid: &'static str,
+        passed_guid: &str,
+        logging_on: bool,
+    ) -> Option<Self> {
+        Self::instantiate_as(
+            sys::fmi2Type_fmi2CoSimulation,
+            name,
+            binary_guid,
+            passed_guid,
+            logging_on,
+        )
+    }
+
+    fn instantiate_as(
+        fmu_type: sys::fmi2Type,
         name: &str,
         binary_guid: &'static str,
         passed_guid: &str,
@@ -114,7 +142,7 @@ impl<M: Model> Driver<M> {
             abi::instantiate::<M>(
                 binary_guid,
                 name.as_ptr(),
-                sys::fmi2Type_fmi2CoSimulation,
+                fmu_type,
                 guid.as_ptr(),
                 std::ptr::null(),
                 &*callbacks,
@@ -286,6 +314,61 @@ impl<M: Model> Driver<M> {
             abi::STATUS_OK => Ok(s),
             e => Err(e),
         }
+    }
+
+    pub fn set_time(&mut self, t: f64) -> fmi2Status {
+        // SAFETY: `self.c` is live.
+        unsafe { abi::set_time::<M>(self.c, t) }
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> fmi2Status {
+        // SAFETY: `x.len()` elements.
+        unsafe { abi::set_continuous_states::<M>(self.c, x.as_ptr(), x.len()) }
+    }
+
+    pub fn continuous_states(&mut self, n: usize) -> Result<Vec<f64>, fmi2Status> {
+        let mut x = vec![0.0; n];
+        // SAFETY: `n` writable elements.
+        match unsafe { abi::get_continuous_states::<M>(self.c, x.as_mut_ptr(), n) } {
+            abi::STATUS_OK => Ok(x),
+            s => Err(s),
+        }
+    }
+
+    pub fn derivatives(&mut self, n: usize) -> Result<Vec<f64>, fmi2Status> {
+        let mut dx = vec![0.0; n];
+        // SAFETY: `n` writable elements.
+        match unsafe { abi::get_derivatives::<M>(self.c, dx.as_mut_ptr(), n) } {
+            abi::STATUS_OK => Ok(dx),
+            s => Err(s),
+        }
+    }
+
+    pub fn enter_event_mode(&mut self) -> fmi2Status {
+        // SAFETY: `self.c` is live.
+        unsafe { abi::enter_event_mode::<M>(self.c) }
+    }
+
+    /// `fmi2NewDiscreteStates`: the next time event, if one is defined.
+    pub fn new_discrete_states(&mut self) -> Result<Option<f64>, fmi2Status> {
+        let mut info = sys::fmi2EventInfo {
+            newDiscreteStatesNeeded: 0,
+            terminateSimulation: 0,
+            nominalsOfContinuousStatesChanged: 0,
+            valuesOfContinuousStatesChanged: 0,
+            nextEventTimeDefined: 0,
+            nextEventTime: 0.0,
+        };
+        // SAFETY: a writable struct.
+        match unsafe { abi::new_discrete_states::<M>(self.c, &mut info) } {
+            abi::STATUS_OK => Ok((info.nextEventTimeDefined != 0).then_some(info.nextEventTime)),
+            s => Err(s),
+        }
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> fmi2Status {
+        // SAFETY: `self.c` is live.
+        unsafe { abi::enter_continuous_time_mode::<M>(self.c) }
     }
 
     pub fn terminate(&mut self) -> fmi2Status {

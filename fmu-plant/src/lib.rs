@@ -4,7 +4,9 @@
 //!
 //! Between communication points the inputs are held, and the beam is advanced
 //! with its exact zero-order-hold discretization, so a result depends on the
-//! step size only through the hold.
+//! step size only through the hold. Under Model Exchange the importer's solver
+//! integrates the same realization; the disturbance step and the fault onset and
+//! end are time events, and the ramp enters continuously.
 
 use beam::{paper, BeamParams, BeamSet};
 use fmu_export::{Context, DefaultExperiment, Kind, Model, ModelInfo, Values};
@@ -77,7 +79,7 @@ fmu_export::variables! {
     KsEnd => "ks_end", Parameter, Fixed, Kind::real(paper::FAULT_GAIN, None, ZERO),
         "Sensor fault magnitude at the end of the ramp";
     NoiseSigma => "noise_sigma", Parameter, Fixed, Kind::real(0.0, MM, ZERO),
-        "Standard deviation of Gaussian sensor noise on ym";
+        "Standard deviation of Gaussian sensor noise on ym (Co-Simulation only: Model Exchange refuses noise_sigma > 0 at initialization)";
     NoiseSeed => "noise_seed", Parameter, Fixed, Kind::Integer { start: 0, min: None, max: None },
         "Seed of the sensor noise; the noise at time t depends only on (seed, t)";
     U => "u", Input, Continuous, Kind::real(0.0, V, None),
@@ -98,6 +100,22 @@ fmu_export::variables! {
         "Effective sensor fault magnitude";
     UApplied => "u_applied", Output, Continuous, Kind::real(0.0, V, None),
         "Voltage the actuator delivers: ka * u";
+    X1 => "x1", Local, Continuous, Kind::real(0.0, None, None),
+        "Beam state 1 (of the realization y = c x of Eq. 5)";
+    X2 => "x2", Local, Continuous, Kind::real(0.0, None, None),
+        "Beam state 2";
+    X3 => "x3", Local, Continuous, Kind::real(0.0, None, None),
+        "Beam state 3";
+    X4 => "x4", Local, Continuous, Kind::real(0.0, None, None),
+        "Beam state 4";
+    DerX1 => "der(x1)", Local, Continuous, Kind::real(0.0, None, None),
+        "Derivative of x1";
+    DerX2 => "der(x2)", Local, Continuous, Kind::real(0.0, None, None),
+        "Derivative of x2";
+    DerX3 => "der(x3)", Local, Continuous, Kind::real(0.0, None, None),
+        "Derivative of x3";
+    DerX4 => "der(x4)", Local, Continuous, Kind::real(0.0, None, None),
+        "Derivative of x4";
 }
 
 /// Identity and variables of `PiezoBeam`.
@@ -133,6 +151,7 @@ fn reached_from(event: f64) -> f64 {
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Schedule {
     disturbance_amplitude: f64,
+    disturbance_time: f64,
     /// [`reached_from`] of the disturbance time.
     disturbance_from: f64,
     fault_mode: i32,
@@ -171,6 +190,25 @@ impl Schedule {
             }
             _ => (1.0, 1.0),
         }
+    }
+
+    /// The first event (disturbance step, fault onset, end of the ramp) not
+    /// yet reached at `t`.
+    fn next_event(&self, t: f64) -> Option<f64> {
+        let fault_start = matches!(self.fault_mode, fault_mode::FIXED | fault_mode::RAMP)
+            .then_some((self.fault_start_from, self.fault_start));
+        let fault_end = (self.fault_mode == fault_mode::RAMP)
+            .then_some((self.fault_end_from, self.fault_start + self.fault_span));
+        [
+            Some((self.disturbance_from, self.disturbance_time)),
+            fault_start,
+            fault_end,
+        ]
+        .into_iter()
+        .flatten()
+        .filter(|&(from, _)| from > t)
+        .map(|(_, event)| event)
+        .min_by(f64::total_cmp)
     }
 
     /// Gaussian noise at `t`, a pure function of (seed, t rounded to the
@@ -214,12 +252,23 @@ pub struct PiezoBeam {
 /// let the output be computed unrolled, straight from the stepped state.
 const ORDER: usize = 4;
 
+/// The continuous states and their derivatives, in state order.
+const STATES: [(u32, u32); ORDER] = [
+    (Vr::X1 as u32, Vr::DerX1 as u32),
+    (Vr::X2 as u32, Vr::DerX2 as u32),
+    (Vr::X3 as u32, Vr::DerX3 as u32),
+    (Vr::X4 as u32, Vr::DerX4 as u32),
+];
+
 /// What an initialized beam steps with.
 #[derive(Clone, Debug)]
 struct Running {
     beam: ZohCache,
     /// Output row of the realization (y = c x; Eq. 5 is strictly proper).
     c: [f64; ORDER],
+    /// The continuous realization dx/dt = a x + b u_applied, for Model Exchange.
+    a: [[f64; ORDER]; ORDER],
+    b: [f64; ORDER],
     schedule: Schedule,
     x: [f64; ORDER],
 }
@@ -267,6 +316,7 @@ impl PiezoBeam {
         let fault_end = real(values, Vr::FaultEnd)?;
         let s = Schedule {
             disturbance_amplitude: real(values, Vr::DisturbanceAmplitude)?,
+            disturbance_time: real(values, Vr::DisturbanceTime)?,
             disturbance_from: reached_from(real(values, Vr::DisturbanceTime)?),
             fault_mode,
             fault_start,
@@ -317,10 +367,23 @@ impl Model for PiezoBeam {
                 ss.order()
             )
         })?;
+        let order_error = || format!("beam realization: Eq. (5) has order {ORDER}");
+        let b: [f64; ORDER] = ss.b.as_slice().try_into().map_err(|_| order_error())?;
+        let mut a = [[0.0; ORDER]; ORDER];
+        if ss.a.shape() != (ORDER, ORDER) {
+            return Err(order_error());
+        }
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, a_ij) in row.iter_mut().enumerate() {
+                *a_ij = ss.a[(i, j)];
+            }
+        }
         let beam = ZohCache::new(ss).map_err(|e| format!("beam realization: {e}"))?;
         let running = Running {
             beam,
             c,
+            a,
+            b,
             schedule,
             x: [0.0; ORDER],
         };
@@ -349,6 +412,56 @@ impl Model for PiezoBeam {
         if let Some(r) = &self.running {
             r.write_outputs(values, time);
         }
+    }
+
+    const CONTINUOUS_STATES: &'static [(u32, u32)] = &STATES;
+    const DERIVATIVE_INPUTS: &'static [u32] = &[Vr::U as u32, Vr::KaExt as u32];
+
+    fn check_model_exchange(&self, values: &Values) -> Result<(), String> {
+        let sigma = values.real(Vr::NoiseSigma as u32);
+        if sigma == 0.0 {
+            Ok(())
+        } else {
+            Err(format!(
+                "parameter noise_sigma = {sigma}: sensor noise is sampled at communication points, which Model Exchange has not; it is offered in Co-Simulation only"
+            ))
+        }
+    }
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        if let Some(r) = &self.running {
+            for (out, x) in x.iter_mut().zip(&r.x) {
+                *out = *x;
+            }
+        }
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) {
+        if let Some(r) = self.running.as_mut() {
+            for (state, x) in r.x.iter_mut().zip(x) {
+                *state = *x;
+            }
+        }
+    }
+
+    /// dx/dt = a x + b ka(t) ka_ext u: the ramp enters as the continuous
+    /// function of time it is (Co-Simulation holds it over a step).
+    fn derivatives(&self, values: &Values, time: f64, dx: &mut [f64]) {
+        let Some(r) = &self.running else {
+            dx.fill(0.0);
+            return;
+        };
+        let applied =
+            r.schedule.faults(time).0 * values.real(Vr::KaExt as u32) * values.real(Vr::U as u32);
+        for ((dx, row), b) in dx.iter_mut().zip(&r.a).zip(&r.b) {
+            *dx = row.iter().zip(&r.x).map(|(a, x)| a * x).sum::<f64>() + b * applied;
+        }
+    }
+
+    fn next_time_event(&self, time: f64) -> Option<f64> {
+        self.running
+            .as_ref()
+            .and_then(|r| r.schedule.next_event(time))
     }
 
     fn save_state(&self) -> Vec<f64> {
