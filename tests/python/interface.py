@@ -10,7 +10,7 @@ from fmpy import read_model_description, supported_platforms
 # plant's gain k is in mm/V: a connected output and input must agree.
 MM = "mm"
 
-P, I, O = "parameter", "input", "output"
+P, I, O, L = "parameter", "input", "output", "local"
 FIX, CON, DIS = "fixed", "continuous", "discrete"
 R, INT, B, E = "Real", "Integer", "Boolean", "Enumeration"
 
@@ -43,7 +43,12 @@ PLANT = {
     "ka": (O, CON, R, None, None),
     "ks": (O, CON, R, None, None),
     "u_applied": (O, CON, R, "V", None),
+    # Model Exchange: the beam's continuous states and their derivatives
+    **{f"x{i}": (L, CON, R, None, None) for i in range(1, 5)},
+    **{f"der(x{i})": (L, CON, R, None, None) for i in range(1, 5)},
 }
+# state -> its derivative, each listed in ModelStructure/Derivatives
+PLANT_STATES = {f"x{i}": f"der(x{i})" for i in range(1, 5)}
 PLANT_ENUMS = {"fault_mode": {"none": 1, "fixed": 2, "ramp": 3}}
 
 CONTROLLER = {
@@ -104,8 +109,9 @@ def _start(v):
     return v.start
 
 
-def check(path, model_identifier, expected, enums):
-    """Every departure of the FMU at `path` from the documented interface."""
+def check(path, model_identifier, expected, enums, states=None):
+    """Every departure of the FMU at `path` from the documented interface; `states`
+    (state -> derivative) for an FMU that also offers Model Exchange."""
     problems = []
     try:
         md = read_model_description(path, validate=True)
@@ -115,8 +121,18 @@ def check(path, model_identifier, expected, enums):
         problems.append(f"fmiVersion is {md.fmiVersion}, expected 2.0")
     if md.coSimulation is None:
         return problems + ["no <CoSimulation> element"]
-    if md.modelExchange is not None:
+    if states is None and md.modelExchange is not None:
         problems.append("declares Model Exchange, which it does not implement")
+    if states is not None:
+        if md.modelExchange is None:
+            problems.append("no <ModelExchange> element")
+        elif md.modelExchange.modelIdentifier != model_identifier:
+            problems.append(f"ModelExchange modelIdentifier is {md.modelExchange.modelIdentifier}")
+        listed = {u.variable.name: u.variable.derivative for u in md.derivatives}
+        for state, derivative in states.items():
+            of = listed.get(derivative)
+            if of is None or of.name != state:
+                problems.append(f"'{derivative}' is not listed in ModelStructure/Derivatives as the derivative of '{state}'")
     cs = md.coSimulation
     if cs.modelIdentifier != model_identifier:
         problems.append(f"modelIdentifier is {cs.modelIdentifier}, expected {model_identifier}")

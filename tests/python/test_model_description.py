@@ -32,7 +32,7 @@ def test_fmpy_command_line_validate_and_info(which, request):
 
 
 def test_plant_interface(plant_fmu):
-    problems = interface.check(plant_fmu, "PiezoBeam", interface.PLANT, interface.PLANT_ENUMS)
+    problems = interface.check(plant_fmu, "PiezoBeam", interface.PLANT, interface.PLANT_ENUMS, interface.PLANT_STATES)
     assert problems == [], "PiezoBeam.fmu departs from its documented interface:\n" + "\n".join(problems)
 
 
@@ -119,5 +119,5 @@ def test_checker_rejects_a_regressed_description(plant_fmu, tmp_path, what, edit
     name = "k" if "start of k" in what else "y"
     block = _variable_block(plant_fmu, name)
     patched = _patched_copy(plant_fmu, tmp_path / "PiezoBeam.fmu", block, edit(block))
-    problems = interface.check(patched, "PiezoBeam", interface.PLANT, interface.PLANT_ENUMS)
+    problems = interface.check(patched, "PiezoBeam", interface.PLANT, interface.PLANT_ENUMS, interface.PLANT_STATES)
     assert problems, f"the interface check did not notice {what}"
