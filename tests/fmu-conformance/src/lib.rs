@@ -79,7 +79,63 @@ pub struct LoadedFmu {
     pub resources_uri: String,
     /// Every FMI 2.0 Co-Simulation function of the binary.
     pub f: Functions<Strict>,
+    /// The Model Exchange functions, where the description offers them.
+    pub me: Option<MeFunctions>,
     _dir: tempfile::TempDir,
+}
+
+/// The FMI 2.0 Model Exchange functions of a binary (beside `Functions`, which
+/// the Co-Simulation importer loads).
+pub struct MeFunctions {
+    pub set_time: unsafe extern "C" fn(sys::fmi2Component, f64) -> sys::fmi2Status,
+    pub set_continuous_states:
+        unsafe extern "C" fn(sys::fmi2Component, *const f64, usize) -> sys::fmi2Status,
+    pub get_continuous_states:
+        unsafe extern "C" fn(sys::fmi2Component, *mut f64, usize) -> sys::fmi2Status,
+    pub get_derivatives:
+        unsafe extern "C" fn(sys::fmi2Component, *mut f64, usize) -> sys::fmi2Status,
+    pub get_nominals: unsafe extern "C" fn(sys::fmi2Component, *mut f64, usize) -> sys::fmi2Status,
+    pub get_event_indicators:
+        unsafe extern "C" fn(sys::fmi2Component, *mut f64, usize) -> sys::fmi2Status,
+    pub enter_event_mode: unsafe extern "C" fn(sys::fmi2Component) -> sys::fmi2Status,
+    pub new_discrete_states:
+        unsafe extern "C" fn(sys::fmi2Component, *mut sys::fmi2EventInfo) -> sys::fmi2Status,
+    pub enter_continuous_time_mode: unsafe extern "C" fn(sys::fmi2Component) -> sys::fmi2Status,
+    pub completed_integrator_step: unsafe extern "C" fn(
+        sys::fmi2Component,
+        sys::fmi2Boolean,
+        *mut sys::fmi2Boolean,
+        *mut sys::fmi2Boolean,
+    ) -> sys::fmi2Status,
+    _library: libloading::Library,
+}
+
+impl MeFunctions {
+    fn load(binary: &Path) -> Result<Self, String> {
+        // SAFETY: the binary is one of this project's FMUs, already loaded by
+        // `Functions::load`; loading it again only counts a reference.
+        let library = unsafe { libloading::Library::new(binary) }.map_err(|e| e.to_string())?;
+        macro_rules! symbol {
+            ($name:literal) => {
+                // SAFETY: the symbol has the type of its FMI 2.0 typedef, which
+                // the exporting crate checks at compile time.
+                *unsafe { library.get($name) }.map_err(|e| e.to_string())?
+            };
+        }
+        Ok(MeFunctions {
+            set_time: symbol!(b"fmi2SetTime"),
+            set_continuous_states: symbol!(b"fmi2SetContinuousStates"),
+            get_continuous_states: symbol!(b"fmi2GetContinuousStates"),
+            get_derivatives: symbol!(b"fmi2GetDerivatives"),
+            get_nominals: symbol!(b"fmi2GetNominalsOfContinuousStates"),
+            get_event_indicators: symbol!(b"fmi2GetEventIndicators"),
+            enter_event_mode: symbol!(b"fmi2EnterEventMode"),
+            new_discrete_states: symbol!(b"fmi2NewDiscreteStates"),
+            enter_continuous_time_mode: symbol!(b"fmi2EnterContinuousTimeMode"),
+            completed_integrator_step: symbol!(b"fmi2CompletedIntegratorStep"),
+            _library: library,
+        })
+    }
 }
 
 impl LoadedFmu {
@@ -93,11 +149,16 @@ impl LoadedFmu {
             .ok_or("not a Co-Simulation FMU")?;
         let binary = dir.path().join(format!("binaries/linux64/{id}.so"));
         let f = Functions::load(&binary).map_err(|e| e.to_string())?;
+        let me = match description.model_exchange {
+            Some(_) => Some(MeFunctions::load(&binary)?),
+            None => None,
+        };
         let resources_uri = format!("file://{}", dir.path().join("resources").display());
         Ok(LoadedFmu {
             description,
             resources_uri,
             f,
+            me,
             _dir: dir,
         })
     }

@@ -94,6 +94,9 @@ enum Op {
     Logging(usize, bool, Vec<u8>),
     Status(usize, u8, u32),
     Unsupported(usize, u8),
+    /// A Model Exchange function (FMI 2.0, where offered): which, values, the
+    /// array length passed, a null array or out-argument.
+    ModelExchange(usize, u8, Vec<f64>, usize, bool),
 }
 
 /// The value references of one FMU plus out-of-range ones.
@@ -135,7 +138,9 @@ fn op(known: Vec<u32>, integer_values: Vec<i32>) -> impl Strategy<Value = Op> {
         1 => (i.clone(), proptest::collection::vec(any::<u8>(), 0..64), prop::option::of(0usize..4)).prop_map(|(a, b, t)| Op::Deserialize(a, b, t)),
         1 => (i.clone(), any::<bool>(), proptest::collection::vec(0u8..6, 0..3)).prop_map(|(a, on, c)| Op::Logging(a, on, c)),
         1 => (i.clone(), 0u8..4, 0u32..5).prop_map(|(a, w, k)| Op::Status(a, w, k)),
-        1 => (i, 0u8..4).prop_map(|(a, w)| Op::Unsupported(a, w)),
+        1 => (i.clone(), 0u8..4).prop_map(|(a, w)| Op::Unsupported(a, w)),
+        6 => (i, 0u8..10, proptest::collection::vec(real_value(), 5), 0usize..6, prop::bool::weighted(0.05))
+            .prop_map(|(a, w, x, n, null)| Op::ModelExchange(a, w, x, n, null)),
     ]
 }
 
@@ -300,7 +305,8 @@ impl<'a> World<'a> {
             | Op::Deserialize(i, ..)
             | Op::Logging(i, ..)
             | Op::Status(i, ..)
-            | Op::Unsupported(i, ..) => self.inst(*i).unwrap_or((null_mut(), 0.0)),
+            | Op::Unsupported(i, ..)
+            | Op::ModelExchange(i, ..) => self.inst(*i).unwrap_or((null_mut(), 0.0)),
         }
     }
 
@@ -380,7 +386,9 @@ impl<'a> World<'a> {
                         0,
                         1,
                     );
-                    let should_work = !*bad_guid && !*model_exchange && !*null_name;
+                    // Model Exchange where the FMI 2.0 description offers it
+                    let offered = !*model_exchange || self.description.model_exchange.is_some();
+                    let should_work = !*bad_guid && offered && !*null_name;
                     prop_assert_eq!(!c.is_null(), should_work);
                     if !c.is_null() {
                         self.instances.push((c, 0.0));
@@ -602,6 +610,50 @@ impl<'a> World<'a> {
                     );
                     allowed(status)?;
                 }
+                Op::ModelExchange(_, which, x, n, null) => {
+                    let Some(me) = &fmu.me else {
+                        return Ok(());
+                    };
+                    // `n` elements, or null
+                    let mut buf = x[..*n].to_vec();
+                    let p = if *null { null_mut() } else { buf.as_mut_ptr() };
+                    let mut info = sys::fmi2EventInfo {
+                        newDiscreteStatesNeeded: 0,
+                        terminateSimulation: 0,
+                        nominalsOfContinuousStatesChanged: 0,
+                        valuesOfContinuousStatesChanged: 0,
+                        nextEventTimeDefined: 0,
+                        nextEventTime: 0.0,
+                    };
+                    let (mut enter, mut terminate) = (0, 0);
+                    let status = match which {
+                        0 => (me.set_time)(c, x[0]),
+                        1 => (me.set_continuous_states)(c, p, *n),
+                        2 => (me.get_continuous_states)(c, p, *n),
+                        3 => (me.get_derivatives)(c, p, *n),
+                        4 => (me.get_nominals)(c, p, *n),
+                        5 => (me.get_event_indicators)(c, p, *n),
+                        6 => (me.enter_event_mode)(c),
+                        7 => {
+                            (me.new_discrete_states)(c, if *null { null_mut() } else { &mut info })
+                        }
+                        8 => (me.enter_continuous_time_mode)(c),
+                        _ => (me.completed_integrator_step)(
+                            c,
+                            1,
+                            if *null { null_mut() } else { &mut enter },
+                            &mut terminate,
+                        ),
+                    };
+                    allowed(status)?;
+                    if status == sys::fmi2Status_fmi2OK && !*null {
+                        // states and nominals are finite (derivatives of huge states may overflow)
+                        prop_assert!(buf.iter().all(|v| v.is_finite()) || !matches!(*which, 2 | 4));
+                        if *which == 7 && info.nextEventTimeDefined != 0 {
+                            prop_assert!(info.nextEventTime.is_finite());
+                        }
+                    }
+                }
             }
         }
         Ok(())
@@ -619,6 +671,8 @@ impl<'a> World<'a> {
         // SAFETY (whole match): as in `apply2`.
         unsafe {
             match op {
+                // the FMI 3.0 binaries offer no Model Exchange (`Unsupported` calls it)
+                Op::ModelExchange(..) => {}
                 Op::Instantiate {
                     bad_guid,
                     model_exchange,
