@@ -966,25 +966,28 @@ pub unsafe fn status_not_provided<M: Model>(
 
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn set_time<M: Model>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    const F: &str = "fmi2SetTime";
-    unsafe { with::<M>(c, F, |i| i.set_time(F, time)) }
+pub unsafe fn set_time<M: Model>(
+    function: &'static str,
+    c: fmi2Component,
+    time: fmi2Real,
+) -> fmi2Status {
+    unsafe { with::<M>(c, function, |i| i.set_time(function, time)) }
 }
 
 /// # Safety
 /// `x` must be null or point to `nx` elements.
 pub unsafe fn set_continuous_states<M: Model>(
+    function: &'static str,
     c: fmi2Component,
     x: *const fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    const F: &str = "fmi2SetContinuousStates";
     // SAFETY: per the contract.
     let x = unsafe { slice(x, nx) };
     unsafe {
-        with::<M>(c, F, |inst| match x {
-            Some(x) => inst.set_continuous_states(F, x),
-            None => inst.error(F, "x is null but nx > 0"),
+        with::<M>(c, function, |inst| match x {
+            Some(x) => inst.set_continuous_states(function, x),
+            None => inst.error(function, "x is null but nx > 0"),
         })
     }
 }
@@ -1013,52 +1016,55 @@ unsafe fn fill_reals<M: Model>(
 /// # Safety
 /// `x` must be null or point to `nx` writable elements.
 pub unsafe fn get_continuous_states<M: Model>(
+    function: &'static str,
     c: fmi2Component,
     x: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    const F: &str = "fmi2GetContinuousStates";
-    unsafe { fill_reals::<M>(c, F, x, nx, |i, x| i.continuous_states(F, x)) }
+    unsafe { fill_reals::<M>(c, function, x, nx, |i, x| i.continuous_states(function, x)) }
 }
 
 /// # Safety
 /// `dx` must be null or point to `nx` writable elements.
 pub unsafe fn get_derivatives<M: Model>(
+    function: &'static str,
     c: fmi2Component,
     dx: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    const F: &str = "fmi2GetDerivatives";
-    unsafe { fill_reals::<M>(c, F, dx, nx, |i, dx| i.derivatives(F, dx)) }
+    unsafe { fill_reals::<M>(c, function, dx, nx, |i, dx| i.derivatives(function, dx)) }
 }
 
 /// # Safety
 /// `nominals` must be null or point to `nx` writable elements.
 pub unsafe fn get_nominals<M: Model>(
+    function: &'static str,
     c: fmi2Component,
     nominals: *mut fmi2Real,
     nx: usize,
 ) -> fmi2Status {
-    const F: &str = "fmi2GetNominalsOfContinuousStates";
-    unsafe { fill_reals::<M>(c, F, nominals, nx, |i, n| i.nominals(F, n)) }
+    unsafe { fill_reals::<M>(c, function, nominals, nx, |i, n| i.nominals(function, n)) }
 }
 
 /// # Safety
 /// `indicators` must be null or point to `ni` writable elements.
 pub unsafe fn get_event_indicators<M: Model>(
+    function: &'static str,
     c: fmi2Component,
     indicators: *mut fmi2Real,
     ni: usize,
 ) -> fmi2Status {
-    const F: &str = "fmi2GetEventIndicators";
-    unsafe { fill_reals::<M>(c, F, indicators, ni, |i, z| i.event_indicators(F, z.len())) }
+    unsafe {
+        fill_reals::<M>(c, function, indicators, ni, |i, z| {
+            i.event_indicators(function, z.len())
+        })
+    }
 }
 
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    const F: &str = "fmi2EnterEventMode";
-    unsafe { with::<M>(c, F, |i| i.enter_event_mode(F)) }
+pub unsafe fn enter_event_mode<M: Model>(function: &'static str, c: fmi2Component) -> fmi2Status {
+    unsafe { with::<M>(c, function, |i| i.enter_event_mode(function)) }
 }
 
 /// # Safety
@@ -1093,31 +1099,33 @@ pub unsafe fn new_discrete_states<M: Model>(
 
 /// # Safety
 /// `c` as for [`free_instance`].
-pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    const F: &str = "fmi2EnterContinuousTimeMode";
-    unsafe { with::<M>(c, F, |i| i.enter_continuous_time_mode(F)) }
+pub unsafe fn enter_continuous_time_mode<M: Model>(
+    function: &'static str,
+    c: fmi2Component,
+) -> fmi2Status {
+    unsafe { with::<M>(c, function, |i| i.enter_continuous_time_mode(function)) }
 }
 
 /// # Safety
 /// The out-arguments must be null or writable.
-pub unsafe fn completed_integrator_step<M: Model>(
+/// (`B`: `fmi2Boolean` or `fmi3Boolean`.)
+pub unsafe fn completed_integrator_step<M: Model, B: From<bool>>(
+    function: &'static str,
     c: fmi2Component,
-    _no_set_prior: fmi2Boolean,
-    enter_event_mode: *mut fmi2Boolean,
-    terminate_simulation: *mut fmi2Boolean,
+    enter_event_mode: *mut B,
+    terminate_simulation: *mut B,
 ) -> fmi2Status {
-    const F: &str = "fmi2CompletedIntegratorStep";
     unsafe {
-        with::<M>(c, F, |inst| {
+        with::<M>(c, function, |inst| {
             if enter_event_mode.is_null() || terminate_simulation.is_null() {
-                return inst.error(F, "enterEventMode or terminateSimulation is null");
+                return inst.error(function, "enterEventMode or terminateSimulation is null");
             }
-            let s = inst.completed_integrator_step(F);
+            let s = inst.completed_integrator_step(function);
             if s == Status::Ok {
                 // SAFETY: checked non-null.
                 unsafe {
-                    *enter_event_mode = 0;
-                    *terminate_simulation = 0;
+                    *enter_event_mode = B::from(false);
+                    *terminate_simulation = B::from(false);
                 }
             }
             s

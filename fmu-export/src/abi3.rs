@@ -59,10 +59,14 @@ fn log_sink(env: fmi3InstanceEnvironment, logger: fmi3LogMessageCallback) -> Opt
     ))
 }
 
+/// `fmi3InstantiateCoSimulation`, or with `model_exchange`
+/// `fmi3InstantiateModelExchange` (refused unless the model has continuous states).
+///
 /// # Safety
 /// Arguments as for `fmi3InstantiateCoSimulation`.
 #[allow(clippy::too_many_arguments)]
-pub unsafe fn instantiate_co_simulation<M: Model>(
+pub unsafe fn instantiate<M: Model>(
+    model_exchange: bool,
     token: &'static str,
     instance_name: fmi3String,
     instantiation_token: fmi3String,
@@ -80,16 +84,27 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
                 c_str(resource_path),
             )
         };
+        let function = if model_exchange {
+            "fmi3InstantiateModelExchange"
+        } else {
+            "fmi3InstantiateCoSimulation"
+        };
+        let refusal = (model_exchange && M::CONTINUOUS_STATES.is_empty()).then(|| {
+            format!(
+                "{} does not provide Model Exchange, only Co-Simulation",
+                M::info().model_identifier
+            )
+        });
         create::<M>(Request {
-            function: "fmi3InstantiateCoSimulation",
+            function,
             guid: token,
             name,
             passed_guid: passed,
             resource_dir: resources.filter(|p| !p.is_empty()).map(PathBuf::from),
             sink: log_sink(env, logger),
             logging_on,
-            model_exchange: false,
-            refusal: None,
+            model_exchange,
+            refusal,
         })
     })
 }
@@ -118,6 +133,71 @@ pub unsafe fn refuse_instantiation<M: Model>(
         }
         std::ptr::null_mut()
     })
+}
+
+/// `fmi3UpdateDiscreteStates`: FMI 2.0's `fmi2NewDiscreteStates` with one
+/// out-argument each.
+///
+/// # Safety
+/// The out-arguments must be null or writable.
+pub unsafe fn update_discrete_states<M: Model>(
+    c: fmi3Instance,
+    out: [*mut fmi3Boolean; 5],
+    next_event_time: *mut fmi3Float64,
+) -> fmi3Status {
+    const F: &str = "fmi3UpdateDiscreteStates";
+    unsafe {
+        with::<M>(c, F, |inst| {
+            if out.iter().any(|p| p.is_null()) || next_event_time.is_null() {
+                return inst.error(F, "an out-argument is null");
+            }
+            match inst.new_discrete_states(F) {
+                Ok(next) => {
+                    // SAFETY: checked non-null; the importer owns them.
+                    unsafe {
+                        for p in &out[..4] {
+                            **p = false;
+                        }
+                        *out[4] = next.is_some();
+                        *next_event_time = next.unwrap_or(0.0);
+                    }
+                    Status::Ok
+                }
+                Err(s) => s,
+            }
+        })
+    }
+}
+
+/// `fmi3GetNumberOfContinuousStates` and `fmi3GetNumberOfEventIndicators`
+/// (`states` false): for a Model Exchange instance.
+///
+/// # Safety
+/// `n` must be null or writable.
+pub unsafe fn number_of<M: Model>(
+    function: &'static str,
+    c: fmi3Instance,
+    states: bool,
+    n: *mut usize,
+) -> fmi3Status {
+    unsafe {
+        with::<M>(c, function, |inst| {
+            if n.is_null() {
+                return inst.error(function, "the out-argument is null");
+            }
+            if !inst.is_model_exchange() {
+                return inst.error(function, "not a Model Exchange instance");
+            }
+            let count = if states {
+                M::CONTINUOUS_STATES.len()
+            } else {
+                0
+            };
+            // SAFETY: checked non-null.
+            unsafe { *n = count };
+            Status::Ok
+        })
+    }
 }
 
 /// `fmi3EnterInitializationMode`: the experiment (FMI 2.0's
@@ -433,8 +513,6 @@ pub unsafe fn not_provided<M: Model>(
 
 /// Why an FMI 3.0 function is not provided, per group.
 pub mod why {
-    pub const MODEL_EXCHANGE: &str =
-        "a Model Exchange function; this FMU offers Co-Simulation only";
     pub const EVENT_MODE: &str = "this FMU has no event mode (hasEventMode = false)";
     pub const CLOCKS: &str = "this FMU has no clocks";
     pub const SCHEDULED: &str = "this FMU offers no Scheduled Execution";

@@ -256,11 +256,9 @@ pub fn model_description<M: Model>() -> md::ModelDescription {
 }
 
 /// The FMI 3.0 description without its token: the same table, with the log
-/// categories in FMI 3.0's words; Co-Simulation only (the FMI 3.0 binary
-/// exports no Model Exchange functions).
+/// categories in FMI 3.0's words.
 fn fmi3_body<M: Model>() -> md::ModelDescription {
     let mut d = description_body::<M>();
-    d.model_exchange = None;
     for c in &mut d.log_categories {
         c.description = c.description.as_ref().map(|t| t.replace("fmi2", "fmi3"));
     }

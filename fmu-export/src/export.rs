@@ -310,7 +310,7 @@ macro_rules! export_fmu {
             // these are allowed in.
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status {
-                unsafe { a::set_time::<M>(c, t) }
+                unsafe { a::set_time::<M>("fmi2SetTime", c, t) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetContinuousStates(
@@ -318,7 +318,7 @@ macro_rules! export_fmu {
                 x: *const fmi2Real,
                 nx: usize,
             ) -> fmi2Status {
-                unsafe { a::set_continuous_states::<M>(c, x, nx) }
+                unsafe { a::set_continuous_states::<M>("fmi2SetContinuousStates", c, x, nx) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetContinuousStates(
@@ -326,7 +326,7 @@ macro_rules! export_fmu {
                 x: *mut fmi2Real,
                 nx: usize,
             ) -> fmi2Status {
-                unsafe { a::get_continuous_states::<M>(c, x, nx) }
+                unsafe { a::get_continuous_states::<M>("fmi2GetContinuousStates", c, x, nx) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDerivatives(
@@ -334,7 +334,7 @@ macro_rules! export_fmu {
                 dx: *mut fmi2Real,
                 nx: usize,
             ) -> fmi2Status {
-                unsafe { a::get_derivatives::<M>(c, dx, nx) }
+                unsafe { a::get_derivatives::<M>("fmi2GetDerivatives", c, dx, nx) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
@@ -342,7 +342,9 @@ macro_rules! export_fmu {
                 nominals: *mut fmi2Real,
                 nx: usize,
             ) -> fmi2Status {
-                unsafe { a::get_nominals::<M>(c, nominals, nx) }
+                unsafe {
+                    a::get_nominals::<M>("fmi2GetNominalsOfContinuousStates", c, nominals, nx)
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetEventIndicators(
@@ -350,11 +352,11 @@ macro_rules! export_fmu {
                 z: *mut fmi2Real,
                 ni: usize,
             ) -> fmi2Status {
-                unsafe { a::get_event_indicators::<M>(c, z, ni) }
+                unsafe { a::get_event_indicators::<M>("fmi2GetEventIndicators", c, z, ni) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-                unsafe { a::enter_event_mode::<M>(c) }
+                unsafe { a::enter_event_mode::<M>("fmi2EnterEventMode", c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2NewDiscreteStates(
@@ -365,17 +367,22 @@ macro_rules! export_fmu {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-                unsafe { a::enter_continuous_time_mode::<M>(c) }
+                unsafe { a::enter_continuous_time_mode::<M>("fmi2EnterContinuousTimeMode", c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
                 c: fmi2Component,
-                no_prior: fmi2Boolean,
+                _no_prior: fmi2Boolean,
                 enter_event_mode: *mut fmi2Boolean,
                 terminate: *mut fmi2Boolean,
             ) -> fmi2Status {
                 unsafe {
-                    a::completed_integrator_step::<M>(c, no_prior, enter_event_mode, terminate)
+                    a::completed_integrator_step::<M, _>(
+                        "fmi2CompletedIntegratorStep",
+                        c,
+                        enter_event_mode,
+                        terminate,
+                    )
                 }
             }
 

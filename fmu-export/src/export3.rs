@@ -43,18 +43,22 @@ macro_rules! export_fmi3 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-                _name: fmi3String,
-                _token: fmi3String,
-                _resources: fmi3String,
+                name: fmi3String,
+                token_in: fmi3String,
+                resources: fmi3String,
                 _visible: fmi3Boolean,
-                _logging_on: fmi3Boolean,
+                logging_on: fmi3Boolean,
                 env: fmi3InstanceEnvironment,
                 logger: fmi3LogMessageCallback,
             ) -> fmi3Instance {
                 unsafe {
-                    a::refuse_instantiation::<M>(
-                        "fmi3InstantiateModelExchange",
-                        "Model Exchange",
+                    a::instantiate::<M>(
+                        true,
+                        token(),
+                        name,
+                        token_in,
+                        resources,
+                        logging_on,
                         env,
                         logger,
                     )
@@ -76,7 +80,8 @@ macro_rules! export_fmi3 {
                 _intermediate_update: fmi3IntermediateUpdateCallback,
             ) -> fmi3Instance {
                 unsafe {
-                    a::instantiate_co_simulation::<M>(
+                    a::instantiate::<M>(
+                        false,
                         token(),
                         name,
                         token_in,
@@ -321,6 +326,116 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 unsafe { a::do_step::<M>(c, t, h, event, terminate, early, last) }
             }
+            // Model Exchange (FMI 2.0's bodies); a Co-Simulation instance is
+            // never in the states these are allowed in.
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status {
+                unsafe { a2::enter_event_mode::<M>("fmi3EnterEventMode", c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
+                c: fmi3Instance,
+                need_update: *mut fmi3Boolean,
+                terminate: *mut fmi3Boolean,
+                nominals_changed: *mut fmi3Boolean,
+                values_changed: *mut fmi3Boolean,
+                next_defined: *mut fmi3Boolean,
+                next: *mut fmi3Float64,
+            ) -> fmi3Status {
+                unsafe {
+                    a::update_discrete_states::<M>(
+                        c,
+                        [
+                            need_update,
+                            terminate,
+                            nominals_changed,
+                            values_changed,
+                            next_defined,
+                        ],
+                        next,
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status {
+                unsafe { a2::enter_continuous_time_mode::<M>("fmi3EnterContinuousTimeMode", c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
+                c: fmi3Instance,
+                _no_prior: fmi3Boolean,
+                enter_event_mode: *mut fmi3Boolean,
+                terminate: *mut fmi3Boolean,
+            ) -> fmi3Status {
+                unsafe {
+                    a2::completed_integrator_step::<M, _>(
+                        "fmi3CompletedIntegratorStep",
+                        c,
+                        enter_event_mode,
+                        terminate,
+                    )
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetTime(c: fmi3Instance, t: fmi3Float64) -> fmi3Status {
+                unsafe { a2::set_time::<M>("fmi3SetTime", c, t) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3SetContinuousStates(
+                c: fmi3Instance,
+                x: *const fmi3Float64,
+                n: usize,
+            ) -> fmi3Status {
+                unsafe { a2::set_continuous_states::<M>("fmi3SetContinuousStates", c, x, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetContinuousStates(
+                c: fmi3Instance,
+                x: *mut fmi3Float64,
+                n: usize,
+            ) -> fmi3Status {
+                unsafe { a2::get_continuous_states::<M>("fmi3GetContinuousStates", c, x, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
+                c: fmi3Instance,
+                dx: *mut fmi3Float64,
+                n: usize,
+            ) -> fmi3Status {
+                unsafe { a2::get_derivatives::<M>("fmi3GetContinuousStateDerivatives", c, dx, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
+                c: fmi3Instance,
+                nominals: *mut fmi3Float64,
+                n: usize,
+            ) -> fmi3Status {
+                unsafe {
+                    a2::get_nominals::<M>("fmi3GetNominalsOfContinuousStates", c, nominals, n)
+                }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetEventIndicators(
+                c: fmi3Instance,
+                z: *mut fmi3Float64,
+                n: usize,
+            ) -> fmi3Status {
+                unsafe { a2::get_event_indicators::<M>("fmi3GetEventIndicators", c, z, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
+                c: fmi3Instance,
+                n: *mut usize,
+            ) -> fmi3Status {
+                unsafe { a::number_of::<M>("fmi3GetNumberOfContinuousStates", c, true, n) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
+                c: fmi3Instance,
+                n: *mut usize,
+            ) -> fmi3Status {
+                unsafe { a::number_of::<M>("fmi3GetNumberOfEventIndicators", c, false, n) }
+            }
             // The functions of what these FMUs do not offer.
             $crate::__fmi3_not_provided! {
                 fmi3GetVariableDependencies(
@@ -397,23 +512,10 @@ macro_rules! export_fmi3 {
                     _counters: *const fmi3UInt64,
                     _resolutions: *const fmi3UInt64,
                 ) => CLOCKS;
-                fmi3UpdateDiscreteStates(
-                    _discrete_states_need_update: *mut fmi3Boolean,
-                    _terminate: *mut fmi3Boolean,
-                    _nominals_changed: *mut fmi3Boolean,
-                    _values_changed: *mut fmi3Boolean,
-                    _next_event_time_defined: *mut fmi3Boolean,
-                    _next_event_time: *mut fmi3Float64,
-                ) => EVENT_MODE;
-                fmi3SetTime(_time: fmi3Float64) => MODEL_EXCHANGE;
-                fmi3SetContinuousStates(_x: *const fmi3Float64, _n: usize) => MODEL_EXCHANGE;
-                fmi3GetEventIndicators(_z: *mut fmi3Float64, _n: usize) => MODEL_EXCHANGE;
-                fmi3GetContinuousStates(_x: *mut fmi3Float64, _n: usize) => MODEL_EXCHANGE;
                 fmi3ActivateModelPartition(
                     _clock: fmi3ValueReference,
                     _time: fmi3Float64,
                 ) => SCHEDULED;
-                fmi3EnterEventMode() => EVENT_MODE;
                 fmi3GetNumberOfVariableDependencies(
                     _vr: fmi3ValueReference,
                     _n: *mut usize,
@@ -421,22 +523,6 @@ macro_rules! export_fmi3 {
                 fmi3EnterConfigurationMode() => CONFIGURATION;
                 fmi3ExitConfigurationMode() => CONFIGURATION;
                 fmi3EvaluateDiscreteStates() => EVENT_MODE;
-                fmi3EnterContinuousTimeMode() => MODEL_EXCHANGE;
-                fmi3CompletedIntegratorStep(
-                    _no_prior: fmi3Boolean,
-                    _enter_event_mode: *mut fmi3Boolean,
-                    _terminate: *mut fmi3Boolean,
-                ) => MODEL_EXCHANGE;
-                fmi3GetContinuousStateDerivatives(
-                    _dx: *mut fmi3Float64,
-                    _n: usize,
-                ) => MODEL_EXCHANGE;
-                fmi3GetNominalsOfContinuousStates(
-                    _nominals: *mut fmi3Float64,
-                    _n: usize,
-                ) => MODEL_EXCHANGE;
-                fmi3GetNumberOfEventIndicators(_n: *mut usize) => MODEL_EXCHANGE;
-                fmi3GetNumberOfContinuousStates(_n: *mut usize) => MODEL_EXCHANGE;
                 fmi3EnterStepMode() => EVENT_MODE;
                 fmi3GetOutputDerivatives(
                     _vr: *const fmi3ValueReference,

@@ -318,18 +318,22 @@ impl<M: Model> Driver<M> {
 
     pub fn set_time(&mut self, t: f64) -> fmi2Status {
         // SAFETY: `self.c` is live.
-        unsafe { abi::set_time::<M>(self.c, t) }
+        unsafe { abi::set_time::<M>("fmi2SetTime", self.c, t) }
     }
 
     pub fn set_continuous_states(&mut self, x: &[f64]) -> fmi2Status {
         // SAFETY: `x.len()` elements.
-        unsafe { abi::set_continuous_states::<M>(self.c, x.as_ptr(), x.len()) }
+        unsafe {
+            abi::set_continuous_states::<M>("fmi2SetContinuousStates", self.c, x.as_ptr(), x.len())
+        }
     }
 
     pub fn continuous_states(&mut self, n: usize) -> Result<Vec<f64>, fmi2Status> {
         let mut x = vec![0.0; n];
         // SAFETY: `n` writable elements.
-        match unsafe { abi::get_continuous_states::<M>(self.c, x.as_mut_ptr(), n) } {
+        match unsafe {
+            abi::get_continuous_states::<M>("fmi2GetContinuousStates", self.c, x.as_mut_ptr(), n)
+        } {
             abi::STATUS_OK => Ok(x),
             s => Err(s),
         }
@@ -338,7 +342,8 @@ impl<M: Model> Driver<M> {
     pub fn derivatives(&mut self, n: usize) -> Result<Vec<f64>, fmi2Status> {
         let mut dx = vec![0.0; n];
         // SAFETY: `n` writable elements.
-        match unsafe { abi::get_derivatives::<M>(self.c, dx.as_mut_ptr(), n) } {
+        match unsafe { abi::get_derivatives::<M>("fmi2GetDerivatives", self.c, dx.as_mut_ptr(), n) }
+        {
             abi::STATUS_OK => Ok(dx),
             s => Err(s),
         }
@@ -346,7 +351,7 @@ impl<M: Model> Driver<M> {
 
     pub fn enter_event_mode(&mut self) -> fmi2Status {
         // SAFETY: `self.c` is live.
-        unsafe { abi::enter_event_mode::<M>(self.c) }
+        unsafe { abi::enter_event_mode::<M>("fmi2EnterEventMode", self.c) }
     }
 
     /// `fmi2NewDiscreteStates`: the next time event, if one is defined.
@@ -368,7 +373,7 @@ impl<M: Model> Driver<M> {
 
     pub fn enter_continuous_time_mode(&mut self) -> fmi2Status {
         // SAFETY: `self.c` is live.
-        unsafe { abi::enter_continuous_time_mode::<M>(self.c) }
+        unsafe { abi::enter_continuous_time_mode::<M>("fmi2EnterContinuousTimeMode", self.c) }
     }
 
     pub fn terminate(&mut self) -> fmi2Status {

@@ -14,7 +14,9 @@ u that changes only at communication points, with the disturbance step and a fau
   difference is not far below it (the hold is what it measures).
 
 The Co-Simulation side is driven here step by step (set u(t_k), read, step), so
-both sides record, at an input step, the outputs with the new input.
+both sides record, at an input step, the outputs with the new input. The same for
+the FMI 3.0 Model Exchange interface, against the FMI 2.0 Co-Simulation run (the
+two versions' Co-Simulation results are the same bit for bit).
 """
 
 import numpy as np
@@ -99,12 +101,18 @@ def _errors(cs, me):
             for i, o in enumerate(OUTPUTS)}
 
 
-def test_fmpy_validates_the_model_exchange_description(plant_fmu):
-    md = read_model_description(plant_fmu, validate=True)
+@pytest.fixture(params=["fmi2", "fmi3"])
+def me_fmu(request):
+    """PiezoBeam.fmu of each FMI version, run through Model Exchange."""
+    return request.getfixturevalue("plant_fmu" if request.param == "fmi2" else "plant_fmu3")
+
+
+def test_fmpy_validates_the_model_exchange_description(me_fmu):
+    md = read_model_description(me_fmu, validate=True)
     assert md.modelExchange is not None and md.coSimulation is not None
     assert [u.variable.name for u in md.derivatives] == ["der(x1)", "der(x2)", "der(x3)", "der(x4)"]
     assert [u.variable.derivative.name for u in md.derivatives] == ["x1", "x2", "x3", "x4"]
-    assert validate_fmu(plant_fmu) == []
+    assert validate_fmu(me_fmu) == []
 
 
 def test_the_controller_stays_co_simulation_only(controller_fmu):
@@ -113,10 +121,10 @@ def test_the_controller_stays_co_simulation_only(controller_fmu):
 
 
 @pytest.mark.parametrize("case", ["fixed"])
-def test_model_exchange_equals_co_simulation_with_a_fixed_fault(plant_fmu, case):
+def test_model_exchange_equals_co_simulation_with_a_fixed_fault(plant_fmu, me_fmu, case):
     start = {**refs.FAULT_CASES[case], "disturbance_amplitude": 0.1, "disturbance_time": 0.5}
     t, cs = _cs_run(plant_fmu, start)
-    me = _on_grid(_me_run(plant_fmu, start), t)
+    me = _on_grid(_me_run(me_fmu, start), t)
     errors = _errors(cs, me)
     print("ME vs CS, fixed fault, max relative error:", errors)
     assert all(e <= ME_TOLERANCE for e in errors.values()), errors
@@ -129,11 +137,11 @@ def _impulse_l1(p):
     return float(np.trapezoid(np.abs(g), t))
 
 
-def test_model_exchange_ramp_differs_from_co_simulation_by_the_hold_of_the_ramp(plant_fmu):
+def test_model_exchange_ramp_differs_from_co_simulation_by_the_hold_of_the_ramp(plant_fmu, me_fmu):
     case = refs.FAULT_CASES["varying"]
     start = {**case, "disturbance_amplitude": 0.1, "disturbance_time": 0.5}
     t, cs = _cs_run(plant_fmu, start)
-    me = _on_grid(_me_run(plant_fmu, start), t)
+    me = _on_grid(_me_run(me_fmu, start), t)
     slope = (case["ka_end"] - case["ka_start"]) / (case["fault_end"] - case["fault_start"])
     u_max = max(abs(v) for _, v in U_STEPS)
     hold = _impulse_l1(refs.NOMINAL) * abs(slope) * H * u_max
@@ -152,6 +160,6 @@ def test_model_exchange_ramp_differs_from_co_simulation_by_the_hold_of_the_ramp(
         assert errors[o] <= ME_TOLERANCE, (o, errors[o])
 
 
-def test_model_exchange_refuses_sensor_noise(plant_fmu):
+def test_model_exchange_refuses_sensor_noise(me_fmu):
     with pytest.raises(Exception):
-        simulate_fmu(plant_fmu, fmi_type="ModelExchange", start_values={"noise_sigma": 1e-4}, stop_time=0.1)
+        simulate_fmu(me_fmu, fmi_type="ModelExchange", start_values={"noise_sigma": 1e-4}, stop_time=0.1)

@@ -700,7 +700,8 @@ impl<'a> World<'a> {
                     } else {
                         fmu.instantiate(name, token)
                     };
-                    let should_work = !*bad_guid && !*model_exchange && !*null_name;
+                    let offered = !*model_exchange || self.description.model_exchange.is_some();
+                    let should_work = !*bad_guid && offered && !*null_name;
                     prop_assert_eq!(!c.is_null(), should_work);
                     if !c.is_null() {
                         self.instances.push((c, 0.0));
@@ -978,10 +979,13 @@ impl<'a> World<'a> {
                         .max()
                         .unwrap_or(OK),
                     };
+                    // fmi3EnterEventMode serves a Model Exchange instance
+                    let offered = *which == 1 && self.description.model_exchange.is_some();
                     prop_assert!(
                         status == sys3::fmi3Status_fmi3Error
                             || status == sys3::fmi3Status_fmi3Fatal
                             || c.is_null()
+                            || offered
                     );
                     allowed3(status)?;
                     // The out-arguments of a refused step are not required, but
