@@ -315,7 +315,20 @@ fn fmi3_description_and_entry_points() {
     let token: &'static str = Box::leak(token.into_boxed_str());
     let passed = CString::new(token).unwrap();
     unsafe {
-        assert!(abi3::instantiate_co_simulation::<Lag>(
+        // a model without continuous states offers no Model Exchange
+        assert!(abi3::instantiate::<Lag>(
+            true,
+            token,
+            c"lag".as_ptr(),
+            passed.as_ptr(),
+            std::ptr::null(),
+            false,
+            std::ptr::null_mut(),
+            None,
+        )
+        .is_null());
+        assert!(abi3::instantiate::<Lag>(
+            false,
             token,
             c"lag".as_ptr(),
             c"{wrong}".as_ptr(),
@@ -325,7 +338,8 @@ fn fmi3_description_and_entry_points() {
             None,
         )
         .is_null());
-        let c = abi3::instantiate_co_simulation::<Lag>(
+        let c = abi3::instantiate::<Lag>(
+            false,
             token,
             c"lag".as_ptr(),
             passed.as_ptr(),
