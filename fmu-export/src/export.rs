@@ -1,7 +1,7 @@
 //! [`export_fmu!`]: the standard's symbol names bound to one model.
 
-/// Exports every FMI 2.0 (Co-Simulation and Model Exchange) and every FMI 3.0
-/// Co-Simulation function for `$model` (a type
+/// Exports every FMI 2.0 and every FMI 3.0 function (Co-Simulation and Model
+/// Exchange) for `$model` (a type
 /// implementing [`Model`](crate::Model)), so one binary serves both archives.
 /// Invoke once, in the model's cdylib crate. Each symbol is checked against its
 /// `fmi2*TYPE` / `fmi3*TYPE` typedef at compile time.

@@ -1,5 +1,5 @@
-//! FMI 2.0 (Co-Simulation and Model Exchange) and FMI 3.0 Co-Simulation C ABI over
-//! a model trait; Model Exchange for a model that declares continuous states.
+//! FMI 2.0 and FMI 3.0 C ABI over a model trait: Co-Simulation, and Model
+//! Exchange for a model that declares continuous states.
 //!
 //! A model crate declares its variables with [`variables!`], implements [`Model`]
 //! and invokes [`export_fmu!`] once; this crate is the only place with `extern "C"`.
