@@ -57,6 +57,7 @@ pub fn paper_scenario(fmus_dir: &Path, mode: Mode, case: FaultCase) -> Result<Sc
         record,
         output_file: None,
         sweep: Vec::new(),
+        monte_carlo: None,
     })
 }
 

@@ -203,7 +203,7 @@ pub fn run_system_with_input<W: Write>(
 ) -> Result<RunSummary> {
     let clock = Instant::now();
     let segments = experiment.segments(system.can_vary_step(), system.context())?;
-    let result = step_all(system, experiment, &segments, recorder, input);
+    let result = step_all(system, experiment, &segments, recorder, input, None);
     if let Some(rec) = recorder.as_mut() {
         rec.flush()?;
     }
@@ -217,12 +217,41 @@ pub fn run_system_with_input<W: Write>(
     })
 }
 
+/// Steps `system` (already initialized) over `experiment` without recording,
+/// calling `observe` with the system at the start and after every completed
+/// step: how per-run metrics are computed without keeping a trace.
+pub fn run_system_observed(
+    system: &mut System,
+    experiment: &Experiment,
+    observe: &mut dyn FnMut(f64, &System),
+) -> Result<RunSummary> {
+    let clock = Instant::now();
+    let segments = experiment.segments(system.can_vary_step(), system.context())?;
+    let mut none: Option<CsvRecorder<std::io::Sink>> = None;
+    let (steps, end_time, terminated) = step_all(
+        system,
+        experiment,
+        &segments,
+        &mut none,
+        None,
+        Some(observe),
+    )?;
+    Ok(RunSummary {
+        steps,
+        end_time,
+        terminated_by_fmu_at: terminated,
+        rows_written: 0,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
 fn step_all<W: Write>(
     system: &mut System,
     experiment: &Experiment,
     segments: &[Segment],
     recorder: &mut Option<CsvRecorder<W>>,
     input: Option<&InputSignals>,
+    mut observe: Option<&mut dyn FnMut(f64, &System)>,
 ) -> Result<(u64, f64, Option<f64>)> {
     let start = experiment.start;
     let interval = experiment.output_interval;
@@ -230,6 +259,9 @@ fn step_all<W: Write>(
     let eps = 1e-9 * experiment.step;
     if let Some(rec) = recorder.as_mut() {
         rec.record(start, system)?;
+    }
+    if let Some(observe) = observe.as_mut() {
+        observe(start, system);
     }
     let mut steps = 0u64;
     let mut t_end = start;
@@ -271,6 +303,9 @@ fn step_all<W: Write>(
                 }
                 steps += 1;
                 t_end = t1;
+                if let Some(observe) = observe.as_mut() {
+                    observe(t1, system);
+                }
                 if let Some(rec) = recorder.as_mut() {
                     match interval {
                         None => {

@@ -29,7 +29,9 @@
 //!
 //! Unknown keys and values of the wrong type are errors with line and column.
 
+mod monte_carlo;
 mod run;
+mod study;
 
 use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
@@ -43,7 +45,12 @@ use crate::experiment::Experiment;
 use crate::fmi::{Causality, Fmu, InstanceOptions};
 use crate::master::{settable, split_name, InstanceSpec, Ordering, SystemSpec, Value};
 pub use model_description::xml::line_column;
+pub use monte_carlo::{Distribution, Metric, MetricKind, MonteCarlo, MAX_RUNS};
 pub use run::{run_scenario, ScenarioReport, ScenarioRun};
+pub use study::{
+    envelope_stem, merge_shards, run_study, Envelope, Manifest, RunRow, Shard, StudyResult,
+    MANIFEST_FILE, RUNS_FILE, SUMMARY_FILE,
+};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -62,6 +69,10 @@ struct FileScenario {
     instance: Vec<FileInstance>,
     #[serde(default)]
     sweep: BTreeMap<Spanned<String>, Spanned<Vec<Spanned<toml::Value>>>>,
+    #[serde(default)]
+    monte_carlo: Option<Spanned<monte_carlo::FileMonteCarlo>>,
+    #[serde(default)]
+    metric: Vec<monte_carlo::FileMetric>,
 }
 
 #[derive(Deserialize, Default)]
@@ -150,6 +161,9 @@ pub struct Scenario {
     /// `(instance.variable, values)` sorted by name; runs are all combinations,
     /// the first variable varying slowest.
     pub sweep: Vec<(String, Vec<Value>)>,
+    /// `[monte_carlo]` and the `[[metric]]`s: every sweep point runs `runs` times
+    /// with drawn start values.
+    pub monte_carlo: Option<MonteCarlo>,
 }
 
 struct Ctx<'a> {
@@ -434,6 +448,21 @@ impl Scenario {
         spec.probes = record.clone();
         let experiment = ctx.experiment(&spec, file.experiment.as_ref())?;
         let sweep = ctx.sweep(&spec, &file.sweep)?;
+        let grid_points = sweep.iter().map(|(_, v)| v.len() as u64).product();
+        let monte_carlo = ctx.monte_carlo(
+            &spec,
+            &experiment,
+            file.monte_carlo.as_ref(),
+            &file.metric,
+            grid_points,
+        )?;
+        if let Some(mc) = &monte_carlo {
+            for m in &mc.metrics {
+                if !spec.probes.contains(&m.signal) {
+                    spec.probes.push(m.signal.clone());
+                }
+            }
+        }
 
         Ok(Scenario {
             path: path.to_path_buf(),
@@ -444,6 +473,7 @@ impl Scenario {
             record,
             output_file: file.output_file.map(PathBuf::from),
             sweep,
+            monte_carlo,
         })
     }
 
@@ -498,7 +528,11 @@ impl Scenario {
                 let connected = self.spec.connections.iter().any(|(_, to)| *to == qualified);
                 let started = inst.start_values.iter().any(|(n, _)| *n == var.name);
                 let swept = self.sweep.iter().any(|(n, _)| *n == qualified);
-                if !(connected || started || swept) {
+                let drawn = self
+                    .monte_carlo
+                    .as_ref()
+                    .is_some_and(|m| m.vary.iter().any(|(n, _)| *n == qualified));
+                if !(connected || started || swept || drawn) {
                     unset.push(qualified);
                 }
             }
@@ -557,6 +591,7 @@ mod tests {
                     vec![Value::Real(0.5), Value::Real(1.5), Value::Real(2.5)],
                 ),
             ],
+            monte_carlo: None,
         };
         assert_eq!(scenario.run_count(), 6);
         let point = scenario.sweep_point(4);

@@ -124,6 +124,7 @@ pub fn load_ssp(path: &Path) -> Result<Scenario> {
         record,
         output_file: None,
         sweep: Vec::new(),
+        monte_carlo: None,
     })
 }
 

@@ -5,6 +5,7 @@ mod bench;
 mod detect_study;
 mod export_ssp;
 mod info;
+mod merge;
 mod qft;
 mod reproduce;
 mod run;
@@ -20,6 +21,7 @@ pub use bench::BenchArgs;
 pub use detect_study::DetectStudyArgs;
 pub use export_ssp::ExportSspArgs;
 pub use info::InfoArgs;
+pub use merge::MergeArgs;
 pub use qft::{QftArgs, QftCommand};
 pub use reproduce::ReproduceArgs;
 pub use run::RunArgs;
@@ -43,8 +45,10 @@ pub struct Cli {
 pub enum Command {
     /// Simulate one FMI 2.0 Co-Simulation FMU alone (options as fmusim's).
     Simulate(SimulateArgs),
-    /// Run a scenario file (TOML).
+    /// Run a scenario file (TOML); a Monte Carlo scenario, or a shard of it.
     Run(RunArgs),
+    /// Combine the shard folders of a Monte Carlo scenario into its outputs.
+    Merge(MergeArgs),
     /// Run the paper's Monte Carlo study and write the report.
     Reproduce(ReproduceArgs),
     /// Co-simulation speed figures through the real FMU binaries.
@@ -124,6 +128,7 @@ fn dispatch(cli: &Cli) -> Outcome {
     match &cli.command {
         Command::Simulate(a) => simulate::execute(a, cli.json),
         Command::Run(a) => run::execute(a, cli.json),
+        Command::Merge(a) => merge::execute(a, cli.json),
         Command::Reproduce(a) => reproduce::execute(a, cli.json),
         Command::Bench(a) => bench::execute(a, cli.json),
         Command::Info(a) => info::execute(a, cli.json),

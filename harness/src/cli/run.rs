@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::{print_json, Failure, Outcome};
-use cosim::scenario::{self, Scenario, ScenarioReport, ScenarioRun};
+use cosim::scenario::{self, Scenario, ScenarioReport, ScenarioRun, Shard};
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
@@ -15,10 +15,30 @@ pub struct RunArgs {
     /// Folder to find the scenario's FMUs in (by file name).
     #[arg(long)]
     pub fmus: Option<PathBuf>,
+    /// Monte Carlo scenario: the output folder (default `<scenario>_runs`, with
+    /// `--shard K/N` `<scenario>_shard_K_of_N`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Monte Carlo scenario: compute only the runs r with r mod N = K - 1 and
+    /// write a shard folder for `harness merge`.
+    #[arg(long, value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
+    /// Monte Carlo scenario: worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 pub(super) fn execute(a: &RunArgs, json: bool) -> Outcome {
     let scn = cosim::ssp::load_any(&a.scenario, a.fmus.as_deref())?;
+    if scn.monte_carlo.is_some() {
+        return super::merge::run_monte_carlo(a, &scn, json);
+    }
+    if a.shard.is_some() || a.out.is_some() {
+        return Err(Failure::new(format!(
+            "{}: --shard and --out are for Monte Carlo scenarios (a [monte_carlo] table)",
+            a.scenario.display()
+        )));
+    }
     let output = a
         .output_file
         .clone()
@@ -78,13 +98,15 @@ fn ordering_note(scn: &Scenario) -> String {
 
 /// `<scenario>.csv` in the working folder.
 fn default_output(scenario: &Path) -> PathBuf {
-    PathBuf::from(format!(
-        "{}.csv",
-        scenario
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "scenario".to_owned())
-    ))
+    PathBuf::from(format!("{}.csv", stem(scenario)))
+}
+
+/// The scenario file's name without its extension.
+pub(super) fn stem(scenario: &Path) -> String {
+    scenario
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scenario".to_owned())
 }
 
 /// `run 1 (controller.mode = passive, plant.k = 0.3)`: the run and its sweep point.

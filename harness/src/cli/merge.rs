@@ -1,0 +1,173 @@
+//! `harness merge`, and the outputs of a Monte Carlo `harness run` (whole or one
+//! shard), which the merge writes the same way: `runs.csv`, `summary.json`, each
+//! envelope's CSV and figure.
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::run::{stem, RunArgs};
+use super::{print_json, Failure, Outcome};
+use crate::plot::{self, err, Plot, FONT};
+use cosim::batch::{BatchOptions, Progress};
+use cosim::scenario::{
+    envelope_stem, merge_shards, run_study, Envelope, Scenario, Shard, StudyResult,
+};
+
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// Folder for the merged outputs.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Every shard folder of one study (`harness run SCENARIO --shard K/N`).
+    #[arg(required = true)]
+    pub shards: Vec<PathBuf>,
+}
+
+#[derive(serde::Serialize)]
+struct Written {
+    runs: usize,
+    failures: usize,
+    wall_seconds: f64,
+    files: Vec<PathBuf>,
+}
+
+pub(super) fn execute(a: &MergeArgs, json: bool) -> Outcome {
+    let clock = std::time::Instant::now();
+    let merged = merge_shards(&a.shards)?;
+    let files = write_whole(&merged, &a.out)?;
+    report(&merged, files, clock.elapsed().as_secs_f64(), json)
+}
+
+/// `harness run` of a scenario with `[monte_carlo]`.
+pub(super) fn run_monte_carlo(a: &RunArgs, scn: &Scenario, json: bool) -> Outcome {
+    let clock = std::time::Instant::now();
+    let options = BatchOptions {
+        threads: a.threads,
+        progress: if json {
+            Progress::Hidden
+        } else {
+            Progress::Bar
+        },
+        ..BatchOptions::default()
+    };
+    let shard = a.shard.unwrap_or(Shard::WHOLE);
+    let result = run_study(scn, shard, &options)?;
+    let files = match a.shard {
+        Some(s) => {
+            let out = a.out.clone().unwrap_or_else(|| {
+                PathBuf::from(format!(
+                    "{}_shard_{}_of_{}",
+                    stem(&a.scenario),
+                    s.index,
+                    s.count
+                ))
+            });
+            result.write_shard(&out)?
+        }
+        None => {
+            let out = a
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(format!("{}_runs", stem(&a.scenario))));
+            write_whole(&result, &out)?
+        }
+    };
+    report(&result, files, clock.elapsed().as_secs_f64(), json)
+}
+
+/// The whole study's files and the figure of each envelope.
+fn write_whole(result: &StudyResult, out: &Path) -> Result<Vec<PathBuf>, Failure> {
+    let mut files = result.write_outputs(out)?;
+    for e in &result.envelopes {
+        for (path, outcome) in
+            plot::render(&out.join(envelope_stem(&e.name)), SIZE, &EnvelopePlot(e))
+        {
+            outcome.map_err(|m| Failure::new(format!("{}: {m}", path.display())))?;
+            files.push(path);
+        }
+    }
+    Ok(files)
+}
+
+fn report(result: &StudyResult, files: Vec<PathBuf>, wall_seconds: f64, json: bool) -> Outcome {
+    let failures = result.rows.iter().filter(|r| r.error.is_some()).count();
+    let written = Written {
+        runs: result.rows.len(),
+        failures,
+        wall_seconds,
+        files,
+    };
+    if json {
+        print_json(&written)?;
+    } else {
+        println!(
+            "{} run(s) of {} (shard {}), {} failed, in {:.3} s ({:.1} runs/s)",
+            written.runs,
+            result.manifest.runs,
+            result.manifest.shard,
+            failures,
+            wall_seconds,
+            written.runs as f64 / wall_seconds.max(1e-9)
+        );
+        for f in &written.files {
+            println!("  wrote {}", f.display());
+        }
+        for r in result.rows.iter().filter(|r| r.error.is_some()).take(10) {
+            println!(
+                "  run {} failed: {}",
+                r.index,
+                r.error.as_deref().unwrap_or("")
+            );
+        }
+    }
+    Ok(())
+}
+
+const SIZE: (u32, u32) = (1200, 600);
+
+/// The largest `|signal|` over the runs against time.
+struct EnvelopePlot<'a>(&'a Envelope);
+
+impl Plot for EnvelopePlot<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let e = self.0;
+        root.fill(&WHITE).map_err(err)?;
+        let points: Vec<(f64, f64)> = e
+            .times
+            .iter()
+            .copied()
+            .zip(e.max_abs.iter().copied())
+            .filter(|(_, y)| y.is_finite())
+            .collect();
+        let (t0, t1) = plot::finite_extent(e.times.iter().copied()).unwrap_or((0.0, 1.0));
+        let (_, y1) = plot::finite_extent(points.iter().map(|p| p.1)).unwrap_or((0.0, 1.0));
+        let top = if y1 > 0.0 { y1 * 1.05 } else { 1.0 };
+        let right = if t1 > t0 { t1 } else { t0 + 1.0 };
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!("envelope '{}': max |{}| over runs", e.name, e.signal),
+                (FONT, 20),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(t0..right, 0.0..top)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc(format!("max |{}|", e.signal))
+            .label_style((FONT, 14))
+            .draw()
+            .map_err(err)?;
+        chart
+            .draw_series(LineSeries::new(
+                points,
+                RGBColor(0, 110, 200).stroke_width(2),
+            ))
+            .map_err(err)?;
+        Ok(())
+    }
+}
