@@ -217,13 +217,16 @@ pub fn run_system_with_input<W: Write>(
     })
 }
 
+/// What [`run_system_observed`] calls at each communication point.
+pub type Observer<'a> = &'a mut dyn FnMut(f64, &System);
+
 /// Steps `system` (already initialized) over `experiment` without recording,
 /// calling `observe` with the system at the start and after every completed
 /// step: how per-run metrics are computed without keeping a trace.
 pub fn run_system_observed(
     system: &mut System,
     experiment: &Experiment,
-    observe: &mut dyn FnMut(f64, &System),
+    observe: Observer<'_>,
 ) -> Result<RunSummary> {
     let clock = Instant::now();
     let segments = experiment.segments(system.can_vary_step(), system.context())?;
@@ -251,7 +254,7 @@ fn step_all<W: Write>(
     segments: &[Segment],
     recorder: &mut Option<CsvRecorder<W>>,
     input: Option<&InputSignals>,
-    mut observe: Option<&mut dyn FnMut(f64, &System)>,
+    mut observe: Option<Observer<'_>>,
 ) -> Result<(u64, f64, Option<f64>)> {
     let start = experiment.start;
     let interval = experiment.output_interval;

@@ -125,6 +125,7 @@ fn unit(rng: &mut ChaCha8Rng) -> f64 {
 
 /// What a metric computes from one signal of one run.
 #[derive(Clone, Debug, PartialEq)]
+#[allow(missing_docs)] // the fields are the `[[metric]]` keys of the same name
 pub enum MetricKind {
     /// The value at the stop time.
     Final,
