@@ -74,14 +74,23 @@ fn every_scenario_key_is_documented_and_every_documented_key_accepted() {
         "[experiment]\nstep_schedule = [{{ from = 1.0, step = 1e-4, zz_unknown = 1 }}]\n{INSTANCE}"
     ));
     let instance = scenario_keys(&format!("{INSTANCE}zz_unknown = 1\n"));
+    let monte_carlo = scenario_keys(&format!("[monte_carlo]\nzz_unknown = 1\n{INSTANCE}"));
+    let distribution = scenario_keys(&format!(
+        "[monte_carlo]\nruns = 1\nvary = {{ \"a.x\" = {{ dist = \"uniform\", zz_unknown = 1 }} }}\n{INSTANCE}"
+    ));
+    let metric = scenario_keys(&format!("{INSTANCE}[[metric]]\nzz_unknown = 1\n"));
     assert!(top.contains("sweep") && experiment.contains("step_schedule"));
+    assert!(monte_carlo.contains("vary") && distribution.contains("sd") && metric.contains("band"));
     let sections = [
-        ("### Top level", top),
-        ("### `[experiment]`", &experiment | &step_change),
-        ("### `[[instance]]`", instance),
+        ("### Top level", top, "### "),
+        ("### `[experiment]`", &experiment | &step_change, "### "),
+        ("### `[[instance]]`", instance, "### "),
+        ("### `[monte_carlo]`", monte_carlo, "Each distribution"),
+        ("Each distribution", distribution, "### "),
+        ("### `[[metric]]`", metric, "### "),
     ];
-    for (heading, keys) in sections {
-        assert_eq!(rows(&scenario, heading, "### "), keys, "{heading}");
+    for (heading, keys, end) in sections {
+        assert_eq!(rows(&scenario, heading, end), keys, "{heading}");
     }
 }
 
