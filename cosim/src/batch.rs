@@ -154,7 +154,7 @@ impl Tracker {
         let bar = if progress == Progress::Bar && std::io::stderr().is_terminal() {
             let bar = indicatif::ProgressBar::new(total as u64);
             if let Ok(style) = indicatif::ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:40}] {pos}/{len} jobs ({eta} left)",
+                "{elapsed_precise} [{bar:40}] {pos}/{len} jobs, {per_sec}, {eta} left",
             ) {
                 bar.set_style(style.progress_chars("=> "));
             }

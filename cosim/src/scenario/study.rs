@@ -591,7 +591,7 @@ impl StudyResult {
     /// study into `dir`; returns the paths written.
     pub fn write_outputs(&self, dir: &Path) -> Result<Vec<PathBuf>> {
         let summary = self.summary_json()?;
-        self.write_files(dir, SUMMARY_FILE, summary)
+        self.write_files(dir, Some((SUMMARY_FILE, summary)))
     }
 
     /// Writes a shard folder: `runs.csv`, `envelope_<name>.csv` and, last,
@@ -600,10 +600,16 @@ impl StudyResult {
         let mut text = serde_json::to_vec_pretty(&self.manifest)
             .map_err(|e| Error::config(MANIFEST_FILE, format!("JSON: {e}")))?;
         text.push(b'\n');
-        self.write_files(dir, MANIFEST_FILE, text)
+        self.write_files(dir, Some((MANIFEST_FILE, text)))
     }
 
-    fn write_files(&self, dir: &Path, last: &str, last_bytes: Vec<u8>) -> Result<Vec<PathBuf>> {
+    /// Writes `runs.csv` and the envelopes only: the outputs of an interrupted
+    /// study or shard, which neither a summary nor a manifest declares complete.
+    pub fn write_unfinished(&self, dir: &Path) -> Result<Vec<PathBuf>> {
+        self.write_files(dir, None)
+    }
+
+    fn write_files(&self, dir: &Path, last: Option<(&str, Vec<u8>)>) -> Result<Vec<PathBuf>> {
         std::fs::create_dir_all(dir)
             .map_err(|e| Error::io(dir, "cannot create the output folder", e))?;
         let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
@@ -613,7 +619,9 @@ impl StudyResult {
             let path = dir.join(format!("{}.csv", envelope_stem(&e.name)));
             files.push((path.clone(), Self::envelope_csv(e, &path)?));
         }
-        files.push((dir.join(last), last_bytes));
+        if let Some((name, bytes)) = last {
+            files.push((dir.join(name), bytes));
+        }
         for (path, bytes) in &files {
             std::fs::write(path, bytes)
                 .map_err(|e| Error::io(path, "cannot write the study output", e))?;

@@ -43,6 +43,7 @@ pub(super) fn execute(a: &MergeArgs, json: bool) -> Outcome {
 /// `harness run` of a scenario with `[monte_carlo]`.
 pub(super) fn run_monte_carlo(a: &RunArgs, scn: &Scenario, json: bool) -> Outcome {
     let clock = std::time::Instant::now();
+    super::reproduce::install_interrupt_handler();
     let options = BatchOptions {
         threads: a.threads,
         progress: if json {
@@ -50,10 +51,28 @@ pub(super) fn run_monte_carlo(a: &RunArgs, scn: &Scenario, json: bool) -> Outcom
         } else {
             Progress::Bar
         },
+        cancel: Some(&crate::paper::INTERRUPTED),
         ..BatchOptions::default()
     };
     let shard = a.shard.unwrap_or(Shard::WHOLE);
     let result = run_study(scn, shard, &options)?;
+    if crate::paper::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+        // The finished runs are kept; without a summary or manifest the folder
+        // does not pass for a finished study, and merge refuses it.
+        let out = a
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(format!("{}_interrupted", stem(&a.scenario))));
+        let files = result.write_unfinished(&out)?;
+        report(&result, files, clock.elapsed().as_secs_f64(), json)?;
+        return Err(Failure {
+            message: format!(
+                "interrupted: the finished runs are in {} (no summary or manifest: run again to complete the study)",
+                out.display()
+            ),
+            code: 130,
+        });
+    }
     let files = match a.shard {
         Some(s) => {
             let out = a.out.clone().unwrap_or_else(|| {

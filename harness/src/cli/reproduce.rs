@@ -257,7 +257,7 @@ fn outcome(a: &ReproduceArgs, run: &StudyRun, failures: &[String]) -> Outcome {
 }
 
 /// First Ctrl-C: let running jobs stop and write what finished; second: exit.
-fn install_interrupt_handler() {
+pub(super) fn install_interrupt_handler() {
     let _ = ctrlc::set_handler(|| {
         if paper::INTERRUPTED.swap(true, AtomicOrdering::SeqCst) {
             std::process::exit(130);
