@@ -544,14 +544,19 @@ impl Scenario {
     pub fn spec_for(&self, index: usize) -> SystemSpec {
         let mut spec = self.spec.clone();
         for (name, value) in self.sweep_point(index) {
-            if let Some((inst, var)) = split_name(&name) {
-                if let Some(instance) = spec.instances.iter_mut().find(|i| i.name == inst) {
-                    instance.start_values.retain(|(n, _)| n != var);
-                    instance.start_values.push((var.to_owned(), value));
-                }
-            }
+            set_start_value(&mut spec, &name, value);
         }
         spec
+    }
+}
+
+/// Gives `instance.variable` of `spec` the start value `value`, replacing the file's.
+fn set_start_value(spec: &mut SystemSpec, name: &str, value: Value) {
+    if let Some((inst, var)) = split_name(name) {
+        if let Some(instance) = spec.instances.iter_mut().find(|i| i.name == inst) {
+            instance.start_values.retain(|(n, _)| n != var);
+            instance.start_values.push((var.to_owned(), value));
+        }
     }
 }
 

@@ -16,7 +16,7 @@ use super::Scenario;
 use crate::batch::{self, BatchOptions};
 use crate::error::{Error, Result};
 use crate::experiment::run_system_observed;
-use crate::master::{split_name, Probe, System};
+use crate::master::{Probe, System};
 
 /// Which share of the runs one process computes: runs `r` with `r % count == index - 1`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -293,12 +293,7 @@ impl Scenario {
             .draws(r % mc.runs)
             .map_err(|m| Error::config(context(), m))?;
         for (name, value) in draws {
-            if let Some((inst, var)) = split_name(&name) {
-                if let Some(instance) = spec.instances.iter_mut().find(|i| i.name == inst) {
-                    instance.start_values.retain(|(n, _)| n != var);
-                    instance.start_values.push((var.to_owned(), value));
-                }
-            }
+            super::set_start_value(&mut spec, &name, value);
         }
         let exp = &self.experiment;
         let mut system = System::instantiate(&spec, exp.start, Some(exp.stop), exp.tolerance)?;
