@@ -252,3 +252,56 @@ fn bad_monte_carlo_input_names_file_line_and_field() {
     let e = bad(k, r#""plant.y" = { dist = "uniform", lo = 0.2, hi = 0.8 }"#);
     assert!(e.contains("an output"), "{e}");
 }
+
+#[test]
+fn every_sweep_point_runs_the_same_draws_and_a_failed_run_is_a_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = scenario_text(3).replace(
+        "[monte_carlo]",
+        "[sweep]\n\"plant.disturbance_amplitude\" = [0.1, 0.2]\n\n[monte_carlo]",
+    );
+    let path = write_scenario(dir.path(), &text);
+    let out = dir.path().join("grid");
+    run_ok(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let runs = String::from_utf8(read(&out.join("runs.csv"))).unwrap();
+    let rows: Vec<Vec<&str>> = runs.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(
+        rows[0][..3],
+        ["run", "plant.disturbance_amplitude", "plant.k"]
+    );
+    assert_eq!(rows.len(), 7, "2 points x 3 runs and the header");
+    for r in 0..3 {
+        let (a, b) = (&rows[1 + r], &rows[4 + r]);
+        assert_eq!((a[1], b[1]), ("0.1", "0.2"));
+        assert_eq!(a[2..9], b[2..9], "run {r}: the same draws at both points");
+    }
+
+    // A truncation that keeps nothing: every run fails, each a row with its error.
+    let never = scenario_text(4).replace(
+        r#""plant.k" = { dist = "uniform", lo = 0.2, hi = 0.8 }"#,
+        r#""plant.k" = { dist = "normal", mean = 0.5, sd = 1e-6, lo = 0.9, hi = 1.0 }"#,
+    );
+    let path = write_scenario(dir.path(), &never);
+    let out = dir.path().join("failed");
+    run_ok(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let runs = String::from_utf8(read(&out.join("runs.csv"))).unwrap();
+    assert_eq!(runs.lines().count(), 5);
+    assert!(
+        runs.lines().skip(1).all(|l| l.contains("no draw inside")),
+        "{runs}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&read(&out.join("summary.json"))).unwrap();
+    assert_eq!(summary["failures"], 4);
+    assert_eq!(summary["metrics"][0]["count"], 0);
+}

@@ -272,17 +272,21 @@ impl Scenario {
         self.run_count() as u64 * runs
     }
 
-    /// The start values run `r` sets besides the file's: the sweep point's, then
-    /// the draws, as `(instance.variable, text)` in column order.
-    fn run_inputs(&self, mc: &MonteCarlo, r: u64) -> std::result::Result<Vec<String>, String> {
+    /// The cells run `r` adds to `runs.csv` before its metrics: the sweep
+    /// point's values, then the draws (empty when they fail; the row's error
+    /// says why).
+    fn run_inputs(&self, mc: &MonteCarlo, r: u64) -> Vec<String> {
         let point = (r / mc.runs) as usize;
         let mut cells: Vec<String> = self
             .sweep_point(point)
             .iter()
             .map(|(_, v)| value_text(v))
             .collect();
-        cells.extend(mc.draws(r % mc.runs)?.iter().map(|(_, v)| value_text(v)));
-        Ok(cells)
+        match mc.draws(r % mc.runs) {
+            Ok(draws) => cells.extend(draws.iter().map(|(_, v)| value_text(v))),
+            Err(_) => cells.extend(mc.vary.iter().map(|_| String::new())),
+        }
+        cells
     }
 
     /// Run `r`: its metrics and envelope samples.
@@ -376,7 +380,7 @@ pub fn run_study(scenario: &Scenario, shard: Shard, options: &BatchOptions) -> R
     let scalar_count = mc.metrics.iter().filter(|m| m.is_scalar()).count();
     let mut rows = Vec::with_capacity(indices.len());
     for (&r, result) in indices.iter().zip(results) {
-        let inputs = scenario.run_inputs(&mc, r).unwrap_or_default();
+        let inputs = scenario.run_inputs(&mc, r);
         let row = match result {
             Ok((metrics, samples)) => {
                 for (e, s) in envelopes.iter_mut().zip(&samples) {
