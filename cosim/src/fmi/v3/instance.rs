@@ -301,34 +301,39 @@ impl Instance {
         Ok(())
     }
 
+    /// A call that takes only the instance and, when it succeeds, moves it to
+    /// `next`.
+    fn instance_call(
+        &mut self,
+        f: unsafe extern "C" fn(sys::fmi3Instance) -> sys::fmi3Status,
+        function: &'static str,
+        next: State,
+    ) -> Result<()> {
+        // SAFETY: valid instance.
+        let status = unsafe { f(self.instance) };
+        self.log_call(format_args!("{function}()"), status);
+        self.check(status, function)?;
+        self.state = next;
+        Ok(())
+    }
+
     /// `fmi3ExitInitializationMode`: the instance is in Step Mode.
     pub fn exit_initialization_mode(&mut self) -> Result<()> {
-        // SAFETY: valid instance.
-        let status = unsafe { (self.api.exit_initialization_mode)(self.instance) };
-        self.log_call(format_args!("fmi3ExitInitializationMode()"), status);
-        self.check(status, "fmi3ExitInitializationMode")?;
-        self.state = State::Stepping;
-        Ok(())
+        self.instance_call(
+            self.api.exit_initialization_mode,
+            "fmi3ExitInitializationMode",
+            State::Stepping,
+        )
     }
 
     /// `fmi3Terminate`.
     pub fn terminate(&mut self) -> Result<()> {
-        // SAFETY: valid instance.
-        let status = unsafe { (self.api.terminate)(self.instance) };
-        self.log_call(format_args!("fmi3Terminate()"), status);
-        self.check(status, "fmi3Terminate")?;
-        self.state = State::Terminated;
-        Ok(())
+        self.instance_call(self.api.terminate, "fmi3Terminate", State::Terminated)
     }
 
     /// `fmi3Reset`: back to the state after instantiation.
     pub fn reset(&mut self) -> Result<()> {
-        // SAFETY: valid instance.
-        let status = unsafe { (self.api.reset)(self.instance) };
-        self.log_call(format_args!("fmi3Reset()"), status);
-        self.check(status, "fmi3Reset")?;
-        self.state = State::Instantiated;
-        Ok(())
+        self.instance_call(self.api.reset, "fmi3Reset", State::Instantiated)
     }
 
     /// `fmi3SetFloat64`.
