@@ -122,6 +122,12 @@ impl LowPass {
         }
     }
 
+    /// The factor `a` of a step `dt`, for signals filtered alike (`None`: no
+    /// filter).
+    pub fn weight(&self, dt: f64) -> Option<f64> {
+        (self.tau > 0.0).then(|| self.factor(dt))
+    }
+
     /// Makes `yf` the committed value (at `fmi2DoStep`).
     pub fn commit(&mut self, yf: f64) {
         self.last = yf;

@@ -9,6 +9,7 @@
 //! `y_max` is the worst-case fault-free response over the plant set, computed at
 //! initialization. The FMI functions come from [`fmu_export::export_fmu!`].
 
+pub mod bank;
 pub mod detector;
 pub mod envelope;
 pub mod filter;
@@ -19,7 +20,7 @@ pub mod vars;
 
 pub use envelope::{Envelope, Sampling};
 pub use model::{SchedulingQft, DECISION_OUTPUTS, STATE_EXTRA};
-pub use params::{LatchMode, Mode, Params, ThresholdSource};
+pub use params::{DetectorKind, LatchMode, Mode, Params, ThresholdSource};
 pub use vars::{Vr, INFO, VARIABLES};
 
 fmu_export::export_fmu!(SchedulingQft);

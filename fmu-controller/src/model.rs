@@ -8,10 +8,11 @@ use fmu_export::{Context, LogCategory, Model, ModelInfo, Values};
 use lti::{Complex64, StateSpace, ZohCache};
 use nalgebra::DMatrix;
 
+use crate::bank::{Bank, BankEval, Disturbance};
 use crate::detector::Detector;
 use crate::envelope::{estimated_work, Envelope, Sampling, WORK_BUDGET};
 use crate::filter::{Clock, LowPass};
-use crate::params::{Mode, Params, ThresholdSource};
+use crate::params::{DetectorKind, Mode, Params, ThresholdSource};
 use crate::threshold::{Table, Threshold, YMax, TABLE_FILE};
 use crate::vars::{Vr, INFO};
 
@@ -124,6 +125,8 @@ struct Evaluation {
     decision: Decision,
     /// Controller input `g e`.
     w: f64,
+    /// The model bank's evaluation, with `detector = bank`.
+    bank: Option<BankEval>,
 }
 
 #[derive(Clone, Debug)]
@@ -134,6 +137,8 @@ struct Ready {
     detector: Detector,
     filter: LowPass,
     clock: Clock,
+    /// With `detector = bank`: the detector that decides.
+    bank: Option<Bank>,
     /// The longest communication step the threshold holds for: the period of
     /// the sampled loop a computed y_max envelope describes.
     longest_step: Option<f64>,
@@ -175,8 +180,18 @@ impl Ready {
     /// a deserialized state.
     fn evaluate(&self, ym: f64, r: f64, t: f64, dt: f64) -> Evaluation {
         let filtered = self.filter.at(dt, ym);
-        let residual = filtered.abs();
-        let threshold = self.threshold.at(t);
+        let (mut residual, mut threshold) = (filtered.abs(), self.threshold.at(t));
+        let bank = self
+            .bank
+            .as_ref()
+            .map(|b| (b.evaluate(ym, t, self.filter.weight(dt)), b.floor));
+        // The bank's comparison is reported when it detects (Eq. (3)'s otherwise).
+        if let Some((e, floor)) = bank {
+            if e.residual > floor {
+                (residual, threshold) = (e.residual, floor);
+            }
+        }
+        let bank = bank.map(|(e, _)| e);
         let p = &self.params;
         let detector = self
             .detector
@@ -196,6 +211,7 @@ impl Ready {
                 faulty,
             },
             w: g * (r - ym),
+            bank,
         }
     }
 
@@ -257,12 +273,14 @@ impl Ready {
 /// the inputs set since: between a step and the next `ym` an importer would
 /// otherwise read the previous `ym` judged at the new time, a detection the
 /// controller never makes. So none depends on an input.
-pub const DECISION_OUTPUTS: [u32; 5] = [
+pub const DECISION_OUTPUTS: [u32; 7] = [
     Vr::FaultDetected as u32,
     Vr::ActiveController as u32,
     Vr::Threshold as u32,
     Vr::Residual as u32,
     Vr::DetectionTime as u32,
+    Vr::LoopGainEstimate as u32,
+    Vr::LoopGainValid as u32,
 ];
 
 /// The SchedulingQFT FMU model.
@@ -483,6 +501,19 @@ impl Model for SchedulingQft {
         let dynamics = Dynamics::new(&params)?;
         let threshold = build_threshold(&params, ctx)?;
         let filter = LowPass::new(params.residual_filter);
+        let bank = match params.detector {
+            DetectorKind::Envelope => None,
+            DetectorKind::Bank => Some(Bank::new(
+                &params.plant_set,
+                Disturbance {
+                    amplitude: params.disturbance_amplitude,
+                    time: params.disturbance_time,
+                },
+                (params.bank_margin, params.bank_margin_growth),
+                params.bank_floor,
+                params.disturbance_time + params.bank_horizon,
+            )?),
+        };
         let longest_step = match threshold.y_max {
             YMax::Computed(_) if params.envelope_sampling > 0.0 => Some(params.envelope_sampling),
             _ => None,
@@ -495,6 +526,7 @@ impl Model for SchedulingQft {
             detector: Detector::new(),
             filter,
             clock: Clock::new(ctx.start_time),
+            bank,
         };
         let ev = ready.evaluate_at(values, ctx.start_time);
         ready.write_control(values, ev.w);
@@ -513,6 +545,21 @@ impl Model for SchedulingQft {
         // from the importer's by a rounding error per step.
         ready.clock.commit(time, step);
         Ready::write_decision(values, &ev.decision);
+        if let Some(be) = ev.bank.as_ref() {
+            // The u the plant holds over this step: the one written at the last.
+            let applied = ready.limit(ready.dynamics.output(ev.w));
+            let detector = ev.decision.detector;
+            let since = detector.first_detection.map(|t0| time - t0);
+            let window = ready.params.estimate_window;
+            let Some(bank) = ready.bank.as_mut() else {
+                return Err(NOT_INITIALIZED.to_owned());
+            };
+            bank.commit(be, detector.detected, step, applied)?;
+            let estimate = bank.state.fit.loop_gain().filter(|_| detector.detected);
+            let valid = estimate.is_some() && since.is_some_and(|s| s >= window);
+            values.set(Vr::LoopGainEstimate as u32, estimate.unwrap_or(1.0));
+            values.set_boolean(Vr::LoopGainValid as u32, valid);
+        }
         // u is left to `update_outputs` (DEFERS_STEP_OUTPUTS) when it has
         // feedthrough: the importer sets the new ym before reading it. Otherwise
         // it is written here and every output is current (`output_is_current`).
@@ -557,6 +604,9 @@ impl Model for SchedulingQft {
                 s.push(r.detector.below_since.unwrap_or(f64::NAN));
                 s.extend(r.clock.saved());
                 s.push(r.filter.saved());
+                if let Some(b) = &r.bank {
+                    b.save(&mut s);
+                }
                 s
             }
             None => Vec::new(),
@@ -570,12 +620,14 @@ impl Model for SchedulingQft {
             None => return Err(NOT_INITIALIZED.to_owned()),
         };
         let n = ready.dynamics.x.len();
-        if state.len() != n + STATE_EXTRA {
+        let bank_len = ready.bank.as_ref().map_or(0, Bank::saved_len);
+        if state.len() != n + STATE_EXTRA + bank_len {
             return Err(format!(
                 "FMU state has {} values, expected {} ({n} controller states + 3 detector \
-                 values + the committed time and step + the residual filter's value)",
+                 values + the committed time and step + the residual filter's value + \
+                 {bank_len} of the model bank)",
                 state.len(),
-                n + STATE_EXTRA
+                n + STATE_EXTRA + bank_len
             ));
         }
         if state[..n].iter().any(|x| !x.is_finite()) {
@@ -584,6 +636,9 @@ impl Model for SchedulingQft {
         let opt = |v: f64| (!v.is_nan()).then_some(v);
         let clock = Clock::restore([state[n + 3], state[n + 4]])?;
         ready.filter.restore(state[n + 5])?;
+        if let Some(b) = ready.bank.as_mut() {
+            b.restore(&state[n + STATE_EXTRA..])?;
+        }
         ready.clock = clock;
         ready.dynamics.x.copy_from_slice(&state[..n]);
         ready.detector = Detector {

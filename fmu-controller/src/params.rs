@@ -38,6 +38,15 @@ pub enum ThresholdSource {
     Tabulated,
 }
 
+/// Which detector decides.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DetectorKind {
+    /// Eq. (3) against the y_max envelope.
+    Envelope,
+    /// The model bank ([`crate::bank`]).
+    Bank,
+}
+
 /// Largest number of random plants accepted (bounds the initialization cost).
 pub const MAX_RANDOM_PLANTS: usize = 100_000;
 
@@ -55,6 +64,12 @@ pub struct Params {
     pub latch_mode: LatchMode,
     pub dwell_time: f64,
     pub threshold_source: ThresholdSource,
+    pub detector: DetectorKind,
+    pub bank_floor: f64,
+    pub bank_margin: f64,
+    pub bank_margin_growth: f64,
+    pub bank_horizon: f64,
+    pub estimate_window: f64,
     pub bd_pole: f64,
     pub disturbance_amplitude: f64,
     pub disturbance_time: f64,
@@ -151,6 +166,7 @@ impl Params {
         ][item(values, Vr::LatchMode)?];
         let threshold_source = [ThresholdSource::Computed, ThresholdSource::Tabulated]
             [item(values, Vr::ThresholdSource)?];
+        let detector = [DetectorKind::Envelope, DetectorKind::Bank][item(values, Vr::Detector)?];
         let u_max = {
             let v = values.real(Vr::UMax as u32);
             if v.is_nan() || v < 0.0 {
@@ -196,6 +212,12 @@ impl Params {
             latch_mode,
             dwell_time: real(values, Vr::DwellTime)?,
             threshold_source,
+            detector,
+            bank_floor: real(values, Vr::BankFloor)?,
+            bank_margin: real(values, Vr::BankMargin)?,
+            bank_margin_growth: real(values, Vr::BankMarginGrowth)?,
+            bank_horizon: real(values, Vr::BankHorizon)?,
+            estimate_window: real(values, Vr::EstimateWindow)?,
             bd_pole: real(values, Vr::BdPole)?,
             disturbance_amplitude: real(values, Vr::DisturbanceAmplitude)?,
             disturbance_time: real(values, Vr::DisturbanceTime)?,

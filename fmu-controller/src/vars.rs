@@ -56,6 +56,18 @@ pub const SOURCE_ITEMS: &[(&str, &str)] = &[
     ),
 ];
 
+/// Items of the `detector` enumeration.
+pub const DETECTOR_ITEMS: &[(&str, &str)] = &[
+    (
+        "envelope",
+        "Eq. (3): |ym| against max(tolerance, margin * y_max, threshold_floor)",
+    ),
+    (
+        "bank",
+        "Eq. (3) and, for bank_horizon after the disturbance, ym against a bank of fault-free plant shapes driven by u: also detected when no gain of the plant set is consistent with every point",
+    ),
+];
+
 fmu_export::variables! {
     U => "u", Output, Continuous, Kind::real(0.0, V, None),
         "Control voltage to the piezo actuator (limited to u_max when u_max > 0)";
@@ -161,6 +173,23 @@ fmu_export::variables! {
         "Plant set: lower bound of the zero damping; jointly limited: at most plant_zeta3_max, and the closed loop must be stable";
     PlantZeta3Max => "plant_zeta3_max", Parameter, Fixed, Kind::real_in(BOX.z3.hi, None, DAMPING.0, DAMPING.1),
         "Plant set: upper bound of the zero damping; jointly limited: at least plant_zeta3_min, and the closed loop must be stable";
+    Detector => "detector", Parameter, Fixed,
+        Kind::Enumeration { type_name: "Detector", items: DETECTOR_ITEMS, start: 1 },
+        "Which fault detector decides: envelope (Eq. (3), the default) or bank (Eq. (3), and a set-membership test against the plant set during the disturbance transient, where Eq. (3) is blind)";
+    BankFloor => "bank_floor", Parameter, Fixed, Kind::real(5e-4, M, ZERO),
+        "detector = bank: bound on the filtered sensor noise; a point further than this from what the consistent gains allow is a detection";
+    BankMargin => "bank_margin", Parameter, Fixed, Kind::real(1.2, None, ZERO),
+        "detector = bank: factor on the half-width of the bank's output band about its centre at the disturbance: covers plants between the vertex shapes";
+    BankMarginGrowth => "bank_margin_growth", Parameter, Fixed, Kind::real(6.0, None, ZERO),
+        "detector = bank: the factor grows as bank_margin + bank_margin_growth * tau^2, tau the time since disturbance_time in s: the vertex shapes' lightly damped modes drift in phase from a plant between them";
+    BankHorizon => "bank_horizon", Parameter, Fixed, Kind::real(0.8, S, ZERO),
+        "detector = bank: how long after disturbance_time the bank decides; the open-loop shapes drift apart from the plant's lightly damped modes, so later only Eq. (3) decides";
+    EstimateWindow => "estimate_window", Parameter, Fixed, Kind::real(0.1, S, ZERO),
+        "detector = bank: time after the first detection from which loop_gain_estimate is declared valid";
+    LoopGainEstimate => "loop_gain_estimate", Output, Discrete, Kind::real(1.0, None, None),
+        "detector = bank: least-squares estimate of ka * ks after the first detection, as of the last communication step; 1 until one is determined";
+    LoopGainValid => "loop_gain_valid", Output, Discrete, Kind::Boolean { start: false },
+        "Whether loop_gain_estimate holds: estimate_window has passed since the first detection and the fit is determined";
 }
 
 /// Identity and variables of the SchedulingQFT FMU.

@@ -6,6 +6,15 @@ use std::path::PathBuf;
 use super::{print_json, Outcome};
 use crate::detect_study::{self, DetectOptions, DetectSummary};
 
+/// The detector of `harness detect-study --detector`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DetectorArg {
+    /// Eq. (3) against the y_max envelope (the controller's default).
+    Envelope,
+    /// The model bank (`detector = bank`).
+    Bank,
+}
+
 /// Options of `harness detect-study`; sizes default to the full study.
 #[derive(clap::Args, Debug)]
 pub struct DetectStudyArgs {
@@ -59,6 +68,10 @@ pub struct DetectStudyArgs {
     /// single-setting sweeps; 0: unfiltered.
     #[arg(long)]
     pub filter: Option<f64>,
+    /// Which detector the verdict runs use, also swept beside the envelope
+    /// settings: `bank` is the model-bank detector with `--floor` as its floor.
+    #[arg(long, value_enum, default_value_t = DetectorArg::Envelope)]
+    pub detector: DetectorArg,
     /// Seed of the plant, fault and noise draws (not 1: the envelope's seed).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -100,6 +113,9 @@ impl DetectStudyArgs {
         }
         if let Some(f) = self.filter {
             o.setting.filter = f;
+        }
+        if self.detector == DetectorArg::Bank {
+            o.setting.bank_floor = Some(o.floor);
         }
         if let Some(s) = self.seed {
             o.seed = s;

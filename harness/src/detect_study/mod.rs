@@ -29,8 +29,9 @@ use std::time::Instant;
 use crate::paper::PaperFmus;
 use cosim::error::Result;
 pub use plan::{
-    boundary_plants, plan, DetectOptions, Group, DEFAULT_FLOOR, DEFAULT_SEED, DEFAULT_SETTING,
-    DENSE_ENVELOPE, ENVELOPE_SEED, FLOORS, NOISE_LEVELS, ONSETS, SETTINGS, SETTLED_ONSET,
+    boundary_plants, plan, sweep_settings, DetectOptions, Group, BANK, DEFAULT_FLOOR, DEFAULT_SEED,
+    DEFAULT_SETTING, DENSE_ENVELOPE, ENVELOPE_SEED, FLOORS, NOISE_LEVELS, ONSETS, SETTINGS,
+    SETTLED_ONSET,
 };
 pub use report::{markdown, write_outputs};
 pub use runner::{

@@ -28,7 +28,23 @@ pub const DEFAULT_SETTING: Setting = Setting {
     filter: 5e-4,
     window: 0.1,
     random_plants: 128,
+    bank_floor: None,
 };
+/// The model-bank detector at the default margin, filter and floor.
+pub const BANK: Setting = Setting {
+    bank_floor: Some(DEFAULT_FLOOR),
+    ..DEFAULT_SETTING
+};
+
+/// The settings of the sweeps: [`SETTINGS`], and the verdict setting when it
+/// is not one of them (the model bank).
+pub fn sweep_settings(o: &DetectOptions) -> Vec<Setting> {
+    let mut s = SETTINGS.to_vec();
+    if !s.contains(&o.setting) {
+        s.push(o.setting);
+    }
+    s
+}
 /// A denser, less widened envelope (2128 plants, 20 ms window): tighter during
 /// the disturbance transient, where faults hide inside the default envelope.
 pub const DENSE_ENVELOPE: Setting = Setting {
@@ -337,7 +353,7 @@ impl Planner<'_> {
     /// at noise 1e-4 that resolve the per-mille false-alarm target.
     fn noise_sweeps(&mut self) {
         let o = self.o;
-        for &setting in &SETTINGS {
+        for setting in sweep_settings(o) {
             for (li, &sigma) in NOISE_LEVELS.iter().enumerate() {
                 for (i, p) in self.draw(3, o.noise_runs).into_iter().enumerate() {
                     let seed = (li * 100_000 + i) as u64 + 1;
@@ -346,7 +362,7 @@ impl Planner<'_> {
                 }
             }
         }
-        if SETTINGS.contains(&o.setting) {
+        {
             for (i, p) in self.draw(21, o.noise_target_runs).into_iter().enumerate() {
                 let seed = i as u64 + 900_001;
                 let job = self.sweep(Group::NoiseSweep, p, None, (1e-4, seed), 10.0, o.setting);
@@ -419,7 +435,7 @@ impl Planner<'_> {
             let (ka, ks) = (self.uniform(0.4, 0.6), self.uniform(0.4, 0.6));
             noisy_draws.push((p, FaultSpec::new(SETTLED_ONSET, ka, ks, false)));
         }
-        for &setting in &SETTINGS {
+        for setting in sweep_settings(o) {
             for &(p, f) in &onset_draws {
                 let job = self.sweep(Group::Onset, p, Some(f), (0.0, 0), f.onset + 1.0, setting);
                 self.jobs.push(job);

@@ -20,6 +20,8 @@ const RATIO_BIN: f64 = 0.5;
 const RATIO_BINS: usize = 20;
 /// 10 ms after the disturbance step (s).
 const LATE: f64 = 0.51;
+/// Time after the detection at which the loop-gain estimate is judged (s).
+pub const ESTIMATE_AFTER: f64 = 0.5;
 
 /// The detector's parameters besides the floor: what the trade-off curves vary.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -32,6 +34,10 @@ pub struct Setting {
     pub window: f64,
     /// Random plants of the envelope beside the 128 vertices (`n_random`).
     pub random_plants: i32,
+    /// `Some(floor)`: the model-bank detector (`detector = bank`) with
+    /// `bank_floor = floor` decides instead of the envelope.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bank_floor: Option<f64>,
 }
 
 impl std::fmt::Display for Setting {
@@ -40,6 +46,9 @@ impl std::fmt::Display for Setting {
             write!(f, "margin {}, filter {} ms", self.margin, self.filter * 1e3)?;
         } else {
             write!(f, "margin {}, unfiltered", self.margin)?;
+        }
+        if let Some(floor) = self.bank_floor {
+            write!(f, ", model bank, floor {floor}")?;
         }
         let d = super::DEFAULT_SETTING;
         if self.window != d.window || self.random_plants != d.random_plants {
@@ -137,6 +146,10 @@ pub struct JobOutcome {
     /// Last point at or after the onset with |y| > 0.005.
     pub last_outside_band: Option<f64>,
     pub inside_at_end: bool,
+    /// Model bank: the `loop_gain_estimate` reported [`ESTIMATE_AFTER`] after
+    /// the detection, when `loop_gain_valid` held there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loop_gain_estimate: Option<f64>,
 }
 
 impl JobOutcome {
@@ -201,6 +214,7 @@ impl Acc {
                 u_norm2: 0.0,
                 last_outside_band: None,
                 inside_at_end: false,
+                loop_gain_estimate: None,
             },
             prev_t: None,
         }
@@ -267,6 +281,17 @@ impl Acc {
         }
     }
 
+    /// The loop-gain outputs at the point `t` (they report the decision of
+    /// the previous point, as the flag does).
+    fn estimate(&mut self, t: f64, estimate: f64, valid: bool) {
+        let o = &mut self.out;
+        if let Some(d) = o.detection_time {
+            if o.loop_gain_estimate.is_none() && valid && t >= d + ESTIMATE_AFTER - 0.5 * self.h {
+                o.loop_gain_estimate = Some(estimate);
+            }
+        }
+    }
+
     fn finish(mut self) -> JobOutcome {
         self.out.u_norm2 = self.out.u_norm2.sqrt();
         self.out
@@ -309,11 +334,31 @@ fn plant_values(job: &Job) -> Vec<(String, Value)> {
 
 /// The two-instance system of a job.
 pub fn job_spec(fmus: &PaperFmus, job: &Job) -> SystemSpec {
-    let (mode, floor, setting) = match job.loop_kind {
-        Loop::Scheduling { floor, setting } => (3, floor, setting),
-        Loop::Passive => (2, super::DEFAULT_FLOOR, super::DEFAULT_SETTING),
-        Loop::Sweep { setting } => (1, 0.0, setting),
-    };
+    let (mode, floor, setting) = loop_parameters(job);
+    let mut controller = vec![
+        ("mode".to_owned(), Value::Integer(mode)),
+        ("threshold_floor".to_owned(), Value::Real(floor)),
+        ("margin".to_owned(), Value::Real(setting.margin)),
+        ("residual_filter".to_owned(), Value::Real(setting.filter)),
+        ("envelope_window".to_owned(), Value::Real(setting.window)),
+        ("n_random".to_owned(), Value::Integer(setting.random_plants)),
+    ];
+    let mut probes = vec![
+        "plant.y".to_owned(),
+        "controller.fault_detected".to_owned(),
+        "controller.residual".to_owned(),
+        "controller.threshold".to_owned(),
+    ];
+    if let Some(bank_floor) = setting.bank_floor {
+        controller.extend([
+            ("detector".to_owned(), Value::Integer(2)),
+            ("bank_floor".to_owned(), Value::Real(bank_floor)),
+        ]);
+        probes.extend([
+            "controller.loop_gain_estimate".to_owned(),
+            "controller.loop_gain_valid".to_owned(),
+        ]);
+    }
     SystemSpec {
         context: format!("detect-study job {} ({:?})", job.index, job.group),
         instances: vec![
@@ -325,28 +370,25 @@ pub fn job_spec(fmus: &PaperFmus, job: &Job) -> SystemSpec {
             InstanceSpec {
                 name: "controller".to_owned(),
                 fmu: fmus.controller.clone(),
-                start_values: vec![
-                    ("mode".to_owned(), Value::Integer(mode)),
-                    ("threshold_floor".to_owned(), Value::Real(floor)),
-                    ("margin".to_owned(), Value::Real(setting.margin)),
-                    ("residual_filter".to_owned(), Value::Real(setting.filter)),
-                    ("envelope_window".to_owned(), Value::Real(setting.window)),
-                    ("n_random".to_owned(), Value::Integer(setting.random_plants)),
-                ],
+                start_values: controller,
             },
         ],
         connections: vec![
             ("plant.ym".to_owned(), "controller.ym".to_owned()),
             ("controller.u".to_owned(), "plant.u".to_owned()),
         ],
-        probes: vec![
-            "plant.y".to_owned(),
-            "controller.fault_detected".to_owned(),
-            "controller.residual".to_owned(),
-            "controller.threshold".to_owned(),
-        ],
+        probes,
         ordering: Ordering::Jacobi,
         options: InstanceOptions::default(),
+    }
+}
+
+/// The controller's mode, floor and setting for a job's loop.
+fn loop_parameters(job: &Job) -> (i32, f64, Setting) {
+    match job.loop_kind {
+        Loop::Scheduling { floor, setting } => (3, floor, setting),
+        Loop::Passive => (2, super::DEFAULT_FLOOR, super::DEFAULT_SETTING),
+        Loop::Sweep { setting } => (1, 0.0, setting),
     }
 }
 
@@ -362,6 +404,13 @@ pub fn run_job(fmus: &PaperFmus, warm: &mut WarmSystem, job: &Job, h: f64) -> Re
     let fd = system.probe("controller.fault_detected")?;
     let res = system.probe("controller.residual")?;
     let thr = system.probe("controller.threshold")?;
+    let estimate = match spec.probes.len() {
+        6 => Some((
+            system.probe("controller.loop_gain_estimate")?,
+            system.probe("controller.loop_gain_valid")?,
+        )),
+        _ => None,
+    };
     let mut acc = Acc::new(job, h);
     let read = |acc: &mut Acc, t: f64, s: &cosim::master::System| {
         acc.point(
@@ -372,6 +421,9 @@ pub fn run_job(fmus: &PaperFmus, warm: &mut WarmSystem, job: &Job, h: f64) -> Re
             s.real(res),
             s.real(thr),
         );
+        if let Some((e, v)) = estimate {
+            acc.estimate(t, s.real(e), s.boolean(v));
+        }
     };
     read(&mut acc, 0.0, system);
     for k in 0..n {

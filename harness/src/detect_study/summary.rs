@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use super::plan::sweep_settings;
 use super::{
     DetectOptions, Group, JobOutcome, Loop, Setting, DENSE_ENVELOPE, FLOORS, NOISE_LEVELS, ONSETS,
     SETTINGS,
@@ -228,8 +229,13 @@ pub fn summarize(
     let ff = FaultFreeSection::of(outcomes);
     let (ratio_before, ratio_after) = horizon_check(o, outcomes);
     let paired = paired(outcomes);
-    let trade_off = trade_off(outcomes);
-    let targets = targets(o, outcomes, fi, &ff.groups[2], &paired, &trade_off);
+    let trade_off = trade_off(o, outcomes);
+    let onsets = onsets(o, outcomes, fi);
+    let mut targets = targets(o, outcomes, fi, &ff.groups[2], &paired, &trade_off);
+    if o.setting.bank_floor.is_some() {
+        targets.extend(transient_targets(o, &onsets));
+        targets.push(estimate_target(outcomes));
+    }
     DetectSummary {
         options: o.clone(),
         jobs: outcomes.len() + failed.len(),
@@ -248,7 +254,7 @@ pub fn summarize(
         paired,
         channels: channels(outcomes, fi),
         product_bins: product_bins(outcomes, fi),
-        onsets: onsets(outcomes, fi),
+        onsets,
         trade_off,
         targets,
     }
@@ -442,10 +448,10 @@ fn product_bins(outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<ProductBin> {
 }
 
 /// Detection per setting and onset time.
-fn onsets(outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<GroupDetection> {
+fn onsets(o: &DetectOptions, outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<GroupDetection> {
     let onset_runs = of(outcomes, Group::Onset);
     let mut onsets = Vec::new();
-    for &setting in &SETTINGS {
+    for setting in sweep_settings(o) {
         for &t in &ONSETS {
             let inside: Vec<&JobOutcome> = onset_runs
                 .iter()
@@ -466,11 +472,12 @@ fn onsets(outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<GroupDetection> {
 }
 
 /// False alarms and detection per setting, noise level and floor.
-fn trade_off(outcomes: &[JobOutcome]) -> Vec<TradeOff> {
+fn trade_off(o: &DetectOptions, outcomes: &[JobOutcome]) -> Vec<TradeOff> {
     let noise = of(outcomes, Group::NoiseSweep);
     let noisy = of(outcomes, Group::NoisyFault);
     let mut trade_off = Vec::new();
-    for (&setting, &sigma) in SETTINGS
+    let settings = sweep_settings(o);
+    for (&setting, &sigma) in settings
         .iter()
         .flat_map(|m| NOISE_LEVELS.iter().map(move |s| (m, s)))
     {
@@ -639,6 +646,91 @@ fn noise_target(o: &DetectOptions, trade_off: &[TradeOff]) -> Option<Target> {
         ),
         met: t.false_alarms.rate <= 1e-3,
     })
+}
+
+/// The transient targets of a setting that is not one of [`SETTINGS`] (the
+/// model bank): onset 0.6 s at most 5% missed within 1 s and median delay at
+/// most 50 ms; onset 1 s median delay at most 10 ms.
+fn transient_targets(o: &DetectOptions, onsets: &[GroupDetection]) -> Vec<Target> {
+    let find = |t: f64| {
+        let label = format!("{}, onset {t} s", o.setting);
+        onsets.iter().find(|g| g.label == label)
+    };
+    let mut out = Vec::new();
+    if let Some(g) = find(0.6) {
+        out.push(Target {
+            name: format!(
+                "{}, onset 0.6 s: at most 5% missed within 1 s, median delay at most 50 ms",
+                o.setting
+            ),
+            measured: format!(
+                "{} runs: missed {}, delay median {:.4} s, max {:.4} s, false alarms {}",
+                g.runs,
+                fmt_rate(&g.missed),
+                g.delay.median,
+                g.delay.max,
+                fmt_rate(&g.false_alarms)
+            ),
+            met: g.missed.rate <= 0.05 && g.delay.median <= 0.05,
+        });
+    }
+    if let Some(g) = find(1.0) {
+        out.push(Target {
+            name: format!("{}, onset 1 s: median delay at most 10 ms", o.setting),
+            measured: format!(
+                "{} runs: missed {}, delay median {:.4} s, max {:.4} s",
+                g.runs,
+                fmt_rate(&g.missed),
+                g.delay.median,
+                g.delay.max
+            ),
+            met: g.delay.median <= 0.01,
+        });
+    }
+    out
+}
+
+/// The loop-gain estimate [`super::runner::ESTIMATE_AFTER`] after the detection
+/// within 10% of the true ka*ks in [0.16, 0.64], fixed faults, in at least 95%
+/// of the runs long enough to judge it.
+fn estimate_target(outcomes: &[JobOutcome]) -> Target {
+    let mut errors = Vec::new();
+    let mut judged = 0;
+    for x in outcomes {
+        let (Some(f), Some(d)) = (x.job.fault, x.detection_time) else {
+            continue;
+        };
+        let p = f.product();
+        let bank = match x.job.loop_kind {
+            Loop::Scheduling { setting, .. } | Loop::Sweep { setting } => setting.bank_floor,
+            Loop::Passive => None,
+        };
+        if bank.is_none() || f.ramp || !(0.16..=0.64).contains(&p) || d < f.onset {
+            continue;
+        }
+        if d + super::runner::ESTIMATE_AFTER > x.job.stop {
+            continue;
+        }
+        judged += 1;
+        if let Some(e) = x.loop_gain_estimate {
+            errors.push((e - p).abs() / p);
+        }
+    }
+    let within = errors.iter().filter(|&&e| e <= 0.1).count();
+    let rate = Rate::new(within, judged);
+    let e = Delays::of(errors);
+    Target {
+        name: "loop-gain estimate within 10% of ka*ks in [0.16, 0.64], 0.5 s after detection, in at least 95% of runs".into(),
+        measured: format!(
+            "{} (relative error median {:.3}, p95 {:.3}, max {:.3}; {} runs had no valid estimate)",
+            fmt_rate(&rate),
+            e.median,
+            e.p95,
+            e.max,
+            judged - e.n
+        ),
+        met: judged > 0 && rate.rate >= 0.95,
+    }
 }
 
 fn paired_sched(outcomes: &[JobOutcome]) -> Vec<&JobOutcome> {

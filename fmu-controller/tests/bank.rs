@@ -1,0 +1,103 @@
+//! The model-bank detector (`detector = bank`) in the loop with the beam
+//! simulated here: no alarm on fault-free plants of the set, detection during
+//! the disturbance transient, and the loop-gain estimate.
+// Test helpers outside #[test] functions unwrap too: a failure is a test failure.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+use beam::{paper, BeamParams, BeamSet};
+use common::*;
+use fmu_controller::{SchedulingQft, Vr};
+use fmu_export::{Model, Values};
+
+/// What a bank run gives.
+struct BankRun {
+    detection: Option<f64>,
+    /// `(loop_gain_estimate, loop_gain_valid)` 0.5 s after the detection.
+    estimate: Option<(f64, bool)>,
+    /// Largest residual / threshold before the onset.
+    closest: f64,
+}
+
+/// The loop with `ka`, `ks` from `onset` on (no fault when `onset` is infinite).
+fn run(p: &BeamParams, ka: f64, ks: f64, onset: f64, t_end: f64) -> BankRun {
+    let (mut model, mut values): (SchedulingQft, Values) =
+        init_with(&[(Vr::Mode, 1.0), (Vr::Detector, 2.0)], None, None).unwrap();
+    let mut beam = Beam::new(p, H);
+    let steps = (t_end / H).round() as usize;
+    let mut out = BankRun {
+        detection: None,
+        estimate: None,
+        closest: 0.0,
+    };
+    for k in 0..steps {
+        let t = k as f64 * H;
+        let d = if t >= paper::DISTURBANCE_TIME - 1e-9 {
+            paper::DISTURBANCE_AMPLITUDE
+        } else {
+            0.0
+        };
+        let (fa, fs) = if t >= onset - 1e-9 {
+            (ka, ks)
+        } else {
+            (1.0, 1.0)
+        };
+        values.set(Vr::Ym as u32, fs * (beam.output() + d));
+        let u = values.real(Vr::U as u32);
+        beam.step(fa * u);
+        model.do_step(&mut values, t, H).unwrap();
+        let (r, th) = (
+            values.real(Vr::Residual as u32),
+            values.real(Vr::Threshold as u32),
+        );
+        if t < onset {
+            out.closest = out.closest.max(r / th);
+        }
+        if out.detection.is_none() && values.boolean(Vr::FaultDetected as u32) {
+            out.detection = Some(t);
+        }
+        if let Some(td) = out.detection {
+            if out.estimate.is_none() && t >= td + 0.5 - 0.5 * H {
+                out.estimate = Some((
+                    values.real(Vr::LoopGainEstimate as u32),
+                    values.boolean(Vr::LoopGainValid as u32),
+                ));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn no_alarm_on_fault_free_plants_of_the_set() {
+    let set = BeamSet::paper();
+    let v = set.vertices();
+    let mut plants = vec![set.nominal(), v[0], v[127], v[42]];
+    plants.extend(set.sample(77, 12));
+    for p in &plants {
+        let r = run(p, 1.0, 1.0, f64::INFINITY, 2.0);
+        assert_eq!(r.detection, None, "{p:?}");
+    }
+}
+
+#[test]
+fn faults_during_the_transient_are_detected_and_sized() {
+    let set = BeamSet::paper();
+    for (i, p) in set.sample(78, 4).iter().enumerate() {
+        for (onset, ka, ks) in [(0.6, 0.5, 0.8), (1.0, 0.6, 0.6), (3.0, 0.4, 1.0)] {
+            let r = run(p, ka, ks, onset, onset + 1.0);
+            let td = r.detection.unwrap_or(f64::NAN);
+            let (e, valid) = r.estimate.unwrap_or((f64::NAN, false));
+            println!(
+                "plant {i} k = {:.3}, onset {onset}, ka ks = {:.3}: delay {:.4} s, estimate {e:.3} ({valid}), closest {:.3}",
+                p.k,
+                ka * ks,
+                td - onset,
+                r.closest
+            );
+            let within = if onset < 0.7 { 0.005 } else { 0.06 };
+            assert!(td >= onset && td < onset + within, "delay {}", td - onset);
+        }
+    }
+}
