@@ -34,6 +34,11 @@ use lti::ZohCache;
 /// event at `t_e` is reached at the point `t >= t_e - 1e-9 max(|t_e|, 1)`.
 const EVENT_TOLERANCE: f64 = 1e-9;
 
+/// Relative widening of the gain interval the bank starts from: a shape just
+/// outside the band moves the consistent gains a little, which a plant inside
+/// the gain interval absorbs and one at its end could not.
+const GAIN_SLACK: f64 = 0.1;
+
 /// Conditioning below which the two-parameter fit after detection is not
 /// trusted: `det / (s11 s22)`.
 const MIN_CONDITIONING: f64 = 1e-6;
@@ -220,7 +225,10 @@ impl Bank {
                 zf: 0.0,
                 df: 0.0,
                 ymf: 0.0,
-                k: set.k,
+                k: Interval {
+                    lo: set.k.lo * (1.0 - GAIN_SLACK),
+                    hi: set.k.hi * (1.0 + GAIN_SLACK),
+                },
                 fit: Fit::default(),
             },
         })
@@ -284,8 +292,9 @@ impl Bank {
         }
     }
 
-    /// Commits `ev` (decided with `detected`), then advances every shape over
-    /// the step `h` with the applied `u` held.
+    /// Commits `ev`; `detected` (the committed decision) splits the fit's data
+    /// into before and after the fault. Then advances the shapes over the step
+    /// `h` with the applied `u` held.
     pub fn commit(&mut self, ev: &BankEval, detected: bool, h: f64, u: f64) -> Result<(), String> {
         let (order, a) = (self.order, ev.a);
         let s = &mut self.state;
@@ -302,10 +311,11 @@ impl Bank {
             f.post_yc += ev.ymf * nominal;
             f.post_ye += ev.ymf * ev.df;
         } else {
-            s.k = ev.k;
             s.fit.zc += ev.zf * nominal;
             s.fit.cc += nominal * nominal;
         }
+        // The bank's own test narrows the gains, whatever decided the flag.
+        s.k = ev.k;
         s.zf = ev.zf;
         s.df = ev.df;
         s.ymf = ev.ymf;

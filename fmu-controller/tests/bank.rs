@@ -75,6 +75,28 @@ fn no_alarm_on_fault_free_plants_of_the_set() {
     let v = set.vertices();
     let mut plants = vec![set.nominal(), v[0], v[127], v[42]];
     plants.extend(set.sample(77, 12));
+    // On the faces: plants at the gain's ends, with the lightest damping, need
+    // the gain interval's slack (0.58 s alarms without it).
+    let iv = set.intervals();
+    for (j, p) in set.sample(99, 12).iter().enumerate() {
+        let mut a = p.to_array();
+        for (i, (slot, int)) in a.iter_mut().zip(iv.iter()).enumerate() {
+            if (j + i) % 3 != 0 {
+                *slot = if (j >> (i % 3)) & 1 == 1 {
+                    int.hi
+                } else {
+                    int.lo
+                };
+            }
+        }
+        plants.push(BeamParams::from_array(a));
+    }
+    plants.push(BeamParams {
+        k: 0.8,
+        w2: 121.6,
+        z1: 0.03,
+        ..set.nominal()
+    });
     for p in &plants {
         let r = run(p, 1.0, 1.0, f64::INFINITY, 2.0);
         assert_eq!(r.detection, None, "{p:?}");
@@ -99,5 +121,57 @@ fn faults_during_the_transient_are_detected_and_sized() {
             let within = if onset < 0.7 { 0.005 } else { 0.06 };
             assert!(td >= onset && td < onset + within, "delay {}", td - onset);
         }
+    }
+}
+
+/// ns per coupled step (this beam + the controller's `do_step`) over
+/// `[from, to)` of the fault-free loop, default detector or bank.
+fn step_cost(bank: bool, from: f64, to: f64) -> f64 {
+    let detector = if bank { 2.0 } else { 1.0 };
+    let (mut model, mut values): (SchedulingQft, Values) =
+        init_with(&[(Vr::Detector, detector)], None, None).unwrap();
+    let mut beam = Beam::new(&BeamSet::paper().nominal(), H);
+    let (first, last) = ((from / H).round() as usize, (to / H).round() as usize);
+    let mut timed = std::time::Duration::ZERO;
+    for k in 0..last {
+        let t = k as f64 * H;
+        let clock = std::time::Instant::now();
+        let d = if t >= paper::DISTURBANCE_TIME - 1e-9 {
+            paper::DISTURBANCE_AMPLITUDE
+        } else {
+            0.0
+        };
+        values.set(Vr::Ym as u32, beam.output() + d);
+        beam.step(values.real(Vr::U as u32));
+        model.do_step(&mut values, t, H).unwrap();
+        if k >= first {
+            timed += clock.elapsed();
+        }
+    }
+    timed.as_nanos() as f64 / (last - first) as f64
+}
+
+/// `cargo test --release -p fmu-controller --test bank -- --ignored --nocapture`:
+/// the cost of the bank, alternated with the default detector in one run.
+#[test]
+#[ignore = "a timing, run on demand in release"]
+fn cost_per_step_alternated() {
+    for (label, from, to) in [
+        ("while the bank decides, 0.5 to 1.3 s", 0.5, 1.3),
+        ("whole 10 s run", 0.0, 10.0),
+    ] {
+        let (mut env, mut bank) = (Vec::new(), Vec::new());
+        for _ in 0..7 {
+            env.push(step_cost(false, from, to));
+            bank.push(step_cost(true, from, to));
+        }
+        env.sort_by(f64::total_cmp);
+        bank.sort_by(f64::total_cmp);
+        println!(
+            "{label}: envelope median {:.0} ns, bank median {:.0} ns per step, ratio {:.2}",
+            env[3],
+            bank[3],
+            bank[3] / env[3]
+        );
     }
 }

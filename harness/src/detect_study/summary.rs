@@ -6,7 +6,6 @@ use serde::Serialize;
 use super::plan::sweep_settings;
 use super::{
     DetectOptions, Group, JobOutcome, Loop, Setting, DENSE_ENVELOPE, FLOORS, NOISE_LEVELS, ONSETS,
-    SETTINGS,
 };
 use crate::stats::nearest_rank;
 
