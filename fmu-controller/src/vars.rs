@@ -182,7 +182,7 @@ fmu_export::variables! {
         "detector = bank: factor on the half-width of the bank's output band about its centre at the disturbance: covers plants between the vertex shapes";
     BankMarginGrowth => "bank_margin_growth", Parameter, Fixed, Kind::real(6.0, None, ZERO),
         "detector = bank: the factor grows as bank_margin + bank_margin_growth * tau^2, tau the time since disturbance_time in s: the vertex shapes' lightly damped modes drift in phase from a plant between them";
-    BankHorizon => "bank_horizon", Parameter, Fixed, Kind::real(0.8, S, ZERO),
+    BankHorizon => "bank_horizon", Parameter, Fixed, Kind::real(0.6, S, ZERO),
         "detector = bank: how long after disturbance_time the bank decides; the open-loop shapes drift apart from the plant's lightly damped modes, so later only Eq. (3) decides";
     EstimateWindow => "estimate_window", Parameter, Fixed, Kind::real(0.1, S, ZERO),
         "detector = bank: time after the first detection from which loop_gain_estimate is declared valid";

@@ -97,6 +97,9 @@ fn no_alarm_on_fault_free_plants_of_the_set() {
         z1: 0.03,
         ..set.nominal()
     });
+    // Plants whose lightest damping drifted out of the band at 1.19 s, past
+    // the horizon (seed 8015 of the detection study's draw).
+    plants.extend(set.sample(8015, 113).into_iter().skip(54).step_by(58));
     for p in &plants {
         let r = run(p, 1.0, 1.0, f64::INFINITY, 2.0);
         assert_eq!(r.detection, None, "{p:?}");
