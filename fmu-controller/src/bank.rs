@@ -108,7 +108,7 @@ impl Fit {
 
     /// `ka ks`, when both fits are determined.
     pub fn loop_gain(&self) -> Option<f64> {
-        if !(self.cc > 0.0) {
+        if self.cc <= 0.0 || self.cc.is_nan() {
             return None;
         }
         let k = self.zc / self.cc;

@@ -7,7 +7,9 @@
 //! only `g`, so `u` is continuous. The detector compares `|ym(t)|` with
 //! `max(tolerance(t), margin · y_max(t), floor)` at every communication point, where
 //! `y_max` is the worst-case fault-free response over the plant set, computed at
-//! initialization. The FMI functions come from [`fmu_export::export_fmu!`].
+//! initialization; with `detector = bank` the model bank ([`bank`]) decides
+//! beside it during the disturbance transient. The FMI functions come from
+//! [`fmu_export::export_fmu!`].
 
 pub mod bank;
 pub mod detector;

@@ -6,7 +6,7 @@
 
 mod common;
 
-use beam::{paper, BeamParams, BeamSet};
+use beam::{BeamParams, BeamSet};
 use common::*;
 use fmu_controller::{SchedulingQft, Vr};
 use fmu_export::{Model, Values};
@@ -33,11 +33,7 @@ fn run(p: &BeamParams, ka: f64, ks: f64, onset: f64, t_end: f64) -> BankRun {
     };
     for k in 0..steps {
         let t = k as f64 * H;
-        let d = if t >= paper::DISTURBANCE_TIME - 1e-9 {
-            paper::DISTURBANCE_AMPLITUDE
-        } else {
-            0.0
-        };
+        let d = disturbance(t);
         let (fa, fs) = if t >= onset - 1e-9 {
             (ka, ks)
         } else {
@@ -139,11 +135,7 @@ fn step_cost(bank: bool, from: f64, to: f64) -> f64 {
     for k in 0..last {
         let t = k as f64 * H;
         let clock = std::time::Instant::now();
-        let d = if t >= paper::DISTURBANCE_TIME - 1e-9 {
-            paper::DISTURBANCE_AMPLITUDE
-        } else {
-            0.0
-        };
+        let d = disturbance(t);
         values.set(Vr::Ym as u32, beam.output() + d);
         beam.step(values.real(Vr::U as u32));
         model.do_step(&mut values, t, H).unwrap();

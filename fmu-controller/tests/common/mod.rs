@@ -103,6 +103,15 @@ pub struct Run {
     pub detection_time: f64,
 }
 
+/// The paper's output disturbance at the point `t`: 0.1 from 0.5 s on.
+pub fn disturbance(t: f64) -> f64 {
+    if t >= paper::DISTURBANCE_TIME - 1e-9 {
+        paper::DISTURBANCE_AMPLITUDE
+    } else {
+        0.0
+    }
+}
+
 /// Closes the loop between `model` and the beam `plant` for the paper's scenario:
 /// output disturbance 0.1 from t = 0.5 s, `fault` on actuator and sensor. At each
 /// communication point the controller's input is set to `ym = ks y`, its outputs
@@ -120,12 +129,7 @@ pub fn simulate(
     let mut run = Run::default();
     for k in 0..steps {
         let t = k as f64 * h;
-        let d = if t >= paper::DISTURBANCE_TIME - 1e-9 {
-            paper::DISTURBANCE_AMPLITUDE
-        } else {
-            0.0
-        };
-        let y = beam.output() + d;
+        let y = beam.output() + disturbance(t);
         let f = fault.gain(t);
         values.set(Vr::Ym as u32, f * y);
         model.update_outputs(values, t);
