@@ -10,9 +10,11 @@
 //! fault-free plant gives, after the residual's low-pass `F`,
 //! `z = F(ym - d) = k · F(S u) + F(noise)`.
 //!
-//! The shapes' outputs span `[lo, hi]`; widened by `margin` about their centre
-//! to `[L, H]`, that band contains `F(S u)` for every plant of the set
-//! (checked on the design set, see docs/reading.md#bank). Each point then
+//! The shapes' outputs span `[lo, hi]`; widened about their centre by
+//! `bank_margin + bank_margin_growth tau^2` (`tau` the time since the
+//! disturbance: the shapes' light modes drift in phase) to `[L, H]`, that band
+//! contains `F(S u)` for every plant of the set over `bank_horizon` (checked on
+//! the design set, see docs/reading.md#bank). Each point then
 //! bounds the gain: `k L - floor <= z <= k H + floor`, a linear condition on
 //! `k`, and the detector keeps the interval of gains consistent with every
 //! point so far. The residual is the distance of `z` from the values that
