@@ -474,16 +474,29 @@ pub fn run_study(fmus: &PaperFmus, options: &StudyOptions) -> Result<StudyRun> {
     })
 }
 
+/// "FMI 2.0", or "FMI 2.0 and FMI 3.0" when the plant's and the controller's
+/// versions differ.
+fn fmi_versions(fmus: &PaperFmus) -> String {
+    let plant = &fmus.plant.description().fmi_version;
+    let controller = &fmus.controller.description().fmi_version;
+    if plant == controller {
+        format!("FMI {plant}")
+    } else {
+        format!("FMI {plant} and FMI {controller}")
+    }
+}
+
 /// The report section on how the runs were co-simulated.
 pub fn method_section(fmus: &PaperFmus, options: &StudyOptions) -> String {
     format!(
         "## Co-simulation\n\n\
-         Every run couples two FMI 2.0 Co-Simulation FMUs through their binaries:\n\
+         Every run couples two {versions} Co-Simulation FMUs through their binaries:\n\
          `{plant}` (model `{pid}`, GUID `{pguid}`) and `{ctrl}` (model `{cid}`, GUID `{cguid}`),\n\
          with `plant.ym -> controller.ym` and `controller.u -> plant.u`.\n\
          Communication step {h} s over 0..{stop} s, {ordering}.\n\
          Plants: {n} drawn uniformly from the set of Eq. (5) with seed {seed}.\n\
          {reuse}\n",
+        versions = fmi_versions(fmus),
         plant = PLANT_FMU,
         pid = fmus.plant.model_identifier(),
         pguid = fmus.plant.guid(),

@@ -31,7 +31,7 @@ pub use simulate::SimulateArgs;
 #[command(
     name = "harness",
     version,
-    about = "FMI 2.0 Co-Simulation harness: simulate FMUs, run scenarios, reproduce the paper's study"
+    about = "FMI 2.0 and 3.0 Co-Simulation harness: simulate FMUs, run scenarios, reproduce the paper's study"
 )]
 pub struct Cli {
     /// Print figures as JSON on stdout instead of text.
@@ -43,7 +43,7 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Simulate one FMI 2.0 Co-Simulation FMU alone (options as fmusim's).
+    /// Simulate one FMI 2.0 or 3.0 Co-Simulation FMU alone (options as fmusim's).
     Simulate(SimulateArgs),
     /// Run a scenario file (TOML); a Monte Carlo scenario, or a shard of it.
     Run(RunArgs),
