@@ -15,6 +15,8 @@
 //! - [`ssp`]: SSP 1.0 packages, written from a scenario and read back;
 //! - [`batch`]: many independent jobs in parallel, in job order, with timeouts,
 //!   progress, cancellation and failure isolation;
+//! - [`shards`]: shard folders of a study and the check that a set of them is
+//!   one whole study;
 //! - [`error`]: the one error type; every message names the file or instance
 //!   and the problem.
 //!
@@ -58,6 +60,7 @@ pub mod experiment;
 pub mod fmi;
 pub mod master;
 pub mod scenario;
+pub mod shards;
 pub mod ssp;
 
 pub use error::{Error, Result};

@@ -5,6 +5,7 @@
 //! - [`paper_ssp`]: the paper's closed loop as an SSP package;
 //! - [`study`]: metrics, Table 1, figures and the report of that study;
 //! - [`detect_study`]: the detection study;
+//! - [`shards`]: shard folders of both studies and their merge;
 //! - [`qft_cmd`]: the QFT design front end;
 //! - [`bench`]: co-simulation speed figures;
 //! - [`cli`]: the `harness` command line, one module per command.
@@ -18,5 +19,6 @@ pub mod paper_ssp;
 mod plot;
 pub mod progress;
 pub mod qft_cmd;
+pub mod shards;
 mod stats;
 pub mod study;

@@ -47,6 +47,7 @@ use crate::study::{self, FaultCase, JobKey, Mode, RunAccumulator, RunResult, Stu
 use cosim::error::{Error, Result};
 use cosim::fmi::{Fmu, InstanceOptions, StepOutcome};
 use cosim::master::{InstanceSpec, Ordering, Probe, System, SystemSpec, Value, WarmSystem};
+use cosim::scenario::Shard;
 
 /// Seed of the default plant draw. Any seed gives a valid study; this one is
 /// fixed so that the default report is reproducible (it is the paper's year).
@@ -434,6 +435,12 @@ pub fn run_jobs(
 
 /// Draws the plants and runs every job of the paper's study.
 pub fn run_study(fmus: &PaperFmus, options: &StudyOptions) -> Result<StudyRun> {
+    run_study_share(fmus, options, Shard::WHOLE)
+}
+
+/// Draws the plants and runs the jobs of `shard`: the jobs `j` of [`jobs`] with
+/// `j mod N = K - 1`.
+pub fn run_study_share(fmus: &PaperFmus, options: &StudyOptions, shard: Shard) -> Result<StudyRun> {
     if options.plants == 0 {
         return Err(Error::config(
             "--plants",
@@ -441,7 +448,12 @@ pub fn run_study(fmus: &PaperFmus, options: &StudyOptions) -> Result<StudyRun> {
         ));
     }
     let plants = BeamSet::paper().sample(options.seed, options.plants);
-    let keys = jobs(plants.len());
+    let keys: Vec<JobKey> = jobs(plants.len())
+        .into_iter()
+        .enumerate()
+        .filter(|(j, _)| shard.holds(*j as u64))
+        .map(|(_, k)| k)
+        .collect();
     let clock = Instant::now();
     let spec_of: SpecOf = {
         let (fmus, plants, cfg, ordering) = (
@@ -474,8 +486,43 @@ pub fn run_study(fmus: &PaperFmus, options: &StudyOptions) -> Result<StudyRun> {
     })
 }
 
+/// What the report says of one FMU, and what tells two builds apart.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct FmuFile {
+    pub file: String,
+    pub model_identifier: String,
+    pub guid: String,
+    /// SHA-256 of the `.fmu` file (empty for an unpacked folder).
+    pub sha256: String,
+}
+
+/// The plant and controller FMUs a study ran.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct FmuIdentity {
+    pub plant: FmuFile,
+    pub controller: FmuFile,
+}
+
+impl FmuIdentity {
+    /// The FMUs of `dir` as [`PaperFmus::open`] opened them.
+    pub fn of(fmus: &PaperFmus, dir: &Path) -> FmuIdentity {
+        let file = |fmu: &Fmu, name: &str| FmuFile {
+            file: name.to_owned(),
+            model_identifier: fmu.model_identifier().to_owned(),
+            guid: fmu.guid().to_owned(),
+            sha256: std::fs::read(dir.join(name))
+                .map(|bytes| cosim::shards::sha256_hex(&bytes))
+                .unwrap_or_default(),
+        };
+        FmuIdentity {
+            plant: file(&fmus.plant, PLANT_FMU),
+            controller: file(&fmus.controller, CONTROLLER_FMU),
+        }
+    }
+}
+
 /// The report section on how the runs were co-simulated.
-pub fn method_section(fmus: &PaperFmus, options: &StudyOptions) -> String {
+pub fn method_section(fmus: &FmuIdentity, options: &StudyOptions) -> String {
     format!(
         "## Co-simulation\n\n\
          Every run couples two FMI 2.0 Co-Simulation FMUs through their binaries:\n\
@@ -484,12 +531,12 @@ pub fn method_section(fmus: &PaperFmus, options: &StudyOptions) -> String {
          Communication step {h} s over 0..{stop} s, {ordering}.\n\
          Plants: {n} drawn uniformly from the set of Eq. (5) with seed {seed}.\n\
          {reuse}\n",
-        plant = PLANT_FMU,
-        pid = fmus.plant.model_identifier(),
-        pguid = fmus.plant.guid(),
-        ctrl = CONTROLLER_FMU,
-        cid = fmus.controller.model_identifier(),
-        cguid = fmus.controller.guid(),
+        plant = fmus.plant.file,
+        pid = fmus.plant.model_identifier,
+        pguid = fmus.plant.guid,
+        ctrl = fmus.controller.file,
+        cid = fmus.controller.model_identifier,
+        cguid = fmus.controller.guid,
         h = options.step,
         stop = options.config.stop_time,
         ordering = match options.ordering {
@@ -524,7 +571,21 @@ pub fn reproduce(
 ) -> Result<(StudyRun, study::Summary)> {
     let fmus = PaperFmus::open(fmus_dir)?;
     let run = run_study(&fmus, options)?;
-    let mut extra = vec![method_section(&fmus, options)];
+    let identity = FmuIdentity::of(&fmus, fmus_dir);
+    let summary = write_reproduction(out_dir, &identity, options, &run, frequency_domain)?;
+    Ok((run, summary))
+}
+
+/// Writes the outputs of `run` (the whole study, or the merge of its shards) into
+/// `out_dir`, with the frequency-domain section when asked.
+pub fn write_reproduction(
+    out_dir: &Path,
+    fmus: &FmuIdentity,
+    options: &StudyOptions,
+    run: &StudyRun,
+    frequency_domain: bool,
+) -> Result<study::Summary> {
+    let mut extra = vec![method_section(fmus, options)];
     if frequency_domain {
         extra.push(
             crate::qft_cmd::write_report_section(out_dir).unwrap_or_else(|e| {
@@ -532,12 +593,12 @@ pub fn reproduce(
             }),
         );
     }
-    let summary = study::write_outputs(out_dir, &options.config, &run.plants, &run.results, &extra)
-        .map_err(|m| Error::Output {
+    study::write_outputs(out_dir, &options.config, &run.plants, &run.results, &extra).map_err(|m| {
+        Error::Output {
             path: out_dir.to_path_buf(),
             message: m,
-        })?;
-    Ok((run, summary))
+        }
+    })
 }
 
 /// Default folders, relative to the working folder (the workspace root when run

@@ -1,10 +1,13 @@
 //! `harness detect-study`: the detection study's sizes and detector settings, its
 //! outputs and its targets.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::{print_json, Outcome};
 use crate::detect_study::{self, DetectOptions, DetectSummary};
+use crate::paper::{FmuIdentity, PaperFmus, INTERRUPTED};
+use crate::shards;
+use cosim::scenario::Shard;
 
 /// The detector of `harness detect-study --detector`.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,9 +21,10 @@ pub enum DetectorArg {
 /// Options of `harness detect-study`; sizes default to the full study.
 #[derive(clap::Args, Debug)]
 pub struct DetectStudyArgs {
-    /// Output folder.
-    #[arg(long, default_value = "target/detect-study")]
-    pub out: PathBuf,
+    /// Output folder (default `target/detect-study`, with `--shard K/N`
+    /// `target/detect-study_shard_K_of_N`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Folder holding PiezoBeam.fmu and SchedulingQFT.fmu.
     #[arg(long, default_value = "target/fmu")]
     pub fmus: PathBuf,
@@ -78,6 +82,10 @@ pub struct DetectStudyArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Compute only the jobs j with j mod N = K - 1 and write a shard folder for
+    /// `harness merge`.
+    #[arg(long, value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
 }
 
 impl DetectStudyArgs {
@@ -128,7 +136,58 @@ impl DetectStudyArgs {
 /// Runs the study, writes its outputs and prints the targets.
 pub(super) fn execute(a: &DetectStudyArgs, json: bool) -> Outcome {
     let o = a.options();
-    let s: DetectSummary = detect_study::reproduce(&a.fmus, &a.out, &o)?;
+    if let Some(shard) = a.shard {
+        return run_shard(a, &o, shard, json);
+    }
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_OUT));
+    let s: DetectSummary = detect_study::reproduce(&a.fmus, &out, &o)?;
+    report(&out, &s, json)
+}
+
+const DEFAULT_OUT: &str = "target/detect-study";
+
+/// `--shard K/N`: runs the share and writes its shard folder.
+fn run_shard(a: &DetectStudyArgs, o: &DetectOptions, shard: Shard, json: bool) -> Outcome {
+    super::reproduce::install_interrupt_handler();
+    let out = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "{DEFAULT_OUT}_shard_{}_of_{}",
+            shard.index, shard.count
+        ))
+    });
+    let fmus = PaperFmus::open(&a.fmus)?;
+    let run = detect_study::run_share(&fmus, o, shard)?;
+    let interrupted = INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst);
+    let identity = FmuIdentity::of(&fmus, &a.fmus);
+    let files = shards::write_detect_shard(&out, o, &identity, shard, &run, interrupted)?;
+    let failures: Vec<String> = run
+        .jobs
+        .iter()
+        .zip(&run.results)
+        .filter_map(|(j, r)| r.as_ref().err().map(|e| detect_study::failure_text(j, e)))
+        .collect();
+    super::merge::report_shard(
+        &files,
+        shard,
+        run.jobs.len(),
+        &failures,
+        run.wall_seconds,
+        json,
+    )?;
+    if interrupted {
+        return Err(super::merge::interrupted_shard(&out));
+    }
+    Ok(())
+}
+
+/// `harness merge` of `harness detect-study` shards.
+pub(super) fn merge(out: &Path, dirs: &[PathBuf], json: bool) -> Outcome {
+    let s = shards::merge_detect(dirs)?;
+    detect_study::write_outputs(out, &s)?;
+    report(out, &s, json)
+}
+
+fn report(out: &Path, s: &DetectSummary, json: bool) -> Outcome {
     if json {
         return print_json(&s.targets);
     }
@@ -138,7 +197,7 @@ pub(super) fn execute(a: &DetectStudyArgs, json: bool) -> Outcome {
         s.wall_seconds,
         s.threads,
         s.failed.len(),
-        a.out.display()
+        out.display()
     );
     for t in &s.targets {
         println!(

@@ -1,6 +1,7 @@
 //! `harness merge`, and the outputs of a Monte Carlo `harness run` (whole or one
 //! shard), which the merge writes the same way: `runs.csv`, `summary.json`, each
-//! envelope's CSV and figure.
+//! envelope's CSV and figure. Shards of `harness reproduce` and `harness
+//! detect-study` (their manifest's `study` field) merge through those commands.
 
 use std::path::{Path, PathBuf};
 
@@ -10,6 +11,7 @@ use plotters::prelude::*;
 use super::run::{stem, RunArgs};
 use super::{print_json, Failure, Outcome};
 use crate::plot::{self, err, Plot, FONT};
+use crate::shards;
 use cosim::batch::{BatchOptions, Progress};
 use cosim::scenario::{
     envelope_stem, merge_shards, run_study, Envelope, Scenario, Shard, StudyResult,
@@ -20,7 +22,8 @@ pub struct MergeArgs {
     /// Folder for the merged outputs.
     #[arg(long)]
     pub out: PathBuf,
-    /// Every shard folder of one study (`harness run SCENARIO --shard K/N`).
+    /// Every shard folder of one study (`harness run SCENARIO`, `harness
+    /// reproduce` or `harness detect-study` with `--shard K/N`).
     #[arg(required = true)]
     pub shards: Vec<PathBuf>,
 }
@@ -34,10 +37,89 @@ struct Written {
 }
 
 pub(super) fn execute(a: &MergeArgs, json: bool) -> Outcome {
+    refuse_shard_as_out(&a.out, &a.shards)?;
+    if let Some(first) = a.shards.first() {
+        match shards::study_of(first)?.as_deref() {
+            None => {}
+            Some(shards::REPRODUCE) => return super::reproduce::merge(&a.out, &a.shards, json),
+            Some(shards::DETECT_STUDY) => {
+                return super::detect_study::merge(&a.out, &a.shards, json)
+            }
+            Some(other) => {
+                return Err(Failure::new(format!(
+                    "{}: field \"study\" is {other}: not a study harness merge knows",
+                    first.join(cosim::shards::MANIFEST_FILE).display()
+                )))
+            }
+        }
+    }
     let clock = std::time::Instant::now();
     let merged = merge_shards(&a.shards)?;
     let files = write_whole(&merged, &a.out)?;
     report(&merged, files, clock.elapsed().as_secs_f64(), json)
+}
+
+/// The merge writes beside the shards, never into one.
+fn refuse_shard_as_out(out: &Path, dirs: &[PathBuf]) -> Outcome {
+    let same = |d: &PathBuf| match (out.canonicalize(), d.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => out == d.as_path(),
+    };
+    if out.join(cosim::shards::MANIFEST_FILE).exists() || dirs.iter().any(same) {
+        return Err(Failure::new(format!(
+            "--out {}: a shard folder; the merge writes into another folder and leaves the shards as they are",
+            out.display()
+        )));
+    }
+    Ok(())
+}
+
+#[derive(serde::Serialize)]
+struct ShardWritten<'a> {
+    shard: Shard,
+    jobs: usize,
+    failed: usize,
+    wall_seconds: f64,
+    files: &'a [PathBuf],
+}
+
+/// What the shard of a study (`reproduce` or `detect-study --shard K/N`) did.
+pub(super) fn report_shard(
+    files: &[PathBuf],
+    shard: Shard,
+    jobs: usize,
+    failures: &[String],
+    wall_seconds: f64,
+    json: bool,
+) -> Outcome {
+    if json {
+        return print_json(&ShardWritten {
+            shard,
+            jobs,
+            failed: failures.len(),
+            wall_seconds,
+            files,
+        });
+    }
+    println!(
+        "shard {shard}: {jobs} job(s), {} failed, in {wall_seconds:.2} s",
+        failures.len()
+    );
+    for f in files {
+        println!("  wrote {}", f.display());
+    }
+    Ok(())
+}
+
+/// A shard stopped by Ctrl-C: its records stay, without a manifest.
+pub(super) fn interrupted_shard(out: &Path) -> Failure {
+    Failure {
+        message: format!(
+            "interrupted: the finished jobs are in {} (no manifest: run the shard again to complete it)",
+            out.display()
+        ),
+        code: 130,
+    }
 }
 
 /// `harness run` of a scenario with `[monte_carlo]`.

@@ -7,16 +7,18 @@ use std::time::Duration;
 
 use super::{print_json, Failure, Outcome};
 use crate::paper::{self, StudyOptions, StudyRun};
-use crate::study::{paper_table1, FaultCase, Mode, StudyConfig, Summary, Table1};
+use crate::shards::{self, ReproduceIdentity};
+use crate::study::{paper_table1, FaultCase, JobKey, Mode, StudyConfig, Summary, Table1};
 use cosim::error::{Error, Result};
 use cosim::master::Ordering;
-use cosim::scenario;
+use cosim::scenario::{self, Shard};
 
 #[derive(clap::Args, Debug)]
 pub struct ReproduceArgs {
-    /// Output folder.
-    #[arg(long, default_value = "target/reproduce")]
-    pub out: PathBuf,
+    /// Output folder (default `target/reproduce`, with `--shard K/N`
+    /// `target/reproduce_shard_K_of_N`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Folder holding PiezoBeam.fmu and SchedulingQFT.fmu.
     #[arg(long, default_value = "target/fmu")]
     pub fmus: PathBuf,
@@ -51,6 +53,10 @@ pub struct ReproduceArgs {
     /// take the paper's values).
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// Compute only the jobs j with j mod N = K - 1 and write a shard folder for
+    /// `harness merge` (which also writes the frequency-domain section).
+    #[arg(long, value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
 }
 
 #[derive(serde::Serialize)]
@@ -81,11 +87,29 @@ struct Difference {
 pub(super) fn execute(a: &ReproduceArgs, json: bool) -> Outcome {
     install_interrupt_handler();
     let options = study_options(a, json)?;
-    let (run, summary) = paper::reproduce(&a.fmus, &a.out, &options, !a.skip_qft)?;
+    if let Some(shard) = a.shard {
+        return run_shard(a, &options, shard, json);
+    }
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_OUT));
+    let (run, summary) = paper::reproduce(&a.fmus, &out, &options, !a.skip_qft)?;
+    report_study(&out, &options, &run, &summary, json)
+}
+
+const DEFAULT_OUT: &str = "target/reproduce";
+
+/// Prints what the study (or the merge of its shards) computed; exit 130 when
+/// interrupted, 1 when a job failed.
+pub(super) fn report_study(
+    out: &Path,
+    options: &StudyOptions,
+    run: &StudyRun,
+    summary: &Summary,
+    json: bool,
+) -> Outcome {
     let report = ReproduceReport {
-        out_dir: a.out.clone(),
-        plants: a.plants,
-        seed: a.seed,
+        out_dir: out.to_path_buf(),
+        plants: options.plants,
+        seed: options.seed,
         jobs: run.jobs,
         failed: run.failed,
         interrupted: run.interrupted,
@@ -98,9 +122,57 @@ pub(super) fn execute(a: &ReproduceArgs, json: bool) -> Outcome {
     if json {
         print_json(&report)?;
     } else {
-        print_report(a, &run, &summary, &report);
+        print_report(out, options, run, summary, &report);
     }
-    outcome(a, &run, &report.failures)
+    outcome(out, run, &report.failures)
+}
+
+/// `--shard K/N`: runs the share and writes its shard folder.
+fn run_shard(a: &ReproduceArgs, options: &StudyOptions, shard: Shard, json: bool) -> Outcome {
+    let out = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "{DEFAULT_OUT}_shard_{}_of_{}",
+            shard.index, shard.count
+        ))
+    });
+    let fmus = paper::PaperFmus::open(&a.fmus)?;
+    let run = paper::run_study_share(&fmus, options, shard)?;
+    let identity = ReproduceIdentity {
+        plants: options.plants,
+        seed: options.seed,
+        step: options.step,
+        ordering: options.ordering,
+        reuse_initialized: options.reuse_initialized,
+        frequency_domain: !a.skip_qft,
+        config: options.config.clone(),
+        fmus: paper::FmuIdentity::of(&fmus, &a.fmus),
+    };
+    let files = shards::write_reproduce_shard(&out, &identity, shard, &run)?;
+    let failures: Vec<String> = run
+        .results
+        .iter()
+        .filter_map(|(k, r)| r.as_ref().err().map(|e| failure_text(k, e)))
+        .collect();
+    super::merge::report_shard(&files, shard, run.jobs, &failures, run.wall_seconds, json)?;
+    if run.interrupted {
+        return Err(super::merge::interrupted_shard(&out));
+    }
+    outcome(&out, &run, &failures)
+}
+
+/// `harness merge` of `harness reproduce` shards: the outputs of the whole
+/// study, written as [`paper::reproduce`] writes them.
+pub(super) fn merge(out: &Path, dirs: &[PathBuf], json: bool) -> Outcome {
+    let (identity, run) = shards::merge_reproduce(dirs)?;
+    let options = identity.options();
+    let summary = paper::write_reproduction(
+        out,
+        &identity.fmus,
+        &options,
+        &run,
+        identity.frequency_domain,
+    )?;
+    report_study(out, &options, &run, &summary, json)
 }
 
 fn study_options(a: &ReproduceArgs, json: bool) -> Result<StudyOptions> {
@@ -171,27 +243,34 @@ fn failures(summary: &Summary) -> Vec<String> {
     summary
         .failed_jobs
         .iter()
-        .map(|f| {
-            format!(
-                "{} {} plant {}: {}",
-                f.key.mode.name(),
-                f.key.case.name(),
-                f.key.plant,
-                f.error
-            )
-        })
+        .map(|f| failure_text(&f.key, &f.error))
         .collect()
 }
 
-fn print_report(a: &ReproduceArgs, run: &StudyRun, summary: &Summary, report: &ReproduceReport) {
+fn failure_text(key: &JobKey, error: &str) -> String {
+    format!(
+        "{} {} plant {}: {error}",
+        key.mode.name(),
+        key.case.name(),
+        key.plant
+    )
+}
+
+fn print_report(
+    out: &Path,
+    options: &StudyOptions,
+    run: &StudyRun,
+    summary: &Summary,
+    report: &ReproduceReport,
+) {
     println!(
         "{} jobs ({} plants x 2 cases x 3 designs, seed {}) in {:.2} s on {} thread(s); outputs in {}",
         run.jobs,
-        a.plants,
-        a.seed,
+        options.plants,
+        options.seed,
         run.wall_seconds,
         run.threads,
-        a.out.display()
+        out.display()
     );
     print_table1(&summary.table1);
     for d in &report.differences {
@@ -236,12 +315,12 @@ fn print_table1(table1: &Table1) {
 }
 
 /// Exit 130 when interrupted, 1 when a job failed.
-fn outcome(a: &ReproduceArgs, run: &StudyRun, failures: &[String]) -> Outcome {
+fn outcome(out: &Path, run: &StudyRun, failures: &[String]) -> Outcome {
     if run.interrupted {
         return Err(Failure {
             message: format!(
                 "interrupted; the outputs in {} cover the jobs that finished",
-                a.out.display()
+                out.display()
             ),
             code: 130,
         });

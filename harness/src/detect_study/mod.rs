@@ -28,6 +28,7 @@ use std::time::Instant;
 
 use crate::paper::PaperFmus;
 use cosim::error::Result;
+use cosim::scenario::Shard;
 pub use plan::{
     boundary_plants, plan, sweep_settings, DetectOptions, Group, BANK, DEFAULT_FLOOR, DEFAULT_SEED,
     DEFAULT_SETTING, DENSE_ENVELOPE, ENVELOPE_SEED, FLOORS, NOISE_LEVELS, ONSETS, SETTINGS,
@@ -44,29 +45,68 @@ pub use summary::{
 
 /// Plans, runs and summarizes the study.
 pub fn run_study(fmus: &PaperFmus, o: &DetectOptions) -> Result<DetectSummary> {
+    let share = run_share(fmus, o, Shard::WHOLE)?;
+    Ok(summarize_runs(
+        o,
+        &share.jobs,
+        share.results,
+        share.wall_seconds,
+        share.threads,
+    ))
+}
+
+/// The jobs of one share of the study and their results, in job order.
+pub struct ShareRun {
+    pub jobs: Vec<Job>,
+    pub results: Outcomes,
+    pub wall_seconds: f64,
+    pub threads: usize,
+}
+
+/// Plans the study and runs the jobs of `shard`: those whose index `j` has
+/// `j mod N = K - 1`.
+pub fn run_share(fmus: &PaperFmus, o: &DetectOptions, shard: Shard) -> Result<ShareRun> {
     o.validate()?;
-    let jobs = plan(o);
+    let jobs: Vec<Job> = plan(o)
+        .into_iter()
+        .filter(|j| shard.holds(j.index as u64))
+        .collect();
     let clock = Instant::now();
     let threads = o
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
         .max(1);
     let results = run_jobs(fmus, &jobs, o.step, threads)?;
+    Ok(ShareRun {
+        jobs,
+        results,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+        threads,
+    })
+}
+
+/// The summary of the results of `jobs` (the whole plan, in job order).
+pub fn summarize_runs(
+    o: &DetectOptions,
+    jobs: &[Job],
+    results: Outcomes,
+    wall_seconds: f64,
+    threads: usize,
+) -> DetectSummary {
     let mut outcomes = Vec::with_capacity(results.len());
     let mut failed = Vec::new();
     for (job, r) in jobs.iter().zip(results) {
         match r {
             Ok(x) => outcomes.push(x),
-            Err(e) => failed.push(format!("job {} ({:?}): {e}", job.index, job.group)),
+            Err(e) => failed.push(failure_text(job, &e)),
         }
     }
-    Ok(summarize(
-        o,
-        &outcomes,
-        failed,
-        clock.elapsed().as_secs_f64(),
-        threads,
-    ))
+    summarize(o, &outcomes, failed, wall_seconds, threads)
+}
+
+/// How the summary names a failed job.
+pub fn failure_text(job: &Job, error: &str) -> String {
+    format!("job {} ({:?}): {error}", job.index, job.group)
 }
 
 /// Runs the study and writes `detect_study.json`, `detect_study.md` and the figures.

@@ -4,7 +4,7 @@
 use beam::{BeamParams, BeamSet};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{FaultSpec, Job, Loop, Setting};
 use cosim::error::{Error, Result};
@@ -83,7 +83,7 @@ pub const ONSETS: [f64; 7] = [0.6, 0.8, 1.0, 1.5, 2.0, 3.0, 5.0];
 pub const SETTLED_ONSET: f64 = 3.0;
 
 /// Sizes and seeds of the study.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DetectOptions {
     /// Fault-free verdict runs on plants drawn uniformly (independent of the envelope).
     pub fault_free_interior: usize,
@@ -201,7 +201,7 @@ impl DetectOptions {
 }
 
 /// Which part of the study a job belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord)]
 #[serde(rename_all = "snake_case")]
 pub enum Group {
     FaultFreeInterior,

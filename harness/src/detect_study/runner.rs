@@ -2,7 +2,7 @@
 
 use beam::{paper, BeamParams};
 use cosim::batch::{self, BatchOptions};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{Group, FLOORS};
 use crate::paper::{step_count, PaperFmus, INTERRUPTED};
@@ -24,7 +24,7 @@ const LATE: f64 = 0.51;
 pub const ESTIMATE_AFTER: f64 = 0.5;
 
 /// The detector's parameters besides the floor: what the trade-off curves vary.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Setting {
     /// Factor on y_max (`margin`).
     pub margin: f64,
@@ -36,7 +36,7 @@ pub struct Setting {
     pub random_plants: i32,
     /// `Some(floor)`: the model-bank detector (`detector = bank`) with
     /// `bank_floor = floor` decides instead of the envelope.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bank_floor: Option<f64>,
 }
 
@@ -64,7 +64,7 @@ impl std::fmt::Display for Setting {
 }
 
 /// Which controller runs.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Loop {
     /// Scheduling mode at this floor and setting: the FMU decides and switches.
@@ -78,7 +78,7 @@ pub enum Loop {
 
 /// An actuator and sensor fault: fixed from `onset`, or a ramp from
 /// `min(1, x + 0.1)` to `x` over `[onset, onset + 1]` (as the paper's 0.6 -> 0.5).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FaultSpec {
     pub onset: f64,
     pub ka: f64,
@@ -103,7 +103,7 @@ impl FaultSpec {
 }
 
 /// One co-simulation.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Job {
     pub index: usize,
     pub group: Group,
@@ -116,9 +116,9 @@ pub struct Job {
 }
 
 /// What a run keeps.
-#[derive(Clone, Debug, Serialize)]
+/// Serialized whole (job included) only into a shard's records.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct JobOutcome {
-    #[serde(skip)]
     pub job: Job,
     /// The point whose decision first raised the FMU's `fault_detected`.
     /// Decision times below are the points the decisions were taken at: the
@@ -148,7 +148,7 @@ pub struct JobOutcome {
     pub inside_at_end: bool,
     /// Model bank: the `loop_gain_estimate` reported [`ESTIMATE_AFTER`] after
     /// the detection, when `loop_gain_valid` held there.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub loop_gain_estimate: Option<f64>,
 }
 

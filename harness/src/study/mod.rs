@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 pub const MAX_GRID_SAMPLES: usize = 10_000_000;
 
 /// Scenario timing and the criteria the runs are judged by.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 /// Missing fields take the paper's values.
 #[serde(default, deny_unknown_fields)]
 pub struct StudyConfig {
