@@ -12,7 +12,45 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::scenario::Shard;
+
+/// Which share of the runs one process computes: runs `r` with `r % count == index - 1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// `K`, from 1.
+    pub index: u64,
+    /// `N`.
+    pub count: u64,
+}
+
+impl Shard {
+    /// All runs.
+    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
+
+    /// `K/N` with `1 <= K <= N`.
+    pub fn parse(text: &str) -> std::result::Result<Shard, String> {
+        let bad = || format!("--shard '{text}': expected K/N with 1 <= K <= N, e.g. 2/4");
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            k.trim().parse::<u64>().map_err(|_| bad())?,
+            n.trim().parse::<u64>().map_err(|_| bad())?,
+        );
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether run `r` is this shard's.
+    pub fn holds(self, r: u64) -> bool {
+        r % self.count == self.index - 1
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
 
 /// The manifest's file name in every shard folder.
 pub const MANIFEST_FILE: &str = "manifest.json";

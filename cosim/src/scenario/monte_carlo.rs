@@ -265,7 +265,7 @@ impl Ctx<'_> {
             seed: mc.seed,
             vary,
             metrics: out,
-            source_sha256: sha256_hex(self.text.as_bytes()),
+            source_sha256: crate::shards::sha256_hex(self.text.as_bytes()),
         }))
     }
 
@@ -565,14 +565,6 @@ impl Ctx<'_> {
             to,
         })
     }
-}
-
-fn sha256_hex(bytes: &[u8]) -> String {
-    use sha2::Digest;
-    sha2::Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
 }
 
 fn causality_name(c: Causality) -> &'static str {

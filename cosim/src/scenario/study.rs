@@ -17,45 +17,8 @@ use crate::batch::{self, BatchOptions};
 use crate::error::{Error, Result};
 use crate::experiment::run_system_observed;
 use crate::master::{Probe, System};
-
-/// Which share of the runs one process computes: runs `r` with `r % count == index - 1`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct Shard {
-    /// `K`, from 1.
-    pub index: u64,
-    /// `N`.
-    pub count: u64,
-}
-
-impl Shard {
-    /// All runs.
-    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
-
-    /// `K/N` with `1 <= K <= N`.
-    pub fn parse(text: &str) -> std::result::Result<Shard, String> {
-        let bad = || format!("--shard '{text}': expected K/N with 1 <= K <= N, e.g. 2/4");
-        let (k, n) = text.split_once('/').ok_or_else(bad)?;
-        let (index, count) = (
-            k.trim().parse::<u64>().map_err(|_| bad())?,
-            n.trim().parse::<u64>().map_err(|_| bad())?,
-        );
-        if index == 0 || index > count {
-            return Err(bad());
-        }
-        Ok(Shard { index, count })
-    }
-
-    /// Whether run `r` is this shard's.
-    pub fn holds(self, r: u64) -> bool {
-        r % self.count == self.index - 1
-    }
-}
-
-impl std::fmt::Display for Shard {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
-}
+use crate::shards::read_shard_set;
+pub use crate::shards::Shard;
 
 /// One run's row of `runs.csv`.
 #[derive(Clone, Debug, PartialEq)]
@@ -126,8 +89,7 @@ pub struct Manifest {
 pub const RUNS_FILE: &str = "runs.csv";
 /// See [`RUNS_FILE`].
 pub const SUMMARY_FILE: &str = "summary.json";
-/// See [`RUNS_FILE`].
-pub const MANIFEST_FILE: &str = "manifest.json";
+pub use crate::shards::MANIFEST_FILE;
 
 /// `envelope_<name>`: the stem of an envelope's CSV and figure.
 pub fn envelope_stem(name: &str) -> String {
@@ -629,14 +591,6 @@ impl StudyResult {
     }
 }
 
-/// The line of the first `"key"` in a JSON text, for messages about that field.
-fn key_line(text: &str, key: &str) -> usize {
-    let needle = format!("\"{key}\"");
-    text.lines()
-        .position(|l| l.contains(&needle))
-        .map_or(1, |i| i + 1)
-}
-
 fn shard_error(path: &Path, line: usize, message: impl Into<String>) -> Error {
     Error::Scenario {
         path: path.to_path_buf(),
@@ -646,141 +600,37 @@ fn shard_error(path: &Path, line: usize, message: impl Into<String>) -> Error {
     }
 }
 
-/// A shard folder's manifest and the text it was read from.
-fn read_manifest(dir: &Path) -> Result<(PathBuf, String, Manifest)> {
-    let path = dir.join(MANIFEST_FILE);
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::NotFound {
-            Error::config(
-                dir.display().to_string(),
-                format!("no {MANIFEST_FILE}: the shard did not finish (it failed, was stopped, or is still running), or this is not a shard folder"),
-            )
-        } else {
-            Error::io(&path, "cannot read the shard manifest", e)
-        }
-    })?;
-    let manifest: Manifest = serde_json::from_str(&text).map_err(|e| Error::Scenario {
-        path: path.clone(),
-        line: e.line(),
-        column: e.column(),
-        message: format!("not a shard manifest: {e}"),
-    })?;
-    Ok((path, text, manifest))
-}
+/// The manifest fields every shard of one scenario study shares.
+const IDENTITY: [&str; 7] = [
+    "study",
+    "scenario_sha256",
+    "seed",
+    "runs",
+    "columns",
+    "metrics",
+    "envelopes",
+];
 
 /// Combines shard folders (every shard of one study, in any order) into the
 /// whole study's result, which [`StudyResult::write_outputs`] writes as one
 /// unsharded run does. A missing, unfinished or repeated shard, shards of
-/// different studies, and a shard folder whose rows are not its share are errors.
+/// different studies (see [`read_shard_set`]), and a shard folder whose rows are
+/// not its share are errors.
 pub fn merge_shards(dirs: &[PathBuf]) -> Result<StudyResult> {
-    let Some(first_dir) = dirs.first() else {
+    let set = read_shard_set(dirs, &IDENTITY)?;
+    let manifests = set
+        .iter()
+        .map(|f| {
+            serde_json::from_value::<Manifest>(f.manifest.clone())
+                .map_err(|e| f.error("shard", format!("not a shard manifest: {e}")))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let Some(first) = manifests.first() else {
         return Err(Error::config("merge", "no shard folder given"));
     };
-    let manifests = dirs
-        .iter()
-        .map(|d| read_manifest(d))
-        .collect::<Result<Vec<_>>>()?;
-    let (first_path, _, first) = &manifests[0];
-    for (path, text, m) in &manifests[1..] {
-        let differs: [(&str, bool, String, String); 6] = [
-            (
-                "scenario_sha256",
-                m.scenario_sha256 != first.scenario_sha256,
-                m.scenario_sha256.clone(),
-                first.scenario_sha256.clone(),
-            ),
-            (
-                "seed",
-                m.seed != first.seed,
-                m.seed.to_string(),
-                first.seed.to_string(),
-            ),
-            (
-                "runs",
-                m.runs != first.runs,
-                m.runs.to_string(),
-                first.runs.to_string(),
-            ),
-            (
-                "shard",
-                m.shard.count != first.shard.count,
-                m.shard.to_string(),
-                first.shard.to_string(),
-            ),
-            (
-                "columns",
-                m.columns != first.columns,
-                m.columns.join(","),
-                first.columns.join(","),
-            ),
-            (
-                "metrics",
-                m.metrics != first.metrics || m.envelopes != first.envelopes,
-                String::from("(other metrics)"),
-                String::from("(these)"),
-            ),
-        ];
-        if let Some((field, _, this, that)) = differs.iter().find(|d| d.1) {
-            return Err(shard_error(
-                path,
-                key_line(text, field),
-                format!(
-                    "field \"{field}\" is {this}, but {} has {that}: the folders are shards of different studies",
-                    first_path.display()
-                ),
-            ));
-        }
-    }
-    let n = first.shard.count;
-    let mut seen: Vec<Option<&Path>> = vec![None; usize::try_from(n).unwrap_or(0)];
-    for (path, text, m) in &manifests {
-        let slot = usize::try_from(m.shard.index - 1)
-            .ok()
-            .and_then(|k| seen.get_mut(k));
-        match slot {
-            Some(Some(other)) => {
-                return Err(shard_error(
-                    path,
-                    key_line(text, "shard"),
-                    format!(
-                        "field \"shard\": shard {} is also {}",
-                        m.shard,
-                        other.display()
-                    ),
-                ))
-            }
-            Some(slot) => *slot = Some(path),
-            None => {
-                return Err(shard_error(
-                    path,
-                    key_line(text, "shard"),
-                    format!(
-                        "field \"shard\": {} is not a shard K/N with 1 <= K <= N",
-                        m.shard
-                    ),
-                ))
-            }
-        }
-    }
-    let missing: Vec<String> = seen
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.is_none())
-        .map(|(k, _)| format!("{}/{n}", k + 1))
-        .collect();
-    if !missing.is_empty() {
-        return Err(Error::config(
-            first_dir.display().to_string(),
-            format!(
-                "shard(s) {} of this study are missing from the merge",
-                missing.join(", ")
-            ),
-        ));
-    }
-
     let mut rows = Vec::new();
     let mut envelopes: Vec<Envelope> = Vec::new();
-    for ((_, _, m), dir) in manifests.iter().zip(dirs) {
+    for (m, dir) in manifests.iter().zip(set.iter().map(|f| &f.dir)) {
         rows.extend(read_rows(&dir.join(RUNS_FILE), m)?);
         for (k, (name, signal)) in m.envelopes.iter().enumerate() {
             let path = dir.join(format!("{}.csv", envelope_stem(name)));
