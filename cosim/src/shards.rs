@@ -319,33 +319,25 @@ mod tests {
         let b = shard_dir(root.path(), "b", &manifest(2, 3, 8, 0.1));
         let c = shard_dir(root.path(), "c", &manifest(2, 3, 7, 0.2));
         let d = shard_dir(root.path(), "d", &manifest(1, 3, 7, 0.1));
-        let id = ["seed", "config"];
-        let e = read_shard_set(&[a.clone(), b], &id)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("b/manifest.json: line 6") && e.contains("\"seed\" is 8"),
-            "{e}"
-        );
-        let e = read_shard_set(&[a.clone(), c], &id)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("c/manifest.json: line 8") && e.contains("\"config.step\" is 0.2"),
-            "{e}"
-        );
-        let e = read_shard_set(&[a.clone(), d], &id)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("shard 1/3 is also"), "{e}");
-        let e = read_shard_set(&[a], &id).unwrap_err().to_string();
-        assert!(
-            e.contains("shard(s) 2/3, 3/3") && e.contains("missing"),
-            "{e}"
-        );
-        let e = read_shard_set(&[root.path().join("none")], &id)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("did not finish"), "{e}");
+        let error = |dirs: &[&PathBuf]| {
+            let dirs: Vec<PathBuf> = dirs.iter().map(|d| (*d).clone()).collect();
+            read_shard_set(&dirs, &["seed", "config"])
+                .unwrap_err()
+                .to_string()
+        };
+        let expected: [(&[&PathBuf], &[&str]); 5] = [
+            (&[&a, &b], &["b/manifest.json: line 6", "\"seed\" is 8"]),
+            (
+                &[&a, &c],
+                &["c/manifest.json: line 8", "\"config.step\" is 0.2"],
+            ),
+            (&[&a, &d], &["shard 1/3 is also"]),
+            (&[&a], &["shard(s) 2/3, 3/3", "missing"]),
+            (&[&root.path().join("none")], &["did not finish"]),
+        ];
+        for (dirs, parts) in expected {
+            let e = error(dirs);
+            assert!(parts.iter().all(|p| e.contains(p)), "{e}");
+        }
     }
 }

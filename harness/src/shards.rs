@@ -186,6 +186,18 @@ fn interleave<T>(
     Ok(slots.into_iter().flatten().collect())
 }
 
+/// The records of `folder` hold other inputs than those of `first` (which the
+/// manifests did not show: a records file from elsewhere).
+fn inputs_differ(folder: &ShardFolder, first: &ShardFolder) -> Error {
+    Error::config(
+        folder.dir.join(RECORDS_FILE).display().to_string(),
+        format!(
+            "the study's inputs differ from those of {}",
+            first.dir.join(RECORDS_FILE).display()
+        ),
+    )
+}
+
 /// Sum of the shards' wall times and shard 1's thread count.
 fn totals<I>(manifests: &[Manifest<I>]) -> (f64, usize) {
     (
@@ -289,13 +301,7 @@ pub fn merge_reproduce(dirs: &[PathBuf]) -> Result<(ReproduceIdentity, StudyRun)
         match &first {
             None => first = Some((r.identity.clone(), r.plants.clone())),
             Some((identity, plants)) if *identity != r.identity || *plants != r.plants => {
-                return Err(Error::config(
-                    folder.dir.join(RECORDS_FILE).display().to_string(),
-                    format!(
-                        "the study's inputs differ from those of {}",
-                        set[0].dir.join(RECORDS_FILE).display()
-                    ),
-                ))
+                return Err(inputs_differ(folder, &set[0]))
             }
             Some(_) => {}
         }
@@ -353,6 +359,14 @@ struct DetectIdentity {
 
 const DETECT_KEYS: [&str; 3] = ["study", "options", "fmus"];
 
+/// The options as they identify the study: the thread count changes no result.
+fn without_threads(o: &DetectOptions) -> DetectOptions {
+    DetectOptions {
+        threads: None,
+        ..o.clone()
+    }
+}
+
 #[derive(Serialize, Deserialize)]
 struct DetectRecords {
     /// Threads included: the merged summary shows shard 1's options.
@@ -371,10 +385,7 @@ pub fn write_detect_shard(
     interrupted: bool,
 ) -> Result<Vec<PathBuf>> {
     let identity = DetectIdentity {
-        options: DetectOptions {
-            threads: None,
-            ..options.clone()
-        },
+        options: without_threads(options),
         fmus: fmus.clone(),
     };
     let records = DetectRecords {
@@ -411,21 +422,9 @@ pub fn merge_detect(dirs: &[PathBuf]) -> Result<DetectSummary> {
             None => first = Some(r),
             Some(f)
                 if f.fmus != r.fmus
-                    || DetectOptions {
-                        threads: None,
-                        ..f.options.clone()
-                    } != DetectOptions {
-                        threads: None,
-                        ..r.options.clone()
-                    } =>
+                    || without_threads(&f.options) != without_threads(&r.options) =>
             {
-                return Err(Error::config(
-                    folder.dir.join(RECORDS_FILE).display().to_string(),
-                    format!(
-                        "the study's options differ from those of {}",
-                        set[0].dir.join(RECORDS_FILE).display()
-                    ),
-                ))
+                return Err(inputs_differ(folder, &set[0]))
             }
             Some(_) => {}
         }

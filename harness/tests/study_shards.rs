@@ -65,12 +65,7 @@ fn reproduce(out: &Path, extra: &[&str]) {
 #[test]
 fn reproduce_in_two_shards_merges_into_the_unsharded_outputs() {
     let dir = tempfile::tempdir().unwrap();
-    let (whole, s1, s2, merged) = (
-        dir.path().join("whole"),
-        dir.path().join("s1"),
-        dir.path().join("s2"),
-        dir.path().join("merged"),
-    );
+    let [whole, s1, s2, merged] = ["whole", "s1", "s2", "merged"].map(|n| dir.path().join(n));
     reproduce(&whole, &[]);
     reproduce(&s2, &["--shard", "2/2"]);
     reproduce(&s1, &["--shard", "1/2"]);
@@ -176,12 +171,7 @@ fn without_wall_time(path: &Path) -> Vec<String> {
 #[test]
 fn detect_study_in_two_shards_merges_into_the_unsharded_outputs() {
     let dir = tempfile::tempdir().unwrap();
-    let (whole, s1, s2, merged) = (
-        dir.path().join("whole"),
-        dir.path().join("s1"),
-        dir.path().join("s2"),
-        dir.path().join("merged"),
-    );
+    let [whole, s1, s2, merged] = ["whole", "s1", "s2", "merged"].map(|n| dir.path().join(n));
     detect_study(&whole, &[]);
     detect_study(&s1, &["--shard", "1/2"]);
     detect_study(&s2, &["--shard", "2/2"]);

@@ -117,7 +117,7 @@ pub(super) fn report_study(
         wall_seconds: run.wall_seconds,
         table1: summary.table1,
         differences: differences(&summary.table1),
-        failures: failures(&summary),
+        failures: failures(summary),
     };
     if json {
         print_json(&report)?;
