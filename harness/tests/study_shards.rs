@@ -45,21 +45,24 @@ fn read(path: &Path) -> Vec<u8> {
     std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// `harness reproduce` with small sizes, whole or one shard.
-fn reproduce(out: &Path, extra: &[&str]) {
+/// `harness COMMAND` with `sizes`, whole or one shard.
+fn study(command: &str, sizes: &[&str], out: &Path, extra: &[&str]) {
     let fmus = fmus_dir();
-    let mut args = vec![
-        "reproduce",
-        "--plants",
-        "2",
-        "--skip-qft",
+    let mut args = vec![command];
+    args.extend_from_slice(sizes);
+    args.extend_from_slice(&[
         "--fmus",
         fmus.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-    ];
+    ]);
     args.extend_from_slice(extra);
     run_ok(&args);
+}
+
+/// `harness reproduce` with small sizes.
+fn reproduce(out: &Path, extra: &[&str]) {
+    study("reproduce", &["--plants", "2", "--skip-qft"], out, extra);
 }
 
 #[test]
@@ -123,11 +126,9 @@ fn reproduce_in_two_shards_merges_into_the_unsharded_outputs() {
     assert!(e.contains("s2") && e.contains("did not finish"), "{e}");
 }
 
-/// `harness detect-study` with the smallest sizes, whole or one shard.
+/// `harness detect-study` with the smallest sizes.
 fn detect_study(out: &Path, extra: &[&str]) {
-    let fmus = fmus_dir();
-    let mut args = vec![
-        "detect-study",
+    let sizes = [
         "--quick",
         "--fault-free",
         "2",
@@ -149,13 +150,8 @@ fn detect_study(out: &Path, extra: &[&str]) {
         "1",
         "--fault-free-horizon",
         "2",
-        "--fmus",
-        fmus.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
     ];
-    args.extend_from_slice(extra);
-    run_ok(&args);
+    study("detect-study", &sizes, out, extra);
 }
 
 /// The lines of `path` without those that hold the wall time.
