@@ -77,6 +77,27 @@ where
     R: Send + 'static,
     E: std::fmt::Display,
 {
+    run_kept(jobs, options, state, job, |r| r)
+}
+
+/// [`run`], each result passed through `keep` as soon as it is known (on the
+/// thread that learns it, in no particular order) and only what `keep` returns
+/// held until the end: a large result can be folded into a running aggregate
+/// (an envelope's maximum, say) instead of being kept per job. The result of a
+/// job abandoned past the time limit never reaches `keep`.
+pub fn run_kept<J, S, R, E, T>(
+    jobs: Arc<[J]>,
+    options: &BatchOptions,
+    state: impl Fn() -> S + Send + Sync + 'static,
+    job: impl Fn(&mut S, &J) -> std::result::Result<R, E> + Send + Sync + 'static,
+    keep: impl Fn(JobResult<R>) -> T + Send + Sync + 'static,
+) -> Result<Vec<T>>
+where
+    J: Send + Sync + 'static,
+    R: Send + 'static,
+    E: std::fmt::Display,
+    T: Send + 'static,
+{
     let threads = thread_count(options.threads);
     let bar = Tracker::new(jobs.len(), options.progress);
     let worker = Worker {
@@ -85,8 +106,8 @@ where
         cancel: options.cancel,
     };
     let results = match options.timeout {
-        None => in_chunks(&jobs, options, threads, &worker, &bar)?,
-        Some(limit) => with_watchdog(jobs, threads, limit, Arc::new(worker), &bar),
+        None => in_chunks(&jobs, options, threads, &worker, &keep, &bar)?,
+        Some(limit) => with_watchdog(jobs, threads, limit, Arc::new(worker), &keep, &bar),
     };
     bar.bar.finish_and_clear();
     Ok(results)
@@ -114,10 +135,15 @@ impl<F, G> Worker<F, G> {
             Ok(result) => result.map_err(|e| e.to_string()),
             Err(payload) => {
                 *state = (self.state)();
-                Err(format!("the job panicked: {}", panic_message(&*payload)))
+                Err(panic_text(&*payload))
             }
         }
     }
+}
+
+/// How a job's panic is reported.
+pub(crate) fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    format!("the job panicked: {}", panic_message(payload))
 }
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
@@ -180,16 +206,17 @@ impl Tracker {
 }
 
 /// Contiguous chunks on a thread pool, each with its own state.
-fn in_chunks<J, S, R, E, F, G>(
+fn in_chunks<J, S, R, E, F, G, T>(
     jobs: &[J],
     options: &BatchOptions,
     threads: usize,
     worker: &Worker<F, G>,
+    keep: &(impl Fn(JobResult<R>) -> T + Sync),
     bar: &Tracker,
-) -> Result<Vec<JobResult<R>>>
+) -> Result<Vec<T>>
 where
     J: Sync,
-    R: Send,
+    T: Send,
     E: std::fmt::Display,
     F: Fn() -> S + Sync,
     G: Fn(&mut S, &J) -> std::result::Result<R, E> + Sync,
@@ -208,7 +235,7 @@ where
                 let mut state = (worker.state)();
                 part.iter()
                     .map(|job| {
-                        let r = worker.run(&mut state, job);
+                        let r = keep(worker.run(&mut state, job));
                         bar.job_finished();
                         r
                     })
@@ -222,13 +249,14 @@ where
 /// job has been running. A job past `limit` is recorded as timed out, its thread
 /// is abandoned (an FMU stuck in `fmi2DoStep` cannot be stopped from outside) and
 /// a fresh worker takes its place.
-fn with_watchdog<J, S, R, E, F, G>(
+fn with_watchdog<J, S, R, E, F, G, T>(
     jobs: Arc<[J]>,
     threads: usize,
     limit: Duration,
     worker: Arc<Worker<F, G>>,
+    keep: &impl Fn(JobResult<R>) -> T,
     bar: &Tracker,
-) -> Vec<JobResult<R>>
+) -> Vec<T>
 where
     J: Send + Sync + 'static,
     R: Send + 'static,
@@ -268,13 +296,13 @@ where
     for _ in 0..threads {
         spawn(&mut slots);
     }
-    let mut results: Vec<Option<JobResult<R>>> = (0..jobs.len()).map(|_| None).collect();
+    let mut results: Vec<Option<T>> = (0..jobs.len()).map(|_| None).collect();
     let mut done = 0usize;
     while done < jobs.len() {
         match rx.recv_timeout(Duration::from_millis(20)) {
             Ok((index, result)) => {
                 if results[index].is_none() {
-                    results[index] = Some(result);
+                    results[index] = Some(keep(result));
                     done += 1;
                     bar.job_finished();
                 }
@@ -287,12 +315,12 @@ where
             let Ok(mut s) = slot.lock() else { continue };
             if let Some((index, started)) = *s {
                 if index != ABANDONED && started.elapsed() > limit && results[index].is_none() {
-                    results[index] = Some(Err(format!(
+                    results[index] = Some(keep(Err(format!(
                         "{}; the job was abandoned (an FMU did not return from a call)",
                         Error::Timeout {
                             seconds: limit.as_secs_f64()
                         }
-                    )));
+                    ))));
                     done += 1;
                     bar.job_finished();
                     *s = Some((ABANDONED, started));
@@ -307,7 +335,7 @@ where
     drop(tx);
     results
         .into_iter()
-        .map(|r| r.unwrap_or_else(|| Err("the job never ran".to_owned())))
+        .map(|r| r.unwrap_or_else(|| keep(Err("the job never ran".to_owned()))))
         .collect()
 }
 

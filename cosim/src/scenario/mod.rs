@@ -29,6 +29,7 @@
 //!
 //! Unknown keys and values of the wrong type are errors with line and column.
 
+mod isolate;
 mod monte_carlo;
 mod run;
 mod study;
@@ -44,12 +45,13 @@ use crate::error::{Error, Result};
 use crate::experiment::Experiment;
 use crate::fmi::{Causality, Fmu, InstanceOptions};
 use crate::master::{settable, split_name, InstanceSpec, Ordering, SystemSpec, Value};
+pub use isolate::{serve_runs, Launcher};
 pub use model_description::xml::line_column;
 pub use monte_carlo::{Distribution, Metric, MetricKind, MonteCarlo, MAX_RUNS};
 pub use run::{run_scenario, ScenarioReport, ScenarioRun};
 pub use study::{
-    envelope_stem, merge_shards, run_study, Envelope, Manifest, RunRow, Shard, StudyResult,
-    MANIFEST_FILE, RUNS_FILE, SUMMARY_FILE,
+    envelope_stem, merge_shards, run_study, run_study_isolated, Envelope, Manifest, RunRow, Shard,
+    StudyResult, MANIFEST_FILE, RUNS_FILE, SUMMARY_FILE,
 };
 
 #[derive(Deserialize)]

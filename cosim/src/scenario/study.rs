@@ -8,8 +8,9 @@
 //! of the same rows, and every number goes through text that reads back exactly.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
+use super::isolate::{Launcher, WorkerProcess};
 use super::monte_carlo::{Metric, MetricKind, MonteCarlo};
 use super::run::value_text;
 use super::Scenario;
@@ -120,6 +121,10 @@ pub struct Manifest {
     pub metrics: Vec<(String, String)>,
     /// Each envelope's `(name, signal)`.
     pub envelopes: Vec<(String, String)>,
+    /// The shard's runs that did not finish (an interrupted run): absent from
+    /// `runs.csv`; empty (and not written) for a finished shard.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub missing_runs: Vec<u64>,
 }
 
 /// The file names of a study's output folder.
@@ -253,7 +258,7 @@ fn tracker<'a>(metric: &'a Metric, system: &System) -> Result<Tracker<'a>> {
 }
 
 /// A completed run's scalar metrics and envelope samples.
-type Measured = (Vec<Option<f64>>, Vec<Vec<f64>>);
+pub(super) type Measured = (Vec<Option<f64>>, Vec<Vec<f64>>);
 
 impl Scenario {
     /// The Monte Carlo settings; an error for a scenario without them.
@@ -289,8 +294,27 @@ impl Scenario {
         cells
     }
 
+    /// `plant.k = 0.3, plant.w1 = 33`: run `r`'s sweep point and draws, for messages.
+    fn run_label(&self, mc: &MonteCarlo, r: u64) -> String {
+        let point = (r / mc.runs) as usize;
+        let names = self
+            .sweep
+            .iter()
+            .map(|(n, _)| n)
+            .chain(mc.vary.iter().map(|(n, _)| n));
+        let shown: Vec<String> = names
+            .zip(self.run_inputs(mc, r))
+            .map(|(n, v)| format!("{n} = {v}"))
+            .collect();
+        if shown.is_empty() {
+            format!("sweep point {point}")
+        } else {
+            shown.join(", ")
+        }
+    }
+
     /// Run `r`: its metrics and envelope samples.
-    fn measure(&self, mc: &MonteCarlo, r: u64) -> Result<Measured> {
+    pub(super) fn measure(&self, mc: &MonteCarlo, r: u64) -> Result<Measured> {
         let context = || format!("{}: run {r}", self.path.display());
         let mut spec = self.spec_for((r / mc.runs) as usize);
         let draws = mc
@@ -348,22 +372,68 @@ impl Scenario {
 
 /// Runs the share `shard` of a Monte Carlo scenario's runs on `options`' threads.
 pub fn run_study(scenario: &Scenario, shard: Shard, options: &BatchOptions) -> Result<StudyResult> {
+    study_with(
+        scenario,
+        shard,
+        options,
+        || (),
+        |(), scn: &Scenario, mc: &MonteCarlo, r| scn.measure(mc, r).map_err(|e| e.to_string()),
+    )
+}
+
+/// [`run_study`] with each run computed in a worker process that `launch`
+/// starts (one per thread, replaced when it dies): an FMU that crashes or
+/// aborts loses only its own run, reported failed with the signal and the
+/// run's parameters. A run past `options.timeout` kills its worker. The
+/// worker serves the runs with [`serve_runs`] on the same scenario file.
+pub fn run_study_isolated(
+    scenario: &Scenario,
+    shard: Shard,
+    options: &BatchOptions,
+    launch: Launcher,
+) -> Result<StudyResult> {
+    let limit = options.timeout;
+    let in_chunks = BatchOptions {
+        timeout: None,
+        ..options.clone()
+    };
+    study_with(
+        scenario,
+        shard,
+        &in_chunks,
+        || None,
+        move |worker: &mut Option<WorkerProcess>, scn: &Scenario, mc: &MonteCarlo, r| {
+            let outcome = match worker {
+                Some(w) => w.run(r, limit),
+                None => WorkerProcess::start(&launch).and_then(|w| worker.insert(w).run(r, limit)),
+            };
+            outcome.map_err(|lost| {
+                *worker = None;
+                format!("{lost} during run {r} ({})", scn.run_label(mc, r))
+            })?
+        },
+    )
+}
+
+/// Runs the jobs, folding each completed run's envelope samples into the
+/// envelopes as it arrives (memory O(samples), not O(runs x samples)), and
+/// builds the rows in run order.
+fn study_with<S>(
+    scenario: &Scenario,
+    shard: Shard,
+    options: &BatchOptions,
+    state: impl Fn() -> S + Send + Sync + 'static,
+    measure: impl Fn(&mut S, &Scenario, &MonteCarlo, u64) -> std::result::Result<Measured, String>
+        + Send
+        + Sync
+        + 'static,
+) -> Result<StudyResult> {
     let mc = scenario.monte_carlo()?.clone();
     let total = scenario.study_runs();
     let indices: Arc<[u64]> = (shard.index - 1..total)
         .step_by(usize::try_from(shard.count).unwrap_or(usize::MAX))
         .collect();
-    let shared = Arc::new((scenario.clone(), mc.clone()));
-    let results = batch::run(
-        indices.clone(),
-        options,
-        || (),
-        move |(), &r| {
-            let (scn, mc) = &*shared;
-            scn.measure(mc, r).map_err(|e| e.to_string())
-        },
-    )?;
-    let mut envelopes: Vec<Envelope> = mc
+    let envelopes: Vec<Envelope> = mc
         .metrics
         .iter()
         .filter(|m| !m.is_scalar())
@@ -377,31 +447,50 @@ pub fn run_study(scenario: &Scenario, shard: Shard, options: &BatchOptions) -> R
             }
         })
         .collect();
+    let folded = Arc::new(Mutex::new(envelopes));
+    let shared = Arc::new((scenario.clone(), mc.clone()));
+    let sink = folded.clone();
+    let results = batch::run_kept(
+        indices.clone(),
+        options,
+        state,
+        move |s, &r| {
+            let (scn, mc) = &*shared;
+            measure(s, scn, mc, r)
+        },
+        move |result| {
+            result.map(|(metrics, samples)| {
+                if let Ok(mut envelopes) = sink.lock() {
+                    for (e, s) in envelopes.iter_mut().zip(&samples) {
+                        e.fold(s);
+                    }
+                }
+                metrics
+            })
+        },
+    )?;
+    let envelopes = std::mem::take(
+        &mut *folded
+            .lock()
+            .map_err(|_| Error::config("study", "a worker thread panicked"))?,
+    );
     let scalar_count = mc.metrics.iter().filter(|m| m.is_scalar()).count();
-    let mut rows = Vec::with_capacity(indices.len());
-    for (&r, result) in indices.iter().zip(results) {
-        let inputs = scenario.run_inputs(&mc, r);
-        let row = match result {
-            Ok((metrics, samples)) => {
-                for (e, s) in envelopes.iter_mut().zip(&samples) {
-                    e.fold(s);
-                }
-                RunRow {
-                    index: r,
-                    inputs,
-                    metrics,
-                    error: None,
-                }
-            }
-            Err(error) => RunRow {
+    let rows = indices
+        .iter()
+        .zip(results)
+        .map(|(&r, result)| {
+            let (metrics, error) = match result {
+                Ok(metrics) => (metrics, None),
+                Err(error) => (vec![None; scalar_count], Some(error)),
+            };
+            RunRow {
                 index: r,
-                inputs,
-                metrics: vec![None; scalar_count],
-                error: Some(error),
-            },
-        };
-        rows.push(row);
-    }
+                inputs: scenario.run_inputs(&mc, r),
+                metrics,
+                error,
+            }
+        })
+        .collect();
     Ok(StudyResult {
         manifest: Manifest {
             scenario_sha256: mc.source_sha256.clone(),
@@ -419,6 +508,7 @@ pub fn run_study(scenario: &Scenario, shard: Shard, options: &BatchOptions) -> R
                 .iter()
                 .map(|e| (e.name.clone(), e.signal.clone()))
                 .collect(),
+            missing_runs: Vec::new(),
         },
         rows,
         envelopes,
@@ -602,10 +692,16 @@ impl StudyResult {
         self.write_files(dir, Some((MANIFEST_FILE, text)))
     }
 
-    /// Writes `runs.csv` and the envelopes only: the outputs of an interrupted
-    /// study or shard, which neither a summary nor a manifest declares complete.
-    pub fn write_unfinished(&self, dir: &Path) -> Result<Vec<PathBuf>> {
-        self.write_files(dir, None)
+    /// Drops the rows of runs that never ran (the batch was interrupted) and
+    /// lists them in the manifest's `missing_runs`: the shard folder then keeps
+    /// every finished run, and merge refuses it naming what is missing.
+    pub fn keep_finished(&mut self) {
+        let interrupted = Error::Interrupted.to_string();
+        let (missing, finished): (Vec<RunRow>, Vec<RunRow>) = std::mem::take(&mut self.rows)
+            .into_iter()
+            .partition(|r| r.error.as_deref() == Some(interrupted.as_str()));
+        self.rows = finished;
+        self.manifest.missing_runs = missing.iter().map(|r| r.index).collect();
     }
 
     fn write_files(&self, dir: &Path, last: Option<(&str, Vec<u8>)>) -> Result<Vec<PathBuf>> {
@@ -727,6 +823,26 @@ pub fn merge_shards(dirs: &[PathBuf]) -> Result<StudyResult> {
                 format!(
                     "field \"{field}\" is {this}, but {} has {that}: the folders are shards of different studies",
                     first_path.display()
+                ),
+            ));
+        }
+    }
+    for (path, text, m) in &manifests {
+        if !m.missing_runs.is_empty() {
+            let shown: Vec<String> = m.missing_runs.iter().take(5).map(u64::to_string).collect();
+            let more = if m.missing_runs.len() > 5 {
+                ", ..."
+            } else {
+                ""
+            };
+            return Err(shard_error(
+                path,
+                key_line(text, "missing_runs"),
+                format!(
+                    "field \"missing_runs\": shard {} was interrupted and misses {} of its runs (run {}{more}); run the shard again",
+                    m.shard,
+                    m.missing_runs.len(),
+                    shown.join(", "),
                 ),
             ));
         }

@@ -17,8 +17,11 @@
  * return fmi2Error.
  *
  * Compile-time options: -DGUID="..." (the GUID it accepts), -DOMIT_DOSTEP (leaves
- * fmi2DoStep out of the binary). */
+ * fmi2DoStep out of the binary), -DCRASH_ON_FAIL (fail_at_step calls abort()
+ * instead, as a failed assertion in native code does: the importing process dies
+ * with SIGABRT). */
 #include <math.h>
+#include <stdlib.h>
 #include <stddef.h>
 #include <string.h>
 #include <unistd.h>
@@ -216,6 +219,9 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t0, fmi2Real h, fmi2Boole
     (void)noSetPrior;
     int k = t->steps;
     if (k == t->fail_at) {
+#ifdef CRASH_ON_FAIL
+        abort();
+#endif
         LOG(t, fmi2Error, "logStatusError", "injected failure at step %d (t = %g)", k, t0);
         return fmi2Error;
     }

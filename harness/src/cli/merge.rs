@@ -10,9 +10,10 @@ use plotters::prelude::*;
 use super::run::{stem, RunArgs};
 use super::{print_json, Failure, Outcome};
 use crate::plot::{self, err, Plot, FONT};
-use cosim::batch::{BatchOptions, Progress};
+use cosim::batch::BatchOptions;
 use cosim::scenario::{
-    envelope_stem, merge_shards, run_study, Envelope, Scenario, Shard, StudyResult,
+    envelope_stem, merge_shards, run_study, run_study_isolated, Envelope, Launcher, Scenario,
+    Shard, StudyResult,
 };
 
 #[derive(clap::Args, Debug)]
@@ -44,47 +45,62 @@ pub(super) fn execute(a: &MergeArgs, json: bool) -> Outcome {
 pub(super) fn run_monte_carlo(a: &RunArgs, scn: &Scenario, json: bool) -> Outcome {
     let clock = std::time::Instant::now();
     super::reproduce::install_interrupt_handler();
+    let timeout = match a.job_timeout {
+        Some(t) if !(t.is_finite() && t > 0.0) => {
+            return Err(Failure::new(format!(
+                "--job-timeout: must be a positive number of seconds, got {t}"
+            )))
+        }
+        t => t.map(std::time::Duration::from_secs_f64),
+    };
     let options = BatchOptions {
         threads: a.threads,
-        progress: if json {
-            Progress::Hidden
-        } else {
-            Progress::Bar
-        },
+        timeout,
+        progress: crate::progress::progress(!json),
         cancel: Some(&crate::paper::INTERRUPTED),
         ..BatchOptions::default()
     };
     let shard = a.shard.unwrap_or(Shard::WHOLE);
-    let result = run_study(scn, shard, &options)?;
+    let mut result = if a.isolate {
+        run_study_isolated(scn, shard, &options, worker_launcher(a)?)?
+    } else {
+        run_study(scn, shard, &options)?
+    };
+    let shard_dir = |s: Shard| {
+        a.out.clone().unwrap_or_else(|| {
+            PathBuf::from(format!(
+                "{}_shard_{}_of_{}",
+                stem(&a.scenario),
+                s.index,
+                s.count
+            ))
+        })
+    };
     if crate::paper::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
-        // The finished runs are kept; without a summary or manifest the folder
-        // does not pass for a finished study, and merge refuses it.
-        let out = a
-            .out
-            .clone()
-            .unwrap_or_else(|| PathBuf::from(format!("{}_interrupted", stem(&a.scenario))));
-        let files = result.write_unfinished(&out)?;
+        // The finished runs are kept as a shard folder whose manifest lists the
+        // runs that did not run; merge refuses it, naming them.
+        let out = match a.shard {
+            Some(s) => shard_dir(s),
+            None => a
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(format!("{}_interrupted", stem(&a.scenario)))),
+        };
+        result.keep_finished();
+        let files = result.write_shard(&out)?;
         report(&result, files, clock.elapsed().as_secs_f64(), json)?;
         return Err(Failure {
             message: format!(
-                "interrupted: the finished runs are in {} (no summary or manifest: run again to complete the study)",
-                out.display()
+                "interrupted: the {} finished run(s) are in {}, and its manifest.json lists the {} missing (run again to complete the study)",
+                result.rows.len(),
+                out.display(),
+                result.manifest.missing_runs.len()
             ),
             code: 130,
         });
     }
     let files = match a.shard {
-        Some(s) => {
-            let out = a.out.clone().unwrap_or_else(|| {
-                PathBuf::from(format!(
-                    "{}_shard_{}_of_{}",
-                    stem(&a.scenario),
-                    s.index,
-                    s.count
-                ))
-            });
-            result.write_shard(&out)?
-        }
+        Some(s) => result.write_shard(&shard_dir(s))?,
         None => {
             let out = a
                 .out
@@ -94,6 +110,21 @@ pub(super) fn run_monte_carlo(a: &RunArgs, scn: &Scenario, json: bool) -> Outcom
         }
     };
     report(&result, files, clock.elapsed().as_secs_f64(), json)
+}
+
+/// `harness study-worker SCENARIO`: this binary as the worker process of `--isolate`.
+fn worker_launcher(a: &RunArgs) -> Result<Launcher, Failure> {
+    let exe = std::env::current_exe()
+        .map_err(|e| Failure::new(format!("--isolate: cannot find the harness binary: {e}")))?;
+    let (scenario, fmus) = (a.scenario.clone(), a.fmus.clone());
+    Ok(std::sync::Arc::new(move || {
+        let mut command = std::process::Command::new(&exe);
+        command.arg("study-worker").arg(&scenario);
+        if let Some(dir) = &fmus {
+            command.arg("--fmus").arg(dir);
+        }
+        command
+    }))
 }
 
 /// The whole study's files and the figure of each envelope.

@@ -10,6 +10,7 @@ mod qft;
 mod reproduce;
 mod run;
 mod simulate;
+mod study_worker;
 
 use std::process::ExitCode;
 
@@ -26,6 +27,7 @@ pub use qft::{QftArgs, QftCommand};
 pub use reproduce::ReproduceArgs;
 pub use run::RunArgs;
 pub use simulate::SimulateArgs;
+pub use study_worker::StudyWorkerArgs;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -64,6 +66,9 @@ pub enum Command {
         #[command(subcommand)]
         cmd: QftCommand,
     },
+    /// The worker process of `harness run --isolate`.
+    #[command(hide = true)]
+    StudyWorker(StudyWorkerArgs),
 }
 
 /// Failure of a command: what to print and the exit code.
@@ -135,5 +140,6 @@ fn dispatch(cli: &Cli) -> Outcome {
         Command::ExportSsp(a) => export_ssp::execute(a, cli.json),
         Command::DetectStudy(a) => detect_study::execute(a, cli.json),
         Command::Qft { cmd } => qft::execute(cmd, cli.json),
+        Command::StudyWorker(a) => study_worker::execute(a),
     }
 }

@@ -26,6 +26,14 @@ pub struct RunArgs {
     /// Monte Carlo scenario: worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Monte Carlo scenario: compute the runs in worker processes (one per
+    /// thread), so that an FMU that crashes loses only its own run.
+    #[arg(long)]
+    pub isolate: bool,
+    /// Monte Carlo scenario: per-run wall-clock limit in seconds; a run past it
+    /// is reported as failed (with --isolate its worker process is killed).
+    #[arg(long)]
+    pub job_timeout: Option<f64>,
 }
 
 pub(super) fn execute(a: &RunArgs, json: bool) -> Outcome {
@@ -33,9 +41,9 @@ pub(super) fn execute(a: &RunArgs, json: bool) -> Outcome {
     if scn.monte_carlo.is_some() {
         return super::merge::run_monte_carlo(a, &scn, json);
     }
-    if a.shard.is_some() || a.out.is_some() {
+    if a.shard.is_some() || a.out.is_some() || a.isolate || a.job_timeout.is_some() {
         return Err(Failure::new(format!(
-            "{}: --shard and --out are for Monte Carlo scenarios (a [monte_carlo] table)",
+            "{}: --shard, --out, --isolate and --job-timeout are for Monte Carlo scenarios (a [monte_carlo] table)",
             a.scenario.display()
         )));
     }
