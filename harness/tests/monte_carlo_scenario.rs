@@ -305,3 +305,64 @@ fn every_sweep_point_runs_the_same_draws_and_a_failed_run_is_a_row() {
     assert_eq!(summary["failures"], 4);
     assert_eq!(summary["metrics"][0]["count"], 0);
 }
+
+#[test]
+fn ctrl_c_keeps_the_finished_runs_and_merge_names_the_missing_ones() {
+    use std::io::BufRead;
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = write_scenario(dir.path(), &scenario_text(2000));
+    let out = dir.path().join("partial");
+    let mut child = harness()
+        .args(["run", scenario.to_str().unwrap(), "--shard", "1/2"])
+        .args(["--threads", "1", "--out", out.to_str().unwrap()])
+        .env("HARNESS_PROGRESS", "lines")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+    for line in lines.by_ref() {
+        if line.unwrap().starts_with("5 of 1000 jobs finished") {
+            break;
+        }
+    }
+    let pid = child.id().to_string();
+    let sent = std::process::Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let rest: Vec<String> = lines.map(Result::unwrap).collect();
+    assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
+
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&read(&out.join("manifest.json"))).unwrap();
+    let missing: Vec<u64> = manifest["missing_runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_u64().unwrap())
+        .collect();
+    let runs = String::from_utf8(read(&out.join("runs.csv"))).unwrap();
+    let finished: Vec<u64> = runs
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(finished.len() >= 5 && !missing.is_empty(), "{finished:?}");
+    assert!(runs.lines().skip(1).all(|l| l.ends_with(',')), "{runs}");
+    let mut all: Vec<u64> = finished.iter().chain(&missing).copied().collect();
+    all.sort_unstable();
+    assert_eq!(all, (0..2000).step_by(2).collect::<Vec<u64>>());
+
+    let e = merge_error(
+        &dir.path().join("merged"),
+        &[out.to_str().unwrap().to_owned()],
+    );
+    assert!(
+        e.contains("manifest.json: line")
+            && e.contains("field \"missing_runs\": shard 1/2 was interrupted and misses")
+            && e.contains(&format!("(run {}, ", missing[0])),
+        "{e}"
+    );
+}
