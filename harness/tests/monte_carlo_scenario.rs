@@ -362,7 +362,7 @@ fn ctrl_c_keeps_the_finished_runs_and_merge_names_the_missing_ones() {
     assert!(
         e.contains("manifest.json: line")
             && e.contains("field \"missing_runs\": shard 1/2 was interrupted and misses")
-            && e.contains(&format!("(run {}, ", missing[0])),
+            && e.contains(&format!("(runs {}, ", missing[0])),
         "{e}"
     );
 }

@@ -95,3 +95,10 @@ def test_the_slurm_scripts_run_as_array_tasks_and_merge(harness, scenario, tmp_p
     subprocess.run(["bash", scripts / "mc_merge.sbatch", work, out, "3"], env=env, check=True, capture_output=True)
     for name in OUTPUTS:
         assert (whole / name).read_bytes() == (out / name).read_bytes(), name
+
+
+def test_the_readme_shows_the_slurm_scripts_as_they_are():
+    readme = (ROOT / "README.md").read_text()
+    for name in ("mc_shard.sbatch", "mc_merge.sbatch"):
+        script = (ROOT / "scripts" / "slurm" / name).read_text()
+        assert f"```bash\n{script}```" in readme, f"README.md does not show scripts/slurm/{name} as it is"

@@ -21,7 +21,7 @@ use crate::batch::panic_text;
 use crate::error::{Error, Result};
 
 /// Makes the command of one worker process, which runs [`serve_runs`] on the
-/// study's scenario file (the harness runs itself with a hidden subcommand).
+/// study's scenario file (`harness run --isolate` starts its own binary again).
 pub type Launcher = Arc<dyn Fn() -> Command + Send + Sync>;
 
 /// Starts every reply line, so that an FMU's own output on stdout is told apart.

@@ -835,11 +835,16 @@ pub fn merge_shards(dirs: &[PathBuf]) -> Result<StudyResult> {
             } else {
                 ""
             };
+            let noun = if m.missing_runs.len() > 1 {
+                "runs"
+            } else {
+                "run"
+            };
             return Err(shard_error(
                 path,
                 key_line(text, "missing_runs"),
                 format!(
-                    "field \"missing_runs\": shard {} was interrupted and misses {} of its runs (run {}{more}); run the shard again",
+                    "field \"missing_runs\": shard {} was interrupted and misses {} of its runs ({noun} {}{more}); run the shard again",
                     m.shard,
                     m.missing_runs.len(),
                     shown.join(", "),
