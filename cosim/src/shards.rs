@@ -119,6 +119,31 @@ impl ShardFolder {
             .try_fold(&self.manifest, |v, part| v.get(part))
     }
 
+    /// Refuses a shard interrupted after some of its runs: its manifest lists
+    /// the runs it misses in `missing_runs` (a finished shard has no such field).
+    fn check_complete(&self) -> Result<()> {
+        let missing: Vec<u64> = self
+            .field("missing_runs")
+            .and_then(|v| v.as_array())
+            .map(|a| a.iter().filter_map(|r| r.as_u64()).collect())
+            .unwrap_or_default();
+        if missing.is_empty() {
+            return Ok(());
+        }
+        let shown: Vec<String> = missing.iter().take(5).map(u64::to_string).collect();
+        let more = if missing.len() > 5 { ", ..." } else { "" };
+        let noun = if missing.len() > 1 { "runs" } else { "run" };
+        Err(self.error(
+            "missing_runs",
+            format!(
+                "field \"missing_runs\": shard {} was interrupted and misses {} of its runs ({noun} {}{more}); run the shard again",
+                self.shard,
+                missing.len(),
+                shown.join(", "),
+            ),
+        ))
+    }
+
     /// An error about field `key` of this manifest, at the field's line.
     pub fn error(&self, key: &str, message: impl Into<String>) -> Error {
         field_error(&self.path, &self.text, key, message)
@@ -137,6 +162,9 @@ pub fn read_shard_set(dirs: &[PathBuf], identity: &[&str]) -> Result<Vec<ShardFo
         .iter()
         .map(|d| ShardFolder::read(d))
         .collect::<Result<Vec<_>>>()?;
+    for f in &folders {
+        f.check_complete()?;
+    }
     let first = &folders[0];
     let keys = expand_keys(first, identity);
     for f in &folders[1..] {
