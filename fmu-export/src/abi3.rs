@@ -324,7 +324,6 @@ pub unsafe fn set_float64<M: Model>(
     value: *const fmi3Float64,
     n_values: usize,
 ) -> fmi3Status {
-    const F: &str = "fmi3SetFloat64";
     // The inputs an importer sets every step, as `abi::set_real` does.
     // SAFETY: per the function's contract.
     if let (Some(inst), Some(vrs), Some(vals), true) =
@@ -334,6 +333,23 @@ pub unsafe fn set_float64<M: Model>(
             return abi::OK;
         }
     }
+    unsafe { set_float64_checked::<M>(c, vr, n, value, n_values) }
+}
+
+/// [`set_float64`] with every check and its error report; its arguments in
+/// the same order, so the fast path ends in a plain jump.
+///
+/// # Safety
+/// As for [`get_float64`].
+#[inline(never)]
+unsafe fn set_float64_checked<M: Model>(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    n: usize,
+    value: *const fmi3Float64,
+    n_values: usize,
+) -> fmi3Status {
+    const F: &str = "fmi3SetFloat64";
     unsafe { set_checked::<M, _>(c, F, TypeClass::Float64, vr, n, value, n_values, |v| v) }
 }
 
@@ -457,7 +473,7 @@ pub unsafe fn no_variable_of_type<M: Model>(
     }
 }
 
-/// `fmi3DoStep`: the step, then its out-arguments. These FMUs never need event
+/// `fmi3DoStep`: the step and its out-arguments. These FMUs never need event
 /// handling, never end the simulation and never return early.
 ///
 /// # Safety
@@ -476,27 +492,32 @@ pub unsafe fn do_step<M: Model>(
     const F: &str = "fmi3DoStep";
     unsafe {
         with::<M>(c, F, |i| {
-            if event_handling_needed.is_null()
-                || terminate_simulation.is_null()
-                || early_return.is_null()
-                || last_successful_time.is_null()
-            {
-                return i.error(
-                    F,
-                    "eventHandlingNeeded, terminateSimulation, earlyReturn or lastSuccessfulTime is null",
-                );
+            // The constant out-arguments are written as their pointers are
+            // checked, before the step: one test and one store each.
+            for p in [event_handling_needed, terminate_simulation, early_return] {
+                // SAFETY: null or writable; the importer owns it.
+                match unsafe { p.as_mut() } {
+                    Some(p) => *p = false,
+                    None => return out_argument_null(i),
+                }
             }
+            // SAFETY: as above.
+            let Some(last_successful_time) = (unsafe { last_successful_time.as_mut() }) else {
+                return out_argument_null(i);
+            };
             let s = i.do_step(F, current, step);
-            // SAFETY: checked non-null; the importer owns them.
-            unsafe {
-                *event_handling_needed = false;
-                *terminate_simulation = false;
-                *early_return = false;
-                *last_successful_time = i.time();
-            }
+            *last_successful_time = i.time();
             s
         })
     }
+}
+
+#[cold]
+fn out_argument_null<M: Model>(i: &mut crate::instance::Instance<M>) -> Status {
+    i.error(
+        "fmi3DoStep",
+        "eventHandlingNeeded, terminateSimulation, earlyReturn or lastSuccessfulTime is null",
+    )
 }
 
 /// A function this FMU does not provide, with the reason in the log.

@@ -206,6 +206,74 @@ impl Instance {
     }
 }
 
+/// The data calls of a macro step, which every version's instance makes alike.
+pub(crate) trait DataCalls {
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()>;
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()>;
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()>;
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()>;
+    fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()>;
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()>;
+    fn do_step_at(&mut self, time: f64, step: f64) -> Result<StepOutcome>;
+}
+
+/// Implements [`DataCalls`] with the version's own methods.
+macro_rules! data_calls {
+    ($version:ident) => {
+        impl DataCalls for $version::Instance {
+            #[inline(always)]
+            fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
+                self.set_real(vrs, values)
+            }
+            #[inline(always)]
+            fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
+                self.get_real(vrs, values)
+            }
+            #[inline(always)]
+            fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+                self.set_integer(vrs, values)
+            }
+            #[inline(always)]
+            fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+                self.get_integer(vrs, values)
+            }
+            #[inline(always)]
+            fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+                self.set_boolean(vrs, values)
+            }
+            #[inline(always)]
+            fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+                self.get_boolean(vrs, values)
+            }
+            #[inline(always)]
+            fn do_step_at(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
+                self.do_step_at(time, step)
+            }
+        }
+    };
+}
+
+data_calls!(v2);
+data_calls!(v3);
+
+/// A sequence of data calls on one instance, written once for every version.
+pub(crate) trait Exchange {
+    type Output;
+    fn run<I: DataCalls>(self, instance: &mut I) -> Self::Output;
+}
+
+impl Instance {
+    /// Runs `exchange` on the version's own instance: one version dispatch for
+    /// all of its calls, each of which then compiles to the direct call.
+    #[inline(always)]
+    pub(crate) fn exchange<E: Exchange>(&mut self, exchange: E) -> E::Output {
+        match self {
+            Instance::V2(i) => exchange.run(i),
+            Instance::V3(i) => exchange.run(i),
+        }
+    }
+}
+
 /// An instance's identity for the errors of its calls, the same in every FMI
 /// version (which number their statuses alike: OK 0, Warning 1, Discard 2,
 /// Error 3, Fatal 4).

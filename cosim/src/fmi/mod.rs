@@ -24,6 +24,7 @@ use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+pub(crate) use instance::{DataCalls, Exchange};
 pub use instance::{FmuState, Instance, State};
 pub use v2::PLATFORM;
 pub use variable::{

@@ -5,7 +5,7 @@ use super::spec::start_value;
 use super::value::apply_values;
 use super::{InstanceSpec, Ordering, SystemSpec};
 use crate::error::{Error, Result};
-use crate::fmi::{suggestions, Instance, StepOutcome, WireType};
+use crate::fmi::{suggestions, DataCalls, Exchange, Instance, StepOutcome, WireType};
 
 /// An instantiated, connected system.
 pub struct System {
@@ -167,46 +167,24 @@ impl System {
         self.real(probe) != 0.0
     }
 
+    /// The exchange of instance `i` in a macro step: `step` sets its inputs
+    /// and steps it, `read` reads its outputs.
     #[inline(always)]
-    fn set_inputs(&mut self, i: usize) -> Result<()> {
-        let plan = &mut self.plans[i];
-        let instance = &mut self.instances[i];
-        if !plan.real_in.vrs.is_empty() {
-            let (vrs, values) = plan.real_in.take(&self.reals);
-            instance.set_real(vrs, values)?;
-        }
-        if plan.discrete {
-            if !plan.int_in.vrs.is_empty() {
-                let (vrs, values) = plan.int_in.take(&self.ints);
-                instance.set_integer(vrs, values)?;
-            }
-            if !plan.bool_in.vrs.is_empty() {
-                let (vrs, values) = plan.bool_in.take(&self.bools);
-                instance.set_boolean(vrs, values)?;
-            }
-        }
-        Ok(())
+    fn exchange(&mut self, i: usize, step: Option<(f64, f64)>, read: bool) -> Result<StepOutcome> {
+        let exchange = InstanceExchange {
+            plan: &mut self.plans[i],
+            reals: &mut self.reals,
+            ints: &mut self.ints,
+            bools: &mut self.bools,
+            step,
+            read,
+        };
+        self.instances[i].exchange(exchange)
     }
 
     #[inline(always)]
     fn get_outputs(&mut self, i: usize) -> Result<()> {
-        let plan = &self.plans[i];
-        let instance = &mut self.instances[i];
-        let out = &plan.real_out;
-        if !out.vrs.is_empty() {
-            instance.get_real(&out.vrs, &mut self.reals[out.slots.clone()])?;
-        }
-        if plan.discrete {
-            let out = &plan.int_out;
-            if !out.vrs.is_empty() {
-                instance.get_integer(&out.vrs, &mut self.ints[out.slots.clone()])?;
-            }
-            let out = &plan.bool_out;
-            if !out.vrs.is_empty() {
-                instance.get_boolean(&out.vrs, &mut self.bools[out.slots.clone()])?;
-            }
-        }
-        Ok(())
+        self.exchange(i, None, true).map(|_| ())
     }
 
     /// One macro step from `t` to `t + h` (see the module documentation for the
@@ -218,18 +196,15 @@ impl System {
         match self.ordering {
             Ordering::GaussSeidel => {
                 for i in 0..n {
-                    self.set_inputs(i)?;
-                    let outcome = self.instances[i].do_step_at(t, h)?;
+                    let outcome = self.exchange(i, Some((t, h)), true)?;
                     if outcome != StepOutcome::Completed {
                         return self.ended(i..i + 1, outcome);
                     }
-                    self.get_outputs(i)?;
                 }
             }
             Ordering::Jacobi => {
                 for i in 0..n {
-                    self.set_inputs(i)?;
-                    let outcome = self.instances[i].do_step_at(t, h)?;
+                    let outcome = self.exchange(i, Some((t, h)), false)?;
                     if outcome != StepOutcome::Completed {
                         return self.ended(0..i + 1, outcome);
                     }
@@ -271,5 +246,64 @@ impl System {
         self.instances
             .iter()
             .all(|i| i.fmu().description().can_handle_variable_step)
+    }
+}
+
+/// What one instance exchanges in a macro step, over the system's value
+/// buffers.
+struct InstanceExchange<'a> {
+    plan: &'a mut Plan,
+    reals: &'a mut [f64],
+    ints: &'a mut [i32],
+    bools: &'a mut [i32],
+    /// Set the inputs and step from `t` by `h`.
+    step: Option<(f64, f64)>,
+    /// Read the outputs (after the step, if it completed).
+    read: bool,
+}
+
+impl Exchange for InstanceExchange<'_> {
+    type Output = Result<StepOutcome>;
+
+    #[inline(always)]
+    fn run<I: DataCalls>(self, instance: &mut I) -> Result<StepOutcome> {
+        let plan = self.plan;
+        if let Some((t, h)) = self.step {
+            if !plan.real_in.vrs.is_empty() {
+                let (vrs, values) = plan.real_in.take(self.reals);
+                instance.set_real(vrs, values)?;
+            }
+            if plan.discrete {
+                if !plan.int_in.vrs.is_empty() {
+                    let (vrs, values) = plan.int_in.take(self.ints);
+                    instance.set_integer(vrs, values)?;
+                }
+                if !plan.bool_in.vrs.is_empty() {
+                    let (vrs, values) = plan.bool_in.take(self.bools);
+                    instance.set_boolean(vrs, values)?;
+                }
+            }
+            let outcome = instance.do_step_at(t, h)?;
+            if outcome != StepOutcome::Completed {
+                return Ok(outcome);
+            }
+        }
+        if self.read {
+            let out = &plan.real_out;
+            if !out.vrs.is_empty() {
+                instance.get_real(&out.vrs, &mut self.reals[out.slots.clone()])?;
+            }
+            if plan.discrete {
+                let out = &plan.int_out;
+                if !out.vrs.is_empty() {
+                    instance.get_integer(&out.vrs, &mut self.ints[out.slots.clone()])?;
+                }
+                let out = &plan.bool_out;
+                if !out.vrs.is_empty() {
+                    instance.get_boolean(&out.vrs, &mut self.bools[out.slots.clone()])?;
+                }
+            }
+        }
+        Ok(StepOutcome::Completed)
     }
 }

@@ -8,12 +8,12 @@
 //! Booleans as `bool` in FMI 3.0 and as 0 or 1 in the master.
 
 use std::ffi::{c_char, c_void, CStr, CString};
-use std::fmt::Arguments;
+use std::fmt::{Arguments, Debug};
 use std::sync::Arc;
 
 use fmi_sys::fmi3 as sys;
 
-use super::functions::Functions;
+use super::functions::{Functions, F};
 use crate::error::{Error, FmuLog, LogRecord, Result};
 use crate::fmi::instance::{c_strings, Caller};
 use crate::fmi::log::LogSink;
@@ -78,6 +78,36 @@ unsafe extern "C" fn log_message(
     env.sink.push(record);
 }
 
+/// The functions of the data calls, copied out of the table: one indirection
+/// less per call.
+struct DataFunctions {
+    set_float64: F<sys::fmi3SetFloat64TYPE>,
+    get_float64: F<sys::fmi3GetFloat64TYPE>,
+    set_int32: F<sys::fmi3SetInt32TYPE>,
+    get_int32: F<sys::fmi3GetInt32TYPE>,
+    set_boolean: F<sys::fmi3SetBooleanTYPE>,
+    get_boolean: F<sys::fmi3GetBooleanTYPE>,
+    do_step: F<sys::fmi3DoStepTYPE>,
+}
+
+impl DataFunctions {
+    fn of(api: &Functions) -> DataFunctions {
+        DataFunctions {
+            set_float64: api.set_float64,
+            get_float64: api.get_float64,
+            set_int32: api.set_int32,
+            get_int32: api.get_int32,
+            set_boolean: api.set_boolean,
+            get_boolean: api.get_boolean,
+            do_step: api.do_step,
+        }
+    }
+}
+
+/// Booleans a get or set converts in an array on the stack; more go through
+/// the instance's buffer.
+const STACK_BOOLEANS: usize = 8;
+
 /// One instance of an FMI 3.0 Co-Simulation FMU.
 pub struct Instance {
     instance: sys::fmi3Instance,
@@ -88,8 +118,13 @@ pub struct Instance {
     experiment: (Option<f64>, f64, Option<f64>),
     /// Value references of the Enumeration variables, sorted.
     enumerations: Vec<u32>,
+    /// The C array of the gets and sets of many Booleans.
     booleans: Vec<bool>,
     log_calls: bool,
+    /// The status after which a data call needs nothing more: `fmi3OK`, or
+    /// none when calls are logged.
+    quiet_ok: sys::fmi3Status,
+    data: DataFunctions,
     environment: Box<Environment>,
     /// Last: keeps the binary loaded and the unpacked folder in place.
     fmu: Fmu,
@@ -170,6 +205,12 @@ impl Instance {
             enumerations,
             booleans: Vec::new(),
             log_calls: options.log_calls,
+            quiet_ok: if options.log_calls {
+                sys::fmi3Status_fmi3Fatal + 1
+            } else {
+                sys::fmi3Status_fmi3OK
+            },
+            data: DataFunctions::of(api),
             environment,
             fmu: fmu.clone(),
         })
@@ -337,7 +378,7 @@ impl Instance {
     }
 
     /// `fmi3SetFloat64`.
-    #[inline(never)]
+    #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         if vrs.len() != values.len() {
             return Err(self
@@ -346,7 +387,7 @@ impl Instance {
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.api.set_float64)(
+            (self.data.set_float64)(
                 self.instance,
                 vrs.as_ptr(),
                 vrs.len(),
@@ -354,17 +395,11 @@ impl Instance {
                 values.len(),
             )
         };
-        if self.log_calls {
-            self.log_call(
-                format_args!("fmi3SetFloat64(valueReferences={vrs:?}, values={values:?})"),
-                status,
-            );
-        }
-        self.check(status, "fmi3SetFloat64")
+        self.data_check(status, "fmi3SetFloat64", vrs, &values)
     }
 
     /// `fmi3GetFloat64`.
-    #[inline(never)]
+    #[inline]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
         if vrs.len() != values.len() {
             return Err(self
@@ -373,7 +408,7 @@ impl Instance {
         }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.api.get_float64)(
+            (self.data.get_float64)(
                 self.instance,
                 vrs.as_ptr(),
                 vrs.len(),
@@ -381,13 +416,7 @@ impl Instance {
                 values.len(),
             )
         };
-        if self.log_calls {
-            self.log_call(
-                format_args!("fmi3GetFloat64(valueReferences={vrs:?}, values={values:?})"),
-                status,
-            );
-        }
-        self.check(status, "fmi3GetFloat64")
+        self.data_check(status, "fmi3GetFloat64", vrs, &values)
     }
 
     fn is_enumeration(&self, vr: u32) -> bool {
@@ -395,7 +424,7 @@ impl Instance {
     }
 
     /// `fmi3SetInt32`; Enumerations with `fmi3SetInt64`.
-    #[inline(never)]
+    #[inline]
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if vrs.len() != values.len() {
             return Err(self
@@ -403,26 +432,17 @@ impl Instance {
                 .length_mismatch("fmi3SetInt32", vrs.len(), values.len()));
         }
         if !self.enumerations.is_empty() && vrs.iter().any(|&vr| self.is_enumeration(vr)) {
-            for (vr, &value) in vrs.iter().zip(values) {
-                if self.is_enumeration(*vr) {
-                    let wide = [i64::from(value)];
-                    // SAFETY: one value reference, one value.
-                    let status =
-                        unsafe { (self.api.set_int64)(self.instance, vr, 1, wide.as_ptr(), 1) };
-                    self.log_call(
-                        format_args!("fmi3SetInt64(valueReferences=[{vr}], values={wide:?})"),
-                        status,
-                    );
-                    self.check(status, "fmi3SetInt64")?;
-                } else {
-                    self.set_integer(std::slice::from_ref(vr), &[value])?;
-                }
-            }
-            return Ok(());
+            return self.set_with_enumerations(vrs, values);
         }
+        self.set_int32(vrs, values)
+    }
+
+    /// `fmi3SetInt32` of values of equal length.
+    #[inline(always)]
+    fn set_int32(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.api.set_int32)(
+            (self.data.set_int32)(
                 self.instance,
                 vrs.as_ptr(),
                 vrs.len(),
@@ -430,17 +450,28 @@ impl Instance {
                 values.len(),
             )
         };
-        if self.log_calls {
-            self.log_call(
-                format_args!("fmi3SetInt32(valueReferences={vrs:?}, values={values:?})"),
-                status,
-            );
+        self.data_check(status, "fmi3SetInt32", vrs, &values)
+    }
+
+    /// [`Instance::set_integer`] one by one, the Enumerations as Int64.
+    #[inline(never)]
+    fn set_with_enumerations(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        for (vr, &value) in vrs.iter().zip(values) {
+            if self.is_enumeration(*vr) {
+                let wide = [i64::from(value)];
+                // SAFETY: one value reference, one value.
+                let status =
+                    unsafe { (self.api.set_int64)(self.instance, vr, 1, wide.as_ptr(), 1) };
+                self.data_check(status, "fmi3SetInt64", std::slice::from_ref(vr), &wide)?;
+            } else {
+                self.set_int32(std::slice::from_ref(vr), &[value])?;
+            }
         }
-        self.check(status, "fmi3SetInt32")
+        Ok(())
     }
 
     /// `fmi3GetInt32`; Enumerations with `fmi3GetInt64`.
-    #[inline(never)]
+    #[inline]
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
             return Err(self
@@ -448,35 +479,17 @@ impl Instance {
                 .length_mismatch("fmi3GetInt32", vrs.len(), values.len()));
         }
         if !self.enumerations.is_empty() && vrs.iter().any(|&vr| self.is_enumeration(vr)) {
-            for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-                if self.is_enumeration(*vr) {
-                    let mut wide = [0i64];
-                    // SAFETY: one value reference, one value.
-                    let status =
-                        unsafe { (self.api.get_int64)(self.instance, vr, 1, wide.as_mut_ptr(), 1) };
-                    self.log_call(
-                        format_args!("fmi3GetInt64(valueReferences=[{vr}], values={wide:?})"),
-                        status,
-                    );
-                    self.check(status, "fmi3GetInt64")?;
-                    *value = i32::try_from(wide[0]).map_err(|_| {
-                        Error::config(
-                            format!("instance '{}': fmi3GetInt64", self.environment.name),
-                            format!(
-                                "enumeration value {} of value reference {vr} does not fit 32 bits",
-                                wide[0]
-                            ),
-                        )
-                    })?;
-                } else {
-                    self.get_integer(std::slice::from_ref(vr), std::slice::from_mut(value))?;
-                }
-            }
-            return Ok(());
+            return self.get_with_enumerations(vrs, values);
         }
+        self.get_int32(vrs, values)
+    }
+
+    /// `fmi3GetInt32` of values of equal length.
+    #[inline(always)]
+    fn get_int32(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.api.get_int32)(
+            (self.data.get_int32)(
                 self.instance,
                 vrs.as_ptr(),
                 vrs.len(),
@@ -484,80 +497,168 @@ impl Instance {
                 values.len(),
             )
         };
-        if self.log_calls {
-            self.log_call(
-                format_args!("fmi3GetInt32(valueReferences={vrs:?}, values={values:?})"),
-                status,
-            );
+        self.data_check(status, "fmi3GetInt32", vrs, &values)
+    }
+
+    /// [`Instance::get_integer`] one by one, the Enumerations as Int64.
+    #[inline(never)]
+    fn get_with_enumerations(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+            if self.is_enumeration(*vr) {
+                let mut wide = [0i64];
+                // SAFETY: one value reference, one value.
+                let status =
+                    unsafe { (self.api.get_int64)(self.instance, vr, 1, wide.as_mut_ptr(), 1) };
+                self.data_check(status, "fmi3GetInt64", std::slice::from_ref(vr), &wide)?;
+                *value = i32::try_from(wide[0]).map_err(|_| {
+                    Error::config(
+                        format!("instance '{}': fmi3GetInt64", self.environment.name),
+                        format!(
+                            "enumeration value {} of value reference {vr} does not fit 32 bits",
+                            wide[0]
+                        ),
+                    )
+                })?;
+            } else {
+                self.get_int32(std::slice::from_ref(vr), std::slice::from_mut(value))?;
+            }
         }
-        self.check(status, "fmi3GetInt32")
+        Ok(())
     }
 
     /// `fmi3SetBoolean` (non-zero is true).
-    #[inline(never)]
+    #[inline]
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         if vrs.len() != values.len() {
             return Err(self
                 .caller()
                 .length_mismatch("fmi3SetBoolean", vrs.len(), values.len()));
         }
-        self.booleans.clear();
-        self.booleans.extend(values.iter().map(|&v| v != 0));
+        if vrs.len() > STACK_BOOLEANS {
+            return self.set_many_booleans(vrs, values);
+        }
+        let mut booleans = [false; STACK_BOOLEANS];
+        self.set_boolean_through(vrs, values, &mut booleans[..vrs.len()])
+    }
+
+    /// [`Instance::set_boolean`] of more than [`STACK_BOOLEANS`] values.
+    #[inline(never)]
+    fn set_many_booleans(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        let mut booleans = std::mem::take(&mut self.booleans);
+        booleans.clear();
+        booleans.resize(vrs.len(), false);
+        let result = self.set_boolean_through(vrs, values, &mut booleans);
+        self.booleans = booleans;
+        result
+    }
+
+    /// `fmi3SetBoolean` with `booleans` (as long as `values`) as the C array.
+    #[inline(always)]
+    fn set_boolean_through(
+        &mut self,
+        vrs: &[u32],
+        values: &[i32],
+        booleans: &mut [bool],
+    ) -> Result<()> {
+        for (dst, &v) in booleans.iter_mut().zip(values) {
+            *dst = v != 0;
+        }
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.api.set_boolean)(
+            (self.data.set_boolean)(
                 self.instance,
                 vrs.as_ptr(),
                 vrs.len(),
-                self.booleans.as_ptr(),
-                self.booleans.len(),
+                booleans.as_ptr(),
+                booleans.len(),
             )
         };
-        if self.log_calls {
-            self.log_call(
-                format_args!(
-                    "fmi3SetBoolean(valueReferences={vrs:?}, values={:?})",
-                    self.booleans
-                ),
-                status,
-            );
-        }
-        self.check(status, "fmi3SetBoolean")
+        self.data_check(status, "fmi3SetBoolean", vrs, &booleans)
     }
 
     /// `fmi3GetBoolean` (0 or 1).
-    #[inline(never)]
+    #[inline]
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
         if vrs.len() != values.len() {
             return Err(self
                 .caller()
                 .length_mismatch("fmi3GetBoolean", vrs.len(), values.len()));
         }
-        self.booleans.clear();
-        self.booleans.resize(vrs.len(), false);
+        if vrs.len() > STACK_BOOLEANS {
+            return self.get_many_booleans(vrs, values);
+        }
+        let mut booleans = [false; STACK_BOOLEANS];
+        self.get_boolean_through(vrs, values, &mut booleans[..vrs.len()])
+    }
+
+    /// [`Instance::get_boolean`] of more than [`STACK_BOOLEANS`] values.
+    #[inline(never)]
+    fn get_many_booleans(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+        let mut booleans = std::mem::take(&mut self.booleans);
+        booleans.clear();
+        booleans.resize(vrs.len(), false);
+        let result = self.get_boolean_through(vrs, values, &mut booleans);
+        self.booleans = booleans;
+        result
+    }
+
+    /// `fmi3GetBoolean` with `booleans` (as long as `values`) as the C array.
+    #[inline(always)]
+    fn get_boolean_through(
+        &mut self,
+        vrs: &[u32],
+        values: &mut [i32],
+        booleans: &mut [bool],
+    ) -> Result<()> {
         // SAFETY: both arrays hold `vrs.len()` elements.
         let status = unsafe {
-            (self.api.get_boolean)(
+            (self.data.get_boolean)(
                 self.instance,
                 vrs.as_ptr(),
                 vrs.len(),
-                self.booleans.as_mut_ptr(),
-                self.booleans.len(),
+                booleans.as_mut_ptr(),
+                booleans.len(),
             )
         };
-        for (dst, &b) in values.iter_mut().zip(&self.booleans) {
+        for (dst, &b) in values.iter_mut().zip(booleans.iter()) {
             *dst = i32::from(b);
         }
-        if self.log_calls {
-            self.log_call(
-                format_args!(
-                    "fmi3GetBoolean(valueReferences={vrs:?}, values={:?})",
-                    self.booleans
-                ),
-                status,
-            );
+        self.data_check(status, "fmi3GetBoolean", vrs, &booleans)
+    }
+
+    /// The status of a get or set: one comparison when the call succeeded and
+    /// calls are not logged.
+    #[inline(always)]
+    fn data_check(
+        &mut self,
+        status: sys::fmi3Status,
+        function: &'static str,
+        vrs: &[u32],
+        values: &dyn Debug,
+    ) -> Result<()> {
+        if status == self.quiet_ok {
+            Ok(())
+        } else {
+            self.data_call_end(status, function, vrs, values)
         }
-        self.check(status, "fmi3GetBoolean")
+    }
+
+    /// [`Instance::data_check`] off the hot path: the call's log line, then the
+    /// status.
+    #[cold]
+    #[inline(never)]
+    fn data_call_end(
+        &mut self,
+        status: sys::fmi3Status,
+        function: &'static str,
+        vrs: &[u32],
+        values: &dyn Debug,
+    ) -> Result<()> {
+        self.log_call(
+            format_args!("{function}(valueReferences={vrs:?}, values={values:?})"),
+            status,
+        );
+        self.check(status, function)
     }
 
     /// `fmi3SetString`.
@@ -701,7 +802,7 @@ impl Instance {
     /// Advances from the current communication point by `step`. `terminateSimulation`
     /// is reported as [`StepOutcome::Terminated`] at `lastSuccessfulTime`;
     /// `fmi3Discard` otherwise is an error that says it.
-    #[inline(never)]
+    #[inline]
     pub fn do_step(&mut self, step: f64) -> Result<StepOutcome> {
         let mut event = false;
         let mut terminate = false;
@@ -709,7 +810,7 @@ impl Instance {
         let mut last = f64::NAN;
         // SAFETY: valid instance and out-pointers.
         let status = unsafe {
-            (self.api.do_step)(
+            (self.data.do_step)(
                 self.instance,
                 self.time,
                 step,
@@ -720,7 +821,7 @@ impl Instance {
                 &mut last,
             )
         };
-        if status == sys::fmi3Status_fmi3OK && !terminate && !early && !self.log_calls {
+        if status == self.quiet_ok && !(terminate | early) {
             self.time += step;
             return Ok(StepOutcome::Completed);
         }
@@ -728,7 +829,7 @@ impl Instance {
     }
 
     /// Like [`Instance::do_step`] but with the communication point given.
-    #[inline(never)]
+    #[inline]
     pub fn do_step_at(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
         self.time = time;
         self.do_step(step)
