@@ -89,6 +89,11 @@ fn every_exchanged_type_reaches_the_fmu() {
     let mut hold = [0];
     instance.get_boolean(&[9], &mut hold).unwrap();
     assert_eq!(hold, [1]);
+    // More Booleans than the importer converts on the stack.
+    instance.set_boolean(&[9; 10], &[0; 10]).unwrap();
+    let mut many = [1; 10];
+    instance.get_boolean(&[9; 10], &mut many).unwrap();
+    assert_eq!(many, [0; 10]);
 
     // The enumeration travels as Int64, by item name or number.
     let spec = single(
