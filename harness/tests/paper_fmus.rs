@@ -432,5 +432,6 @@ fn bench_compares_two_fmu_folders() {
         compared["reference_ns_median"].as_f64().unwrap(),
     );
     assert!(theirs > 0.0 && mine > 0.0, "{compared}");
-    assert_eq!(ratio, theirs / mine);
+    // The JSON's decimals round-trip each figure to within an ulp or so.
+    assert!((ratio - theirs / mine).abs() <= 1e-12 * ratio, "{compared}");
 }
