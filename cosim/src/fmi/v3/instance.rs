@@ -544,12 +544,9 @@ impl Instance {
     /// [`Instance::set_boolean`] of more than [`STACK_BOOLEANS`] values.
     #[inline(never)]
     fn set_many_booleans(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
-        let mut booleans = std::mem::take(&mut self.booleans);
-        booleans.clear();
-        booleans.resize(vrs.len(), false);
-        let result = self.set_boolean_through(vrs, values, &mut booleans);
-        self.booleans = booleans;
-        result
+        self.through_buffer(vrs.len(), |i, booleans| {
+            i.set_boolean_through(vrs, values, booleans)
+        })
     }
 
     /// `fmi3SetBoolean` with `booleans` (as long as `values`) as the C array.
@@ -594,10 +591,21 @@ impl Instance {
     /// [`Instance::get_boolean`] of more than [`STACK_BOOLEANS`] values.
     #[inline(never)]
     fn get_many_booleans(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+        self.through_buffer(vrs.len(), |i, booleans| {
+            i.get_boolean_through(vrs, values, booleans)
+        })
+    }
+
+    /// Runs `call` with `n` Booleans of the instance's buffer as its C array.
+    fn through_buffer(
+        &mut self,
+        n: usize,
+        call: impl FnOnce(&mut Self, &mut [bool]) -> Result<()>,
+    ) -> Result<()> {
         let mut booleans = std::mem::take(&mut self.booleans);
         booleans.clear();
-        booleans.resize(vrs.len(), false);
-        let result = self.get_boolean_through(vrs, values, &mut booleans);
+        booleans.resize(n, false);
+        let result = call(self, &mut booleans);
         self.booleans = booleans;
         result
     }
