@@ -24,10 +24,14 @@
 //! the gain (`ka ks k`) or adds `(ks - 1) d`, which the narrowed interval does
 //! not allow, whatever the disturbance transient does.
 //!
-//! The loop-gain estimate: before detection `k` is fitted by least squares of
-//! `z` on the nominal shape's `F(S0 u)`; after it, `F(ym)` on `F(S0 u)` and
-//! `F(d)` gives `ks ka k` and `ks`; their ratio estimates `ka ks`, and the
-//! shape error common to both fits cancels to first order.
+//! The loop-gain estimate ([`Fit`]) works on running sums (integrals) of the
+//! signals, where the unit DC gain of every shape makes the nominal shape
+//! stand for the plant: before detection `sum (ym - d) = k sum S0 u` gives
+//! `k`; after it `sum ym = ks ka k sum S0 u_after + ks sum (k S0 u_before +
+//! d)`, the input split at the detection, gives `ks ka k` and `ks`. A sensor
+//! fault during the transient also steps `ym` by `(ks - 1) y` at its onset
+//! (the plant is strictly proper, `y` continuous): when that step stands out,
+//! it gives `ks` and the fit after detection has one unknown left.
 
 use beam::{BeamSet, Interval};
 use lti::ZohCache;
@@ -64,62 +68,222 @@ impl Disturbance {
     }
 }
 
-/// The least-squares sums of the loop-gain estimate.
+/// How many times the root mean square of the steps of `ym - d` from their
+/// extrapolation (sensor noise, or about `1e-5 ym` without noise: the plant
+/// is strictly proper) the step at a sensor fault's onset must be to size it:
+/// the largest of 1e5 Gaussian values is about 4.4 sigma.
+const JUMP_SIGNIFICANCE: f64 = 6.0;
+
+/// Smallest `|y|`, relative to the disturbance, at which a step is taken for
+/// a sensor fault: on the settled loop (`y` near 0) the actuator's own fault
+/// bends `ym` by as much, relative to `y`.
+const SIZABLE_Y: f64 = 1e-3;
+
+/// Smallest `|ks - 1|` the step is taken for: the smooth `ym` of the
+/// disturbance transient steps by about 1e-4 of `y` from point to point.
+const SENSOR_FAULT_MIN: f64 = 0.02;
+
+/// Factor by which a step must exceed the recorded one to replace it: a step
+/// at one point shows again, opposite and as large, in the extrapolation at
+/// the next.
+const JUMP_REPLACE: f64 = 1.25;
+
+/// The least-squares sums of the loop-gain estimate, on running sums over the
+/// points (integrals up to the factor `h`): every shape has unit DC gain, so the
+/// integral of `S u` is nearly that of `u` whatever the shape, and the nominal
+/// shape's integral stands for the plant's where its output itself drifts by
+/// tens of percent.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Fit {
-    /// Before detection: `sum z c` and `sum c c`, `c = F(S0 u)`.
-    pub zc: f64,
-    pub cc: f64,
-    /// After detection: `sum c c`, `sum c e`, `sum e e`, `sum y c`, `sum y e`
-    /// with `y = F(ym)` and `e = F(d)`.
-    pub post_cc: f64,
-    pub post_ce: f64,
-    pub post_ee: f64,
-    pub post_yc: f64,
-    pub post_ye: f64,
+    /// Before detection: `Z = sum (ym - d)`, `U = sum S0 u`, and the fit
+    /// `Z = k U`: `sum Z U`, `sum U U`.
+    pub z: f64,
+    pub u: f64,
+    pub zu: f64,
+    pub uu: f64,
+    /// Before detection: `ym - d` at the last two points, and the largest step
+    /// of `ym - d` from its extrapolation with the extrapolated `y` there: a
+    /// sensor fault multiplies `ym` at its onset, where `y` is continuous.
+    pub last: f64,
+    pub prev: f64,
+    pub points: f64,
+    pub second: f64,
+    pub second_y: f64,
+    pub jump: f64,
+    pub jump_y: f64,
+    /// Sum of the squared steps.
+    pub jumps_squared: f64,
+    /// After detection (`ym = ks (k S0 u_before + ka k S0 u_after + d)`, the
+    /// input split at the detection): `A = sum ym`, `Q = sum S0 u_after`,
+    /// `R = sum (k S0 u_before + d)`, and the fit `A = ks ka k Q + ks R`:
+    /// `sum QQ`, `sum QR`, `sum RR`, `sum AQ`, `sum AR`.
+    pub a: f64,
+    pub q: f64,
+    pub r: f64,
+    pub qq: f64,
+    pub qr: f64,
+    pub rr: f64,
+    pub aq: f64,
+    pub ar: f64,
+    /// Points since the detection (0: not detected yet).
+    pub after: f64,
 }
 
 /// Number of values of [`Fit`].
-const FIT_VALUES: usize = 7;
+const FIT_VALUES: usize = 21;
 
 impl Fit {
     fn to_array(self) -> [f64; FIT_VALUES] {
         [
-            self.zc,
-            self.cc,
-            self.post_cc,
-            self.post_ce,
-            self.post_ee,
-            self.post_yc,
-            self.post_ye,
+            self.z,
+            self.u,
+            self.zu,
+            self.uu,
+            self.last,
+            self.prev,
+            self.points,
+            self.second,
+            self.second_y,
+            self.jump,
+            self.jump_y,
+            self.jumps_squared,
+            self.a,
+            self.q,
+            self.r,
+            self.qq,
+            self.qr,
+            self.rr,
+            self.aq,
+            self.ar,
+            self.after,
         ]
     }
 
-    fn from_array(a: [f64; FIT_VALUES]) -> Self {
-        let [zc, cc, post_cc, post_ce, post_ee, post_yc, post_ye] = a;
+    fn from_array(v: [f64; FIT_VALUES]) -> Self {
+        let [z, u, zu, uu, last, prev, points, second, second_y, jump, jump_y, jumps_squared, a, q, r, qq, qr, rr, aq, ar, after] = v;
         Fit {
-            zc,
-            cc,
-            post_cc,
-            post_ce,
-            post_ee,
-            post_yc,
-            post_ye,
+            z,
+            u,
+            zu,
+            uu,
+            last,
+            prev,
+            points,
+            second,
+            second_y,
+            jump,
+            jump_y,
+            jumps_squared,
+            a,
+            q,
+            r,
+            qq,
+            qr,
+            rr,
+            aq,
+            ar,
+            after,
         }
     }
 
-    /// `ka ks`, when both fits are determined.
+    /// The plant gain `k` fitted before the detection.
+    pub fn gain(&self) -> Option<f64> {
+        let k = self.zu / self.uu;
+        (k.is_finite() && k > 0.0).then_some(k)
+    }
+
+    /// `ks` from the step of `ym` at the onset, when the step or `y` there
+    /// is large enough to tell (`1`: no step where `y` would have shown one).
+    pub fn sensor_gain(&self) -> Option<f64> {
+        let ks = 1.0 + self.jump / self.jump_y;
+        // The onset's step shows, halved and opposite, at the points beside
+        // it too: the rest is the steps' spread.
+        if self.jump.abs() > JUMP_SIGNIFICANCE * self.spread(1.5 * self.jump * self.jump)
+            && self.relative_jump() >= SENSOR_FAULT_MIN
+            && ks.is_finite()
+            && ks > 0.0
+        {
+            Some(ks)
+        } else {
+            None
+        }
+    }
+
+    /// `|step / y|` of the recorded step (0: none).
+    fn relative_jump(&self) -> f64 {
+        if self.jump_y == 0.0 {
+            0.0
+        } else {
+            (self.jump / self.jump_y).abs()
+        }
+    }
+
+    /// Root mean square of the steps but `excluded` (of their squares).
+    fn spread(&self, excluded: f64) -> f64 {
+        let n = (self.points - 2.0).max(1.0);
+        ((self.jumps_squared - excluded).max(0.0) / n).sqrt()
+    }
+
+    /// Adds the point with `ym`, `d`, the nominal shape's `S0 u` and, after
+    /// the detection, `before = S0 u_before`.
+    #[inline]
+    fn add(&mut self, ym: f64, d: f64, s0: f64, before: Option<f64>) {
+        if self.after < 2.0 {
+            // A step `s` of `ym - d` at a point shows in the second
+            // differences there and at the next as `s` and `-s`; their half
+            // difference keeps it and cancels the smooth part of `ym`.
+            let z = ym - d;
+            let extrapolated = 2.0 * self.last - self.prev;
+            let second = z - extrapolated;
+            if self.points >= 3.0 {
+                let step = 0.5 * (self.second - second);
+                self.jumps_squared += step * step;
+                if self.second_y.abs() >= SIZABLE_Y * d.abs()
+                    && step.abs() > JUMP_REPLACE * self.jump.abs()
+                {
+                    (self.jump, self.jump_y) = (step, self.second_y);
+                }
+            }
+            (self.second, self.second_y) = (second, extrapolated + d);
+            (self.prev, self.last, self.points) = (self.last, z, self.points + 1.0);
+        }
+        match (before, self.gain()) {
+            (Some(b), Some(k)) => {
+                self.a += ym;
+                self.q += s0 - b;
+                self.r += k * b + d;
+                let (a, q, r) = (self.a, self.q, self.r);
+                self.qq += q * q;
+                self.qr += q * r;
+                self.rr += r * r;
+                self.aq += a * q;
+                self.ar += a * r;
+                self.after += 1.0;
+            }
+            _ => {
+                self.z += ym - d;
+                self.u += s0;
+                self.zu += self.z * self.u;
+                self.uu += self.u * self.u;
+            }
+        }
+    }
+
+    /// `ka ks`, when the fits are determined: with `ks` from the onset's step
+    /// the one-parameter fit `A - ks R = ks ka k Q`, else both.
     pub fn loop_gain(&self) -> Option<f64> {
-        if self.cc <= 0.0 || self.cc.is_nan() {
-            return None;
-        }
-        let k = self.zc / self.cc;
-        let det = self.post_cc * self.post_ee - self.post_ce * self.post_ce;
-        if !(k > 0.0 && det > MIN_CONDITIONING * self.post_cc * self.post_ee) {
-            return None;
-        }
-        let gain = (self.post_yc * self.post_ee - self.post_ye * self.post_ce) / det;
-        let ratio = gain / k;
+        let k = self.gain()?;
+        let ks_ka_k = match self.sensor_gain() {
+            Some(ks) if self.qq > 0.0 => (self.aq - ks * self.qr) / self.qq,
+            _ => {
+                let det = self.qq * self.rr - self.qr * self.qr;
+                if !(det > MIN_CONDITIONING * self.qq * self.rr) {
+                    return None;
+                }
+                (self.aq * self.rr - self.ar * self.qr) / det
+            }
+        };
+        let ratio = ks_ka_k / k;
         ratio.is_finite().then_some(ratio)
     }
 }
@@ -140,12 +304,19 @@ pub struct BankState {
     pub ymf: f64,
     /// Gains consistent with every point so far.
     pub k: Interval,
+    /// After the detection: the nominal shape's state and output at the next
+    /// point driven by the input before the detection alone (held at 0 since).
+    pub before_x: Vec<f64>,
+    pub before_y: f64,
     pub fit: Fit,
 }
 
 /// One evaluation at a communication point; pure in the committed state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BankEval {
+    /// `ym` and `d` at the point.
+    pub ym: f64,
+    pub d: f64,
     /// Distance of `F(ym - d)` from the values the consistent gains allow.
     pub residual: f64,
     /// `F(ym - d)`, `F(d)`, `F(ym)` there.
@@ -231,6 +402,8 @@ impl Bank {
                     lo: set.k.lo * (1.0 - GAIN_SLACK),
                     hi: set.k.hi * (1.0 + GAIN_SLACK),
                 },
+                before_x: vec![0.0; order],
+                before_y: 0.0,
                 fit: Fit::default(),
             },
         })
@@ -256,6 +429,8 @@ impl Bank {
         let (df, ymf) = (blend(a, s.df, d), blend(a, s.ymf, ym));
         if t > self.until {
             return BankEval {
+                ym,
+                d,
                 residual: 0.0,
                 zf,
                 df,
@@ -280,6 +455,8 @@ impl Bank {
         let allowed_hi = (k.lo * h).max(k.hi * h);
         let residual = (allowed_lo - zf).max(zf - allowed_hi).max(0.0);
         BankEval {
+            ym,
+            d,
             residual,
             zf,
             df,
@@ -300,22 +477,15 @@ impl Bank {
     pub fn commit(&mut self, ev: &BankEval, detected: bool, h: f64, u: f64) -> Result<(), String> {
         let (order, a) = (self.order, ev.a);
         let s = &mut self.state;
-        let nominal = blend(
-            a,
-            s.yf.first().copied().unwrap_or(0.0),
-            s.y.first().copied().unwrap_or(0.0),
-        );
-        if detected {
-            let f = &mut s.fit;
-            f.post_cc += nominal * nominal;
-            f.post_ce += nominal * ev.df;
-            f.post_ee += ev.df * ev.df;
-            f.post_yc += ev.ymf * nominal;
-            f.post_ye += ev.ymf * ev.df;
-        } else {
-            s.fit.zc += ev.zf * nominal;
-            s.fit.cc += nominal * nominal;
+        let s0 = s.y.first().copied().unwrap_or(0.0);
+        let started = s.fit.after > 0.0;
+        if detected && !started {
+            // The nominal shape's state now is what the input before carries on.
+            s.before_x.copy_from_slice(s.x.get(..order).unwrap_or(&[]));
+            s.before_y = s0;
         }
+        let before = (detected || started).then_some(s.before_y);
+        s.fit.add(ev.ym, ev.d, s0, before);
         // The bank's own test narrows the gains, whatever decided the flag.
         s.k = ev.k;
         s.zf = ev.zf;
@@ -337,12 +507,20 @@ impl Bank {
                 .map_err(|e| format!("model bank, communication step {h}: {e}"))?;
             *y = stepper.step_then_state_output(x, u);
         }
+        if before.is_some() {
+            if let Some(cache) = self.shapes.first_mut() {
+                let stepper = cache
+                    .stepper(h)
+                    .map_err(|e| format!("model bank, communication step {h}: {e}"))?;
+                s.before_y = stepper.step_then_state_output(&mut s.before_x, 0.0);
+            }
+        }
         Ok(())
     }
 
     /// Number of values [`Bank::save`] writes.
     pub fn saved_len(&self) -> usize {
-        self.state.x.len() + 2 * self.len() + 5 + FIT_VALUES
+        self.state.x.len() + 2 * self.len() + 6 + self.order + FIT_VALUES
     }
 
     /// Appends the committed state to `out`.
@@ -352,6 +530,8 @@ impl Bank {
         out.extend_from_slice(&s.y);
         out.extend_from_slice(&s.yf);
         out.extend_from_slice(&[s.zf, s.df, s.ymf, s.k.lo, s.k.hi]);
+        out.extend_from_slice(&s.before_x);
+        out.push(s.before_y);
         out.extend_from_slice(&s.fit.to_array());
     }
 
@@ -367,13 +547,17 @@ impl Bank {
         let (x, rest) = saved.split_at(s.x.len());
         let (y, rest) = rest.split_at(s.y.len());
         let (yf, rest) = rest.split_at(s.yf.len());
-        let (scalars, fit) = rest.split_at(5);
+        let (scalars, rest) = rest.split_at(5);
+        let (before_x, rest) = rest.split_at(s.before_x.len());
+        let (before_y, fit) = rest.split_at(1);
         s.x.copy_from_slice(x);
         s.y.copy_from_slice(y);
         s.yf.copy_from_slice(yf);
         if let [zf, df, ymf, lo, hi] = *scalars {
             (s.zf, s.df, s.ymf, s.k) = (zf, df, ymf, Interval { lo, hi });
         }
+        s.before_x.copy_from_slice(before_x);
+        s.before_y = before_y.first().copied().unwrap_or(0.0);
         let mut a = [0.0; FIT_VALUES];
         a.copy_from_slice(fit);
         s.fit = Fit::from_array(a);
@@ -438,21 +622,19 @@ mod tests {
     #[test]
     fn the_fit_recovers_a_loop_gain() {
         let mut f = Fit::default();
-        let (k, kaks, ks) = (0.5, 0.3, 0.6);
+        let (k, ka, ks, d) = (0.5, 0.5, 0.6, 0.1);
         for i in 0..100 {
-            let c = (i as f64 * 0.1).sin();
-            f.zc += k * c * c;
-            f.cc += c * c;
-            let e = 0.1;
-            let y = kaks * k * c + ks * e;
-            f.post_cc += c * c;
-            f.post_ce += c * e;
-            f.post_ee += e * e;
-            f.post_yc += y * c;
-            f.post_ye += y * e;
+            let s0 = (i as f64 * 0.1).sin();
+            f.add(k * s0 + d, d, s0, None);
+        }
+        assert_eq!(f.loop_gain(), None);
+        for i in 0..100 {
+            let (before, after) = ((-0.05 * i as f64).exp(), (i as f64 * 0.07).cos());
+            let ym = ks * (k * before + ka * k * after + d);
+            f.add(ym, d, before + after, Some(before));
         }
         let g = f.loop_gain().unwrap();
-        assert!((g - kaks).abs() < 1e-9, "{g}");
+        assert!((g - ka * ks).abs() < 1e-9, "{g}");
         assert_eq!(Fit::default().loop_gain(), None);
     }
 }

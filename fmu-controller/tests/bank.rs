@@ -16,9 +16,14 @@ struct BankRun {
     detection: Option<f64>,
     /// `(loop_gain_estimate, loop_gain_valid)` 0.5 s after the detection.
     estimate: Option<(f64, bool)>,
+    /// `loop_gain_estimate` at [`AFTER`] past the detection (NaN: not valid).
+    estimates: Vec<f64>,
     /// Largest residual / threshold before the onset.
     closest: f64,
 }
+
+/// Times after the detection the estimate is recorded at (s).
+const AFTER: [f64; 5] = [0.05, 0.1, 0.2, 0.3, 0.5];
 
 /// The loop with `ka`, `ks` from `onset` on (no fault when `onset` is infinite).
 fn run(p: &BeamParams, ka: f64, ks: f64, onset: f64, t_end: f64) -> BankRun {
@@ -29,6 +34,7 @@ fn run(p: &BeamParams, ka: f64, ks: f64, onset: f64, t_end: f64) -> BankRun {
     let mut out = BankRun {
         detection: None,
         estimate: None,
+        estimates: Vec::new(),
         closest: 0.0,
     };
     for k in 0..steps {
@@ -54,6 +60,15 @@ fn run(p: &BeamParams, ka: f64, ks: f64, onset: f64, t_end: f64) -> BankRun {
             out.detection = Some(t);
         }
         if let Some(td) = out.detection {
+            if let Some(&after) = AFTER.get(out.estimates.len()) {
+                if t >= td + after - 0.5 * H {
+                    out.estimates.push(if values.boolean(Vr::LoopGainValid as u32) {
+                        values.real(Vr::LoopGainEstimate as u32)
+                    } else {
+                        f64::NAN
+                    });
+                }
+            }
             if out.estimate.is_none() && t >= td + 0.5 - 0.5 * H {
                 out.estimate = Some((
                     values.real(Vr::LoopGainEstimate as u32),
@@ -168,5 +183,44 @@ fn cost_per_step_alternated() {
             bank[3],
             bank[3] / env[3]
         );
+    }
+}
+
+/// `cargo test --release -p fmu-controller --test bank -- --ignored --nocapture estimate`:
+/// the loop-gain estimate's relative error at [`AFTER`] past the detection, on
+/// plants drawn from the box, ka and ks drawn in [0.4, 0.8] (ka ks in [0.16, 0.64]).
+#[test]
+#[ignore = "a measurement, run on demand in release"]
+fn estimate_error_over_time() {
+    let set = BeamSet::paper();
+    let plants = set.sample(4242, 40);
+    let mut rng = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        lo + (hi - lo) * (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for onset in [0.55, 0.6, 0.8, 1.0, 1.5, 3.0] {
+        let mut errors = vec![Vec::new(); AFTER.len()];
+        for p in &plants {
+            let (ka, ks) = (uniform(0.4, 0.8), uniform(0.4, 0.8));
+            let r = run(p, ka, ks, onset, onset + 0.7);
+            for (e, list) in r.estimates.iter().zip(errors.iter_mut()) {
+                list.push((e - ka * ks).abs() / (ka * ks));
+            }
+        }
+        let line: Vec<String> = errors
+            .iter_mut()
+            .zip(AFTER)
+            .map(|(list, after)| {
+                list.sort_by(f64::total_cmp);
+                let within = list.iter().filter(|&&e| e <= 0.1).count();
+                let median = list.get(list.len() / 2).copied().unwrap_or(f64::NAN);
+                let worst = list.last().copied().unwrap_or(f64::NAN);
+                format!("{after} s: {within}/{} within 10%, median {median:.3}, max {worst:.3}", list.len())
+            })
+            .collect();
+        println!("onset {onset}: {}", line.join("; "));
     }
 }
