@@ -160,7 +160,8 @@ impl Fit {
     }
 
     fn from_array(v: [f64; FIT_VALUES]) -> Self {
-        let [z, u, zu, uu, last, prev, points, second, second_y, jump, jump_y, jumps_squared, a, q, r, qq, qr, rr, aq, ar, after] = v;
+        let [z, u, zu, uu, last, prev, points, second, second_y, jump, jump_y, jumps_squared, a, q, r, qq, qr, rr, aq, ar, after] =
+            v;
         Fit {
             z,
             u,
@@ -277,7 +278,10 @@ impl Fit {
             Some(ks) if self.qq > 0.0 => (self.aq - ks * self.qr) / self.qq,
             _ => {
                 let det = self.qq * self.rr - self.qr * self.qr;
-                if !(det > MIN_CONDITIONING * self.qq * self.rr) {
+                // NaN sums fail the test as well.
+                if det.partial_cmp(&(MIN_CONDITIONING * self.qq * self.rr))
+                    != Some(std::cmp::Ordering::Greater)
+                {
                     return None;
                 }
                 (self.aq * self.rr - self.ar * self.qr) / det

@@ -62,11 +62,12 @@ fn run(p: &BeamParams, ka: f64, ks: f64, onset: f64, t_end: f64) -> BankRun {
         if let Some(td) = out.detection {
             if let Some(&after) = AFTER.get(out.estimates.len()) {
                 if t >= td + after - 0.5 * H {
-                    out.estimates.push(if values.boolean(Vr::LoopGainValid as u32) {
-                        values.real(Vr::LoopGainEstimate as u32)
-                    } else {
-                        f64::NAN
-                    });
+                    out.estimates
+                        .push(if values.boolean(Vr::LoopGainValid as u32) {
+                            values.real(Vr::LoopGainEstimate as u32)
+                        } else {
+                            f64::NAN
+                        });
                 }
             }
             if out.estimate.is_none() && t >= td + 0.5 - 0.5 * H {
@@ -201,7 +202,7 @@ fn estimate_error_over_time() {
         rng ^= rng << 17;
         lo + (hi - lo) * (rng >> 11) as f64 / (1u64 << 53) as f64
     };
-    for onset in [0.55, 0.6, 0.8, 1.0, 1.5, 3.0] {
+    for onset in [0.55, 0.6, 0.8, 1.0, 1.5, 2.0, 3.0, 5.0] {
         let mut errors = vec![Vec::new(); AFTER.len()];
         for p in &plants {
             let (ka, ks) = (uniform(0.4, 0.8), uniform(0.4, 0.8));
@@ -218,7 +219,10 @@ fn estimate_error_over_time() {
                 let within = list.iter().filter(|&&e| e <= 0.1).count();
                 let median = list.get(list.len() / 2).copied().unwrap_or(f64::NAN);
                 let worst = list.last().copied().unwrap_or(f64::NAN);
-                format!("{after} s: {within}/{} within 10%, median {median:.3}, max {worst:.3}", list.len())
+                format!(
+                    "{after} s: {within}/{} within 10%, median {median:.3}, max {worst:.3}",
+                    list.len()
+                )
             })
             .collect();
         println!("onset {onset}: {}", line.join("; "));
