@@ -135,6 +135,9 @@ fn faults_during_the_transient_are_detected_and_sized() {
             );
             let within = if onset < 0.7 { 0.005 } else { 0.06 };
             assert!(td >= onset && td < onset + within, "delay {}", td - onset);
+            // 0.4 to 11.5% here (docs/reading.md#bank has the distribution).
+            let error = (e - ka * ks).abs() / (ka * ks);
+            assert!(valid && error < 0.12, "estimate {e}, error {error}");
         }
     }
 }
