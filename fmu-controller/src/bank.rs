@@ -26,8 +26,8 @@
 //!
 //! The loop-gain estimate ([`Fit`]) works on running sums (integrals) of the
 //! signals, where the unit DC gain of every shape makes the nominal shape
-//! stand for the plant: before detection `sum (ym - d) = k sum S0 u` gives
-//! `k`; after it `sum ym = ks ka k sum S0 u_after + ks sum (k S0 u_before +
+//! stand for the plant: before detection `sum (ym - d) = k sum S0 u` (plus
+//! a multiple of `S0 u` for the shapes' spread of delay) gives `k`; after it `sum ym = ks ka k sum S0 u_after + ks sum (k S0 u_before +
 //! d)`, the input split at the detection, gives `ks ka k` and `ks`. A sensor
 //! fault during the transient also steps `ym` by `(ks - 1) y` at its onset
 //! (the plant is strictly proper, `y` continuous): when that step stands out,
@@ -101,6 +101,12 @@ pub struct Fit {
     pub u: f64,
     pub zu: f64,
     pub uu: f64,
+    /// With `s = S0 u` itself as a second regressor (it absorbs the shapes'
+    /// spread of delay, `sum S u - sum S0 u` about `(m0 - m) S0 u / h`):
+    /// `sum Z s`, `sum U s`, `sum s s`.
+    pub zs: f64,
+    pub us: f64,
+    pub ss: f64,
     /// Before detection: `ym - d` at the last two points, and the largest step
     /// of `ym - d` from its extrapolation with the extrapolated `y` there: a
     /// sensor fault multiplies `ym` at its onset, where `y` is continuous.
@@ -130,7 +136,7 @@ pub struct Fit {
 }
 
 /// Number of values of [`Fit`].
-const FIT_VALUES: usize = 21;
+const FIT_VALUES: usize = 24;
 
 impl Fit {
     fn to_array(self) -> [f64; FIT_VALUES] {
@@ -139,6 +145,9 @@ impl Fit {
             self.u,
             self.zu,
             self.uu,
+            self.zs,
+            self.us,
+            self.ss,
             self.last,
             self.prev,
             self.points,
@@ -160,13 +169,16 @@ impl Fit {
     }
 
     fn from_array(v: [f64; FIT_VALUES]) -> Self {
-        let [z, u, zu, uu, last, prev, points, second, second_y, jump, jump_y, jumps_squared, a, q, r, qq, qr, rr, aq, ar, after] =
+        let [z, u, zu, uu, zs, us, ss, last, prev, points, second, second_y, jump, jump_y, jumps_squared, a, q, r, qq, qr, rr, aq, ar, after] =
             v;
         Fit {
             z,
             u,
             zu,
             uu,
+            zs,
+            us,
+            ss,
             last,
             prev,
             points,
@@ -189,7 +201,12 @@ impl Fit {
 
     /// The plant gain `k` fitted before the detection.
     pub fn gain(&self) -> Option<f64> {
-        let k = self.zu / self.uu;
+        let det = self.uu * self.ss - self.us * self.us;
+        let k = if det > MIN_CONDITIONING * self.uu * self.ss {
+            (self.zu * self.ss - self.zs * self.us) / det
+        } else {
+            self.zu / self.uu
+        };
         (k.is_finite() && k > 0.0).then_some(k)
     }
 
@@ -266,6 +283,9 @@ impl Fit {
                 self.u += s0;
                 self.zu += self.z * self.u;
                 self.uu += self.u * self.u;
+                self.zs += self.z * s0;
+                self.us += self.u * s0;
+                self.ss += s0 * s0;
             }
         }
     }
