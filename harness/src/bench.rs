@@ -11,7 +11,7 @@ use crate::paper::{self, JobProbes, PaperFmus, StudyOptions};
 use crate::stats::median;
 use crate::study::{FaultCase, Mode, RunAccumulator};
 use cosim::error::{Error, Result};
-use cosim::master::{Ordering, System};
+use cosim::master::{Ordering, System, SystemSpec, Value};
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct BenchFigures {
@@ -29,6 +29,13 @@ pub struct BenchFigures {
     pub init_ms_median: f64,
     pub repeats: usize,
     pub steps_per_repeat: u64,
+    /// End of the timed runs (s): the study's stop time unless limited.
+    pub stop_time: f64,
+    /// The parameters set on the plant beyond the study's, as read back from
+    /// the instance after initialization.
+    pub plant_params: ParamValues,
+    /// The same for the controller.
+    pub controller_params: ParamValues,
     /// Wall time of the whole default study, outputs included (s).
     pub study_wall_seconds: Option<f64>,
     pub study_jobs: Option<usize>,
@@ -38,18 +45,20 @@ pub struct BenchFigures {
     pub peak_rss_mib: Option<f64>,
     /// fmpy driving the same two FMUs with the same loop in Python, if asked for.
     pub fmpy: Option<FmpyFigures>,
-    /// The coupled macro step through another pair of FMUs (another FMI
-    /// version, another build), alternated run by run with these, if asked for.
+    /// The coupled macro step of another setting (another FMU folder, other
+    /// controller parameters), alternated run by run with this one, if asked for.
     pub compared: Option<ComparedFigures>,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct ComparedFigures {
-    /// The folder of the other FMUs.
+    /// The folder of the other setting's FMUs.
     pub fmus: PathBuf,
-    /// Median macro step of the other FMUs (ns).
+    /// Its controller parameters beyond the study's, read back after initialization.
+    pub controller_params: ParamValues,
+    /// Median macro step of the other setting (ns).
     pub macro_step_ns_median: f64,
-    /// Median macro step of the bench's own FMUs in the same alternated runs (ns).
+    /// Median macro step of the bench's own setting in the same alternated runs (ns).
     pub reference_ns_median: f64,
     /// The first over the second.
     pub ratio: f64,
@@ -113,19 +122,20 @@ elapsed = time.perf_counter() - start
 print(json.dumps({"ns_per_step": elapsed * 1e9 / n, "y": y, "u": u}))
 "#;
 
-/// Runs [`FMPY_SCRIPT`] with `python` for `steps` steps and compares its final y
+/// Runs [`FMPY_SCRIPT`] with `python` for `steps` steps (at most the run) of
+/// `setting` and compares its final y
 /// and u with the harness's after the same steps.
 pub fn fmpy_figures(
     python: &Path,
     fmus_dir: &Path,
-    fmus: &PaperFmus,
+    setting: &Setting,
     steps: u64,
     harness_ns: f64,
 ) -> Result<FmpyFigures> {
-    let options = StudyOptions::default();
-    let cfg = &options.config;
-    let h = options.step;
-    let spec = benchmark_loop(fmus, cfg);
+    let cfg = &setting.config();
+    let h = StudyOptions::default().step;
+    let steps = steps.min(paper::step_count(cfg.stop_time, h)?);
+    let spec = benchmark_loop(setting, cfg);
     let json_value = |v: &cosim::master::Value| match v {
         cosim::master::Value::Real(x) => serde_json::json!(x),
         cosim::master::Value::Integer(i) => serde_json::json!(i),
@@ -220,19 +230,50 @@ pub enum Reads {
     Accumulator,
 }
 
+/// What a timed loop runs: the FMUs, the parameters set beyond the study's
+/// (later ones replace earlier ones of the same name), and the end of the run.
+#[derive(Clone, Debug)]
+pub struct Setting {
+    pub fmus: PaperFmus,
+    pub plant: Vec<(String, Value)>,
+    pub controller: Vec<(String, Value)>,
+    /// None: the study's stop time.
+    pub stop_time: Option<f64>,
+}
+
+impl Setting {
+    /// The study's own loop through `fmus`.
+    pub fn study(fmus: PaperFmus) -> Setting {
+        Setting {
+            fmus,
+            plant: Vec::new(),
+            controller: Vec::new(),
+            stop_time: None,
+        }
+    }
+
+    /// The study's configuration, ending at this setting's stop time.
+    fn config(&self) -> crate::study::StudyConfig {
+        let mut cfg = StudyOptions::default().config;
+        if let Some(stop) = self.stop_time {
+            cfg.stop_time = stop;
+        }
+        cfg
+    }
+}
+
 /// Times `repeats` full runs (0..stop at the study's step) of the nominal plant
 /// with the scheduling controller and the fixed fault, reading `reads`; the
 /// instances are created and initialized outside the timed loop.
 pub fn time_macro_steps(
-    fmus: &PaperFmus,
+    setting: &Setting,
     repeats: usize,
     reads: Reads,
 ) -> Result<(Vec<f64>, Vec<f64>, u64)> {
-    let options = StudyOptions::default();
-    let cfg = &options.config;
-    let h = options.step;
+    let cfg = &setting.config();
+    let h = StudyOptions::default().step;
     let n = paper::step_count(cfg.stop_time, h)?;
-    let mut spec = benchmark_loop(fmus, cfg);
+    let mut spec = benchmark_loop(setting, cfg);
     if reads == Reads::Connections {
         spec.probes.clear();
     }
@@ -288,43 +329,111 @@ pub fn time_macro_steps(
     Ok((per_step, init_ms, n))
 }
 
-/// The macro step of `other` against `fmus`, one run of each in turn, so that
+/// The macro step of `other` against `own`, one run of each in turn, so that
 /// the machine's load weighs on both alike.
 fn compare_macro_steps(
-    fmus: &PaperFmus,
+    own_setting: &Setting,
+    other: &Setting,
     other_dir: &Path,
     repeats: usize,
 ) -> Result<ComparedFigures> {
-    let other = PaperFmus::open(other_dir)?;
     let (mut own, mut theirs) = (Vec::new(), Vec::new());
     for _ in 0..repeats.max(1) {
-        own.extend(time_macro_steps(fmus, 1, Reads::Connections)?.0);
-        theirs.extend(time_macro_steps(&other, 1, Reads::Connections)?.0);
+        own.extend(time_macro_steps(own_setting, 1, Reads::Connections)?.0);
+        theirs.extend(time_macro_steps(other, 1, Reads::Connections)?.0);
     }
     let (mine, other_ns) = (median_or_nan(&own), median_or_nan(&theirs));
     Ok(ComparedFigures {
         fmus: other_dir.to_path_buf(),
+        controller_params: read_back(other)?.1,
         macro_step_ns_median: other_ns,
         reference_ns_median: mine,
         ratio: other_ns / mine,
     })
 }
 
-/// All bench figures; `study` runs the whole default study into a temporary
-/// folder; `compare` times the macro step of another FMU folder alternated with
-/// this one.
-pub fn run_bench(
-    fmus_dir: &Path,
-    repeats: usize,
-    study: bool,
-    threads: Option<usize>,
-    fmpy_python: Option<&Path>,
-    compare: Option<&Path>,
-) -> Result<BenchFigures> {
-    let fmus = PaperFmus::open(fmus_dir)?;
-    let (plain, init_ms, n) = time_macro_steps(&fmus, repeats, Reads::Connections)?;
-    let (probed, _, _) = time_macro_steps(&fmus, repeats, Reads::Probes)?;
-    let (with_acc, _, _) = time_macro_steps(&fmus, repeats, Reads::Accumulator)?;
+/// Parameters and the values an instance holds.
+pub type ParamValues = Vec<(String, f64)>;
+
+/// The parameters `setting` sets beyond the study's, as the plant's and the
+/// controller's instances hold them after initialization.
+fn read_back(setting: &Setting) -> Result<(ParamValues, ParamValues)> {
+    let cfg = setting.config();
+    let mut system = System::instantiate(
+        &benchmark_loop(setting, &cfg),
+        0.0,
+        Some(cfg.stop_time),
+        None,
+    )?;
+    system.initialize()?;
+    let mut read = |index: usize, fmu: &cosim::fmi::Fmu, names: &[(String, Value)]| {
+        let instance = system
+            .instances_mut()
+            .get_mut(index)
+            .ok_or_else(|| Error::config("bench", "the benchmark loop lacks an instance"))?;
+        names
+            .iter()
+            .map(|(name, _)| {
+                let var = fmu.lookup(name, "bench")?;
+                let value = match var.base {
+                    cosim::fmi::BaseType::Real => {
+                        let mut x = [0.0];
+                        instance.get_real(&[var.vr], &mut x)?;
+                        x[0]
+                    }
+                    cosim::fmi::BaseType::Integer | cosim::fmi::BaseType::Enumeration => {
+                        let mut i = [0];
+                        instance.get_integer(&[var.vr], &mut i)?;
+                        f64::from(i[0])
+                    }
+                    cosim::fmi::BaseType::Boolean => {
+                        let mut b = [0];
+                        instance.get_boolean(&[var.vr], &mut b)?;
+                        f64::from(u8::from(b[0] != 0))
+                    }
+                    cosim::fmi::BaseType::String => f64::NAN,
+                };
+                Ok((name.clone(), value))
+            })
+            .collect::<Result<Vec<_>>>()
+    };
+    let plant = read(0, &setting.fmus.plant, &setting.plant)?;
+    let controller = read(1, &setting.fmus.controller, &setting.controller)?;
+    Ok((plant, controller))
+}
+
+/// What `harness bench` measures.
+#[derive(Clone, Debug)]
+pub struct BenchRequest<'a> {
+    pub fmus_dir: &'a Path,
+    /// The loop timed (its FMUs are those of `fmus_dir`).
+    pub setting: Setting,
+    pub repeats: usize,
+    /// Run the whole default study into a temporary folder.
+    pub study: bool,
+    pub threads: Option<usize>,
+    pub fmpy_python: Option<&'a Path>,
+    /// Another setting whose macro step is timed alternated with `setting`,
+    /// with the folder of its FMUs.
+    pub compare: Option<(Setting, &'a Path)>,
+}
+
+/// All bench figures.
+pub fn run_bench(request: &BenchRequest<'_>) -> Result<BenchFigures> {
+    let BenchRequest {
+        fmus_dir,
+        setting,
+        repeats,
+        study,
+        threads,
+        fmpy_python,
+        compare,
+    } = request;
+    let repeats = *repeats;
+    let (plant_params, controller_params) = read_back(setting)?;
+    let (plain, init_ms, n) = time_macro_steps(setting, repeats, Reads::Connections)?;
+    let (probed, _, _) = time_macro_steps(setting, repeats, Reads::Probes)?;
+    let (with_acc, _, _) = time_macro_steps(setting, repeats, Reads::Accumulator)?;
     let min = plain.iter().copied().fold(f64::INFINITY, f64::min);
     let mut figures = BenchFigures {
         macro_step_ns_median: median_or_nan(&plain),
@@ -334,6 +443,9 @@ pub fn run_bench(
         init_ms_median: median_or_nan(&init_ms),
         repeats: plain.len(),
         steps_per_repeat: n,
+        stop_time: setting.config().stop_time,
+        plant_params,
+        controller_params,
         study_wall_seconds: None,
         study_jobs: None,
         study_coupled_steps: None,
@@ -342,25 +454,25 @@ pub fn run_bench(
         fmpy: None,
         compared: None,
     };
-    if let Some(other) = compare {
-        figures.compared = Some(compare_macro_steps(&fmus, other, repeats)?);
+    if let Some((other, other_dir)) = compare {
+        figures.compared = Some(compare_macro_steps(setting, other, other_dir, repeats)?);
     }
     if let Some(python) = fmpy_python {
         figures.fmpy = Some(fmpy_figures(
             python,
             fmus_dir,
-            &fmus,
+            setting,
             FMPY_STEPS,
             figures.probed_step_ns_median,
         )?);
     }
-    if study {
+    if *study {
         let out = tempfile::Builder::new()
             .prefix("harness-bench-")
             .tempdir()
             .map_err(|e| Error::io(PathBuf::from("temporary folder"), "cannot create", e))?;
         let options = StudyOptions {
-            threads,
+            threads: *threads,
             progress: false,
             ..StudyOptions::default()
         };
@@ -376,16 +488,30 @@ pub fn run_bench(
 }
 
 /// The loop every speed figure is measured on: the centre plant with the
-/// scheduling controller, fixed fault, Gauss-Seidel ordering.
-fn benchmark_loop(fmus: &PaperFmus, cfg: &crate::study::StudyConfig) -> cosim::master::SystemSpec {
-    paper::job_spec(
-        fmus,
+/// scheduling controller, fixed fault, Gauss-Seidel ordering, and the
+/// setting's parameters.
+fn benchmark_loop(setting: &Setting, cfg: &crate::study::StudyConfig) -> SystemSpec {
+    let mut spec = paper::job_spec(
+        &setting.fmus,
         &BeamSet::paper().nominal(),
         Mode::Scheduling,
         FaultCase::Fixed,
         cfg,
         Ordering::GaussSeidel,
-    )
+    );
+    for (instance, given) in spec
+        .instances
+        .iter_mut()
+        .zip([&setting.plant, &setting.controller])
+    {
+        for (name, value) in given {
+            match instance.start_values.iter_mut().find(|(n, _)| n == name) {
+                Some(slot) => slot.1 = value.clone(),
+                None => instance.start_values.push((name.clone(), value.clone())),
+            }
+        }
+    }
+    spec
 }
 
 #[cfg(test)]

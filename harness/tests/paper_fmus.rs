@@ -435,3 +435,62 @@ fn bench_compares_two_fmu_folders() {
     // The JSON's decimals round-trip each figure to within an ulp or so.
     assert!((ratio - theirs / mine).abs() <= 1e-12 * ratio, "{compared}");
 }
+
+#[test]
+fn bench_compares_two_controller_settings() {
+    let (code, stdout, stderr) = run_cli(&[
+        "--json",
+        "bench",
+        "--no-study",
+        "--repeats",
+        "1",
+        "--stop-time",
+        "0.6",
+        "--fmus",
+        fmus_dir().to_str().unwrap(),
+        "--controller-param",
+        "bank_horizon=0.3",
+        "--compare-controller-param",
+        "detector=bank",
+    ]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    let figures: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(figures["stop_time"], 0.6, "{figures}");
+    assert_eq!(figures["steps_per_repeat"], 6000, "{figures}");
+    // Read back from the instances: the default detector (envelope = 1) on one
+    // side, bank (2) on the other, both with the shared parameter.
+    assert_eq!(
+        figures["controller_params"],
+        serde_json::json!([["bank_horizon", 0.3]]),
+        "{figures}"
+    );
+    let compared = &figures["compared"];
+    assert_eq!(
+        compared["controller_params"],
+        serde_json::json!([["bank_horizon", 0.3], ["detector", 2.0]]),
+        "{compared}"
+    );
+    assert_eq!(compared["fmus"].as_str(), fmus_dir().to_str(), "{compared}");
+    let (theirs, mine) = (
+        compared["macro_step_ns_median"].as_f64().unwrap(),
+        compared["reference_ns_median"].as_f64().unwrap(),
+    );
+    assert!(theirs > 0.0 && mine > 0.0, "{compared}");
+}
+
+#[test]
+fn bench_names_an_unknown_controller_parameter() {
+    let (code, stdout, stderr) = run_cli(&[
+        "bench",
+        "--no-study",
+        "--repeats",
+        "1",
+        "--fmus",
+        fmus_dir().to_str().unwrap(),
+        "--compare-controller-param",
+        "detectr=bank",
+    ]);
+    assert_ne!(code, 0, "{stdout}");
+    assert!(stderr.contains("detectr"), "{stderr}");
+    assert!(stderr.contains("--compare-controller-param"), "{stderr}");
+}

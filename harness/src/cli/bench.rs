@@ -2,8 +2,9 @@
 
 use std::path::PathBuf;
 
-use super::{print_json, Outcome};
-use crate::bench::{run_bench, BenchFigures};
+use super::{parse_assignments, print_json, Outcome};
+use crate::bench::{run_bench, BenchFigures, BenchRequest, Setting};
+use crate::paper::PaperFmus;
 
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
@@ -27,17 +28,61 @@ pub struct BenchArgs {
     /// example target/fmi3), alternated run by run with --fmus, and print the ratio.
     #[arg(long, value_name = "FMUS")]
     pub compare: Option<PathBuf>,
+    /// A plant parameter set on top of the study's, `name=value`; repeatable.
+    #[arg(long = "plant-param", value_name = "NAME=VALUE")]
+    pub plant_params: Vec<String>,
+    /// A controller parameter set on top of the study's (`detector=bank`);
+    /// repeatable.
+    #[arg(long = "controller-param", value_name = "NAME=VALUE")]
+    pub controller_params: Vec<String>,
+    /// Also time the coupled macro step with this controller parameter set on
+    /// top of --controller-param (and through --compare's FMUs if given),
+    /// alternated run by run, and print the ratio; repeatable.
+    #[arg(long = "compare-controller-param", value_name = "NAME=VALUE")]
+    pub compare_controller_params: Vec<String>,
+    /// End the timed runs here (s) instead of at the study's stop time.
+    #[arg(long)]
+    pub stop_time: Option<f64>,
 }
 
 pub(super) fn execute(a: &BenchArgs, json: bool) -> Outcome {
-    let figures = run_bench(
-        &a.fmus,
-        a.repeats,
-        !a.no_study,
-        a.threads,
-        a.fmpy.as_deref(),
-        a.compare.as_deref(),
-    )?;
+    let setting = |fmus: PaperFmus, compared: &[String]| -> cosim::error::Result<Setting> {
+        let plant = parse_assignments(&fmus.plant, &a.plant_params, "--plant-param")?;
+        let mut controller =
+            parse_assignments(&fmus.controller, &a.controller_params, "--controller-param")?;
+        for (name, value) in
+            parse_assignments(&fmus.controller, compared, "--compare-controller-param")?
+        {
+            controller.retain(|(n, _)| *n != name);
+            controller.push((name, value));
+        }
+        Ok(Setting {
+            fmus,
+            plant,
+            controller,
+            stop_time: a.stop_time,
+        })
+    };
+    let own = setting(PaperFmus::open(&a.fmus)?, &[])?;
+    let compare = match (&a.compare, a.compare_controller_params.is_empty()) {
+        (None, true) => None,
+        (dir, _) => {
+            let dir = dir.as_deref().unwrap_or(&a.fmus);
+            Some((
+                setting(PaperFmus::open(dir)?, &a.compare_controller_params)?,
+                dir,
+            ))
+        }
+    };
+    let figures = run_bench(&BenchRequest {
+        fmus_dir: &a.fmus,
+        setting: own,
+        repeats: a.repeats,
+        study: !a.no_study,
+        threads: a.threads,
+        fmpy_python: a.fmpy.as_deref(),
+        compare,
+    })?;
     if json {
         return print_json(&figures);
     }
@@ -47,8 +92,13 @@ pub(super) fn execute(a: &BenchArgs, json: bool) -> Outcome {
 
 fn print_figures(figures: &BenchFigures) {
     println!(
-        "coupled macro step (plant + controller, set/doStep/get of the connections, Gauss-Seidel, one core): median {:.1} ns, min {:.1} ns over {} runs of {} steps",
-        figures.macro_step_ns_median, figures.macro_step_ns_min, figures.repeats, figures.steps_per_repeat
+        "coupled macro step (plant + controller, set/doStep/get of the connections, Gauss-Seidel, one core): median {:.1} ns, min {:.1} ns over {} runs of {} steps (0..{} s){}",
+        figures.macro_step_ns_median,
+        figures.macro_step_ns_min,
+        figures.repeats,
+        figures.steps_per_repeat,
+        figures.stop_time,
+        params_text(&figures.plant_params, &figures.controller_params)
     );
     println!(
         "  reading the study's probes too (y, fault_detected; the fmpy loop): median {:.1} ns",
@@ -75,8 +125,9 @@ fn print_figures(figures: &BenchFigures) {
     }
     if let Some(c) = &figures.compared {
         println!(
-            "coupled macro step through {}, alternated with --fmus: median {:.1} ns against {:.1} ns, ratio {:.3}",
+            "coupled macro step through {}{}, alternated with the above: median {:.1} ns against {:.1} ns, ratio {:.3}",
             c.fmus.display(),
+            params_text(&figures.plant_params, &c.controller_params),
             c.macro_step_ns_median,
             c.reference_ns_median,
             c.ratio
@@ -88,4 +139,17 @@ fn print_figures(figures: &BenchFigures) {
             f.ns_per_step, f.steps, f.ratio, f.max_abs_difference
         );
     }
+}
+
+/// ", plant a = 1, controller detector = 2": the parameters a setting set, as
+/// the instances read them back.
+fn params_text(plant: &[(String, f64)], controller: &[(String, f64)]) -> String {
+    let mut text = String::new();
+    for (who, params) in [("plant", plant), ("controller", controller)] {
+        if !params.is_empty() {
+            let list: Vec<String> = params.iter().map(|(n, v)| format!("{n} = {v}")).collect();
+            text.push_str(&format!(", {who} {}", list.join(", ")));
+        }
+    }
+    text
 }

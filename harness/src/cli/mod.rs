@@ -104,6 +104,31 @@ impl From<Error> for Failure {
 /// What every command returns.
 type Outcome = std::result::Result<(), Failure>;
 
+/// `NAME=VALUE` items of option `flag`, each checked against `fmu`'s variables
+/// and parsed for the variable's type.
+fn parse_assignments(
+    fmu: &cosim::fmi::Fmu,
+    given: &[String],
+    flag: &str,
+) -> cosim::error::Result<Vec<(String, cosim::master::Value)>> {
+    let mut values = Vec::new();
+    for item in given {
+        let Some((name, text)) = item.split_once('=') else {
+            return Err(Error::config(
+                flag,
+                format!("'{item}' is not of the form name=value"),
+            ));
+        };
+        let var = fmu.lookup(name.trim(), flag)?;
+        let value = cosim::master::Value::parse(var, text).map_err(|m| Error::Variable {
+            context: format!("{flag} {item}"),
+            message: m,
+        })?;
+        values.push((var.name.clone(), value));
+    }
+    Ok(values)
+}
+
 fn print_json(value: &impl serde::Serialize) -> Outcome {
     let text = serde_json::to_string_pretty(value)
         .map_err(|e| Failure::new(format!("cannot write JSON: {e}")))?;

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use super::{print_json, Outcome};
 use cosim::error::{Error, Result};
 use cosim::fmi::{Causality, Fmu, InstanceOptions, WireType};
-use cosim::master::{InstanceSpec, Ordering, System, SystemSpec, Value};
+use cosim::master::{InstanceSpec, Ordering, System, SystemSpec};
 use cosim::run::{self, CsvRecorder, Experiment, InputSignals};
 
 #[derive(clap::Args, Debug)]
@@ -140,25 +140,6 @@ fn recorded(a: &SimulateArgs, fmu: &Fmu) -> Result<Vec<String>> {
     Ok(a.record.clone())
 }
 
-fn parse_start_values(fmu: &Fmu, given: &[String]) -> Result<Vec<(String, Value)>> {
-    let mut values = Vec::new();
-    for item in given {
-        let Some((name, text)) = item.split_once('=') else {
-            return Err(Error::config(
-                "--start-value",
-                format!("'{item}' is not of the form name=value"),
-            ));
-        };
-        let var = fmu.lookup(name.trim(), "--start-value")?;
-        let value = Value::parse(var, text).map_err(|m| Error::Variable {
-            context: format!("--start-value {item}"),
-            message: m,
-        })?;
-        values.push((var.name.clone(), value));
-    }
-    Ok(values)
-}
-
 /// Runs the FMU as the one instance `fmu` of a system and reads the recorded
 /// variables at the end.
 fn simulate(
@@ -173,7 +154,7 @@ fn simulate(
         instances: vec![InstanceSpec {
             name: "fmu".to_owned(),
             fmu: fmu.clone(),
-            start_values: parse_start_values(fmu, &a.start_values)?,
+            start_values: super::parse_assignments(fmu, &a.start_values, "--start-value")?,
         }],
         connections: Vec::new(),
         probes: qualified.clone(),
