@@ -43,7 +43,9 @@ use std::time::{Duration, Instant};
 use beam::{BeamParams, BeamSet};
 use cosim::batch::{self, BatchOptions};
 
-use crate::study::{self, FaultCase, JobKey, Mode, RunAccumulator, RunResult, StudyConfig};
+use crate::study::{
+    self, Detector, FaultCase, JobKey, Mode, RunAccumulator, RunResult, StudyConfig,
+};
 use cosim::error::{Error, Result};
 use cosim::fmi::{Fmu, InstanceOptions, StepOutcome};
 use cosim::master::{InstanceSpec, Ordering, Probe, System, SystemSpec, Value, WarmSystem};
@@ -117,6 +119,9 @@ pub struct StudyOptions {
     /// Restore instances whose parameters did not change from their snapshot
     /// after initialization instead of initializing them again.
     pub reuse_initialized: bool,
+    /// Also run the scheduling design with the model-bank detector, reported
+    /// beside Table 1.
+    pub bank: bool,
 }
 
 impl Default for StudyOptions {
@@ -134,6 +139,7 @@ impl Default for StudyOptions {
             job_timeout: None,
             progress: true,
             reuse_initialized: false,
+            bank: true,
         }
     }
 }
@@ -213,6 +219,27 @@ pub fn job_spec(
         ordering,
         options: InstanceOptions::default(),
     }
+}
+
+/// The system of study job `key` with plant `params`: [`job_spec`], and the
+/// controller's detector when it is not the default.
+pub fn key_spec(
+    fmus: &PaperFmus,
+    params: &BeamParams,
+    key: &JobKey,
+    cfg: &StudyConfig,
+    ordering: Ordering,
+) -> SystemSpec {
+    let mut spec = job_spec(fmus, params, key.mode, key.case, cfg, ordering);
+    if !key.detector.is_envelope() {
+        if let Some(controller) = spec.instances.get_mut(1) {
+            controller.start_values.push((
+                "detector".to_owned(),
+                Value::Integer(key.detector.parameter_value()),
+            ));
+        }
+    }
+    spec
 }
 
 /// Qualified names of the three signals the accumulator needs.
@@ -349,24 +376,36 @@ pub fn run_job(
     params: &BeamParams,
     options: &StudyOptions,
 ) -> Result<RunResult> {
-    let spec = job_spec(
-        fmus,
-        params,
-        key.mode,
-        key.case,
-        &options.config,
-        options.ordering,
-    );
+    let spec = key_spec(fmus, params, &key, &options.config, options.ordering);
     run_spec(&spec, &ProbeNames::default(), &options.config, options.step)
 }
 
-/// All jobs in their fixed order: case, then design, then plant.
-pub fn jobs(plants: usize) -> Vec<JobKey> {
-    let mut keys = Vec::with_capacity(plants * 6);
+/// All jobs in their fixed order: case, then design, then plant; with `bank`,
+/// then the scheduling design with the model-bank detector, case then plant
+/// (after the others, so that their positions do not depend on `bank`).
+pub fn jobs(plants: usize, bank: bool) -> Vec<JobKey> {
+    let mut keys = Vec::with_capacity(plants * 8);
     for case in FaultCase::ALL {
         for mode in Mode::ALL {
             for plant in 0..plants {
-                keys.push(JobKey { mode, case, plant });
+                keys.push(JobKey {
+                    mode,
+                    case,
+                    plant,
+                    detector: Detector::Envelope,
+                });
+            }
+        }
+    }
+    if bank {
+        for case in FaultCase::ALL {
+            for plant in 0..plants {
+                keys.push(JobKey {
+                    mode: Mode::Scheduling,
+                    case,
+                    plant,
+                    detector: Detector::Bank,
+                });
             }
         }
     }
@@ -448,7 +487,7 @@ pub fn run_study_share(fmus: &PaperFmus, options: &StudyOptions, shard: Shard) -
         ));
     }
     let plants = BeamSet::paper().sample(options.seed, options.plants);
-    let keys: Vec<JobKey> = jobs(plants.len())
+    let keys: Vec<JobKey> = jobs(plants.len(), options.bank)
         .into_iter()
         .enumerate()
         .filter(|(j, _)| shard.holds(*j as u64))
@@ -462,16 +501,7 @@ pub fn run_study_share(fmus: &PaperFmus, options: &StudyOptions, shard: Shard) -
             options.config.clone(),
             options.ordering,
         );
-        Arc::new(move |key: &JobKey| {
-            job_spec(
-                &fmus,
-                &plants[key.plant],
-                key.mode,
-                key.case,
-                &cfg,
-                ordering,
-            )
-        })
+        Arc::new(move |key: &JobKey| key_spec(&fmus, &plants[key.plant], key, &cfg, ordering))
     };
     let results = run_jobs(&keys, options, &ProbeNames::default(), spec_of)?;
     let failed = results.iter().filter(|(_, r)| r.is_err()).count();
@@ -600,7 +630,30 @@ pub fn write_reproduction(
     run: &StudyRun,
     frequency_domain: bool,
 ) -> Result<study::Summary> {
+    let output_error = |m| Error::Output {
+        path: out_dir.to_path_buf(),
+        message: m,
+    };
+    // Table 1 and every file beside it come from the envelope detector's runs
+    // alone; the bank's, last in job order, have files of their own.
+    let results = &run.results;
+    let split = results
+        .iter()
+        .position(|(key, _)| key.detector == Detector::Bank)
+        .unwrap_or(results.len());
+    let (envelope, bank) = results.split_at(split);
+    if bank.iter().any(|(key, _)| key.detector != Detector::Bank) {
+        return Err(output_error(
+            "the bank detector's runs must come last, as in the study's job list".to_owned(),
+        ));
+    }
     let mut extra = vec![method_section(fmus, options)];
+    if !bank.is_empty() {
+        extra.push(
+            study::write_bank_outputs(out_dir, &options.config, &run.plants, bank, envelope)
+                .map_err(output_error)?,
+        );
+    }
     if frequency_domain {
         extra.push(
             crate::qft_cmd::write_report_section(out_dir).unwrap_or_else(|e| {
@@ -608,12 +661,8 @@ pub fn write_reproduction(
             }),
         );
     }
-    study::write_outputs(out_dir, &options.config, &run.plants, &run.results, &extra).map_err(|m| {
-        Error::Output {
-            path: out_dir.to_path_buf(),
-            message: m,
-        }
-    })
+    study::write_outputs(out_dir, &options.config, &run.plants, envelope, &extra)
+        .map_err(output_error)
 }
 
 /// Default folders, relative to the working folder (the workspace root when run

@@ -219,11 +219,14 @@ pub struct ReproduceIdentity {
     /// The merge writes the frequency-domain section (not Monte Carlo) unless
     /// the shards ran with `--skip-qft`.
     pub frequency_domain: bool,
+    /// The shards also ran the scheduling design with the model-bank detector.
+    #[serde(default)]
+    pub bank: bool,
     pub config: StudyConfig,
     pub fmus: FmuIdentity,
 }
 
-const REPRODUCE_KEYS: [&str; 9] = [
+const REPRODUCE_KEYS: [&str; 10] = [
     "study",
     "plants",
     "seed",
@@ -231,6 +234,7 @@ const REPRODUCE_KEYS: [&str; 9] = [
     "ordering",
     "reuse_initialized",
     "frequency_domain",
+    "bank",
     "config",
     "fmus",
 ];
@@ -245,6 +249,7 @@ impl ReproduceIdentity {
             step: self.step,
             ordering: self.ordering,
             reuse_initialized: self.reuse_initialized,
+            bank: self.bank,
             progress: false,
             ..StudyOptions::default()
         }
@@ -317,7 +322,7 @@ pub fn merge_reproduce(dirs: &[PathBuf]) -> Result<(ReproduceIdentity, StudyRun)
     let Some((identity, plants)) = first else {
         return Err(Error::config("merge", "no shard folder given"));
     };
-    let all = paper::jobs(identity.plants);
+    let all = paper::jobs(identity.plants, identity.bank);
     let results: JobResults = interleave(all.len(), shares)?
         .into_iter()
         .map(|(j, (key, result))| {

@@ -84,21 +84,24 @@ fn options(threads: usize, timeout: Option<Duration>) -> StudyOptions {
 fn failing_fatal_and_hanging_jobs_do_not_stop_the_study() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = Fmu::open(toy_fmu(dir.path())).unwrap();
-    let keys = jobs(3);
+    let keys = jobs(3, false);
     let fail = JobKey {
         mode: Mode::Passive,
         case: FaultCase::Fixed,
         plant: 1,
+        detector: Default::default(),
     };
     let fatal = JobKey {
         mode: Mode::Scheduling,
         case: FaultCase::Varying,
         plant: 2,
+        detector: Default::default(),
     };
     let hang = JobKey {
         mode: Mode::FaultFree,
         case: FaultCase::Varying,
         plant: 0,
+        detector: Default::default(),
     };
     let specs = toy_specs(&fmu, move |key| {
         let int = |n: &str, v: i32| vec![(n.to_owned(), Value::Integer(v))];
@@ -159,7 +162,7 @@ fn failing_fatal_and_hanging_jobs_do_not_stop_the_study() {
 fn results_are_bitwise_identical_with_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = Fmu::open(toy_fmu(dir.path())).unwrap();
-    let keys = jobs(2);
+    let keys = jobs(2, false);
     let run = |threads: usize| {
         let specs = toy_specs(&fmu, |_| (Vec::new(), Vec::new()));
         let results = run_jobs(&keys, &options(threads, None), &toy_names(), specs).unwrap();

@@ -86,6 +86,7 @@ fn one_nominal_run_per_design_behaves_as_the_paper_says() {
                 mode,
                 case: FaultCase::Fixed,
                 plant: 0,
+                detector: Default::default(),
             },
             &nominal,
             &opts,
@@ -213,7 +214,8 @@ fn reproduce_writes_table1_and_the_report() {
     ]);
     assert_eq!(code, 0, "{stdout}\n{stderr}");
     let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    assert_eq!(report["jobs"], 18);
+    // 3 plants x 2 cases x 3 designs, and the scheduling design with the bank detector.
+    assert_eq!(report["jobs"], 24);
     assert_eq!(report["failed"], 0);
     let table: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("table1.json")).unwrap())
@@ -248,6 +250,7 @@ fn interrupted_study_keeps_what_finished() {
             "--threads",
             "1",
             "--skip-qft",
+            "--skip-bank",
         ])
         .arg("--fmus")
         .arg(fmus_dir())

@@ -66,7 +66,12 @@ fn synthetic(cfg: &StudyConfig) -> Vec<(JobKey, Result<RunResult, String>)> {
     for mode in Mode::ALL {
         for case in FaultCase::ALL {
             for plant in 0..PLANTS {
-                let key = JobKey { mode, case, plant };
+                let key = JobKey {
+                    mode,
+                    case,
+                    plant,
+                    detector: Default::default(),
+                };
                 let result = if mode == Mode::Passive && case == FaultCase::Varying && plant == 2 {
                     Err(FAILED_MSG.to_string())
                 } else {
@@ -308,6 +313,7 @@ fn missing_designs_give_null_and_all_failed_still_reports() {
                 mode: Mode::Scheduling,
                 case: FaultCase::Fixed,
                 plant: 0,
+                detector: Default::default(),
             },
             Err("cannot instantiate SchedulingQFT: GUID mismatch".into()),
         ),
@@ -316,6 +322,7 @@ fn missing_designs_give_null_and_all_failed_still_reports() {
                 mode: Mode::Scheduling,
                 case: FaultCase::Fixed,
                 plant: 1,
+                detector: Default::default(),
             },
             Err("timeout".into()),
         ),

@@ -86,7 +86,14 @@ fn reproduce_in_two_shards_merges_into_the_unsharded_outputs() {
     assert!(out.contains("Table 1"), "{out}");
     let names = files(&whole);
     assert_eq!(names, files(&merged));
-    for f in ["table1.json", "summary.json", "envelopes.csv", "report.md"] {
+    for f in [
+        "table1.json",
+        "summary.json",
+        "envelopes.csv",
+        "report.md",
+        "table1_bank.json",
+        "summary_bank.json",
+    ] {
         assert!(names.contains(&PathBuf::from(f)), "{f} written");
     }
     for f in &names {
@@ -96,6 +103,20 @@ fn reproduce_in_two_shards_merges_into_the_unsharded_outputs() {
             f.display()
         );
     }
+    // The bank detector's runs leave every other file as it is without them.
+    let without_bank = dir.path().join("without_bank");
+    reproduce(&without_bank, &["--skip-bank"]);
+    for f in files(&without_bank) {
+        assert!(names.contains(&f), "{} written", f.display());
+        if f != Path::new("report.md") {
+            assert!(
+                read(&whole.join(&f)) == read(&without_bank.join(&f)),
+                "{} differs with --skip-bank",
+                f.display()
+            );
+        }
+    }
+    assert!(!without_bank.join("table1_bank.json").exists());
 
     // A missing shard, an unfinished one, another study's, an altered record and
     // a merge into a shard folder are refused.

@@ -49,6 +49,10 @@ pub struct ReproduceArgs {
     /// Leave out the frequency-domain section (QFT design and checks, Figures 3-6).
     #[arg(long)]
     pub skip_qft: bool,
+    /// Leave out the scheduling design's runs with the model-bank detector
+    /// (table1_bank.json, summary_bank.json and their report section).
+    #[arg(long)]
+    pub skip_bank: bool,
     /// Study settings (TOML, fields of the study configuration; missing ones
     /// take the paper's values).
     #[arg(long)]
@@ -144,6 +148,7 @@ fn run_shard(a: &ReproduceArgs, options: &StudyOptions, shard: Shard, json: bool
         ordering: options.ordering,
         reuse_initialized: options.reuse_initialized,
         frequency_domain: !a.skip_qft,
+        bank: options.bank,
         config: options.config.clone(),
         fmus: paper::FmuIdentity::of(&fmus, &a.fmus),
     };
@@ -196,6 +201,7 @@ fn study_options(a: &ReproduceArgs, json: bool) -> Result<StudyOptions> {
         job_timeout: a.job_timeout.map(Duration::from_secs_f64),
         progress: !json,
         reuse_initialized: a.reuse_initialized,
+        bank: !a.skip_bank,
     })
 }
 
@@ -264,9 +270,14 @@ fn print_report(
     report: &ReproduceReport,
 ) {
     println!(
-        "{} jobs ({} plants x 2 cases x 3 designs, seed {}) in {:.2} s on {} thread(s); outputs in {}",
+        "{} jobs ({} plants x 2 cases x 3 designs{}, seed {}) in {:.2} s on {} thread(s); outputs in {}",
         run.jobs,
         options.plants,
+        if options.bank {
+            ", and the scheduling design with the bank detector"
+        } else {
+            ""
+        },
         options.seed,
         run.wall_seconds,
         run.threads,

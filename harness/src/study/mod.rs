@@ -21,7 +21,7 @@ pub use aggregate::{
     envelope_max, norms, paper_table1, CaseNorms, DetectionSummary, EventSummary, GroupSummary,
     Norms, Table1,
 };
-pub use output::{write_outputs, FailedJob, OutputFile, RunRecord, Summary};
+pub use output::{write_bank_outputs, write_outputs, FailedJob, OutputFile, RunRecord, Summary};
 
 use beam::paper;
 use serde::{Deserialize, Serialize};
@@ -266,12 +266,52 @@ impl FaultCase {
     }
 }
 
-/// One co-simulation of the study: a design, a fault case and an index into the plants.
+/// The controller's fault detector (its `detector` parameter).
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Detector {
+    /// Eq. (3), the paper's: the study's Table 1.
+    #[default]
+    Envelope,
+    /// Eq. (3) and the model bank (docs/reading.md#bank).
+    Bank,
+}
+
+impl Detector {
+    /// Value of the controller FMU's `detector` parameter.
+    pub fn parameter_value(self) -> i32 {
+        match self {
+            Detector::Envelope => 1,
+            Detector::Bank => 2,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Detector::Envelope => "envelope",
+            Detector::Bank => "bank",
+        }
+    }
+
+    /// The default, which the study's records leave out.
+    pub fn is_envelope(&self) -> bool {
+        *self == Detector::Envelope
+    }
+}
+
+/// One co-simulation of the study: a design, a fault case, an index into the
+/// plants and the controller's detector.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct JobKey {
     pub mode: Mode,
     pub case: FaultCase,
     pub plant: usize,
+    /// Left out of the records when it is the envelope detector, so that they
+    /// read as they did before the bank runs.
+    #[serde(default, skip_serializing_if = "Detector::is_envelope")]
+    pub detector: Detector,
 }
 
 #[cfg(test)]

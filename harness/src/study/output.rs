@@ -95,13 +95,7 @@ pub fn write_outputs(
     results: &[(JobKey, Result<RunResult, String>)],
     extra_sections: &[String],
 ) -> Result<Summary, String> {
-    cfg.validate()?;
-    std::fs::create_dir_all(out_dir).map_err(|e| {
-        format!(
-            "{}: cannot create the output directory: {e}",
-            out_dir.display()
-        )
-    })?;
+    prepare(out_dir, cfg)?;
     let mut summary = aggregate(cfg, plants, results);
     let groups = collect_groups(results, &mut Vec::new());
     let mut outputs: Vec<OutputFile> = Vec::new();
@@ -129,6 +123,50 @@ pub fn write_outputs(
             core.join("; ")
         ))
     }
+}
+
+/// Writes the scheduling design's runs with the model-bank detector (`bank`)
+/// into `out_dir`: `table1_bank.json` and `summary_bank.json`, in the formats of
+/// table1.json and summary.json, and returns the report section that sets them
+/// beside the envelope detector's runs (`envelope`, those of Table 1).
+pub fn write_bank_outputs(
+    out_dir: &Path,
+    cfg: &StudyConfig,
+    plants: &[BeamParams],
+    bank: &[(JobKey, Result<RunResult, String>)],
+    envelope: &[(JobKey, Result<RunResult, String>)],
+) -> Result<String, String> {
+    prepare(out_dir, cfg)?;
+    let mut summary = aggregate(cfg, plants, bank);
+    let written = |file: &str, bytes: Result<Vec<u8>, String>| {
+        bytes
+            .and_then(|b| write_atomic(&out_dir.join(file), &b))
+            .map_err(|e| format!("{file}: {e}"))
+    };
+    written("table1_bank.json", json_bytes(&summary.table1))?;
+    summary.outputs = ["table1_bank.json", "summary_bank.json"]
+        .map(|file| OutputFile {
+            file: file.to_owned(),
+            error: None,
+        })
+        .to_vec();
+    written("summary_bank.json", json_bytes(&summary))?;
+    Ok(report::bank_section(
+        cfg,
+        &summary,
+        &aggregate(cfg, plants, envelope),
+    ))
+}
+
+/// Checks the config and creates the output directory.
+fn prepare(out_dir: &Path, cfg: &StudyConfig) -> Result<(), String> {
+    cfg.validate()?;
+    std::fs::create_dir_all(out_dir).map_err(|e| {
+        format!(
+            "{}: cannot create the output directory: {e}",
+            out_dir.display()
+        )
+    })
 }
 
 /// Lists a file `write_outputs` attempted.

@@ -372,3 +372,77 @@ fn write_problems(md: &mut String, s: &Summary) -> std::fmt::Result {
     }
     Ok(())
 }
+
+/// The section comparing the scheduling design's runs with the model-bank
+/// detector (`bank`) with its runs of Table 1 (`envelope`).
+pub(crate) fn bank_section(cfg: &StudyConfig, bank: &Summary, envelope: &Summary) -> String {
+    let mut md = String::new();
+    // Writing into a String cannot fail.
+    let _ = write_bank_section(&mut md, cfg, bank, envelope);
+    md
+}
+
+fn write_bank_section(
+    md: &mut String,
+    cfg: &StudyConfig,
+    bank: &Summary,
+    envelope: &Summary,
+) -> std::fmt::Result {
+    writeln!(md, "## Scheduling with the model-bank detector\n")?;
+    writeln!(
+        md,
+        "The scheduling design run again for the same plants and fault cases with the controller's `detector = bank` (Eq. (3) and, for `bank_horizon` after the disturbance, the model bank; docs/reading.md#bank). Table 1 above and every other file are the envelope detector's (Eq. (3) alone); `table1_bank.json` and `summary_bank.json` hold the bank runs in the same formats. Delays counted from the fault onset at {} s; a detection before it is false.\n",
+        cfg.fault_time
+    )?;
+    writeln!(
+        md,
+        "| detector | case | runs | 1-norm | 2-norm | detected | false | missed | delay median (ms) | max (ms) |\n|---|---|---|---|---|---|---|---|---|---|"
+    )?;
+    for case in FaultCase::ALL {
+        for (name, s) in [("envelope", envelope), ("bank", bank)] {
+            let Some(g) = s.group(Mode::Scheduling, case) else {
+                continue;
+            };
+            let d = &g.detection;
+            writeln!(
+                md,
+                "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                case.name(),
+                g.runs,
+                opt(g.norms.map(|n| n.norm1), 2),
+                opt(g.norms.map(|n| n.norm2), 3),
+                d.detected,
+                d.false_detections,
+                d.missed,
+                opt_ms(d.delay_median),
+                opt_ms(d.delay_max)
+            )?;
+        }
+    }
+    let same = bank
+        .runs
+        .iter()
+        .filter(|r| {
+            envelope.runs.iter().any(|e| {
+                (e.key.mode, e.key.case, e.key.plant) == (r.key.mode, r.key.case, r.key.plant)
+                    && e.metrics == r.metrics
+            })
+        })
+        .count();
+    writeln!(
+        md,
+        "\n{same} of the {} bank runs have the same metrics as the envelope detector's run of their plant and case (the bank decides only within `bank_horizon` of the disturbance at {} s).",
+        bank.runs.len(),
+        cfg.disturbance_time
+    )?;
+    for f in &bank.failed_jobs {
+        writeln!(
+            md,
+            "\nFailed: {} / plant {}: {}",
+            f.key.case.name(),
+            f.key.plant,
+            f.error
+        )?;
+    }
+    writeln!(md)
+}
