@@ -233,5 +233,25 @@ impl Error {
     }
 }
 
+/// Packing errors keep the file, folder or entry they name.
+impl From<fmu_pack::PackError> for Error {
+    fn from(e: fmu_pack::PackError) -> Self {
+        use fmu_pack::PackError;
+        match e {
+            PackError::Io {
+                path,
+                action,
+                source,
+            } => Error::io(path, action, source),
+            PackError::Add { name, source } => {
+                Error::config(name, format!("cannot add it to the archive: {source}"))
+            }
+            PackError::Finish(source) => {
+                Error::config("FMU archive", format!("cannot finish it: {source}"))
+            }
+        }
+    }
+}
+
 /// This crate's result.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

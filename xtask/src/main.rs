@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 use clap::{Parser, Subcommand};
-use cosim::fmi::archive::Packer;
+use fmu_pack::Packer;
 
 #[derive(Parser)]
 #[command(about = "Build, package and test the project")]
@@ -193,7 +193,7 @@ fn pack(
     flavour: &Flavour,
     xml: &[u8],
     binary: &[u8],
-) -> cosim::Result<()> {
+) -> fmu_pack::Result<()> {
     let mut fmu = Packer::new(file);
     fmu.add_file("modelDescription.xml", xml)?;
     fmu.add_file(

@@ -97,7 +97,7 @@ fn fmu_bytes(fmu: &Fmu) -> Result<Vec<u8>> {
         return std::fs::read(fmu.source())
             .map_err(|e| Error::io(fmu.source(), "cannot read the FMU", e));
     }
-    pack_folder(fmu.root())
+    Ok(pack_folder(fmu.root())?)
 }
 
 /// The SSD of `scenario` and the FMUs to pack, `(file in the package, FMU)`.
