@@ -34,7 +34,7 @@
 //! it gives `ks` and the fit after detection has one unknown left.
 
 use beam::{BeamSet, Interval};
-use lti::ZohCache;
+use lti::{StepperLanes, ZohCache};
 
 /// Relative tolerance of the disturbance time, as the plant applies it: an
 /// event at `t_e` is reached at the point `t >= t_e - 1e-9 max(|t_e|, 1)`.
@@ -290,12 +290,18 @@ impl Fit {
         }
     }
 
-    /// `ka ks`, when the fits are determined: with `ks` from the onset's step
-    /// the one-parameter fit `A - ks R = ks ka k Q`, else both.
+    /// `ka ks`, when the fits are determined ([`Fit::fault_gains`]).
     pub fn loop_gain(&self) -> Option<f64> {
+        self.fault_gains().map(|g| g.loop_gain)
+    }
+
+    /// `ka ks` and `ks`, when the fits are determined: with `ks` from the
+    /// onset's step the one-parameter fit `A - ks R = ks ka k Q`, else both
+    /// from `A = ks ka k Q + ks R`.
+    pub fn fault_gains(&self) -> Option<FaultGains> {
         let k = self.gain()?;
-        let ks_ka_k = match self.sensor_gain() {
-            Some(ks) if self.qq > 0.0 => (self.aq - ks * self.qr) / self.qq,
+        let (ks_ka_k, ks) = match self.sensor_gain() {
+            Some(ks) if self.qq > 0.0 => ((self.aq - ks * self.qr) / self.qq, ks),
             _ => {
                 let det = self.qq * self.rr - self.qr * self.qr;
                 // NaN sums fail the test as well.
@@ -304,23 +310,40 @@ impl Fit {
                 {
                     return None;
                 }
-                (self.aq * self.rr - self.ar * self.qr) / det
+                (
+                    (self.aq * self.rr - self.ar * self.qr) / det,
+                    (self.qq * self.ar - self.qr * self.aq) / det,
+                )
             }
         };
-        let ratio = ks_ka_k / k;
-        ratio.is_finite().then_some(ratio)
+        let loop_gain = ks_ka_k / k;
+        (loop_gain.is_finite() && ks.is_finite()).then_some(FaultGains {
+            loop_gain,
+            sensor_gain: ks,
+        })
     }
+}
+
+/// The fault's size as the fit after the detection gives it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FaultGains {
+    /// `ka ks`.
+    pub loop_gain: f64,
+    /// `ks`: from the step of `ym` at the onset when one was seen, else from
+    /// the two-parameter fit (`ka` is their ratio).
+    pub sensor_gain: f64,
 }
 
 /// The bank's committed state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BankState {
-    /// The shapes' states, `order` values each.
+    /// The shapes' states by lane: state `i` of shape `s` at
+    /// [`StepperLanes::state_index`], the lanes past the shapes zero.
     pub x: Vec<f64>,
     /// The shapes' outputs `S u` at the committed point's successor (known
-    /// from the state alone: the plant is strictly proper).
+    /// from the state alone: the plant is strictly proper), one per lane.
     pub y: Vec<f64>,
-    /// The shapes' filtered outputs at the committed point.
+    /// The shapes' filtered outputs at the committed point, one per lane.
     pub yf: Vec<f64>,
     /// `F(ym - d)`, `F(d)` and `F(ym)` at the committed point.
     pub zf: f64,
@@ -359,6 +382,8 @@ pub struct BankEval {
 #[derive(Clone, Debug)]
 pub struct Bank {
     shapes: Vec<ZohCache>,
+    /// The shapes discretized at the last step size, side by side.
+    lanes: Option<StepperLanes>,
     order: usize,
     disturbance: Disturbance,
     /// `(m0, c)`: the band's factor is `m0 + c tau^2`, `tau` the time since
@@ -408,17 +433,19 @@ impl Bank {
             return Err("model bank: the plant shapes differ in order".to_owned());
         }
         let n = shapes.len();
+        let lanes = StepperLanes::lanes_for(n);
         Ok(Bank {
             shapes,
+            lanes: None,
             order,
             disturbance,
             margin,
             floor,
             until,
             state: BankState {
-                x: vec![0.0; n * order],
-                y: vec![0.0; n],
-                yf: vec![0.0; n],
+                x: vec![0.0; lanes * order],
+                y: vec![0.0; lanes],
+                yf: vec![0.0; lanes],
                 zf: 0.0,
                 df: 0.0,
                 ymf: 0.0,
@@ -465,7 +492,7 @@ impl Bank {
             };
         }
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (&last, &y) in s.yf.iter().zip(&s.y) {
+        for (&last, &y) in s.yf.iter().zip(&s.y).take(self.shapes.len()) {
             let v = blend(a, last, y);
             lo = lo.min(v);
             hi = hi.max(v);
@@ -500,36 +527,53 @@ impl Bank {
     /// `h` with the applied `u` held.
     pub fn commit(&mut self, ev: &BankEval, detected: bool, h: f64, u: f64) -> Result<(), String> {
         let (order, a) = (self.order, ev.a);
-        let s = &mut self.state;
-        let s0 = s.y.first().copied().unwrap_or(0.0);
-        let started = s.fit.after > 0.0;
+        let lanes = self.state.y.len();
+        let lane0 = |i: usize| StepperLanes::state_index(lanes, 0, i);
+        let started = self.state.fit.after > 0.0;
+        let s0 = self.state.y.first().copied().unwrap_or(0.0);
         if detected && !started {
             // The nominal shape's state now is what the input before carries on.
-            s.before_x.copy_from_slice(s.x.get(..order).unwrap_or(&[]));
+            let s = &mut self.state;
+            for (i, b) in s.before_x.iter_mut().enumerate() {
+                *b = s.x.get(lane0(i)).copied().unwrap_or(0.0);
+            }
             s.before_y = s0;
         }
-        let before = (detected || started).then_some(s.before_y);
+        let before = (detected || started).then_some(self.state.before_y);
+        let s = &mut self.state;
         s.fit.add(ev.ym, ev.d, s0, before);
         // The bank's own test narrows the gains, whatever decided the flag.
         s.k = ev.k;
         s.zf = ev.zf;
         s.df = ev.df;
         s.ymf = ev.ymf;
-        // Past the horizon only the nominal shape, which the estimate uses, runs.
-        let running = if ev.deciding { self.shapes.len() } else { 1 };
-        for (((cache, x), y), yf) in self
-            .shapes
-            .iter_mut()
-            .zip(s.x.chunks_exact_mut(order))
-            .zip(s.y.iter_mut())
-            .zip(s.yf.iter_mut())
-            .take(running)
+        if ev.deciding {
+            for (yf, &y) in s.yf.iter_mut().zip(&s.y) {
+                *yf = blend(a, *yf, y);
+            }
+            let lanes = match &mut self.lanes {
+                Some(l) if l.step_size() == h => l,
+                slot => slot.insert(discretized(&mut self.shapes, h)?),
+            };
+            lanes.step_then_state_output(&mut s.x, &mut s.y, u);
+        } else if let (Some(cache), Some(yf), Some(y)) =
+            (self.shapes.first_mut(), s.yf.first_mut(), s.y.first_mut())
         {
+            // Past the horizon only the nominal shape, which the estimate uses, runs.
             *yf = blend(a, *yf, *y);
             let stepper = cache
                 .stepper(h)
                 .map_err(|e| format!("model bank, communication step {h}: {e}"))?;
-            *y = stepper.step_then_state_output(x, u);
+            let mut x0 = [0.0; lti::MAX_ORDER];
+            for (i, xi) in x0.iter_mut().enumerate().take(order) {
+                *xi = s.x.get(lane0(i)).copied().unwrap_or(0.0);
+            }
+            *y = stepper.step_then_state_output(&mut x0[..order], u);
+            for (i, &xi) in x0.iter().enumerate().take(order) {
+                if let Some(slot) = s.x.get_mut(lane0(i)) {
+                    *slot = xi;
+                }
+            }
         }
         if before.is_some() {
             if let Some(cache) = self.shapes.first_mut() {
@@ -544,15 +588,23 @@ impl Bank {
 
     /// Number of values [`Bank::save`] writes.
     pub fn saved_len(&self) -> usize {
-        self.state.x.len() + 2 * self.len() + 6 + self.order + FIT_VALUES
+        (self.order + 2) * self.len() + 6 + self.order + FIT_VALUES
     }
 
-    /// Appends the committed state to `out`.
+    /// Appends the committed state to `out`: the shapes' states shape by
+    /// shape, their outputs, the filtered outputs, the scalars, the split
+    /// input's state and the fit.
     pub fn save(&self, out: &mut Vec<f64>) {
         let s = &self.state;
-        out.extend_from_slice(&s.x);
-        out.extend_from_slice(&s.y);
-        out.extend_from_slice(&s.yf);
+        let (n, lanes) = (self.len(), s.y.len());
+        for shape in 0..n {
+            out.extend((0..self.order).map(|i| {
+                let at = StepperLanes::state_index(lanes, shape, i);
+                s.x.get(at).copied().unwrap_or(0.0)
+            }));
+        }
+        out.extend_from_slice(s.y.get(..n).unwrap_or(&[]));
+        out.extend_from_slice(s.yf.get(..n).unwrap_or(&[]));
         out.extend_from_slice(&[s.zf, s.df, s.ymf, s.k.lo, s.k.hi]);
         out.extend_from_slice(&s.before_x);
         out.push(s.before_y);
@@ -567,16 +619,27 @@ impl Bank {
                 self.saved_len()
             ));
         }
+        let (n, order) = (self.len(), self.order);
         let s = &mut self.state;
-        let (x, rest) = saved.split_at(s.x.len());
-        let (y, rest) = rest.split_at(s.y.len());
-        let (yf, rest) = rest.split_at(s.yf.len());
+        let lanes = s.y.len();
+        let (x, rest) = saved.split_at(n * order);
+        let (y, rest) = rest.split_at(n);
+        let (yf, rest) = rest.split_at(n);
         let (scalars, rest) = rest.split_at(5);
         let (before_x, rest) = rest.split_at(s.before_x.len());
         let (before_y, fit) = rest.split_at(1);
-        s.x.copy_from_slice(x);
-        s.y.copy_from_slice(y);
-        s.yf.copy_from_slice(yf);
+        for (shape, xs) in x.chunks_exact(order.max(1)).enumerate() {
+            for (i, &v) in xs.iter().enumerate() {
+                if let Some(slot) = s.x.get_mut(StepperLanes::state_index(lanes, shape, i)) {
+                    *slot = v;
+                }
+            }
+        }
+        for (dst, src) in [(&mut s.y, y), (&mut s.yf, yf)] {
+            if let Some(d) = dst.get_mut(..n) {
+                d.copy_from_slice(src);
+            }
+        }
         if let [zf, df, ymf, lo, hi] = *scalars {
             (s.zf, s.df, s.ymf, s.k) = (zf, df, ymf, Interval { lo, hi });
         }
@@ -587,6 +650,18 @@ impl Bank {
         s.fit = Fit::from_array(a);
         Ok(())
     }
+}
+
+/// The shapes discretized at `h`, side by side.
+#[cold]
+fn discretized(shapes: &mut [ZohCache], h: f64) -> Result<StepperLanes, String> {
+    let steppers = shapes
+        .iter_mut()
+        .map(|c| c.stepper(h).cloned())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| format!("model bank, communication step {h}: {e}"))?;
+    let refs: Vec<&lti::SisoStepper> = steppers.iter().collect();
+    StepperLanes::new(&refs).map_err(|e| format!("model bank: {e}"))
 }
 
 /// The gains of `k` with `g L - floor <= z <= g H + floor`. Called only when
@@ -657,8 +732,9 @@ mod tests {
             let ym = ks * (k * before + ka * k * after + d);
             f.add(ym, d, before + after, Some(before));
         }
-        let g = f.loop_gain().unwrap();
-        assert!((g - ka * ks).abs() < 1e-9, "{g}");
+        let g = f.fault_gains().unwrap();
+        assert!((g.loop_gain - ka * ks).abs() < 1e-9, "{g:?}");
+        assert!((g.sensor_gain - ks).abs() < 1e-9, "{g:?}");
         assert_eq!(Fit::default().loop_gain(), None);
     }
 }

@@ -273,7 +273,7 @@ impl Ready {
 /// the inputs set since: between a step and the next `ym` an importer would
 /// otherwise read the previous `ym` judged at the new time, a detection the
 /// controller never makes. So none depends on an input.
-pub const DECISION_OUTPUTS: [u32; 7] = [
+pub const DECISION_OUTPUTS: [u32; 8] = [
     Vr::FaultDetected as u32,
     Vr::ActiveController as u32,
     Vr::Threshold as u32,
@@ -281,6 +281,7 @@ pub const DECISION_OUTPUTS: [u32; 7] = [
     Vr::DetectionTime as u32,
     Vr::LoopGainEstimate as u32,
     Vr::LoopGainValid as u32,
+    Vr::SensorGainEstimate as u32,
 ];
 
 /// The SchedulingQFT FMU model.
@@ -555,9 +556,12 @@ impl Model for SchedulingQft {
                 return Err(NOT_INITIALIZED.to_owned());
             };
             bank.commit(be, detector.detected, step, applied)?;
-            let estimate = bank.state.fit.loop_gain().filter(|_| detector.detected);
+            let estimate = bank.state.fit.fault_gains().filter(|_| detector.detected);
             let valid = estimate.is_some() && since.is_some_and(|s| s >= window);
-            values.set(Vr::LoopGainEstimate as u32, estimate.unwrap_or(1.0));
+            let (loop_gain, sensor_gain) =
+                estimate.map_or((1.0, 1.0), |g| (g.loop_gain, g.sensor_gain));
+            values.set(Vr::LoopGainEstimate as u32, loop_gain);
+            values.set(Vr::SensorGainEstimate as u32, sensor_gain);
             values.set_boolean(Vr::LoopGainValid as u32, valid);
         }
         // u is left to `update_outputs` (DEFERS_STEP_OUTPUTS) when it has

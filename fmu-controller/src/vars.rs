@@ -184,12 +184,14 @@ fmu_export::variables! {
         "detector = bank: the factor grows as bank_margin + bank_margin_growth * tau^2, tau the time since disturbance_time in s: the vertex shapes' lightly damped modes drift in phase from a plant between them";
     BankHorizon => "bank_horizon", Parameter, Fixed, Kind::real(0.6, S, ZERO),
         "detector = bank: how long after disturbance_time the bank decides; the open-loop shapes drift apart from the plant's lightly damped modes, so later only Eq. (3) decides";
-    EstimateWindow => "estimate_window", Parameter, Fixed, Kind::real(0.1, S, ZERO),
-        "detector = bank: time after the first detection from which loop_gain_estimate is declared valid";
+    EstimateWindow => "estimate_window", Parameter, Fixed, Kind::real(0.5, S, ZERO),
+        "detector = bank: time after the first detection from which loop_gain_valid is set: the estimates' error falls with the data after the detection (measured by harness detect-study: within 10% of ka ks in 15% of the runs 0.1 s after it, 77% 0.5 s after it)";
     LoopGainEstimate => "loop_gain_estimate", Output, Discrete, Kind::real(1.0, None, None),
         "detector = bank: least-squares estimate of ka * ks after the first detection, as of the last communication step; 1 until one is determined";
     LoopGainValid => "loop_gain_valid", Output, Discrete, Kind::Boolean { start: false },
-        "Whether loop_gain_estimate holds: estimate_window has passed since the first detection and the fit is determined";
+        "Whether loop_gain_estimate and sensor_gain_estimate are determined and estimate_window has passed since the first detection";
+    SensorGainEstimate => "sensor_gain_estimate", Output, Discrete, Kind::real(1.0, None, None),
+        "detector = bank: estimate of ks after the first detection (from the step of ym at a sensor fault's onset, else from the fit), valid with loop_gain_valid; ka is loop_gain_estimate / sensor_gain_estimate; 1 until determined";
 }
 
 /// Identity and variables of the SchedulingQFT FMU.

@@ -20,15 +20,29 @@ struct BankRun {
     estimates: Vec<f64>,
     /// Largest residual / threshold before the onset.
     closest: f64,
+    /// How long after the detection `loop_gain_valid` was first set (s).
+    valid_after: Option<f64>,
 }
 
 /// Times after the detection the estimate is recorded at (s).
 const AFTER: [f64; 5] = [0.05, 0.1, 0.2, 0.3, 0.5];
 
-/// The loop with `ka`, `ks` from `onset` on (no fault when `onset` is infinite).
+/// The loop with `ka`, `ks` from `onset` on (no fault when `onset` is
+/// infinite), the estimates valid as soon as they are determined.
 fn run(p: &BeamParams, ka: f64, ks: f64, onset: f64, t_end: f64) -> BankRun {
-    let (mut model, mut values): (SchedulingQft, Values) =
-        init_with(&[(Vr::Mode, 1.0), (Vr::Detector, 2.0)], None, None).unwrap();
+    run_with(p, (ka, ks, onset), t_end, &[(Vr::EstimateWindow, 0.0)])
+}
+
+/// [`run`] with the controller's parameters `overrides`.
+fn run_with(
+    p: &BeamParams,
+    (ka, ks, onset): (f64, f64, f64),
+    t_end: f64,
+    overrides: &[(Vr, f64)],
+) -> BankRun {
+    let mut params = vec![(Vr::Mode, 1.0), (Vr::Detector, 2.0)];
+    params.extend_from_slice(overrides);
+    let (mut model, mut values): (SchedulingQft, Values) = init_with(&params, None, None).unwrap();
     let mut beam = Beam::new(p, H);
     let steps = (t_end / H).round() as usize;
     let mut out = BankRun {
@@ -36,6 +50,7 @@ fn run(p: &BeamParams, ka: f64, ks: f64, onset: f64, t_end: f64) -> BankRun {
         estimate: None,
         estimates: Vec::new(),
         closest: 0.0,
+        valid_after: None,
     };
     for k in 0..steps {
         let t = k as f64 * H;
@@ -60,6 +75,9 @@ fn run(p: &BeamParams, ka: f64, ks: f64, onset: f64, t_end: f64) -> BankRun {
             out.detection = Some(t);
         }
         if let Some(td) = out.detection {
+            if out.valid_after.is_none() && values.boolean(Vr::LoopGainValid as u32) {
+                out.valid_after = Some(t - td);
+            }
             if let Some(&after) = AFTER.get(out.estimates.len()) {
                 if t >= td + after - 0.5 * H {
                     out.estimates
@@ -140,6 +158,16 @@ fn faults_during_the_transient_are_detected_and_sized() {
             assert!(valid && error < 0.12, "estimate {e}, error {error}");
         }
     }
+}
+
+/// With the default `estimate_window` (0.5 s) the estimates are declared
+/// valid half a second after the detection, not before.
+#[test]
+fn the_estimates_are_valid_from_the_estimate_window_on() {
+    let p = BeamSet::paper().nominal();
+    let r = run_with(&p, (0.5, 0.6, 0.6), 1.6, &[]);
+    let after = r.valid_after.unwrap();
+    assert!((0.5 - 1e-9..0.5 + 1.5 * H).contains(&after), "{after}");
 }
 
 /// ns per coupled step (this beam + the controller's `do_step`) over

@@ -284,7 +284,7 @@ fn decision_outputs_are_declared_without_feedthrough() {
     use model_description::Causality;
     let md = fmu_export::model_description::<SchedulingQft>();
     let outputs = &md.model_structure.outputs;
-    assert_eq!(outputs.len(), 8);
+    assert_eq!(outputs.len(), fmu_controller::DECISION_OUTPUTS.len() + 1);
     for o in outputs {
         let v = &md.model_variables[o.index as usize - 1];
         assert_eq!(v.causality, Causality::Output);

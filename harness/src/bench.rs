@@ -331,7 +331,7 @@ pub fn time_macro_steps(
 
 /// The macro step of `other` against `own`, one run of each in turn, so that
 /// the machine's load weighs on both alike.
-fn compare_macro_steps(
+pub(crate) fn compare_macro_steps(
     own_setting: &Setting,
     other: &Setting,
     other_dir: &Path,

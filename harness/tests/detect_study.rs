@@ -266,7 +266,7 @@ fn delay_quantiles_and_jobs_in_order() {
 #[test]
 fn quick_study_writes_json_markdown_and_figures() {
     let dir = tempfile::tempdir().unwrap();
-    let s = detect_study::reproduce(&fmus_dir(), dir.path(), &DetectOptions::quick()).unwrap();
+    let s = detect_study::reproduce(&fmus_dir(), dir.path(), &DetectOptions::quick(), 0).unwrap();
     assert!(s.failed.is_empty(), "{:?}", s.failed);
     assert_eq!(s.targets.len(), 6);
     let json: serde_json::Value = serde_json::from_str(
@@ -314,4 +314,93 @@ fn study_defaults_are_the_controller_fmus_defaults() {
     assert_eq!(start("threshold_floor"), Some(detect_study::DEFAULT_FLOOR));
     assert_eq!(start("envelope_window"), Some(s.window));
     assert_eq!(start("n_random"), Some(f64::from(s.random_plants)));
+}
+
+/// With the model bank the study adds its own runs after every other job (so
+/// the jobs of the other settings keep their indices and draws): the extra
+/// onset, the faces and noise 1e-4 at every onset, and single-channel faults.
+#[test]
+fn the_bank_study_adds_its_runs_after_the_others() {
+    let envelope = DetectOptions::quick();
+    let mut bank = DetectOptions::quick();
+    bank.setting = detect_study::BANK;
+    let (a, b) = (plan(&envelope), plan(&bank));
+    assert!(b.len() > a.len());
+    let count = |g: Group| b.iter().filter(|j| j.group == g).count();
+    let onsets = detect_study::BANK_ONSETS.len();
+    assert_eq!(count(Group::OnsetFaces), onsets * bank.onset_runs);
+    assert_eq!(count(Group::OnsetNoisy), onsets * bank.onset_runs);
+    assert_eq!(
+        count(Group::Channel),
+        2 * detect_study::CHANNEL_ONSETS.len() * bank.channel_runs
+    );
+    assert!(b
+        .iter()
+        .filter(|j| j.group == Group::OnsetNoisy)
+        .all(|j| j.noise_sigma == 1e-4 && matches!(j.loop_kind, Loop::Scheduling { .. })));
+    assert!(b
+        .iter()
+        .any(|j| j.group == Group::Onset && j.fault.is_some_and(|f| f.onset == 0.55)));
+    // Every run of the envelope study is drawn the same in the bank's.
+    let key = |j: &Job| {
+        (
+            j.group,
+            j.plant,
+            j.fault,
+            j.noise_sigma,
+            j.noise_seed,
+            j.stop,
+        )
+    };
+    let keys: Vec<_> = b.iter().map(key).collect();
+    assert!(a.iter().all(|j| keys.contains(&key(j))));
+}
+
+/// The bank study reports the estimate over time, the channel separation and
+/// the cost; the envelope study none of them.
+#[test]
+fn quick_bank_study_reports_estimates_channels_and_cost() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut o = DetectOptions::quick();
+    o.setting = detect_study::BANK;
+    let s = detect_study::reproduce(&fmus_dir(), dir.path(), &o, 1).unwrap();
+    assert!(s.failed.is_empty(), "{:?}", s.failed);
+    let every = s.estimate_over_time.last().unwrap();
+    assert_eq!(every.at.len(), 4);
+    assert!(every.at.iter().all(|a| a.within_10_percent.of > 0));
+    assert_eq!(s.channel_separation.len(), 6);
+    // A sensor fault early in the transient steps ym: the step sizes ks and names
+    // the channel; a sensor-only fault on the settled loop is not seen at all.
+    let row = |channel: &str, onset: f64| {
+        s.channel_separation
+            .iter()
+            .find(|c| c.channel == channel && c.onset == onset)
+            .unwrap()
+    };
+    let early = row("sensor only", 0.6);
+    assert!(early.named_right.of > 0 && early.named_right.count == early.named_right.of);
+    assert!(early.sensor_gain_error_median < 0.01, "{early:?}");
+    let settled = row("sensor only", 3.0);
+    assert_eq!(settled.detection.missed.count, settled.detection.runs);
+    let cost = s.cost.as_ref().unwrap();
+    assert!(cost.full_run.bank_ns > 0.0 && cost.while_deciding.ratio > 1.0);
+    assert!(s.targets.iter().any(|t| t.name.contains("macro step")));
+    let md = std::fs::read_to_string(dir.path().join("detect_study.md")).unwrap();
+    for section in [
+        "## Loop-gain estimate after the detection",
+        "## Actuator or sensor",
+        "## Cost",
+    ] {
+        assert!(md.contains(section), "{section}");
+    }
+
+    let plain = tempfile::tempdir().unwrap();
+    detect_study::reproduce(&fmus_dir(), plain.path(), &DetectOptions::quick(), 1).unwrap();
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(plain.path().join("detect_study.json")).unwrap(),
+    )
+    .unwrap();
+    for key in ["estimate_over_time", "channel_separation", "cost"] {
+        assert!(json.get(key).is_none(), "{key}");
+    }
 }

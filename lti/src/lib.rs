@@ -13,6 +13,7 @@
 mod decibel;
 mod eigen;
 mod factored;
+mod lanes;
 mod poly;
 mod rational;
 mod state_space;
@@ -21,6 +22,7 @@ mod stepper;
 pub use decibel::{db, from_db};
 pub use eigen::{complex_eigenvalues_bounded, SCHUR_ITERATIONS};
 pub use factored::{Factored, Quadratic};
+pub use lanes::{StepperLanes, LANE_BLOCK};
 pub use num_complex::Complex64;
 pub use poly::Poly;
 pub use rational::Rational;

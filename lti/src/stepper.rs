@@ -77,6 +77,11 @@ impl SisoStepper {
         self.h
     }
 
+    /// `Ad` by columns, `Bd` and `C`.
+    pub fn coefficients(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.ad_columns, &self.bd, &self.c)
+    }
+
     /// `C x + D u`.
     #[inline]
     pub fn output(&self, x: &[f64], u: f64) -> f64 {

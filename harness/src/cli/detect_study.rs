@@ -76,6 +76,10 @@ pub struct DetectStudyArgs {
     /// settings: `bank` is the model-bank detector with `--floor` as its floor.
     #[arg(long, value_enum, default_value_t = DetectorArg::Envelope)]
     pub detector: DetectorArg,
+    /// With `--detector bank`: alternated runs of each detector timing the
+    /// coupled macro step (0: not measured; a sharded run does not measure it).
+    #[arg(long, default_value_t = detect_study::COST_REPEATS)]
+    pub cost_repeats: usize,
     /// Seed of the plant, fault and noise draws (not 1: the envelope's seed).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -140,7 +144,7 @@ pub(super) fn execute(a: &DetectStudyArgs, json: bool) -> Outcome {
         return run_shard(a, &o, shard, json);
     }
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from(DEFAULT_OUT));
-    let s: DetectSummary = detect_study::reproduce(&a.fmus, &out, &o)?;
+    let s: DetectSummary = detect_study::reproduce(&a.fmus, &out, &o, a.cost_repeats)?;
     report(&out, &s, json)
 }
 

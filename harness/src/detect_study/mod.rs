@@ -26,33 +26,92 @@ mod summary;
 use std::path::Path;
 use std::time::Instant;
 
+use crate::bench;
 use crate::paper::PaperFmus;
 use cosim::error::Result;
+use cosim::master::Value;
 use cosim::scenario::Shard;
 pub use plan::{
-    boundary_plants, plan, sweep_settings, DetectOptions, Group, BANK, DEFAULT_FLOOR, DEFAULT_SEED,
-    DEFAULT_SETTING, DENSE_ENVELOPE, ENVELOPE_SEED, FLOORS, NOISE_LEVELS, ONSETS, SETTINGS,
-    SETTLED_ONSET,
+    boundary_plants, plan, sweep_settings, DetectOptions, Group, BANK, BANK_ONSETS, CHANNEL_ONSETS,
+    DEFAULT_FLOOR, DEFAULT_SEED, DEFAULT_SETTING, DENSE_ENVELOPE, ENVELOPE_SEED, FLOORS,
+    NOISE_LEVELS, ONSETS, ONSET_NOISE, SETTINGS, SETTLED_ONSET,
 };
 pub use report::{markdown, write_outputs};
 pub use runner::{
     job_spec, run_job, run_jobs, FaultSpec, Job, JobOutcome, Loop, Outcomes, Setting, BAND,
 };
 pub use summary::{
-    summarize, upper_bound_95, Delays, DetectSummary, GroupDetection, PairedSummary, ProductBin,
-    Rate, Target, TradeOff,
+    summarize, upper_bound_95, ChannelSeparation, CostRatio, Delays, DetectSummary, DetectorCost,
+    EstimateAt, EstimateOverTime, GroupDetection, PairedSummary, ProductBin, Rate, Target,
+    TradeOff,
 };
 
-/// Plans, runs and summarizes the study.
-pub fn run_study(fmus: &PaperFmus, o: &DetectOptions) -> Result<DetectSummary> {
+/// Alternated runs of each detector in the model bank's cost figure.
+pub const COST_REPEATS: usize = 5;
+
+/// Plans, runs and summarizes the study; with the model bank also measures
+/// its cost over `cost_repeats` alternated runs (0: not measured).
+pub fn run_study(
+    fmus: &PaperFmus,
+    o: &DetectOptions,
+    cost_repeats: usize,
+) -> Result<DetectSummary> {
     let share = run_share(fmus, o, Shard::WHOLE)?;
-    Ok(summarize_runs(
+    let mut s = summarize_runs(
         o,
         &share.jobs,
         share.results,
         share.wall_seconds,
         share.threads,
-    ))
+    );
+    if o.setting.bank_floor.is_some() && cost_repeats > 0 {
+        let cost = measure_cost(fmus, cost_repeats)?;
+        s.targets.push(summary::cost_target(&cost));
+        s.cost = Some(cost);
+    }
+    Ok(s)
+}
+
+/// The coupled macro step with `detector = bank` against the envelope
+/// detector's (the bench's loop: centre plant, scheduling, fixed fault), one
+/// run of each in turn, over the paper's 10 s and over the time up to the end
+/// of the bank's horizon (`disturbance_time + bank_horizon`, the FMU's defaults).
+pub fn measure_cost(fmus: &PaperFmus, repeats: usize) -> Result<DetectorCost> {
+    let horizon = fmus
+        .controller
+        .lookup("bank_horizon", "detect-study cost")?
+        .start
+        .as_deref()
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .ok_or_else(|| {
+            cosim::error::Error::config(
+                "detect-study cost",
+                "the controller declares no numeric start for bank_horizon",
+            )
+        })?;
+    let until = beam::paper::DISTURBANCE_TIME + horizon;
+    let ratio = |stop_time: Option<f64>| -> Result<CostRatio> {
+        let envelope = bench::Setting {
+            stop_time,
+            ..bench::Setting::study(fmus.clone())
+        };
+        let bank = bench::Setting {
+            controller: vec![("detector".to_owned(), Value::Integer(2))],
+            ..envelope.clone()
+        };
+        let c = bench::compare_macro_steps(&envelope, &bank, Path::new(""), repeats)?;
+        Ok(CostRatio {
+            bank_ns: c.macro_step_ns_median,
+            envelope_ns: c.reference_ns_median,
+            ratio: c.ratio,
+        })
+    };
+    Ok(DetectorCost {
+        repeats,
+        full_run: ratio(None)?,
+        while_deciding: ratio(Some(until))?,
+        bank_until: until,
+    })
 }
 
 /// The jobs of one share of the study and their results, in job order.
@@ -110,9 +169,14 @@ pub fn failure_text(job: &Job, error: &str) -> String {
 }
 
 /// Runs the study and writes `detect_study.json`, `detect_study.md` and the figures.
-pub fn reproduce(fmus_dir: &Path, out_dir: &Path, o: &DetectOptions) -> Result<DetectSummary> {
+pub fn reproduce(
+    fmus_dir: &Path,
+    out_dir: &Path,
+    o: &DetectOptions,
+    cost_repeats: usize,
+) -> Result<DetectSummary> {
     let fmus = PaperFmus::open(fmus_dir)?;
-    let s = run_study(&fmus, o)?;
+    let s = run_study(&fmus, o, cost_repeats)?;
     write_outputs(out_dir, &s)?;
     Ok(s)
 }

@@ -78,6 +78,14 @@ pub const FLOORS: [f64; 13] = [
 pub const NOISE_LEVELS: [f64; 4] = [0.0, 3e-5, 1e-4, 3e-4];
 /// Onset times of the transient study (s): the disturbance hits at 0.5 s.
 pub const ONSETS: [f64; 7] = [0.6, 0.8, 1.0, 1.5, 2.0, 3.0, 5.0];
+/// Onsets of the model bank's transient study: [`ONSETS`] and 0.05 s after the
+/// disturbance, where the bank has seen the least of the transient.
+pub const BANK_ONSETS: [f64; 8] = [0.55, 0.6, 0.8, 1.0, 1.5, 2.0, 3.0, 5.0];
+/// Onsets of the model bank's single-channel runs: early and late in the
+/// transient, and settled.
+pub const CHANNEL_ONSETS: [f64; 3] = [0.6, 1.0, SETTLED_ONSET];
+/// Sensor noise of the model bank's noisy onset runs (m).
+pub const ONSET_NOISE: f64 = 1e-4;
 /// Onset of the "after the disturbance has settled" runs (s): the worst fault-free
 /// plant is in the 0.005 band 1.12 s after the disturbance (docs/reading.md#tolerance).
 pub const SETTLED_ONSET: f64 = 3.0;
@@ -216,6 +224,13 @@ pub enum Group {
     SensorOnly,
     Onset,
     NoisyFault,
+    /// Model bank: onset runs on plants on the faces of the set.
+    OnsetFaces,
+    /// Model bank: onset runs at sensor noise [`ONSET_NOISE`], the FMU deciding
+    /// (scheduling mode at the verdict floor).
+    OnsetNoisy,
+    /// Model bank: one faulty channel, at the onsets of [`CHANNEL_ONSETS`].
+    Channel,
 }
 
 /// Plants on the faces of the set: a uniform draw with a random non-empty subset
@@ -253,6 +268,10 @@ pub fn plan(o: &DetectOptions) -> Vec<Job> {
     p.paired();
     p.range_and_channels();
     p.onsets_and_noisy_faults();
+    if o.setting.bank_floor.is_some() {
+        // After every other draw, so that the jobs above are those of any setting.
+        p.bank_transient();
+    }
     for (i, j) in p.jobs.iter_mut().enumerate() {
         j.index = i;
     }
@@ -446,6 +465,58 @@ impl Planner<'_> {
                     let stop = SETTLED_ONSET + 1.0;
                     let job =
                         self.sweep(Group::NoisyFault, p, Some(f), (sigma, seed), stop, setting);
+                    self.jobs.push(job);
+                }
+            }
+        }
+    }
+
+    /// The model bank's own runs (its setting only): the onsets beyond
+    /// [`ONSETS`], every onset on the faces of the set and at sensor noise
+    /// [`ONSET_NOISE`], and single-channel faults in and after the transient.
+    fn bank_transient(&mut self) {
+        let o = self.o;
+        let setting = o.setting;
+        let faces = boundary_plants(o.seed.wrapping_mul(1000).wrapping_add(30), o.onset_runs);
+        for (oi, &onset) in BANK_ONSETS.iter().enumerate() {
+            let fresh = if ONSETS.contains(&onset) {
+                None
+            } else {
+                Some(self.draw(40 + oi as u64, o.onset_runs))
+            };
+            let noisy = self.draw(50 + oi as u64, o.onset_runs);
+            let variants = fresh
+                .into_iter()
+                .map(|plants| (Group::Onset, plants, 0.0))
+                .chain([
+                    (Group::OnsetFaces, faces.clone(), 0.0),
+                    (Group::OnsetNoisy, noisy, ONSET_NOISE),
+                ]);
+            for (group, plants, sigma) in variants {
+                for (i, p) in plants.into_iter().enumerate() {
+                    let (ka, ks) = (self.uniform(0.4, 0.6), self.uniform(0.4, 0.6));
+                    let fault = Some(FaultSpec::new(onset, ka, ks, false));
+                    let noise = (sigma, (oi * 100_000 + i) as u64 + 70_001);
+                    let mut job = self.sweep(group, p, fault, noise, onset + 1.0, setting);
+                    if sigma > 0.0 {
+                        // The sweep's floor 0 lets noise raise Eq. (3)'s flag, and the
+                        // estimate splits its data at the flag: the FMU decides here.
+                        job.loop_kind = Loop::Scheduling {
+                            floor: o.floor,
+                            setting,
+                        };
+                    }
+                    self.jobs.push(job);
+                }
+            }
+        }
+        for (ci, &onset) in CHANNEL_ONSETS.iter().enumerate() {
+            for (actuator, g) in [(true, 60), (false, 61)] {
+                for p in self.draw(g + 2 * ci as u64, o.channel_runs) {
+                    let x = self.uniform(0.4, 0.6);
+                    let (ka, ks) = if actuator { (x, 1.0) } else { (1.0, x) };
+                    let fault = Some(FaultSpec::new(onset, ka, ks, false));
+                    let job = self.sweep(Group::Channel, p, fault, (0.0, 0), onset + 1.0, setting);
                     self.jobs.push(job);
                 }
             }

@@ -58,6 +58,9 @@ fn write_markdown(m: &mut String, s: &DetectSummary) -> FmtResult {
         ),
         &s.onsets,
     )?;
+    write_estimate_over_time(m, s)?;
+    write_channel_separation(m, s)?;
+    write_cost(m, s)?;
     write_trade_off(m, s)?;
     write_failed(m, s)
 }
@@ -198,6 +201,103 @@ fn write_detection_table(m: &mut String, title: &str, rows: &[GroupDetection]) -
             g.delay.median,
             g.delay.p95,
             g.delay.max
+        )?;
+    }
+    Ok(())
+}
+
+/// The model bank's loop-gain estimate at the times after the detection.
+fn write_estimate_over_time(m: &mut String, s: &DetectSummary) -> FmtResult {
+    let Some(first) = s.estimate_over_time.first() else {
+        return Ok(());
+    };
+    writeln!(
+        m,
+        "\n## Loop-gain estimate after the detection (model bank)\n\n\
+         Runs within 10% of the true ka*ks (fixed faults, ka*ks in [0.16, 0.64], detected at or \
+         after the onset, running long enough past the detection; no valid estimate counts as \
+         outside), and the median relative error of the valid estimates.\n"
+    )?;
+    let head: String = first
+        .at
+        .iter()
+        .map(|a| format!(" {} s after |", a.after))
+        .collect();
+    writeln!(m, "| runs |{head}\n|---|{}", "---|".repeat(first.at.len()))?;
+    for row in &s.estimate_over_time {
+        let cells: String = row
+            .at
+            .iter()
+            .map(|a| {
+                format!(
+                    " {} (median {:.3}) |",
+                    fmt_rate(&a.within_10_percent),
+                    a.error.median
+                )
+            })
+            .collect();
+        writeln!(m, "| {} |{cells}", row.label)?;
+    }
+    Ok(())
+}
+
+/// Whether the model bank's estimates name the faulty channel.
+fn write_channel_separation(m: &mut String, s: &DetectSummary) -> FmtResult {
+    if s.channel_separation.is_empty() {
+        return Ok(());
+    }
+    writeln!(
+        m,
+        "\n## Actuator or sensor (model bank)\n\n\
+         One faulty channel (ka or ks in [0.4, 0.6], the other 1), G loop, detection within 1 s. \
+         0.5 s after the detection the estimates name the channel whose gain moved further from \
+         1: ks = sensor_gain_estimate, ka = loop_gain_estimate / sensor_gain_estimate.\n\n\
+         | fault | onset (s) | runs | missed | delay median (s) | channel named right | ks estimate median (error) | ka estimate median (error) |\n\
+         |---|---|---|---|---|---|---|---|"
+    )?;
+    for c in &s.channel_separation {
+        writeln!(
+            m,
+            "| {} | {} | {} | {} | {:.4} | {} | {:.3} ({:.3}) | {:.3} ({:.3}) |",
+            c.channel,
+            c.onset,
+            c.detection.runs,
+            fmt_rate(&c.detection.missed),
+            c.detection.delay.median,
+            fmt_rate(&c.named_right),
+            c.sensor_gain_median,
+            c.sensor_gain_error_median,
+            c.actuator_gain_median,
+            c.actuator_gain_error_median
+        )?;
+    }
+    Ok(())
+}
+
+/// The model bank's coupled macro step against the envelope detector's.
+fn write_cost(m: &mut String, s: &DetectSummary) -> FmtResult {
+    let Some(c) = &s.cost else {
+        return Ok(());
+    };
+    writeln!(
+        m,
+        "\n## Cost (model bank)\n\n\
+         Coupled macro step (plant + controller through the FMU binaries; centre plant, \
+         scheduling, fixed fault), median of {} runs of each detector alternated in one process.\n\n\
+         | run | bank (ns) | envelope (ns) | ratio |\n|---|---|---|---|",
+        c.repeats
+    )?;
+    for (what, r) in [
+        ("0 to 10 s".to_owned(), &c.full_run),
+        (
+            format!("0 to {} s (the bank decides)", c.bank_until),
+            &c.while_deciding,
+        ),
+    ] {
+        writeln!(
+            m,
+            "| {what} | {:.1} | {:.1} | {:.2} |",
+            r.bank_ns, r.envelope_ns, r.ratio
         )?;
     }
     Ok(())

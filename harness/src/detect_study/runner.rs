@@ -22,6 +22,9 @@ const RATIO_BINS: usize = 20;
 const LATE: f64 = 0.51;
 /// Time after the detection at which the loop-gain estimate is judged (s).
 pub const ESTIMATE_AFTER: f64 = 0.5;
+/// Times after the detection at which the estimate is recorded (s), the last
+/// [`ESTIMATE_AFTER`].
+pub const ESTIMATE_TIMES: [f64; 4] = [0.1, 0.2, 0.3, ESTIMATE_AFTER];
 
 /// The detector's parameters besides the floor: what the trade-off curves vary.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -150,6 +153,14 @@ pub struct JobOutcome {
     /// the detection, when `loop_gain_valid` held there.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub loop_gain_estimate: Option<f64>,
+    /// Model bank: `loop_gain_estimate` at each of [`ESTIMATE_TIMES`] after the
+    /// detection (None: not valid there, or the run ended before).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub loop_gain_over_time: Vec<Option<f64>>,
+    /// Model bank: `sensor_gain_estimate` [`ESTIMATE_AFTER`] after the
+    /// detection, when `loop_gain_valid` held there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor_gain_estimate: Option<f64>,
 }
 
 impl JobOutcome {
@@ -215,6 +226,8 @@ impl Acc {
                 last_outside_band: None,
                 inside_at_end: false,
                 loop_gain_estimate: None,
+                loop_gain_over_time: Vec::new(),
+                sensor_gain_estimate: None,
             },
             prev_t: None,
         }
@@ -281,14 +294,25 @@ impl Acc {
         }
     }
 
-    /// The loop-gain outputs at the point `t` (they report the decision of
-    /// the previous point, as the flag does).
-    fn estimate(&mut self, t: f64, estimate: f64, valid: bool) {
+    /// The estimate outputs at the point `t` (they report the decision of
+    /// the previous point, as the flag does): ka ks, ks and their validity.
+    fn estimate(&mut self, t: f64, loop_gain: f64, sensor_gain: f64, valid: bool) {
+        let h = self.h;
         let o = &mut self.out;
-        if let Some(d) = o.detection_time {
-            if o.loop_gain_estimate.is_none() && valid && t >= d + ESTIMATE_AFTER - 0.5 * self.h {
-                o.loop_gain_estimate = Some(estimate);
+        let Some(d) = o.detection_time else {
+            return;
+        };
+        if o.loop_gain_over_time.is_empty() {
+            o.loop_gain_over_time = vec![None; ESTIMATE_TIMES.len()];
+        }
+        for (slot, &after) in o.loop_gain_over_time.iter_mut().zip(&ESTIMATE_TIMES) {
+            if slot.is_none() && valid && t >= d + after - 0.5 * h {
+                *slot = Some(loop_gain);
             }
+        }
+        if o.loop_gain_estimate.is_none() && valid && t >= d + ESTIMATE_AFTER - 0.5 * h {
+            o.loop_gain_estimate = Some(loop_gain);
+            o.sensor_gain_estimate = Some(sensor_gain);
         }
     }
 
@@ -353,10 +377,15 @@ pub fn job_spec(fmus: &PaperFmus, job: &Job) -> SystemSpec {
         controller.extend([
             ("detector".to_owned(), Value::Integer(2)),
             ("bank_floor".to_owned(), Value::Real(bank_floor)),
+            // Valid as soon as determined: the study reads the estimate at
+            // [`ESTIMATE_TIMES`] after the detection, the earliest before the
+            // default window has passed.
+            ("estimate_window".to_owned(), Value::Real(0.0)),
         ]);
         probes.extend([
             "controller.loop_gain_estimate".to_owned(),
             "controller.loop_gain_valid".to_owned(),
+            "controller.sensor_gain_estimate".to_owned(),
         ]);
     }
     SystemSpec {
@@ -383,6 +412,11 @@ pub fn job_spec(fmus: &PaperFmus, job: &Job) -> SystemSpec {
     }
 }
 
+/// The detector setting of a job's loop.
+fn setting_of(job: &Job) -> Setting {
+    loop_parameters(job).2
+}
+
 /// The controller's mode, floor and setting for a job's loop.
 fn loop_parameters(job: &Job) -> (i32, f64, Setting) {
     match job.loop_kind {
@@ -404,12 +438,13 @@ pub fn run_job(fmus: &PaperFmus, warm: &mut WarmSystem, job: &Job, h: f64) -> Re
     let fd = system.probe("controller.fault_detected")?;
     let res = system.probe("controller.residual")?;
     let thr = system.probe("controller.threshold")?;
-    let estimate = match spec.probes.len() {
-        6 => Some((
+    let estimate = match setting_of(job).bank_floor {
+        Some(_) => Some((
             system.probe("controller.loop_gain_estimate")?,
+            system.probe("controller.sensor_gain_estimate")?,
             system.probe("controller.loop_gain_valid")?,
         )),
-        _ => None,
+        None => None,
     };
     let mut acc = Acc::new(job, h);
     let read = |acc: &mut Acc, t: f64, s: &cosim::master::System| {
@@ -421,8 +456,8 @@ pub fn run_job(fmus: &PaperFmus, warm: &mut WarmSystem, job: &Job, h: f64) -> Re
             s.real(res),
             s.real(thr),
         );
-        if let Some((e, v)) = estimate {
-            acc.estimate(t, s.real(e), s.boolean(v));
+        if let Some((e, ks, v)) = estimate {
+            acc.estimate(t, s.real(e), s.real(ks), s.boolean(v));
         }
     };
     read(&mut acc, 0.0, system);

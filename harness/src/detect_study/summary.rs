@@ -4,6 +4,8 @@
 use serde::Serialize;
 
 use super::plan::sweep_settings;
+use super::plan::{BANK_ONSETS, CHANNEL_ONSETS, ONSET_NOISE};
+use super::runner::{ESTIMATE_AFTER, ESTIMATE_TIMES};
 use super::{
     DetectOptions, Group, JobOutcome, Loop, Setting, DENSE_ENVELOPE, FLOORS, NOISE_LEVELS, ONSETS,
 };
@@ -137,8 +139,73 @@ pub struct DetectSummary {
     pub channels: Vec<GroupDetection>,
     pub product_bins: Vec<ProductBin>,
     pub onsets: Vec<GroupDetection>,
+    /// Model bank: the loop-gain estimate's error over time after the detection.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub estimate_over_time: Vec<EstimateOverTime>,
+    /// Model bank: whether the estimates tell an actuator fault from a sensor fault.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub channel_separation: Vec<ChannelSeparation>,
     pub trade_off: Vec<TradeOff>,
     pub targets: Vec<Target>,
+    /// Model bank: the coupled macro step against the envelope detector's,
+    /// alternated in one run (measured by the command, not from the jobs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cost: Option<DetectorCost>,
+}
+
+/// The loop-gain estimate of a group of runs at the times after the detection.
+#[derive(Clone, Debug, Serialize)]
+pub struct EstimateOverTime {
+    pub label: String,
+    /// One per [`ESTIMATE_TIMES`].
+    pub at: Vec<EstimateAt>,
+}
+
+/// The estimate `after` the detection: runs within 10% of the true ka ks among
+/// those long enough to judge (a run without a valid estimate counts as outside).
+#[derive(Clone, Debug, Serialize)]
+pub struct EstimateAt {
+    pub after: f64,
+    pub within_10_percent: Rate,
+    /// Relative error of the valid estimates.
+    pub error: Delays,
+}
+
+/// Single-channel faults of one channel and onset: detection, and whether the
+/// estimates name the right channel (the one of ks and ka = loop / ks that
+/// moved further from 1), [`ESTIMATE_AFTER`] after the detection.
+#[derive(Clone, Debug, Serialize)]
+pub struct ChannelSeparation {
+    pub channel: String,
+    pub onset: f64,
+    pub detection: GroupDetection,
+    /// Runs named right, among those detected with a valid estimate.
+    pub named_right: Rate,
+    /// Medians of the estimates and of their errors.
+    pub sensor_gain_median: f64,
+    pub actuator_gain_median: f64,
+    pub sensor_gain_error_median: f64,
+    pub actuator_gain_error_median: f64,
+}
+
+/// The coupled macro step with the model bank against the envelope detector.
+#[derive(Clone, Debug, Serialize)]
+pub struct DetectorCost {
+    /// Alternated runs of each.
+    pub repeats: usize,
+    /// Over the paper's 10 s run.
+    pub full_run: CostRatio,
+    /// Over the first `bank_until` seconds, which hold the bank's horizon.
+    pub while_deciding: CostRatio,
+    pub bank_until: f64,
+}
+
+/// Median ns per coupled macro step of both detectors and their ratio.
+#[derive(Clone, Debug, Serialize)]
+pub struct CostRatio {
+    pub bank_ns: f64,
+    pub envelope_ns: f64,
+    pub ratio: f64,
 }
 
 /// Paired scheduling / passive runs of one fault shape.
@@ -231,7 +298,8 @@ pub fn summarize(
     let trade_off = trade_off(o, outcomes);
     let onsets = onsets(o, outcomes, fi);
     let mut targets = targets(o, outcomes, fi, &ff.groups[2], &paired, &trade_off);
-    if o.setting.bank_floor.is_some() {
+    let bank = o.setting.bank_floor.is_some();
+    if bank {
         targets.extend(transient_targets(o, &onsets));
         targets.push(estimate_target(outcomes));
     }
@@ -254,8 +322,19 @@ pub fn summarize(
         channels: channels(outcomes, fi),
         product_bins: product_bins(outcomes, fi),
         onsets,
+        estimate_over_time: if bank {
+            estimate_over_time(outcomes)
+        } else {
+            Vec::new()
+        },
+        channel_separation: if bank {
+            channel_separation(outcomes, fi)
+        } else {
+            Vec::new()
+        },
         trade_off,
         targets,
+        cost: None,
     }
 }
 
@@ -446,28 +525,177 @@ fn product_bins(outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<ProductBin> {
         .collect()
 }
 
-/// Detection per setting and onset time.
+/// Detection per setting and onset time; for the model bank also at
+/// [`BANK_ONSETS`], on the faces of the set and at sensor noise [`ONSET_NOISE`].
 fn onsets(o: &DetectOptions, outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<GroupDetection> {
-    let onset_runs = of(outcomes, Group::Onset);
+    let runs_of = |g: Group, setting: Setting, t: f64| -> Vec<&JobOutcome> {
+        outcomes
+            .iter()
+            .filter(|x| {
+                let s = match x.job.loop_kind {
+                    Loop::Sweep { setting } | Loop::Scheduling { setting, .. } => Some(setting),
+                    Loop::Passive => None,
+                };
+                x.job.group == g && s == Some(setting) && x.job.fault.is_some_and(|f| f.onset == t)
+            })
+            .collect()
+    };
     let mut onsets = Vec::new();
     for setting in sweep_settings(o) {
-        for &t in &ONSETS {
-            let inside: Vec<&JobOutcome> = onset_runs
-                .iter()
-                .filter(|x| {
-                    x.job.loop_kind == Loop::Sweep { setting }
-                        && x.job.fault.is_some_and(|f| f.onset == t)
-                })
-                .copied()
-                .collect();
+        let bank = setting.bank_floor.is_some() && setting == o.setting;
+        let times: &[f64] = if bank { &BANK_ONSETS } else { &ONSETS };
+        for &t in times {
+            let label = format!("{setting}, onset {t} s");
             onsets.push(group_detection(
-                &format!("{setting}, onset {t} s"),
-                &inside,
+                &label,
+                &runs_of(Group::Onset, setting, t),
                 fi,
             ));
         }
+        if bank {
+            // The noisy runs are verdict runs: the FMU's own flag decides.
+            for (g, what, floor) in [
+                (Group::OnsetFaces, "plants on the faces".to_owned(), fi),
+                (
+                    Group::OnsetNoisy,
+                    format!("noise {ONSET_NOISE}, scheduling"),
+                    None,
+                ),
+            ] {
+                for &t in times {
+                    let label = format!("{setting}, onset {t} s, {what}");
+                    onsets.push(group_detection(&label, &runs_of(g, setting, t), floor));
+                }
+            }
+        }
     }
     onsets
+}
+
+/// Whether `x` judges the estimate: a model-bank run with a fixed fault,
+/// ka ks in [0.16, 0.64], detected at or after the onset and running at
+/// least `after` past the detection.
+fn judges_estimate(x: &JobOutcome, after: f64) -> Option<f64> {
+    let (f, d) = (x.job.fault?, x.detection_time?);
+    let bank = match x.job.loop_kind {
+        Loop::Scheduling { setting, .. } | Loop::Sweep { setting } => setting.bank_floor,
+        Loop::Passive => None,
+    };
+    let p = f.product();
+    (bank.is_some()
+        && !f.ramp
+        && (0.16..=0.64).contains(&p)
+        && d >= f.onset
+        && d + after <= x.job.stop)
+        .then_some(p)
+}
+
+/// The estimate at [`ESTIMATE_TIMES`] per onset runs' group and onset, and
+/// over every run that judges it.
+fn estimate_over_time(outcomes: &[JobOutcome]) -> Vec<EstimateOverTime> {
+    let row = |label: String, runs: Vec<&JobOutcome>| EstimateOverTime {
+        label,
+        at: ESTIMATE_TIMES
+            .iter()
+            .enumerate()
+            .map(|(i, &after)| {
+                let mut errors = Vec::new();
+                let mut judged = 0;
+                for x in &runs {
+                    let Some(p) = judges_estimate(x, after) else {
+                        continue;
+                    };
+                    judged += 1;
+                    if let Some(Some(e)) = x.loop_gain_over_time.get(i) {
+                        errors.push((e - p).abs() / p);
+                    }
+                }
+                let within = errors.iter().filter(|&&e| e <= 0.1).count();
+                EstimateAt {
+                    after,
+                    within_10_percent: Rate::new(within, judged),
+                    error: Delays::of(errors),
+                }
+            })
+            .collect(),
+    };
+    let mut rows = Vec::new();
+    for (g, what) in [
+        (Group::Onset, "plants drawn from the set".to_owned()),
+        (Group::OnsetFaces, "plants on the faces".to_owned()),
+        (
+            Group::OnsetNoisy,
+            format!("noise {ONSET_NOISE}, scheduling"),
+        ),
+    ] {
+        for &t in &BANK_ONSETS {
+            let runs = outcomes
+                .iter()
+                .filter(|x| x.job.group == g && x.job.fault.is_some_and(|f| f.onset == t))
+                .collect();
+            rows.push(row(format!("onset {t} s, {what}"), runs));
+        }
+    }
+    rows.push(row(
+        "every run that judges it".to_owned(),
+        outcomes.iter().collect(),
+    ));
+    rows
+}
+
+/// The single-channel runs per channel and onset: detection, and the channel
+/// the estimates name.
+fn channel_separation(outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<ChannelSeparation> {
+    let mut rows = Vec::new();
+    for (channel, actuator) in [("actuator only", true), ("sensor only", false)] {
+        for &t in &CHANNEL_ONSETS {
+            let runs: Vec<&JobOutcome> = outcomes
+                .iter()
+                .filter(|x| {
+                    x.job.group == Group::Channel
+                        && x.job
+                            .fault
+                            .is_some_and(|f| f.onset == t && (f.ks == 1.0) == actuator)
+                })
+                .collect();
+            let mut right = 0;
+            let mut named = 0;
+            let (mut ks_est, mut ka_est, mut ks_err, mut ka_err) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for x in &runs {
+                let (Some(f), Some(loop_gain), Some(ks)) =
+                    (x.job.fault, x.loop_gain_estimate, x.sensor_gain_estimate)
+                else {
+                    continue;
+                };
+                if x.detection_time.is_none_or(|d| d < f.onset) {
+                    continue;
+                }
+                let ka = loop_gain / ks;
+                named += 1;
+                let says_sensor = (ks - 1.0).abs() > (ka - 1.0).abs();
+                if says_sensor != actuator {
+                    right += 1;
+                }
+                ks_est.push(ks);
+                ka_est.push(ka);
+                ks_err.push((ks - f.ks).abs() / f.ks);
+                ka_err.push((ka - f.ka).abs() / f.ka);
+            }
+            let med = |v: Vec<f64>| Delays::of(v).median;
+            rows.push(ChannelSeparation {
+                channel: channel.to_owned(),
+                onset: t,
+                detection: group_detection(&format!("{channel}, onset {t} s"), &runs, fi),
+                named_right: Rate::new(right, named),
+                sensor_gain_median: med(ks_est),
+                actuator_gain_median: med(ka_est),
+                sensor_gain_error_median: med(ks_err),
+                actuator_gain_error_median: med(ka_err),
+            });
+        }
+    }
+    rows
 }
 
 /// False alarms and detection per setting, noise level and floor.
@@ -689,27 +917,16 @@ fn transient_targets(o: &DetectOptions, onsets: &[GroupDetection]) -> Vec<Target
     out
 }
 
-/// The loop-gain estimate [`super::runner::ESTIMATE_AFTER`] after the detection
+/// The loop-gain estimate [`ESTIMATE_AFTER`] after the detection
 /// within 10% of the true ka*ks in [0.16, 0.64], fixed faults, in at least 95%
 /// of the runs long enough to judge it.
 fn estimate_target(outcomes: &[JobOutcome]) -> Target {
     let mut errors = Vec::new();
     let mut judged = 0;
     for x in outcomes {
-        let (Some(f), Some(d)) = (x.job.fault, x.detection_time) else {
+        let Some(p) = judges_estimate(x, ESTIMATE_AFTER) else {
             continue;
         };
-        let p = f.product();
-        let bank = match x.job.loop_kind {
-            Loop::Scheduling { setting, .. } | Loop::Sweep { setting } => setting.bank_floor,
-            Loop::Passive => None,
-        };
-        if bank.is_none() || f.ramp || !(0.16..=0.64).contains(&p) || d < f.onset {
-            continue;
-        }
-        if d + super::runner::ESTIMATE_AFTER > x.job.stop {
-            continue;
-        }
         judged += 1;
         if let Some(e) = x.loop_gain_estimate {
             errors.push((e - p).abs() / p);
@@ -729,6 +946,26 @@ fn estimate_target(outcomes: &[JobOutcome]) -> Target {
             judged - e.n
         ),
         met: judged > 0 && rate.rate >= 0.95,
+    }
+}
+
+/// The model bank's cost: at most 4x the envelope detector's coupled macro
+/// step over the paper's 10 s run (the ratio while the bank decides is given beside).
+pub fn cost_target(c: &DetectorCost) -> Target {
+    Target {
+        name: "model bank: coupled macro step at most 4x the envelope detector's (10 s run)".into(),
+        measured: format!(
+            "{:.1} / {:.1} ns = {:.2}x over 10 s; {:.1} / {:.1} ns = {:.2}x up to {} s, while the bank decides ({} alternated runs)",
+            c.full_run.bank_ns,
+            c.full_run.envelope_ns,
+            c.full_run.ratio,
+            c.while_deciding.bank_ns,
+            c.while_deciding.envelope_ns,
+            c.while_deciding.ratio,
+            c.bank_until,
+            c.repeats
+        ),
+        met: c.full_run.ratio <= 4.0,
     }
 }
 
