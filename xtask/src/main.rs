@@ -284,7 +284,7 @@ fn test() -> Result<()> {
     let python = python_env()?;
     run(Command::new(cargo()).args(["build", "--release", "-p", "harness"]))?;
     run(Command::new(cargo())
-        .args(["test", "--workspace", "--release"])
+        .args(["test", "--workspace", "--profile", "test-release"])
         .env("FMPY_PYTHON", &python))?;
     run(Command::new(&python)
         .args(["-m", "pytest", "-q", "tests/python"])
