@@ -411,6 +411,9 @@ pub struct BenchRequest<'a> {
     pub repeats: usize,
     /// Run the whole default study into a temporary folder.
     pub study: bool,
+    /// With `study`: also its model-bank runs (as `harness reproduce` does
+    /// unless `--skip-bank`).
+    pub study_bank: bool,
     pub threads: Option<usize>,
     pub fmpy_python: Option<&'a Path>,
     /// Another setting whose macro step is timed alternated with `setting`,
@@ -425,6 +428,7 @@ pub fn run_bench(request: &BenchRequest<'_>) -> Result<BenchFigures> {
         setting,
         repeats,
         study,
+        study_bank,
         threads,
         fmpy_python,
         compare,
@@ -474,13 +478,16 @@ pub fn run_bench(request: &BenchRequest<'_>) -> Result<BenchFigures> {
         let options = StudyOptions {
             threads: *threads,
             progress: false,
+            bank: *study_bank,
             ..StudyOptions::default()
         };
         let clock = Instant::now();
         let (run, _) = paper::reproduce(fmus_dir, out.path(), &options, false)?;
         figures.study_wall_seconds = Some(clock.elapsed().as_secs_f64());
         figures.study_jobs = Some(run.jobs);
-        figures.study_coupled_steps = Some(run.jobs as u64 * n);
+        // Every job runs the study's whole horizon, whatever the timed loop's.
+        let per_job = paper::step_count(options.config.stop_time, options.step)?;
+        figures.study_coupled_steps = Some(run.jobs as u64 * per_job);
         figures.study_threads = Some(run.threads);
     }
     figures.peak_rss_mib = peak_rss_mib();

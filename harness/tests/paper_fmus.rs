@@ -497,3 +497,26 @@ fn bench_names_an_unknown_controller_parameter() {
     assert!(stderr.contains("detectr"), "{stderr}");
     assert!(stderr.contains("--compare-controller-param"), "{stderr}");
 }
+
+/// `harness bench --skip-bank` times the whole default study without its 256
+/// model-bank runs, and counts the study's coupled steps at its own 10 s
+/// horizon whatever the timed loop's `--stop-time`.
+#[test]
+fn bench_times_the_study_without_its_bank_runs() {
+    let (code, stdout, stderr) = run_cli(&[
+        "--json",
+        "bench",
+        "--skip-bank",
+        "--repeats",
+        "1",
+        "--stop-time",
+        "0.1",
+        "--fmus",
+        fmus_dir().to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}\n{stderr}");
+    let figures: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(figures["study_jobs"].as_u64(), Some(768));
+    assert_eq!(figures["study_coupled_steps"].as_u64(), Some(768 * 100_000));
+    assert_eq!(figures["steps_per_repeat"].as_u64(), Some(1000));
+}

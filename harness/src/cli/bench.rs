@@ -17,6 +17,10 @@ pub struct BenchArgs {
     /// Skip timing the whole default study.
     #[arg(long)]
     pub no_study: bool,
+    /// Time the whole default study without its model-bank runs (as `harness
+    /// reproduce --skip-bank`).
+    #[arg(long)]
+    pub skip_bank: bool,
     /// Worker threads for the study (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -79,6 +83,7 @@ pub(super) fn execute(a: &BenchArgs, json: bool) -> Outcome {
         setting: own,
         repeats: a.repeats,
         study: !a.no_study,
+        study_bank: !a.skip_bank,
         threads: a.threads,
         fmpy_python: a.fmpy.as_deref(),
         compare,
