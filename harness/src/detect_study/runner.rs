@@ -79,6 +79,17 @@ pub enum Loop {
     Sweep { setting: Setting },
 }
 
+impl Loop {
+    /// The detector setting the loop's controller runs with (the passive
+    /// design's is the default one: its decisions switch nothing).
+    pub fn setting(&self) -> Setting {
+        match *self {
+            Loop::Scheduling { setting, .. } | Loop::Sweep { setting } => setting,
+            Loop::Passive => super::DEFAULT_SETTING,
+        }
+    }
+}
+
 /// An actuator and sensor fault: fixed from `onset`, or a ramp from
 /// `min(1, x + 0.1)` to `x` over `[onset, onset + 1]` (as the paper's 0.6 -> 0.5).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -412,17 +423,13 @@ pub fn job_spec(fmus: &PaperFmus, job: &Job) -> SystemSpec {
     }
 }
 
-/// The detector setting of a job's loop.
-fn setting_of(job: &Job) -> Setting {
-    loop_parameters(job).2
-}
-
 /// The controller's mode, floor and setting for a job's loop.
 fn loop_parameters(job: &Job) -> (i32, f64, Setting) {
+    let setting = job.loop_kind.setting();
     match job.loop_kind {
-        Loop::Scheduling { floor, setting } => (3, floor, setting),
-        Loop::Passive => (2, super::DEFAULT_FLOOR, super::DEFAULT_SETTING),
-        Loop::Sweep { setting } => (1, 0.0, setting),
+        Loop::Scheduling { floor, .. } => (3, floor, setting),
+        Loop::Passive => (2, super::DEFAULT_FLOOR, setting),
+        Loop::Sweep { .. } => (1, 0.0, setting),
     }
 }
 
@@ -438,7 +445,7 @@ pub fn run_job(fmus: &PaperFmus, warm: &mut WarmSystem, job: &Job, h: f64) -> Re
     let fd = system.probe("controller.fault_detected")?;
     let res = system.probe("controller.residual")?;
     let thr = system.probe("controller.threshold")?;
-    let estimate = match setting_of(job).bank_floor {
+    let estimate = match job.loop_kind.setting().bank_floor {
         Some(_) => Some((
             system.probe("controller.loop_gain_estimate")?,
             system.probe("controller.sensor_gain_estimate")?,

@@ -532,11 +532,9 @@ fn onsets(o: &DetectOptions, outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<
         outcomes
             .iter()
             .filter(|x| {
-                let s = match x.job.loop_kind {
-                    Loop::Sweep { setting } | Loop::Scheduling { setting, .. } => Some(setting),
-                    Loop::Passive => None,
-                };
-                x.job.group == g && s == Some(setting) && x.job.fault.is_some_and(|f| f.onset == t)
+                x.job.group == g
+                    && x.job.loop_kind.setting() == setting
+                    && x.job.fault.is_some_and(|f| f.onset == t)
             })
             .collect()
     };
@@ -577,12 +575,8 @@ fn onsets(o: &DetectOptions, outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<
 /// least `after` past the detection.
 fn judges_estimate(x: &JobOutcome, after: f64) -> Option<f64> {
     let (f, d) = (x.job.fault?, x.detection_time?);
-    let bank = match x.job.loop_kind {
-        Loop::Scheduling { setting, .. } | Loop::Sweep { setting } => setting.bank_floor,
-        Loop::Passive => None,
-    };
     let p = f.product();
-    (bank.is_some()
+    (x.job.loop_kind.setting().bank_floor.is_some()
         && !f.ramp
         && (0.16..=0.64).contains(&p)
         && d >= f.onset
