@@ -160,10 +160,6 @@ pub struct JobOutcome {
     /// Last point at or after the onset with |y| > 0.005.
     pub last_outside_band: Option<f64>,
     pub inside_at_end: bool,
-    /// Model bank: the `loop_gain_estimate` reported [`ESTIMATE_AFTER`] after
-    /// the detection, when `loop_gain_valid` held there.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub loop_gain_estimate: Option<f64>,
     /// Model bank: `loop_gain_estimate` at each of [`ESTIMATE_TIMES`] after the
     /// detection (None: not valid there, or the run ended before).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -175,6 +171,13 @@ pub struct JobOutcome {
 }
 
 impl JobOutcome {
+    /// Model bank: the `loop_gain_estimate` reported [`ESTIMATE_AFTER`] (the
+    /// last of [`ESTIMATE_TIMES`]) after the detection, when `loop_gain_valid`
+    /// held there.
+    pub fn loop_gain_estimate(&self) -> Option<f64> {
+        self.loop_gain_over_time.last().copied().flatten()
+    }
+
     /// Largest ratio in the bins ending at or before `t`.
     pub fn max_ratio_before(&self, t: f64) -> f64 {
         self.ratio_bins
@@ -236,7 +239,6 @@ impl Acc {
                 u_norm2: 0.0,
                 last_outside_band: None,
                 inside_at_end: false,
-                loop_gain_estimate: None,
                 loop_gain_over_time: Vec::new(),
                 sensor_gain_estimate: None,
             },
@@ -319,11 +321,10 @@ impl Acc {
         for (slot, &after) in o.loop_gain_over_time.iter_mut().zip(&ESTIMATE_TIMES) {
             if slot.is_none() && valid && t >= d + after - 0.5 * h {
                 *slot = Some(loop_gain);
+                if after == ESTIMATE_AFTER {
+                    o.sensor_gain_estimate = Some(sensor_gain);
+                }
             }
-        }
-        if o.loop_gain_estimate.is_none() && valid && t >= d + ESTIMATE_AFTER - 0.5 * h {
-            o.loop_gain_estimate = Some(loop_gain);
-            o.sensor_gain_estimate = Some(sensor_gain);
         }
     }
 

@@ -551,15 +551,9 @@ fn onsets(o: &DetectOptions, outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<
             ));
         }
         if bank {
-            // The noisy runs are verdict runs: the FMU's own flag decides.
-            for (g, what, floor) in [
-                (Group::OnsetFaces, "plants on the faces".to_owned(), fi),
-                (
-                    Group::OnsetNoisy,
-                    format!("noise {ONSET_NOISE}, scheduling"),
-                    None,
-                ),
-            ] {
+            for (g, what) in onset_groups().into_iter().skip(1) {
+                // The noisy runs are verdict runs: the FMU's own flag decides.
+                let floor = if g == Group::OnsetNoisy { None } else { fi };
                 for &t in times {
                     let label = format!("{setting}, onset {t} s, {what}");
                     onsets.push(group_detection(&label, &runs_of(g, setting, t), floor));
@@ -568,6 +562,20 @@ fn onsets(o: &DetectOptions, outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<
         }
     }
     onsets
+}
+
+/// The model bank's onset runs: plants drawn from the set (the rows of every
+/// setting), on the faces, and at sensor noise [`ONSET_NOISE`], with how the
+/// report names them.
+fn onset_groups() -> [(Group, String); 3] {
+    [
+        (Group::Onset, "plants drawn from the set".to_owned()),
+        (Group::OnsetFaces, "plants on the faces".to_owned()),
+        (
+            Group::OnsetNoisy,
+            format!("noise {ONSET_NOISE}, scheduling"),
+        ),
+    ]
 }
 
 /// Whether `x` judges the estimate: a model-bank run with a fixed fault,
@@ -614,14 +622,7 @@ fn estimate_over_time(outcomes: &[JobOutcome]) -> Vec<EstimateOverTime> {
             .collect(),
     };
     let mut rows = Vec::new();
-    for (g, what) in [
-        (Group::Onset, "plants drawn from the set".to_owned()),
-        (Group::OnsetFaces, "plants on the faces".to_owned()),
-        (
-            Group::OnsetNoisy,
-            format!("noise {ONSET_NOISE}, scheduling"),
-        ),
-    ] {
+    for (g, what) in onset_groups() {
         for &t in &BANK_ONSETS {
             let runs = outcomes
                 .iter()
@@ -658,7 +659,7 @@ fn channel_separation(outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<Channel
                 (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             for x in &runs {
                 let (Some(f), Some(loop_gain), Some(ks)) =
-                    (x.job.fault, x.loop_gain_estimate, x.sensor_gain_estimate)
+                    (x.job.fault, x.loop_gain_estimate(), x.sensor_gain_estimate)
                 else {
                     continue;
                 };
@@ -922,7 +923,7 @@ fn estimate_target(outcomes: &[JobOutcome]) -> Target {
             continue;
         };
         judged += 1;
-        if let Some(e) = x.loop_gain_estimate {
+        if let Some(e) = x.loop_gain_estimate() {
             errors.push((e - p).abs() / p);
         }
     }
