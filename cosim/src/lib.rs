@@ -3,8 +3,9 @@
 //! packages and a batch runner for many runs.
 //!
 //! - [`fmi`]: open an FMU (`.fmu` or folder), check its description, load its
-//!   binary once and create instances; a version-neutral front over one module
-//!   per FMI version ([`fmi::v2`] for FMI 2.0);
+//!   binary once and create instances; one instance core for every FMI
+//!   version over a small module per version ([`fmi::v2`] for FMI 2.0,
+//!   [`fmi::v3`] for FMI 3.0: names, signatures, function table);
 //! - [`master`]: a system of instances coupled output -> input, its connection
 //!   plan and macro step (Gauss-Seidel or Jacobi), and warm systems that restore
 //!   instances from a snapshot between runs;

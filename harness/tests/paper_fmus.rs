@@ -520,3 +520,59 @@ fn bench_times_the_study_without_its_bank_runs() {
     assert_eq!(figures["study_coupled_steps"].as_u64(), Some(768 * 100_000));
     assert_eq!(figures["steps_per_repeat"].as_u64(), Some(1000));
 }
+
+/// A snapshot serialized to bytes and deserialized into another instance of the
+/// same FMU continues exactly as the original does, in FMI 2.0 and FMI 3.0; a
+/// snapshot is refused by an instance that did not take it.
+#[test]
+fn fmu_states_serialize_into_another_instance() {
+    use cosim::fmi::{Fmu, Instance, InstanceOptions};
+    let fmi3 = fmus_dir().parent().unwrap().join("fmi3");
+    for dir in [fmus_dir(), fmi3] {
+        let fmu = Fmu::open(dir.join(paper::PLANT_FMU)).unwrap();
+        let (u, ym) = (
+            fmu.variable("u").unwrap().vr,
+            fmu.variable("ym").unwrap().vr,
+        );
+        let started = |name: &str| {
+            let mut i = fmu.instantiate(name, InstanceOptions::default()).unwrap();
+            i.setup_experiment(None, 0.0, None).unwrap();
+            i.enter_initialization_mode().unwrap();
+            i.exit_initialization_mode().unwrap();
+            i
+        };
+        let h = 1e-4;
+        // A step input, so that the beam's state is far from rest.
+        let steps = |i: &mut Instance, from: usize, n: usize| -> Vec<f64> {
+            (from..from + n)
+                .map(|k| {
+                    i.set_real(&[u], &[1.0]).unwrap();
+                    i.do_step_at(k as f64 * h, h).unwrap();
+                    let mut y = [0.0];
+                    i.get_real(&[ym], &mut y).unwrap();
+                    y[0]
+                })
+                .collect()
+        };
+        let mut a = started("a");
+        assert!(a.can_serialize_state(), "{}", dir.display());
+        steps(&mut a, 0, 50);
+        let snapshot = a.get_fmu_state().unwrap();
+        let bytes = a.serialize_fmu_state(&snapshot).unwrap();
+        assert!(!bytes.is_empty());
+        let after = steps(&mut a, 50, 50);
+        assert!(after.iter().any(|&y| y != 0.0));
+
+        let mut b = started("b");
+        let foreign = b.set_fmu_state(&snapshot).unwrap_err().to_string();
+        assert!(
+            foreign.contains("instance 'b'") && foreign.contains("another instance"),
+            "{foreign}"
+        );
+        let restored = b.deserialize_fmu_state(&bytes).unwrap();
+        b.set_fmu_state(&restored).unwrap();
+        assert_eq!(steps(&mut b, 50, 50), after, "{}", dir.display());
+        b.free_fmu_state(restored).unwrap();
+        a.free_fmu_state(snapshot).unwrap();
+    }
+}

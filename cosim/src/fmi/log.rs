@@ -10,8 +10,7 @@ use crate::error::{FmuLog, LogRecord};
 /// FMU logs on every step.
 const MAX_RECORDS: usize = 256;
 
-/// Where the logger callback puts an instance's messages; its address is the
-/// instance's `componentEnvironment`.
+/// Where the logger callback puts an instance's messages.
 pub(crate) struct LogSink {
     records: Mutex<VecDeque<LogRecord>>,
     echo: bool,
@@ -19,11 +18,11 @@ pub(crate) struct LogSink {
 
 impl LogSink {
     /// An empty sink; with `echo`, each message is also printed on stderr.
-    pub(crate) fn new(echo: bool) -> Box<LogSink> {
-        Box::new(LogSink {
+    pub(crate) fn new(echo: bool) -> LogSink {
+        LogSink {
             records: Mutex::new(VecDeque::new()),
             echo,
-        })
+        }
     }
 
     pub(crate) fn push(&self, record: LogRecord) {
@@ -44,5 +43,21 @@ impl LogSink {
             Ok(mut records) => FmuLog(records.drain(..).collect()),
             Err(_) => FmuLog::default(),
         }
+    }
+}
+
+/// What the FMU's logger callback is given as its environment (FMI 2.0
+/// `componentEnvironment`, FMI 3.0 `instanceEnvironment`): boxed by the instance,
+/// so that its address stays put as long as the instance lives.
+pub(crate) struct Environment {
+    /// The instance name, for the records of an FMU that does not pass it.
+    pub(crate) name: String,
+    pub(crate) sink: LogSink,
+}
+
+impl Environment {
+    /// The address the FMU is given.
+    pub(crate) fn as_pointer(&self) -> *mut std::ffi::c_void {
+        (self as *const Environment).cast_mut().cast()
     }
 }

@@ -7,12 +7,15 @@
 //! is a cheap handle (`Arc`), shareable between threads.
 //!
 //! This front is the same for every FMI version: the archive (zip or folder), the
-//! variables ([`variable`]), the handle and the [`Instance`] the master steps.
-//! What a version defines, the description's schema, the C function table and
-//! the instance's calls, lives in its own module: [`v2`] for FMI 2.0 and [`v3`]
-//! for FMI 3.0 Co-Simulation.
+//! variables ([`variable`]), the handle and the [`Instance`] the master steps,
+//! whose checks, status errors, FMU states, call log and `Drop` are written once
+//! in the instance core (`core.rs`). What a version defines, the description's
+//! schema, the C function table, its names and signatures and the calls that
+//! differ (instantiation, the experiment, the step), lives in its own module:
+//! [`v2`] for FMI 2.0 and [`v3`] for FMI 3.0 Co-Simulation.
 
 pub mod archive;
+mod core;
 mod instance;
 mod log;
 mod table;
@@ -60,7 +63,7 @@ pub struct InstanceOptions {
 }
 
 /// The loaded binary's function table, of the description's FMI version.
-enum Binary {
+pub(crate) enum Binary {
     V2(Arc<v2::Functions>),
     V3(Arc<v3::Functions>),
 }
@@ -238,10 +241,7 @@ impl Fmu {
     /// Creates an instance (`fmi2Instantiate` or `fmi3InstantiateCoSimulation`
     /// with this FMU's GUID or instantiation token and its resources).
     pub fn instantiate(&self, name: &str, options: InstanceOptions) -> Result<Instance> {
-        match &self.inner.binary {
-            Binary::V2(api) => v2::Instance::new(self, api, name, options).map(Instance::V2),
-            Binary::V3(api) => v3::Instance::new(self, api, name, options).map(Instance::V3),
-        }
+        Instance::new(self, &self.inner.binary, name, options)
     }
 }
 

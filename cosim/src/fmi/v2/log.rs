@@ -7,7 +7,7 @@ use fmi_sys::fmi2 as sys;
 
 use super::functions::c_text;
 use crate::error::LogRecord;
-pub(crate) use crate::fmi::log::LogSink;
+use crate::fmi::log::Environment;
 
 /// The name of an `fmi2Status`, for messages.
 pub(crate) fn status_name(status: sys::fmi2Status) -> &'static str {
@@ -29,7 +29,7 @@ fn lossy(ptr: *const c_char) -> String {
 /// Called by the C shim with the formatted message.
 ///
 /// # Safety
-/// `environment` is NULL or the `LogSink` of a live instance; the strings are
+/// `environment` is NULL or the `Environment` of a live instance; the strings are
 /// NULL or NUL-terminated.
 #[no_mangle]
 pub unsafe extern "C" fn cosim_fmi2_log_message(
@@ -49,10 +49,10 @@ pub unsafe extern "C" fn cosim_fmi2_log_message(
         eprintln!("{record}");
         return;
     }
-    // SAFETY: the environment is the sink the instance was created with; the sink
-    // lives in a Box owned by the instance and outlives every call into the FMU.
-    let sink = unsafe { &*(environment as *const LogSink) };
-    sink.push(record);
+    // SAFETY: the environment is the one the instance was created with; it lives
+    // in a Box owned by the instance and outlives every call into the FMU.
+    let env = unsafe { &*(environment as *const Environment) };
+    env.sink.push(record);
 }
 
 extern "C" {
@@ -76,11 +76,11 @@ unsafe extern "C" fn release(object: *mut c_void) {
     unsafe { libc::free(object) }
 }
 
-/// The callbacks of an instance whose messages go to `sink`. The sink is the
-/// `componentEnvironment`, so it must outlive the instance, as must the returned
+/// The callbacks of an instance whose messages go to `env`, its
+/// `componentEnvironment`, which must outlive the instance, as must the returned
 /// struct (the FMU may keep the pointer).
-pub(crate) fn callbacks(sink: &LogSink) -> Box<sys::fmi2CallbackFunctions> {
-    let environment = (sink as *const LogSink).cast_mut().cast::<c_void>();
+pub(crate) fn callbacks(env: &Environment) -> Box<sys::fmi2CallbackFunctions> {
+    let environment = env.as_pointer();
     // SAFETY: the shim has the logger's C signature; fmi-sys declares the
     // parameter as `unsigned int` status, the shim as `int`: same size and
     // calling convention, and every status value fits both.

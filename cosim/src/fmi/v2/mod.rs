@@ -1,14 +1,14 @@
 //! FMI 2.0 Co-Simulation: the description's schema, the C function table and the
 //! calls on an instance.
 
-mod calls;
 pub(crate) mod describe;
 pub mod functions;
 mod instance;
 mod log;
 
 pub use functions::{Functions, Lenient, Requirement, Strict};
-pub use instance::{FmuState, Instance};
+pub use instance::PENDING_LIMIT;
+pub(crate) use instance::V2;
 
 /// The platform folder this build loads binaries from (FMI 2.0 names).
 pub const PLATFORM: &str = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {

@@ -10,8 +10,9 @@ use crate::error::{Error, Result};
 use crate::fmi::table::{c_text, function_table, quoted};
 pub use crate::fmi::table::{Lenient, Requirement, Strict, F};
 
-// Required: what the importer calls on every FMU. Optional: the FMU state (only
-// FMUs with canGetAndSetFMUState must implement it).
+// Required: what the importer calls on every FMU. Optional: the FMU state and its
+// serialization (only FMUs with canGetAndSetFMUState, canSerializeFMUState must
+// implement them).
 function_table! {
     required get_version: fmi3GetVersionTYPE = "fmi3GetVersion",
     required set_debug_logging: fmi3SetDebugLoggingTYPE = "fmi3SetDebugLogging",
@@ -35,6 +36,9 @@ function_table! {
     optional get_fmu_state: fmi3GetFMUStateTYPE = "fmi3GetFMUState",
     optional set_fmu_state: fmi3SetFMUStateTYPE = "fmi3SetFMUState",
     optional free_fmu_state: fmi3FreeFMUStateTYPE = "fmi3FreeFMUState",
+    optional serialized_fmu_state_size: fmi3SerializedFMUStateSizeTYPE = "fmi3SerializedFMUStateSize",
+    optional serialize_fmu_state: fmi3SerializeFMUStateTYPE = "fmi3SerializeFMUState",
+    optional deserialize_fmu_state: fmi3DeserializeFMUStateTYPE = "fmi3DeserializeFMUState",
 }
 
 impl<R: Requirement> Functions<R> {

@@ -1,4 +1,6 @@
-//! One FMI 3.0 Co-Simulation instance: the calls with status checking.
+//! FMI 3.0 Co-Simulation for the instance core: the version's names and
+//! signatures, instantiation, the experiment, `fmi3DoStep`, and the types the
+//! master exchanges differently from FMI 3.0.
 //!
 //! The importer instantiates without event mode and without early return, so an
 //! instance is in Step Mode from the end of initialization on and the FMU handles
@@ -7,39 +9,24 @@
 //! Enumerations travel as Int64 in FMI 3.0 and as 32-bit integers in the master;
 //! Booleans as `bool` in FMI 3.0 and as 0 or 1 in the master.
 
-use std::ffi::{c_char, c_void, CStr, CString};
-use std::fmt::{Arguments, Debug};
+use std::ffi::c_char;
 use std::sync::Arc;
 
 use fmi_sys::fmi3 as sys;
 
 use super::functions::{Functions, F};
-use crate::error::{Error, FmuLog, LogRecord, Result};
-use crate::fmi::instance::{c_strings, Caller};
-use crate::fmi::log::LogSink;
+use crate::error::{Error, LogRecord, Result};
+use crate::fmi::core::{Core, Handle, Lifecycle, Names, Prepared, StateFunctions, Status, Version};
+use crate::fmi::instance::DataCalls;
+use crate::fmi::log::Environment;
 use crate::fmi::table::c_text;
 use crate::fmi::{Fmu, InstanceOptions, State, StepOutcome};
 
-/// A snapshot of an instance (`fmi3GetFMUState`), valid for the instance that
-/// took it.
-#[derive(Debug)]
-pub struct FmuState {
-    pointer: sys::fmi3FMUState,
-    time: f64,
-    state: State,
-}
-
-// SAFETY: the snapshot is an opaque handle used only through its instance.
-unsafe impl Send for FmuState {}
-
-/// What the log callback is given as `instanceEnvironment`.
-struct Environment {
-    name: String,
-    sink: Box<LogSink>,
-}
+/// FMI 3.0.
+pub(crate) enum V3 {}
 
 /// The name of an `fmi3Status`, for messages.
-fn status_name(status: sys::fmi3Status) -> &'static str {
+fn status_name(status: Status) -> &'static str {
     match status {
         sys::fmi3Status_fmi3OK => "fmi3OK",
         sys::fmi3Status_fmi3Warning => "fmi3Warning",
@@ -78,9 +65,9 @@ unsafe extern "C" fn log_message(
     env.sink.push(record);
 }
 
-/// The functions of the data calls, copied out of the table: one indirection
-/// less per call.
-struct DataFunctions {
+/// The data functions, copied out of the table.
+#[derive(Clone, Copy)]
+pub(crate) struct Data {
     set_float64: F<sys::fmi3SetFloat64TYPE>,
     get_float64: F<sys::fmi3GetFloat64TYPE>,
     set_int32: F<sys::fmi3SetInt32TYPE>,
@@ -90,9 +77,71 @@ struct DataFunctions {
     do_step: F<sys::fmi3DoStepTYPE>,
 }
 
-impl DataFunctions {
-    fn of(api: &Functions) -> DataFunctions {
-        DataFunctions {
+/// What an FMI 3.0 instance keeps beside the core.
+#[derive(Default)]
+pub(crate) struct Extra {
+    /// Tolerance, start and stop, given to `fmi3EnterInitializationMode`.
+    experiment: (Option<f64>, f64, Option<f64>),
+    /// Value references of the Enumeration variables, sorted.
+    enumerations: Vec<u32>,
+    /// The C array of the gets and sets of many Booleans.
+    booleans: Vec<bool>,
+}
+
+/// Booleans a get or set converts in an array on the stack; more go through
+/// the instance's buffer.
+const STACK_BOOLEANS: usize = 8;
+
+impl Version for V3 {
+    type Functions = Functions;
+    type Data = Data;
+    type Extra = Extra;
+    type Byte = sys::fmi3Byte;
+    type Get<T: 'static> = unsafe extern "C" fn(Handle, *const u32, usize, *mut T, usize) -> Status;
+    type Set<T: 'static> =
+        unsafe extern "C" fn(Handle, *const u32, usize, *const T, usize) -> Status;
+
+    const NAMES: Names = Names {
+        exit_initialization_mode: "fmi3ExitInitializationMode",
+        terminate: "fmi3Terminate",
+        reset: "fmi3Reset",
+        free_instance: "fmi3FreeInstance",
+        set_debug_logging: "fmi3SetDebugLogging",
+        get_real: "fmi3GetFloat64",
+        set_real: "fmi3SetFloat64",
+        get_integer: "fmi3GetInt32",
+        set_integer: "fmi3SetInt32",
+        get_boolean: "fmi3GetBoolean",
+        set_boolean: "fmi3SetBoolean",
+        get_string: "fmi3GetString",
+        set_string: "fmi3SetString",
+        get_fmu_state: "fmi3GetFMUState",
+        set_fmu_state: "fmi3SetFMUState",
+        free_fmu_state: "fmi3FreeFMUState",
+        serialized_fmu_state_size: "fmi3SerializedFMUStateSize",
+        serialize_fmu_state: "fmi3SerializeFMUState",
+        deserialize_fmu_state: "fmi3DeserializeFMUState",
+        fmu_state: "FMUState",
+        value_references: "valueReferences",
+        n_value_references: "nValueReferences",
+        values: "values",
+        n_values: Some("nValues"),
+    };
+
+    fn status_name(status: Status) -> &'static str {
+        status_name(status)
+    }
+
+    fn boolean(b: bool) -> &'static str {
+        if b {
+            "true"
+        } else {
+            "false"
+        }
+    }
+
+    fn data(api: &Functions) -> Data {
+        Data {
             set_float64: api.set_float64,
             get_float64: api.get_float64,
             set_int32: api.set_int32,
@@ -102,65 +151,76 @@ impl DataFunctions {
             do_step: api.do_step,
         }
     }
+
+    fn lifecycle(api: &Functions) -> Lifecycle {
+        Lifecycle {
+            exit_initialization_mode: api.exit_initialization_mode,
+            terminate: api.terminate,
+            reset: api.reset,
+            free_instance: api.free_instance,
+        }
+    }
+
+    fn state_functions(api: &Functions) -> StateFunctions<sys::fmi3Byte> {
+        StateFunctions {
+            get: api.get_fmu_state,
+            set: api.set_fmu_state,
+            free: api.free_fmu_state,
+            size: api.serialized_fmu_state_size,
+            serialize: api.serialize_fmu_state,
+            deserialize: api.deserialize_fmu_state,
+        }
+    }
+
+    fn strings(api: &Functions) -> (Self::Get<*const c_char>, Self::Set<*const c_char>) {
+        (api.get_string, api.set_string)
+    }
+
+    unsafe fn get<T: 'static>(f: Self::Get<T>, h: Handle, vrs: &[u32], values: &mut [T]) -> Status {
+        // SAFETY: the caller's promise.
+        unsafe {
+            f(
+                h,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+                values.len(),
+            )
+        }
+    }
+
+    unsafe fn set<T: 'static>(f: Self::Set<T>, h: Handle, vrs: &[u32], values: &[T]) -> Status {
+        // SAFETY: the caller's promise.
+        unsafe { f(h, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len()) }
+    }
+
+    unsafe fn set_debug_logging(
+        api: &Functions,
+        h: Handle,
+        on: bool,
+        categories: &[*const c_char],
+    ) -> Status {
+        // SAFETY: the caller's promise.
+        unsafe { (api.set_debug_logging)(h, on, categories.len(), categories.as_ptr()) }
+    }
 }
 
-/// Booleans a get or set converts in an array on the stack; more go through
-/// the instance's buffer.
-const STACK_BOOLEANS: usize = 8;
-
-/// One instance of an FMI 3.0 Co-Simulation FMU.
-pub struct Instance {
-    instance: sys::fmi3Instance,
-    api: Arc<Functions>,
-    state: State,
-    time: f64,
-    /// Tolerance, start and stop, given to `fmi3EnterInitializationMode`.
-    experiment: (Option<f64>, f64, Option<f64>),
-    /// Value references of the Enumeration variables, sorted.
-    enumerations: Vec<u32>,
-    /// The C array of the gets and sets of many Booleans.
-    booleans: Vec<bool>,
-    log_calls: bool,
-    /// The status after which a data call needs nothing more: `fmi3OK`, or
-    /// none when calls are logged.
-    quiet_ok: sys::fmi3Status,
-    data: DataFunctions,
-    environment: Box<Environment>,
-    /// Last: keeps the binary loaded and the unpacked folder in place.
-    fmu: Fmu,
-}
-
-// SAFETY: an FMI 3.0 instance may be used from any thread as long as calls on it
-// are not concurrent; `Instance` is not `Sync` and all calls take `&mut self`.
-unsafe impl Send for Instance {}
-
-impl Instance {
+impl Core<V3> {
+    /// `fmi3InstantiateCoSimulation`, without event mode and early return.
     pub(crate) fn new(
         fmu: &Fmu,
         api: &Arc<Functions>,
         name: &str,
         options: InstanceOptions,
-    ) -> Result<Instance> {
-        let c_name = CString::new(name).map_err(|_| {
-            Error::config(
-                format!("instance name {name:?}"),
-                "contains a NUL character",
-            )
-        })?;
-        let environment = Box::new(Environment {
-            name: name.to_owned(),
-            sink: LogSink::new(options.echo_log),
-        });
+    ) -> Result<Core<V3>> {
+        let prepared = Prepared::new(name, options)?;
         let token = fmu.guid_c();
         let resources = fmu.resources_uri_c();
-        let env_pointer = (&*environment as *const Environment)
-            .cast_mut()
-            .cast::<c_void>();
         // SAFETY: all strings are NUL-terminated and outlive the call; the
         // environment lives as long as the instance.
         let instance = unsafe {
             (api.instantiate_co_simulation)(
-                c_name.as_ptr(),
+                prepared.c_name.as_ptr(),
                 token.as_ptr(),
                 resources.as_ptr(),
                 false,
@@ -169,7 +229,7 @@ impl Instance {
                 false,
                 std::ptr::null(),
                 0,
-                env_pointer,
+                prepared.env.as_pointer(),
                 Some(log_message),
                 None,
             )
@@ -182,13 +242,6 @@ impl Instance {
                 options.debug_logging,
             );
         }
-        if instance.is_null() {
-            return Err(Error::Instantiate {
-                fmu: fmu.label(),
-                instance: name.to_owned(),
-                log: environment.sink.take(),
-            });
-        }
         let mut enumerations: Vec<u32> = fmu
             .variables()
             .iter()
@@ -196,130 +249,33 @@ impl Instance {
             .map(|v| v.vr)
             .collect();
         enumerations.sort_unstable();
-        Ok(Instance {
-            instance,
-            api: Arc::clone(api),
-            state: State::Instantiated,
-            time: 0.0,
-            experiment: (None, 0.0, None),
+        let extra = Extra {
             enumerations,
-            booleans: Vec::new(),
-            log_calls: options.log_calls,
-            quiet_ok: if options.log_calls {
-                sys::fmi3Status_fmi3Fatal + 1
-            } else {
-                sys::fmi3Status_fmi3OK
-            },
-            data: DataFunctions::of(api),
-            environment,
-            fmu: fmu.clone(),
-        })
-    }
-
-    /// The instance name given to `fmi3InstantiateCoSimulation`.
-    pub fn name(&self) -> &str {
-        &self.environment.name
-    }
-
-    /// The FMU it is an instance of.
-    pub fn fmu(&self) -> &Fmu {
-        &self.fmu
-    }
-
-    /// Where it is in the state machine.
-    pub fn state(&self) -> State {
-        self.state
-    }
-
-    /// The current communication point.
-    pub fn time(&self) -> f64 {
-        self.time
-    }
-
-    /// Takes the log messages collected so far.
-    pub fn take_log(&self) -> FmuLog {
-        self.environment.sink.take()
-    }
-
-    fn log_call(&self, call: Arguments<'_>, status: sys::fmi3Status) {
-        if self.log_calls {
-            eprintln!(
-                "[{}] {call} -> {}",
-                self.environment.name,
-                status_name(status)
-            );
-        }
-    }
-
-    #[inline(always)]
-    fn check(&mut self, status: sys::fmi3Status, function: &'static str) -> Result<()> {
-        if status == sys::fmi3Status_fmi3OK {
-            Ok(())
-        } else {
-            self.status_error(status, function)
-        }
-    }
-
-    #[cold]
-    #[inline(never)]
-    fn status_error(&mut self, status: sys::fmi3Status, function: &'static str) -> Result<()> {
-        let (state, result) = self.caller().status_error(
-            status,
-            status_name(status),
-            function,
-            self.state,
-            self.time,
-        );
-        self.state = state;
-        result
-    }
-
-    fn caller(&self) -> Caller<'_> {
-        Caller {
-            fmu: &self.fmu,
-            instance: &self.environment.name,
-            sink: &self.environment.sink,
-        }
-    }
-
-    /// `fmi3SetDebugLogging` for the given categories (all when empty).
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<()> {
-        let owned = c_strings(categories);
-        let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        // SAFETY: the pointer array and strings outlive the call.
-        let status = unsafe {
-            (self.api.set_debug_logging)(self.instance, on, pointers.len(), pointers.as_ptr())
+            ..Extra::default()
         };
-        self.log_call(
-            format_args!(
-                "fmi3SetDebugLogging(loggingOn={on}, nCategories={}, categories={categories:?})",
-                categories.len()
-            ),
-            status,
-        );
-        self.check(status, "fmi3SetDebugLogging")
+        prepared.finish(instance, fmu, api, options, extra)
     }
 
     /// Keeps the experiment for `fmi3EnterInitializationMode` (FMI 3.0 has no
     /// separate call); the instance's time becomes `start_time`.
-    pub fn setup_experiment(
+    pub(crate) fn setup_experiment(
         &mut self,
         tolerance: Option<f64>,
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Result<()> {
-        self.experiment = (tolerance, start_time, stop_time);
+        self.extra.experiment = (tolerance, start_time, stop_time);
         self.time = start_time;
         Ok(())
     }
 
     /// `fmi3EnterInitializationMode` with the experiment.
-    pub fn enter_initialization_mode(&mut self) -> Result<()> {
-        let (tolerance, start, stop) = self.experiment;
-        // SAFETY: plain values.
+    pub(crate) fn enter_initialization_mode(&mut self) -> Result<()> {
+        let (tolerance, start, stop) = self.extra.experiment;
+        // SAFETY: a live instance; plain values.
         let status = unsafe {
             (self.api.enter_initialization_mode)(
-                self.instance,
+                self.handle,
                 tolerance.is_some(),
                 tolerance.unwrap_or(0.0),
                 start,
@@ -342,211 +298,65 @@ impl Instance {
         Ok(())
     }
 
-    /// A call that takes only the instance and, when it succeeds, moves it to
-    /// `next`.
-    fn instance_call(
-        &mut self,
-        f: unsafe extern "C" fn(sys::fmi3Instance) -> sys::fmi3Status,
-        function: &'static str,
-        next: State,
-    ) -> Result<()> {
-        // SAFETY: valid instance.
-        let status = unsafe { f(self.instance) };
-        self.log_call(format_args!("{function}()"), status);
-        self.check(status, function)?;
-        self.state = next;
-        Ok(())
-    }
-
-    /// `fmi3ExitInitializationMode`: the instance is in Step Mode.
-    pub fn exit_initialization_mode(&mut self) -> Result<()> {
-        self.instance_call(
-            self.api.exit_initialization_mode,
-            "fmi3ExitInitializationMode",
-            State::Stepping,
-        )
-    }
-
-    /// `fmi3Terminate`.
-    pub fn terminate(&mut self) -> Result<()> {
-        self.instance_call(self.api.terminate, "fmi3Terminate", State::Terminated)
-    }
-
-    /// `fmi3Reset`: back to the state after instantiation.
-    pub fn reset(&mut self) -> Result<()> {
-        self.instance_call(self.api.reset, "fmi3Reset", State::Instantiated)
-    }
-
-    /// `fmi3SetFloat64`.
-    #[inline]
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
-        if vrs.len() != values.len() {
-            return Err(self
-                .caller()
-                .length_mismatch("fmi3SetFloat64", vrs.len(), values.len()));
-        }
-        // SAFETY: both arrays hold `vrs.len()` elements.
-        let status = unsafe {
-            (self.data.set_float64)(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        };
-        self.data_check(status, "fmi3SetFloat64", vrs, &values)
-    }
-
-    /// `fmi3GetFloat64`.
-    #[inline]
-    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
-        if vrs.len() != values.len() {
-            return Err(self
-                .caller()
-                .length_mismatch("fmi3GetFloat64", vrs.len(), values.len()));
-        }
-        // SAFETY: both arrays hold `vrs.len()` elements.
-        let status = unsafe {
-            (self.data.get_float64)(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_mut_ptr(),
-                values.len(),
-            )
-        };
-        self.data_check(status, "fmi3GetFloat64", vrs, &values)
-    }
-
     fn is_enumeration(&self, vr: u32) -> bool {
-        self.enumerations.binary_search(&vr).is_ok()
+        self.extra.enumerations.binary_search(&vr).is_ok()
     }
 
-    /// `fmi3SetInt32`; Enumerations with `fmi3SetInt64`.
-    #[inline]
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
-        if vrs.len() != values.len() {
-            return Err(self
-                .caller()
-                .length_mismatch("fmi3SetInt32", vrs.len(), values.len()));
-        }
-        if !self.enumerations.is_empty() && vrs.iter().any(|&vr| self.is_enumeration(vr)) {
-            return self.set_with_enumerations(vrs, values);
-        }
-        self.set_int32(vrs, values)
-    }
-
-    /// `fmi3SetInt32` of values of equal length.
+    /// Any Enumeration among `vrs`?
     #[inline(always)]
-    fn set_int32(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
-        // SAFETY: both arrays hold `vrs.len()` elements.
-        let status = unsafe {
-            (self.data.set_int32)(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_ptr(),
-                values.len(),
-            )
-        };
-        self.data_check(status, "fmi3SetInt32", vrs, &values)
+    fn has_enumerations(&self, vrs: &[u32]) -> bool {
+        !self.extra.enumerations.is_empty() && vrs.iter().any(|&vr| self.is_enumeration(vr))
     }
 
-    /// [`Instance::set_integer`] one by one, the Enumerations as Int64.
+    /// [`DataCalls::set_integer`] one by one, the Enumerations as Int64.
     #[inline(never)]
     fn set_with_enumerations(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch(V3::NAMES.set_integer, vrs.len(), values.len()));
+        }
         for (vr, &value) in vrs.iter().zip(values) {
-            if self.is_enumeration(*vr) {
-                let wide = [i64::from(value)];
-                // SAFETY: one value reference, one value.
-                let status =
-                    unsafe { (self.api.set_int64)(self.instance, vr, 1, wide.as_ptr(), 1) };
-                self.data_check(status, "fmi3SetInt64", std::slice::from_ref(vr), &wide)?;
+            let vr = std::slice::from_ref(vr);
+            if self.is_enumeration(vr[0]) {
+                let set = self.api.set_int64;
+                self.set(set, "fmi3SetInt64", vr, &[i64::from(value)])?;
             } else {
-                self.set_int32(std::slice::from_ref(vr), &[value])?;
+                self.set(self.data.set_int32, V3::NAMES.set_integer, vr, &[value])?;
             }
         }
         Ok(())
     }
 
-    /// `fmi3GetInt32`; Enumerations with `fmi3GetInt64`.
-    #[inline]
-    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
-        if vrs.len() != values.len() {
-            return Err(self
-                .caller()
-                .length_mismatch("fmi3GetInt32", vrs.len(), values.len()));
-        }
-        if !self.enumerations.is_empty() && vrs.iter().any(|&vr| self.is_enumeration(vr)) {
-            return self.get_with_enumerations(vrs, values);
-        }
-        self.get_int32(vrs, values)
-    }
-
-    /// `fmi3GetInt32` of values of equal length.
-    #[inline(always)]
-    fn get_int32(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
-        // SAFETY: both arrays hold `vrs.len()` elements.
-        let status = unsafe {
-            (self.data.get_int32)(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                values.as_mut_ptr(),
-                values.len(),
-            )
-        };
-        self.data_check(status, "fmi3GetInt32", vrs, &values)
-    }
-
-    /// [`Instance::get_integer`] one by one, the Enumerations as Int64.
+    /// [`DataCalls::get_integer`] one by one, the Enumerations as Int64.
     #[inline(never)]
     fn get_with_enumerations(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch(V3::NAMES.get_integer, vrs.len(), values.len()));
+        }
         for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-            if self.is_enumeration(*vr) {
+            let vr = std::slice::from_ref(vr);
+            if self.is_enumeration(vr[0]) {
                 let mut wide = [0i64];
-                // SAFETY: one value reference, one value.
-                let status =
-                    unsafe { (self.api.get_int64)(self.instance, vr, 1, wide.as_mut_ptr(), 1) };
-                self.data_check(status, "fmi3GetInt64", std::slice::from_ref(vr), &wide)?;
+                let get = self.api.get_int64;
+                self.get(get, "fmi3GetInt64", vr, &mut wide)?;
                 *value = i32::try_from(wide[0]).map_err(|_| {
-                    Error::config(
-                        format!("instance '{}': fmi3GetInt64", self.environment.name),
+                    self.call_error(
+                        "fmi3GetInt64",
                         format!(
-                            "enumeration value {} of value reference {vr} does not fit 32 bits",
-                            wide[0]
+                            "enumeration value {} of value reference {} does not fit 32 bits",
+                            wide[0], vr[0]
                         ),
                     )
                 })?;
             } else {
-                self.get_int32(std::slice::from_ref(vr), std::slice::from_mut(value))?;
+                self.get(
+                    self.data.get_int32,
+                    V3::NAMES.get_integer,
+                    vr,
+                    std::slice::from_mut(value),
+                )?;
             }
         }
         Ok(())
-    }
-
-    /// `fmi3SetBoolean` (non-zero is true).
-    #[inline]
-    pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
-        if vrs.len() != values.len() {
-            return Err(self
-                .caller()
-                .length_mismatch("fmi3SetBoolean", vrs.len(), values.len()));
-        }
-        if vrs.len() > STACK_BOOLEANS {
-            return self.set_many_booleans(vrs, values);
-        }
-        let mut booleans = [false; STACK_BOOLEANS];
-        self.set_boolean_through(vrs, values, &mut booleans[..vrs.len()])
-    }
-
-    /// [`Instance::set_boolean`] of more than [`STACK_BOOLEANS`] values.
-    #[inline(never)]
-    fn set_many_booleans(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
-        self.through_buffer(vrs.len(), |i, booleans| {
-            i.set_boolean_through(vrs, values, booleans)
-        })
     }
 
     /// `fmi3SetBoolean` with `booleans` (as long as `values`) as the C array.
@@ -560,54 +370,7 @@ impl Instance {
         for (dst, &v) in booleans.iter_mut().zip(values) {
             *dst = v != 0;
         }
-        // SAFETY: both arrays hold `vrs.len()` elements.
-        let status = unsafe {
-            (self.data.set_boolean)(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                booleans.as_ptr(),
-                booleans.len(),
-            )
-        };
-        self.data_check(status, "fmi3SetBoolean", vrs, &booleans)
-    }
-
-    /// `fmi3GetBoolean` (0 or 1).
-    #[inline]
-    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
-        if vrs.len() != values.len() {
-            return Err(self
-                .caller()
-                .length_mismatch("fmi3GetBoolean", vrs.len(), values.len()));
-        }
-        if vrs.len() > STACK_BOOLEANS {
-            return self.get_many_booleans(vrs, values);
-        }
-        let mut booleans = [false; STACK_BOOLEANS];
-        self.get_boolean_through(vrs, values, &mut booleans[..vrs.len()])
-    }
-
-    /// [`Instance::get_boolean`] of more than [`STACK_BOOLEANS`] values.
-    #[inline(never)]
-    fn get_many_booleans(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
-        self.through_buffer(vrs.len(), |i, booleans| {
-            i.get_boolean_through(vrs, values, booleans)
-        })
-    }
-
-    /// Runs `call` with `n` Booleans of the instance's buffer as its C array.
-    fn through_buffer(
-        &mut self,
-        n: usize,
-        call: impl FnOnce(&mut Self, &mut [bool]) -> Result<()>,
-    ) -> Result<()> {
-        let mut booleans = std::mem::take(&mut self.booleans);
-        booleans.clear();
-        booleans.resize(n, false);
-        let result = call(self, &mut booleans);
-        self.booleans = booleans;
-        result
+        self.set(self.data.set_boolean, V3::NAMES.set_boolean, vrs, booleans)
     }
 
     /// `fmi3GetBoolean` with `booleans` (as long as `values`) as the C array.
@@ -618,208 +381,41 @@ impl Instance {
         values: &mut [i32],
         booleans: &mut [bool],
     ) -> Result<()> {
-        // SAFETY: both arrays hold `vrs.len()` elements.
-        let status = unsafe {
-            (self.data.get_boolean)(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                booleans.as_mut_ptr(),
-                booleans.len(),
-            )
-        };
+        let result = self.get(self.data.get_boolean, V3::NAMES.get_boolean, vrs, booleans);
         for (dst, &b) in values.iter_mut().zip(booleans.iter()) {
             *dst = i32::from(b);
         }
-        self.data_check(status, "fmi3GetBoolean", vrs, &booleans)
+        result
     }
 
-    /// The status of a get or set: one comparison when the call succeeded and
-    /// calls are not logged.
-    #[inline(always)]
-    fn data_check(
-        &mut self,
-        status: sys::fmi3Status,
-        function: &'static str,
-        vrs: &[u32],
-        values: &dyn Debug,
-    ) -> Result<()> {
-        if status == self.quiet_ok {
-            Ok(())
-        } else {
-            self.data_call_end(status, function, vrs, values)
-        }
-    }
-
-    /// [`Instance::data_check`] off the hot path: the call's log line, then the
-    /// status.
-    #[cold]
+    /// Runs `call` with `n` Booleans of the instance's buffer as its C array.
     #[inline(never)]
-    fn data_call_end(
+    fn through_buffer(
         &mut self,
-        status: sys::fmi3Status,
-        function: &'static str,
-        vrs: &[u32],
-        values: &dyn Debug,
+        n: usize,
+        call: impl FnOnce(&mut Self, &mut [bool]) -> Result<()>,
     ) -> Result<()> {
-        self.log_call(
-            format_args!("{function}(valueReferences={vrs:?}, values={values:?})"),
-            status,
-        );
-        self.check(status, function)
-    }
-
-    /// `fmi3SetString`.
-    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<()> {
-        if vrs.len() != values.len() {
-            return Err(self
-                .caller()
-                .length_mismatch("fmi3SetString", vrs.len(), values.len()));
-        }
-        let mut owned = Vec::with_capacity(values.len());
-        for v in values {
-            owned.push(CString::new(*v).map_err(|_| {
-                Error::config(
-                    format!("instance '{}': fmi3SetString", self.environment.name),
-                    format!("string {v:?} contains a NUL character"),
-                )
-            })?);
-        }
-        let pointers: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
-        // SAFETY: both arrays hold `vrs.len()` elements; the strings outlive the call.
-        let status = unsafe {
-            (self.api.set_string)(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                pointers.as_ptr(),
-                pointers.len(),
-            )
-        };
-        self.log_call(
-            format_args!("fmi3SetString(valueReferences={vrs:?}, values={values:?})"),
-            status,
-        );
-        self.check(status, "fmi3SetString")
-    }
-
-    /// `fmi3GetString`: copies of the FMU's strings.
-    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>> {
-        let mut pointers: Vec<*const c_char> = vec![std::ptr::null(); vrs.len()];
-        // SAFETY: both arrays hold `vrs.len()` elements.
-        let status = unsafe {
-            (self.api.get_string)(
-                self.instance,
-                vrs.as_ptr(),
-                vrs.len(),
-                pointers.as_mut_ptr(),
-                pointers.len(),
-            )
-        };
-        let values: Vec<String> = pointers
-            .iter()
-            .map(|&p| {
-                if p.is_null() || status != sys::fmi3Status_fmi3OK {
-                    String::new()
-                } else {
-                    // SAFETY: the FMU returns NUL-terminated strings valid until its next call.
-                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-                }
-            })
-            .collect();
-        self.log_call(
-            format_args!("fmi3GetString(valueReferences={vrs:?}, values={values:?})"),
-            status,
-        );
-        self.check(status, "fmi3GetString")?;
-        Ok(values)
-    }
-
-    /// Can this instance save and restore its state (canGetAndSetFMUState and the
-    /// three functions present)?
-    pub fn can_get_and_set_state(&self) -> bool {
-        self.fmu.description().can_get_and_set_state
-            && self.api.get_fmu_state.is_some()
-            && self.api.set_fmu_state.is_some()
-            && self.api.free_fmu_state.is_some()
-    }
-
-    fn state_fn_missing(&self, function: &'static str) -> Error {
-        Error::Status {
-            fmu: self.fmu.label(),
-            instance: self.environment.name.clone(),
-            function,
-            status: "no result: the FMU does not support FMU states",
-            time: None,
-            log: FmuLog::default(),
-        }
-    }
-
-    /// `fmi3GetFMUState`.
-    pub fn get_fmu_state(&mut self) -> Result<FmuState> {
-        let (true, Some(f)) = (self.can_get_and_set_state(), self.api.get_fmu_state) else {
-            return Err(self.state_fn_missing("fmi3GetFMUState"));
-        };
-        let mut pointer: sys::fmi3FMUState = std::ptr::null_mut();
-        // SAFETY: valid instance and out-pointer (NULL asks for a new snapshot).
-        let status = unsafe { f(self.instance, &mut pointer) };
-        self.log_call(
-            format_args!("fmi3GetFMUState(FMUState={pointer:p})"),
-            status,
-        );
-        self.check(status, "fmi3GetFMUState")?;
-        Ok(FmuState {
-            pointer,
-            time: self.time,
-            state: self.state,
-        })
-    }
-
-    /// `fmi3SetFMUState`: returns to a snapshot this instance took.
-    pub fn set_fmu_state(&mut self, snapshot: &FmuState) -> Result<()> {
-        let Some(f) = self.api.set_fmu_state else {
-            return Err(self.state_fn_missing("fmi3SetFMUState"));
-        };
-        // SAFETY: valid instance; the snapshot came from this instance.
-        let status = unsafe { f(self.instance, snapshot.pointer) };
-        self.log_call(
-            format_args!("fmi3SetFMUState(FMUState={:p})", snapshot.pointer),
-            status,
-        );
-        self.check(status, "fmi3SetFMUState")?;
-        self.time = snapshot.time;
-        self.state = snapshot.state;
-        Ok(())
-    }
-
-    /// `fmi3FreeFMUState`.
-    pub fn free_fmu_state(&mut self, snapshot: FmuState) -> Result<()> {
-        let Some(f) = self.api.free_fmu_state else {
-            return Err(self.state_fn_missing("fmi3FreeFMUState"));
-        };
-        let mut pointer = snapshot.pointer;
-        // SAFETY: valid instance; the snapshot came from this instance.
-        let status = unsafe { f(self.instance, &mut pointer) };
-        self.log_call(
-            format_args!("fmi3FreeFMUState(FMUState={:p})", snapshot.pointer),
-            status,
-        );
-        self.check(status, "fmi3FreeFMUState")
+        let mut booleans = std::mem::take(&mut self.extra.booleans);
+        booleans.clear();
+        booleans.resize(n, false);
+        let result = call(self, &mut booleans);
+        self.extra.booleans = booleans;
+        result
     }
 
     /// Advances from the current communication point by `step`. `terminateSimulation`
     /// is reported as [`StepOutcome::Terminated`] at `lastSuccessfulTime`;
     /// `fmi3Discard` otherwise is an error that says it.
     #[inline]
-    pub fn do_step(&mut self, step: f64) -> Result<StepOutcome> {
+    pub(crate) fn do_step(&mut self, step: f64) -> Result<StepOutcome> {
         let mut event = false;
         let mut terminate = false;
         let mut early = false;
         let mut last = f64::NAN;
-        // SAFETY: valid instance and out-pointers.
+        // SAFETY: a live instance and out-pointers.
         let status = unsafe {
             (self.data.do_step)(
-                self.instance,
+                self.handle,
                 self.time,
                 step,
                 true,
@@ -829,25 +425,18 @@ impl Instance {
                 &mut last,
             )
         };
-        if status == self.quiet_ok && !(terminate | early) {
+        if status == self.quiet_ok() && !(terminate | early) {
             self.time += step;
             return Ok(StepOutcome::Completed);
         }
         self.do_step_slow(status, step, [event, terminate, early], last)
     }
 
-    /// Like [`Instance::do_step`] but with the communication point given.
-    #[inline]
-    pub fn do_step_at(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
-        self.time = time;
-        self.do_step(step)
-    }
-
     #[cold]
     #[inline(never)]
     fn do_step_slow(
         &mut self,
-        status: sys::fmi3Status,
+        status: Status,
         step: f64,
         [event, terminate, early]: [bool; 3],
         last: f64,
@@ -871,13 +460,13 @@ impl Instance {
         }
         if status == sys::fmi3Status_fmi3Discard || (ok && early) {
             return Err(Error::Discard {
-                fmu: self.fmu.label(),
-                instance: self.environment.name.clone(),
+                fmu: self.fmu().label(),
+                instance: self.name().to_owned(),
                 function: "fmi3DoStep",
                 time: self.time,
                 last_successful_time: last,
                 terminated: false,
-                log: self.environment.sink.take(),
+                log: self.take_log(),
             });
         }
         self.check(status, "fmi3DoStep")?;
@@ -886,32 +475,62 @@ impl Instance {
     }
 }
 
-impl Drop for Instance {
-    fn drop(&mut self) {
-        match self.state {
-            State::Fatal => {}
-            State::Initialization | State::Stepping => {
-                // SAFETY: valid instance; terminate before free as the state machine asks.
-                let status = unsafe { (self.api.terminate)(self.instance) };
-                self.log_call(format_args!("fmi3Terminate()"), status);
-                // SAFETY: as above, freed once.
-                unsafe { (self.api.free_instance)(self.instance) };
-                self.log_free();
-            }
-            State::Instantiated | State::Terminated | State::Error => {
-                // SAFETY: valid instance, freed once.
-                unsafe { (self.api.free_instance)(self.instance) };
-                self.log_free();
-            }
-        }
+impl DataCalls for Core<V3> {
+    #[inline(always)]
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
+        self.set(self.data.set_float64, V3::NAMES.set_real, vrs, values)
     }
-}
-
-impl Instance {
-    /// `fmi3FreeInstance` returns nothing: logged without a status.
-    fn log_free(&self) {
-        if self.log_calls {
-            eprintln!("[{}] fmi3FreeInstance()", self.environment.name);
+    #[inline(always)]
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<()> {
+        self.get(self.data.get_float64, V3::NAMES.get_real, vrs, values)
+    }
+    /// `fmi3SetInt32`; Enumerations with `fmi3SetInt64`.
+    #[inline(always)]
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        if self.has_enumerations(vrs) {
+            return self.set_with_enumerations(vrs, values);
         }
+        self.set(self.data.set_int32, V3::NAMES.set_integer, vrs, values)
+    }
+    /// `fmi3GetInt32`; Enumerations with `fmi3GetInt64`.
+    #[inline(always)]
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+        if self.has_enumerations(vrs) {
+            return self.get_with_enumerations(vrs, values);
+        }
+        self.get(self.data.get_int32, V3::NAMES.get_integer, vrs, values)
+    }
+    /// `fmi3SetBoolean` (non-zero is true).
+    #[inline(always)]
+    fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch(V3::NAMES.set_boolean, vrs.len(), values.len()));
+        }
+        if vrs.len() > STACK_BOOLEANS {
+            return self.through_buffer(vrs.len(), |i, booleans| {
+                i.set_boolean_through(vrs, values, booleans)
+            });
+        }
+        let mut booleans = [false; STACK_BOOLEANS];
+        self.set_boolean_through(vrs, values, &mut booleans[..vrs.len()])
+    }
+    /// `fmi3GetBoolean` (0 or 1).
+    #[inline(always)]
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<()> {
+        if vrs.len() != values.len() {
+            return Err(self.length_mismatch(V3::NAMES.get_boolean, vrs.len(), values.len()));
+        }
+        if vrs.len() > STACK_BOOLEANS {
+            return self.through_buffer(vrs.len(), |i, booleans| {
+                i.get_boolean_through(vrs, values, booleans)
+            });
+        }
+        let mut booleans = [false; STACK_BOOLEANS];
+        self.get_boolean_through(vrs, values, &mut booleans[..vrs.len()])
+    }
+    #[inline(always)]
+    fn do_step_at(&mut self, time: f64, step: f64) -> Result<StepOutcome> {
+        self.time = time;
+        self.do_step(step)
     }
 }

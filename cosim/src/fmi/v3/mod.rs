@@ -6,7 +6,7 @@ pub mod functions;
 mod instance;
 
 pub use functions::{Functions, Lenient, Requirement, Strict};
-pub use instance::{FmuState, Instance};
+pub(crate) use instance::V3;
 
 /// The platform folder this build loads binaries from (FMI 3.0 names:
 /// `<architecture>-<operating system>`).
