@@ -128,31 +128,44 @@ struct Tracker<'a> {
     probe: Probe,
     times: Vec<f64>,
     acc: Accumulator,
+    /// The first time (less the step tolerance) at which the metric can change:
+    /// before it, a communication point costs one comparison. Every kind but
+    /// `final` waits for its window or its next sample time, and for good once
+    /// it can no longer change.
+    due: f64,
 }
 
 impl Tracker<'_> {
-    fn observe(&mut self, t: f64, x: f64, eps: f64) {
+    /// The metric at communication point `t`, where it is due.
+    #[inline]
+    fn observe(&mut self, t: f64, system: &System, eps: f64) {
+        if t + eps < self.due {
+            return;
+        }
         let m = self.metric;
-        let in_window = t + eps >= m.from && t <= m.to + eps;
+        let x = system.real(self.probe);
+        // Past the window, the windowed kinds are done (time only increases).
+        let past = t > m.to + eps;
         match (&mut self.acc, &m.kind) {
             (Accumulator::Latest(v), _) => *v = Some(x),
-            (Accumulator::Extreme(v), MetricKind::Max) if in_window => {
+            (Accumulator::Extreme(_) | Accumulator::FirstTrue(_) | Accumulator::Settling(_), _)
+                if past =>
+            {
+                self.due = f64::INFINITY;
+            }
+            (Accumulator::Extreme(v), MetricKind::Max) => {
                 *v = Some(v.map_or(x, |y| y.max(x)));
             }
-            (Accumulator::Extreme(v), MetricKind::Min) if in_window => {
+            (Accumulator::Extreme(v), MetricKind::Min) => {
                 *v = Some(v.map_or(x, |y| y.min(x)));
             }
-            (Accumulator::FirstTrue(v), _) if in_window && v.is_none() && x != 0.0 => {
-                *v = Some(t);
+            (Accumulator::FirstTrue(v), _) => {
+                if x != 0.0 {
+                    *v = Some(t);
+                    self.due = f64::INFINITY;
+                }
             }
-            (
-                Accumulator::Settling(v),
-                &MetricKind::SettlingTime {
-                    after,
-                    band,
-                    target,
-                },
-            ) if t + eps >= after && t <= m.to + eps => {
+            (Accumulator::Settling(v), &MetricKind::SettlingTime { band, target, .. }) => {
                 if (x - target).abs() <= band {
                     v.get_or_insert(t);
                 } else {
@@ -164,6 +177,7 @@ impl Tracker<'_> {
                     samples.push(x);
                     *next += 1;
                 }
+                self.due = self.times.get(*next).copied().unwrap_or(f64::INFINITY);
             }
             _ => {}
         }
@@ -211,11 +225,19 @@ fn tracker<'a>(metric: &'a Metric, system: &System) -> Result<Tracker<'a>> {
             samples: Vec::new(),
         },
     };
+    let times = metric.sample_times();
+    let due = match (&acc, &metric.kind) {
+        (Accumulator::Latest(_), _) => f64::NEG_INFINITY,
+        (Accumulator::Settling(_), &MetricKind::SettlingTime { after, .. }) => after,
+        (Accumulator::Sampled { .. }, _) => times.first().copied().unwrap_or(f64::INFINITY),
+        _ => metric.from,
+    };
     Ok(Tracker {
         metric,
         probe: system.probe(&metric.signal)?,
-        times: metric.sample_times(),
+        times,
         acc,
+        due,
     })
 }
 
@@ -296,8 +318,7 @@ impl Scenario {
         let eps = 1e-9 * exp.step;
         run_system_observed(&mut system, exp, &mut |t, s| {
             for tr in &mut trackers {
-                let x = s.real(tr.probe);
-                tr.observe(t, x, eps);
+                tr.observe(t, s, eps);
             }
         })?;
         system.terminate()?;
