@@ -1,5 +1,6 @@
 //! FMI 2.0 modelDescription.xml types: write, read and check; and the same
-//! description written as FMI 3.0 ([`ModelDescription::to_fmi3_xml`]).
+//! description written as FMI 3.0 ([`ModelDescription::to_fmi3_xml`]). FMI 3.0
+//! descriptions are read into the types of [`fmi3`].
 //!
 //! [`ModelDescription`] holds everything an FMI 2.0 `modelDescription.xml` says that an
 //! importer or exporter acts on. [`ModelDescription::to_xml`] writes it in the schema's
@@ -43,6 +44,7 @@
 //! # Ok::<(), model_description::Error>(())
 //! ```
 
+pub mod fmi3;
 mod read;
 mod types;
 mod validate;
@@ -64,8 +66,9 @@ pub enum Error {
         column: usize,
         message: String,
     },
-    /// The XML is well-formed but breaks an FMI 2.0 rule. `element` names where, such as
-    /// `ScalarVariable "k"` or `ModelStructure/Outputs/Unknown[2]`.
+    /// The XML is well-formed but breaks a rule of the FMI version. `element` names
+    /// where, such as `ScalarVariable "k"`, `ModelStructure/Outputs/Unknown[2]` or
+    /// (FMI 3.0) `Float64 "y"`.
     #[error("{element}: {message}")]
     Invalid { element: String, message: String },
 }

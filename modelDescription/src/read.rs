@@ -9,12 +9,12 @@ use crate::xml::{self, Element};
 use crate::Error;
 
 /// Formats positions in messages as `line L, column C`.
-struct Positions<'a> {
-    src: &'a str,
+pub(crate) struct Positions<'a> {
+    pub(crate) src: &'a str,
 }
 
 impl Positions<'_> {
-    fn at(&self, pos: usize) -> String {
+    pub(crate) fn at(&self, pos: usize) -> String {
         let (line, column) = xml::line_column(self.src, pos);
         format!("line {line}, column {column}")
     }
@@ -92,30 +92,102 @@ fn declared_encoding(bytes: &[u8]) -> Option<String> {
 
 /// Reads a whole description.
 pub(crate) fn read(xml: &str) -> Result<ModelDescription, Error> {
+    with_tree(xml, |m, root| m.model_description(root))
+}
+
+/// The text's element tree handed to `map` with a [`Mapper`] over the text.
+pub(crate) fn with_tree<T>(
+    xml: &str,
+    map: impl FnOnce(&Mapper<'_>, &Element) -> Result<T, Error>,
+) -> Result<T, Error> {
     let src = xml.strip_prefix('\u{feff}').unwrap_or(xml);
     let root = xml::parse(src)?;
-    Mapper {
-        p: &Positions { src },
-    }
-    .model_description(&root)
+    map(
+        &Mapper {
+            p: &Positions { src },
+        },
+        &root,
+    )
 }
 
-/// Maps tree nodes to types, naming the element and position in every error.
-struct Mapper<'a> {
-    p: &'a Positions<'a>,
+/// Maps tree nodes to types, naming the element and position in every error; the
+/// readers of both FMI versions share it.
+pub(crate) struct Mapper<'a> {
+    pub(crate) p: &'a Positions<'a>,
 }
+
+/// A number type of an attribute: how its text reads, and what a message calls it.
+pub(crate) trait Number: Sized {
+    const WHAT: &'static str;
+    fn parse(text: &str) -> Option<Self>;
+}
+
+impl Number for f64 {
+    const WHAT: &'static str = "a number";
+    fn parse(text: &str) -> Option<Self> {
+        xml::parse_double(text)
+    }
+}
+
+impl Number for f32 {
+    const WHAT: &'static str = "a number";
+    /// The `xs:float` text read directly (not through `f64`, which could round twice).
+    fn parse(text: &str) -> Option<Self> {
+        let wide = xml::parse_double(text)?;
+        if wide.is_finite() {
+            text.trim().parse().ok()
+        } else {
+            #[allow(clippy::cast_possible_truncation)]
+            Some(wide as f32)
+        }
+    }
+}
+
+impl Number for bool {
+    const WHAT: &'static str = "a boolean (true or false)";
+    fn parse(text: &str) -> Option<Self> {
+        xml::parse_boolean(text)
+    }
+}
+
+macro_rules! integer {
+    ($($ty:ty => $what:literal),+ $(,)?) => {
+        $(impl Number for $ty {
+            const WHAT: &'static str = $what;
+            fn parse(text: &str) -> Option<Self> {
+                text.trim().parse().ok()
+            }
+        })+
+    };
+}
+
+integer!(
+    i8 => "an 8-bit integer",
+    u8 => "an unsigned 8-bit integer",
+    i16 => "a 16-bit integer",
+    u16 => "an unsigned 16-bit integer",
+    i32 => "a 32-bit integer",
+    u32 => "an unsigned 32-bit integer",
+    i64 => "a 64-bit integer",
+    u64 => "an unsigned 64-bit integer",
+);
 
 impl Mapper<'_> {
-    fn err(&self, element: &str, node: &Element, message: impl std::fmt::Display) -> Error {
+    pub(crate) fn err(
+        &self,
+        element: &str,
+        node: &Element,
+        message: impl std::fmt::Display,
+    ) -> Error {
         Error::invalid(element, format!("{message} ({})", self.p.at(node.pos)))
     }
 
-    fn attr<'n>(&self, node: &'n Element, key: &str) -> Option<&'n str> {
+    pub(crate) fn attr<'n>(&self, node: &'n Element, key: &str) -> Option<&'n str> {
         node.attr(key)
     }
 
     /// An error about one attribute, located at the attribute.
-    fn attr_err(
+    pub(crate) fn attr_err(
         &self,
         element: &str,
         node: &Element,
@@ -128,7 +200,12 @@ impl Mapper<'_> {
         )
     }
 
-    fn required<'n>(&self, element: &str, node: &'n Element, key: &str) -> Result<&'n str, Error> {
+    pub(crate) fn required<'n>(
+        &self,
+        element: &str,
+        node: &'n Element,
+        key: &str,
+    ) -> Result<&'n str, Error> {
         self.attr(node, key).ok_or_else(|| {
             self.err(
                 element,
@@ -138,11 +215,11 @@ impl Mapper<'_> {
         })
     }
 
-    fn string(&self, node: &Element, key: &str) -> Option<String> {
+    pub(crate) fn string(&self, node: &Element, key: &str) -> Option<String> {
         self.attr(node, key).map(str::to_owned)
     }
 
-    fn parsed<T>(
+    pub(crate) fn parsed<T>(
         &self,
         element: &str,
         node: &Element,
@@ -163,37 +240,56 @@ impl Mapper<'_> {
         }
     }
 
-    fn bool(&self, element: &str, node: &Element, key: &str) -> Result<Option<bool>, Error> {
-        self.parsed(
-            element,
-            node,
-            key,
-            "a boolean (true or false)",
-            xml::parse_boolean,
-        )
+    pub(crate) fn bool(
+        &self,
+        element: &str,
+        node: &Element,
+        key: &str,
+    ) -> Result<Option<bool>, Error> {
+        self.number(element, node, key)
     }
 
-    fn flag(&self, element: &str, node: &Element, key: &str) -> Result<bool, Error> {
+    pub(crate) fn flag(&self, element: &str, node: &Element, key: &str) -> Result<bool, Error> {
         Ok(self.bool(element, node, key)?.unwrap_or(false))
     }
 
-    fn f64(&self, element: &str, node: &Element, key: &str) -> Result<Option<f64>, Error> {
-        self.parsed(element, node, key, "a number", xml::parse_double)
+    pub(crate) fn number<T: Number>(
+        &self,
+        element: &str,
+        node: &Element,
+        key: &str,
+    ) -> Result<Option<T>, Error> {
+        self.parsed(element, node, key, T::WHAT, T::parse)
     }
 
-    fn i32(&self, element: &str, node: &Element, key: &str) -> Result<Option<i32>, Error> {
-        self.parsed(element, node, key, "a 32-bit integer", |s| {
-            s.trim().parse().ok()
-        })
+    pub(crate) fn f64(
+        &self,
+        element: &str,
+        node: &Element,
+        key: &str,
+    ) -> Result<Option<f64>, Error> {
+        self.number(element, node, key)
     }
 
-    fn u32(&self, element: &str, node: &Element, key: &str) -> Result<Option<u32>, Error> {
-        self.parsed(element, node, key, "an unsigned 32-bit integer", |s| {
-            s.trim().parse().ok()
-        })
+    pub(crate) fn i32(
+        &self,
+        element: &str,
+        node: &Element,
+        key: &str,
+    ) -> Result<Option<i32>, Error> {
+        self.number(element, node, key)
     }
 
-    fn list<T>(
+    pub(crate) fn u32(
+        &self,
+        element: &str,
+        node: &Element,
+        key: &str,
+    ) -> Result<Option<u32>, Error> {
+        self.number(element, node, key)
+    }
+
+    pub(crate) fn list<T>(
         &self,
         element: &str,
         node: &Element,
@@ -214,7 +310,7 @@ impl Mapper<'_> {
         }
     }
 
-    fn enumerated<T: FromStr<Err = String>>(
+    pub(crate) fn enumerated<T: FromStr<Err = String>>(
         &self,
         element: &str,
         node: &Element,
@@ -230,7 +326,11 @@ impl Mapper<'_> {
     }
 
     /// The single child of each name that may occur once; a repeat is an error.
-    fn single<'n>(&self, parent: &'n Element, name: &str) -> Result<Option<&'n Element>, Error> {
+    pub(crate) fn single<'n>(
+        &self,
+        parent: &'n Element,
+        name: &str,
+    ) -> Result<Option<&'n Element>, Error> {
         let mut found = parent.children.iter().filter(|c| c.name == name);
         let first = found.next();
         match found.next() {
@@ -239,7 +339,7 @@ impl Mapper<'_> {
         }
     }
 
-    fn children<'n>(
+    pub(crate) fn children<'n>(
         &self,
         parent: &'n Element,
         name: &'n str,
@@ -292,28 +392,8 @@ impl Mapper<'_> {
                 type_definitions.push(self.simple_type(n, i + 1)?);
             }
         }
-        let mut log_categories = Vec::new();
-        if let Some(cats) = self.single(root, "LogCategories")? {
-            for (i, n) in self.children(cats, "Category").enumerate() {
-                let element = format!("LogCategories/Category[{}]", i + 1);
-                log_categories.push(Category {
-                    name: self.required(&element, n, "name")?.to_owned(),
-                    description: self.string(n, "description"),
-                });
-            }
-        }
-        let default_experiment = match self.single(root, "DefaultExperiment")? {
-            Some(n) => {
-                let e = "DefaultExperiment";
-                Some(DefaultExperiment {
-                    start_time: self.f64(e, n, "startTime")?,
-                    stop_time: self.f64(e, n, "stopTime")?,
-                    tolerance: self.f64(e, n, "tolerance")?,
-                    step_size: self.f64(e, n, "stepSize")?,
-                })
-            }
-            None => None,
-        };
+        let log_categories = self.log_categories(root)?;
+        let default_experiment = self.default_experiment(root)?;
 
         let vars_node = self
             .single(root, "ModelVariables")?
@@ -420,11 +500,44 @@ impl Mapper<'_> {
         })
     }
 
-    fn unit(&self, n: &Element, position: usize) -> Result<Unit, Error> {
-        let e = format!("UnitDefinitions/Unit[{position}]");
-        let name = self.required(&e, n, "name")?.to_owned();
-        let e = format!("Unit \"{name}\"");
-        let base_unit = match self.single(n, "BaseUnit")? {
+    /// The `LogCategories` of the root, the same in both FMI versions.
+    pub(crate) fn log_categories(&self, root: &Element) -> Result<Vec<Category>, Error> {
+        let mut log_categories = Vec::new();
+        if let Some(cats) = self.single(root, "LogCategories")? {
+            for (i, n) in self.children(cats, "Category").enumerate() {
+                let element = format!("LogCategories/Category[{}]", i + 1);
+                log_categories.push(Category {
+                    name: self.required(&element, n, "name")?.to_owned(),
+                    description: self.string(n, "description"),
+                });
+            }
+        }
+        Ok(log_categories)
+    }
+
+    /// The `DefaultExperiment` of the root, the same in both FMI versions.
+    pub(crate) fn default_experiment(
+        &self,
+        root: &Element,
+    ) -> Result<Option<DefaultExperiment>, Error> {
+        Ok(match self.single(root, "DefaultExperiment")? {
+            Some(n) => {
+                let e = "DefaultExperiment";
+                Some(DefaultExperiment {
+                    start_time: self.f64(e, n, "startTime")?,
+                    stop_time: self.f64(e, n, "stopTime")?,
+                    tolerance: self.f64(e, n, "tolerance")?,
+                    step_size: self.f64(e, n, "stepSize")?,
+                })
+            }
+            None => None,
+        })
+    }
+
+    /// The `BaseUnit` of unit element `n` (named `e` in messages), the same in both
+    /// FMI versions.
+    pub(crate) fn base_unit(&self, e: &str, n: &Element) -> Result<Option<BaseUnit>, Error> {
+        Ok(match self.single(n, "BaseUnit")? {
             Some(b) => {
                 let be = format!("{e}/BaseUnit");
                 let exp =
@@ -443,7 +556,14 @@ impl Mapper<'_> {
                 })
             }
             None => None,
-        };
+        })
+    }
+
+    fn unit(&self, n: &Element, position: usize) -> Result<Unit, Error> {
+        let e = format!("UnitDefinitions/Unit[{position}]");
+        let name = self.required(&e, n, "name")?.to_owned();
+        let e = format!("Unit \"{name}\"");
+        let base_unit = self.base_unit(&e, n)?;
         let mut display_units = Vec::new();
         for (i, d) in self.children(n, "DisplayUnit").enumerate() {
             let de = format!("{e}/DisplayUnit[{}]", i + 1);

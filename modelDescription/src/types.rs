@@ -387,6 +387,7 @@ macro_rules! xml_enum {
         }
     };
 }
+pub(crate) use xml_enum;
 
 xml_enum!(Causality, "causality", {
     Parameter => "parameter",
