@@ -2,6 +2,7 @@
 //! whatever FMI version the file was written for.
 
 use std::collections::HashMap;
+use std::path::Path;
 
 use model_description as md;
 pub use model_description::{Causality, Variability};
@@ -119,6 +120,9 @@ pub struct Description {
     pub can_handle_variable_step: bool,
     /// The FMU can save and restore its state.
     pub can_get_and_set_state: bool,
+    /// The FMU can also write a saved state to bytes and read it back, which a
+    /// state file needs.
+    pub can_serialize_state: bool,
     /// Default experiment: start time.
     pub default_start: Option<f64>,
     /// Default experiment: stop time.
@@ -135,6 +139,28 @@ pub struct Description {
     pub not_exchanged: Vec<NotExchanged>,
     /// The unit definitions.
     pub units: Vec<md::Unit>,
+}
+
+/// A `model-description` error about the description read from `path`, the
+/// same for both FMI versions.
+pub(crate) fn description_error(path: &Path, e: md::Error) -> crate::error::Error {
+    match e {
+        md::Error::Xml {
+            line,
+            column,
+            message,
+        } => crate::error::Error::Xml {
+            path: path.to_path_buf(),
+            line,
+            column,
+            message,
+        },
+        md::Error::Invalid { element, message } => crate::error::Error::InvalidDescription {
+            path: path.to_path_buf(),
+            element,
+            message,
+        },
+    }
 }
 
 /// A variable of a type the importer does not exchange: naming it is an error

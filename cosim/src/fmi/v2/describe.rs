@@ -7,27 +7,13 @@ use std::path::Path;
 use model_description as md;
 
 use crate::error::{Error, Result};
-use crate::fmi::variable::{BaseType, Causality, Description, VarInfo, WireType};
+use crate::fmi::variable::{
+    description_error, BaseType, Causality, Description, VarInfo, WireType,
+};
 
 /// Parses and checks an FMI 2.0 Co-Simulation description read from `path`.
 pub(crate) fn parse(path: &Path, xml: &str) -> Result<Description> {
-    let raw = md::ModelDescription::from_xml(xml).map_err(|e| match e {
-        md::Error::Xml {
-            line,
-            column,
-            message,
-        } => Error::Xml {
-            path: path.to_path_buf(),
-            line,
-            column,
-            message,
-        },
-        md::Error::Invalid { element, message } => Error::InvalidDescription {
-            path: path.to_path_buf(),
-            element,
-            message,
-        },
-    })?;
+    let raw = md::ModelDescription::from_xml(xml).map_err(|e| description_error(path, e))?;
     if raw.fmi_version != "2.0" {
         return Err(Error::FmiVersion {
             path: path.to_path_buf(),
@@ -69,6 +55,7 @@ pub(crate) fn parse(path: &Path, xml: &str) -> Result<Description> {
         model_identifier: cs.model_identifier.clone(),
         can_handle_variable_step: cs.can_handle_variable_communication_step_size,
         can_get_and_set_state: cs.can_get_and_set_fmu_state,
+        can_serialize_state: cs.can_serialize_fmu_state,
         default_start: de.and_then(|d| d.start_time),
         default_stop: de.and_then(|d| d.stop_time),
         default_tolerance: de.and_then(|d| d.tolerance),
