@@ -395,7 +395,7 @@ mod tests {
             "{e}"
         );
         let e = error(&STATE_SPACE.replace("<ModelVariables>", "<ModelVariables"));
-        assert!(e.contains("test.fmu") && e.contains("line 6"), "{e}");
+        assert!(e.contains("test.fmu") && e.contains("line 9, column 14"), "{e}");
     }
 
     #[test]
