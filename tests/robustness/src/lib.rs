@@ -58,12 +58,14 @@ fn scratch_file(name: &str, data: &[u8]) -> Option<PathBuf> {
     Some(path)
 }
 
-/// A modelDescription.xml, parsed and checked as the importer does.
+/// A modelDescription.xml, parsed and checked by both versions' readers and as
+/// the importer does.
 pub fn model_description(data: &[u8]) {
     let Ok(xml) = std::str::from_utf8(data) else {
         return;
     };
     let _ = model_description::ModelDescription::from_xml(xml);
+    let _ = model_description::fmi3::ModelDescription::from_xml(xml);
     if let Ok(d) = cosim::fmi::parse_description(Path::new("fuzz.fmu"), xml) {
         // What `harness info` and the master read of every variable.
         for v in &d.variables {
