@@ -391,11 +391,16 @@ mod tests {
         assert!(
             e.contains("test.fmu")
                 && e.contains("Float64 \"A\"")
-                && e.contains("has 3 start values, but its dimensions give 4 elements (line 13, column 86)"),
+                && e.contains(
+                    "has 3 start values, but its dimensions give 4 elements (line 13, column 86)"
+                ),
             "{e}"
         );
         let e = error(&STATE_SPACE.replace("<ModelVariables>", "<ModelVariables"));
-        assert!(e.contains("test.fmu") && e.contains("line 9, column 14"), "{e}");
+        assert!(
+            e.contains("test.fmu") && e.contains("line 9, column 14"),
+            "{e}"
+        );
     }
 
     #[test]
