@@ -206,13 +206,47 @@ impl Mapper<'_> {
         node: &'n Element,
         key: &str,
     ) -> Result<&'n str, Error> {
-        self.attr(node, key).ok_or_else(|| {
-            self.err(
-                element,
-                node,
-                format!("missing required attribute \"{key}\""),
-            )
-        })
+        self.attr(node, key)
+            .ok_or_else(|| self.missing(element, node, key))
+    }
+
+    fn missing(&self, element: &str, node: &Element, key: &str) -> Error {
+        self.err(
+            element,
+            node,
+            format!("missing required attribute \"{key}\""),
+        )
+    }
+
+    /// A number attribute that must be there.
+    pub(crate) fn required_number<T: Number>(
+        &self,
+        element: &str,
+        node: &Element,
+        key: &str,
+    ) -> Result<T, Error> {
+        self.number(element, node, key)?
+            .ok_or_else(|| self.missing(element, node, key))
+    }
+
+    /// The `Item`s of enumeration type element `t`, named `e` in messages: the same
+    /// in both FMI versions but for the width of the values.
+    pub(crate) fn enumeration_items<T: Number, I>(
+        &self,
+        e: &str,
+        t: &Element,
+        item: impl Fn(String, T, Option<String>) -> I,
+    ) -> Result<Vec<I>, Error> {
+        let mut items = Vec::new();
+        for (i, n) in self.children(t, "Item").enumerate() {
+            let ie = format!("{e}/Item[{}]", i + 1);
+            items.push(item(
+                self.required(&ie, n, "name")?.to_owned(),
+                self.required_number(&ie, n, "value")?,
+                self.string(n, "description"),
+            ));
+        }
+        Ok(items)
     }
 
     pub(crate) fn string(&self, node: &Element, key: &str) -> Option<String> {
@@ -631,23 +665,16 @@ impl Mapper<'_> {
             },
             "Boolean" => SimpleTypeKind::Boolean,
             "String" => SimpleTypeKind::String,
-            _ => {
-                let mut items = Vec::new();
-                for (i, item) in self.children(t, "Item").enumerate() {
-                    let ie = format!("{te}/Item[{}]", i + 1);
-                    items.push(EnumerationItem {
-                        name: self.required(&ie, item, "name")?.to_owned(),
-                        value: self.i32(&ie, item, "value")?.ok_or_else(|| {
-                            self.err(&ie, item, "missing required attribute \"value\"")
-                        })?,
-                        description: self.string(item, "description"),
-                    });
-                }
-                SimpleTypeKind::Enumeration {
-                    quantity: self.string(t, "quantity"),
-                    items,
-                }
-            }
+            _ => SimpleTypeKind::Enumeration {
+                quantity: self.string(t, "quantity"),
+                items: self.enumeration_items(&te, t, |name, value, description| {
+                    EnumerationItem {
+                        name,
+                        value,
+                        description,
+                    }
+                })?,
+            },
         };
         Ok(SimpleType {
             name,
@@ -660,9 +687,7 @@ impl Mapper<'_> {
         let e = format!("ModelVariables/ScalarVariable[{position}]");
         let name = self.required(&e, n, "name")?.to_owned();
         let e = format!("ScalarVariable \"{name}\"");
-        let value_reference = self
-            .u32(&e, n, "valueReference")?
-            .ok_or_else(|| self.err(&e, n, "missing required attribute \"valueReference\""))?;
+        let value_reference = self.required_number(&e, n, "valueReference")?;
         let t = self.type_element(&e, n)?;
         let te = format!("{e}/{}", t.name);
         let kind = match t.name.as_str() {
@@ -739,9 +764,7 @@ impl Mapper<'_> {
 
     fn unknown(&self, e: &str, u: &Element) -> Result<Unknown, Error> {
         Ok(Unknown {
-            index: self
-                .u32(e, u, "index")?
-                .ok_or_else(|| self.err(e, u, "missing required attribute \"index\""))?,
+            index: self.required_number(e, u, "index")?,
             dependencies: self.list(e, u, "dependencies", |s| {
                 s.parse::<u32>()
                     .map_err(|_| format!("\"{s}\" is not a variable index"))

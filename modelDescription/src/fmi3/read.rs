@@ -344,23 +344,14 @@ impl<'a> Reader<'a> {
             "BooleanType" => TypeKind::Boolean,
             "StringType" => TypeKind::String,
             "BinaryType" => TypeKind::Binary(self.binary(e, n)?),
-            "EnumerationType" => {
-                let mut items = Vec::new();
-                for (i, item) in m.children(n, "Item").enumerate() {
-                    let ie = format!("{e}/Item[{}]", i + 1);
-                    items.push(EnumerationItem {
-                        name: m.required(&ie, item, "name")?.to_owned(),
-                        value: m.number(&ie, item, "value")?.ok_or_else(|| {
-                            m.err(&ie, item, "missing required attribute \"value\"")
-                        })?,
-                        description: m.string(item, "description"),
-                    });
-                }
-                TypeKind::Enumeration {
-                    quantity: m.string(n, "quantity"),
-                    items,
-                }
-            }
+            "EnumerationType" => TypeKind::Enumeration {
+                quantity: m.string(n, "quantity"),
+                items: m.enumeration_items(e, n, |name, value, description| EnumerationItem {
+                    name,
+                    value,
+                    description,
+                })?,
+            },
             "ClockType" => TypeKind::Clock(self.clock(e, n)?),
             other => {
                 return Err(m.err(e, n, format!("<{other}> is not an FMI 3.0 type definition")))
@@ -400,10 +391,7 @@ impl<'a> Reader<'a> {
             if i == 1 && !array {
                 return Err(m.err(&se, s, "a scalar variable has one <Start> at most"));
             }
-            let value = m
-                .number(&se, s, "value")?
-                .ok_or_else(|| m.err(&se, s, "missing required attribute \"value\""))?;
-            values.push(value);
+            values.push(m.required_number(&se, s, "value")?);
         }
         Ok(values)
     }
@@ -440,9 +428,7 @@ impl<'a> Reader<'a> {
             .to_owned();
         let e = format!("{} \"{name}\"", n.name);
         let e = e.as_str();
-        let value_reference = m
-            .u32(e, n, "valueReference")?
-            .ok_or_else(|| m.err(e, n, "missing required attribute \"valueReference\""))?;
+        let value_reference = m.required_number(e, n, "valueReference")?;
         let mut dimensions = Vec::new();
         for (i, d) in m.children(n, "Dimension").enumerate() {
             let de = format!("{e}/Dimension[{}]", i + 1);
@@ -536,9 +522,7 @@ impl<'a> Reader<'a> {
     fn unknown(&self, e: &str, u: &Element) -> Result<Unknown, Error> {
         let m = self.m;
         Ok(Unknown {
-            value_reference: m
-                .u32(e, u, "valueReference")?
-                .ok_or_else(|| m.err(e, u, "missing required attribute \"valueReference\""))?,
+            value_reference: m.required_number(e, u, "valueReference")?,
             dependencies: m.list(e, u, "dependencies", vr_item)?,
             dependencies_kind: m.list(e, u, "dependenciesKind", DependencyKind::from_str)?,
         })
