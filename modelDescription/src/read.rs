@@ -381,7 +381,14 @@ impl Mapper<'_> {
         parent.children_named(name)
     }
 
-    fn model_description(&self, root: &Element) -> Result<ModelDescription, Error> {
+    /// The `fmiVersion` of root element `fmiModelDescription`, if `reads` it;
+    /// otherwise an error that ends in `expected`.
+    pub(crate) fn fmi_version(
+        &self,
+        root: &Element,
+        reads: fn(&str) -> bool,
+        expected: &str,
+    ) -> Result<String, Error> {
         if root.name != "fmiModelDescription" {
             return Err(self.err(
                 &root.name,
@@ -394,14 +401,24 @@ impl Mapper<'_> {
         }
         let el = "fmiModelDescription";
         let fmi_version = self.required(el, root, "fmiVersion")?.to_owned();
-        if fmi_version.trim() != "2.0" {
+        if !reads(fmi_version.trim()) {
             return Err(self.attr_err(
                 el,
                 root,
                 "fmiVersion",
-                format!("fmiVersion is \"{fmi_version}\"; only FMI 2.0 (fmiVersion=\"2.0\") is supported"),
+                format!("fmiVersion is \"{fmi_version}\"; {expected}"),
             ));
         }
+        Ok(fmi_version)
+    }
+
+    fn model_description(&self, root: &Element) -> Result<ModelDescription, Error> {
+        let el = "fmiModelDescription";
+        let fmi_version = self.fmi_version(
+            root,
+            |v| v == "2.0",
+            "only FMI 2.0 (fmiVersion=\"2.0\") is supported",
+        )?;
         let model_name = self.required(el, root, "modelName")?.to_owned();
         let guid = self.required(el, root, "guid")?.to_owned();
 

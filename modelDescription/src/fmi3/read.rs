@@ -28,7 +28,6 @@ pub(crate) fn read(xml: &str) -> Result<ModelDescription, Error> {
 /// The element each read item came from, so that the checks can point at it.
 #[derive(Default)]
 struct Nodes<'n> {
-    root: Option<&'n Element>,
     units: Vec<&'n Element>,
     types: Vec<&'n Element>,
     variables: Vec<&'n Element>,
@@ -84,27 +83,12 @@ impl<'a> Reader<'a> {
         nodes: &mut Nodes<'n>,
     ) -> Result<ModelDescription, Error> {
         let m = self.m;
-        nodes.root = Some(root);
-        if root.name != "fmiModelDescription" {
-            return Err(m.err(
-                &root.name,
-                root,
-                format!(
-                    "the root element is <{}>, expected <fmiModelDescription>",
-                    root.name
-                ),
-            ));
-        }
         let el = "fmiModelDescription";
-        let fmi_version = m.required(el, root, "fmiVersion")?.to_owned();
-        if !fmi_version.trim().starts_with("3.") {
-            return Err(m.attr_err(
-                el,
-                root,
-                "fmiVersion",
-                format!("fmiVersion is \"{fmi_version}\"; this reader reads FMI 3.0 (fmiVersion=\"3.0\")"),
-            ));
-        }
+        let fmi_version = m.fmi_version(
+            root,
+            |v| v.starts_with("3."),
+            "this reader reads FMI 3.0 (fmiVersion=\"3.0\")",
+        )?;
         let model_name = m.required(el, root, "modelName")?.to_owned();
         let instantiation_token = match m.attr(root, "instantiationToken") {
             Some(token) => token.to_owned(),
