@@ -116,20 +116,21 @@ pub(crate) struct Mapper<'a> {
     pub(crate) p: &'a Positions<'a>,
 }
 
-/// A number type of an attribute: how its text reads, and what a message calls it.
-pub(crate) trait Number: Sized {
+/// What an attribute's text reads as (a number, a boolean, ...), and what a message
+/// calls it.
+pub(crate) trait Value: Sized {
     const WHAT: &'static str;
     fn parse(text: &str) -> Option<Self>;
 }
 
-impl Number for f64 {
+impl Value for f64 {
     const WHAT: &'static str = "a number";
     fn parse(text: &str) -> Option<Self> {
         xml::parse_double(text)
     }
 }
 
-impl Number for f32 {
+impl Value for f32 {
     const WHAT: &'static str = "a number";
     /// The `xs:float` text read directly (not through `f64`, which could round twice).
     fn parse(text: &str) -> Option<Self> {
@@ -143,7 +144,7 @@ impl Number for f32 {
     }
 }
 
-impl Number for bool {
+impl Value for bool {
     const WHAT: &'static str = "a boolean (true or false)";
     fn parse(text: &str) -> Option<Self> {
         xml::parse_boolean(text)
@@ -152,7 +153,7 @@ impl Number for bool {
 
 macro_rules! integer {
     ($($ty:ty => $what:literal),+ $(,)?) => {
-        $(impl Number for $ty {
+        $(impl Value for $ty {
             const WHAT: &'static str = $what;
             fn parse(text: &str) -> Option<Self> {
                 text.trim().parse().ok()
@@ -218,20 +219,20 @@ impl Mapper<'_> {
         )
     }
 
-    /// A number attribute that must be there.
-    pub(crate) fn required_number<T: Number>(
+    /// A typed attribute that must be there.
+    pub(crate) fn required_value<T: Value>(
         &self,
         element: &str,
         node: &Element,
         key: &str,
     ) -> Result<T, Error> {
-        self.number(element, node, key)?
+        self.value(element, node, key)?
             .ok_or_else(|| self.missing(element, node, key))
     }
 
     /// The `Item`s of enumeration type element `t`, named `e` in messages: the same
     /// in both FMI versions but for the width of the values.
-    pub(crate) fn enumeration_items<T: Number, I>(
+    pub(crate) fn enumeration_items<T: Value, I>(
         &self,
         e: &str,
         t: &Element,
@@ -242,7 +243,7 @@ impl Mapper<'_> {
             let ie = format!("{e}/Item[{}]", i + 1);
             items.push(item(
                 self.required(&ie, n, "name")?.to_owned(),
-                self.required_number(&ie, n, "value")?,
+                self.required_value(&ie, n, "value")?,
                 self.string(n, "description"),
             ));
         }
@@ -280,14 +281,14 @@ impl Mapper<'_> {
         node: &Element,
         key: &str,
     ) -> Result<Option<bool>, Error> {
-        self.number(element, node, key)
+        self.value(element, node, key)
     }
 
     pub(crate) fn flag(&self, element: &str, node: &Element, key: &str) -> Result<bool, Error> {
         Ok(self.bool(element, node, key)?.unwrap_or(false))
     }
 
-    pub(crate) fn number<T: Number>(
+    pub(crate) fn value<T: Value>(
         &self,
         element: &str,
         node: &Element,
@@ -302,7 +303,7 @@ impl Mapper<'_> {
         node: &Element,
         key: &str,
     ) -> Result<Option<f64>, Error> {
-        self.number(element, node, key)
+        self.value(element, node, key)
     }
 
     pub(crate) fn i32(
@@ -311,7 +312,7 @@ impl Mapper<'_> {
         node: &Element,
         key: &str,
     ) -> Result<Option<i32>, Error> {
-        self.number(element, node, key)
+        self.value(element, node, key)
     }
 
     pub(crate) fn u32(
@@ -320,7 +321,7 @@ impl Mapper<'_> {
         node: &Element,
         key: &str,
     ) -> Result<Option<u32>, Error> {
-        self.number(element, node, key)
+        self.value(element, node, key)
     }
 
     pub(crate) fn list<T>(
@@ -704,7 +705,7 @@ impl Mapper<'_> {
         let e = format!("ModelVariables/ScalarVariable[{position}]");
         let name = self.required(&e, n, "name")?.to_owned();
         let e = format!("ScalarVariable \"{name}\"");
-        let value_reference = self.required_number(&e, n, "valueReference")?;
+        let value_reference = self.required_value(&e, n, "valueReference")?;
         let t = self.type_element(&e, n)?;
         let te = format!("{e}/{}", t.name);
         let kind = match t.name.as_str() {
@@ -781,7 +782,7 @@ impl Mapper<'_> {
 
     fn unknown(&self, e: &str, u: &Element) -> Result<Unknown, Error> {
         Ok(Unknown {
-            index: self.required_number(e, u, "index")?,
+            index: self.required_value(e, u, "index")?,
             dependencies: self.list(e, u, "dependencies", |s| {
                 s.parse::<u32>()
                     .map_err(|_| format!("\"{s}\" is not a variable index"))

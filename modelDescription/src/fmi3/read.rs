@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::str::FromStr;
 
 use super::types::*;
-use crate::read::{with_tree, Mapper, Number};
+use crate::read::{with_tree, Mapper, Value};
 use crate::xml::Element;
 use crate::Error;
 
@@ -35,7 +35,7 @@ struct Nodes<'n> {
     unknowns: [Vec<&'n Element>; 5],
 }
 
-/// The lists of the model structure: element name and how a message names it.
+/// The elements of the model structure, one list each.
 const STRUCTURE: [&str; 5] = [
     "Output",
     "ContinuousStateDerivative",
@@ -47,11 +47,11 @@ const STRUCTURE: [&str; 5] = [
 /// Binary start values: `xs:hexBinary`, two hexadecimal digits a byte.
 struct Hex(Vec<u8>);
 
-impl Number for Hex {
+impl Value for Hex {
     const WHAT: &'static str = "hexadecimal bytes (two digits each)";
     fn parse(text: &str) -> Option<Self> {
         let digits = text.trim().as_bytes();
-        if digits.len() % 2 != 0 {
+        if digits.len() % 2 != 0 || !digits.iter().all(u8::is_ascii_hexdigit) {
             return None;
         }
         digits
@@ -65,7 +65,7 @@ impl Number for Hex {
 /// A String start value: any text.
 struct Text(String);
 
-impl Number for Text {
+impl Value for Text {
     const WHAT: &'static str = "a string";
     fn parse(text: &str) -> Option<Self> {
         Some(Text(text.to_owned()))
@@ -258,7 +258,7 @@ impl<'a> Reader<'a> {
         })
     }
 
-    fn float<T: Number>(&self, e: &str, n: &Element) -> Result<FloatAttributes<T>, Error> {
+    fn float<T: Value>(&self, e: &str, n: &Element) -> Result<FloatAttributes<T>, Error> {
         let m = self.m;
         Ok(FloatAttributes {
             quantity: m.string(n, "quantity"),
@@ -266,18 +266,18 @@ impl<'a> Reader<'a> {
             display_unit: m.string(n, "displayUnit"),
             relative_quantity: m.bool(e, n, "relativeQuantity")?,
             unbounded: m.bool(e, n, "unbounded")?,
-            min: m.number(e, n, "min")?,
-            max: m.number(e, n, "max")?,
-            nominal: m.number(e, n, "nominal")?,
+            min: m.value(e, n, "min")?,
+            max: m.value(e, n, "max")?,
+            nominal: m.value(e, n, "nominal")?,
         })
     }
 
-    fn int<T: Number>(&self, e: &str, n: &Element) -> Result<IntAttributes<T>, Error> {
+    fn int<T: Value>(&self, e: &str, n: &Element) -> Result<IntAttributes<T>, Error> {
         let m = self.m;
         Ok(IntAttributes {
             quantity: m.string(n, "quantity"),
-            min: m.number(e, n, "min")?,
-            max: m.number(e, n, "max")?,
+            min: m.value(e, n, "min")?,
+            max: m.value(e, n, "max")?,
         })
     }
 
@@ -294,12 +294,12 @@ impl<'a> Reader<'a> {
             can_be_deactivated: m.flag(e, n, "canBeDeactivated")?,
             priority: m.u32(e, n, "priority")?,
             interval_variability: m.enumerated(e, n, "intervalVariability")?,
-            interval_decimal: m.number(e, n, "intervalDecimal")?,
-            shift_decimal: m.number(e, n, "shiftDecimal")?,
+            interval_decimal: m.value(e, n, "intervalDecimal")?,
+            shift_decimal: m.value(e, n, "shiftDecimal")?,
             supports_fraction: m.flag(e, n, "supportsFraction")?,
-            resolution: m.number(e, n, "resolution")?,
-            interval_counter: m.number(e, n, "intervalCounter")?,
-            shift_counter: m.number(e, n, "shiftCounter")?,
+            resolution: m.value(e, n, "resolution")?,
+            interval_counter: m.value(e, n, "intervalCounter")?,
+            shift_counter: m.value(e, n, "shiftCounter")?,
         })
     }
 
@@ -349,10 +349,10 @@ impl<'a> Reader<'a> {
     }
 
     /// The `start` attribute: one value, or for an array a whitespace-separated list.
-    fn start<T: Number>(&self, e: &str, n: &Element, array: bool) -> Result<Vec<T>, Error> {
+    fn start<T: Value>(&self, e: &str, n: &Element, array: bool) -> Result<Vec<T>, Error> {
         let m = self.m;
         if !array {
-            return Ok(m.number(e, n, "start")?.into_iter().collect());
+            return Ok(m.value(e, n, "start")?.into_iter().collect());
         }
         Ok(m.list(e, n, "start", |s| {
             T::parse(s).ok_or_else(|| format!("\"{s}\" is not {}", T::WHAT))
@@ -362,12 +362,7 @@ impl<'a> Reader<'a> {
 
     /// The `Start` child elements of a String or Binary variable: one for a scalar,
     /// one per element for an array.
-    fn start_elements<T: Number>(
-        &self,
-        e: &str,
-        n: &Element,
-        array: bool,
-    ) -> Result<Vec<T>, Error> {
+    fn start_elements<T: Value>(&self, e: &str, n: &Element, array: bool) -> Result<Vec<T>, Error> {
         let m = self.m;
         let mut values = Vec::new();
         for (i, s) in m.children(n, "Start").enumerate() {
@@ -375,17 +370,12 @@ impl<'a> Reader<'a> {
             if i == 1 && !array {
                 return Err(m.err(&se, s, "a scalar variable has one <Start> at most"));
             }
-            values.push(m.required_number(&se, s, "value")?);
+            values.push(m.required_value(&se, s, "value")?);
         }
         Ok(values)
     }
 
-    fn float_var<T: Number>(
-        &self,
-        e: &str,
-        n: &Element,
-        array: bool,
-    ) -> Result<FloatVar<T>, Error> {
+    fn float_var<T: Value>(&self, e: &str, n: &Element, array: bool) -> Result<FloatVar<T>, Error> {
         Ok(FloatVar {
             attributes: self.float(e, n)?,
             start: self.start(e, n, array)?,
@@ -394,7 +384,7 @@ impl<'a> Reader<'a> {
         })
     }
 
-    fn int_var<T: Number>(&self, e: &str, n: &Element, array: bool) -> Result<IntVar<T>, Error> {
+    fn int_var<T: Value>(&self, e: &str, n: &Element, array: bool) -> Result<IntVar<T>, Error> {
         Ok(IntVar {
             attributes: self.int(e, n)?,
             start: self.start(e, n, array)?,
@@ -412,12 +402,12 @@ impl<'a> Reader<'a> {
             .to_owned();
         let e = format!("{} \"{name}\"", n.name);
         let e = e.as_str();
-        let value_reference = m.required_number(e, n, "valueReference")?;
+        let value_reference = m.required_value(e, n, "valueReference")?;
         let mut dimensions = Vec::new();
         for (i, d) in m.children(n, "Dimension").enumerate() {
             let de = format!("{e}/Dimension[{}]", i + 1);
             dimensions.push(
-                match (m.number(&de, d, "start")?, m.u32(&de, d, "valueReference")?) {
+                match (m.value(&de, d, "start")?, m.u32(&de, d, "valueReference")?) {
                     (Some(size), None) => Dimension::Fixed(size),
                     (None, Some(vr)) => Dimension::Parameter(vr),
                     _ => {
@@ -464,8 +454,8 @@ impl<'a> Reader<'a> {
                 m.required(e, n, "declaredType")?;
                 VariableKind::Enumeration(EnumerationVar {
                     quantity: m.string(n, "quantity"),
-                    min: m.number(e, n, "min")?,
-                    max: m.number(e, n, "max")?,
+                    min: m.value(e, n, "min")?,
+                    max: m.value(e, n, "max")?,
                     start: self.start(e, n, array)?,
                 })
             }
@@ -506,7 +496,7 @@ impl<'a> Reader<'a> {
     fn unknown(&self, e: &str, u: &Element) -> Result<Unknown, Error> {
         let m = self.m;
         Ok(Unknown {
-            value_reference: m.required_number(e, u, "valueReference")?,
+            value_reference: m.required_value(e, u, "valueReference")?,
             dependencies: m.list(e, u, "dependencies", vr_item)?,
             dependencies_kind: m.list(e, u, "dependenciesKind", DependencyKind::from_str)?,
         })
