@@ -205,6 +205,13 @@ fn string_and_binary_start_elements() {
         44,
     );
     rejects(
+        &Doc::with(r#"<Binary name="b" valueReference="9"><Start value="+f"/></Binary>"#),
+        r#"Binary "b"/Start[1]"#,
+        "which is not hexadecimal bytes",
+        10,
+        44,
+    );
+    rejects(
         &Doc::with(
             r#"<String name="s" valueReference="9"><Start value="a"/><Start value="b"/></String>"#,
         ),
