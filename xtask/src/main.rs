@@ -6,11 +6,14 @@
 //! - `test`: installs what the tests need, packs the FMUs, runs every Rust and
 //!   Python test.
 //! - `reproduce`: packs the FMUs and runs the paper's study (`harness reproduce`).
-//! - `bench`: packs the FMUs and prints the speed figures.
+//! - `bench`: packs the FMUs and prints the speed figures; `--instructions`, the
+//!   instructions per coupled step counted by callgrind, per function.
 
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
+
+mod instructions;
 
 use clap::{Parser, Subcommand};
 use fmu_pack::Packer;
@@ -36,7 +39,12 @@ enum Cmd {
         args: Vec<String>,
     },
     /// Build the FMUs and print the speed benchmarks.
-    Bench,
+    Bench {
+        /// Instead, count the instructions of a coupled step with callgrind
+        /// (machine-independent), with the functions they go to.
+        #[arg(long)]
+        instructions: bool,
+    },
 }
 
 /// One FMU of the project: its crate, model identifier and description writer.
@@ -107,7 +115,7 @@ fn output(cmd: &mut Command) -> Result<Vec<u8>> {
 }
 
 /// System packages the build and tests need, with a file that shows each is there.
-const SYSTEM_PACKAGES: [(&str, &str); 5] = [
+const SYSTEM_PACKAGES: [(&str, &str); 6] = [
     ("libclang-dev", "libclang.so, for fmi-sys's bindgen"),
     ("binutils", "strip, for the FMUs' lean binaries"),
     (
@@ -119,6 +127,10 @@ const SYSTEM_PACKAGES: [(&str, &str); 5] = [
         "font lookup for the figures' text (plotters)",
     ),
     ("fonts-dejavu-core", "the font of the figures"),
+    (
+        "valgrind",
+        "callgrind, for the instruction counts of `cargo xtask bench --instructions`",
+    ),
 ];
 
 fn package_installed(name: &str) -> bool {
@@ -299,9 +311,13 @@ fn reproduce(args: &[String]) -> Result<()> {
         .args(args))
 }
 
-fn bench() -> Result<()> {
+fn bench(instructions: bool) -> Result<()> {
     ensure_system_packages()?;
     build_fmus()?;
+    if instructions {
+        run(Command::new(cargo()).args(["build", "--release", "-p", "harness"]))?;
+        return instructions::bench();
+    }
     run(Command::new(cargo()).args(["bench", "--workspace"]))?;
     run(Command::new(cargo()).args(["run", "--release", "-p", "harness", "--", "bench"]))
 }
@@ -313,7 +329,7 @@ fn main() -> ExitCode {
         Cmd::Fmu => build_fmus().map(|_| ()),
         Cmd::Test => test(),
         Cmd::Reproduce { args } => reproduce(&args),
-        Cmd::Bench => bench(),
+        Cmd::Bench { instructions } => bench(instructions),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
