@@ -98,7 +98,7 @@ def test_the_slurm_scripts_run_as_array_tasks_and_merge(harness, scenario, tmp_p
 
 
 def test_the_readme_shows_the_slurm_scripts_as_they_are():
-    readme = (ROOT / "README.md").read_text()
+    page = (ROOT / "docs" / "monte-carlo.md").read_text()
     for name in ("mc_shard.sbatch", "mc_merge.sbatch"):
         script = (ROOT / "scripts" / "slurm" / name).read_text()
-        assert f"```bash\n{script}```" in readme, f"README.md does not show scripts/slurm/{name} as it is"
+        assert f"```bash\n{script}```" in page, f"docs/monte-carlo.md does not show scripts/slurm/{name} as it is"

@@ -1,12 +1,14 @@
-"""The README's shell and Python blocks run as written, so the README cannot drift from
-what works.
+"""The shell and Python blocks of the README and of the pages under docs/ run as
+written, so the documentation cannot drift from what works.
 
-Every ```sh and ```python block of README.md carries a marker on the line before it:
+Every ```sh and ```python block of README.md and docs/*.md carries a marker on the line
+before it:
 - `<!-- readme-test: run -->`: run on its own;
 - `<!-- readme-test: continue (why) -->`: a Python block run after the Python block
   before it, in the same interpreter (it uses what that one defines);
 - `<!-- readme-test: skip (why) -->`: not run; the reason is required.
-A block without a marker fails the test. The blocks run in README order, in a folder
+A block without a marker fails the test. The blocks run in README order, then page by
+page in file-name order (a block continues one of its own page), in a folder
 that mirrors the repository root (every top-level entry linked, `target/fmu`, `target/fmi3` and
 `target/release/harness` being FMU_DIR, FMI3_DIR and HARNESS), so what they write stays out of the
 working tree. `venv/bin/...` is the venv these tests run in: the README's line that
@@ -24,16 +26,17 @@ import pytest
 
 from conftest import FMI3_DIR, FMU_DIR, HARNESS, ROOT
 
-README = ROOT / "README.md"
+PAGES = [ROOT / "README.md"] + sorted((ROOT / "docs").glob("*.md"))
 LANGUAGES = {"sh", "python"}
 MARK = re.compile(r"^<!--\s*readme-test:\s*(\w+)\s*(.*?)\s*-->$")
 VENV_LINE = re.compile(r"^python3 -m venv venv && venv/bin/pip install (\S+)$")
 PRINTS = re.compile(r"#\s*prints:\s*(.+?)\s*$", re.MULTILINE)
 
 
-def readme_blocks(text):
-    """(first line, language, code, marker, note) of every fenced sh/python block;
-    marker is None when the line before the fence is no marker."""
+def readme_blocks(page):
+    """(page, first line, language, code, marker, note) of every fenced sh/python
+    block of `page`; marker is None when the line before the fence is no marker."""
+    text = page.read_text()
     lines = text.splitlines()
     blocks = []
     i = 0
@@ -50,6 +53,7 @@ def readme_blocks(text):
             mark = MARK.match(lines[i - 1].strip()) if i > 0 else None
             blocks.append(
                 (
+                    page.relative_to(ROOT).as_posix(),
                     i + 1,
                     lang,
                     "\n".join(lines[i + 1 : end]) + "\n",
@@ -61,23 +65,23 @@ def readme_blocks(text):
     return blocks
 
 
-BLOCKS = readme_blocks(README.read_text())
-TO_RUN = [b for b in BLOCKS if b[3] in ("run", "continue")]
+BLOCKS = [b for page in PAGES for b in readme_blocks(page)]
+TO_RUN = [b for b in BLOCKS if b[4] in ("run", "continue")]
 
 
 def test_every_block_is_marked():
     problems = []
-    for line, lang, _, mark, note in BLOCKS:
+    for page, line, lang, _, mark, note in BLOCKS:
         if mark is None:
-            problems.append(f"README.md:{line}: ```{lang} block without a `<!-- readme-test: ... -->` marker")
+            problems.append(f"{page}:{line}: ```{lang} block without a `<!-- readme-test: ... -->` marker")
         elif mark not in ("run", "continue", "skip"):
-            problems.append(f"README.md:{line}: marker '{mark}' is none of run, continue, skip")
+            problems.append(f"{page}:{line}: marker '{mark}' is none of run, continue, skip")
         elif mark == "skip" and not note:
-            problems.append(f"README.md:{line}: a skipped block needs a reason")
+            problems.append(f"{page}:{line}: a skipped block needs a reason")
         elif mark == "continue" and lang != "python":
-            problems.append(f"README.md:{line}: only Python blocks continue another")
+            problems.append(f"{page}:{line}: only Python blocks continue another")
     assert not problems, "\n".join(problems)
-    assert TO_RUN, "no README block is run"
+    assert any(b[0] == "README.md" for b in TO_RUN), "no README block is run"
 
 
 def _requirement(name):
@@ -132,17 +136,17 @@ def _run(cmd, cwd, label):
     return out.stdout
 
 
-@pytest.mark.parametrize("block", TO_RUN, ids=[f"README.md:{b[0]}-{b[1]}" for b in TO_RUN])
+@pytest.mark.parametrize("block", TO_RUN, ids=[f"{b[0]}:{b[1]}-{b[2]}" for b in TO_RUN])
 def test_readme_block_runs_as_written(block, root_copy):
-    line, lang, code, mark, _ = block
-    label = f"README.md:{line} ({lang})"
+    page, line, lang, code, mark, _ = block
+    label = f"{page}:{line} ({lang})"
     if lang == "sh":
         stdout = _run(["bash", "-c", _shell(code)], root_copy, label)
     else:
         if mark == "continue":
-            before = [b for b in BLOCKS if b[1] == "python" and b[0] < line]
-            assert before, f"{label} continues no Python block"
-            code = before[-1][2] + code
+            before = [b for b in BLOCKS if b[0] == page and b[2] == "python" and b[1] < line]
+            assert before, f"{label} continues no Python block of its page"
+            code = before[-1][3] + code
         stdout = _run([sys.executable, "-c", code], root_copy, label)
-    for want in PRINTS.findall(block[2]):
+    for want in PRINTS.findall(block[3]):
         assert want in stdout, f"{label} says it prints '{want}'; it printed:\n{stdout}"
