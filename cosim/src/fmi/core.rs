@@ -538,6 +538,7 @@ impl<V: Version> Core<V> {
     pub(crate) fn can_serialize_state(&self) -> bool {
         let f = V::state_functions(&self.api);
         self.can_get_and_set_state()
+            && self.fmu.description().can_serialize_state
             && f.size.is_some()
             && f.serialize.is_some()
             && f.deserialize.is_some()
