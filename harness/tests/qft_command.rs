@@ -6,6 +6,7 @@ mod support;
 
 use std::path::{Path, PathBuf};
 
+use lti::Complex64;
 use support::*;
 
 /// k/(s(s+a)) with a disturbance spec up to 10 rad/s: the faulty case needs gains
@@ -119,4 +120,91 @@ fn failed_validation_exits_with_status_2() {
     let (code, text, err) = qft("validate", &p, dir.path());
     assert!(!text.contains("[FAIL]"), "{text}");
     assert_eq!(code, 0, "stdout: {text}\nstderr: {err}");
+}
+
+/// `qft all` validates too, and exits 2 as `qft validate` does when a check fails.
+#[test]
+fn qft_all_exits_with_status_2_when_a_check_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = problem(dir.path(), "p.toml", HIGH_GAIN_ONLY);
+    let (code, text, err) = qft("all", &p, dir.path());
+    assert_eq!(code, 2, "stdout: {text}\nstderr: {err}");
+    assert!(
+        err.contains("validation failed for case") && err.contains("faulty"),
+        "{err}"
+    );
+    assert!(dir.path().join("qft_all.json").is_file());
+}
+
+/// The controller in the JSON as coefficients in descending powers of s: the
+/// same frequency response as its factors, evaluated here from the factors.
+#[test]
+fn the_controller_comes_as_coefficients_in_descending_powers() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let (code, json, err) = run_cli(&["--json", "qft", "validate", "--out", out, "--no-figures"]);
+    assert_eq!(code, 2, "the paper's Gf fails the dense grid: {err}");
+    let json: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let cases = json["validation"].as_array().unwrap();
+    assert!(!cases.is_empty());
+    for case in cases {
+        let f = &case["controller_factors"];
+        let c = &case["controller_coefficients"];
+        let coefficients = |key: &str| -> Vec<f64> {
+            c[key]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect()
+        };
+        let (num, den) = (coefficients("numerator"), coefficients("denominator"));
+        // Horner's rule on descending coefficients.
+        let poly = |p: &[f64], s: (f64, f64)| {
+            p.iter().fold((0.0, 0.0), |(re, im), &a| {
+                (re * s.0 - im * s.1 + a, re * s.1 + im * s.0)
+            })
+        };
+        let list = |key: &str| -> Vec<f64> {
+            f[key]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect()
+        };
+        let quads = |key: &str| -> Vec<(f64, f64)> {
+            f[key]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|q| (q["w"].as_f64().unwrap(), q["zeta"].as_f64().unwrap()))
+                .collect()
+        };
+        for w in [0.3, 2.0, 31.0, 400.0] {
+            let s = Complex64::new(0.0, w);
+            let mut g = Complex64::from(f["gain"].as_f64().unwrap())
+                * s.powi(f["s_power"].as_i64().unwrap() as i32);
+            for wz in list("real_zeros") {
+                g *= s / wz + 1.0;
+            }
+            for wp in list("real_poles") {
+                g /= s / wp + 1.0;
+            }
+            for (wq, z) in quads("complex_zeros") {
+                g *= (s / wq) * (s / wq) + s / wq * (2.0 * z) + 1.0;
+            }
+            for (wq, z) in quads("complex_poles") {
+                g /= (s / wq) * (s / wq) + s / wq * (2.0 * z) + 1.0;
+            }
+            let (nr, ni) = poly(&num, (0.0, w));
+            let (dr, di) = poly(&den, (0.0, w));
+            let h = Complex64::new(nr, ni) / Complex64::new(dr, di);
+            assert!(
+                (h - g).norm() <= 1e-9 * g.norm(),
+                "{}: at w = {w}: coefficients give {h}, factors {g}",
+                case["case"]
+            );
+        }
+    }
 }

@@ -74,7 +74,8 @@ pub(super) fn execute(cmd: &QftCommand, json: bool) -> Outcome {
             println!("wrote {}", f.display());
         }
     }
-    if task == Task::Validate && !out.failed_cases.is_empty() {
+    // `all` validates too: a failed check is the same exit code as `validate`'s.
+    if matches!(task, Task::Validate | Task::All) && !out.failed_cases.is_empty() {
         return Err(Failure {
             message: format!("validation failed for case {}", out.failed_cases.join(", ")),
             code: VALIDATION_FAILED,

@@ -401,6 +401,9 @@ struct CaseValidation<'a> {
     controller: &'a str,
     /// The same controller as data, so a reader need not parse its text.
     controller_factors: Option<lti::Factored>,
+    /// And as numerator and denominator coefficients in descending powers of s,
+    /// the form python-control's `tf(num, den)` and MATLAB's `tf` take.
+    controller_coefficients: Option<Coefficients>,
     loop_check: &'a qft::bounds::LoopCheck,
     validation: &'a qft::validate::Validation,
 }
@@ -413,10 +416,28 @@ fn validation_json<'a>(problem: &Problem, cases: &'a [CaseAnalysis]) -> Vec<Case
             case: &c.case,
             controller: &c.controller,
             controller_factors: problem.case_controller(i),
+            controller_coefficients: problem.case_controller(i).as_ref().map(Coefficients::of),
             loop_check: &c.loop_check,
             validation: &c.validation,
         })
         .collect()
+}
+
+/// A transfer function's coefficients, highest power of s first.
+#[derive(Serialize)]
+struct Coefficients {
+    numerator: Vec<f64>,
+    denominator: Vec<f64>,
+}
+
+impl Coefficients {
+    fn of(f: &lti::Factored) -> Coefficients {
+        let descending = |p: lti::Poly| p.0.into_iter().rev().collect();
+        Coefficients {
+            numerator: descending(f.numerator()),
+            denominator: descending(f.denominator()),
+        }
+    }
 }
 
 #[derive(Serialize)]
