@@ -91,9 +91,32 @@ pub struct VarInfo {
     pub unit: Option<String>,
     /// Enumeration items `(name, value)`; empty for other types.
     pub items: Vec<(String, i32)>,
+    /// The declared `min` of a Real, Integer or Enumeration (the variable's own,
+    /// else its type's), which the FMU may enforce.
+    pub min: Option<f64>,
+    /// The declared `max`, likewise.
+    pub max: Option<f64>,
 }
 
 impl VarInfo {
+    /// Why `x` is outside the declared range, if it is: `0.2 is below min = 0.5`.
+    pub fn out_of_range(&self, x: f64) -> Option<String> {
+        match (self.min, self.max) {
+            (Some(lo), _) if x < lo => Some(format!("{x} is below the declared min = {lo}")),
+            (_, Some(hi)) if x > hi => Some(format!("{x} is above the declared max = {hi}")),
+            _ => None,
+        }
+    }
+
+    /// `[min, max]` as declared, `-` for a side not declared; `None` without both.
+    pub fn range_text(&self) -> Option<String> {
+        if self.min.is_none() && self.max.is_none() {
+            return None;
+        }
+        let side = |v: Option<f64>| v.map_or("-".to_owned(), |x| x.to_string());
+        Some(format!("[{}, {}]", side(self.min), side(self.max)))
+    }
+
     /// The name of enumeration item `value`; `None` for other types or no such item.
     pub fn item_name(&self, value: i32) -> Option<&str> {
         self.items

@@ -62,8 +62,23 @@ impl Value {
         }
     }
 
-    /// Checks that this value fits `var`'s type, converting integers to reals.
+    /// Checks that this value fits `var`'s type and its declared range (the
+    /// FMU would refuse it later, without the place it was given), converting
+    /// integers to reals.
     pub fn coerce(self, var: &VarInfo) -> std::result::Result<Value, String> {
+        let value = self.coerce_type(var)?;
+        let number = match value {
+            Value::Real(x) => Some(x),
+            Value::Integer(i) => Some(f64::from(i)),
+            Value::Boolean(_) | Value::String(_) => None,
+        };
+        match number.and_then(|x| var.out_of_range(x)) {
+            Some(why) => Err(format!("variable '{}': {why}", var.name)),
+            None => Ok(value),
+        }
+    }
+
+    fn coerce_type(self, var: &VarInfo) -> std::result::Result<Value, String> {
         match (var.base, self) {
             (BaseType::Real, Value::Real(x)) => Ok(Value::Real(x)),
             (BaseType::Real, Value::Integer(i)) => Ok(Value::Real(f64::from(i))),

@@ -375,8 +375,27 @@ impl Ctx<'_> {
                 ));
             }
         }
+        // The draws must stay in the variable's declared range, which the FMU
+        // enforces at initialization: the distribution's support inside it.
+        let inside = || -> Result<()> {
+            let (vlo, vhi) = (
+                info.min.unwrap_or(f64::NEG_INFINITY),
+                info.max.unwrap_or(f64::INFINITY),
+            );
+            if lo < vlo || hi > vhi {
+                let range = info.range_text().unwrap_or_default();
+                return Err(self.err(
+                    d.span(),
+                    format!(
+                        "{field}: draws in [{lo}, {hi}], outside the range {range} that '{}' declares (give lo and hi inside it)",
+                        info.name
+                    ),
+                ));
+            }
+            Ok(())
+        };
         match kind {
-            "uniform" => Ok(Distribution::Uniform { lo, hi }),
+            "uniform" => inside().map(|()| Distribution::Uniform { lo, hi }),
             "log_uniform" => {
                 if lo <= 0.0 {
                     let span = f.lo.as_ref().map_or(d.span(), Spanned::span);
@@ -385,6 +404,7 @@ impl Ctx<'_> {
                         format!("{field}: lo: a log-uniform distribution needs 0 < lo, got {lo}"),
                     ));
                 }
+                inside()?;
                 Ok(Distribution::LogUniform { lo, hi })
             }
             "normal" => {
@@ -393,6 +413,7 @@ impl Ctx<'_> {
                     let span = f.sd.as_ref().map_or(d.span(), Spanned::span);
                     return Err(self.err(span, format!("{field}: sd: must be positive, got {sd}")));
                 }
+                inside()?;
                 Ok(Distribution::Normal {
                     mean: value(&f.mean, 0.0),
                     sd,

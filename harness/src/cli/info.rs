@@ -57,8 +57,14 @@ pub(super) fn execute(a: &InfoArgs, json: bool) -> Outcome {
             not_exchanged: &d.not_exchanged,
         });
     }
+    // FMI 3.0 calls the GUID's counterpart the instantiation token.
+    let token = if d.fmi_version.starts_with("3.") {
+        "instantiation token"
+    } else {
+        "GUID"
+    };
     println!(
-        "{} (FMI {}, model {}, GUID {})",
+        "{} (FMI {}, model {}, {token} {})",
         d.model_identifier, d.fmi_version, d.model_name, d.guid
     );
     println!("interfaces: {}", d.interfaces.join(", "));
@@ -66,21 +72,35 @@ pub(super) fn execute(a: &InfoArgs, json: bool) -> Outcome {
         "variable communication step: {}",
         d.can_handle_variable_step
     );
+    println!("default experiment: {}", experiment_text(d));
+    let range = |v: &VarInfo| v.range_text().unwrap_or_else(|| "-".to_owned());
+    let width = fmu
+        .variables()
+        .iter()
+        .map(|v| range(v).len() + 1)
+        .max()
+        .unwrap_or(0)
+        .max(6);
     println!(
-        "  {:>4} {:<24} {:<11} {:<19} {:<10} {:<30}description",
-        "vr", "name", "type", "causality", "variability", "start"
+        "  {:>4} {:<24} {:<11} {:<19} {:<10} {:<30}{:<width$}description",
+        "vr", "name", "type", "causality", "variability", "start", "range"
     );
     for v in fmu.variables() {
         println!(
-            "  {:>4} {:<24} {:<11} {:<19} {:<10} {:<30}{}",
+            "  {:>4} {:<24} {:<11} {:<19} {:<10} {:<30}{:<width$}{}",
             v.vr,
             v.name,
             v.base.name_in(&d.fmi_version),
             format!("{:?}", v.causality),
             format!("{:?}", v.variability),
             start_text(v),
+            range(v),
             v.description.as_deref().unwrap_or("")
         );
+    }
+    for v in fmu.variables().iter().filter(|v| !v.items.is_empty()) {
+        let items: Vec<String> = v.items.iter().map(|(n, i)| format!("{i} {n}")).collect();
+        println!("  items of {}: {}", v.name, items.join(", "));
     }
     for n in &d.not_exchanged {
         println!(
@@ -89,6 +109,18 @@ pub(super) fn execute(a: &InfoArgs, json: bool) -> Outcome {
         );
     }
     Ok(())
+}
+
+/// `start 0, stop 10, step 0.0001, tolerance -`: what the description gives.
+fn experiment_text(d: &cosim::fmi::Description) -> String {
+    let shown = |x: Option<f64>| x.map_or("-".to_owned(), |v| v.to_string());
+    format!(
+        "start {}, stop {}, step {}, tolerance {}",
+        shown(d.default_start),
+        shown(d.default_stop),
+        shown(d.default_step),
+        shown(d.default_tolerance)
+    )
 }
 
 /// The start value with its unit, an enumeration's with its item name:

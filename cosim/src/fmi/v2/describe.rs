@@ -97,38 +97,70 @@ fn check_value_references(path: &Path, variables: &[VarInfo]) -> Result<()> {
 }
 
 fn convert(raw: &md::ModelDescription, v: &md::ScalarVariable) -> VarInfo {
-    let (base, start, unit, items) = match &v.kind {
-        md::VariableKind::Real(r) => (
-            BaseType::Real,
-            r.start.map(|s| format!("{s:?}")),
-            r.unit.clone(),
-            Vec::new(),
-        ),
-        md::VariableKind::Integer(i) => (
-            BaseType::Integer,
-            i.start.map(|s| s.to_string()),
-            None,
-            Vec::new(),
-        ),
+    let declared = |name: &Option<String>| name.as_deref().and_then(|t| raw.simple_type(t));
+    let (base, start, unit, items, min, max) = match &v.kind {
+        md::VariableKind::Real(r) => {
+            let (tmin, tmax) = match declared(&r.declared_type).map(|t| &t.kind) {
+                Some(md::SimpleTypeKind::Real { min, max, .. }) => (*min, *max),
+                _ => (None, None),
+            };
+            (
+                BaseType::Real,
+                r.start.map(|s| format!("{s:?}")),
+                r.unit.clone(),
+                Vec::new(),
+                r.min.or(tmin),
+                r.max.or(tmax),
+            )
+        }
+        md::VariableKind::Integer(i) => {
+            let (tmin, tmax) = match declared(&i.declared_type).map(|t| &t.kind) {
+                Some(md::SimpleTypeKind::Integer { min, max, .. }) => (*min, *max),
+                _ => (None, None),
+            };
+            (
+                BaseType::Integer,
+                i.start.map(|s| s.to_string()),
+                None,
+                Vec::new(),
+                i.min.or(tmin).map(f64::from),
+                i.max.or(tmax).map(f64::from),
+            )
+        }
         md::VariableKind::Boolean(b) => (
             BaseType::Boolean,
             b.start.map(|s| s.to_string()),
             None,
             Vec::new(),
-        ),
-        md::VariableKind::String(s) => (BaseType::String, s.start.clone(), None, Vec::new()),
-        md::VariableKind::Enumeration(e) => (
-            BaseType::Enumeration,
-            e.start.map(|s| s.to_string()),
             None,
-            match raw.simple_type(&e.declared_type).map(|t| &t.kind) {
+            None,
+        ),
+        md::VariableKind::String(s) => (
+            BaseType::String,
+            s.start.clone(),
+            None,
+            Vec::new(),
+            None,
+            None,
+        ),
+        md::VariableKind::Enumeration(e) => {
+            let items: Vec<(String, i32)> = match raw.simple_type(&e.declared_type).map(|t| &t.kind)
+            {
                 Some(md::SimpleTypeKind::Enumeration { items, .. }) => items
                     .iter()
                     .map(|item| (item.name.clone(), item.value))
                     .collect(),
                 _ => Vec::new(),
-            },
-        ),
+            };
+            (
+                BaseType::Enumeration,
+                e.start.map(|s| s.to_string()),
+                None,
+                items,
+                e.min.map(f64::from),
+                e.max.map(f64::from),
+            )
+        }
     };
     VarInfo {
         name: v.name.clone(),
@@ -140,5 +172,7 @@ fn convert(raw: &md::ModelDescription, v: &md::ScalarVariable) -> VarInfo {
         start,
         unit,
         items,
+        min,
+        max,
     }
 }

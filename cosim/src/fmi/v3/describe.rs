@@ -116,32 +116,51 @@ fn convert(
         .declared_type
         .as_deref()
         .and_then(|t| raw.type_definition(t));
-    let (base, start, unit, items) = match &v.kind {
+    let (base, start, unit, items, min, max) = match &v.kind {
         VariableKind::Float64(f) => {
             let inherited = match declared.map(|t| &t.kind) {
-                Some(fmi3::TypeKind::Float64(t)) => t.unit.clone(),
-                _ => None,
+                Some(fmi3::TypeKind::Float64(t)) => (t.unit.clone(), t.min, t.max),
+                _ => (None, None, None),
             };
             (
                 BaseType::Real,
                 f.start.first().map(|x| format!("{x:?}")),
-                f.attributes.unit.clone().or(inherited),
+                f.attributes.unit.clone().or(inherited.0),
                 Vec::new(),
+                f.attributes.min.or(inherited.1),
+                f.attributes.max.or(inherited.2),
             )
         }
-        VariableKind::Int32(i) => (
-            BaseType::Integer,
-            i.start.first().map(i32::to_string),
-            None,
-            Vec::new(),
-        ),
+        VariableKind::Int32(i) => {
+            let (tmin, tmax) = match declared.map(|t| &t.kind) {
+                Some(fmi3::TypeKind::Int32(t)) => (t.min, t.max),
+                _ => (None, None),
+            };
+            (
+                BaseType::Integer,
+                i.start.first().map(i32::to_string),
+                None,
+                Vec::new(),
+                i.attributes.min.or(tmin).map(f64::from),
+                i.attributes.max.or(tmax).map(f64::from),
+            )
+        }
         VariableKind::Boolean(b) => (
             BaseType::Boolean,
             b.start.first().map(bool::to_string),
             None,
             Vec::new(),
+            None,
+            None,
         ),
-        VariableKind::String(s) => (BaseType::String, s.start.first().cloned(), None, Vec::new()),
+        VariableKind::String(s) => (
+            BaseType::String,
+            s.start.first().cloned(),
+            None,
+            Vec::new(),
+            None,
+            None,
+        ),
         VariableKind::Enumeration(e) => {
             let element = format!("Enumeration \"{}\"", v.name);
             let start = match e.start.first() {
@@ -156,7 +175,9 @@ fn convert(
                     items.push((item.name.clone(), enum_value(&element, &what, item.value)?));
                 }
             }
-            (BaseType::Enumeration, start, None, items)
+            // Enumeration bounds beyond 32 bits bound nothing the master sends.
+            let (min, max) = (e.min.map(|x| x as f64), e.max.map(|x| x as f64));
+            (BaseType::Enumeration, start, None, items, min, max)
         }
         _ => return Ok(None),
     };
@@ -179,6 +200,8 @@ fn convert(
         start,
         unit,
         items,
+        min,
+        max,
     }))
 }
 
