@@ -383,6 +383,46 @@ fn scenario_step_not_dividing_the_interval() {
 }
 
 #[test]
+fn scenario_output_interval_not_a_whole_number_of_steps() {
+    let text = GOOD.replace("step = 0.01", "step = 0.01\noutput_interval = 0.025");
+    assert_scenario_fails(
+        &text,
+        8,
+        Some(19),
+        &["output_interval = 0.025 is not a whole number of communication steps of 0.01"],
+    );
+    // Nor of a step of the schedule.
+    let text = GOOD.replace(
+        "step = 0.01",
+        "step = 0.01\noutput_interval = 0.05\nstep_schedule = [{ from = 0.25, step = 0.02 }]",
+    );
+    assert_scenario_fails(
+        &text,
+        8,
+        Some(19),
+        &["0.05 is not a whole number", "of 0.02"],
+    );
+}
+
+#[test]
+fn scenario_step_schedule_stretch_not_a_whole_number_of_its_steps() {
+    let schedule = "step = 0.01\nstep_schedule = [{ from = 0.25, step = 0.003 }]";
+    let text = GOOD.replace("step = 0.01", schedule);
+    // The toy FMU accepts a changing step; only variable_step shortens the last one.
+    assert_scenario_fails(
+        &text,
+        5,
+        Some(1),
+        &["the interval [0.25, 0.5] is not a whole number of steps of 0.003"],
+    );
+    let (dir, _) = scenario_dir();
+    let path = dir.path().join("variable.toml");
+    let variable = format!("{schedule}\nvariable_step = true");
+    std::fs::write(&path, GOOD.replace("step = 0.01", &variable)).unwrap();
+    assert!(Scenario::load(&path, None).is_ok());
+}
+
+#[test]
 fn simulate_with_unknown_start_variable() {
     let (_dir, fmu) = scenario_dir();
     let (code, _, stderr) = run_cli(&["simulate", fmu.to_str().unwrap(), "--start-value", "Tau=1"]);

@@ -74,6 +74,14 @@ impl Segment {
     }
 }
 
+/// How many steps of `step` make `span`, when that is a whole number (at least one)
+/// up to rounding: the one test of "a whole number of steps" everywhere.
+pub fn whole_steps(span: f64, step: f64) -> Option<u64> {
+    let exact = (span / step).round();
+    let tolerance = 1e-9 * span.abs().max(step);
+    ((exact * step - span).abs() <= tolerance && exact >= 1.0).then_some(exact as u64)
+}
+
 fn positive(x: f64, what: &str, context: &str) -> Result<()> {
     if x.is_finite() && x > 0.0 {
         Ok(())
@@ -97,6 +105,22 @@ impl Experiment {
             tolerance: description.default_tolerance,
             ..d
         }
+    }
+
+    /// The output interval and the first step (the base step, then the step
+    /// schedule's) of which it is not a whole number: recording at such an
+    /// interval would give an uneven grid, at the communication points just past
+    /// its multiples.
+    /// A value that is not a positive number is not looked at (that is another
+    /// error).
+    pub fn uneven_output_interval(&self) -> Option<(f64, f64)> {
+        let usable = |x: f64| x.is_finite() && x > 0.0;
+        let interval = self.output_interval.filter(|&i| usable(i))?;
+        std::iter::once(self.step)
+            .chain(self.step_schedule.iter().map(|&(_, step)| step))
+            .filter(|&step| usable(step))
+            .find(|&step| whole_steps(interval, step).is_none())
+            .map(|step| (interval, step))
     }
 
     /// Checks the numbers and splits the run into segments of equal steps.
@@ -138,23 +162,29 @@ impl Experiment {
             last = from;
             changes.push((from, step));
         }
+        if let Some((interval, step)) = self.uneven_output_interval() {
+            return Err(Error::config(
+                context,
+                format!("the output interval {interval} is not a whole number of communication steps of {step}"),
+            ));
+        }
         let mut segments = Vec::with_capacity(changes.len());
         for (i, &(from, step)) in changes.iter().enumerate() {
             let end = changes.get(i + 1).map_or(self.stop, |c| c.0);
             let span = end - from;
-            let exact = (span / step).round();
-            let tolerance = 1e-9 * span.abs().max(step);
-            let count = if (exact * step - span).abs() <= tolerance && exact >= 1.0 {
-                exact as u64
-            } else if varying {
-                (span / step).ceil().max(1.0) as u64
-            } else {
-                return Err(Error::config(
-                    context,
-                    format!(
-                        "the interval [{from}, {end}] is not a whole number of steps of {step}; choose another step or allow a variable step"
-                    ),
-                ));
+            // A step schedule alone changes the step, it does not shorten one:
+            // only `variable_step` allows a stretch to end on a shorter step.
+            let count = match whole_steps(span, step) {
+                Some(count) => count,
+                None if self.variable_step => (span / step).ceil().max(1.0) as u64,
+                None => {
+                    return Err(Error::config(
+                        context,
+                        format!(
+                            "the interval [{from}, {end}] is not a whole number of steps of {step}; choose another step or allow a variable step"
+                        ),
+                    ))
+                }
             };
             segments.push(Segment {
                 start: from,
@@ -191,19 +221,22 @@ pub fn run_system<W: Write>(
     experiment: &Experiment,
     recorder: &mut Option<CsvRecorder<W>>,
 ) -> Result<RunSummary> {
-    run_system_with_input(system, experiment, recorder, None)
+    run_system_with_input(system, experiment, recorder, None, None)
 }
 
-/// [`run_system`] with input signals set before every step.
+/// [`run_system`] with input signals set before every step, and `observe`, if
+/// given, called as [`run_system_observed`] calls it (how a command shows its
+/// progress).
 pub fn run_system_with_input<W: Write>(
     system: &mut System,
     experiment: &Experiment,
     recorder: &mut Option<CsvRecorder<W>>,
     input: Option<&InputSignals>,
+    observe: Option<Observer<'_>>,
 ) -> Result<RunSummary> {
     let clock = Instant::now();
     let segments = experiment.segments(system.can_vary_step(), system.context())?;
-    let result = step_all(system, experiment, &segments, recorder, input, None);
+    let result = step_all(system, experiment, &segments, recorder, input, observe);
     if let Some(rec) = recorder.as_mut() {
         rec.flush()?;
     }
@@ -424,5 +457,56 @@ mod tests {
             ..exp
         };
         assert!(bad.segments(true, "t").is_err());
+    }
+
+    #[test]
+    fn a_schedule_stretch_that_is_not_whole_needs_variable_step() {
+        let exp = Experiment {
+            start: 0.0,
+            stop: 1.0,
+            step: 1e-4,
+            step_schedule: vec![(0.5, 3e-5)],
+            ..Experiment::default()
+        };
+        let e = exp.segments(true, "t").unwrap_err().to_string();
+        assert!(
+            e.contains("[0.5, 1] is not a whole number of steps of 0.00003"),
+            "{e}"
+        );
+        let exp = Experiment {
+            variable_step: true,
+            ..exp
+        };
+        let s = exp.segments(true, "t").unwrap();
+        assert_eq!(s[1].count, 16_667);
+    }
+
+    #[test]
+    fn an_output_interval_must_be_a_whole_number_of_every_step() {
+        let exp = Experiment {
+            step: 1e-4,
+            output_interval: Some(2.5e-4),
+            ..Experiment::default()
+        };
+        assert_eq!(exp.uneven_output_interval(), Some((2.5e-4, 1e-4)));
+        let e = exp.segments(false, "t").unwrap_err().to_string();
+        assert!(
+            e.contains(
+                "output interval 0.00025 is not a whole number of communication steps of 0.0001"
+            ),
+            "{e}"
+        );
+        let scheduled = Experiment {
+            output_interval: Some(1e-3),
+            step_schedule: vec![(0.5, 3e-4)],
+            ..exp.clone()
+        };
+        assert_eq!(scheduled.uneven_output_interval(), Some((1e-3, 3e-4)));
+        let even = Experiment {
+            output_interval: Some(1e-3),
+            ..exp
+        };
+        assert_eq!(even.uneven_output_interval(), None);
+        assert!(even.segments(false, "t").is_ok());
     }
 }

@@ -89,7 +89,7 @@ struct FileExperiment {
     #[serde(default)]
     ordering: Option<Ordering>,
     #[serde(default)]
-    output_interval: Option<f64>,
+    output_interval: Option<Spanned<f64>>,
     #[serde(default)]
     variable_step: bool,
     #[serde(default)]
@@ -333,9 +333,19 @@ impl Ctx<'_> {
             step: fe.step.unwrap_or(first.step),
             step_schedule: fe.step_schedule.iter().map(|c| (c.from, c.step)).collect(),
             variable_step: fe.variable_step,
-            output_interval: fe.output_interval,
+            output_interval: fe.output_interval.as_ref().map(|i| *i.get_ref()),
             tolerance: fe.tolerance.or(first.tolerance),
         };
+        if let (Some((interval, step)), Some(given)) = (
+            experiment.uneven_output_interval(),
+            fe.output_interval.as_ref(),
+        ) {
+            // Recorded at the points just past its multiples, the grid would be uneven.
+            return Err(self.err(
+                given.span(),
+                format!("[experiment]: output_interval = {interval} is not a whole number of communication steps of {step}; choose an output interval that is"),
+            ));
+        }
         experiment
             .segments(spec.can_vary_step(), &spec.context)
             .map_err(|e| {

@@ -8,6 +8,7 @@ use super::model::{
 };
 use super::{ANNOTATION_TYPE, FMU_MIME, NS_HARNESS, NS_SSC, NS_SSD, NS_SSV, PARAMETER_SET_MIME};
 use crate::error::{Error, Result};
+use crate::experiment::Experiment;
 use crate::master::Ordering;
 use model_description::xml::{self, line_column, parse_boolean, parse_double, Element};
 
@@ -322,6 +323,19 @@ fn parse_harness_annotation(node: &Element, src: &Source<'_>) -> Result<HarnessE
                 format!("unknown element <{}> in <h:Experiment>", c.name),
             ));
         }
+    }
+    // Without a stepSize the step is the first FMU's, checked when the package is loaded.
+    let given_steps = Experiment {
+        step: h.step.or(h.output_interval).unwrap_or(1.0),
+        step_schedule: h.step_schedule.clone(),
+        output_interval: h.output_interval,
+        ..Experiment::default()
+    };
+    if let Some((interval, step)) = given_steps.uneven_output_interval() {
+        return Err(src.err(
+            e.pos,
+            format!("<h:Experiment> outputInterval=\"{interval}\" is not a whole number of communication steps of {step}"),
+        ));
     }
     Ok(h)
 }
