@@ -80,9 +80,10 @@ pub struct ProblemError {
 impl fmt::Display for ProblemError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.line > 0 {
+            // The form of every other file the tools read (scenarios, SSDs).
             write!(
                 f,
-                "{}:{}:{}: {}",
+                "{}: line {}, column {}: {}",
                 self.file, self.line, self.column, self.message
             )
         } else {

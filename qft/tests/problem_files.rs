@@ -30,18 +30,21 @@ fn syntax_and_type_errors_carry_line_and_column() {
     let src = with("phase_step_deg = 1.0", "phase_step_deg = = 1.0");
     let e = err(&src);
     let line = line_of(&src, "phase_step_deg = =");
-    assert!(e.starts_with(&format!("p.toml:{line}:")), "{e}");
+    assert!(e.starts_with(&format!("p.toml: line {line},")), "{e}");
     let src = with("seed = 1\n", "seed = \"one\"\n");
     let e = err(&src);
     assert!(
-        e.starts_with(&format!("p.toml:{}:", line_of(&src, "seed = \"one\""))),
+        e.starts_with(&format!(
+            "p.toml: line {},",
+            line_of(&src, "seed = \"one\"")
+        )),
         "{e}"
     );
     let src = with("edge_points = 1 ", "edje_points = 1 ");
     let e = err(&src);
     assert!(e.contains("edje_points"), "{e}");
     assert!(
-        e.starts_with(&format!("p.toml:{}:", line_of(&src, "edje_points"))),
+        e.starts_with(&format!("p.toml: line {},", line_of(&src, "edje_points"))),
         "{e}"
     );
 }
@@ -52,7 +55,7 @@ fn semantic_errors_point_at_the_value() {
     let e = err(&src);
     assert!(e.contains("parameter w1") && e.contains("lo > hi"), "{e}");
     assert!(
-        e.starts_with(&format!("p.toml:{}:", line_of(&src, "[36, 30]"))),
+        e.starts_with(&format!("p.toml: line {},", line_of(&src, "[36, 30]"))),
         "{e}"
     );
 
@@ -64,7 +67,10 @@ fn semantic_errors_point_at_the_value() {
     assert!(e.contains("unknown spec kind 'output_disturbanse'"), "{e}");
     // column of the value
     let line = line_of(&src, "output_disturbanse");
-    assert!(e.starts_with(&format!("p.toml:{line}:8:")), "{e}");
+    assert!(
+        e.starts_with(&format!("p.toml: line {line}, column 8:")),
+        "{e}"
+    );
 
     let src = with("weight_tf = \"s/(s + 2.5)\"", "weight_tf = \"s/(s + 2.5\"");
     let e = err(&src);
@@ -77,7 +83,7 @@ fn semantic_errors_point_at_the_value() {
         .map(|l| l.find('"').unwrap_or(0) + 2 + 10)
         .unwrap_or(0);
     assert!(
-        e.starts_with(&format!("p.toml:{line}:{col}:")),
+        e.starts_with(&format!("p.toml: line {line}, column {col}:")),
         "{e} (expected col {col})"
     );
 
@@ -125,7 +131,7 @@ fn expression_plants_name_unknown_parameters() {
         .map(|l| l.find("c))").unwrap_or(0) + 1)
         .unwrap_or(0);
     assert!(
-        e.starts_with(&format!("two_lags.toml:{line}:{col}:")),
+        e.starts_with(&format!("two_lags.toml: line {line}, column {col}:")),
         "{e}"
     );
 }
@@ -181,12 +187,18 @@ fn robust_stability_below_0_db_is_refused_at_the_value() {
     let src = with("weight_db = 1.6", "weight_db = -2");
     let e = err(&src);
     let line = line_of(&src, "weight_db = -2");
-    assert!(e.starts_with(&format!("p.toml:{line}:13:")), "{e}");
+    assert!(
+        e.starts_with(&format!("p.toml: line {line}, column 13:")),
+        "{e}"
+    );
     assert!(e.contains("below 0 dB") && e.contains("weight_tf"), "{e}");
     let src = with("weight_db = 1.6", "weight = 0.5");
     let e = err(&src);
     assert!(
-        e.starts_with(&format!("p.toml:{}:10:", line_of(&src, "weight = 0.5"))),
+        e.starts_with(&format!(
+            "p.toml: line {}, column 10:",
+            line_of(&src, "weight = 0.5")
+        )),
         "{e}"
     );
     let src = with("weight_tf = \"s/(s + 2.5)\"", "weight_db = -6");
@@ -201,7 +213,7 @@ fn sizes_beyond_their_limits_are_refused_at_their_table() {
     let e = err(&src);
     assert!(e.contains("edge_points") && e.contains("at most"), "{e}");
     assert!(
-        e.starts_with(&format!("p.toml:{}:", line_of(&src, "[template]"))),
+        e.starts_with(&format!("p.toml: line {},", line_of(&src, "[template]"))),
         "{e}"
     );
 
@@ -209,7 +221,7 @@ fn sizes_beyond_their_limits_are_refused_at_their_table() {
     let e = err(&src);
     assert!(e.contains("2 to 1000000 points"), "{e}");
     assert!(
-        e.starts_with(&format!("p.toml:{}:", line_of(&src, "[validation]"))),
+        e.starts_with(&format!("p.toml: line {},", line_of(&src, "[validation]"))),
         "{e}"
     );
 
