@@ -73,7 +73,19 @@ pub fn export_command(
     output: &Path,
 ) -> Result<SspSummary> {
     let scenario = match scenario {
-        Some(path) => Scenario::load(path, fmus)?,
+        Some(path) => {
+            let scenario = Scenario::load(path, fmus)?;
+            if let Some(mc) = &scenario.monte_carlo {
+                eprintln!(
+                    "harness: warning: {}: [monte_carlo] ({} run(s), {} drawn start value(s)) and {} [[metric]](s) are not carried into the SSP, which has no place for them: the package runs the system once, with the file's start values",
+                    path.display(),
+                    mc.runs,
+                    mc.vary.len(),
+                    mc.metrics.len()
+                );
+            }
+            scenario
+        }
         None => {
             let m = Mode::from_name(mode).ok_or_else(|| {
                 Error::config(

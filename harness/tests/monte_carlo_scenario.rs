@@ -78,7 +78,15 @@ fn the_closed_loop_study_and_its_merged_shards_write_the_same_bytes() {
     let merged = dir.path().join("merged");
     let mut args = vec!["merge", "--out", merged.to_str().unwrap()];
     args.extend(shards.iter().map(String::as_str));
-    run_ok(&args);
+    let out = run_ok(&args);
+    // The merge says what it read; it computed no run.
+    assert!(
+        out.starts_with(&format!(
+            "merged 4 shard folder(s) into {}: 200 run(s) of 200, 0 failed",
+            merged.display()
+        )) && !out.contains("runs/s"),
+        "{out}"
+    );
     for file in [
         "runs.csv",
         "summary.json",
@@ -364,5 +372,31 @@ fn ctrl_c_keeps_the_finished_runs_and_merge_names_the_missing_ones() {
             && e.contains("field \"missing_runs\": shard 1/2 was interrupted and misses")
             && e.contains(&format!("(runs {}, ", missing[0])),
         "{e}"
+    );
+}
+
+/// A Monte Carlo scenario writes a folder: `--output-file` is refused, not
+/// ignored, and `export-ssp` says what the package leaves out.
+#[test]
+fn a_monte_carlo_scenario_refuses_an_output_file_and_export_ssp_warns() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = write_scenario(dir.path(), &scenario_text(2));
+    let s = scenario.to_str().unwrap();
+    let csv = dir.path().join("x.csv");
+    let (code, _, err) = run_cli(&["run", s, "--output-file", csv.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("mc.toml") && err.contains("--output-file") && err.contains("--out DIR"),
+        "{err}"
+    );
+    assert!(!csv.exists() && !dir.path().join("mc_runs").exists());
+    let ssp = dir.path().join("mc.ssp");
+    let (code, _, err) = run_cli(&["export-ssp", s, "--output-file", ssp.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("warning: ")
+            && err.contains("[monte_carlo] (2 run(s), 7 drawn start value(s))")
+            && err.contains("[[metric]](s) are not carried into the SSP"),
+        "{err}"
     );
 }

@@ -136,9 +136,8 @@ fmu = "{controller}"
     );
 }
 
-#[test]
-fn an_ssp_binding_on_an_output_is_refused_when_read() {
-    use std::io::{Read, Write};
+/// `TOY_LOOP` exported as `loop.ssp` into a new folder.
+fn exported_loop() -> (tempfile::TempDir, PathBuf) {
     let (dir, path) = scenario(TOY_LOOP);
     let ssp = dir.path().join("loop.ssp");
     let (code, _, stderr) = run_cli(&[
@@ -148,32 +147,127 @@ fn an_ssp_binding_on_an_output_is_refused_when_read() {
         ssp.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stderr}");
-    // The same package with the integrator's binding of `kind` moved to its output y.
-    let mut archive = zip::ZipArchive::new(std::fs::File::open(&ssp).unwrap()).unwrap();
-    let edited = dir.path().join("edited.ssp");
+    (dir, ssp)
+}
+
+/// A copy of the package `ssp` as `name`, each entry's bytes passed through `edit`
+/// with the entry's name.
+fn edited_ssp(ssp: &Path, name: &str, edit: impl Fn(&str, Vec<u8>) -> Vec<u8>) -> PathBuf {
+    use std::io::{Read, Write};
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(ssp).unwrap()).unwrap();
+    let edited = ssp.with_file_name(name);
     let mut out = zip::ZipWriter::new(std::fs::File::create(&edited).unwrap());
-    let mut moved = 0;
     for i in 0..archive.len() {
         let mut entry = archive.by_index(i).unwrap();
         let name = entry.name().unwrap().to_string();
         let mut data = Vec::new();
         entry.read_to_end(&mut data).unwrap();
-        if name == "SystemStructure.ssd" {
-            let text = String::from_utf8(data).unwrap();
-            moved = text.matches(r#"name="kind""#).count();
-            data = text.replace(r#"name="kind""#, r#"name="y""#).into_bytes();
-        }
+        let data = edit(&name, data);
         out.start_file(name, zip::write::SimpleFileOptions::default())
             .unwrap();
         out.write_all(&data).unwrap();
     }
     out.finish().unwrap();
-    assert!(moved > 0, "the exported SSD binds kind");
+    edited
+}
+
+/// The SSD of a package, edited as text.
+fn edited_ssd(ssp: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    edited_ssp(ssp, name, |entry, data| {
+        if entry == "SystemStructure.ssd" {
+            edit(String::from_utf8(data).unwrap()).into_bytes()
+        } else {
+            data
+        }
+    })
+}
+
+#[test]
+fn an_ssp_binding_on_an_output_is_refused_when_read() {
+    let (_dir, ssp) = exported_loop();
+    // The same package with the integrator's binding of `kind` moved to its output y.
+    let edited = edited_ssd(&ssp, "edited.ssp", |text| {
+        assert!(
+            text.contains(r#"name="kind""#),
+            "the exported SSD binds kind"
+        );
+        text.replace(r#"name="kind""#, r#"name="y""#)
+    });
     let err = cosim::ssp::load_any(&edited, None).unwrap_err().to_string();
     assert!(
         err.contains("edited.ssp")
             && err.contains(".y: the variable is an output")
             && err.contains("line "),
         "{err}"
+    );
+}
+
+/// As a scenario's `output_interval`, the annotation's `outputInterval` must be a
+/// whole number of steps.
+#[test]
+fn an_ssp_output_interval_that_is_not_a_whole_number_of_steps_is_refused() {
+    let (_dir, ssp) = exported_loop();
+    let edited = edited_ssd(&ssp, "uneven.ssp", |text| {
+        assert!(text.contains(r#"stepSize="0.01""#), "{text}");
+        text.replacen(
+            r#"stepSize="0.01""#,
+            r#"stepSize="0.01" outputInterval="0.025""#,
+            1,
+        )
+    });
+    let (code, _, stderr) = run_cli(&["run", edited.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("uneven.ssp (SystemStructure.ssd): line ")
+            && stderr.contains(
+                r#"outputInterval="0.025" is not a whole number of communication steps of 0.01"#
+            ),
+        "{stderr}"
+    );
+}
+
+/// A truncated package is said to be an invalid SSP, and an FMU of it that cannot
+/// be opened is named by its entry in the package, not by where it was unpacked.
+#[test]
+fn a_broken_ssp_is_named_as_a_package_and_by_its_entries() {
+    let (dir, ssp) = exported_loop();
+    let bytes = std::fs::read(&ssp).unwrap();
+    let truncated = dir.path().join("truncated.ssp");
+    std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
+    let (code, _, stderr) = run_cli(&["run", truncated.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("truncated.ssp: not a valid SSP package") && !stderr.contains("FMU"),
+        "{stderr}"
+    );
+    let broken = edited_ssp(&ssp, "broken.ssp", |entry, data| {
+        if entry.ends_with(".fmu") {
+            b"not an archive".to_vec()
+        } else {
+            data
+        }
+    });
+    let (code, _, stderr) = run_cli(&["run", broken.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("component 'clock': resources/Toy.fmu: not an FMU")
+            && !stderr.contains("harness-ssp-"),
+        "{stderr}"
+    );
+}
+
+/// `harness run` prints the scenario's description and says it takes SSP packages.
+#[test]
+fn run_prints_the_description_and_its_help_names_ssp() {
+    let (dir, path) = scenario(TOY_LOOP);
+    let (code, stdout, stderr) = run(&path, &dir.path().join("o.csv"));
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.starts_with("clock into integrator\n"), "{stdout}");
+    let (_, help, _) = run_cli(&["run", "--help"]);
+    assert!(help.contains("SSP package (.ssp"), "{help}");
+    let (_, help, _) = run_cli(&["merge", "--help"]);
+    assert!(
+        help.contains("Monte Carlo scenario, `harness reproduce` or `harness detect-study`"),
+        "{help}"
     );
 }

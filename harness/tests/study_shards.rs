@@ -84,6 +84,13 @@ fn reproduce_in_two_shards_merges_into_the_unsharded_outputs() {
         s1.to_str().unwrap(),
     ]);
     assert!(out.contains("Table 1"), "{out}");
+    assert!(
+        out.starts_with(&format!(
+            "merging 2 shard folder(s) of harness reproduce into {}",
+            merged.display()
+        )),
+        "{out}"
+    );
     let names = files(&whole);
     assert_eq!(names, files(&merged));
     for f in [

@@ -44,12 +44,23 @@ fn read_entry(
         .read_to_end(&mut data)
         .map_err(|e| Error::io(path, "cannot read a file of the SSP", e))?;
     if data.len() as u64 > declared {
-        return Err(Error::NotZip {
-            path: path.to_path_buf(),
-            message: format!("'{clean}' holds more than its declared {declared} bytes"),
-        });
+        return Err(not_a_package(
+            path,
+            format!("'{clean}' holds more than its declared {declared} bytes"),
+        ));
     }
     Ok(data)
+}
+
+/// A package that cannot be read as a zip archive (a truncated download, another
+/// file type): said of the SSP, not of an FMU as the archive reader words it.
+fn not_a_package(path: &Path, message: String) -> Error {
+    Error::config(
+        path.display().to_string(),
+        format!(
+            "not a valid SSP package (a zip archive): truncated or of another type ({message})"
+        ),
+    )
 }
 
 fn utf8(path: &Path, name: &str, data: Vec<u8>) -> Result<String> {
@@ -60,7 +71,10 @@ fn utf8(path: &Path, name: &str, data: Vec<u8>) -> Result<String> {
 /// Reads an SSP package into a runnable scenario.
 pub fn load_ssp(path: &Path) -> Result<Scenario> {
     let context = path.display().to_string();
-    let mut archive = open_zip(path, "cannot open the SSP")?;
+    let mut archive = open_zip(path, "cannot open the SSP").map_err(|e| match e {
+        Error::NotZip { message, .. } => not_a_package(path, message),
+        other => other,
+    })?;
     let ssd_bytes = read_entry(&mut archive, path, SSD_FILE).map_err(|_| {
         Error::config(
             &context,
@@ -148,8 +162,15 @@ impl Package<'_> {
         let file = self.folder.join(format!("{}.fmu", self.opened.len()));
         std::fs::write(&file, data)
             .map_err(|e| Error::io(&file, "cannot unpack an FMU of the SSP", e))?;
-        let fmu = Fmu::open(&file)
-            .map_err(|e| src.err(c.pos, format!("component '{}' ({}): {e}", c.name, c.source)))?;
+        // The FMU is opened from a file unpacked into a temporary folder; the
+        // message names its entry in the package instead.
+        let fmu = Fmu::open(&file).map_err(|e| {
+            let message = e.to_string().replace(
+                &file.display().to_string(),
+                c.source.trim_start_matches("./"),
+            );
+            src.err(c.pos, format!("component '{}': {message}", c.name))
+        })?;
         self.opened.insert(c.source.clone(), fmu.clone());
         Ok(fmu)
     }

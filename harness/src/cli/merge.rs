@@ -40,7 +40,16 @@ struct Written {
 pub(super) fn execute(a: &MergeArgs, json: bool) -> Outcome {
     refuse_shard_as_out(&a.out, &a.shards)?;
     if let Some(first) = a.shards.first() {
-        match shards::study_of(first)?.as_deref() {
+        let study = shards::study_of(first)?;
+        if let (Some(name), false) = (study.as_deref(), json) {
+            // The study's report that follows gives the shards' jobs and time.
+            println!(
+                "merging {} shard folder(s) of harness {name} into {}; the shards computed:",
+                a.shards.len(),
+                a.out.display()
+            );
+        }
+        match study.as_deref() {
             None => {}
             Some(shards::REPRODUCE) => return super::reproduce::merge(&a.out, &a.shards, json),
             Some(shards::DETECT_STUDY) => {
@@ -57,7 +66,18 @@ pub(super) fn execute(a: &MergeArgs, json: bool) -> Outcome {
     let clock = std::time::Instant::now();
     let merged = merge_shards(&a.shards)?;
     let files = write_whole(&merged, &a.out)?;
-    report(&merged, files, clock.elapsed().as_secs_f64(), json)
+    let merge = Some(Merged {
+        folders: a.shards.len(),
+        out: &a.out,
+    });
+    report(&merged, files, clock.elapsed().as_secs_f64(), merge, json)
+}
+
+/// What a merge read and where it wrote: its report says so rather than speak
+/// as if it had computed the runs.
+struct Merged<'a> {
+    folders: usize,
+    out: &'a Path,
 }
 
 /// The merge writes beside the shards, never into one.
@@ -170,7 +190,7 @@ pub(super) fn run_monte_carlo(a: &RunArgs, scn: &Scenario, json: bool) -> Outcom
         };
         result.keep_finished();
         let files = result.write_shard(&out)?;
-        report(&result, files, clock.elapsed().as_secs_f64(), json)?;
+        report(&result, files, clock.elapsed().as_secs_f64(), None, json)?;
         return Err(Failure {
             message: format!(
                 "interrupted: the {} finished run(s) are in {}, and its manifest.json lists the {} missing (run again to complete the study)",
@@ -191,7 +211,7 @@ pub(super) fn run_monte_carlo(a: &RunArgs, scn: &Scenario, json: bool) -> Outcom
             write_whole(&result, &out)?
         }
     };
-    report(&result, files, clock.elapsed().as_secs_f64(), json)
+    report(&result, files, clock.elapsed().as_secs_f64(), None, json)
 }
 
 /// `harness study-worker SCENARIO`: this binary as the worker process of `--isolate`.
@@ -223,7 +243,13 @@ fn write_whole(result: &StudyResult, out: &Path) -> Result<Vec<PathBuf>, Failure
     Ok(files)
 }
 
-fn report(result: &StudyResult, files: Vec<PathBuf>, wall_seconds: f64, json: bool) -> Outcome {
+fn report(
+    result: &StudyResult,
+    files: Vec<PathBuf>,
+    wall_seconds: f64,
+    merge: Option<Merged<'_>>,
+    json: bool,
+) -> Outcome {
     let failures = result.rows.iter().filter(|r| r.error.is_some()).count();
     let written = Written {
         runs: result.rows.len(),
@@ -232,7 +258,18 @@ fn report(result: &StudyResult, files: Vec<PathBuf>, wall_seconds: f64, json: bo
         files,
     };
     if json {
-        print_json(&written)?;
+        return print_json(&written);
+    }
+    if let Some(m) = merge {
+        println!(
+            "merged {} shard folder(s) into {}: {} run(s) of {}, {} failed, in {:.3} s",
+            m.folders,
+            m.out.display(),
+            written.runs,
+            result.manifest.runs,
+            failures,
+            wall_seconds,
+        );
     } else {
         println!(
             "{} run(s) of {} (shard {}), {} failed, in {:.3} s ({:.1} runs/s)",
@@ -243,16 +280,16 @@ fn report(result: &StudyResult, files: Vec<PathBuf>, wall_seconds: f64, json: bo
             wall_seconds,
             written.runs as f64 / wall_seconds.max(1e-9)
         );
-        for f in &written.files {
-            println!("  wrote {}", f.display());
-        }
-        for r in result.rows.iter().filter(|r| r.error.is_some()).take(10) {
-            println!(
-                "  run {} failed: {}",
-                r.index,
-                r.error.as_deref().unwrap_or("")
-            );
-        }
+    }
+    for f in &written.files {
+        println!("  wrote {}", f.display());
+    }
+    for r in result.rows.iter().filter(|r| r.error.is_some()).take(10) {
+        println!(
+            "  run {} failed: {}",
+            r.index,
+            r.error.as_deref().unwrap_or("")
+        );
     }
     Ok(())
 }

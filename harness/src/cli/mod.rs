@@ -47,9 +47,11 @@ pub struct Cli {
 pub enum Command {
     /// Simulate one FMI 2.0 or 3.0 Co-Simulation FMU alone (options as fmusim's).
     Simulate(SimulateArgs),
-    /// Run a scenario file (TOML); a Monte Carlo scenario, or a shard of it.
+    /// Run a scenario file (TOML) or an SSP package (.ssp); a Monte Carlo
+    /// scenario, or a shard of it.
     Run(RunArgs),
-    /// Combine the shard folders of a Monte Carlo scenario into its outputs.
+    /// Combine the shard folders of a Monte Carlo scenario, `harness reproduce` or
+    /// `harness detect-study` into the outputs of one unsharded run.
     Merge(MergeArgs),
     /// Run the paper's Monte Carlo study and write the report.
     Reproduce(ReproduceArgs),

@@ -7,9 +7,11 @@ use cosim::scenario::{self, Scenario, ScenarioReport, ScenarioRun, Shard};
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
-    /// The scenario file.
+    /// The scenario: a TOML file (docs/formats.md) or an SSP package (.ssp, as
+    /// `harness export-ssp` writes).
     pub scenario: PathBuf,
-    /// CSV file (default: the scenario's `output_file`, else `<scenario>.csv`).
+    /// CSV file (default: the scenario's `output_file`, else `<scenario>.csv`);
+    /// not for a Monte Carlo scenario, which writes a folder (--out).
     #[arg(long)]
     pub output_file: Option<PathBuf>,
     /// Folder to find the scenario's FMUs in (by file name).
@@ -32,12 +34,24 @@ pub struct RunArgs {
     pub isolate: bool,
     /// Monte Carlo scenario: per-run wall-clock limit in seconds; a run past it
     /// is reported as failed (with --isolate its worker process is killed).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub job_timeout: Option<f64>,
 }
 
 pub(super) fn execute(a: &RunArgs, json: bool) -> Outcome {
     let scn = cosim::ssp::load_any(&a.scenario, a.fmus.as_deref())?;
+    if let (Some(_), Some(file)) = (&scn.monte_carlo, &a.output_file) {
+        return Err(Failure::new(format!(
+            "{}: --output-file {}: a Monte Carlo scenario keeps no traces and writes a folder of results; name it with --out DIR",
+            a.scenario.display(),
+            file.display()
+        )));
+    }
+    if !json {
+        if let Some(description) = &scn.description {
+            println!("{description}");
+        }
+    }
     if scn.monte_carlo.is_some() {
         return super::merge::run_monte_carlo(a, &scn, json);
     }
