@@ -121,6 +121,75 @@ fn the_output_interval_is_the_step_unless_a_step_is_given() {
     );
 }
 
+/// A bad step or interval is refused before the output file is created, a
+/// negative value read as one (not as an option).
+#[test]
+fn argument_errors_leave_no_output_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = toy_fmu(dir.path());
+    let csv = dir.path().join("s3.csv");
+    for (args, needle) in [
+        (
+            &["--step-size", "0"][..],
+            "--step-size: must be a positive number, got 0",
+        ),
+        (&["--step-size", "-1e-4"][..], "got -0.0001"),
+        (&["--step-size=-1e-4"][..], "got -0.0001"),
+        (
+            &["--output-interval", "0"][..],
+            "--output-interval: must be a positive number",
+        ),
+        (
+            &["--stop-time", "-1"][..],
+            "stop time -1 must be after start time 0",
+        ),
+    ] {
+        let mut all = vec!["simulate", fmu.to_str().unwrap()];
+        all.extend_from_slice(args);
+        all.extend_from_slice(&["--output-file", csv.to_str().unwrap()]);
+        let (code, _, stderr) = run_cli(&all);
+        assert_eq!(code, 1, "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!stderr.contains("kept in"), "{args:?}: {stderr}");
+        assert!(!csv.exists(), "{args:?} created {}", csv.display());
+    }
+}
+
+/// An output of gigabytes is refused up front, with its size and the option that
+/// allows it; a run shows its progress (here as lines, as on a log).
+#[test]
+fn a_huge_output_is_refused_and_a_run_shows_its_progress() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = toy_fmu(dir.path());
+    let csv = dir.path().join("big.csv");
+    let (code, _, stderr) = run_cli(&[
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--stop-time",
+        "1e12",
+        "--output-file",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("about 8.0e6 GB (1.000e14 rows of 4 columns")
+            && stderr.contains("--allow-large-output"),
+        "{stderr}"
+    );
+    assert!(!csv.exists());
+    let out = harness()
+        .args(["simulate", fmu.to_str().unwrap(), "--stop-time", "1"])
+        .env("HARNESS_PROGRESS", "lines")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("simulated 50% (t = 0.5 s)") && stderr.contains("simulated 100% (t = 1 s)"),
+        "{stderr}"
+    );
+}
+
 /// `--input-file`: a continuous Real input interpolated at each communication
 /// point, an Int32 input held from the row at or before it (FMI 3.0 toy as an
 /// integrator, y = x + offset).

@@ -45,7 +45,7 @@ pub struct BenchArgs {
     #[arg(long = "compare-controller-param", value_name = "NAME=VALUE")]
     pub compare_controller_params: Vec<String>,
     /// End the timed runs here (s) instead of at the study's stop time.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub stop_time: Option<f64>,
 }
 

@@ -32,14 +32,14 @@ pub struct ReproduceArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Communication step (s).
-    #[arg(long, default_value_t = paper::DEFAULT_STEP)]
+    #[arg(long, default_value_t = paper::DEFAULT_STEP, allow_hyphen_values = true)]
     pub step: f64,
     /// Master ordering: jacobi (the sampled-data loop, see `harness::paper`) or
     /// gauss-seidel (plant first).
     #[arg(long, default_value = "jacobi")]
     pub ordering: Ordering,
     /// Per-job wall-clock limit in seconds; a job past it is reported as failed.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub job_timeout: Option<f64>,
     /// Restore an instance whose parameters did not change since the worker's
     /// previous job from its snapshot after initialization (fmi2SetFMUstate)

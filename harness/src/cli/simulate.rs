@@ -13,19 +13,19 @@ pub struct SimulateArgs {
     /// The FMU (.fmu archive or unpacked folder).
     pub fmu: PathBuf,
     /// Start time (default: the FMU's default experiment, else 0).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub start_time: Option<f64>,
     /// Stop time (default: the FMU's default experiment, else 1).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub stop_time: Option<f64>,
     /// Output interval (default: the step size); without --step-size, also the
     /// communication step, as in fmusim and fmpy.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub output_interval: Option<f64>,
     /// Communication step (default: the output interval, else the FMU's default
     /// stepSize, else (stop - start) / 500); the output interval must be a whole
     /// number of steps.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub step_size: Option<f64>,
     /// Start value, `name=value`; repeatable.
     #[arg(long = "start-value", value_name = "NAME=VALUE")]
@@ -45,8 +45,12 @@ pub struct SimulateArgs {
     /// CSV file to write the recorded variables to.
     #[arg(long)]
     pub output_file: Option<PathBuf>,
-    /// Tolerance passed to fmi2SetupExperiment.
+    /// Write an output file of more than 4 GB (refused without it: the size is
+    /// estimated before the run).
     #[arg(long)]
+    pub allow_large_output: bool,
+    /// Tolerance passed to fmi2SetupExperiment.
+    #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
     /// Print every FMI call with its arguments and status on stderr, and turn on
     /// the FMU's debug logging and print its messages (as fmusim does).
@@ -71,7 +75,10 @@ pub(super) fn execute(a: &SimulateArgs, json: bool) -> Outcome {
     let fmu = Fmu::open(&a.fmu)?;
     let experiment = experiment(a, &fmu)?;
     let record = recorded(a, &fmu)?;
-    let report = simulate(a, &fmu, &experiment, &record)?;
+    if let Some(path) = &a.output_file {
+        check_output_size(path, &experiment, record.len(), a.allow_large_output)?;
+    }
+    let report = simulate(a, &fmu, &experiment, &record, json)?;
     if json {
         return print_json(&report);
     }
@@ -91,16 +98,29 @@ fn experiment(a: &SimulateArgs, fmu: &Fmu) -> Result<Experiment> {
         .or(a.output_interval)
         .or(d.default_step)
         .unwrap_or((stop - start) / 500.0);
+    for (given, flag) in [
+        (a.step_size, "--step-size"),
+        (a.output_interval, "--output-interval"),
+    ] {
+        match given {
+            Some(x) if !(x.is_finite() && x > 0.0) => {
+                return Err(Error::config(
+                    flag,
+                    format!("must be a positive number, got {x}"),
+                ))
+            }
+            _ => {}
+        }
+    }
     if let (Some(interval), Some(step)) = (a.output_interval, a.step_size) {
-        let ratio = interval / step;
-        if !(ratio.round() >= 1.0 && (ratio - ratio.round()).abs() <= 1e-9 * ratio) {
+        if run::whole_steps(interval, step).is_none() {
             return Err(Error::config(
                 "--output-interval",
                 format!("{interval} is not a whole number of communication steps of {step} (--step-size)"),
             ));
         }
     }
-    Ok(Experiment {
+    let experiment = Experiment {
         start,
         stop,
         step,
@@ -108,7 +128,134 @@ fn experiment(a: &SimulateArgs, fmu: &Fmu) -> Result<Experiment> {
         variable_step: d.can_handle_variable_step,
         output_interval: a.output_interval.filter(|_| a.step_size.is_some()),
         tolerance: a.tolerance.or(d.default_tolerance),
-    })
+    };
+    // Every number checked before the output file is created.
+    experiment.segments(
+        d.can_handle_variable_step,
+        &format!("simulate {}", a.fmu.display()),
+    )?;
+    Ok(experiment)
+}
+
+/// The largest output file written without `--allow-large-output`.
+const LARGE_OUTPUT_BYTES: f64 = 4e9;
+
+/// Bytes a CSV value takes with its separator, about: the shortest decimal text
+/// of a double is 1 to 24 characters, most signals' values near 20.
+const BYTES_PER_VALUE: f64 = 20.0;
+
+/// Refuses, before anything is written, an output that would fill gigabytes
+/// unasked: `--stop-time 1e12` is more often a slip than meant.
+fn check_output_size(
+    path: &std::path::Path,
+    experiment: &Experiment,
+    variables: usize,
+    allowed: bool,
+) -> Result<()> {
+    let span = experiment.stop - experiment.start;
+    let interval = experiment.output_interval.unwrap_or(experiment.step);
+    let rows = (span / interval).ceil() + 1.0;
+    let bytes = rows * (variables + 1) as f64 * BYTES_PER_VALUE;
+    if allowed || bytes <= LARGE_OUTPUT_BYTES {
+        return Ok(());
+    }
+    Err(Error::config(
+        format!("--output-file {}", path.display()),
+        format!(
+            "the run would write about {} ({rows:.3e} rows of {} columns, every {interval} s from {} to {} s), more than the {} written without --allow-large-output; give a shorter --stop-time, a longer --output-interval, fewer --record variables, or --allow-large-output",
+            size_text(bytes),
+            variables + 1,
+            experiment.start,
+            experiment.stop,
+            size_text(LARGE_OUTPUT_BYTES)
+        ),
+    ))
+}
+
+/// `12.3 GB`, or `1.2e7 GB` past a million of them.
+fn size_text(bytes: f64) -> String {
+    let gb = bytes / 1e9;
+    if gb < 1e6 {
+        format!("{gb:.1} GB")
+    } else {
+        format!("{gb:.1e} GB")
+    }
+}
+
+/// How far a run has come, on stderr as `HARNESS_PROGRESS` says: a bar on a
+/// terminal once the run has taken a second (a short run shows nothing), or a
+/// line at every tenth of the time span.
+struct RunProgress {
+    bar: Option<indicatif::ProgressBar>,
+    lines: bool,
+    start: f64,
+    span: f64,
+    /// The next tenth a line is printed at.
+    next_tenth: u32,
+    clock: std::time::Instant,
+    calls: u32,
+}
+
+impl RunProgress {
+    /// Per mille of the time span, the bar's unit.
+    const STEPS: u64 = 1000;
+
+    fn new(experiment: &Experiment, show: bool) -> RunProgress {
+        use std::io::IsTerminal;
+        let mode = crate::progress::progress(show);
+        let bar =
+            (mode == cosim::batch::Progress::Bar && std::io::stderr().is_terminal()).then(|| {
+                let bar = indicatif::ProgressBar::with_draw_target(
+                    Some(Self::STEPS),
+                    indicatif::ProgressDrawTarget::hidden(),
+                );
+                if let Ok(style) = indicatif::ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:40}] t = {msg} s, {percent}%, {eta} left",
+                ) {
+                    bar.set_style(style.progress_chars("=> "));
+                }
+                bar
+            });
+        RunProgress {
+            bar,
+            lines: mode == cosim::batch::Progress::Lines,
+            start: experiment.start,
+            span: experiment.stop - experiment.start,
+            next_tenth: 1,
+            clock: std::time::Instant::now(),
+            calls: 0,
+        }
+    }
+
+    /// The run has reached time `t`.
+    fn at(&mut self, t: f64) {
+        let done = ((t - self.start) / self.span).clamp(0.0, 1.0);
+        while self.lines
+            && self.next_tenth <= 10
+            && done * 10.0 >= f64::from(self.next_tenth) - 1e-9
+        {
+            eprintln!("simulated {}0% (t = {t} s)", self.next_tenth);
+            self.next_tenth += 1;
+        }
+        // A clock read and a redraw every few thousand steps cost nothing next to them.
+        self.calls = self.calls.wrapping_add(1);
+        if self.calls % 4096 != 0 {
+            return;
+        }
+        if let Some(bar) = &self.bar {
+            if bar.is_hidden() && self.clock.elapsed().as_secs_f64() >= 1.0 {
+                bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            }
+            bar.set_position((done * Self::STEPS as f64) as u64);
+            bar.set_message(format!("{t:.6}"));
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// The variables to record: those named (each checked), else every output the
@@ -147,6 +294,7 @@ fn simulate(
     fmu: &Fmu,
     experiment: &Experiment,
     record: &[String],
+    json: bool,
 ) -> Result<SimulateReport> {
     let qualified: Vec<String> = record.iter().map(|r| format!("fmu.{r}")).collect();
     let spec = SystemSpec {
@@ -175,6 +323,8 @@ fn simulate(
         input.apply(&mut system, start, false)?;
     }
     system.initialize()?;
+    let mut progress = RunProgress::new(experiment, !json);
+    let mut observe = |t: f64, _: &System| progress.at(t);
     let summary = match &a.output_file {
         Some(path) => {
             let out = run::create_output(path)?;
@@ -187,8 +337,13 @@ fn simulate(
                 header,
                 Vec::new(),
             )?);
-            let summary =
-                run::run_system_with_input(&mut system, experiment, &mut rec, input.as_ref());
+            let summary = run::run_system_with_input(
+                &mut system,
+                experiment,
+                &mut rec,
+                input.as_ref(),
+                Some(&mut observe),
+            );
             if let (Err(_), Some(rec)) = (&summary, &rec) {
                 // What was computed stays: say so, next to the error.
                 eprintln!(
@@ -197,15 +352,18 @@ fn simulate(
                     path.display()
                 );
             }
-            summary?
+            summary
         }
         None => run::run_system_with_input::<std::io::Sink>(
             &mut system,
             experiment,
             &mut None,
             input.as_ref(),
-        )?,
+            Some(&mut observe),
+        ),
     };
+    progress.finish();
+    let summary = summary?;
     let mut final_values = Vec::new();
     for (name, q) in record.iter().zip(&qualified) {
         final_values.push((name.clone(), system.real(system.probe(q)?)));
