@@ -1,16 +1,13 @@
 //! Cost of RunAccumulator::on_step, which runs once per communication step of every
-//! run (1e5 steps x 768 runs in the default study).
-//!
-//! `cargo test --release -p harness --test study_speed -- --nocapture` prints the
-//! figure; the bound is checked in optimized builds only and is loose (the target is
-//! a few ns), so a busy shared machine does not fail it.
+//! run (1e5 steps x 768 runs in the default study): a few ns on an idle machine.
+//! Run: `cargo bench -p harness --bench study_speed`. A figure, not a test: a
+//! loaded machine slows it without anything being wrong.
 
 use harness::study::{RunAccumulator, StudyConfig};
 use std::hint::black_box;
 use std::time::Instant;
 
-#[test]
-fn on_step_nanoseconds() {
+fn main() {
     let cfg = StudyConfig::default();
     let h = 1e-4;
     let steps = 100_000usize;
@@ -70,11 +67,4 @@ fn on_step_nanoseconds() {
         steps + 1,
         baseline[baseline.len() / 2]
     );
-    if !cfg!(debug_assertions) {
-        assert!(
-            per_step[0] < 50.0,
-            "on_step takes {:.1} ns at best",
-            per_step[0]
-        );
-    }
 }
