@@ -70,7 +70,7 @@ pub enum Error {
     NoModelDescription { path: PathBuf },
 
     /// modelDescription.xml is not well-formed.
-    #[error("{path}: modelDescription.xml line {line}, column {column}: {message}")]
+    #[error("{path} (modelDescription.xml): line {line}, column {column}: {message}")]
     Xml {
         path: PathBuf,
         line: usize,

@@ -86,11 +86,7 @@ fn xml_syntax_error_names_the_line() {
     let fmu = zip_folder(&folder, &dir.path().join("badxml.fmu"));
     assert_open_fails(
         &fmu,
-        &[
-            "badxml.fmu",
-            "modelDescription.xml",
-            &format!("line {line}"),
-        ],
+        &[&format!("badxml.fmu (modelDescription.xml): line {line}, column ")],
     );
 }
 
