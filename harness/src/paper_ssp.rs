@@ -58,6 +58,7 @@ pub fn paper_scenario(fmus_dir: &Path, mode: Mode, case: FaultCase) -> Result<Sc
         output_file: None,
         sweep: Vec::new(),
         monte_carlo: None,
+        unpacked: Vec::new(),
     })
 }
 

@@ -86,7 +86,9 @@ fn xml_syntax_error_names_the_line() {
     let fmu = zip_folder(&folder, &dir.path().join("badxml.fmu"));
     assert_open_fails(
         &fmu,
-        &[&format!("badxml.fmu (modelDescription.xml): line {line}, column ")],
+        &[&format!(
+            "badxml.fmu (modelDescription.xml): line {line}, column "
+        )],
     );
 }
 

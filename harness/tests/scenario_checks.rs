@@ -136,9 +136,9 @@ fmu = "{controller}"
     );
 }
 
-/// `TOY_LOOP` exported as `loop.ssp` into a new folder.
-fn exported_loop() -> (tempfile::TempDir, PathBuf) {
-    let (dir, path) = scenario(TOY_LOOP);
+/// The scenario `text` exported as `loop.ssp` into a new folder.
+fn exported(text: &str) -> (tempfile::TempDir, PathBuf) {
+    let (dir, path) = scenario(text);
     let ssp = dir.path().join("loop.ssp");
     let (code, _, stderr) = run_cli(&[
         "export-ssp",
@@ -184,7 +184,7 @@ fn edited_ssd(ssp: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBu
 
 #[test]
 fn an_ssp_binding_on_an_output_is_refused_when_read() {
-    let (_dir, ssp) = exported_loop();
+    let (_dir, ssp) = exported(TOY_LOOP);
     // The same package with the integrator's binding of `kind` moved to its output y.
     let edited = edited_ssd(&ssp, "edited.ssp", |text| {
         assert!(
@@ -206,7 +206,7 @@ fn an_ssp_binding_on_an_output_is_refused_when_read() {
 /// whole number of steps.
 #[test]
 fn an_ssp_output_interval_that_is_not_a_whole_number_of_steps_is_refused() {
-    let (_dir, ssp) = exported_loop();
+    let (_dir, ssp) = exported(TOY_LOOP);
     let edited = edited_ssd(&ssp, "uneven.ssp", |text| {
         assert!(text.contains(r#"stepSize="0.01""#), "{text}");
         text.replacen(
@@ -230,7 +230,7 @@ fn an_ssp_output_interval_that_is_not_a_whole_number_of_steps_is_refused() {
 /// be opened is named by its entry in the package, not by where it was unpacked.
 #[test]
 fn a_broken_ssp_is_named_as_a_package_and_by_its_entries() {
-    let (dir, ssp) = exported_loop();
+    let (dir, ssp) = exported(TOY_LOOP);
     let bytes = std::fs::read(&ssp).unwrap();
     let truncated = dir.path().join("truncated.ssp");
     std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
@@ -251,6 +251,29 @@ fn a_broken_ssp_is_named_as_a_package_and_by_its_entries() {
     assert_eq!(code, 1, "{stderr}");
     assert!(
         stderr.contains("component 'clock': resources/Toy.fmu: not an FMU")
+            && !stderr.contains("harness-ssp-"),
+        "{stderr}"
+    );
+}
+
+/// A run of a package's FMU that fails names the FMU by its entry in the package.
+#[test]
+fn a_failed_ssp_run_names_the_fmu_by_its_entry() {
+    let failing = TOY_LOOP.replace(
+        "start = { kind = 3 }",
+        "start = { kind = 3, fail_at_step = 2 }",
+    );
+    let (dir, ssp) = exported(&failing);
+    let (code, stdout, stderr) = run_cli(&[
+        "run",
+        ssp.to_str().unwrap(),
+        "--output-file",
+        dir.path().join("o.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert!(
+        stderr.contains("instance 'integrator' (Toy (resources/Toy.fmu in ")
+            && stderr.contains("loop.ssp))")
             && !stderr.contains("harness-ssp-"),
         "{stderr}"
     );

@@ -166,6 +166,10 @@ pub struct Scenario {
     /// `[monte_carlo]` and the `[[metric]]`s: every sweep point runs `runs` times
     /// with drawn start values.
     pub monte_carlo: Option<MonteCarlo>,
+    /// `(path, name)`: FMU files opened from a place of the harness's own (an SSP
+    /// package's FMUs, unpacked into a temporary folder), and the name a message
+    /// gives each instead (`resources/PiezoBeam.fmu in loop.ssp`).
+    pub unpacked: Vec<(String, String)>,
 }
 
 struct Ctx<'a> {
@@ -486,7 +490,15 @@ impl Scenario {
             output_file: file.output_file.map(PathBuf::from),
             sweep,
             monte_carlo,
+            unpacked: Vec::new(),
         })
+    }
+
+    /// `message` with every path of [`Scenario::unpacked`] replaced by its name.
+    pub fn in_messages(&self, message: String) -> String {
+        self.unpacked
+            .iter()
+            .fold(message, |m, (path, name)| m.replace(path, name))
     }
 
     /// The number of runs (1 without a sweep).
@@ -609,6 +621,7 @@ mod tests {
                 ),
             ],
             monte_carlo: None,
+            unpacked: Vec::new(),
         };
         assert_eq!(scenario.run_count(), 6);
         let point = scenario.sweep_point(4);

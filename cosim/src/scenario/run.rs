@@ -149,7 +149,11 @@ fn run_point(scenario: &Scenario, index: usize) -> (ScenarioRun, Vec<u8>) {
     let (summary, error, rows_before_failure) = match outcome {
         Ok(s) => (Some(s), None, 0),
         // One line per row: the rows hold numbers only.
-        Err(e) => (None, Some(e.to_string()), line_count(&buffer)),
+        Err(e) => (
+            None,
+            Some(scenario.in_messages(e.to_string())),
+            line_count(&buffer),
+        ),
     };
     let run = ScenarioRun {
         index,

@@ -105,6 +105,7 @@ pub fn load_ssp(path: &Path) -> Result<Scenario> {
         path,
         folder: temp.path(),
         opened: HashMap::new(),
+        unpacked: Vec::new(),
     };
     let mut instances: Vec<InstanceSpec> = Vec::new();
     for c in &ssd.components {
@@ -128,6 +129,7 @@ pub fn load_ssp(path: &Path) -> Result<Scenario> {
     spec.validate()?;
 
     let experiment = experiment(&ssd, &harness, &spec)?;
+    let unpacked = package.unpacked;
     drop(temp);
     Ok(Scenario {
         path: path.to_path_buf(),
@@ -139,6 +141,7 @@ pub fn load_ssp(path: &Path) -> Result<Scenario> {
         output_file: None,
         sweep: Vec::new(),
         monte_carlo: None,
+        unpacked,
     })
 }
 
@@ -149,6 +152,8 @@ struct Package<'a> {
     /// Where the `.fmu` files are written to be opened.
     folder: &'a Path,
     opened: HashMap<String, Fmu>,
+    /// The files written to `folder` and the names messages give them.
+    unpacked: Vec<(String, String)>,
 }
 
 impl Package<'_> {
@@ -164,13 +169,15 @@ impl Package<'_> {
             .map_err(|e| Error::io(&file, "cannot unpack an FMU of the SSP", e))?;
         // The FMU is opened from a file unpacked into a temporary folder; the
         // message names its entry in the package instead.
+        let entry = c.source.trim_start_matches("./");
         let fmu = Fmu::open(&file).map_err(|e| {
-            let message = e.to_string().replace(
-                &file.display().to_string(),
-                c.source.trim_start_matches("./"),
-            );
+            let message = e.to_string().replace(&file.display().to_string(), entry);
             src.err(c.pos, format!("component '{}': {message}", c.name))
         })?;
+        self.unpacked.push((
+            file.display().to_string(),
+            format!("{entry} in {}", self.path.display()),
+        ));
         self.opened.insert(c.source.clone(), fmu.clone());
         Ok(fmu)
     }
