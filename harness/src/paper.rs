@@ -291,14 +291,12 @@ pub fn step_count(stop: f64, h: f64) -> Result<u64> {
             format!("step {h} and stop time {stop} must be positive"),
         ));
     }
-    let n = (stop / h).round();
-    if (n * h - stop).abs() > 1e-9 * stop {
-        return Err(Error::config(
+    cosim::run::whole_steps(stop, h).ok_or_else(|| {
+        Error::config(
             "study",
             format!("stop time {stop} is not a whole number of steps of {h}"),
-        ));
-    }
-    Ok(n as u64)
+        )
+    })
 }
 
 /// Runs one system from 0 to the stop time with a fixed step, feeding the
