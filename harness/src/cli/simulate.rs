@@ -182,82 +182,6 @@ fn size_text(bytes: f64) -> String {
     }
 }
 
-/// How far a run has come, on stderr as `HARNESS_PROGRESS` says: a bar on a
-/// terminal once the run has taken a second (a short run shows nothing), or a
-/// line at every tenth of the time span.
-struct RunProgress {
-    bar: Option<indicatif::ProgressBar>,
-    lines: bool,
-    start: f64,
-    span: f64,
-    /// The next tenth a line is printed at.
-    next_tenth: u32,
-    clock: std::time::Instant,
-    calls: u32,
-}
-
-impl RunProgress {
-    /// Per mille of the time span, the bar's unit.
-    const STEPS: u64 = 1000;
-
-    fn new(experiment: &Experiment, show: bool) -> RunProgress {
-        use std::io::IsTerminal;
-        let mode = crate::progress::progress(show);
-        let bar =
-            (mode == cosim::batch::Progress::Bar && std::io::stderr().is_terminal()).then(|| {
-                let bar = indicatif::ProgressBar::with_draw_target(
-                    Some(Self::STEPS),
-                    indicatif::ProgressDrawTarget::hidden(),
-                );
-                if let Ok(style) = indicatif::ProgressStyle::with_template(
-                    "{elapsed_precise} [{bar:40}] t = {msg} s, {percent}%, {eta} left",
-                ) {
-                    bar.set_style(style.progress_chars("=> "));
-                }
-                bar
-            });
-        RunProgress {
-            bar,
-            lines: mode == cosim::batch::Progress::Lines,
-            start: experiment.start,
-            span: experiment.stop - experiment.start,
-            next_tenth: 1,
-            clock: std::time::Instant::now(),
-            calls: 0,
-        }
-    }
-
-    /// The run has reached time `t`.
-    fn at(&mut self, t: f64) {
-        let done = ((t - self.start) / self.span).clamp(0.0, 1.0);
-        while self.lines
-            && self.next_tenth <= 10
-            && done * 10.0 >= f64::from(self.next_tenth) - 1e-9
-        {
-            eprintln!("simulated {}0% (t = {t} s)", self.next_tenth);
-            self.next_tenth += 1;
-        }
-        // A clock read and a redraw every few thousand steps cost nothing next to them.
-        self.calls = self.calls.wrapping_add(1);
-        if self.calls % 4096 != 0 {
-            return;
-        }
-        if let Some(bar) = &self.bar {
-            if bar.is_hidden() && self.clock.elapsed().as_secs_f64() >= 1.0 {
-                bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
-            }
-            bar.set_position((done * Self::STEPS as f64) as u64);
-            bar.set_message(format!("{t:.6}"));
-        }
-    }
-
-    fn finish(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
-        }
-    }
-}
-
 /// The variables to record: those named (each checked), else every output the
 /// importer exchanges (the others are named on stderr).
 fn recorded(a: &SimulateArgs, fmu: &Fmu) -> Result<Vec<String>> {
@@ -323,7 +247,7 @@ fn simulate(
         input.apply(&mut system, start, false)?;
     }
     system.initialize()?;
-    let mut progress = RunProgress::new(experiment, !json);
+    let mut progress = crate::progress::RunProgress::new(experiment.start, experiment.stop, !json);
     let mut observe = |t: f64, _: &System| progress.at(t);
     let summary = match &a.output_file {
         Some(path) => {
