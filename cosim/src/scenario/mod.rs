@@ -12,7 +12,7 @@
 //! stop = 10.0                                # s
 //! step = 1e-4                                # communication step, s
 //! ordering = "jacobi"                        # or "gauss-seidel" (the default)
-//! output_interval = 1e-3                     # s; omitted: every step
+//! output_interval = 1e-3                     # s, a whole number of steps; omitted: every step
 //! variable_step = false                      # allow a shorter last step
 //! step_schedule = [{ from = 5.0, step = 1e-5 }]
 //! tolerance = 1e-6                           # passed to fmi2SetupExperiment
