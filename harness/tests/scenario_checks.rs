@@ -264,12 +264,7 @@ fn a_failed_ssp_run_names_the_fmu_by_its_entry() {
         "start = { kind = 3, fail_at_step = 2 }",
     );
     let (dir, ssp) = exported(&failing);
-    let (code, stdout, stderr) = run_cli(&[
-        "run",
-        ssp.to_str().unwrap(),
-        "--output-file",
-        dir.path().join("o.csv").to_str().unwrap(),
-    ]);
+    let (code, stdout, stderr) = run(&ssp, &dir.path().join("o.csv"));
     assert_eq!(code, 1, "{stdout}{stderr}");
     assert!(
         stderr.contains("instance 'integrator' (Toy (resources/Toy.fmu in ")
