@@ -12,7 +12,7 @@
 //! stop = 10.0                                # s
 //! step = 1e-4                                # communication step, s
 //! ordering = "jacobi"                        # or "gauss-seidel" (the default)
-//! output_interval = 1e-3                     # s; omitted: every step
+//! output_interval = 1e-3                     # s, a whole number of steps; omitted: every step
 //! variable_step = false                      # allow a shorter last step
 //! step_schedule = [{ from = 5.0, step = 1e-5 }]
 //! tolerance = 1e-6                           # passed to fmi2SetupExperiment
@@ -89,7 +89,7 @@ struct FileExperiment {
     #[serde(default)]
     ordering: Option<Ordering>,
     #[serde(default)]
-    output_interval: Option<f64>,
+    output_interval: Option<Spanned<f64>>,
     #[serde(default)]
     variable_step: bool,
     #[serde(default)]
@@ -166,6 +166,10 @@ pub struct Scenario {
     /// `[monte_carlo]` and the `[[metric]]`s: every sweep point runs `runs` times
     /// with drawn start values.
     pub monte_carlo: Option<MonteCarlo>,
+    /// `(path, name)`: FMU files opened from a place of the harness's own (an SSP
+    /// package's FMUs, unpacked into a temporary folder), and the name a message
+    /// gives each instead (`resources/PiezoBeam.fmu in loop.ssp`).
+    pub unpacked: Vec<(String, String)>,
 }
 
 struct Ctx<'a> {
@@ -333,9 +337,19 @@ impl Ctx<'_> {
             step: fe.step.unwrap_or(first.step),
             step_schedule: fe.step_schedule.iter().map(|c| (c.from, c.step)).collect(),
             variable_step: fe.variable_step,
-            output_interval: fe.output_interval,
+            output_interval: fe.output_interval.as_ref().map(|i| *i.get_ref()),
             tolerance: fe.tolerance.or(first.tolerance),
         };
+        if let (Some((interval, step)), Some(given)) = (
+            experiment.uneven_output_interval(),
+            fe.output_interval.as_ref(),
+        ) {
+            // Recorded at the points just past its multiples, the grid would be uneven.
+            return Err(self.err(
+                given.span(),
+                format!("[experiment]: output_interval = {interval} is not a whole number of communication steps of {step}; choose an output interval that is"),
+            ));
+        }
         experiment
             .segments(spec.can_vary_step(), &spec.context)
             .map_err(|e| {
@@ -476,7 +490,15 @@ impl Scenario {
             output_file: file.output_file.map(PathBuf::from),
             sweep,
             monte_carlo,
+            unpacked: Vec::new(),
         })
+    }
+
+    /// `message` with every path of [`Scenario::unpacked`] replaced by its name.
+    pub fn in_messages(&self, message: String) -> String {
+        self.unpacked
+            .iter()
+            .fold(message, |m, (path, name)| m.replace(path, name))
     }
 
     /// The number of runs (1 without a sweep).
@@ -599,6 +621,7 @@ mod tests {
                 ),
             ],
             monte_carlo: None,
+            unpacked: Vec::new(),
         };
         assert_eq!(scenario.run_count(), 6);
         let point = scenario.sweep_point(4);
