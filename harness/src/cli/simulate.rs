@@ -1,6 +1,6 @@
 //! `harness simulate`: one FMU alone, with fmusim's options.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::{print_json, Outcome};
 use cosim::error::{Error, Result};
@@ -56,6 +56,15 @@ pub struct SimulateArgs {
     /// the FMU's debug logging and print its messages (as fmusim does).
     #[arg(long)]
     pub log_fmi_calls: bool,
+    /// Start from this serialized FMU state (the bytes of `--final-fmu-state-file`
+    /// of an earlier run of the same FMU), set after initialization; give
+    /// `--start-time` the time the state was saved at.
+    #[arg(long)]
+    pub initial_fmu_state_file: Option<PathBuf>,
+    /// Write the FMU's state at the end of the run to this file, serialized by the
+    /// FMU (canSerializeFMUstate): the bytes alone, as fmusim writes them.
+    #[arg(long)]
+    pub final_fmu_state_file: Option<PathBuf>,
 }
 
 #[derive(serde::Serialize)]
@@ -84,6 +93,49 @@ pub(super) fn execute(a: &SimulateArgs, json: bool) -> Outcome {
     }
     print_report(&report);
     Ok(())
+}
+
+/// The simulated instance, which must be able to serialize its state for the
+/// option `flag`.
+fn serializing<'a>(system: &'a mut System, flag: &str) -> Result<&'a mut cosim::fmi::Instance> {
+    let instance = system
+        .instances_mut()
+        .first_mut()
+        .ok_or_else(|| Error::config(flag, "no instance"))?;
+    if !instance.can_serialize_state() {
+        return Err(Error::config(
+            flag,
+            format!(
+                "{} cannot serialize its state (its description has no canSerializeFMUstate, or the binary lacks the functions)",
+                instance.fmu().label()
+            ),
+        ));
+    }
+    Ok(instance)
+}
+
+/// `--initial-fmu-state-file`: the FMU's state from the file. Bytes of another
+/// FMU are refused by the FMU's own deserialization, whose error and log name it.
+fn restore_state(system: &mut System, path: &Path) -> Result<()> {
+    let flag = format!("--initial-fmu-state-file {}", path.display());
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, "cannot read the FMU state", e))?;
+    let instance = serializing(system, &flag)?;
+    let state = instance.deserialize_fmu_state(&bytes)?;
+    let set = instance.set_fmu_state(&state);
+    instance.free_fmu_state(state)?;
+    set?;
+    system.refresh_outputs()
+}
+
+/// `--final-fmu-state-file`: the FMU's state at the end of the run, written
+/// whole or not at all.
+fn save_state(system: &mut System, path: &Path) -> Result<()> {
+    let flag = format!("--final-fmu-state-file {}", path.display());
+    let instance = serializing(system, &flag)?;
+    let state = instance.get_fmu_state()?;
+    let bytes = instance.serialize_fmu_state(&state);
+    instance.free_fmu_state(state)?;
+    crate::files::write_atomic(path, &bytes?).map_err(|e| Error::config(flag, e))
 }
 
 /// The run's times: the options given, else the FMU's default experiment. An
@@ -247,6 +299,9 @@ fn simulate(
         input.apply(&mut system, start, false)?;
     }
     system.initialize()?;
+    if let Some(path) = &a.initial_fmu_state_file {
+        restore_state(&mut system, path)?;
+    }
     let mut progress = crate::progress::RunProgress::new(experiment.start, experiment.stop, !json);
     let mut observe = |t: f64, _: &System| progress.at(t);
     let summary = match &a.output_file {
@@ -288,6 +343,9 @@ fn simulate(
     };
     progress.finish();
     let summary = summary?;
+    if let Some(path) = &a.final_fmu_state_file {
+        save_state(&mut system, path)?;
+    }
     let mut final_values = Vec::new();
     for (name, q) in record.iter().zip(&qualified) {
         final_values.push((name.clone(), system.real(system.probe(q)?)));
