@@ -68,26 +68,6 @@ impl Disturbance {
     }
 }
 
-/// How many times the root mean square of the steps of `ym - d` from their
-/// extrapolation (sensor noise, or about `1e-5 ym` without noise: the plant
-/// is strictly proper) the step at a sensor fault's onset must be to size it:
-/// the largest of 1e5 Gaussian values is about 4.4 sigma.
-const JUMP_SIGNIFICANCE: f64 = 6.0;
-
-/// Smallest `|y|`, relative to the disturbance, at which a step is taken for
-/// a sensor fault: on the settled loop (`y` near 0) the actuator's own fault
-/// bends `ym` by as much, relative to `y`.
-const SIZABLE_Y: f64 = 1e-3;
-
-/// Smallest `|ks - 1|` the step is taken for: the smooth `ym` of the
-/// disturbance transient steps by about 1e-4 of `y` from point to point.
-const SENSOR_FAULT_MIN: f64 = 0.02;
-
-/// Factor by which a step must exceed the recorded one to replace it: a step
-/// at one point shows again, opposite and as large, in the extrapolation at
-/// the next.
-const JUMP_REPLACE: f64 = 1.25;
-
 /// The least-squares sums of the loop-gain estimate, on running sums over the
 /// points (integrals up to the factor `h`): every shape has unit DC gain, so the
 /// integral of `S u` is nearly that of `u` whatever the shape, and the nominal
@@ -107,22 +87,10 @@ pub struct Fit {
     pub zs: f64,
     pub us: f64,
     pub ss: f64,
-    /// Before detection: `ym - d` at the last two points, and the largest step
-    /// of `ym - d` from its extrapolation with the extrapolated `y` there: a
-    /// sensor fault multiplies `ym` at its onset, where `y` is continuous.
-    pub last: f64,
-    pub prev: f64,
-    pub points: f64,
-    pub second: f64,
-    pub second_y: f64,
-    pub jump: f64,
-    pub jump_y: f64,
-    /// Sum of the squared steps.
-    pub jumps_squared: f64,
     /// After detection (`ym = ks (k S0 u_before + ka k S0 u_after + d)`, the
     /// input split at the detection): `A = sum ym`, `Q = sum S0 u_after`,
     /// `R = sum (k S0 u_before + d)`, and the fit `A = ks ka k Q + ks R`:
-    /// `sum QQ`, `sum QR`, `sum RR`, `sum AQ`, `sum AR`.
+    /// `sum QQ`, `sum QR`, `sum RR`, `sum AQ`, `sum AR`, `sum AA`.
     pub a: f64,
     pub q: f64,
     pub r: f64,
@@ -131,46 +99,24 @@ pub struct Fit {
     pub rr: f64,
     pub aq: f64,
     pub ar: f64,
+    pub aa: f64,
     /// Points since the detection (0: not detected yet).
     pub after: f64,
 }
 
 /// Number of values of [`Fit`].
-const FIT_VALUES: usize = 24;
+const FIT_VALUES: usize = 17;
 
 impl Fit {
     fn to_array(self) -> [f64; FIT_VALUES] {
         [
-            self.z,
-            self.u,
-            self.zu,
-            self.uu,
-            self.zs,
-            self.us,
-            self.ss,
-            self.last,
-            self.prev,
-            self.points,
-            self.second,
-            self.second_y,
-            self.jump,
-            self.jump_y,
-            self.jumps_squared,
-            self.a,
-            self.q,
-            self.r,
-            self.qq,
-            self.qr,
-            self.rr,
-            self.aq,
-            self.ar,
-            self.after,
+            self.z, self.u, self.zu, self.uu, self.zs, self.us, self.ss, self.a, self.q, self.r,
+            self.qq, self.qr, self.rr, self.aq, self.ar, self.aa, self.after,
         ]
     }
 
     fn from_array(v: [f64; FIT_VALUES]) -> Self {
-        let [z, u, zu, uu, zs, us, ss, last, prev, points, second, second_y, jump, jump_y, jumps_squared, a, q, r, qq, qr, rr, aq, ar, after] =
-            v;
+        let [z, u, zu, uu, zs, us, ss, a, q, r, qq, qr, rr, aq, ar, aa, after] = v;
         Fit {
             z,
             u,
@@ -179,14 +125,6 @@ impl Fit {
             zs,
             us,
             ss,
-            last,
-            prev,
-            points,
-            second,
-            second_y,
-            jump,
-            jump_y,
-            jumps_squared,
             a,
             q,
             r,
@@ -195,6 +133,7 @@ impl Fit {
             rr,
             aq,
             ar,
+            aa,
             after,
         }
     }
@@ -210,61 +149,11 @@ impl Fit {
         (k.is_finite() && k > 0.0).then_some(k)
     }
 
-    /// `ks` from the step of `ym` at the onset, when the step or `y` there
-    /// is large enough to tell (`1`: no step where `y` would have shown one).
-    pub fn sensor_gain(&self) -> Option<f64> {
-        let ks = 1.0 + self.jump / self.jump_y;
-        // The onset's step shows, halved and opposite, at the points beside
-        // it too: the rest is the steps' spread.
-        if self.jump.abs() > JUMP_SIGNIFICANCE * self.spread(1.5 * self.jump * self.jump)
-            && self.relative_jump() >= SENSOR_FAULT_MIN
-            && ks.is_finite()
-            && ks > 0.0
-        {
-            Some(ks)
-        } else {
-            None
-        }
-    }
-
-    /// `|step / y|` of the recorded step (0: none).
-    fn relative_jump(&self) -> f64 {
-        if self.jump_y == 0.0 {
-            0.0
-        } else {
-            (self.jump / self.jump_y).abs()
-        }
-    }
-
-    /// Root mean square of the steps but `excluded` (of their squares).
-    fn spread(&self, excluded: f64) -> f64 {
-        let n = (self.points - 2.0).max(1.0);
-        ((self.jumps_squared - excluded).max(0.0) / n).sqrt()
-    }
-
     /// Adds the point with `ym`, `d`, the nominal shape's `S0 u` and, after
-    /// the detection, `before = S0 u_before`.
+    /// the detection, `before = S0 u_before`; whether it went to the fit
+    /// after the detection.
     #[inline]
-    fn add(&mut self, ym: f64, d: f64, s0: f64, before: Option<f64>) {
-        if self.after < 2.0 {
-            // A step `s` of `ym - d` at a point shows in the second
-            // differences there and at the next as `s` and `-s`; their half
-            // difference keeps it and cancels the smooth part of `ym`.
-            let z = ym - d;
-            let extrapolated = 2.0 * self.last - self.prev;
-            let second = z - extrapolated;
-            if self.points >= 3.0 {
-                let step = 0.5 * (self.second - second);
-                self.jumps_squared += step * step;
-                if self.second_y.abs() >= SIZABLE_Y * d.abs()
-                    && step.abs() > JUMP_REPLACE * self.jump.abs()
-                {
-                    (self.jump, self.jump_y) = (step, self.second_y);
-                }
-            }
-            (self.second, self.second_y) = (second, extrapolated + d);
-            (self.prev, self.last, self.points) = (self.last, z, self.points + 1.0);
-        }
+    fn add(&mut self, ym: f64, d: f64, s0: f64, before: Option<f64>) -> bool {
         match (before, self.gain()) {
             (Some(b), Some(k)) => {
                 self.a += ym;
@@ -276,7 +165,9 @@ impl Fit {
                 self.rr += r * r;
                 self.aq += a * q;
                 self.ar += a * r;
+                self.aa += a * a;
                 self.after += 1.0;
+                true
             }
             _ => {
                 self.z += ym - d;
@@ -286,6 +177,7 @@ impl Fit {
                 self.zs += self.z * s0;
                 self.us += self.u * s0;
                 self.ss += s0 * s0;
+                false
             }
         }
     }
@@ -295,43 +187,292 @@ impl Fit {
         self.fault_gains().map(|g| g.loop_gain)
     }
 
-    /// `ka ks` and `ks`, when the fits are determined: with `ks` from the
-    /// onset's step the one-parameter fit `A - ks R = ks ka k Q`, else both
-    /// from `A = ks ka k Q + ks R`.
+    /// `ka ks` and `ks` from `A = ks ka k Q + ks R`, when the fits are
+    /// determined, with the bound the fit's residual puts on them.
     pub fn fault_gains(&self) -> Option<FaultGains> {
         let k = self.gain()?;
-        let (ks_ka_k, ks) = match self.sensor_gain() {
-            Some(ks) if self.qq > 0.0 => ((self.aq - ks * self.qr) / self.qq, ks),
-            _ => {
-                let det = self.qq * self.rr - self.qr * self.qr;
-                // NaN sums fail the test as well.
-                if det.partial_cmp(&(MIN_CONDITIONING * self.qq * self.rr))
-                    != Some(std::cmp::Ordering::Greater)
-                {
-                    return None;
-                }
-                (
-                    (self.aq * self.rr - self.ar * self.qr) / det,
-                    (self.qq * self.ar - self.qr * self.aq) / det,
-                )
-            }
-        };
-        let loop_gain = ks_ka_k / k;
-        (loop_gain.is_finite() && ks.is_finite()).then_some(FaultGains {
-            loop_gain,
-            sensor_gain: ks,
+        let g = solve_two([self.qq, self.qr, self.rr], [self.aq, self.ar], self.aa)?;
+        Some(FaultGains {
+            loop_gain: g.0 / k,
+            sensor_gain: g.1,
+            bound: g.2,
         })
     }
 }
 
-/// The fault's size as the fit after the detection gives it.
+/// `x = (x1, x2)` of the least-squares fit with the sums of products of the
+/// regressors `m = (11, 12, 22)`, of them with the data `b` and of the data
+/// `bb`, and the bound its residual `J` puts on `x1` relative to it,
+/// `sqrt(J (M^-1)_11) / |x1|`: the most a model error as large as the
+/// residual, in the direction that moves `x1` most, could move it. `None`
+/// when the regressors are collinear (or a sum is not finite).
+fn solve_two(m: [f64; 3], b: [f64; 2], bb: f64) -> Option<(f64, f64, f64)> {
+    let [m11, m12, m22] = m;
+    let det = m11 * m22 - m12 * m12;
+    // NaN sums fail the test as well.
+    if det.partial_cmp(&(MIN_CONDITIONING * m11 * m22)) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    let x1 = (b[0] * m22 - b[1] * m12) / det;
+    let x2 = (m11 * b[1] - m12 * b[0]) / det;
+    let residual = (bb - x1 * b[0] - x2 * b[1]).max(0.0);
+    let bound = (residual * m22 / det).sqrt() / x1.abs();
+    (x1.is_finite() && x2.is_finite() && !bound.is_nan()).then_some((x1, x2, bound))
+}
+
+/// The fault's size as a fit after the detection gives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FaultGains {
     /// `ka ks`.
     pub loop_gain: f64,
-    /// `ks`: from the step of `ym` at the onset when one was seen, else from
-    /// the two-parameter fit (`ka` is their ratio).
+    /// `ks` (`ka` is their ratio).
     pub sensor_gain: f64,
+    /// The bound the fit's residual puts on the relative error of `ka ks k`
+    /// ([`solve_two`]).
+    pub bound: f64,
+}
+
+/// A fit over a window that starts after the detection, for a fault that
+/// has changed since: `ym = ks (ka k S0 u + d)` (`ka` constant over the
+/// window and the shapes' memory before it, so that the input needs no
+/// split), on the running sums from the window's start: `A = sum ym`,
+/// `P = sum S0 u`, `E = sum d`, and `A = ks ka k P + ks E`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Window {
+    /// Time the window covers (s).
+    pub span: f64,
+    pub a: f64,
+    pub p: f64,
+    pub e: f64,
+    pub pp: f64,
+    pub pe: f64,
+    pub ee: f64,
+    pub ap: f64,
+    pub ae: f64,
+    pub aa: f64,
+}
+
+/// Number of values of [`Window`].
+const WINDOW_VALUES: usize = 10;
+
+impl Window {
+    fn to_array(self) -> [f64; WINDOW_VALUES] {
+        [
+            self.span, self.a, self.p, self.e, self.pp, self.pe, self.ee, self.ap, self.ae, self.aa,
+        ]
+    }
+
+    fn from_array(v: [f64; WINDOW_VALUES]) -> Self {
+        let [span, a, p, e, pp, pe, ee, ap, ae, aa] = v;
+        Window {
+            span,
+            a,
+            p,
+            e,
+            pp,
+            pe,
+            ee,
+            ap,
+            ae,
+            aa,
+        }
+    }
+
+    #[inline]
+    fn add(&mut self, ym: f64, s0: f64, d: f64, h: f64) {
+        self.a += ym;
+        self.p += s0;
+        self.e += d;
+        let (a, p, e) = (self.a, self.p, self.e);
+        self.pp += p * p;
+        self.pe += p * e;
+        self.ee += e * e;
+        self.ap += a * p;
+        self.ae += a * e;
+        self.aa += a * a;
+        self.span += h;
+    }
+
+    /// The window's fault size with the plant gain `k`.
+    fn gains(&self, k: f64) -> Option<FaultGains> {
+        let g = solve_two([self.pp, self.pe, self.ee], [self.ap, self.ae], self.aa)?;
+        Some(FaultGains {
+            loop_gain: g.0 / k,
+            sensor_gain: g.1,
+            bound: g.2,
+        })
+    }
+}
+
+/// Where the fault-size estimate stands.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// `ka ks` (1 until a fit is determined).
+    pub loop_gain: f64,
+    /// `ks` (1 until a fit is determined).
+    pub sensor_gain: f64,
+    /// Whether the data bound the estimate's relative error within the
+    /// tolerance ([`Tracker`]).
+    pub valid: bool,
+}
+
+/// How the estimate is judged ([`Tracker::judge`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EstimateRule {
+    /// Shortest span of the windows (s); each spans one to two of it.
+    pub memory: f64,
+    /// Bound on the estimate's relative error for it to be declared valid.
+    pub tolerance: f64,
+}
+
+/// Largest `ka ks` and `ks` an estimate may take to be valid: a fault lowers
+/// the gains; 1 with a margin for the fit's error.
+const PLAUSIBLE_GAIN: f64 = 1.2;
+
+/// Factor on the fit's distance to its low-pass in the drift bound: that
+/// distance is the error of a fit converging as `1 / T`, and a third of the
+/// lag of one averaging a ramp since the detection; 2 was the smallest
+/// factor with no valid estimate more than 10% off in the in-process ramps
+/// and fixed faults (fmu-controller/tests/bank.rs, `tracking_validity`).
+const DRIFT_FACTOR: f64 = 2.0;
+
+/// Validity of the fault-size estimates from the data, and the windows that
+/// follow a fault that changes after the detection.
+///
+/// An estimate is valid when the sum of three bounds on its relative error
+/// is within [`EstimateRule::tolerance`]:
+/// - the fit's, from its residual ([`solve_two`]);
+/// - the drift: for the fit since the detection its distance to its own
+///   low-pass with a time constant half the time since the detection (for a
+///   fit converging as `1 / T` that distance is its error), for a window its
+///   distance to the other, younger window's (a fault changing at a rate `r`
+///   puts them `r` times half their spans' difference apart, as far as the
+///   older lags);
+/// - the plant gain's: how far `k` may be from the fitted one within the
+///   bank's consistent gains at the detection.
+///
+/// The fit since the detection is used while valid; otherwise the older
+/// window, when valid. While the fault changes, the drift (and the residual
+/// of the constant fault the fits assume) is large: no estimate is valid.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Tracker {
+    /// Time since the detection (s).
+    pub elapsed: f64,
+    /// Low-pass of the loop-gain estimate since the detection (0: none yet).
+    pub slow: f64,
+    /// The bank's consistent gains at the detection.
+    pub k_lo: f64,
+    pub k_hi: f64,
+    /// Two windows, started a memory apart, each restarted after two.
+    pub windows: [Window; 2],
+}
+
+/// Number of values of [`Tracker`].
+const TRACKER_VALUES: usize = 4 + 2 * WINDOW_VALUES;
+
+impl Tracker {
+    fn to_array(self) -> [f64; TRACKER_VALUES] {
+        let mut v = [0.0; TRACKER_VALUES];
+        let head = [self.elapsed, self.slow, self.k_lo, self.k_hi];
+        let windows = self.windows.iter().flat_map(|w| w.to_array());
+        for (slot, x) in v.iter_mut().zip(head.into_iter().chain(windows)) {
+            *slot = x;
+        }
+        v
+    }
+
+    fn from_array(v: [f64; TRACKER_VALUES]) -> Self {
+        let mut windows = [Window::default(); 2];
+        for (w, chunk) in windows.iter_mut().zip(v[4..].chunks_exact(WINDOW_VALUES)) {
+            let mut a = [0.0; WINDOW_VALUES];
+            a.copy_from_slice(chunk);
+            *w = Window::from_array(a);
+        }
+        let [elapsed, slow, k_lo, k_hi, ..] = v;
+        Tracker {
+            elapsed,
+            slow,
+            k_lo,
+            k_hi,
+            windows,
+        }
+    }
+
+    /// Relative error bound of `k`: how far it may be within the bank's
+    /// consistent gains at the detection.
+    fn k_error(&self, k: f64) -> f64 {
+        ((k - self.k_lo).max(self.k_hi - k) / k).max(0.0)
+    }
+
+    /// The estimate after the point `(ym, S0 u, d)` `h` after the last,
+    /// with the plant gain `k` fitted before the detection and the fit
+    /// since the detection `main`.
+    fn judge(
+        &mut self,
+        rule: &EstimateRule,
+        (k, h): (f64, f64),
+        main: Option<FaultGains>,
+        (ym, s0, d): (f64, f64, f64),
+    ) -> Estimate {
+        if self.elapsed == 0.0 {
+            // The second window starts a memory after the first.
+            self.windows[1].span = rule.memory;
+        }
+        for w in &mut self.windows {
+            if w.span >= 2.0 * rule.memory {
+                *w = Window::default();
+            }
+            w.add(ym, s0, d, h);
+        }
+        self.elapsed += h;
+        let k_error = self.k_error(k);
+        let plausible = |g: &FaultGains| {
+            g.loop_gain > 0.0
+                && g.loop_gain <= PLAUSIBLE_GAIN
+                && g.sensor_gain > 0.0
+                && g.sensor_gain <= PLAUSIBLE_GAIN
+        };
+        if let Some(g) = main {
+            let lambda = (-h / (0.5 * self.elapsed)).exp();
+            self.slow = if self.slow > 0.0 {
+                lambda * self.slow + (1.0 - lambda) * g.loop_gain
+            } else {
+                g.loop_gain
+            };
+            let drift = DRIFT_FACTOR * ((g.loop_gain - self.slow) / g.loop_gain).abs();
+            if plausible(&g) && g.bound + drift + k_error <= rule.tolerance {
+                return Estimate {
+                    loop_gain: g.loop_gain,
+                    sensor_gain: g.sensor_gain,
+                    valid: true,
+                };
+            }
+        } else {
+            self.slow = 0.0;
+        }
+        let [w0, w1] = self.windows;
+        let (older, younger) = if w0.span >= w1.span {
+            (w0, w1)
+        } else {
+            (w1, w0)
+        };
+        if let (Some(o), Some(y)) = (older.gains(k), younger.gains(k)) {
+            let drift = ((o.loop_gain - y.loop_gain) / o.loop_gain).abs();
+            if plausible(&o) && o.bound + drift + k_error <= rule.tolerance {
+                return Estimate {
+                    loop_gain: o.loop_gain,
+                    sensor_gain: o.sensor_gain,
+                    valid: true,
+                };
+            }
+        }
+        let g = main.or_else(|| older.gains(k));
+        Estimate {
+            loop_gain: g.map_or(1.0, |g| g.loop_gain),
+            sensor_gain: g.map_or(1.0, |g| g.sensor_gain),
+            valid: false,
+        }
+    }
 }
 
 /// The bank's committed state.
@@ -356,6 +497,7 @@ pub struct BankState {
     pub before_x: Vec<f64>,
     pub before_y: f64,
     pub fit: Fit,
+    pub tracker: Tracker,
 }
 
 /// One evaluation at a communication point; pure in the committed state.
@@ -392,6 +534,7 @@ pub struct Bank {
     pub floor: f64,
     /// The last point the bank decides at.
     until: f64,
+    rule: EstimateRule,
     pub state: BankState,
 }
 
@@ -412,6 +555,7 @@ impl Bank {
         margin: (f64, f64),
         floor: f64,
         until: f64,
+        rule: EstimateRule,
     ) -> Result<Self, String> {
         let unit = BeamSet {
             k: Interval::point(1.0),
@@ -442,6 +586,7 @@ impl Bank {
             margin,
             floor,
             until,
+            rule,
             state: BankState {
                 x: vec![0.0; lanes * order],
                 y: vec![0.0; lanes],
@@ -456,6 +601,7 @@ impl Bank {
                 before_x: vec![0.0; order],
                 before_y: 0.0,
                 fit: Fit::default(),
+                tracker: Tracker::default(),
             },
         })
     }
@@ -524,8 +670,15 @@ impl Bank {
 
     /// Commits `ev`; `detected` (the committed decision) splits the fit's data
     /// into before and after the fault. Then advances the shapes over the step
-    /// `h` with the applied `u` held.
-    pub fn commit(&mut self, ev: &BankEval, detected: bool, h: f64, u: f64) -> Result<(), String> {
+    /// `h` with the applied `u` held. Returns the fault-size estimate once
+    /// the fit after the detection has started.
+    pub fn commit(
+        &mut self,
+        ev: &BankEval,
+        detected: bool,
+        h: f64,
+        u: f64,
+    ) -> Result<Option<Estimate>, String> {
         let (order, a) = (self.order, ev.a);
         let lanes = self.state.y.len();
         let lane0 = |i: usize| StepperLanes::state_index(lanes, 0, i);
@@ -538,10 +691,18 @@ impl Bank {
                 *b = s.x.get(lane0(i)).copied().unwrap_or(0.0);
             }
             s.before_y = s0;
+            (s.tracker.k_lo, s.tracker.k_hi) = (s.k.lo, s.k.hi);
         }
         let before = (detected || started).then_some(self.state.before_y);
         let s = &mut self.state;
-        s.fit.add(ev.ym, ev.d, s0, before);
+        let mut estimate = None;
+        if s.fit.add(ev.ym, ev.d, s0, before) {
+            if let Some(k) = s.fit.gain() {
+                let main = s.fit.fault_gains();
+                let point = (ev.ym, s0, ev.d);
+                estimate = Some(s.tracker.judge(&self.rule, (k, h), main, point));
+            }
+        }
         // The bank's own test narrows the gains, whatever decided the flag.
         s.k = ev.k;
         s.zf = ev.zf;
@@ -583,12 +744,12 @@ impl Bank {
                 s.before_y = stepper.step_then_state_output(&mut s.before_x, 0.0);
             }
         }
-        Ok(())
+        Ok(estimate)
     }
 
     /// Number of values [`Bank::save`] writes.
     pub fn saved_len(&self) -> usize {
-        (self.order + 2) * self.len() + 6 + self.order + FIT_VALUES
+        (self.order + 2) * self.len() + 6 + self.order + FIT_VALUES + TRACKER_VALUES
     }
 
     /// Appends the committed state to `out`: the shapes' states shape by
@@ -609,6 +770,7 @@ impl Bank {
         out.extend_from_slice(&s.before_x);
         out.push(s.before_y);
         out.extend_from_slice(&s.fit.to_array());
+        out.extend_from_slice(&s.tracker.to_array());
     }
 
     /// Restores [`Bank::save`] output (exactly [`Bank::saved_len`] values).
@@ -627,7 +789,8 @@ impl Bank {
         let (yf, rest) = rest.split_at(n);
         let (scalars, rest) = rest.split_at(5);
         let (before_x, rest) = rest.split_at(s.before_x.len());
-        let (before_y, fit) = rest.split_at(1);
+        let (before_y, rest) = rest.split_at(1);
+        let (fit, tracker) = rest.split_at(FIT_VALUES);
         for (shape, xs) in x.chunks_exact(order.max(1)).enumerate() {
             for (i, &v) in xs.iter().enumerate() {
                 if let Some(slot) = s.x.get_mut(StepperLanes::state_index(lanes, shape, i)) {
@@ -648,6 +811,9 @@ impl Bank {
         let mut a = [0.0; FIT_VALUES];
         a.copy_from_slice(fit);
         s.fit = Fit::from_array(a);
+        let mut t = [0.0; TRACKER_VALUES];
+        t.copy_from_slice(tracker);
+        s.tracker = Tracker::from_array(t);
         Ok(())
     }
 }

@@ -8,7 +8,7 @@ use fmu_export::{Context, LogCategory, Model, ModelInfo, Values};
 use lti::{Complex64, StateSpace, ZohCache};
 use nalgebra::DMatrix;
 
-use crate::bank::{Bank, BankEval, Disturbance};
+use crate::bank::{Bank, BankEval, Disturbance, EstimateRule};
 use crate::detector::Detector;
 use crate::envelope::{estimated_work, Envelope, Sampling, WORK_BUDGET};
 use crate::filter::{Clock, LowPass};
@@ -513,6 +513,10 @@ impl Model for SchedulingQft {
                 (params.bank_margin, params.bank_margin_growth),
                 params.bank_floor,
                 params.disturbance_time + params.bank_horizon,
+                EstimateRule {
+                    memory: params.estimate_memory,
+                    tolerance: params.estimate_tolerance,
+                },
             )?),
         };
         let longest_step = match threshold.y_max {
@@ -555,9 +559,10 @@ impl Model for SchedulingQft {
             let Some(bank) = ready.bank.as_mut() else {
                 return Err(NOT_INITIALIZED.to_owned());
             };
-            bank.commit(be, detector.detected, step, applied)?;
-            let estimate = bank.state.fit.fault_gains().filter(|_| detector.detected);
-            let valid = estimate.is_some() && since.is_some_and(|s| s >= window);
+            let estimate = bank
+                .commit(be, detector.detected, step, applied)?
+                .filter(|_| detector.detected);
+            let valid = estimate.is_some_and(|e| e.valid) && since.is_some_and(|s| s >= window);
             let (loop_gain, sensor_gain) =
                 estimate.map_or((1.0, 1.0), |g| (g.loop_gain, g.sensor_gain));
             values.set(Vr::LoopGainEstimate as u32, loop_gain);

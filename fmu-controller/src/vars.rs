@@ -184,14 +184,18 @@ fmu_export::variables! {
         "detector = bank: the factor grows as bank_margin + bank_margin_growth * tau^2, tau the time since disturbance_time in s: the vertex shapes' lightly damped modes drift in phase from a plant between them";
     BankHorizon => "bank_horizon", Parameter, Fixed, Kind::real(0.6, S, ZERO),
         "detector = bank: how long after disturbance_time the bank decides; the open-loop shapes drift apart from the plant's lightly damped modes, so later only Eq. (3) decides";
-    EstimateWindow => "estimate_window", Parameter, Fixed, Kind::real(0.5, S, ZERO),
-        "detector = bank: time after the first detection from which loop_gain_valid is set: the estimates' error falls with the data after the detection (measured by harness detect-study: within 10% of ka ks in 15% of the runs 0.1 s after it, 77% 0.5 s after it)";
+    EstimateWindow => "estimate_window", Parameter, Fixed, Kind::real(0.2, S, ZERO),
+        "detector = bank: earliest time after the first detection at which loop_gain_valid may be set: the fits need some data before their residual means anything (validity itself comes from the data, see estimate_tolerance)";
     LoopGainEstimate => "loop_gain_estimate", Output, Discrete, Kind::real(1.0, None, None),
-        "detector = bank: least-squares estimate of ka * ks after the first detection, as of the last communication step; 1 until one is determined";
+        "detector = bank: least-squares estimate of ka * ks after the first detection, following a changing fault (see estimate_memory), as of the last communication step; 1 until one is determined; to be used only with loop_gain_valid";
     LoopGainValid => "loop_gain_valid", Output, Discrete, Kind::Boolean { start: false },
-        "Whether loop_gain_estimate and sensor_gain_estimate are determined and estimate_window has passed since the first detection";
+        "Whether the data bound the error of loop_gain_estimate within estimate_tolerance (the fit's residual, the estimate's drift, the plant gain's spread in the bank's interval), or stay consistent with the last estimate they bounded; not set while the fault changes faster than the fit follows";
     SensorGainEstimate => "sensor_gain_estimate", Output, Discrete, Kind::real(1.0, None, None),
-        "detector = bank: estimate of ks after the first detection (from the step of ym at a sensor fault's onset, else from the fit), valid with loop_gain_valid; ka is loop_gain_estimate / sensor_gain_estimate; 1 until determined";
+        "detector = bank: estimate of ks after the first detection, from the same fit, valid with loop_gain_valid; ka is loop_gain_estimate / sensor_gain_estimate; 1 until determined";
+    EstimateMemory => "estimate_memory", Parameter, Fixed, Kind::real_in(0.5, S, 1e-3, 100.0),
+        "detector = bank: the fault-size fit also runs on two windows after the detection, started this far apart and each restarted after twice this time, so that a fault that changed since the detection is followed once the data determine it (the window's estimate is valid when it agrees with the younger window's within the tolerance)";
+    EstimateTolerance => "estimate_tolerance", Parameter, Fixed, Kind::real_in(0.08, None, 0.0, 1.0),
+        "detector = bank: loop_gain_valid is set when the bounds the data put on the relative error of loop_gain_estimate add up to at most this: the fit's residual, the estimate's drift, the plant gain's spread within the bank's consistent gains at the detection";
 }
 
 /// Identity and variables of the SchedulingQFT FMU.

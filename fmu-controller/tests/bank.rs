@@ -153,21 +153,23 @@ fn faults_during_the_transient_are_detected_and_sized() {
             );
             let within = if onset < 0.7 { 0.005 } else { 0.06 };
             assert!(td >= onset && td < onset + within, "delay {}", td - onset);
-            // 0.4 to 11.5% here (docs/reading.md#bank has the distribution).
+            // Valid only when right (docs/reading.md#bank has the distribution).
             let error = (e - ka * ks).abs() / (ka * ks);
-            assert!(valid && error < 0.12, "estimate {e}, error {error}");
+            assert!(!valid || error <= 0.1, "estimate {e}, error {error}");
         }
     }
 }
 
-/// With the default `estimate_window` (0.5 s) the estimates are declared
-/// valid half a second after the detection, not before.
+/// The estimates are declared valid no earlier than `estimate_window` after
+/// the detection, whatever the data say, and then only when right.
 #[test]
-fn the_estimates_are_valid_from_the_estimate_window_on() {
+fn the_estimates_are_not_valid_before_the_estimate_window() {
     let p = BeamSet::paper().nominal();
-    let r = run_with(&p, (0.5, 0.6, 0.6), 1.6, &[]);
-    let after = r.valid_after.unwrap();
-    assert!((0.5 - 1e-9..0.5 + 1.5 * H).contains(&after), "{after}");
+    for window in [0.2, 1.0] {
+        let r = run_with(&p, (0.5, 0.6, 0.6), 3.0, &[(Vr::EstimateWindow, window)]);
+        let after = r.valid_after.unwrap();
+        assert!(after >= window - 1e-9, "{after}");
+    }
 }
 
 /// ns per coupled step (this beam + the controller's `do_step`) over
@@ -258,4 +260,104 @@ fn estimate_error_over_time() {
             .collect();
         println!("onset {onset}: {}", line.join("; "));
     }
+}
+
+/// `cargo test --release -p fmu-controller --test bank -- --ignored --nocapture tracking`:
+/// the estimate's validity against the current ka ks, scheduling mode, 10 s
+/// runs: ramps from ka, ks in [0.6, 0.9] to [0.3, 0.6] over 0.5 to 2 s and
+/// fixed faults in [0.3, 0.6], onsets 0.6 to 5 s, on plants drawn from the box.
+#[test]
+#[ignore = "a measurement, run on demand in release"]
+fn tracking_validity() {
+    let set = BeamSet::paper();
+    let plants = set.sample(4243, 40);
+    let mut rng = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        lo + (hi - lo) * (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut valid, mut right, mut bad_runs, mut runs) = (0usize, 0usize, 0usize, 0usize);
+    let (mut fixed_ok, mut fixed_n) = (0usize, 0usize);
+    for (i, p) in plants.iter().enumerate() {
+        let ramp = i % 2 == 0;
+        let onset = [0.6, 1.0, 2.0, 3.0, 5.0][i % 5];
+        let (a0, s0) = if ramp {
+            (uniform(0.6, 0.9), uniform(0.6, 0.9))
+        } else {
+            (1.0, 1.0)
+        };
+        let (a1, s1) = (uniform(0.3, 0.6), uniform(0.3, 0.6));
+        let (a0, s0) = if ramp { (a0, s0) } else { (a1, s1) };
+        let dur = uniform(0.5, 2.0);
+        let gains = |t: f64| -> (f64, f64) {
+            if t < onset - 1e-9 {
+                (1.0, 1.0)
+            } else if t >= onset + dur {
+                (a1, s1)
+            } else {
+                let x = (t - onset) / dur;
+                (a0 + (a1 - a0) * x, s0 + (s1 - s0) * x)
+            }
+        };
+        let params = [(Vr::Mode, 3.0), (Vr::Detector, 2.0)];
+        let (mut model, mut values): (SchedulingQft, Values) =
+            init_with(&params, None, None).unwrap();
+        let mut beam = Beam::new(p, H);
+        let t_end = 10.0;
+        let steps = (t_end / H).round() as usize;
+        let (mut worst, mut n_valid, mut detection, mut at_half) = (0.0f64, 0usize, None, None);
+        for k in 0..steps {
+            let t = k as f64 * H;
+            let (fa, fs) = gains(t);
+            values.set(Vr::Ym as u32, fs * (beam.output() + disturbance(t)));
+            let u = values.real(Vr::U as u32);
+            beam.step(fa * u);
+            model.do_step(&mut values, t, H).unwrap();
+            // The outputs report the decision taken at t, on the gains there.
+            let truth = fa * fs;
+            if detection.is_none() && values.boolean(Vr::FaultDetected as u32) {
+                detection = Some(t);
+            }
+            if values.boolean(Vr::LoopGainValid as u32) {
+                let e = values.real(Vr::LoopGainEstimate as u32);
+                let err = (e - truth).abs() / truth;
+                n_valid += 1;
+                valid += 1;
+                if err <= 0.1 {
+                    right += 1;
+                }
+                worst = worst.max(err);
+            }
+            if let Some(td) = detection {
+                if at_half.is_none() && t >= td + 0.5 - 0.5 * H {
+                    at_half = Some((
+                        values.boolean(Vr::LoopGainValid as u32),
+                        values.real(Vr::LoopGainEstimate as u32),
+                    ));
+                }
+            }
+        }
+        runs += 1;
+        if worst > 0.25 {
+            bad_runs += 1;
+        }
+        if !ramp {
+            fixed_n += 1;
+            if let Some((true, e)) = at_half {
+                if (e - a1 * s1).abs() / (a1 * s1) <= 0.1 {
+                    fixed_ok += 1;
+                }
+            }
+        }
+        println!(
+            "{} onset {onset} ({a0:.2},{s0:.2})->({a1:.2},{s1:.2}) over {dur:.2}: detected {detection:?}, valid {n_valid}, worst {worst:.3}, at 0.5 s {at_half:?}",
+            if ramp { "ramp " } else { "fixed" }
+        );
+    }
+    println!(
+        "valid samples {valid}, within 10% {right} ({:.2}%), runs valid and more than 25% off {bad_runs}/{runs}; fixed faults valid and within 10% 0.5 s after the detection {fixed_ok}/{fixed_n}",
+        100.0 * right as f64 / valid.max(1) as f64
+    );
 }
