@@ -363,17 +363,29 @@ pub struct Tracker {
     /// The bank's consistent gains at the detection.
     pub k_lo: f64,
     pub k_hi: f64,
+    /// 1 once the fit since the detection has moved too far to stand for a
+    /// constant fault ([`RETIRE_DRIFT`]): from then on only the windows.
+    pub retired: f64,
     /// Two windows, started a memory apart, each restarted after two.
     pub windows: [Window; 2],
 }
 
 /// Number of values of [`Tracker`].
-const TRACKER_VALUES: usize = 4 + 2 * WINDOW_VALUES;
+const TRACKER_VALUES: usize = 5 + 2 * WINDOW_VALUES;
+
+/// Drift bound of the fit since the detection past which its data hold a
+/// fault that changed, [`RETIRE_AFTER`] or more after the detection: a ramp
+/// keeps the fit moving by its own size, while the fit of a fixed fault
+/// settles within it; the fit's sums carry the change for good (the
+/// estimate converges, to a value the change biases), so it is not used
+/// again.
+const RETIRE_DRIFT: f64 = 1.0;
+const RETIRE_AFTER: f64 = 0.5;
 
 impl Tracker {
     fn to_array(self) -> [f64; TRACKER_VALUES] {
         let mut v = [0.0; TRACKER_VALUES];
-        let head = [self.elapsed, self.slow, self.k_lo, self.k_hi];
+        let head = [self.elapsed, self.slow, self.k_lo, self.k_hi, self.retired];
         let windows = self.windows.iter().flat_map(|w| w.to_array());
         for (slot, x) in v.iter_mut().zip(head.into_iter().chain(windows)) {
             *slot = x;
@@ -383,17 +395,18 @@ impl Tracker {
 
     fn from_array(v: [f64; TRACKER_VALUES]) -> Self {
         let mut windows = [Window::default(); 2];
-        for (w, chunk) in windows.iter_mut().zip(v[4..].chunks_exact(WINDOW_VALUES)) {
+        for (w, chunk) in windows.iter_mut().zip(v[5..].chunks_exact(WINDOW_VALUES)) {
             let mut a = [0.0; WINDOW_VALUES];
             a.copy_from_slice(chunk);
             *w = Window::from_array(a);
         }
-        let [elapsed, slow, k_lo, k_hi, ..] = v;
+        let [elapsed, slow, k_lo, k_hi, retired, ..] = v;
         Tracker {
             elapsed,
             slow,
             k_lo,
             k_hi,
+            retired,
             windows,
         }
     }
@@ -440,7 +453,10 @@ impl Tracker {
                 g.loop_gain
             };
             let drift = DRIFT_FACTOR * ((g.loop_gain - self.slow) / g.loop_gain).abs();
-            if plausible(&g) && g.bound + drift + k_error <= rule.tolerance {
+            if self.elapsed >= RETIRE_AFTER && !(drift <= RETIRE_DRIFT) {
+                self.retired = 1.0;
+            }
+            if self.retired == 0.0 && plausible(&g) && g.bound + drift + k_error <= rule.tolerance {
                 return Estimate {
                     loop_gain: g.loop_gain,
                     sensor_gain: g.sensor_gain,

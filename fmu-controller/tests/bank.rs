@@ -278,6 +278,22 @@ fn tracking_validity() {
         rng ^= rng << 17;
         lo + (hi - lo) * (rng >> 11) as f64 / (1u64 << 53) as f64
     };
+    // TRACKING_NOISE=<sigma>: sensor noise on ym (Box-Muller on the same generator).
+    let sigma: f64 = std::env::var("TRACKING_NOISE")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.0);
+    let mut noise_state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut gauss = move || {
+        let mut next = || {
+            noise_state ^= noise_state << 13;
+            noise_state ^= noise_state >> 7;
+            noise_state ^= noise_state << 17;
+            ((noise_state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let (a, b) = (next(), next());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    };
     let (mut valid, mut right, mut bad_runs, mut runs) = (0usize, 0usize, 0usize, 0usize);
     let (mut fixed_ok, mut fixed_n) = (0usize, 0usize);
     for (i, p) in plants.iter().enumerate() {
@@ -308,10 +324,12 @@ fn tracking_validity() {
         let t_end = 10.0;
         let steps = (t_end / H).round() as usize;
         let (mut worst, mut n_valid, mut detection, mut at_half) = (0.0f64, 0usize, None, None);
+        let mut first_valid = None;
         for k in 0..steps {
             let t = k as f64 * H;
             let (fa, fs) = gains(t);
-            values.set(Vr::Ym as u32, fs * (beam.output() + disturbance(t)));
+            let n = sigma * gauss();
+            values.set(Vr::Ym as u32, fs * (beam.output() + disturbance(t)) + n);
             let u = values.real(Vr::U as u32);
             beam.step(fa * u);
             model.do_step(&mut values, t, H).unwrap();
@@ -322,6 +340,9 @@ fn tracking_validity() {
             }
             if values.boolean(Vr::LoopGainValid as u32) {
                 let e = values.real(Vr::LoopGainEstimate as u32);
+                if first_valid.is_none() {
+                    first_valid = detection.map(|td: f64| t - td);
+                }
                 let err = (e - truth).abs() / truth;
                 n_valid += 1;
                 valid += 1;
@@ -352,7 +373,7 @@ fn tracking_validity() {
             }
         }
         println!(
-            "{} onset {onset} ({a0:.2},{s0:.2})->({a1:.2},{s1:.2}) over {dur:.2}: detected {detection:?}, valid {n_valid}, worst {worst:.3}, at 0.5 s {at_half:?}",
+            "{} onset {onset} ({a0:.2},{s0:.2})->({a1:.2},{s1:.2}) over {dur:.2}: detected {detection:?}, valid {n_valid} from {first_valid:?}, worst {worst:.3}, at 0.5 s {at_half:?}",
             if ramp { "ramp " } else { "fixed" }
         );
     }

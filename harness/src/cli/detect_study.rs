@@ -61,6 +61,9 @@ pub struct DetectStudyArgs {
     /// Extra fault-free 10 s runs at noise 1e-4 and the verdict margin.
     #[arg(long)]
     pub noise_target_runs: Option<usize>,
+    /// With `--detector bank`: 10 s ramp runs per ramp, plant group and noise level.
+    #[arg(long)]
+    pub ramp_runs: Option<usize>,
     /// Detector floor of the verdict runs (m); must be one of the trade-off floors
     /// for the sweep tables to show it.
     #[arg(long)]
@@ -114,6 +117,7 @@ impl DetectStudyArgs {
         set(&mut o.onset_runs, self.onset_runs);
         set(&mut o.noisy_fault_runs, self.noisy_fault_runs);
         set(&mut o.noise_target_runs, self.noise_target_runs);
+        set(&mut o.ramp_runs, self.ramp_runs);
         if let Some(h) = self.fault_free_horizon {
             o.fault_free_horizon = h;
         }
@@ -204,12 +208,7 @@ fn report(out: &Path, s: &DetectSummary, json: bool) -> Outcome {
         out.display()
     );
     for t in &s.targets {
-        println!(
-            "  [{}] {}: {}",
-            if t.met { "met" } else { "NOT MET" },
-            t.name,
-            t.measured
-        );
+        println!("  [{}] {}: {}", t.verdict(), t.name, t.measured);
     }
     Ok(())
 }

@@ -34,11 +34,11 @@ use cosim::scenario::Shard;
 pub use plan::{
     boundary_plants, plan, sweep_settings, DetectOptions, Group, BANK, BANK_ONSETS, CHANNEL_ONSETS,
     DEFAULT_FLOOR, DEFAULT_SEED, DEFAULT_SETTING, DENSE_ENVELOPE, ENVELOPE_SEED, FLOORS,
-    NOISE_LEVELS, ONSETS, ONSET_NOISE, SETTINGS, SETTLED_ONSET,
+    NOISE_LEVELS, ONSETS, ONSET_NOISE, PAPER_RAMP, RAMP_ONSETS, RAMP_STOP, SETTINGS, SETTLED_ONSET,
 };
 pub use report::{markdown, write_outputs};
 pub use runner::{
-    job_spec, run_job, run_jobs, FaultSpec, Job, JobOutcome, Loop, Outcomes, Setting, BAND,
+    job_spec, run_job, run_jobs, FaultSpec, Job, JobOutcome, Loop, Outcomes, Setting, BAND, WITHIN,
 };
 pub use summary::{
     summarize, upper_bound_95, ChannelSeparation, CostRatio, Delays, DetectSummary, DetectorCost,

@@ -86,6 +86,21 @@ pub const BANK_ONSETS: [f64; 8] = [0.55, 0.6, 0.8, 1.0, 1.5, 2.0, 3.0, 5.0];
 pub const CHANNEL_ONSETS: [f64; 3] = [0.6, 1.0, SETTLED_ONSET];
 /// Sensor noise of the model bank's noisy onset runs (m).
 pub const ONSET_NOISE: f64 = 1e-4;
+/// The paper's time-varying fault, case (ii): ka = ks from 0.6 at 5 s to 0.5
+/// at 6 s.
+pub const PAPER_RAMP: FaultSpec = FaultSpec {
+    onset: 5.0,
+    ka: 0.5,
+    ks: 0.5,
+    ramp: true,
+    from: Some((0.6, 0.6)),
+    duration: Some(1.0),
+};
+/// Onsets of the model bank's ramp runs (s): ka, ks from [0.6, 0.9] to
+/// [0.3, 0.6] over 0.5 to 2 s, in the transient and on the settled loop.
+pub const RAMP_ONSETS: [f64; 5] = [0.6, 1.0, 2.0, 4.0, 6.0];
+/// Length of the ramp runs (s): the paper's.
+pub const RAMP_STOP: f64 = 10.0;
 /// Onset of the "after the disturbance has settled" runs (s): the worst fault-free
 /// plant is in the 0.005 band 1.12 s after the disturbance (docs/reading.md#tolerance).
 pub const SETTLED_ONSET: f64 = 3.0;
@@ -114,6 +129,10 @@ pub struct DetectOptions {
     /// Extra fault-free 10 s sweep runs at noise 1e-4 and the verdict setting: the
     /// false-alarm target is per mille, which 40 runs cannot resolve.
     pub noise_target_runs: usize,
+    /// Model bank: 10 s ramp runs per ramp (the paper's, and one per onset of
+    /// [`RAMP_ONSETS`]), plant group (drawn, faces) and noise level (0, [`ONSET_NOISE`]).
+    #[serde(default)]
+    pub ramp_runs: usize,
     /// Floor and setting of the verdict runs and of the single-setting sweeps.
     pub floor: f64,
     pub setting: Setting,
@@ -135,6 +154,7 @@ impl Default for DetectOptions {
             onset_runs: 40,
             noisy_fault_runs: 40,
             noise_target_runs: 3000,
+            ramp_runs: 40,
             floor: DEFAULT_FLOOR,
             setting: DEFAULT_SETTING,
             seed: DEFAULT_SEED,
@@ -157,6 +177,7 @@ impl DetectOptions {
             onset_runs: 2,
             noisy_fault_runs: 2,
             noise_target_runs: 2,
+            ramp_runs: 2,
             ..DetectOptions::default()
         }
     }
@@ -231,6 +252,11 @@ pub enum Group {
     OnsetNoisy,
     /// Model bank: one faulty channel, at the onsets of [`CHANNEL_ONSETS`].
     Channel,
+    /// Model bank: 10 s ramp runs (the paper's and [`RAMP_ONSETS`]), the FMU
+    /// deciding, on plants drawn from the set.
+    Ramp,
+    /// The same on plants on the faces of the set.
+    RampFaces,
 }
 
 /// Plants on the faces of the set: a uniform draw with a random non-empty subset
@@ -518,6 +544,46 @@ impl Planner<'_> {
                     let fault = Some(FaultSpec::new(onset, ka, ks, false));
                     let job = self.sweep(Group::Channel, p, fault, (0.0, 0), onset + 1.0, setting);
                     self.jobs.push(job);
+                }
+            }
+        }
+        self.ramps();
+    }
+
+    /// The model bank's ramp runs: the paper's ramp and ramps from ka, ks in
+    /// [0.6, 0.9] to [0.3, 0.6] over 0.5 to 2 s at [`RAMP_ONSETS`], on plants
+    /// drawn from the set and on its faces, noise-free and at [`ONSET_NOISE`],
+    /// the FMU deciding over the paper's 10 s.
+    fn ramps(&mut self) {
+        let o = self.o;
+        let n = o.ramp_runs;
+        let faces = boundary_plants(o.seed.wrapping_mul(1000).wrapping_add(90), n);
+        for (ri, onset) in std::iter::once(None)
+            .chain(RAMP_ONSETS.map(Some))
+            .enumerate()
+        {
+            for (vi, sigma) in [0.0, ONSET_NOISE].into_iter().enumerate() {
+                let drawn = self.draw(91 + (2 * ri + vi) as u64, n);
+                for (group, plants) in [(Group::Ramp, drawn), (Group::RampFaces, faces.clone())] {
+                    for (i, p) in plants.into_iter().enumerate() {
+                        let fault = match onset {
+                            None => PAPER_RAMP,
+                            Some(t) => {
+                                let from = (self.uniform(0.6, 0.9), self.uniform(0.6, 0.9));
+                                let to = (self.uniform(0.3, 0.6), self.uniform(0.3, 0.6));
+                                FaultSpec::ramp_between(t, from, to, self.uniform(0.5, 2.0))
+                            }
+                        };
+                        let seed = ((ri * 2 + vi) * 100_000 + i) as u64 + 80_001;
+                        let job = Job {
+                            loop_kind: Loop::Scheduling {
+                                floor: o.floor,
+                                setting: o.setting,
+                            },
+                            ..self.sweep(group, p, Some(fault), (sigma, seed), RAMP_STOP, o.setting)
+                        };
+                        self.jobs.push(job);
+                    }
                 }
             }
         }

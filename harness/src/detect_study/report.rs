@@ -59,6 +59,7 @@ fn write_markdown(m: &mut String, s: &DetectSummary) -> FmtResult {
         &s.onsets,
     )?;
     write_estimate_over_time(m, s)?;
+    write_estimate_validity(m, s)?;
     write_channel_separation(m, s)?;
     write_cost(m, s)?;
     write_trade_off(m, s)?;
@@ -94,7 +95,11 @@ fn write_targets(m: &mut String, s: &DetectSummary) -> FmtResult {
             "| {} | {} | {} |",
             t.name,
             t.measured,
-            if t.met { "yes" } else { "**no**" }
+            match t.verdict() {
+                "met" => "yes",
+                "NOT MET" => "**no**",
+                v => v,
+            }
         )?;
     }
     Ok(())
@@ -237,6 +242,37 @@ fn write_estimate_over_time(m: &mut String, s: &DetectSummary) -> FmtResult {
             })
             .collect();
         writeln!(m, "| {} |{cells}", row.label)?;
+    }
+    Ok(())
+}
+
+/// The model bank's valid estimates against the current ka ks.
+fn write_estimate_validity(m: &mut String, s: &DetectSummary) -> FmtResult {
+    if s.estimate_validity.is_empty() {
+        return Ok(());
+    }
+    writeln!(
+        m,
+        "\n## Whether a valid estimate is right (model bank)\n\n\
+         Every point after the detection where `loop_gain_valid` is set, against the plant's \
+         `ka ks` at that point (runs with a fault, detected at or after its onset). Ramp runs: \
+         10 s, scheduling mode, the FMU deciding; the paper's ramp ka = ks from 0.6 at 5 s to \
+         0.5 at 6 s, and ramps from ka, ks in [0.6, 0.9] to [0.3, 0.6] over 0.5 to 2 s.\n\n\
+         | runs | detected | ever valid | points after detection | valid points within 10% | worst error | runs valid and > 25% off |\n\
+         |---|---|---|---|---|---|---|"
+    )?;
+    for r in &s.estimate_validity {
+        writeln!(
+            m,
+            "| {} | {} | {} | {} | {} | {:.3} | {} |",
+            r.label,
+            r.runs,
+            r.valid_runs,
+            r.points,
+            fmt_rate(&r.within),
+            r.worst_error,
+            r.wrong_runs
+        )?;
     }
     Ok(())
 }

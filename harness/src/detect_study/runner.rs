@@ -91,13 +91,20 @@ impl Loop {
 }
 
 /// An actuator and sensor fault: fixed from `onset`, or a ramp from
-/// `min(1, x + 0.1)` to `x` over `[onset, onset + 1]` (as the paper's 0.6 -> 0.5).
+/// `min(1, x + 0.1)` (or `from`) to `x` over `[onset, onset + 1]` (or
+/// `duration`), as the paper's 0.6 -> 0.5.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FaultSpec {
     pub onset: f64,
     pub ka: f64,
     pub ks: f64,
     pub ramp: bool,
+    /// A ramp's `(ka, ks)` at the onset, when not `min(1, x + 0.1)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<(f64, f64)>,
+    /// A ramp's duration (s), when not 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
 }
 
 impl FaultSpec {
@@ -107,7 +114,29 @@ impl FaultSpec {
             ka,
             ks,
             ramp,
+            from: None,
+            duration: None,
         }
+    }
+
+    /// A ramp from `(ka, ks) = from` at `onset` to `to` after `duration`.
+    pub fn ramp_between(onset: f64, from: (f64, f64), to: (f64, f64), duration: f64) -> Self {
+        FaultSpec {
+            from: Some(from),
+            duration: Some(duration),
+            ..FaultSpec::new(onset, to.0, to.1, true)
+        }
+    }
+
+    /// A ramp's `(ka, ks)` at the onset.
+    pub fn start(&self) -> (f64, f64) {
+        self.from
+            .unwrap_or(((self.ka + 0.1).min(1.0), (self.ks + 0.1).min(1.0)))
+    }
+
+    /// When a ramp ends (s).
+    pub fn end(&self) -> f64 {
+        self.onset + self.duration.unwrap_or(1.0)
     }
 
     /// ka * ks at the end of the fault.
@@ -161,14 +190,37 @@ pub struct JobOutcome {
     pub last_outside_band: Option<f64>,
     pub inside_at_end: bool,
     /// Model bank: `loop_gain_estimate` at each of [`ESTIMATE_TIMES`] after the
-    /// detection (None: not valid there, or the run ended before).
+    /// detection, read at the first point at or after it (None: not valid
+    /// there, or the run ended before).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub loop_gain_over_time: Vec<Option<f64>>,
     /// Model bank: `sensor_gain_estimate` [`ESTIMATE_AFTER`] after the
     /// detection, when `loop_gain_valid` held there.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensor_gain_estimate: Option<f64>,
+    /// Model bank: points after the detection, those where `loop_gain_valid` held,
+    /// those where `loop_gain_estimate` was within 10% of the plant's
+    /// current `ka ks`, and the largest relative error at such a point.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub points_after_detection: u64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub valid_points: u64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub valid_within: u64,
+    #[serde(default, skip_serializing_if = "is_zero_f64")]
+    pub worst_valid_error: f64,
 }
+
+fn is_zero(x: &u64) -> bool {
+    *x == 0
+}
+
+fn is_zero_f64(x: &f64) -> bool {
+    *x == 0.0
+}
+
+/// Relative error within which a valid estimate counts as right.
+pub const WITHIN: f64 = 0.1;
 
 impl JobOutcome {
     /// Model bank: the `loop_gain_estimate` reported [`ESTIMATE_AFTER`] (the
@@ -208,6 +260,10 @@ struct Acc {
     /// The previous point: where the decision the outputs report was taken
     /// (none at the first point, which reports no decision).
     prev_t: Option<f64>,
+    /// The plant's `ka ks` at the previous point.
+    prev_loop_gain: f64,
+    /// The first of [`ESTIMATE_TIMES`] not read yet.
+    next_time: usize,
 }
 
 impl Acc {
@@ -241,8 +297,14 @@ impl Acc {
                 inside_at_end: false,
                 loop_gain_over_time: Vec::new(),
                 sensor_gain_estimate: None,
+                points_after_detection: 0,
+                valid_points: 0,
+                valid_within: 0,
+                worst_valid_error: 0.0,
             },
             prev_t: None,
+            prev_loop_gain: 1.0,
+            next_time: 0,
         }
     }
 
@@ -308,22 +370,41 @@ impl Acc {
     }
 
     /// The estimate outputs at the point `t` (they report the decision of
-    /// the previous point, as the flag does): ka ks, ks and their validity.
-    fn estimate(&mut self, t: f64, loop_gain: f64, sensor_gain: f64, valid: bool) {
+    /// the previous point, as the flag does): ka ks, ks and their validity,
+    /// with the plant's `ka ks` at `t`.
+    fn estimate(&mut self, t: f64, loop_gain: f64, sensor_gain: f64, valid: bool, truth: f64) {
         let h = self.h;
+        let truth_then = std::mem::replace(&mut self.prev_loop_gain, truth);
         let o = &mut self.out;
         let Some(d) = o.detection_time else {
             return;
         };
+        o.points_after_detection += 1;
+        if valid {
+            let error = (loop_gain - truth_then).abs() / truth_then;
+            o.valid_points += 1;
+            if error <= WITHIN {
+                o.valid_within += 1;
+            }
+            // NaN counts as the worst.
+            o.worst_valid_error = if error.is_nan() {
+                f64::INFINITY
+            } else {
+                o.worst_valid_error.max(error)
+            };
+        }
         if o.loop_gain_over_time.is_empty() {
             o.loop_gain_over_time = vec![None; ESTIMATE_TIMES.len()];
         }
-        for (slot, &after) in o.loop_gain_over_time.iter_mut().zip(&ESTIMATE_TIMES) {
-            if slot.is_none() && valid && t >= d + after - 0.5 * h {
-                *slot = Some(loop_gain);
-                if after == ESTIMATE_AFTER {
+        // Each time is read once, at the first point at or after it.
+        let slots = o.loop_gain_over_time.iter_mut().zip(&ESTIMATE_TIMES);
+        for (i, (slot, &after)) in slots.enumerate() {
+            if i == self.next_time && t >= d + after - 0.5 * h {
+                *slot = valid.then_some(loop_gain);
+                if after == ESTIMATE_AFTER && valid {
                     o.sensor_gain_estimate = Some(sensor_gain);
                 }
+                self.next_time += 1;
             }
         }
     }
@@ -349,15 +430,15 @@ fn plant_values(job: &Job) -> Vec<(String, Value)> {
     match job.fault {
         None => v.push(("fault_mode".to_owned(), Value::Integer(1))),
         Some(f) => {
-            let (mode, ka0, ks0) = if f.ramp {
-                (3, (f.ka + 0.1).min(1.0), (f.ks + 0.1).min(1.0))
+            let (mode, (ka0, ks0)) = if f.ramp {
+                (3, f.start())
             } else {
-                (2, f.ka, f.ks)
+                (2, (f.ka, f.ks))
             };
             v.extend([
                 ("fault_mode".to_owned(), Value::Integer(mode)),
                 real("fault_start", f.onset),
-                real("fault_end", f.onset + 1.0),
+                real("fault_end", f.end()),
                 real("ka_start", ka0),
                 real("ka_end", f.ka),
                 real("ks_start", ks0),
@@ -386,18 +467,17 @@ pub fn job_spec(fmus: &PaperFmus, job: &Job) -> SystemSpec {
         "controller.threshold".to_owned(),
     ];
     if let Some(bank_floor) = setting.bank_floor {
+        // The estimate's validity is the FMU's own (its defaults).
         controller.extend([
             ("detector".to_owned(), Value::Integer(2)),
             ("bank_floor".to_owned(), Value::Real(bank_floor)),
-            // Valid as soon as determined: the study reads the estimate at
-            // [`ESTIMATE_TIMES`] after the detection, the earliest before the
-            // default window has passed.
-            ("estimate_window".to_owned(), Value::Real(0.0)),
         ]);
         probes.extend([
             "controller.loop_gain_estimate".to_owned(),
             "controller.loop_gain_valid".to_owned(),
             "controller.sensor_gain_estimate".to_owned(),
+            "plant.ka".to_owned(),
+            "plant.ks".to_owned(),
         ]);
     }
     SystemSpec {
@@ -451,6 +531,7 @@ pub fn run_job(fmus: &PaperFmus, warm: &mut WarmSystem, job: &Job, h: f64) -> Re
             system.probe("controller.loop_gain_estimate")?,
             system.probe("controller.sensor_gain_estimate")?,
             system.probe("controller.loop_gain_valid")?,
+            (system.probe("plant.ka")?, system.probe("plant.ks")?),
         )),
         None => None,
     };
@@ -464,8 +545,9 @@ pub fn run_job(fmus: &PaperFmus, warm: &mut WarmSystem, job: &Job, h: f64) -> Re
             s.real(res),
             s.real(thr),
         );
-        if let Some((e, ks, v)) = estimate {
-            acc.estimate(t, s.real(e), s.real(ks), s.boolean(v));
+        if let Some((e, ks, v, (fa, fs))) = estimate {
+            let truth = s.real(fa) * s.real(fs);
+            acc.estimate(t, s.real(e), s.real(ks), s.boolean(v), truth);
         }
     };
     read(&mut acc, 0.0, system);

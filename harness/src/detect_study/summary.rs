@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use super::plan::sweep_settings;
-use super::plan::{BANK_ONSETS, CHANNEL_ONSETS, ONSET_NOISE};
+use super::plan::{BANK_ONSETS, CHANNEL_ONSETS, ONSET_NOISE, PAPER_RAMP, RAMP_ONSETS};
 use super::runner::{ESTIMATE_AFTER, ESTIMATE_TIMES};
 use super::{
     DetectOptions, Group, JobOutcome, Loop, Setting, DENSE_ENVELOPE, FLOORS, NOISE_LEVELS, ONSETS,
@@ -110,6 +110,20 @@ pub struct Target {
     pub name: String,
     pub measured: String,
     pub met: bool,
+    /// Whether the runs can decide it at all (too few to resolve it: not
+    /// decided, whatever `met` says).
+    pub decided: bool,
+}
+
+impl Target {
+    /// `met`, `NOT MET` or `not decided`.
+    pub fn verdict(&self) -> &'static str {
+        match (self.decided, self.met) {
+            (false, _) => "not decided",
+            (true, true) => "met",
+            (true, false) => "NOT MET",
+        }
+    }
 }
 
 /// Everything the study measured.
@@ -142,6 +156,9 @@ pub struct DetectSummary {
     /// Model bank: the loop-gain estimate's error over time after the detection.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub estimate_over_time: Vec<EstimateOverTime>,
+    /// Model bank: the valid estimates against the current ka ks, per group.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub estimate_validity: Vec<EstimateValidity>,
     /// Model bank: whether the estimates tell an actuator fault from a sensor fault.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub channel_separation: Vec<ChannelSeparation>,
@@ -151,6 +168,25 @@ pub struct DetectSummary {
     /// alternated in one run (measured by the command, not from the jobs).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cost: Option<DetectorCost>,
+}
+
+/// The valid loop-gain estimates of a group of runs against the plant's
+/// current `ka ks`, point by point after the detection.
+#[derive(Clone, Debug, Serialize)]
+pub struct EstimateValidity {
+    pub label: String,
+    /// Runs detected (at or after the onset).
+    pub runs: usize,
+    /// Runs with a valid estimate at some point.
+    pub valid_runs: usize,
+    /// Points after the detection in the detected runs.
+    pub points: u64,
+    /// Valid points within 10%, of the valid points.
+    pub within: Rate,
+    /// Largest relative error of a valid estimate.
+    pub worst_error: f64,
+    /// Runs valid at some point with an estimate more than 25% off.
+    pub wrong_runs: usize,
 }
 
 /// The loop-gain estimate of a group of runs at the times after the detection.
@@ -299,8 +335,14 @@ pub fn summarize(
     let onsets = onsets(o, outcomes, fi);
     let mut targets = targets(o, outcomes, fi, &ff.groups[2], &paired, &trade_off);
     let bank = o.setting.bank_floor.is_some();
+    let validity = if bank {
+        estimate_validity(outcomes)
+    } else {
+        Vec::new()
+    };
     if bank {
         targets.extend(transient_targets(o, &onsets));
+        targets.extend(validity_targets(outcomes));
         targets.push(estimate_target(outcomes));
     }
     DetectSummary {
@@ -327,6 +369,7 @@ pub fn summarize(
         } else {
             Vec::new()
         },
+        estimate_validity: validity,
         channel_separation: if bank {
             channel_separation(outcomes, fi)
         } else {
@@ -638,6 +681,125 @@ fn estimate_over_time(outcomes: &[JobOutcome]) -> Vec<EstimateOverTime> {
     rows
 }
 
+/// Relative error beyond which a valid estimate makes its run wrong.
+const WRONG: f64 = 0.25;
+/// Runs with a valid estimate, and ramp runs, below which the validity
+/// targets are not decided: a handful of runs says little of "every run".
+const MIN_VALID_RUNS: usize = 10;
+const MIN_RAMP_RUNS: usize = 100;
+
+/// Whether `x` counts for the validity of the estimate: a model-bank run
+/// with a fault, detected at or after the onset.
+fn counts_validity(x: &JobOutcome) -> bool {
+    x.job.loop_kind.setting().bank_floor.is_some()
+        && x.job
+            .fault
+            .is_some_and(|f| x.detection_time.is_some_and(|d| d >= f.onset))
+}
+
+fn validity_row(label: String, runs: &[&JobOutcome]) -> EstimateValidity {
+    let valid: u64 = runs.iter().map(|x| x.valid_points).sum();
+    let within: u64 = runs.iter().map(|x| x.valid_within).sum();
+    let points = runs.iter().map(|x| x.points_after_detection).sum();
+    EstimateValidity {
+        label,
+        runs: runs.len(),
+        valid_runs: runs.iter().filter(|x| x.valid_points > 0).count(),
+        points,
+        within: Rate::new(within as usize, valid as usize),
+        worst_error: runs.iter().map(|x| x.worst_valid_error).fold(0.0, f64::max),
+        wrong_runs: runs.iter().filter(|x| x.worst_valid_error > WRONG).count(),
+    }
+}
+
+/// The validity rows: the ramp runs per ramp, plant group and noise level,
+/// the other runs with a fault, and all.
+fn estimate_validity(outcomes: &[JobOutcome]) -> Vec<EstimateValidity> {
+    let counted: Vec<&JobOutcome> = outcomes.iter().filter(|x| counts_validity(x)).collect();
+    let mut rows = Vec::new();
+    for (g, plants) in [
+        (Group::Ramp, "plants drawn from the set"),
+        (Group::RampFaces, "plants on the faces"),
+    ] {
+        for sigma in [0.0, ONSET_NOISE] {
+            let noise = if sigma > 0.0 {
+                format!("noise {sigma}")
+            } else {
+                "noise-free".to_owned()
+            };
+            let of_ramp = |paper: bool| -> Vec<&JobOutcome> {
+                counted
+                    .iter()
+                    .filter(|x| {
+                        x.job.group == g
+                            && x.job.noise_sigma == sigma
+                            && (x.job.fault == Some(PAPER_RAMP)) == paper
+                    })
+                    .copied()
+                    .collect()
+            };
+            rows.push(validity_row(
+                format!("the paper's ramp, {plants}, {noise}"),
+                &of_ramp(true),
+            ));
+            rows.push(validity_row(
+                format!("ramps at onsets {RAMP_ONSETS:?} s, {plants}, {noise}"),
+                &of_ramp(false),
+            ));
+        }
+    }
+    let others: Vec<&JobOutcome> = counted
+        .iter()
+        .filter(|x| !matches!(x.job.group, Group::Ramp | Group::RampFaces))
+        .copied()
+        .collect();
+    rows.push(validity_row(
+        "fixed faults (the onset, channel and other runs with a fault)".to_owned(),
+        &others,
+    ));
+    rows.push(validity_row("every run with a fault".to_owned(), &counted));
+    rows
+}
+
+/// Whenever valid, the estimate within 10% of the current ka ks in at least
+/// 99% of the valid points, ramps included; no run valid and more than 25%
+/// off at any point.
+fn validity_targets(outcomes: &[JobOutcome]) -> [Target; 2] {
+    let counted: Vec<&JobOutcome> = outcomes.iter().filter(|x| counts_validity(x)).collect();
+    let all = validity_row(String::new(), &counted);
+    let ramps = counted
+        .iter()
+        .filter(|x| matches!(x.job.group, Group::Ramp | Group::RampFaces))
+        .count();
+    [
+        Target {
+            name: "whenever valid, the loop-gain estimate within 10% of the current ka*ks in at least 99% of the valid points, ramps included".into(),
+            measured: format!(
+                "{} valid points within 10% over {} runs with a fault ({} ramp runs), {} of them ever valid; worst error {:.3}",
+                fmt_rate(&all.within),
+                all.runs,
+                ramps,
+                all.valid_runs,
+                all.worst_error
+            ),
+            met: all.within.rate >= 0.99,
+            // 1 point in 100 is the 1% the target allows; the points of a run
+            // are not independent, so valid runs are needed too.
+            decided: all.within.of >= 100 && all.valid_runs >= MIN_VALID_RUNS && ramps >= MIN_RAMP_RUNS,
+        },
+        Target {
+            name: "no run valid and more than 25% off the current ka*ks at any point, ramps included".into(),
+            measured: format!(
+                "{} of {} runs with a fault ({} ramp runs; {} ever valid)",
+                all.wrong_runs, all.runs, ramps, all.valid_runs
+            ),
+            met: all.wrong_runs == 0,
+            decided: all.wrong_runs > 0
+                || (all.valid_runs >= MIN_VALID_RUNS && ramps >= MIN_RAMP_RUNS),
+        },
+    ]
+}
+
 /// The single-channel runs per channel and onset: detection, and the channel
 /// the estimates name.
 fn channel_separation(outcomes: &[JobOutcome], fi: Option<usize>) -> Vec<ChannelSeparation> {
@@ -760,6 +922,7 @@ fn targets(
             ),
             measured: fmt_rate(&all_ff.false_alarms),
             met: all_ff.false_alarms.count == 0 && all_ff.runs >= 10_000,
+            decided: all_ff.runs >= 10_000 || all_ff.false_alarms.count > 0,
         },
         small_fault_target(outcomes, fi),
         delay_target(outcomes),
@@ -792,6 +955,7 @@ fn small_fault_target(outcomes: &[JobOutcome], fi: Option<usize>) -> Target {
         name: "noise-free: 100% detection of faults with ka*ks <= 0.36 after the disturbance has settled (onset 3 s)".into(),
         measured: fmt_rate(&Rate::new(small_det, small.len())),
         met: small_det == small.len() && !small.is_empty(),
+        decided: true,
     }
 }
 
@@ -811,6 +975,7 @@ fn delay_target(outcomes: &[JobOutcome]) -> Target {
             pd.median, pd.max, pd.n
         ),
         met: pd.median <= 5e-3,
+        decided: pd.n >= 20,
     }
 }
 
@@ -830,6 +995,7 @@ fn paired_targets(paired: &[PairedSummary]) -> [Target; 2] {
                     .fold(0.0, f64::max)
             ),
             met: met == n && n > 0,
+            decided: true,
         },
         Target {
             name: "control effort (2-norm of u) below the passive design in every paired run"
@@ -842,6 +1008,7 @@ fn paired_targets(paired: &[PairedSummary]) -> [Target; 2] {
                     .fold(0.0, f64::max)
             ),
             met: below == n && n > 0,
+            decided: true,
         },
     ]
 }
@@ -867,6 +1034,8 @@ fn noise_target(o: &DetectOptions, trade_off: &[TradeOff]) -> Option<Target> {
             t.delay.max
         ),
         met: t.false_alarms.rate <= 1e-3,
+        // 0 alarms in fewer than 2995 runs does not bound the rate by 0.1%.
+        decided: t.false_alarms.rate > 1e-3 || upper_bound_95(&t.false_alarms) <= 1e-3,
     })
 }
 
@@ -894,6 +1063,8 @@ fn transient_targets(o: &DetectOptions, onsets: &[GroupDetection]) -> Vec<Target
                 fmt_rate(&g.false_alarms)
             ),
             met: g.missed.rate <= 0.05 && g.delay.median <= 0.05,
+            // 1 run in 20 is the 5% the target allows.
+            decided: g.runs >= 20,
         });
     }
     if let Some(g) = find(1.0) {
@@ -907,6 +1078,7 @@ fn transient_targets(o: &DetectOptions, onsets: &[GroupDetection]) -> Vec<Target
                 g.delay.max
             ),
             met: g.delay.median <= 0.01,
+            decided: g.delay.n >= 20,
         });
     }
     out
@@ -931,7 +1103,7 @@ fn estimate_target(outcomes: &[JobOutcome]) -> Target {
     let rate = Rate::new(within, judged);
     let e = Delays::of(errors);
     Target {
-        name: "loop-gain estimate within 10% of ka*ks in [0.16, 0.64], 0.5 s after detection, in at least 95% of runs".into(),
+        name: "fixed faults, ka*ks in [0.16, 0.64]: loop-gain estimate valid and within 10% 0.5 s after the detection in at least 95% of the runs".into(),
         measured: format!(
             "{} (relative error median {:.3}, p95 {:.3}, max {:.3}; {} runs had no valid estimate)",
             fmt_rate(&rate),
@@ -940,7 +1112,9 @@ fn estimate_target(outcomes: &[JobOutcome]) -> Target {
             e.max,
             judged - e.n
         ),
-        met: judged > 0 && rate.rate >= 0.95,
+        met: rate.rate >= 0.95,
+        // 1 run in 20 is the 5% the target allows.
+        decided: judged >= 20,
     }
 }
 
@@ -961,6 +1135,7 @@ pub fn cost_target(c: &DetectorCost) -> Target {
             c.repeats
         ),
         met: c.full_run.ratio <= 4.0,
+        decided: true,
     }
 }
 
