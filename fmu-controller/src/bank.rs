@@ -150,15 +150,16 @@ impl Fit {
     }
 
     /// Adds the point with `ym`, `d`, the nominal shape's `S0 u` and, after
-    /// the detection, `before = S0 u_before`; whether it went to the fit
-    /// after the detection.
+    /// the detection, `before = S0 u_before`; when it went to the fit after
+    /// the detection, its terms of `A`, `Q`, `R`.
     #[inline]
-    fn add(&mut self, ym: f64, d: f64, s0: f64, before: Option<f64>) -> bool {
+    fn add(&mut self, ym: f64, d: f64, s0: f64, before: Option<f64>) -> Option<[f64; 3]> {
         match (before, self.gain()) {
             (Some(b), Some(k)) => {
+                let terms = [ym, s0 - b, k * b + d];
                 self.a += ym;
-                self.q += s0 - b;
-                self.r += k * b + d;
+                self.q += terms[1];
+                self.r += terms[2];
                 let (a, q, r) = (self.a, self.q, self.r);
                 self.qq += q * q;
                 self.qr += q * r;
@@ -167,7 +168,7 @@ impl Fit {
                 self.ar += a * r;
                 self.aa += a * a;
                 self.after += 1.0;
-                true
+                Some(terms)
             }
             _ => {
                 self.z += ym - d;
@@ -177,7 +178,7 @@ impl Fit {
                 self.zs += self.z * s0;
                 self.us += self.u * s0;
                 self.ss += s0 * s0;
-                false
+                None
             }
         }
     }
@@ -323,37 +324,49 @@ pub struct EstimateRule {
     pub memory: f64,
     /// Bound on the estimate's relative error for it to be declared valid.
     pub tolerance: f64,
+    /// Time after the detection before which no estimate is valid (s): the
+    /// fits' residual and drift mean little on the first points.
+    pub window: f64,
 }
 
 /// Largest `ka ks` and `ks` an estimate may take to be valid: a fault lowers
 /// the gains; 1 with a margin for the fit's error.
 const PLAUSIBLE_GAIN: f64 = 1.2;
 
-/// Factor on the fit's distance to its low-pass in the drift bound: that
-/// distance is the error of a fit converging as `1 / T`, and a third of the
-/// lag of one averaging a ramp since the detection; 2 was the smallest
-/// factor with no valid estimate more than 10% off in the in-process ramps
-/// and fixed faults (fmu-controller/tests/bank.rs, `tracking_validity`).
-const DRIFT_FACTOR: f64 = 2.0;
+/// Factor on the fit's distance to its low-pass in the drift bound: the
+/// low-pass, its time constant half the time `T` since the detection, is as
+/// far from a fit converging as `1 / T` as that fit is from its limit, and a
+/// third as far from one averaging a linear ramp since the detection as the
+/// ramp's current value is (`r T / 6` against `r T / 2`).
+const DRIFT_FACTOR: f64 = 3.0;
+
+/// The weight of the last value in a first-order low-pass with time
+/// constant `tau` over a step `h` (backward Euler: no exponential per step).
+#[inline]
+fn low_pass(h: f64, tau: f64) -> f64 {
+    tau / (tau + h)
+}
 
 /// Validity of the fault-size estimates from the data, and the windows that
 /// follow a fault that changes after the detection.
 ///
-/// An estimate is valid when the sum of three bounds on its relative error
-/// is within [`EstimateRule::tolerance`]:
+/// An estimate is valid, no earlier than [`EstimateRule::window`] after the
+/// detection, when the bounds on its relative error add up to at most
+/// [`EstimateRule::tolerance`]:
 /// - the fit's, from its residual ([`solve_two`]);
-/// - the drift: for the fit since the detection its distance to its own
-///   low-pass with a time constant half the time since the detection (for a
-///   fit converging as `1 / T` that distance is its error), for a window its
-///   distance to the other, younger window's (a fault changing at a rate `r`
-///   puts them `r` times half their spans' difference apart, as far as the
-///   older lags);
+/// - the drift: for the fit since the detection [`DRIFT_FACTOR`] times its
+///   distance to its own low-pass, for a window its distance to the other,
+///   younger window's (a fault changing at a rate `r` puts them `r` times
+///   half their spans' difference apart, as far as the older lags);
 /// - the plant gain's: how far `k` may be from the fitted one within the
-///   bank's consistent gains at the detection.
+///   bank's consistent gains at the detection;
+/// - for the fit since the detection, how far it misses the recent data
+///   ([`MISFIT_TIME`], [`MISFIT_MEAN`]).
 ///
-/// The fit since the detection is used while valid; otherwise the older
-/// window, when valid. While the fault changes, the drift (and the residual
-/// of the constant fault the fits assume) is large: no estimate is valid.
+/// The fit since the detection is used while valid, and given up for good
+/// once it has moved too far to stand for a constant fault
+/// ([`RETIRE_DRIFT`]); otherwise the older window, when valid. While the
+/// fault changes faster than they follow, no estimate is valid.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Tracker {
     /// Time since the detection (s).
@@ -363,6 +376,11 @@ pub struct Tracker {
     /// The bank's consistent gains at the detection.
     pub k_lo: f64,
     pub k_hi: f64,
+    /// Low-passes over [`MISFIT_TIME`] of the terms of `A`, `Q` and `R`.
+    pub terms: [f64; 3],
+    /// Mean squares over [`MISFIT_MEAN`] of the fit's error on them and of
+    /// its fault term.
+    pub misfit: [f64; 2],
     /// 1 once the fit since the detection has moved too far to stand for a
     /// constant fault ([`RETIRE_DRIFT`]): from then on only the windows.
     pub retired: f64,
@@ -371,7 +389,16 @@ pub struct Tracker {
 }
 
 /// Number of values of [`Tracker`].
-const TRACKER_VALUES: usize = 5 + 2 * WINDOW_VALUES;
+const TRACKER_VALUES: usize = 10 + 2 * WINDOW_VALUES;
+
+/// Time constant of the recent data the fit since the detection must
+/// explain (s): its terms `ym = ks ka k S0 u_after + ks (k S0 u_before + d)`,
+/// low-passed, within the tolerance of the fault's term; long enough to
+/// smooth the shapes' ringing, short against a ramp's second.
+const MISFIT_TIME: f64 = 0.05;
+/// Time constant of the mean squares of that error and of the fault's term
+/// (s): an error that oscillates with the input counts by its size.
+const MISFIT_MEAN: f64 = 0.2;
 
 /// Drift bound of the fit since the detection past which its data hold a
 /// fault that changed, [`RETIRE_AFTER`] or more after the detection: a ramp
@@ -385,7 +412,20 @@ const RETIRE_AFTER: f64 = 0.5;
 impl Tracker {
     fn to_array(self) -> [f64; TRACKER_VALUES] {
         let mut v = [0.0; TRACKER_VALUES];
-        let head = [self.elapsed, self.slow, self.k_lo, self.k_hi, self.retired];
+        let [ta, tq, tr] = self.terms;
+        let [me, mf] = self.misfit;
+        let head = [
+            self.elapsed,
+            self.slow,
+            self.k_lo,
+            self.k_hi,
+            self.retired,
+            ta,
+            tq,
+            tr,
+            me,
+            mf,
+        ];
         let windows = self.windows.iter().flat_map(|w| w.to_array());
         for (slot, x) in v.iter_mut().zip(head.into_iter().chain(windows)) {
             *slot = x;
@@ -395,18 +435,20 @@ impl Tracker {
 
     fn from_array(v: [f64; TRACKER_VALUES]) -> Self {
         let mut windows = [Window::default(); 2];
-        for (w, chunk) in windows.iter_mut().zip(v[5..].chunks_exact(WINDOW_VALUES)) {
+        for (w, chunk) in windows.iter_mut().zip(v[10..].chunks_exact(WINDOW_VALUES)) {
             let mut a = [0.0; WINDOW_VALUES];
             a.copy_from_slice(chunk);
             *w = Window::from_array(a);
         }
-        let [elapsed, slow, k_lo, k_hi, retired, ..] = v;
+        let [elapsed, slow, k_lo, k_hi, retired, ta, tq, tr, me, mf, ..] = v;
         Tracker {
             elapsed,
             slow,
             k_lo,
             k_hi,
             retired,
+            terms: [ta, tq, tr],
+            misfit: [me, mf],
             windows,
         }
     }
@@ -425,20 +467,31 @@ impl Tracker {
         rule: &EstimateRule,
         (k, h): (f64, f64),
         main: Option<FaultGains>,
-        (ym, s0, d): (f64, f64, f64),
+        (terms, s0, d): ([f64; 3], f64, f64),
     ) -> Estimate {
-        if self.elapsed == 0.0 {
-            // The second window starts a memory after the first.
-            self.windows[1].span = rule.memory;
+        let ym = terms[0];
+        let lambda = low_pass(h, MISFIT_TIME);
+        let first = self.elapsed == 0.0;
+        for (f, x) in self.terms.iter_mut().zip(terms) {
+            *f = if first {
+                x
+            } else {
+                lambda * *f + (1.0 - lambda) * x
+            };
         }
-        for w in &mut self.windows {
+        // The second window starts a memory after the first.
+        let started = [true, self.elapsed >= rule.memory];
+        for (w, started) in self.windows.iter_mut().zip(started) {
             if w.span >= 2.0 * rule.memory {
                 *w = Window::default();
             }
-            w.add(ym, s0, d, h);
+            if started {
+                w.add(ym, s0, d, h);
+            }
         }
         self.elapsed += h;
         let k_error = self.k_error(k);
+        let early = self.elapsed < rule.window;
         let plausible = |g: &FaultGains| {
             g.loop_gain > 0.0
                 && g.loop_gain <= PLAUSIBLE_GAIN
@@ -446,7 +499,7 @@ impl Tracker {
                 && g.sensor_gain <= PLAUSIBLE_GAIN
         };
         if let Some(g) = main {
-            let lambda = (-h / (0.5 * self.elapsed)).exp();
+            let lambda = low_pass(h, 0.5 * self.elapsed);
             self.slow = if self.slow > 0.0 {
                 lambda * self.slow + (1.0 - lambda) * g.loop_gain
             } else {
@@ -456,7 +509,17 @@ impl Tracker {
             if self.elapsed >= RETIRE_AFTER && !(drift <= RETIRE_DRIFT) {
                 self.retired = 1.0;
             }
-            if self.retired == 0.0 && plausible(&g) && g.bound + drift + k_error <= rule.tolerance {
+            // The fit's model on the recent data.
+            let (alpha, beta) = (g.loop_gain * k, g.sensor_gain);
+            let [ta, tq, tr] = self.terms;
+            let (error, fault) = (ta - alpha * tq - beta * tr, alpha * tq);
+            let mu = low_pass(h, MISFIT_MEAN);
+            for (m, x) in self.misfit.iter_mut().zip([error * error, fault * fault]) {
+                *m = mu * *m + (1.0 - mu) * x;
+            }
+            let misfit = (self.misfit[0] / self.misfit[1]).sqrt();
+            let bound = g.bound + drift + k_error + misfit;
+            if !early && self.retired == 0.0 && plausible(&g) && bound <= rule.tolerance {
                 return Estimate {
                     loop_gain: g.loop_gain,
                     sensor_gain: g.sensor_gain,
@@ -472,7 +535,8 @@ impl Tracker {
         } else {
             (w1, w0)
         };
-        if let (Some(o), Some(y)) = (older.gains(k), younger.gains(k)) {
+        let gains = (older.gains(k), younger.gains(k));
+        if let (false, true, (Some(o), Some(y))) = (early, older.span >= rule.memory, gains) {
             let drift = ((o.loop_gain - y.loop_gain) / o.loop_gain).abs();
             if plausible(&o) && o.bound + drift + k_error <= rule.tolerance {
                 return Estimate {
@@ -712,12 +776,10 @@ impl Bank {
         let before = (detected || started).then_some(self.state.before_y);
         let s = &mut self.state;
         let mut estimate = None;
-        if s.fit.add(ev.ym, ev.d, s0, before) {
-            if let Some(k) = s.fit.gain() {
-                let main = s.fit.fault_gains();
-                let point = (ev.ym, s0, ev.d);
-                estimate = Some(s.tracker.judge(&self.rule, (k, h), main, point));
-            }
+        if let (Some(terms), Some(k)) = (s.fit.add(ev.ym, ev.d, s0, before), s.fit.gain()) {
+            let main = s.fit.fault_gains();
+            let point = (terms, s0, ev.d);
+            estimate = Some(s.tracker.judge(&self.rule, (k, h), main, point));
         }
         // The bank's own test narrows the gains, whatever decided the flag.
         s.k = ev.k;
@@ -874,6 +936,7 @@ fn narrowed(k: Interval, l: f64, h: f64, z: f64, floor: f64) -> Interval {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use lti::SisoStepper;
 
     #[test]
     fn the_narrowed_gains_keep_every_consistent_gain() {
@@ -918,5 +981,97 @@ mod tests {
         assert!((g.loop_gain - ka * ks).abs() < 1e-9, "{g:?}");
         assert!((g.sensor_gain - ks).abs() < 1e-9, "{g:?}");
         assert_eq!(Fit::default().loop_gain(), None);
+    }
+
+    /// The loop-gain estimate on the bank's own model: the plant is the
+    /// nominal shape with gain `k`, driven open loop by a persistently
+    /// exciting `u`, the fault `(ka, ks)(t)` from 1 s on (the detection
+    /// forced there). Returns, per point after the detection, the true
+    /// `ka ks` and the estimate.
+    fn on_the_model(gains: impl Fn(f64) -> (f64, f64), until: f64) -> Vec<(f64, Estimate)> {
+        let set = BeamSet::paper();
+        let d = Disturbance {
+            amplitude: 0.1,
+            time: 0.5,
+        };
+        let rule = EstimateRule {
+            memory: 0.5,
+            tolerance: 0.08,
+            window: 0.4,
+        };
+        let mut bank = Bank::new(&set, d, (1.2, 6.0), 5e-4, 1.1, rule).unwrap();
+        let plant = set.nominal();
+        let ss = plant.transfer_function().realize().unwrap();
+        let stepper = SisoStepper::new(&ss.discretize(H).unwrap()).unwrap();
+        let mut x = vec![0.0; stepper.order()];
+        let mut out = Vec::new();
+        for i in 0..(until / H).round() as usize {
+            let t = i as f64 * H;
+            let (ka, ks) = gains(t);
+            let u = -0.2 + 0.1 * (6.0 * t).sin() + 0.05 * (17.0 * t).cos();
+            let ym = ks * (stepper.output(&x, 0.0) + d.at(t));
+            let ev = bank.evaluate(ym, t, None);
+            let detected = t >= ONSET;
+            if let Some(e) = bank.commit(&ev, detected, H, u).unwrap() {
+                out.push((ka * ks, e));
+            }
+            stepper.step(&mut x, ka * u);
+        }
+        out
+    }
+
+    const H: f64 = 1e-4;
+    const ONSET: f64 = 1.0;
+
+    #[test]
+    fn a_fixed_fault_becomes_valid_and_right() {
+        let points = on_the_model(|t| if t >= ONSET { (0.5, 0.6) } else { (1.0, 1.0) }, 3.0);
+        let valid: Vec<f64> = points
+            .iter()
+            .filter(|(_, e)| e.valid)
+            .map(|(p, e)| (e.loop_gain - p).abs() / p)
+            .collect();
+        assert!(
+            valid.len() > points.len() / 2,
+            "{} of {}",
+            valid.len(),
+            points.len()
+        );
+        let worst = valid.iter().copied().fold(0.0, f64::max);
+        assert!(worst < 0.02, "{worst}");
+        let (p, last) = points.last().copied().unwrap();
+        assert!(
+            last.valid && (last.loop_gain - p).abs() < 0.01 * p,
+            "{last:?}"
+        );
+        assert!((last.sensor_gain - 0.6).abs() < 0.01, "{last:?}");
+    }
+
+    #[test]
+    fn a_ramp_is_estimated_within_10_percent_or_not_valid() {
+        // ka and ks from 0.8 at the onset to 0.4 a second later, then fixed.
+        let ramp = |t: f64| {
+            let x = ((t - ONSET) / 1.0).clamp(0.0, 1.0);
+            let g = if t >= ONSET { 0.8 - 0.4 * x } else { 1.0 };
+            (g, g)
+        };
+        let points = on_the_model(ramp, 4.0);
+        let mut valid_after = 0;
+        for &(p, e) in &points {
+            if e.valid {
+                let error = (e.loop_gain - p).abs() / p;
+                assert!(error <= 0.1, "estimate {e:?} against {p}");
+                valid_after += usize::from(p <= 0.16 + 1e-12);
+            }
+        }
+        // The fit since the detection holds the ramp; the windows follow
+        // the fault once it is fixed again.
+        let (p, last) = points.last().copied().unwrap();
+        assert!(valid_after > 0 && last.valid, "{valid_after}, {last:?}");
+        assert!((last.loop_gain - p).abs() < 0.02 * p, "{last:?}");
+        eprintln!(
+            "valid points after the ramp: {valid_after} of {}",
+            points.len()
+        );
     }
 }

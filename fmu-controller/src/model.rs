@@ -516,6 +516,7 @@ impl Model for SchedulingQft {
                 EstimateRule {
                     memory: params.estimate_memory,
                     tolerance: params.estimate_tolerance,
+                    window: params.estimate_window,
                 },
             )?),
         };
@@ -554,15 +555,13 @@ impl Model for SchedulingQft {
             // The u the plant holds over this step: the one written at the last.
             let applied = ready.limit(ready.dynamics.output(ev.w));
             let detector = ev.decision.detector;
-            let since = detector.first_detection.map(|t0| time - t0);
-            let window = ready.params.estimate_window;
             let Some(bank) = ready.bank.as_mut() else {
                 return Err(NOT_INITIALIZED.to_owned());
             };
             let estimate = bank
                 .commit(be, detector.detected, step, applied)?
                 .filter(|_| detector.detected);
-            let valid = estimate.is_some_and(|e| e.valid) && since.is_some_and(|s| s >= window);
+            let valid = estimate.is_some_and(|e| e.valid);
             let (loop_gain, sensor_gain) =
                 estimate.map_or((1.0, 1.0), |g| (g.loop_gain, g.sensor_gain));
             values.set(Vr::LoopGainEstimate as u32, loop_gain);

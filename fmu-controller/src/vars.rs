@@ -184,8 +184,8 @@ fmu_export::variables! {
         "detector = bank: the factor grows as bank_margin + bank_margin_growth * tau^2, tau the time since disturbance_time in s: the vertex shapes' lightly damped modes drift in phase from a plant between them";
     BankHorizon => "bank_horizon", Parameter, Fixed, Kind::real(0.6, S, ZERO),
         "detector = bank: how long after disturbance_time the bank decides; the open-loop shapes drift apart from the plant's lightly damped modes, so later only Eq. (3) decides";
-    EstimateWindow => "estimate_window", Parameter, Fixed, Kind::real(0.2, S, ZERO),
-        "detector = bank: earliest time after the first detection at which loop_gain_valid may be set: the fits need some data before their residual means anything (validity itself comes from the data, see estimate_tolerance)";
+    EstimateWindow => "estimate_window", Parameter, Fixed, Kind::real(0.4, S, ZERO),
+        "detector = bank: earliest time after the first detection at which loop_gain_valid may be set: a change of the fault shows in ym only after the plant's memory, so that a fit of the first points agrees with data that no longer hold (validity itself comes from the data, see estimate_tolerance)";
     LoopGainEstimate => "loop_gain_estimate", Output, Discrete, Kind::real(1.0, None, None),
         "detector = bank: least-squares estimate of ka * ks after the first detection, following a changing fault (see estimate_memory), as of the last communication step; 1 until one is determined; to be used only with loop_gain_valid";
     LoopGainValid => "loop_gain_valid", Output, Discrete, Kind::Boolean { start: false },
@@ -195,7 +195,7 @@ fmu_export::variables! {
     EstimateMemory => "estimate_memory", Parameter, Fixed, Kind::real_in(0.5, S, 1e-3, 100.0),
         "detector = bank: the fault-size fit also runs on two windows after the detection, started this far apart and each restarted after twice this time, so that a fault that changed since the detection is followed once the data determine it (the window's estimate is valid when it agrees with the younger window's within the tolerance)";
     EstimateTolerance => "estimate_tolerance", Parameter, Fixed, Kind::real_in(0.08, None, 0.0, 1.0),
-        "detector = bank: loop_gain_valid is set when the bounds the data put on the relative error of loop_gain_estimate add up to at most this: the fit's residual, the estimate's drift, the plant gain's spread within the bank's consistent gains at the detection";
+        "detector = bank: loop_gain_valid is set when the bounds the data put on the relative error of loop_gain_estimate add up to at most this: the fit's residual, the estimate's drift, the plant gain's spread within the bank's consistent gains at the detection, and how far the fit misses the recent data";
 }
 
 /// Identity and variables of the SchedulingQFT FMU.

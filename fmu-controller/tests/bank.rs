@@ -317,7 +317,15 @@ fn tracking_validity() {
                 (a0 + (a1 - a0) * x, s0 + (s1 - s0) * x)
             }
         };
-        let params = [(Vr::Mode, 3.0), (Vr::Detector, 2.0)];
+        let tol = std::env::var("TOL")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0.08);
+        let params = [
+            (Vr::Mode, 3.0),
+            (Vr::Detector, 2.0),
+            (Vr::EstimateTolerance, tol),
+        ];
         let (mut model, mut values): (SchedulingQft, Values) =
             init_with(&params, None, None).unwrap();
         let mut beam = Beam::new(p, H);
