@@ -776,10 +776,12 @@ impl Bank {
         let before = (detected || started).then_some(self.state.before_y);
         let s = &mut self.state;
         let mut estimate = None;
-        if let (Some(terms), Some(k)) = (s.fit.add(ev.ym, ev.d, s0, before), s.fit.gain()) {
-            let main = s.fit.fault_gains();
-            let point = (terms, s0, ev.d);
-            estimate = Some(s.tracker.judge(&self.rule, (k, h), main, point));
+        if let Some(terms) = s.fit.add(ev.ym, ev.d, s0, before) {
+            if let Some(k) = s.fit.gain() {
+                let main = s.fit.fault_gains();
+                let point = (terms, s0, ev.d);
+                estimate = Some(s.tracker.judge(&self.rule, (k, h), main, point));
+            }
         }
         // The bank's own test narrows the gains, whatever decided the flag.
         s.k = ev.k;

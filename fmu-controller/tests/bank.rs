@@ -220,6 +220,14 @@ fn cost_per_step_alternated() {
     }
 }
 
+/// The next value of a xorshift generator, uniform in [0, 1).
+fn xorshift(state: &mut u64) -> f64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    (*state >> 11) as f64 / (1u64 << 53) as f64
+}
+
 /// `cargo test --release -p fmu-controller --test bank -- --ignored --nocapture estimate`:
 /// the loop-gain estimate's relative error at [`AFTER`] past the detection, on
 /// plants drawn from the box, ka and ks drawn in [0.4, 0.8] (ka ks in [0.16, 0.64]).
@@ -229,12 +237,7 @@ fn estimate_error_over_time() {
     let set = BeamSet::paper();
     let plants = set.sample(4242, 40);
     let mut rng = 0x9e37_79b9_7f4a_7c15_u64;
-    let mut uniform = |lo: f64, hi: f64| {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        lo + (hi - lo) * (rng >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut uniform = |lo: f64, hi: f64| lo + (hi - lo) * xorshift(&mut rng);
     for onset in [0.55, 0.6, 0.8, 1.0, 1.5, 2.0, 3.0, 5.0] {
         let mut errors = vec![Vec::new(); AFTER.len()];
         for p in &plants {
@@ -272,26 +275,15 @@ fn tracking_validity() {
     let set = BeamSet::paper();
     let plants = set.sample(4243, 40);
     let mut rng = 0x9e37_79b9_7f4a_7c15_u64;
-    let mut uniform = |lo: f64, hi: f64| {
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        lo + (hi - lo) * (rng >> 11) as f64 / (1u64 << 53) as f64
-    };
-    // TRACKING_NOISE=<sigma>: sensor noise on ym (Box-Muller on the same generator).
+    let mut uniform = |lo: f64, hi: f64| lo + (hi - lo) * xorshift(&mut rng);
+    // TRACKING_NOISE=<sigma>: Gaussian sensor noise on ym (Box-Muller).
     let sigma: f64 = std::env::var("TRACKING_NOISE")
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(0.0);
     let mut noise_state = 0x2545_f491_4f6c_dd1d_u64;
     let mut gauss = move || {
-        let mut next = || {
-            noise_state ^= noise_state << 13;
-            noise_state ^= noise_state >> 7;
-            noise_state ^= noise_state << 17;
-            ((noise_state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-        };
-        let (a, b) = (next(), next());
+        let (a, b) = (1.0 - xorshift(&mut noise_state), xorshift(&mut noise_state));
         (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
     };
     let (mut valid, mut right, mut bad_runs, mut runs) = (0usize, 0usize, 0usize, 0usize);

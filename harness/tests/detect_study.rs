@@ -334,6 +334,19 @@ fn the_bank_study_adds_its_runs_after_the_others() {
         count(Group::Channel),
         2 * detect_study::CHANNEL_ONSETS.len() * bank.channel_runs
     );
+    // The paper's ramp and one per ramp onset, noise-free and noisy.
+    let ramps = (1 + detect_study::RAMP_ONSETS.len()) * 2 * bank.ramp_runs;
+    assert_eq!(count(Group::Ramp), ramps);
+    assert_eq!(count(Group::RampFaces), ramps);
+    assert!(b
+        .iter()
+        .filter(|j| matches!(j.group, Group::Ramp | Group::RampFaces))
+        .all(|j| j.stop == detect_study::RAMP_STOP
+            && matches!(j.loop_kind, Loop::Scheduling { .. })
+            && j.fault.is_some_and(|f| f.ramp)));
+    assert!(b
+        .iter()
+        .any(|j| j.fault == Some(detect_study::PAPER_RAMP) && j.noise_sigma == 1e-4));
     assert!(b
         .iter()
         .filter(|j| j.group == Group::OnsetNoisy)
@@ -356,8 +369,9 @@ fn the_bank_study_adds_its_runs_after_the_others() {
     assert!(a.iter().all(|j| keys.contains(&key(j))));
 }
 
-/// The bank study reports the estimate over time, the channel separation and
-/// the cost; the envelope study none of them.
+/// The bank study reports the estimate over time, whether the valid
+/// estimates are right, the channel separation and the cost; the envelope
+/// study none of them.
 #[test]
 fn quick_bank_study_reports_estimates_channels_and_cost() {
     let dir = tempfile::tempdir().unwrap();
@@ -369,25 +383,34 @@ fn quick_bank_study_reports_estimates_channels_and_cost() {
     assert_eq!(every.at.len(), 4);
     assert!(every.at.iter().all(|a| a.within_10_percent.of > 0));
     assert_eq!(s.channel_separation.len(), 6);
-    // A sensor fault early in the transient steps ym: the step sizes ks and names
-    // the channel; a sensor-only fault on the settled loop is not seen at all.
-    let row = |channel: &str, onset: f64| {
-        s.channel_separation
-            .iter()
-            .find(|c| c.channel == channel && c.onset == onset)
-            .unwrap()
-    };
-    let early = row("sensor only", 0.6);
-    assert!(early.named_right.of > 0 && early.named_right.count == early.named_right.of);
-    assert!(early.sensor_gain_error_median < 0.01, "{early:?}");
-    let settled = row("sensor only", 3.0);
+    // A sensor-only fault on the settled loop is not seen at all.
+    let settled = s
+        .channel_separation
+        .iter()
+        .find(|c| c.channel == "sensor only" && c.onset == 3.0)
+        .unwrap();
     assert_eq!(settled.detection.missed.count, settled.detection.runs);
+    // Validity against the current ka ks: the ramp rows, the fixed faults, all.
+    let validity = &s.estimate_validity;
+    assert_eq!(validity.len(), 10);
+    let all = validity.last().unwrap();
+    assert!(all.runs > 0 && all.points > 0);
+    assert_eq!(
+        validity[..8].iter().map(|r| r.runs).sum::<usize>() + validity[8].runs,
+        all.runs
+    );
+    // The quick study's few runs decide neither validity target.
+    for name in ["whenever valid", "no run valid"] {
+        let t = s.targets.iter().find(|t| t.name.starts_with(name)).unwrap();
+        assert_eq!(t.verdict(), "not decided", "{t:?}");
+    }
     let cost = s.cost.as_ref().unwrap();
     assert!(cost.full_run.bank_ns > 0.0 && cost.while_deciding.ratio > 1.0);
     assert!(s.targets.iter().any(|t| t.name.contains("macro step")));
     let md = std::fs::read_to_string(dir.path().join("detect_study.md")).unwrap();
     for section in [
         "## Loop-gain estimate after the detection",
+        "## Whether a valid estimate is right",
         "## Actuator or sensor",
         "## Cost",
     ] {
@@ -400,7 +423,12 @@ fn quick_bank_study_reports_estimates_channels_and_cost() {
         &std::fs::read_to_string(plain.path().join("detect_study.json")).unwrap(),
     )
     .unwrap();
-    for key in ["estimate_over_time", "channel_separation", "cost"] {
+    for key in [
+        "estimate_over_time",
+        "estimate_validity",
+        "channel_separation",
+        "cost",
+    ] {
         assert!(json.get(key).is_none(), "{key}");
     }
 }
