@@ -506,7 +506,11 @@ impl Tracker {
                 g.loop_gain
             };
             let drift = DRIFT_FACTOR * ((g.loop_gain - self.slow) / g.loop_gain).abs();
-            if self.elapsed >= RETIRE_AFTER && !(drift <= RETIRE_DRIFT) {
+            // A NaN drift retires it too.
+            let settled = drift
+                .partial_cmp(&RETIRE_DRIFT)
+                .is_some_and(|o| o != std::cmp::Ordering::Greater);
+            if self.elapsed >= RETIRE_AFTER && !settled {
                 self.retired = 1.0;
             }
             // The fit's model on the recent data.
