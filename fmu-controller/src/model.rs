@@ -8,7 +8,7 @@ use fmu_export::{Context, LogCategory, Model, ModelInfo, Values};
 use lti::{Complex64, StateSpace, ZohCache};
 use nalgebra::DMatrix;
 
-use crate::bank::{Bank, BankEval, Disturbance};
+use crate::bank::{Bank, BankEval, Disturbance, EstimateRule};
 use crate::detector::Detector;
 use crate::envelope::{estimated_work, Envelope, Sampling, WORK_BUDGET};
 use crate::filter::{Clock, LowPass};
@@ -513,6 +513,11 @@ impl Model for SchedulingQft {
                 (params.bank_margin, params.bank_margin_growth),
                 params.bank_floor,
                 params.disturbance_time + params.bank_horizon,
+                EstimateRule {
+                    memory: params.estimate_memory,
+                    tolerance: params.estimate_tolerance,
+                    window: params.estimate_window,
+                },
             )?),
         };
         let longest_step = match threshold.y_max {
@@ -550,14 +555,13 @@ impl Model for SchedulingQft {
             // The u the plant holds over this step: the one written at the last.
             let applied = ready.limit(ready.dynamics.output(ev.w));
             let detector = ev.decision.detector;
-            let since = detector.first_detection.map(|t0| time - t0);
-            let window = ready.params.estimate_window;
             let Some(bank) = ready.bank.as_mut() else {
                 return Err(NOT_INITIALIZED.to_owned());
             };
-            bank.commit(be, detector.detected, step, applied)?;
-            let estimate = bank.state.fit.fault_gains().filter(|_| detector.detected);
-            let valid = estimate.is_some() && since.is_some_and(|s| s >= window);
+            let estimate = bank
+                .commit(be, detector.detected, step, applied)?
+                .filter(|_| detector.detected);
+            let valid = estimate.is_some_and(|e| e.valid);
             let (loop_gain, sensor_gain) =
                 estimate.map_or((1.0, 1.0), |g| (g.loop_gain, g.sensor_gain));
             values.set(Vr::LoopGainEstimate as u32, loop_gain);
