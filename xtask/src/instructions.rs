@@ -16,7 +16,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::{output, root, Result, Flavour, FLAVOURS, FMUS};
+use crate::{output, root, Flavour, Result, FLAVOURS, FMUS};
 
 /// What callgrind counts in the bench: the macro step, every call inside it.
 const STEP_FUNCTION: &str = "cosim::master::system::System::step";
@@ -98,7 +98,9 @@ fn label(flavour: &Flavour) -> &'static str {
 fn unpacked_with_symbols(flavour: &Flavour, work: &Path) -> Result<PathBuf> {
     let dir = work.join(label(flavour).replace(' ', ""));
     for f in &FMUS {
-        let archive = root().join(flavour.dir).join(format!("{}.fmu", f.model_identifier));
+        let archive = root()
+            .join(flavour.dir)
+            .join(format!("{}.fmu", f.model_identifier));
         let folder = dir.join(format!("{}.fmu", f.model_identifier));
         if folder.exists() {
             fs::remove_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
@@ -222,7 +224,11 @@ fn monte_carlo(work: &Path, harness: &Path) -> Result<(u64, u64)> {
             .and_then(toml::Value::as_float)
             .ok_or_else(|| format!("{}: [experiment] has no {key}", source.display()))
     };
-    let (start, stop, step) = (experiment("start")?, experiment("stop")?, experiment("step")?);
+    let (start, stop, step) = (
+        experiment("start")?,
+        experiment("stop")?,
+        experiment("step")?,
+    );
     let steps = MC_RUNS * ((stop - start) / step).round() as u64;
     Ok((total, steps))
 }
