@@ -22,7 +22,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use fmi_sys::fmi2 as sys;
 
 use crate::instance::{
-    allowed, c_message, c_str, resource_dir_from_uri, FsmState, Instance, LogSink, Status,
+    allowed, c_message, c_str, resource_dir_from_uri, FsmState, Instance, LogSink, Read, Status,
     TypeClass,
 };
 use crate::model::Model;
@@ -105,19 +105,33 @@ pub(crate) fn guarded<M: Model>(
     }
 }
 
-/// The instance behind `c` if it is a live one (the pointer checks of
-/// [`with`]), for the fast paths of the getters and setters.
+/// The instance behind `c` and the `n` value references at `vr`, for the
+/// fast paths of the getters and setters: `None` unless `c` is a live
+/// instance (the pointer checks of [`with`]), `n > 0` and neither `vr` nor
+/// `value` (the values' array) is null. A call with no values at all takes
+/// the checked path.
 ///
 /// # Safety
-/// As for [`with`].
+/// As for [`with`]; `vr` null or pointing to `n` value references.
 #[inline(always)]
-pub(crate) unsafe fn live<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
-    if c.is_null() {
+pub(crate) unsafe fn live<'a, M: Model, T>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *const T,
+) -> Option<(&'a mut Instance<M>, &'a [fmi2ValueReference])> {
+    if c.is_null() || n == 0 || vr.is_null() || value.is_null() {
         return None;
     }
     // SAFETY: as in `with`.
     let handle = unsafe { &mut *(c as *mut Handle<M>) };
-    (handle.magic == MAGIC).then_some(&mut handle.inner)
+    if handle.magic != MAGIC {
+        return None;
+    }
+    // SAFETY: the caller guarantees `n` value references.
+    Some((&mut handle.inner, unsafe {
+        std::slice::from_raw_parts(vr, n)
+    }))
 }
 
 /// Slices from C array arguments; `None` when a pointer is null but `n > 0`.
@@ -396,10 +410,10 @@ pub unsafe fn reset<M: Model>(function: &'static str, c: fmi2Component) -> fmi2S
     unsafe { with::<M>(c, function, |i| i.reset(function)) }
 }
 
-/// Shared body of the typed getters: the common case inline as a leaf that
-/// only reads (outputs up to date, or current for every value reference asked
-/// for), so a call it declines loses nothing; outputs to compute first, and
-/// everything else, out of line.
+/// Shared body of the typed getters: the common case inline as a leaf, one
+/// pass that checks each value reference and reads its slot
+/// ([`Instance::read_into`]); outputs to compute first, and everything else,
+/// out of line.
 ///
 /// # Safety
 /// `vr` and `value` must point to `n` elements (or be null with `n == 0`).
@@ -416,51 +430,54 @@ pub(crate) unsafe fn get_values<M: Model, T>(
     convert: impl Fn(f64) -> T,
 ) -> fmi2Status {
     // SAFETY: per the function's contract.
-    if let (Some(inst), Some(vrs), Some(out)) =
-        unsafe { (live::<M>(c), slice(vr, n), slice_mut(value, n)) }
-    {
-        if inst.readable(class, vrs) {
-            if inst.outputs_due(vrs) {
-                return read_refreshed(inst, function, vrs, out, convert);
+    if let Some((inst, vrs)) = unsafe { live::<M, T>(c, vr, n, value) } {
+        // SAFETY: `value` is not null and points to `n` elements.
+        let out = unsafe { std::slice::from_raw_parts_mut(value, n) };
+        match inst.read_into(class, vrs, out, &convert) {
+            Read::Done => return OK,
+            Read::Due => {
+                return unsafe {
+                    read_refreshed::<M, T>(c, function, class, time_vr, vr, n, value, convert)
+                }
             }
-            read_slots(inst, vrs, out, convert);
-            return OK;
+            Read::Declined => {}
         }
     }
     unsafe { get_values_checked::<M, T>(c, function, class, time_vr, vr, n, value, convert) }
 }
 
 /// The common read when outputs are due: computed first (the outputs a step
-/// deferred, as `Instance::get` would), under the guard of every model call.
+/// deferred, as `Instance::get` would), under the guard of every model call,
+/// then read as [`get_values`] does, or left to `Instance::get`. The
+/// arguments of [`get_values`], so that it ends in a plain jump.
+///
+/// # Safety
+/// As for [`get_values`], with `c` a live instance.
 #[inline(never)]
-fn read_refreshed<M: Model, T>(
-    inst: &mut Instance<M>,
+#[allow(clippy::too_many_arguments)]
+unsafe fn read_refreshed<M: Model, T>(
+    c: fmi2Component,
     function: &'static str,
-    vrs: &[u32],
-    out: &mut [T],
+    class: TypeClass,
+    time_vr: Option<u32>,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    value: *mut T,
     convert: impl Fn(f64) -> T,
 ) -> fmi2Status {
-    let s = guarded(inst, function, |i| {
-        i.refresh_outputs();
-        Status::Ok
-    });
-    if s == OK {
-        read_slots(inst, vrs, out, convert);
+    // SAFETY: per the function's contract.
+    if let Some((inst, vrs)) = unsafe { live::<M, T>(c, vr, n, value) } {
+        // SAFETY: `value` is not null and points to `n` elements.
+        let out = unsafe { std::slice::from_raw_parts_mut(value, n) };
+        let s = guarded(inst, function, |i| {
+            i.refresh_outputs();
+            Status::Ok
+        });
+        if s != OK || inst.read_into(class, vrs, out, &convert) == Read::Done {
+            return s;
+        }
     }
-    s
-}
-
-/// The slots of `vrs` into `out`, for a call [`Instance::readable`] accepted.
-#[inline(always)]
-fn read_slots<M: Model, T>(
-    inst: &Instance<M>,
-    vrs: &[u32],
-    out: &mut [T],
-    convert: impl Fn(f64) -> T,
-) {
-    for (o, &vr) in out.iter_mut().zip(vrs) {
-        *o = convert(inst.value(vr));
-    }
+    unsafe { get_values_checked::<M, T>(c, function, class, time_vr, vr, n, value, convert) }
 }
 
 /// [`get_values`] with every check and its error report.
@@ -585,9 +602,9 @@ pub unsafe fn set_real<M: Model>(
     // The common case first, the inputs an importer sets every step: a small
     // leaf with no error machinery, which changes nothing when it declines.
     // SAFETY: per the function's contract.
-    if let (Some(inst), Some(vrs), Some(vals)) =
-        unsafe { (live::<M>(c), slice(vr, n), slice(value, n)) }
-    {
+    if let Some((inst, vrs)) = unsafe { live::<M, _>(c, vr, n, value) } {
+        // SAFETY: `value` is not null and points to `n` elements.
+        let vals = unsafe { std::slice::from_raw_parts(value, n) };
         if inst.set_real_inputs(vrs, vals) {
             return OK;
         }

@@ -326,9 +326,9 @@ pub unsafe fn set_float64<M: Model>(
 ) -> fmi3Status {
     // The inputs an importer sets every step, as `abi::set_real` does.
     // SAFETY: per the function's contract.
-    if let (Some(inst), Some(vrs), Some(vals), true) =
-        unsafe { (live::<M>(c), slice(vr, n), slice(value, n), n_values == n) }
-    {
+    if let (Some((inst, vrs)), true) = (unsafe { live::<M, _>(c, vr, n, value) }, n_values == n) {
+        // SAFETY: `value` is not null and points to `n` elements.
+        let vals = unsafe { std::slice::from_raw_parts(value, n) };
         if inst.set_real_inputs(vrs, vals) {
             return abi::OK;
         }

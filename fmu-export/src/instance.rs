@@ -21,6 +21,17 @@ pub enum Status {
     Fatal = 4,
 }
 
+/// What [`Instance::read_into`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Read {
+    /// Every value read.
+    Done,
+    /// An output asked for must be computed first.
+    Due,
+    /// A check failed: the call is left to [`Instance::get`].
+    Declined,
+}
+
 /// The states of the FMI 2.0 Co-Simulation and Model Exchange state machines
 /// that a synchronous FMU can be in (`stepInProgress`/`stepCanceled` never
 /// arise: `fmi2DoStep` returns only once the step is done). A Co-Simulation
@@ -209,6 +220,10 @@ pub struct Instance<M: Model> {
     model_exchange: bool,
     /// Addresses of the FMU states this instance handed out and not yet freed.
     live_states: HashSet<usize>,
+    /// Per value reference, what the fast getters and setters may do with it
+    /// ([`access_of`]): the table checked once here, so that a call checks a
+    /// value reference with one load and one bit test.
+    access: Box<[u8]>,
 }
 
 /// Relative tolerance on `currentCommunicationPoint` against the instance's time.
@@ -259,6 +274,7 @@ impl<M: Model> Instance<M> {
             outputs_stale: false,
             model_exchange,
             live_states: HashSet::new(),
+            access: info.variables.iter().map(access_of).collect(),
         }
     }
 
@@ -586,60 +602,70 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The common `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: every value
-    /// reference of the type asked for, not a local variable (the continuous
-    /// states and derivatives, computed when read), in a state that allows
-    /// reading. Then,
-    /// once [`Instance::outputs_due`] is answered, the slots can be read with
-    /// [`Instance::value`] and nothing else is needed; otherwise
-    /// [`Instance::get`] checks and reports.
+    /// Whether [`access_of`] gave value reference `vr` every bit of `bits`.
     #[inline(always)]
-    pub fn readable(&self, class: TypeClass, vrs: &[u32]) -> bool {
-        if !allowed::GET.contains(self.state) {
-            return false;
-        }
-        let vars = M::info().variables;
-        vrs.iter().all(|&vr| {
-            vars.get(vr as usize)
-                .is_some_and(|var| class.accepts(&var.kind) && var.causality != Causality::Local)
-        })
+    fn may(&self, vr: u32, bits: u8) -> bool {
+        self.access
+            .get(vr as usize)
+            .is_some_and(|&a| a & bits == bits)
     }
 
-    /// The common `fmi2SetReal`: every value reference a Real input, every value
-    /// finite, a state that allows setting (what `settable` and `check_value`
-    /// decide for such a variable). Stores the values and returns true;
-    /// otherwise changes nothing and returns false, leaving [`Instance::set`] to
-    /// check and report.
+    /// The common `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean` in one
+    /// pass over `vrs`: each value reference checked (of the type asked for, not
+    /// a local variable: the continuous states and derivatives are computed when
+    /// read) and its slot read in the same iteration, in a state that allows
+    /// reading. [`Read::Due`] when an output to read must be computed first
+    /// ([`Instance::outputs_due`]): [`Instance::refresh_outputs`], then read
+    /// again. [`Read::Declined`] leaves the call to [`Instance::get`], which
+    /// checks and reports; what was written to `out` by then it writes again.
+    #[inline(always)]
+    pub fn read_into<T>(
+        &self,
+        class: TypeClass,
+        vrs: &[u32],
+        out: &mut [T],
+        convert: impl Fn(f64) -> T,
+    ) -> Read {
+        // Slots and flags alike long (as they always are), so that a value
+        // reference the flags accept needs no second bounds check.
+        if !allowed::GET.contains(self.state) || self.values.0.len() != self.access.len() {
+            return Read::Declined;
+        }
+        let due = self.initialized && self.outputs_stale;
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            if !self.may(vr, class.bit()) {
+                return Read::Declined;
+            }
+            if due && !self.model.output_is_current(vr) {
+                return Read::Due;
+            }
+            *o = convert(self.values.real(vr));
+        }
+        Read::Done
+    }
+
+    /// The common `fmi2SetReal` in one pass over `vrs`: each value reference a
+    /// Real input, each value finite, a state that allows setting (what
+    /// `settable` and `check_value` decide for such a variable), each slot
+    /// written once its value is checked. True when every one was; otherwise
+    /// false, leaving [`Instance::set`] to check and report: it writes the
+    /// values before the one refused again, as it would have alone.
     #[inline(always)]
     pub fn set_real_inputs(&mut self, vrs: &[u32], values: &[f64]) -> bool {
-        if !allowed::SET.contains(self.state) || vrs.len() != values.len() {
-            return false;
-        }
-        // The table is static: the compiler folds this lookup into bit tests.
-        let vars = M::info().variables;
-        let real_input = |vr: u32| {
-            vars.get(vr as usize).is_some_and(|var| {
-                var.causality == Causality::Input && TypeClass::Real.accepts(&var.kind)
-            })
-        };
-        if !vrs
-            .iter()
-            .zip(values)
-            .all(|(&vr, &v)| real_input(vr) && finite(v))
+        if !allowed::SET.contains(self.state)
+            || vrs.len() != values.len()
+            || self.values.0.len() != self.access.len()
         {
             return false;
         }
         for (&vr, &v) in vrs.iter().zip(values) {
+            if !(self.may(vr, REAL_INPUT) && finite(v)) {
+                return false;
+            }
             self.values.set(vr, v);
         }
         self.outputs_stale = true;
         true
-    }
-
-    /// The slot of `vr`, for a caller that checked [`Instance::readable`].
-    #[inline(always)]
-    pub fn value(&self, vr: u32) -> f64 {
-        self.values.real(vr)
     }
 
     /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: reads the slots of `vrs`;
@@ -1135,6 +1161,22 @@ pub enum TypeClass {
 }
 
 impl TypeClass {
+    const ALL: [TypeClass; 7] = [
+        TypeClass::Real,
+        TypeClass::Integer,
+        TypeClass::Boolean,
+        TypeClass::Float64,
+        TypeClass::Int32,
+        TypeClass::Int64,
+        TypeClass::Boolean3,
+    ];
+
+    /// This type's bit in [`access_of`]'s flags: a variable read as it.
+    #[inline(always)]
+    const fn bit(self) -> u8 {
+        1 << self as u8
+    }
+
     /// Whether a variable of `kind` is read and written as this type.
     #[inline(always)]
     fn accepts(self, kind: &Kind) -> bool {
@@ -1175,6 +1217,28 @@ impl TypeClass {
             TypeClass::Int64 => "Int64",
         }
     }
+}
+
+/// [`access_of`]'s flag of a Real input: set by the fast setters in every
+/// state that allows setting (what `settable` decides for it).
+const REAL_INPUT: u8 = 1 << 7;
+
+/// What the fast getters and setters may do with `var`: a [`TypeClass::bit`]
+/// for each type it is read as (none for a local variable: the continuous
+/// states and derivatives are computed when read), and [`REAL_INPUT`].
+fn access_of(var: &Var) -> u8 {
+    let mut bits = 0;
+    if var.causality != Causality::Local {
+        for class in TypeClass::ALL {
+            if class.accepts(&var.kind) {
+                bits |= class.bit();
+            }
+        }
+    }
+    if var.causality == Causality::Input && TypeClass::Real.accepts(&var.kind) {
+        bits |= REAL_INPUT;
+    }
+    bits
 }
 
 /// Whether a variable may be set in a machine state (FMI 2.0 CS, 4.2.4).
