@@ -159,11 +159,9 @@ impl Tracker<'_> {
             (Accumulator::Extreme(v), MetricKind::Min) => {
                 *v = Some(v.map_or(x, |y| y.min(x)));
             }
-            (Accumulator::FirstTrue(v), _) => {
-                if x != 0.0 {
-                    *v = Some(t);
-                    self.due = f64::INFINITY;
-                }
+            (Accumulator::FirstTrue(v), _) if x != 0.0 => {
+                *v = Some(t);
+                self.due = f64::INFINITY;
             }
             (Accumulator::Settling(v), &MetricKind::SettlingTime { band, target, .. }) => {
                 if (x - target).abs() <= band {
