@@ -737,6 +737,9 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
+    /// `fmi2DoStep`, `fmi3DoStep`. Inline in each, inside its panic guard, so
+    /// that a step pays for one call's prologue rather than two.
+    #[inline(always)]
     pub fn do_step(&mut self, function: &str, current: f64, step: f64) -> Status {
         if let Err(s) = self.check_state(function, allowed::DO_STEP) {
             return s;
