@@ -12,6 +12,7 @@
 //! scenario `scenarios/fixed_scheduling_mc.toml` with a few runs, whole process,
 //! one thread: what a study pays per step beyond the bare step.
 
+use std::collections::HashMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -123,64 +124,87 @@ fn unpacked_with_symbols(flavour: &Flavour, work: &Path) -> Result<PathBuf> {
 }
 
 /// The total of a callgrind profile and its functions' own instructions,
-/// largest first, from `callgrind_annotate` (a function's code inlined from
-/// several files, which it lists once a file, summed).
+/// largest first, each function named with its object's file name: read from
+/// the profile itself, since `callgrind_annotate` names a function's object
+/// only now and then, which would add up the two FMUs' `fmi2GetReal` as one.
 fn profile(out: &Path) -> Result<(u64, Vec<(String, u64)>)> {
-    let text = output(
-        Command::new("callgrind_annotate")
-            .args(["--threshold=100", "--auto=no"])
-            .arg(out),
-    )?;
-    let text = String::from_utf8_lossy(&text);
-    let mut total = None;
-    let mut table: Vec<(String, String, u64)> = Vec::new();
-    for line in text.lines() {
-        let line = line.trim();
-        let Some((count, rest)) = line.split_once(' ') else {
-            continue;
-        };
-        let Ok(ir) = count.replace(',', "").parse::<u64>() else {
-            continue;
-        };
-        if rest.contains("PROGRAM TOTALS") {
-            total = Some(ir);
-        } else if let Some((_, function)) = rest.split_once(")  ") {
-            let (function, object) = tidy(function);
-            match table.iter_mut().find(|(f, _, _)| *f == function) {
-                Some((_, known, sum)) => {
-                    *sum += ir;
-                    if known.is_empty() {
-                        *known = object;
-                    }
-                }
-                None => table.push((function, object, ir)),
-            }
-        }
-    }
-    table.sort_by_key(|&(_, _, ir)| std::cmp::Reverse(ir));
-    let table = table
+    let text = fs::read_to_string(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let (total, costs) = self_costs(&text);
+    let total = total.ok_or_else(|| format!("{}: no totals", out.display()))?;
+    let mut table: Vec<(String, u64)> = costs
         .into_iter()
-        .map(|(function, object, ir)| match object.is_empty() {
+        .map(|((object, function), ir)| match object.is_empty() {
             true => (function, ir),
             false => (format!("{function} ({object})"), ir),
         })
         .collect();
-    let total = total.ok_or_else(|| format!("{}: no PROGRAM TOTALS", out.display()))?;
+    table.sort_by_key(|&(_, ir)| std::cmp::Reverse(ir));
     Ok((total, table))
 }
 
-/// `file:function [object]` as the function and the object's file name.
-fn tidy(entry: &str) -> (String, String) {
-    let (place, object) = match entry.rsplit_once(" [") {
-        Some((p, o)) => (p, o.trim_end_matches(']')),
-        None => (entry, ""),
+/// The `totals:` (or `summary:`) line of a callgrind profile and the own
+/// instructions of each `(object file name, function)`: the cost lines under
+/// each `fn=`, not the inclusive cost that follows a `calls=` line. Names are
+/// compressed as `(id) name` on first use and `(id)` after.
+fn self_costs(text: &str) -> (Option<u64>, HashMap<(String, String), u64>) {
+    let mut names: HashMap<(&str, String), String> = HashMap::new();
+    let mut resolve = |kind: &'static str, rest: &str| -> String {
+        let rest = rest.trim();
+        match rest.strip_prefix('(').and_then(|r| r.split_once(')')) {
+            Some((id, tail)) => {
+                let tail = tail.trim();
+                let key = (kind, id.to_owned());
+                if !tail.is_empty() {
+                    names.insert(key.clone(), tail.to_owned());
+                }
+                names.get(&key).cloned().unwrap_or_default()
+            }
+            None => rest.to_owned(),
+        }
     };
-    let function = place.split_once(':').map_or(place, |(_, f)| f);
-    let object = Path::new(object)
-        .file_name()
-        .map(|o| o.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    (function.to_owned(), object)
+    let mut costs: HashMap<(String, String), u64> = HashMap::new();
+    let (mut total, mut positions) = (None, 1);
+    let (mut object, mut function) = (String::new(), None::<String>);
+    let mut after_call = false;
+    for line in text.lines() {
+        let Some(first) = line.chars().next() else {
+            continue;
+        };
+        if let Some(spec) = line.strip_prefix("positions:") {
+            positions = spec.split_whitespace().count();
+        } else if let Some(sum) = line
+            .strip_prefix("totals:")
+            .or(line.strip_prefix("summary:"))
+        {
+            total = sum.split_whitespace().next().and_then(|t| t.parse().ok());
+        } else if let Some(rest) = line.strip_prefix("ob=") {
+            let path = resolve("ob", rest);
+            object = Path::new(&path)
+                .file_name()
+                .map(|o| o.to_string_lossy().into_owned())
+                .unwrap_or_default();
+        } else if let Some(rest) = line.strip_prefix("fn=") {
+            function = Some(resolve("fn", rest));
+        } else if let Some(rest) = line.strip_prefix("cob=") {
+            resolve("ob", rest);
+        } else if let Some(rest) = line.strip_prefix("cfn=") {
+            resolve("fn", rest);
+        } else if line.starts_with("calls=") {
+            after_call = true;
+        } else if first.is_ascii_digit() || matches!(first, '+' | '-' | '*') {
+            if std::mem::take(&mut after_call) {
+                continue;
+            }
+            let ir = line
+                .split_whitespace()
+                .nth(positions)
+                .and_then(|c| c.parse::<u64>().ok());
+            if let (Some(ir), Some(f)) = (ir, &function) {
+                *costs.entry((object.clone(), f.clone())).or_default() += ir;
+            }
+        }
+    }
+    (total, costs)
 }
 
 /// Instructions and coupled steps of the Monte Carlo scenario with [`MC_RUNS`]
