@@ -282,6 +282,15 @@ fn short_and_checked_paths_agree_in_every_state() {
     assert_eq!(d.get_real(u).unwrap(), 2.0, "a refused value is not stored");
     assert_eq!(d.set_reals(&[u, tau], &[3.0, 2.0]), STATUS_ERROR);
     assert!(d.logged("cannot set \"tau\": a fixed parameter cannot change after initialization"));
+    assert_eq!(
+        d.get_real(u).unwrap(),
+        3.0,
+        "the values before the refused one are stored, as the checked path stores them"
+    );
+    assert_eq!(d.get_reals(&[y, 99]).err(), Some(STATUS_ERROR));
+    assert!(d.logged("unknown value reference 99 for a Real variable"));
+    assert_eq!(d.set_reals(&[u, u], &[4.0, f64::INFINITY]), STATUS_ERROR);
+    assert!(d.logged("\"u\" = inf: an input must be finite"));
     assert_eq!(d.set_real(y, 1.0), STATUS_ERROR);
     assert!(d.logged("cannot set \"y\": it is an output"));
     assert_eq!(d.set_real(explode, 1.0), STATUS_ERROR);
