@@ -212,6 +212,9 @@ pub struct Instance<M: Model> {
     time: f64,
     start_time: f64,
     stop_time: Option<f64>,
+    /// The stop time, or infinity without one: a step checks it with one
+    /// comparison.
+    stop_limit: f64,
     resource_dir: Option<PathBuf>,
     last_successful_time: f64,
     initialized: bool,
@@ -268,6 +271,7 @@ impl<M: Model> Instance<M> {
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
+            stop_limit: f64::INFINITY,
             resource_dir,
             last_successful_time: 0.0,
             initialized: false,
@@ -410,6 +414,7 @@ impl<M: Model> Instance<M> {
         }
         self.start_time = start_time;
         self.stop_time = stop_time;
+        self.stop_limit = stop_time.unwrap_or(f64::INFINITY);
         self.time = start_time;
         self.last_successful_time = start_time;
         Status::Ok
@@ -487,6 +492,7 @@ impl<M: Model> Instance<M> {
         self.time = 0.0;
         self.start_time = 0.0;
         self.stop_time = None;
+        self.stop_limit = f64::INFINITY;
         self.last_successful_time = 0.0;
         self.initialized = false;
         self.outputs_stale = false;
@@ -751,8 +757,9 @@ impl<M: Model> Instance<M> {
             );
         }
         // The exact comparisons first: the tolerance only matters when they fail.
-        let tolerance = || TIME_TOLERANCE * self.time.abs().max(step).max(1.0);
-        if !finite(current) || (current != self.time && (current - self.time).abs() > tolerance()) {
+        if !finite(current)
+            || (current != self.time && (current - self.time).abs() > self.time_tolerance(step))
+        {
             return self.error(
                 function,
                 format_args!(
@@ -761,18 +768,15 @@ impl<M: Model> Instance<M> {
                 ),
             );
         }
-        if let Some(stop) = self.stop_time {
-            let end = current + step;
-            if end > stop && end > stop + tolerance() {
-                return self.error(
-                    function,
-                    format_args!("step to {end} goes beyond stopTime {stop}"),
-                );
+        let end = current + step;
+        if end > self.stop_limit {
+            if let Some(refused) = self.beyond_stop_time(function, end, step) {
+                return refused;
             }
         }
         match self.model.do_step(&mut self.values, current, step) {
             Ok(()) => {
-                self.time = current + step;
+                self.time = end;
                 self.last_successful_time = self.time;
                 // `do_step` wrote the outputs at the new time from the held inputs,
                 // or left them to `update_outputs`.
@@ -784,6 +788,26 @@ impl<M: Model> Instance<M> {
                 self.error(function, &message)
             }
         }
+    }
+
+    /// How far a step's times may be from the instance's, for a step of `step`.
+    #[inline]
+    fn time_tolerance(&self, step: f64) -> f64 {
+        TIME_TOLERANCE * self.time.abs().max(step).max(1.0)
+    }
+
+    /// A step to `end`, past the stop time: refused unless within the
+    /// tolerance of it.
+    #[cold]
+    #[inline(never)]
+    fn beyond_stop_time(&self, function: &str, end: f64, step: f64) -> Option<Status> {
+        let stop = self.stop_limit;
+        (end > stop + self.time_tolerance(step)).then(|| {
+            self.error(
+                function,
+                format_args!("step to {end} goes beyond stopTime {stop}"),
+            )
+        })
     }
 
     /// Whether this instance runs under Model Exchange.
