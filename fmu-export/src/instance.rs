@@ -21,6 +21,17 @@ pub enum Status {
     Fatal = 4,
 }
 
+/// What [`Instance::read_into`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Read {
+    /// Every value read.
+    Done,
+    /// An output asked for must be computed first.
+    Due,
+    /// A check failed: the call is left to [`Instance::get`].
+    Declined,
+}
+
 /// The states of the FMI 2.0 Co-Simulation and Model Exchange state machines
 /// that a synchronous FMU can be in (`stepInProgress`/`stepCanceled` never
 /// arise: `fmi2DoStep` returns only once the step is done). A Co-Simulation
@@ -201,6 +212,9 @@ pub struct Instance<M: Model> {
     time: f64,
     start_time: f64,
     stop_time: Option<f64>,
+    /// The stop time, or infinity without one: a step checks it with one
+    /// comparison.
+    stop_limit: f64,
     resource_dir: Option<PathBuf>,
     last_successful_time: f64,
     initialized: bool,
@@ -209,6 +223,10 @@ pub struct Instance<M: Model> {
     model_exchange: bool,
     /// Addresses of the FMU states this instance handed out and not yet freed.
     live_states: HashSet<usize>,
+    /// Per value reference, what the fast getters and setters may do with it
+    /// ([`access_of`]): the table checked once here, so that a call checks a
+    /// value reference with one load and one bit test.
+    access: Box<[u8]>,
 }
 
 /// Relative tolerance on `currentCommunicationPoint` against the instance's time.
@@ -253,12 +271,14 @@ impl<M: Model> Instance<M> {
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
+            stop_limit: f64::INFINITY,
             resource_dir,
             last_successful_time: 0.0,
             initialized: false,
             outputs_stale: false,
             model_exchange,
             live_states: HashSet::new(),
+            access: info.variables.iter().map(access_of).collect(),
         }
     }
 
@@ -394,6 +414,7 @@ impl<M: Model> Instance<M> {
         }
         self.start_time = start_time;
         self.stop_time = stop_time;
+        self.stop_limit = stop_time.unwrap_or(f64::INFINITY);
         self.time = start_time;
         self.last_successful_time = start_time;
         Status::Ok
@@ -471,6 +492,7 @@ impl<M: Model> Instance<M> {
         self.time = 0.0;
         self.start_time = 0.0;
         self.stop_time = None;
+        self.stop_limit = f64::INFINITY;
         self.last_successful_time = 0.0;
         self.initialized = false;
         self.outputs_stale = false;
@@ -586,60 +608,70 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The common `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: every value
-    /// reference of the type asked for, not a local variable (the continuous
-    /// states and derivatives, computed when read), in a state that allows
-    /// reading. Then,
-    /// once [`Instance::outputs_due`] is answered, the slots can be read with
-    /// [`Instance::value`] and nothing else is needed; otherwise
-    /// [`Instance::get`] checks and reports.
+    /// Whether [`access_of`] gave value reference `vr` every bit of `bits`.
     #[inline(always)]
-    pub fn readable(&self, class: TypeClass, vrs: &[u32]) -> bool {
-        if !allowed::GET.contains(self.state) {
-            return false;
-        }
-        let vars = M::info().variables;
-        vrs.iter().all(|&vr| {
-            vars.get(vr as usize)
-                .is_some_and(|var| class.accepts(&var.kind) && var.causality != Causality::Local)
-        })
+    fn may(&self, vr: u32, bits: u8) -> bool {
+        self.access
+            .get(vr as usize)
+            .is_some_and(|&a| a & bits == bits)
     }
 
-    /// The common `fmi2SetReal`: every value reference a Real input, every value
-    /// finite, a state that allows setting (what `settable` and `check_value`
-    /// decide for such a variable). Stores the values and returns true;
-    /// otherwise changes nothing and returns false, leaving [`Instance::set`] to
-    /// check and report.
+    /// The common `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean` in one
+    /// pass over `vrs`: each value reference checked (of the type asked for, not
+    /// a local variable: the continuous states and derivatives are computed when
+    /// read) and its slot read in the same iteration, in a state that allows
+    /// reading. [`Read::Due`] when an output to read must be computed first
+    /// ([`Instance::outputs_due`]): [`Instance::refresh_outputs`], then read
+    /// again. [`Read::Declined`] leaves the call to [`Instance::get`], which
+    /// checks and reports; what was written to `out` by then it writes again.
+    #[inline(always)]
+    pub fn read_into<T>(
+        &self,
+        class: TypeClass,
+        vrs: &[u32],
+        out: &mut [T],
+        convert: impl Fn(f64) -> T,
+    ) -> Read {
+        // Slots and flags alike long (as they always are), so that a value
+        // reference the flags accept needs no second bounds check.
+        if !allowed::GET.contains(self.state) || self.values.0.len() != self.access.len() {
+            return Read::Declined;
+        }
+        let due = self.initialized && self.outputs_stale;
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            if !self.may(vr, class.bit()) {
+                return Read::Declined;
+            }
+            if due && !self.model.output_is_current(vr) {
+                return Read::Due;
+            }
+            *o = convert(self.values.real(vr));
+        }
+        Read::Done
+    }
+
+    /// The common `fmi2SetReal` in one pass over `vrs`: each value reference a
+    /// Real input, each value finite, a state that allows setting (what
+    /// `settable` and `check_value` decide for such a variable), each slot
+    /// written once its value is checked. True when every one was; otherwise
+    /// false, leaving [`Instance::set`] to check and report: it writes the
+    /// values before the one refused again, as it would have alone.
     #[inline(always)]
     pub fn set_real_inputs(&mut self, vrs: &[u32], values: &[f64]) -> bool {
-        if !allowed::SET.contains(self.state) || vrs.len() != values.len() {
-            return false;
-        }
-        // The table is static: the compiler folds this lookup into bit tests.
-        let vars = M::info().variables;
-        let real_input = |vr: u32| {
-            vars.get(vr as usize).is_some_and(|var| {
-                var.causality == Causality::Input && TypeClass::Real.accepts(&var.kind)
-            })
-        };
-        if !vrs
-            .iter()
-            .zip(values)
-            .all(|(&vr, &v)| real_input(vr) && finite(v))
+        if !allowed::SET.contains(self.state)
+            || vrs.len() != values.len()
+            || self.values.0.len() != self.access.len()
         {
             return false;
         }
         for (&vr, &v) in vrs.iter().zip(values) {
+            if !(self.may(vr, REAL_INPUT) && finite(v)) {
+                return false;
+            }
             self.values.set(vr, v);
         }
         self.outputs_stale = true;
         true
-    }
-
-    /// The slot of `vr`, for a caller that checked [`Instance::readable`].
-    #[inline(always)]
-    pub fn value(&self, vr: u32) -> f64 {
-        self.values.real(vr)
     }
 
     /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: reads the slots of `vrs`;
@@ -711,6 +743,9 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
+    /// `fmi2DoStep`, `fmi3DoStep`. Inline in each, inside its panic guard, so
+    /// that a step pays for one call's prologue rather than two.
+    #[inline(always)]
     pub fn do_step(&mut self, function: &str, current: f64, step: f64) -> Status {
         if let Err(s) = self.check_state(function, allowed::DO_STEP) {
             return s;
@@ -722,8 +757,9 @@ impl<M: Model> Instance<M> {
             );
         }
         // The exact comparisons first: the tolerance only matters when they fail.
-        let tolerance = || TIME_TOLERANCE * self.time.abs().max(step).max(1.0);
-        if !finite(current) || (current != self.time && (current - self.time).abs() > tolerance()) {
+        if !finite(current)
+            || (current != self.time && (current - self.time).abs() > self.time_tolerance(step))
+        {
             return self.error(
                 function,
                 format_args!(
@@ -732,18 +768,15 @@ impl<M: Model> Instance<M> {
                 ),
             );
         }
-        if let Some(stop) = self.stop_time {
-            let end = current + step;
-            if end > stop && end > stop + tolerance() {
-                return self.error(
-                    function,
-                    format_args!("step to {end} goes beyond stopTime {stop}"),
-                );
+        let end = current + step;
+        if end > self.stop_limit {
+            if let Some(refused) = self.beyond_stop_time(function, end, step) {
+                return refused;
             }
         }
         match self.model.do_step(&mut self.values, current, step) {
             Ok(()) => {
-                self.time = current + step;
+                self.time = end;
                 self.last_successful_time = self.time;
                 // `do_step` wrote the outputs at the new time from the held inputs,
                 // or left them to `update_outputs`.
@@ -755,6 +788,26 @@ impl<M: Model> Instance<M> {
                 self.error(function, &message)
             }
         }
+    }
+
+    /// How far a step's times may be from the instance's, for a step of `step`.
+    #[inline]
+    fn time_tolerance(&self, step: f64) -> f64 {
+        TIME_TOLERANCE * self.time.abs().max(step).max(1.0)
+    }
+
+    /// A step to `end`, past the stop time: refused unless within the
+    /// tolerance of it.
+    #[cold]
+    #[inline(never)]
+    fn beyond_stop_time(&self, function: &str, end: f64, step: f64) -> Option<Status> {
+        let stop = self.stop_limit;
+        (end > stop + self.time_tolerance(step)).then(|| {
+            self.error(
+                function,
+                format_args!("step to {end} goes beyond stopTime {stop}"),
+            )
+        })
     }
 
     /// Whether this instance runs under Model Exchange.
@@ -1135,6 +1188,22 @@ pub enum TypeClass {
 }
 
 impl TypeClass {
+    const ALL: [TypeClass; 7] = [
+        TypeClass::Real,
+        TypeClass::Integer,
+        TypeClass::Boolean,
+        TypeClass::Float64,
+        TypeClass::Int32,
+        TypeClass::Int64,
+        TypeClass::Boolean3,
+    ];
+
+    /// This type's bit in [`access_of`]'s flags: a variable read as it.
+    #[inline(always)]
+    const fn bit(self) -> u8 {
+        1 << self as u8
+    }
+
     /// Whether a variable of `kind` is read and written as this type.
     #[inline(always)]
     fn accepts(self, kind: &Kind) -> bool {
@@ -1175,6 +1244,28 @@ impl TypeClass {
             TypeClass::Int64 => "Int64",
         }
     }
+}
+
+/// [`access_of`]'s flag of a Real input: set by the fast setters in every
+/// state that allows setting (what `settable` decides for it).
+const REAL_INPUT: u8 = 1 << 7;
+
+/// What the fast getters and setters may do with `var`: a [`TypeClass::bit`]
+/// for each type it is read as (none for a local variable: the continuous
+/// states and derivatives are computed when read), and [`REAL_INPUT`].
+fn access_of(var: &Var) -> u8 {
+    let mut bits = 0;
+    if var.causality != Causality::Local {
+        for class in TypeClass::ALL {
+            if class.accepts(&var.kind) {
+                bits |= class.bit();
+            }
+        }
+    }
+    if var.causality == Causality::Input && TypeClass::Real.accepts(&var.kind) {
+        bits |= REAL_INPUT;
+    }
+    bits
 }
 
 /// Whether a variable may be set in a machine state (FMI 2.0 CS, 4.2.4).
