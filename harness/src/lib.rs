@@ -14,6 +14,7 @@ pub mod bench;
 pub mod cli;
 pub mod detect_study;
 mod files;
+pub mod interrupt;
 pub mod paper;
 pub mod paper_ssp;
 mod plot;

@@ -36,9 +36,11 @@
 //! `--ordering gauss-seidel` runs it that way.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
+use std::sync::atomic::Ordering as AtomicOrdering;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+use crate::interrupt::INTERRUPTED;
 
 use beam::{BeamParams, BeamSet};
 use cosim::batch::{self, BatchOptions};
@@ -61,10 +63,6 @@ pub const DEFAULT_STEP: f64 = beam::paper::COMMUNICATION_STEP;
 /// File names the xtask writes into `target/fmu`.
 pub const PLANT_FMU: &str = "PiezoBeam.fmu";
 pub const CONTROLLER_FMU: &str = "SchedulingQFT.fmu";
-
-/// Set by a Ctrl-C handler; running jobs stop at their next check and are
-/// reported as interrupted.
-pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// Chunks of jobs per worker thread: enough to balance the load, few enough that
 /// with `reuse_initialized` each chunk reuses its initialized controller for many

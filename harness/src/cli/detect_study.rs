@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::{print_json, Outcome};
 use crate::detect_study::{self, DetectOptions, DetectSummary};
-use crate::paper::{FmuIdentity, PaperFmus, INTERRUPTED};
+use crate::paper::{FmuIdentity, PaperFmus};
 use crate::shards;
 use cosim::scenario::Shard;
 
@@ -156,7 +156,7 @@ const DEFAULT_OUT: &str = "target/detect-study";
 
 /// `--shard K/N`: runs the share and writes its shard folder.
 fn run_shard(a: &DetectStudyArgs, o: &DetectOptions, shard: Shard, json: bool) -> Outcome {
-    super::reproduce::install_interrupt_handler();
+    crate::interrupt::install_handler();
     let out = a.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!(
             "{DEFAULT_OUT}_shard_{}_of_{}",
@@ -165,7 +165,7 @@ fn run_shard(a: &DetectStudyArgs, o: &DetectOptions, shard: Shard, json: bool) -
     });
     let fmus = PaperFmus::open(&a.fmus)?;
     let run = detect_study::run_share(&fmus, o, shard)?;
-    let interrupted = INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst);
+    let interrupted = crate::interrupt::requested();
     let identity = FmuIdentity::of(&fmus, &a.fmus);
     let files = shards::write_detect_shard(&out, o, &identity, shard, &run, interrupted)?;
     let failures: Vec<String> = run

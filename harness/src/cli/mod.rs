@@ -6,6 +6,7 @@ mod detect_study;
 mod export_ssp;
 mod info;
 mod merge;
+mod monte_carlo;
 mod qft;
 mod reproduce;
 mod run;

@@ -2,7 +2,6 @@
 //! beside the paper's.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::Ordering as AtomicOrdering;
 use std::time::Duration;
 
 use super::{print_json, Failure, Outcome};
@@ -89,7 +88,7 @@ struct Difference {
 }
 
 pub(super) fn execute(a: &ReproduceArgs, json: bool) -> Outcome {
-    install_interrupt_handler();
+    crate::interrupt::install_handler();
     let options = study_options(a, json)?;
     if let Some(shard) = a.shard {
         return run_shard(a, &options, shard, json);
@@ -344,14 +343,4 @@ fn outcome(out: &Path, run: &StudyRun, failures: &[String]) -> Outcome {
         )));
     }
     Ok(())
-}
-
-/// First Ctrl-C: let running jobs stop and write what finished; second: exit.
-pub(super) fn install_interrupt_handler() {
-    let _ = ctrlc::set_handler(|| {
-        if paper::INTERRUPTED.swap(true, AtomicOrdering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("harness: interrupted; finishing the outputs of the completed jobs (Ctrl-C again to quit now)");
-    });
 }

@@ -53,7 +53,7 @@ pub(super) fn execute(a: &RunArgs, json: bool) -> Outcome {
         }
     }
     if scn.monte_carlo.is_some() {
-        return super::merge::run_monte_carlo(a, &scn, json);
+        return super::monte_carlo::run(a, &scn, json);
     }
     if a.shard.is_some() || a.out.is_some() || a.isolate || a.job_timeout.is_some() {
         return Err(Failure::new(format!(

@@ -5,7 +5,8 @@ use cosim::batch::{self, BatchOptions};
 use serde::{Deserialize, Serialize};
 
 use super::{Group, FLOORS};
-use crate::paper::{step_count, PaperFmus, INTERRUPTED};
+use crate::interrupt::INTERRUPTED;
+use crate::paper::{step_count, PaperFmus};
 use cosim::error::{Error, Result};
 use cosim::fmi::{InstanceOptions, StepOutcome};
 use cosim::master::{InstanceSpec, Ordering, SystemSpec, Value, WarmSystem};
