@@ -16,7 +16,7 @@ use toml::Spanned;
 use super::{toml_value, Ctx};
 use crate::error::Result;
 use crate::experiment::Experiment;
-use crate::fmi::{BaseType, Causality};
+use crate::fmi::{BaseType, Causality, VarInfo};
 use crate::master::{settable, split_name, SystemSpec, Value};
 
 #[derive(Deserialize)]
@@ -275,20 +275,71 @@ impl Ctx<'_> {
         key: &Spanned<String>,
         d: &Spanned<FileDistribution>,
     ) -> Result<Distribution> {
-        let name = key.get_ref();
-        let field = format!("[monte_carlo.vary] '{name}'");
-        let info = match split_name(name) {
-            Some(_) => spec
-                .resolve(name, "[monte_carlo.vary]")
-                .map(|(_, v)| v)
-                .map_err(|e| self.err(key.span(), super::strip_context(&e, &spec.context)))?,
-            None => {
-                return Err(self.err(
-                    key.span(),
-                    format!("{field}: not of the form instance.variable"),
-                ))
+        let field = format!("[monte_carlo.vary] '{}'", key.get_ref());
+        let info = self.varied(spec, key, &field)?;
+        let f = d.get_ref();
+        let kind = self.distribution_kind(&field, d)?;
+        if kind != "choice" && info.base != BaseType::Real {
+            return Err(self.err(
+                f.dist.span(),
+                format!(
+                    "{field}: dist: a {kind} distribution needs a Real variable, and '{}' is {} (use dist = \"choice\")",
+                    info.name,
+                    info.base.name()
+                ),
+            ));
+        }
+        let value =
+            |x: &Option<Spanned<f64>>, default: f64| x.as_ref().map_or(default, |s| *s.get_ref());
+        let (lo, hi) = self.bounds(&field, f)?;
+        match kind {
+            "uniform" => {
+                self.inside_declared(&field, &info, d, lo, hi)?;
+                Ok(Distribution::Uniform { lo, hi })
             }
-        };
+            "log_uniform" => {
+                if lo <= 0.0 {
+                    let span = f.lo.as_ref().map_or(d.span(), Spanned::span);
+                    return Err(self.err(
+                        span,
+                        format!("{field}: lo: a log-uniform distribution needs 0 < lo, got {lo}"),
+                    ));
+                }
+                self.inside_declared(&field, &info, d, lo, hi)?;
+                Ok(Distribution::LogUniform { lo, hi })
+            }
+            "normal" => {
+                let sd = value(&f.sd, 0.0);
+                if sd <= 0.0 {
+                    let span = f.sd.as_ref().map_or(d.span(), Spanned::span);
+                    return Err(self.err(span, format!("{field}: sd: must be positive, got {sd}")));
+                }
+                self.inside_declared(&field, &info, d, lo, hi)?;
+                Ok(Distribution::Normal {
+                    mean: value(&f.mean, 0.0),
+                    sd,
+                    lo,
+                    hi,
+                })
+            }
+            _ => self.choice(&field, &info, d),
+        }
+    }
+
+    /// The variable a `[monte_carlo.vary]` key names: a parameter or an input
+    /// the master may set.
+    fn varied(&self, spec: &SystemSpec, key: &Spanned<String>, field: &str) -> Result<VarInfo> {
+        let name = key.get_ref();
+        if split_name(name).is_none() {
+            return Err(self.err(
+                key.span(),
+                format!("{field}: not of the form instance.variable"),
+            ));
+        }
+        let info = spec
+            .resolve(name, "[monte_carlo.vary]")
+            .map(|(_, v)| v)
+            .map_err(|e| self.err(key.span(), super::strip_context(&e, &spec.context)))?;
         settable(&info).map_err(|m| self.err(key.span(), format!("{field}: {m}")))?;
         if !matches!(info.causality, Causality::Parameter | Causality::Input) {
             return Err(self.err(
@@ -300,6 +351,16 @@ impl Ctx<'_> {
                 ),
             ));
         }
+        Ok(info)
+    }
+
+    /// The distribution's `dist`, its fields checked: each it needs given, none
+    /// it does not take.
+    fn distribution_kind<'d>(
+        &self,
+        field: &str,
+        d: &'d Spanned<FileDistribution>,
+    ) -> Result<&'d str> {
         let f = d.get_ref();
         let kind = f.dist.get_ref().as_str();
         let given: [(&str, Option<Range<usize>>); 5] = [
@@ -337,36 +398,26 @@ impl Ctx<'_> {
                 ));
             }
         }
-        if kind != "choice" && info.base != BaseType::Real {
-            return Err(self.err(
-                f.dist.span(),
-                format!(
-                    "{field}: dist: a {kind} distribution needs a Real variable, and '{}' is {} (use dist = \"choice\")",
-                    info.name,
-                    info.base.name()
-                ),
-            ));
-        }
-        let value =
-            |x: &Option<Spanned<f64>>, default: f64| x.as_ref().map_or(default, |s| *s.get_ref());
-        let finite = |x: &Option<Spanned<f64>>, what: &str| -> Result<()> {
-            match x {
-                Some(s) if !s.get_ref().is_finite() => Err(self.err(
-                    s.span(),
-                    format!("{field}: {what}: must be a finite number"),
-                )),
-                _ => Ok(()),
-            }
-        };
+        Ok(kind)
+    }
+
+    /// `lo` and `hi` (infinite where not given), every number given finite.
+    fn bounds(&self, field: &str, f: &FileDistribution) -> Result<(f64, f64)> {
         for (x, what) in [
             (&f.lo, "lo"),
             (&f.hi, "hi"),
             (&f.mean, "mean"),
             (&f.sd, "sd"),
         ] {
-            finite(x, what)?;
+            if let Some(s) = x.as_ref().filter(|s| !s.get_ref().is_finite()) {
+                return Err(self.err(
+                    s.span(),
+                    format!("{field}: {what}: must be a finite number"),
+                ));
+            }
         }
-        let (lo, hi) = (value(&f.lo, f64::NEG_INFINITY), value(&f.hi, f64::INFINITY));
+        let lo = f.lo.as_ref().map_or(f64::NEG_INFINITY, |s| *s.get_ref());
+        let hi = f.hi.as_ref().map_or(f64::INFINITY, |s| *s.get_ref());
         if let (Some(_), Some(h)) = (&f.lo, &f.hi) {
             if lo >= hi {
                 return Err(self.err(
@@ -375,69 +426,57 @@ impl Ctx<'_> {
                 ));
             }
         }
-        // The draws must stay in the variable's declared range, which the FMU
-        // enforces at initialization: the distribution's support inside it.
-        let inside = || -> Result<()> {
-            let (vlo, vhi) = (
-                info.min.unwrap_or(f64::NEG_INFINITY),
-                info.max.unwrap_or(f64::INFINITY),
-            );
-            if lo < vlo || hi > vhi {
-                let range = info.range_text().unwrap_or_default();
-                return Err(self.err(
-                    d.span(),
-                    format!(
-                        "{field}: draws in [{lo}, {hi}], outside the range {range} that '{}' declares (give lo and hi inside it)",
-                        info.name
-                    ),
-                ));
-            }
-            Ok(())
-        };
-        match kind {
-            "uniform" => inside().map(|()| Distribution::Uniform { lo, hi }),
-            "log_uniform" => {
-                if lo <= 0.0 {
-                    let span = f.lo.as_ref().map_or(d.span(), Spanned::span);
-                    return Err(self.err(
-                        span,
-                        format!("{field}: lo: a log-uniform distribution needs 0 < lo, got {lo}"),
-                    ));
-                }
-                inside()?;
-                Ok(Distribution::LogUniform { lo, hi })
-            }
-            "normal" => {
-                let sd = value(&f.sd, 0.0);
-                if sd <= 0.0 {
-                    let span = f.sd.as_ref().map_or(d.span(), Spanned::span);
-                    return Err(self.err(span, format!("{field}: sd: must be positive, got {sd}")));
-                }
-                inside()?;
-                Ok(Distribution::Normal {
-                    mean: value(&f.mean, 0.0),
-                    sd,
-                    lo,
-                    hi,
-                })
-            }
-            _ => {
-                let Some(values) = &f.values else {
-                    return Err(self.err(d.span(), format!("{field}: needs values")));
-                };
-                if values.get_ref().is_empty() {
-                    return Err(self.err(values.span(), format!("{field}: values: empty")));
-                }
-                let mut list = Vec::new();
-                for v in values.get_ref() {
-                    let x = toml_value(v.get_ref())
-                        .and_then(|x| x.coerce(&info))
-                        .map_err(|m| self.err(v.span(), format!("{field}: values: {m}")))?;
-                    list.push(x);
-                }
-                Ok(Distribution::Choice(list))
-            }
+        Ok((lo, hi))
+    }
+
+    /// The draws must stay in the variable's declared range, which the FMU
+    /// enforces at initialization: the distribution's support inside it.
+    fn inside_declared(
+        &self,
+        field: &str,
+        info: &VarInfo,
+        d: &Spanned<FileDistribution>,
+        lo: f64,
+        hi: f64,
+    ) -> Result<()> {
+        let (vlo, vhi) = (
+            info.min.unwrap_or(f64::NEG_INFINITY),
+            info.max.unwrap_or(f64::INFINITY),
+        );
+        if lo < vlo || hi > vhi {
+            let range = info.range_text().unwrap_or_default();
+            return Err(self.err(
+                d.span(),
+                format!(
+                    "{field}: draws in [{lo}, {hi}], outside the range {range} that '{}' declares (give lo and hi inside it)",
+                    info.name
+                ),
+            ));
         }
+        Ok(())
+    }
+
+    /// `dist = "choice"`: each of its values fits the variable.
+    fn choice(
+        &self,
+        field: &str,
+        info: &VarInfo,
+        d: &Spanned<FileDistribution>,
+    ) -> Result<Distribution> {
+        let Some(values) = &d.get_ref().values else {
+            return Err(self.err(d.span(), format!("{field}: needs values")));
+        };
+        if values.get_ref().is_empty() {
+            return Err(self.err(values.span(), format!("{field}: values: empty")));
+        }
+        let mut list = Vec::new();
+        for v in values.get_ref() {
+            let x = toml_value(v.get_ref())
+                .and_then(|x| x.coerce(info))
+                .map_err(|m| self.err(v.span(), format!("{field}: values: {m}")))?;
+            list.push(x);
+        }
+        Ok(Distribution::Choice(list))
     }
 
     fn metric(&self, spec: &SystemSpec, experiment: &Experiment, m: &FileMetric) -> Result<Metric> {
