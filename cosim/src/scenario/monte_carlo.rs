@@ -504,6 +504,24 @@ impl Ctx<'_> {
                 format!("{field}: signal: '{signal}' is a String, not a number or a Boolean"),
             ));
         }
+        let (from, to) = self.metric_window(&field, experiment, m)?;
+        let kind = self.metric_kind(&field, m, from, to)?;
+        Ok(Metric {
+            name,
+            signal,
+            kind,
+            from,
+            to,
+        })
+    }
+
+    /// A metric's window `[from, to]`, inside the experiment and not empty.
+    fn metric_window(
+        &self,
+        field: &str,
+        experiment: &Experiment,
+        m: &FileMetric,
+    ) -> Result<(f64, f64)> {
         let (start, stop) = (experiment.start, experiment.stop);
         let from = m.from.as_ref().map_or(start, |s| *s.get_ref());
         let to = m.to.as_ref().map_or(stop, |s| *s.get_ref());
@@ -533,6 +551,12 @@ impl Ctx<'_> {
                 format!("{field}: the window [{from}, {to}] is reversed or empty (from < to)"),
             ));
         }
+        Ok((from, to))
+    }
+
+    /// A metric's kind with its fields: each it needs given and valid, none it
+    /// does not take.
+    fn metric_kind(&self, field: &str, m: &FileMetric, from: f64, to: f64) -> Result<MetricKind> {
         let kind_text = m.kind.get_ref().as_str();
         let positive = |x: &Option<Spanned<f64>>, what: &str| -> Result<f64> {
             match x {
@@ -617,13 +641,7 @@ impl Ctx<'_> {
                 format!("{field}: {extra}: not a field of kind = \"{kind_text}\""),
             ));
         }
-        Ok(Metric {
-            name,
-            signal,
-            kind,
-            from,
-            to,
-        })
+        Ok(kind)
     }
 }
 
