@@ -72,11 +72,9 @@ fn scalar_variable(var: &Var, derivative: Option<u32>) -> md::ScalarVariable {
     }
 }
 
-/// The description without its GUID (which is a hash of this).
-fn description_body<M: Model>() -> md::ModelDescription {
-    let info = M::info();
-    let vars = info.variables;
-
+/// The units the Real variables name and the enumeration types, each once, in
+/// the order the variables first use them.
+fn units_and_types(vars: &[Var]) -> (Vec<md::Unit>, Vec<md::SimpleType>) {
     let mut units: Vec<md::Unit> = Vec::new();
     let mut types: Vec<md::SimpleType> = Vec::new();
     for var in vars {
@@ -112,16 +110,15 @@ fn description_body<M: Model>() -> md::ModelDescription {
             _ => {}
         }
     }
+    (units, types)
+}
 
+/// The model structure: outputs (with no dependency where the model has no
+/// feedthrough), the state derivatives and the initial unknowns.
+fn model_structure<M: Model>(vars: &[Var]) -> md::ModelStructure {
     let index = |v: &Var| v.vr + 1;
     let states = M::CONTINUOUS_STATES;
     let is_state_variable = |v: &Var| states.iter().any(|&(x, dx)| v.vr == x || v.vr == dx);
-    let derivative_of = |v: &Var| {
-        states
-            .iter()
-            .find(|&&(_, dx)| dx == v.vr)
-            .map(|&(x, _)| x + 1)
-    };
     let mut derivative_dependencies: Vec<u32> = states
         .iter()
         .map(|&(x, _)| x + 1)
@@ -160,7 +157,25 @@ fn description_body<M: Model>() -> md::ModelDescription {
             dependencies_kind: None,
         })
         .collect();
+    md::ModelStructure {
+        outputs,
+        derivatives,
+        initial_unknowns,
+    }
+}
 
+/// The description without its GUID (which is a hash of this).
+fn description_body<M: Model>() -> md::ModelDescription {
+    let info = M::info();
+    let vars = info.variables;
+    let (units, types) = units_and_types(vars);
+    let states = M::CONTINUOUS_STATES;
+    let derivative_of = |v: &Var| {
+        states
+            .iter()
+            .find(|&&(_, dx)| dx == v.vr)
+            .map(|&(x, _)| x + 1)
+    };
     let de = info.default_experiment;
     md::ModelDescription {
         fmi_version: "2.0".to_owned(),
@@ -220,11 +235,7 @@ fn description_body<M: Model>() -> md::ModelDescription {
             .iter()
             .map(|v| scalar_variable(v, derivative_of(v)))
             .collect(),
-        model_structure: md::ModelStructure {
-            outputs,
-            derivatives,
-            initial_unknowns,
-        },
+        model_structure: model_structure::<M>(vars),
     }
 }
 
