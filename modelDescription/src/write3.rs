@@ -35,6 +35,29 @@ pub(crate) fn write(md: &ModelDescription, time_value_reference: u32) -> Result<
         .attr("instantiationToken", &md.guid)?;
     out.open(about(root, md)?)?;
 
+    write_interfaces(&mut out, md)?;
+    write_definitions(&mut out, md, write_type_definition)?;
+
+    let vr_at = |index: u32| value_reference_at(md, index);
+    let time = (!md
+        .model_variables
+        .iter()
+        .any(|v| v.causality == Causality::Independent))
+    .then(|| time_variable(time_value_reference));
+    out.open(El::new("ModelVariables", "ModelVariables"))?;
+    for v in time.iter().chain(&md.model_variables) {
+        write_variable(&mut out, v, &vr_at)?;
+    }
+    out.close("ModelVariables")?;
+
+    write_model_structure(&mut out, md)?;
+
+    out.close("fmiModelDescription")?;
+    out.finish()
+}
+
+/// The Model Exchange and Co-Simulation elements, with FMI 3.0's names of their flags.
+fn write_interfaces(out: &mut Out, md: &ModelDescription) -> Result<(), Error> {
     if let Some(me) = &md.model_exchange {
         out.empty(
             El::new("ModelExchange", "ModelExchange")
@@ -82,32 +105,28 @@ pub(crate) fn write(md: &ModelDescription, time_value_reference: u32) -> Result<
                 )?,
         )?;
     }
-    write_definitions(&mut out, md, write_type_definition)?;
+    Ok(())
+}
 
-    let vr_at = |index: u32| -> Result<u32, Error> {
-        md.variable_at(index)
-            .map(|v| v.value_reference)
-            .ok_or_else(|| {
-                Error::invalid(
-                    "ModelStructure",
-                    format!("index {index} refers to no variable"),
-                )
-            })
-    };
-    let time = (!md
-        .model_variables
-        .iter()
-        .any(|v| v.causality == Causality::Independent))
-    .then(|| time_variable(time_value_reference));
-    out.open(El::new("ModelVariables", "ModelVariables"))?;
-    for v in time.iter().chain(&md.model_variables) {
-        write_variable(&mut out, v, &vr_at)?;
-    }
-    out.close("ModelVariables")?;
+/// The value reference of the variable at FMI 2.0 `index` (1-based), which FMI 3.0's
+/// model structure names variables by.
+fn value_reference_at(md: &ModelDescription, index: u32) -> Result<u32, Error> {
+    md.variable_at(index)
+        .map(|v| v.value_reference)
+        .ok_or_else(|| {
+            Error::invalid(
+                "ModelStructure",
+                format!("index {index} refers to no variable"),
+            )
+        })
+}
 
+/// `ModelStructure`: outputs, state derivatives and initial unknowns by value reference.
+fn write_model_structure(out: &mut Out, md: &ModelDescription) -> Result<(), Error> {
     let ms = &md.model_structure;
     let any =
         !(ms.outputs.is_empty() && ms.derivatives.is_empty() && ms.initial_unknowns.is_empty());
+    let vr_at = |index: u32| value_reference_at(md, index);
     out.element(El::new("ModelStructure", "ModelStructure"), any, |out| {
         for (name, list) in [
             ("Output", &ms.outputs),
@@ -140,10 +159,7 @@ pub(crate) fn write(md: &ModelDescription, time_value_reference: u32) -> Result<
             }
         }
         Ok(())
-    })?;
-
-    out.close("fmiModelDescription")?;
-    out.finish()
+    })
 }
 
 fn write_type_definition(out: &mut Out, t: &SimpleType) -> Result<(), Error> {
