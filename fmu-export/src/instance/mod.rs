@@ -402,12 +402,22 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    pub fn enter_initialization_mode(&mut self, function: &str) -> Status {
-        if let Err(s) = self.check_state(function, allowed::ENTER_INITIALIZATION_MODE) {
+    /// A call that only moves the state machine: `function` allowed in the
+    /// current state, then the instance is in `next`.
+    pub(super) fn transition(&mut self, function: &str, allowed: States, next: FsmState) -> Status {
+        if let Err(s) = self.check_state(function, allowed) {
             return s;
         }
-        self.state = S::InitializationMode;
+        self.state = next;
         Status::Ok
+    }
+
+    pub fn enter_initialization_mode(&mut self, function: &str) -> Status {
+        self.transition(
+            function,
+            allowed::ENTER_INITIALIZATION_MODE,
+            S::InitializationMode,
+        )
     }
 
     pub fn exit_initialization_mode(&mut self, function: &str) -> Status {
@@ -456,11 +466,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn terminate(&mut self, function: &str) -> Status {
-        if let Err(s) = self.check_state(function, allowed::TERMINATE) {
-            return s;
-        }
-        self.state = S::Terminated;
-        Status::Ok
+        self.transition(function, allowed::TERMINATE, S::Terminated)
     }
 
     pub fn reset(&mut self, function: &str) -> Status {

@@ -105,11 +105,7 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2EnterEventMode`.
     pub fn enter_event_mode(&mut self, function: &str) -> Status {
-        if let Err(s) = self.check_state(function, allowed::ENTER_EVENT_MODE) {
-            return s;
-        }
-        self.state = S::EventMode;
-        Status::Ok
+        self.transition(function, allowed::ENTER_EVENT_MODE, S::EventMode)
     }
 
     /// `fmi2NewDiscreteStates`: nothing to iterate (the model's discrete
@@ -122,11 +118,11 @@ impl<M: Model> Instance<M> {
 
     /// `fmi2EnterContinuousTimeMode`.
     pub fn enter_continuous_time_mode(&mut self, function: &str) -> Status {
-        if let Err(s) = self.check_state(function, allowed::ENTER_CONTINUOUS_TIME_MODE) {
-            return s;
-        }
-        self.state = S::ContinuousTimeMode;
-        Status::Ok
+        self.transition(
+            function,
+            allowed::ENTER_CONTINUOUS_TIME_MODE,
+            S::ContinuousTimeMode,
+        )
     }
 
     /// `fmi2CompletedIntegratorStep`: no step event, no termination.
